@@ -266,3 +266,123 @@ def zonotope_scale_interval(e: np.ndarray, lb: np.ndarray, ub: np.ndarray, q: np
         return -np.inf, np.inf
     a, b = (ic - rt) / sl, (ic + rt) / sl       # -r <= s*sl - ic <= r
     return float(np.minimum(a, b).max()), float(np.maximum(a, b).min())
+
+
+class ParametricBoxQP:
+    """The footstep QP of one horizon, re-solved for every measured state.
+
+    Between two touchdowns the planner's QP keeps its cost, its limits and the affine map
+    from the variables to the ZMP targets, ``v_k = base_k + B_k a``; only the weights of the
+    boundedness row change with time and state:
+
+    .. math:: E(\\psi) = \\sum_k \\psi_k B_k, \\qquad
+              \\beta(\\psi, x_u) = x_u - \\sum_k \\psi_k\\, base_k .
+
+    With the limits held as in the previous solution (the usual case a few milliseconds
+    later) the minimiser is affine in the two equality multipliers ``lam``:
+    ``a = a_0 + (E_F M)^T lam`` with ``M = H_FF^{-1}`` and ``a_0`` the cost minimiser for
+    those limits, ``lam`` solving the 2x2 system ``E_F M E_F^T lam = x_u - E a_0``. Everything
+    that does not depend on ``psi`` is factorised once per set of held limits, so a
+    re-solve is one product with ``psi`` and a 2x2 solve. The result is accepted only when
+    it satisfies the KKT conditions (limits, multiplier signs, the equality); otherwise
+    :func:`solve_box_qp` solves the problem from scratch and its limits are used next time.
+
+    Args:
+        h, f: Cost (n, n) positive definite and (n,).
+        bmat: (K, 2, n) maps of the variables to the K ZMP targets.
+        base: (K, 2) the targets at ``a = 0``.
+        lb, ub: Bounds (n,).
+        start: Initial guess for the general solver.
+    """
+
+    def __init__(self, h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarray,
+                 lb: np.ndarray, ub: np.ndarray, start: np.ndarray | None = None) -> None:
+        self.h, self.f, self.lb, self.ub, self.start = h, f, lb, ub, start
+        self.bmat, self.base = bmat, base
+        self.n = h.shape[0]
+        self._k = bmat.shape[0]
+        self._bflat = bmat.reshape(self._k, 2 * self.n)
+        scale = 1.0 + np.abs(lb).max() + np.abs(ub).max()
+        self._lo, self._hi = lb - 1e-10 * scale, ub + 1e-10 * scale
+        self._factors: dict[bytes, tuple | None] = {}
+        self.active: np.ndarray | None = None   # limits held by the last exact solution
+        self.fast_solves = 0                     # re-solves that reused a factorisation
+
+    def matrices(self, psi: np.ndarray, x_u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(E, beta)`` of the boundedness equality for weights ``psi`` (K,)."""
+        e = (psi @ self._bflat).reshape(2, self.n)
+        return e, x_u - psi @ self.base
+
+    def _factor(self, active: np.ndarray):
+        """Everything of the KKT solution with limits ``active`` held that ``psi`` leaves."""
+        key = active.tobytes()
+        if key in self._factors:
+            return self._factors[key]
+        free = active == 0
+        held = ~free
+        out = None
+        if int(free.sum()) >= 2:
+            a0 = np.where(active > 0, self.lb, self.ub)
+            a0[free] = 0.0
+            try:
+                m = np.linalg.inv(self.h[np.ix_(free, free)])
+            except np.linalg.LinAlgError:
+                m = None
+            if m is not None:
+                a0[free] = -m @ (self.f[free] + self.h[np.ix_(free, held)] @ a0[held])
+                k, n = self._k, self.n
+                bm = np.zeros((k, 2, n))
+                bm[:, :, free] = self.bmat[:, :, free] @ m
+                # One product with psi gives E, (E_F M) scattered, sum psi base, E a0.
+                q = np.concatenate([self._bflat, bm.reshape(k, 2 * n), self.base,
+                                    self.base + self.bmat @ a0], axis=1)
+                out = (q, a0, active.astype(float), active.copy())
+        if len(self._factors) > 16:
+            self._factors.clear()
+        self._factors[key] = out
+        return out
+
+    def solve(self, psi: np.ndarray, x_u: np.ndarray,
+              warm: np.ndarray | None = None) -> tuple[BoxQPResult, np.ndarray, np.ndarray]:
+        """Solve for weights ``psi`` (K,) and capture point ``x_u`` (2,).
+
+        ``warm`` (limits to try first) defaults to those of the last exact solution.
+        Returns ``(result, E, beta)``.
+        """
+        if warm is None:
+            warm = self.active
+        if warm is not None:
+            fac = self._factor(warm)
+            if fac is not None:
+                sol = self._fast(fac, psi, x_u)
+                if sol is not None:
+                    self.fast_solves += 1
+                    return sol
+        e, beta = self.matrices(psi, x_u)
+        sol = solve_box_qp(self.h, self.f, e, beta, self.lb, self.ub, self.start, warm)
+        self.active = sol.active if sol.feasible else None
+        return sol, e, beta
+
+    def _fast(self, fac, psi, x_u):
+        q, a0, sign, active = fac
+        n = self.n
+        v = psi @ q
+        e = v[:2 * n].reshape(2, n)
+        gt = v[2 * n:4 * n].reshape(2, n)
+        beta = x_u - v[4 * n:4 * n + 2]
+        rhs0, rhs1 = (x_u - v[4 * n + 2:]).tolist()
+        s00, s01, s10, s11 = (e @ gt.T).ravel().tolist()
+        det = s00 * s11 - s01 * s10
+        if not abs(det) > 1e-300:
+            return None
+        lam = np.array([(s11 * rhs0 - s01 * rhs1) / det, (s00 * rhs1 - s10 * rhs0) / det])
+        a = a0 + lam @ gt
+        if (a < self._lo).any() or (a > self._hi).any():
+            return None
+        grad = self.h @ a + self.f - lam @ e
+        if (sign * grad < -1e-9 * (1.0 + np.abs(grad).max())).any():
+            return None
+        residual = e @ a - beta
+        if np.abs(residual).max() > FEASIBILITY_TOL:
+            return None
+        return BoxQPResult(np.clip(a, self.lb, self.ub), residual, True, active, 1), e, beta

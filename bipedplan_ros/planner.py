@@ -21,15 +21,16 @@ reported as "not capturable" with the plan whose capture point comes closest.
 from __future__ import annotations
 
 import functools
+import itertools
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 import numpy as np
 
 from .basis import PiecewisePolynomial
-from .boxqp import solve_box_qp, zonotope_scale_interval
+from .boxqp import ParametricBoxQP, solve_box_qp, zonotope_scale_interval
 from .exceptions import InvalidInput
 from .footsteps import (FOOT_LENGTH, FOOT_WIDTH, LEFT, MAX_GOAL_DISTANCE, RIGHT, Footstep,
                         check_pose, in_place_footsteps, nominal_footsteps, other_side,
@@ -42,6 +43,8 @@ FINAL_WEIGHT = 1000.0    # cost weight of the walk's last foothold (reach the go
 ANKLE_WEIGHT = 1e5       # cost weight of the ZMP offset inside the final support
 PREP_WEIGHT = 30.0       # cost weight of the first ZMP move of a walk from standing
 RECOVERY_STEPS = 4       # steps in place taken to recover from a push while standing
+RECOVERY_PREP = 0.1      # [step durations] shortest first ZMP move of a recovery
+TIMING_BISECTIONS = 30   # bisection steps of the touchdown time when it is not exact
 MAX_FOOTSTEPS = 200      # longest explicit footstep list accepted
 MIN_WINDOW = 1e-6        # [s] shorter double-support windows are planned as steps
 MAX_POSITION = 1e5       # [m] larger CoM coordinates are refused as absurd
@@ -50,6 +53,9 @@ GOAL_TOLERANCE = 0.01    # [m] a walk that ends farther from its goal walks on t
 MAX_GOAL_RETRIES = 3     # times a walk is restarted towards the same goal
 PREP_TIMES = (0.5, 1.0, 2.0)  # [step durations] first ZMP move of a walk from standing
 MAX_EXTENSIONS = 3       # times a walk is lengthened by two steps to absorb a push
+
+
+_SERIALS = itertools.count()
 
 
 @dataclass(eq=False)
@@ -62,6 +68,23 @@ class _Entry:
     shift: bool = False       # weight shift onto a foot already on the ground
     prep: bool = False        # first move of the ZMP inside the double support (free once)
     final: bool = False       # last transition: the ZMP goes between the two feet
+    serial: int = field(default_factory=lambda: next(_SERIALS))  # identity in cache keys
+
+
+@dataclass(eq=False)
+class _Horizon:
+    """The QP of one horizon (see :meth:`Planner._horizon`) and what its solution maps to."""
+
+    key: tuple
+    entries: list[_Entry]     # transitions in the horizon
+    free_idx: list[int]       # entries whose foothold is free
+    first_free: int
+    prep_free: bool
+    times: np.ndarray         # [s] start of every transition
+    z_map: np.ndarray         # free footholds = last_fixed + z_map @ a
+    last_fixed: np.ndarray
+    free_pos: dict[int, int]  # entry index -> free foothold index
+    qp: ParametricBoxQP
 
 
 class Planner:
@@ -93,7 +116,8 @@ class Planner:
         self._goal: tuple[float, float, float] | None = None
         self._goal_retries = 0
         self._unit_cache: tuple[tuple[float, float], UnitTransition] | None = None
-        self._warm: tuple[tuple, np.ndarray] | None = None  # active limits of the last QP
+        self._horizon_cache: _Horizon | None = None   # QP of the horizon, until it changes
+        self._standing_cache: tuple[tuple, ParametricBoxQP, tuple] | None = None
 
     # ------------------------------------------------------------------ configuration
     @property
@@ -277,9 +301,20 @@ class Planner:
                         if walk_plan.capturable:
                             break
                 else:
-                    # Standing, and the ankles cannot hold the capture point: step.
-                    self._start_recovery(t, x_u)
-                    walk_plan = self._extended(t, pos, vel, x_u, self._solve(t, pos, vel, x_u))
+                    # Standing, and the ankles cannot hold the capture point: step, with
+                    # the foot that can catch it (the one on its side first).
+                    tried = []
+                    for first in (True, False):
+                        self._walk = []
+                        self._zmp_start = None
+                        self._start_recovery(t, x_u, first)
+                        walk_plan = self._extended(t, pos, vel, x_u,
+                                                   self._solve(t, pos, vel, x_u))
+                        if walk_plan.capturable:
+                            break
+                        tried.append((walk_plan.margin, list(self._walk), walk_plan))
+                    else:
+                        _, self._walk, walk_plan = max(tried, key=lambda c: c[0])
                 if walk_plan.capturable or not standing_ok:
                     plan = walk_plan
                     if goal_far:
@@ -420,17 +455,37 @@ class Planner:
             self._walk.append(_Entry(foot, nominal.copy(), time_next))
         self._walk[-1].final = True
 
-    def _start_recovery(self, t: float, x_u: np.ndarray) -> None:
+    def _start_recovery(self, t: float, x_u: np.ndarray, toward: bool = True) -> None:
+        """Step in place after a push while standing: the weight goes onto the stance foot
+        quickly, so the first touchdown can come early. ``toward``: the foot on the side of
+        the capture point swings first (else the other one)."""
         mid = 0.5 * (self._feet[LEFT].position + self._feet[RIGHT].position)
         stance, swing = self._stance_for(x_u - mid)
-        self._begin(t, stance, swing, in_place_footsteps(stance, swing, RECOVERY_STEPS))
+        if not toward:
+            stance, swing = swing, stance
+        prep = max(self._window, RECOVERY_PREP * self._params.step_duration)
+        self._begin(t, stance, swing, in_place_footsteps(stance, swing, RECOVERY_STEPS), prep)
 
     # ---------------------------------------------------------------------- the QP
-    def _solve(self, t: float, pos: np.ndarray, vel: np.ndarray, x_u: np.ndarray,
-               allow_timing: bool = True) -> Plan:
-        """Solve the boundedness constraint (4) for the free footholds of the horizon."""
+    def _horizon(self, t: float) -> '_Horizon | None':
+        """The QP of the horizon at ``t``: built once, reused until a touchdown or a change.
+
+        Everything but the weights of the boundedness row (which move with ``t``) stays
+        fixed between touchdowns; the key names what it was built from.
+        """
         p = self._params
-        w = p.omega
+        entries = self._walk
+        n_fixed = sum(1 for e in entries if e.time <= t or e.shift)
+        prep_free = bool(entries) and entries[0].prep and entries[0].time >= t
+        key = (p, n_fixed, prep_free, tuple((e.serial, e.time) for e in entries))
+        if self._horizon_cache is not None and self._horizon_cache.key == key:
+            return self._horizon_cache
+        hz = self._build_horizon(t, key, prep_free) if entries else None
+        self._horizon_cache = hz
+        return hz
+
+    def _build_horizon(self, t: float, key: tuple, prep_free: bool) -> '_Horizon':
+        p = self._params
         entries = list(self._walk)
         # Horizon: the transitions already begun, then at most horizon_steps free footholds.
         free_idx = [i for i, e in enumerate(entries) if e.time > t and not e.shift]
@@ -438,14 +493,11 @@ class Planner:
             entries = entries[:free_idx[p.horizon_steps - 1] + 1]
             free_idx = free_idx[:p.horizon_steps]
         truncated = len(entries) < len(self._walk)
-        walk_end = bool(entries) and entries[-1].final and not truncated
+        walk_end = entries[-1].final and not truncated
         zmp_start = (self._zmp_start if self._zmp_start is not None else
                      0.5 * (self._feet[LEFT].position + self._feet[RIGHT].position))
-        if not entries:
-            return self._solve_standing(t, pos, vel, x_u)
         n_free = len(free_idx)
         first_free = free_idx[0] if free_idx else len(entries)
-        prep_free = bool(entries) and entries[0].prep and entries[0].time >= t
         # Variables: free step increments (step frames), final ZMP offset, prep ZMP offset.
         nv = 2 * n_free + 2 + (2 if prep_free else 0)
         i_final = 2 * n_free
@@ -469,7 +521,9 @@ class Planner:
                 base[k] = last_fixed
                 bmat[k] = z_map[free_pos[k - 1]]
             else:
-                base[k] = e.foot.position
+                # (The free prep move is an offset from where the walk asked for it.)
+                base[k] = e.nominal if e.prep and prep_free else e.foot.position
+        half_prep = None
         if prep_free:
             r_prep, half_prep = self._double_support(self._feet[LEFT], self._feet[RIGHT])
             bmat[1, :, -2:] = r_prep
@@ -484,20 +538,6 @@ class Planner:
                 bmat[-1] = 0.5 * bmat[-1]
         final_r, final_half = self._final_support(entries, walk_end)
         bmat[-1, :, i_final:i_final + 2] += final_r
-        # Boundedness (4): x_u(t) = x_u*(t; p) = sum_k psi_k v_k.
-        times = np.array([e.time for e in entries])
-        xs = np.concatenate([[1.0], self._unit().x_u_star(t - times), [0.0]])
-        psi = xs[:-1] - xs[1:]
-        e_mat = np.tensordot(psi, bmat, axes=1)
-        beta = x_u - psi @ base
-        swings = []
-        if p.swing_compensation and p.swing_leg_mass > 0.0:
-            # The body CoM follows the equivalent ZMP (23): add the swing terms' integrals.
-            swings = self._swing_terms(t, entries, base, bmat, free_pos, z_map, last_fixed, nv)
-            for terms in swings:
-                for chi, (b0, bm), _ in terms:
-                    e_mat = e_mat + chi * bm
-                    beta = beta - chi * b0
         lb = np.empty(nv)
         ub = np.empty(nv)
         sgn = np.array([side_sign(entries[i].foot.side) for i in free_idx])
@@ -524,14 +564,42 @@ class Planner:
         prev = np.vstack([last_fixed, nominal[:-1]]) if n_free else np.zeros((0, 2))
         start = np.zeros(nv)
         start[:2 * n_free] = np.einsum('jba,jb->ja', rots, nominal - prev).reshape(-1)
-        key = (tuple(id(entries[i]) for i in free_idx), prep_free, nv)
-        warm = self._warm[1] if self._warm is not None and self._warm[0] == key else None
-        sol = solve_box_qp(h, f, e_mat, beta, lb, ub, start, warm)
-        self._warm = (key, sol.active) if sol.feasible else None
-        if allow_timing and not sol.feasible and n_free:
-            shift = self._timing_shift(t, entries, first_free, e_mat, beta, lb, ub, w)
+        times = np.array([e.time for e in entries])
+        qp = ParametricBoxQP(h, f, bmat, base, lb, ub, start)
+        return _Horizon(key, entries, free_idx, first_free, prep_free, times, z_map,
+                        last_fixed, free_pos, qp)
+
+    def _solve(self, t: float, pos: np.ndarray, vel: np.ndarray, x_u: np.ndarray,
+               allow_timing: bool = True) -> Plan:
+        """Solve the boundedness constraint (4) for the free footholds of the horizon."""
+        p = self._params
+        hz = self._horizon(t)
+        if hz is None:
+            return self._solve_standing(t, pos, vel, x_u)
+        entries, free_idx, qp = hz.entries, hz.free_idx, hz.qp
+        # Boundedness (4): x_u(t) = x_u*(t; p) = sum_k psi_k v_k.
+        xs = np.concatenate([[1.0], self._unit().x_u_star(t - hz.times), [0.0]])
+        psi = xs[:-1] - xs[1:]
+        swings = []
+        if p.swing_compensation and p.swing_leg_mass > 0.0:
+            # The body CoM follows the equivalent ZMP (23): add the swing terms' integrals.
+            e_mat, beta = qp.matrices(psi, x_u)
+            swings = self._swing_terms(t, entries, qp.base, qp.bmat, hz.free_pos, hz.z_map,
+                                       hz.last_fixed, qp.n)
+            for terms in swings:
+                for chi, (b0, bm), _ in terms:
+                    e_mat = e_mat + chi * bm
+                    beta = beta - chi * b0
+            sol = solve_box_qp(qp.h, qp.f, e_mat, beta, qp.lb, qp.ub, qp.start, qp.active)
+            qp.active = sol.active if sol.feasible else None
+        else:
+            sol, e_mat, beta = qp.solve(psi, x_u)
+        if allow_timing and not sol.feasible and free_idx:
+            moving = np.tensordot(psi[hz.first_free + 1:], qp.bmat[hz.first_free + 1:], axes=1)
+            shift = self._timing_shift(t, entries, hz.first_free, e_mat, beta, qp.lb, qp.ub,
+                                       p.omega, moving)
             if shift > 0.0:
-                for e in self._walk[first_free:]:
+                for e in self._walk[hz.first_free:]:
                     e.time -= shift
                     e.foot = e.foot.moved(touchdown_time=e.time)
                 plan = self._solve(t, pos, vel, x_u, allow_timing=False)
@@ -539,12 +607,12 @@ class Planner:
                 return plan
         # Commit the solution to the walk: this is the plan in force.
         for j, i in enumerate(free_idx):
-            entries[i].foot = entries[i].foot.moved(position=last_fixed + z_map[j] @ sol.a)
-        targets = base + bmat @ sol.a
-        if prep_free:
+            entries[i].foot = entries[i].foot.moved(position=hz.last_fixed + hz.z_map[j] @ sol.a)
+        targets = qp.base + qp.bmat @ sol.a
+        if hz.prep_free:
             entries[0].foot = entries[0].foot.moved(position=targets[1])
-        return self._make_plan(t, pos, vel, entries, free_idx, sol, e_mat, beta, lb, ub,
-                               targets, times, swings)
+        return self._make_plan(t, pos, vel, entries, free_idx, sol, e_mat, beta, qp.lb, qp.ub,
+                               targets, hz.times, swings)
 
     def _swing_terms(self, t, entries, base, bmat, free_pos, z_map, last_fixed, nv):
         """Swing-leg terms of the equivalent ZMP (23) for the swings not yet landed.
@@ -608,23 +676,38 @@ class Planner:
         outside the feet: the caller then steps.
         """
         p = self._params
-        mid = 0.5 * (self._feet[LEFT].position + self._feet[RIGHT].position)
-        rot, half = self._double_support(self._feet[LEFT], self._feet[RIGHT])
-        times = np.array([t + p.step_duration])
-        big_x = float(self._unit().x_u_star(t - times)[0])
-        e_mat = np.hstack([(1.0 - big_x) * rot, big_x * rot])
-        beta = x_u - mid
-        h = np.diag([1.0, 1.0, 100.0, 100.0])
-        lb, ub = np.tile(-half, 2), np.tile(half, 2)
-        sol = solve_box_qp(h, np.zeros(4), e_mat, beta, lb, ub, np.zeros(4))
+        left, right = self._feet[LEFT], self._feet[RIGHT]
+        key = (p, left, right)
+        if self._standing_cache is None or self._standing_cache[0] != key:
+            mid = 0.5 * (left.position + right.position)
+            rot, half = self._double_support(left, right)
+            big_x = float(self._unit().x_u_star(np.array([-p.step_duration]))[0])
+            bmat = np.zeros((2, 2, 4))
+            bmat[0, :, :2] = rot
+            bmat[1, :, 2:] = rot
+            qp = ParametricBoxQP(np.diag([1.0, 1.0, 100.0, 100.0]), np.zeros(4), bmat,
+                                 np.array([mid, mid]), np.tile(-half, 2), np.tile(half, 2),
+                                 np.zeros(4))
+            self._standing_cache = (key, qp, (np.array([1.0 - big_x, big_x]), mid, rot))
+        _, qp, (psi, mid, rot) = self._standing_cache
+        sol, e_mat, beta = qp.solve(psi, x_u)
         targets = np.array([mid + rot @ sol.a[:2], mid + rot @ sol.a[2:]])
-        self._warm = None
-        return self._make_plan(t, pos, vel, [], [], sol, e_mat, beta, lb, ub, targets, times)
+        times = np.array([t + p.step_duration])
+        return self._make_plan(t, pos, vel, [], [], sol, e_mat, beta, qp.lb, qp.ub, targets,
+                               times)
 
     def _timing_shift(self, t: float, entries: list[_Entry], first_free: int,
                       e_mat: np.ndarray, beta: np.ndarray, lb: np.ndarray, ub: np.ndarray,
-                      w: float) -> float:
-        """How much earlier the next touchdown must be for the CoM to stay bounded [s]."""
+                      w: float, e_moving: np.ndarray) -> float:
+        """How much earlier the next touchdown must be for the CoM to stay bounded [s].
+
+        Moving it (and every later one) earlier by ``d`` scales the boundedness weights of
+        the targets that move by ``1/s``, ``s = exp(-w d)``: with ``e_moving`` their part of
+        ``e_mat``, the limits allow the equality when ``s beta`` lies in the zonotope of
+        ``e_moving + s (e_mat - e_moving)``. When only moving targets have free variables that
+        is an exact interval of ``s``; otherwise (the free first ZMP move of a walk from
+        standing does not move) the latest touchdown that works is bisected.
+        """
         p = self._params
         nxt = entries[first_free]
         prev_time = entries[first_free - 1].time if first_free > 0 else t
@@ -635,14 +718,34 @@ class Planner:
         if room <= 0.0:
             return 0.0
         s_min = math.exp(-w * room)
-        lo, hi = zonotope_scale_interval(e_mat, lb, ub, beta, np.zeros(2))
-        if hi < lo or hi < s_min:
-            s = s_min                       # not capturable: the earliest touchdown helps most
-        else:
-            s = min(1.0, hi * (1.0 - 1e-6))
-            if s < lo:
-                s = 0.5 * (lo + hi)
-        return -math.log(s) / w if s < 1.0 else 0.0
+        still = e_mat - e_moving
+        zero = np.zeros(2)
+        if not np.any(still):
+            lo, hi = zonotope_scale_interval(e_mat, lb, ub, beta, zero)
+            if hi < lo or hi < s_min:
+                s = s_min                   # not capturable: the earliest touchdown helps most
+            else:
+                s = min(1.0, hi * (1.0 - 1e-6))
+                if s < lo:
+                    s = 0.5 * (lo + hi)
+            return -math.log(s) / w if s < 1.0 else 0.0
+
+        def works(s: float) -> bool:
+            lo, hi = zonotope_scale_interval(e_moving + s * still, lb, ub, beta, zero)
+            return lo <= s <= hi
+
+        if works(1.0):
+            return 0.0
+        if not works(s_min):
+            return room                     # not capturable: the earliest touchdown helps most
+        bad, good = 1.0, s_min
+        for _ in range(TIMING_BISECTIONS):
+            mid = 0.5 * (bad + good)
+            if works(mid):
+                good = mid
+            else:
+                bad = mid
+        return -math.log(good) / w
 
     def _double_support(self, a: Footstep, b: Footstep) -> tuple[np.ndarray, np.ndarray]:
         """Frame and half extents of the rectangle around two footprints (mid-point centred).
