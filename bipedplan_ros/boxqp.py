@@ -19,7 +19,10 @@ active set: the minimiser is the plan whose capture point comes closest to bound
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+import operator
+from operator import mul
 
 import numpy as np
 from scipy.optimize import linprog  # imported up front: the first import takes ~1 s
@@ -303,10 +306,13 @@ class ParametricBoxQP:
         self._k = bmat.shape[0]
         self._bflat = bmat.reshape(self._k, 2 * self.n)
         scale = 1.0 + np.abs(lb).max() + np.abs(ub).max()
-        self._lo, self._hi = lb - 1e-10 * scale, ub + 1e-10 * scale
+        self._lb_list, self._ub_list = lb.tolist(), ub.tolist()
+        self._lo_list = (lb - 1e-10 * scale).tolist()
+        self._hi_list = (ub + 1e-10 * scale).tolist()
         self._factors: dict[bytes, tuple | None] = {}
         self.active: np.ndarray | None = None   # limits held by the last exact solution
-        self.fast_solves = 0                     # re-solves that reused a factorisation
+        self.solves = 0                          # calls of solve
+        self.fast_solves = 0                     # of which reused a factorisation
 
     def matrices(self, psi: np.ndarray, x_u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(E, beta)`` of the boundedness equality for weights ``psi`` (K,)."""
@@ -333,10 +339,16 @@ class ParametricBoxQP:
                 k, n = self._k, self.n
                 bm = np.zeros((k, 2, n))
                 bm[:, :, free] = self.bmat[:, :, free] @ m
-                # One product with psi gives E, (E_F M) scattered, sum psi base, E a0.
+                # Gradient on the held limits: g0 + (E_F M H_FA - E_A)^T lam.
+                y = self.bmat[:, :, free] @ m @ self.h[np.ix_(free, held)] - self.bmat[:, :, held]
+                # One product with psi gives E, (E_F M) scattered, sum psi base, E a0 + ...,
+                # and the held limits' gradient map.
                 q = np.concatenate([self._bflat, bm.reshape(k, 2 * n), self.base,
-                                    self.base + self.bmat @ a0], axis=1)
-                out = (q, a0, active.astype(float), active.copy())
+                                    self.base + self.bmat @ a0,
+                                    y.reshape(k, -1)], axis=1)
+                g0 = (self.h @ a0 + self.f)[held]
+                sign = active[held].astype(float)
+                out = (q, a0.tolist(), g0.tolist(), sign.tolist(), active.copy())
         if len(self._factors) > 16:
             self._factors.clear()
         self._factors[key] = out
@@ -349,6 +361,7 @@ class ParametricBoxQP:
         ``warm`` (limits to try first) defaults to those of the last exact solution.
         Returns ``(result, E, beta)``.
         """
+        self.solves += 1
         if warm is None:
             warm = self.active
         if warm is not None:
@@ -364,25 +377,44 @@ class ParametricBoxQP:
         return sol, e, beta
 
     def _fast(self, fac, psi, x_u):
-        q, a0, sign, active = fac
+        """The KKT solution for the held limits of ``fac``, or None if it is not the minimiser.
+
+        The problem is tiny: after the one product with ``psi`` the work is done on floats,
+        which costs far less here than numpy's per-call overhead.
+        """
+        q, a0, g0, sign, active = fac
         n = self.n
-        v = psi @ q
-        e = v[:2 * n].reshape(2, n)
-        gt = v[2 * n:4 * n].reshape(2, n)
-        beta = x_u - v[4 * n:4 * n + 2]
-        rhs0, rhs1 = (x_u - v[4 * n + 2:]).tolist()
-        s00, s01, s10, s11 = (e @ gt.T).ravel().tolist()
+        product = psi @ q
+        v = product.tolist()
+        e0, e1, m0, m1 = v[:n], v[n:2 * n], v[2 * n:3 * n], v[3 * n:4 * n]
+        xu0, xu1 = x_u.tolist()
+        beta0, beta1 = xu0 - v[4 * n], xu1 - v[4 * n + 1]
+        rhs0, rhs1 = xu0 - v[4 * n + 2], xu1 - v[4 * n + 3]
+        s00, s01 = math.fsum(map(mul, e0, m0)), math.fsum(map(mul, e0, m1))
+        s10, s11 = math.fsum(map(mul, e1, m0)), math.fsum(map(mul, e1, m1))
         det = s00 * s11 - s01 * s10
         if not abs(det) > 1e-300:
             return None
-        lam = np.array([(s11 * rhs0 - s01 * rhs1) / det, (s00 * rhs1 - s10 * rhs0) / det])
-        a = a0 + lam @ gt
-        if (a < self._lo).any() or (a > self._hi).any():
+        l0 = (s11 * rhs0 - s01 * rhs1) / det
+        l1 = (s00 * rhs1 - s10 * rhs0) / det
+        a = [c + l0 * g + l1 * h for c, g, h in zip(a0, m0, m1)]
+        for x, lo, hi in zip(a, self._lo_list, self._hi_list):
+            if x < lo or x > hi:
+                return None
+        if any(map(operator.lt, a, self._lb_list)) or any(map(operator.gt, a, self._ub_list)):
+            a = [min(max(x, lo), hi) for x, lo, hi in zip(a, self._lb_list, self._ub_list)]
+        held = len(g0)
+        y = v[4 * n + 4:]
+        grads = [g + l0 * r + l1 * s for g, r, s in zip(g0, y[:held], y[held:])]
+        gtol = 1e-9 * (1.0 + max(map(abs, grads), default=0.0))
+        for s, g in zip(sign, grads):
+            if s * g < -gtol:
+                return None
+        r0 = math.fsum(map(mul, e0, a)) - beta0
+        r1 = math.fsum(map(mul, e1, a)) - beta1
+        if abs(r0) > FEASIBILITY_TOL or abs(r1) > FEASIBILITY_TOL:
             return None
-        grad = self.h @ a + self.f - lam @ e
-        if (sign * grad < -1e-9 * (1.0 + np.abs(grad).max())).any():
-            return None
-        residual = e @ a - beta
-        if np.abs(residual).max() > FEASIBILITY_TOL:
-            return None
-        return BoxQPResult(np.clip(a, self.lb, self.ub), residual, True, active, 1), e, beta
+        a = np.array(a)
+        e = product[:2 * n].reshape(2, n)
+        return (BoxQPResult(a, np.array([r0, r1]), True, active, 1), e,
+                np.array([beta0, beta1]))

@@ -4,6 +4,7 @@ r"""A planned CoM/ZMP trajectory in both horizontal axes, evaluated in closed fo
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -69,6 +70,26 @@ class UnitTransition:
             return np.where(s < 0.0, before, 1.0)
         inside = self._xu_inside(np.clip(s, 0.0, self.d))
         return np.where(s < 0.0, before, np.where(s >= self.d, 1.0, inside))
+
+    def x_u_star_floats(self, s: list[float]) -> list[float]:
+        """:meth:`x_u_star` of a few relative times, on floats (a replan's handful of
+        transitions: numpy's per-call cost would dominate)."""
+        w, d, kappa = self.w, self.d, self._kappa
+        out = []
+        for x in s:
+            if x < 0.0:
+                out.append(kappa * math.exp(w * x))
+            elif x >= d:
+                out.append(1.0)
+            else:
+                r = x / d                                   # u = (3 - 2r) r^2
+                u = (3.0 - 2.0 * r) * r * r
+                u1 = 6.0 * r * (1.0 - r) / d
+                u2 = (6.0 - 12.0 * r) / (d * d)
+                u3 = -12.0 / (d * d * d)
+                out.append(u + u1 / w + u2 / (w * w) + u3 / (w * w * w)
+                           + math.exp(-w * (d - x)) * (1.0 - self._qm_d))
+        return out
 
     def all(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``value``, ``x_u_star`` and ``filtered`` at once (one pass over ``s``)."""

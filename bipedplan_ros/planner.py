@@ -23,6 +23,7 @@ from __future__ import annotations
 import functools
 import itertools
 import math
+import operator
 import time
 from dataclasses import dataclass, field
 from typing import Any, Mapping
@@ -85,6 +86,15 @@ class _Horizon:
     last_fixed: np.ndarray
     free_pos: dict[int, int]  # entry index -> free foothold index
     qp: ParametricBoxQP
+    tail: list[Footstep]      # footholds of the walk beyond the horizon (nominal)
+
+    @functools.cached_property
+    def z_flat(self) -> np.ndarray:
+        return self.z_map.reshape(-1, self.z_map.shape[-1])
+
+    @functools.cached_property
+    def time_list(self) -> list[float]:
+        return self.times.tolist()
 
 
 class Planner:
@@ -115,7 +125,7 @@ class Planner:
         self._last_plan: Plan | None = None
         self._goal: tuple[float, float, float] | None = None
         self._goal_retries = 0
-        self._unit_cache: tuple[tuple[float, float], UnitTransition] | None = None
+        self._unit_cache: tuple[PlannerParams, UnitTransition] | None = None
         self._horizon_cache: _Horizon | None = None   # QP of the horizon, until it changes
         self._standing_cache: tuple[tuple, ParametricBoxQP, tuple] | None = None
 
@@ -149,16 +159,19 @@ class Planner:
         self._params = params
 
     def _unit(self) -> UnitTransition:
-        key = (self._window, self._params.omega)
-        if self._unit_cache is None or self._unit_cache[0] != key:
-            self._unit_cache = (key, UnitTransition(*key))
+        """The unit ZMP transition of the parameters in force (built once per parameters)."""
+        if self._unit_cache is None or self._unit_cache[0] is not self._params:
+            p = self._params
+            window = (p.double_support_ratio * p.step_duration if p.zmp_basis == 'cubic'
+                      else 0.0)
+            window = window if window >= MIN_WINDOW else 0.0  # a vanishing window: the step
+            self._unit_cache = (p, UnitTransition(window, p.omega))
         return self._unit_cache[1]
 
     @property
     def _window(self) -> float:
-        p = self._params
-        window = p.double_support_ratio * p.step_duration if p.zmp_basis == 'cubic' else 0.0
-        return window if window >= MIN_WINDOW else 0.0   # a vanishing window is the step
+        """[s] duration of one ZMP transition (0 for the step basis)."""
+        return self._unit().d
 
     def set_goal(self, x: float, y: float, yaw: float = 0.0) -> None:
         """Walk to the goal pose (mid-point of the feet) ``(x, y, yaw)`` [m, m, rad]."""
@@ -345,9 +358,12 @@ class Planner:
     def _advance(self, t: float) -> None:
         """Put on the ground the footholds touched down by ``t``; end a finished walk."""
         window = self._window
-        for e in self._walk:
-            if e.time <= t and not e.shift:
-                self._feet[e.foot.side] = e.foot
+        for e in self._walk:          # (in time order: the landed ones come first)
+            if e.shift:
+                continue
+            if e.time > t:
+                break
+            self._feet[e.foot.side] = e.foot
         if self._walk and self._walk[-1].final and t >= self._walk[-1].time + window:
             self._walk = []
             self._zmp_start = None
@@ -475,9 +491,14 @@ class Planner:
         """
         p = self._params
         entries = self._walk
-        n_fixed = sum(1 for e in entries if e.time <= t or e.shift)
+        n_fixed = 0                   # transitions begun or weight shifts: a prefix
+        for e in entries:
+            if e.time > t and not e.shift:
+                break
+            n_fixed += 1
         prep_free = bool(entries) and entries[0].prep and entries[0].time >= t
-        key = (p, n_fixed, prep_free, tuple((e.serial, e.time) for e in entries))
+        key = (p, n_fixed, prep_free, len(entries),
+               tuple([(e.serial, e.time) for e in entries[:n_fixed + p.horizon_steps]]))
         if self._horizon_cache is not None and self._horizon_cache.key == key:
             return self._horizon_cache
         hz = self._build_horizon(t, key, prep_free) if entries else None
@@ -566,8 +587,9 @@ class Planner:
         start[:2 * n_free] = np.einsum('jba,jb->ja', rots, nominal - prev).reshape(-1)
         times = np.array([e.time for e in entries])
         qp = ParametricBoxQP(h, f, bmat, base, lb, ub, start)
+        tail = [e.foot for e in self._walk[len(entries):] if not e.shift]
         return _Horizon(key, entries, free_idx, first_free, prep_free, times, z_map,
-                        last_fixed, free_pos, qp)
+                        last_fixed, free_pos, qp, tail)
 
     def _solve(self, t: float, pos: np.ndarray, vel: np.ndarray, x_u: np.ndarray,
                allow_timing: bool = True) -> Plan:
@@ -578,8 +600,7 @@ class Planner:
             return self._solve_standing(t, pos, vel, x_u)
         entries, free_idx, qp = hz.entries, hz.free_idx, hz.qp
         # Boundedness (4): x_u(t) = x_u*(t; p) = sum_k psi_k v_k.
-        xs = np.concatenate([[1.0], self._unit().x_u_star(t - hz.times), [0.0]])
-        psi = xs[:-1] - xs[1:]
+        psi = _boundedness_weights(self._unit(), t, hz.time_list)
         swings = []
         if p.swing_compensation and p.swing_leg_mass > 0.0:
             # The body CoM follows the equivalent ZMP (23): add the swing terms' integrals.
@@ -606,13 +627,16 @@ class Planner:
                 plan.timing_adapted = True
                 return plan
         # Commit the solution to the walk: this is the plan in force.
-        for j, i in enumerate(free_idx):
-            entries[i].foot = entries[i].foot.moved(position=hz.last_fixed + hz.z_map[j] @ sol.a)
+        if free_idx:
+            footholds = hz.last_fixed + (hz.z_flat @ sol.a).reshape(-1, 2)
+            for j, i in enumerate(free_idx):
+                old = entries[i].foot
+                entries[i].foot = Footstep(footholds[j], old.yaw, old.side, old.touchdown_time)
         targets = qp.base + qp.bmat @ sol.a
         if hz.prep_free:
             entries[0].foot = entries[0].foot.moved(position=targets[1])
         return self._make_plan(t, pos, vel, entries, free_idx, sol, e_mat, beta, qp.lb, qp.ub,
-                               targets, hz.times, swings)
+                               targets, hz.times, swings, hz.tail)
 
     def _swing_terms(self, t, entries, base, bmat, free_pos, z_map, last_fixed, nv):
         """Swing-leg terms of the equivalent ZMP (23) for the swings not yet landed.
@@ -720,7 +744,7 @@ class Planner:
         s_min = math.exp(-w * room)
         still = e_mat - e_moving
         zero = np.zeros(2)
-        if not np.any(still):
+        if np.abs(still).max() <= 1e-12 * np.abs(e_mat).max():
             lo, hi = zonotope_scale_interval(e_mat, lb, ub, beta, zero)
             if hi < lo or hi < s_min:
                 s = s_min                   # not capturable: the earliest touchdown helps most
@@ -745,7 +769,10 @@ class Planner:
                 good = mid
             else:
                 bad = mid
-        return -math.log(good) / w
+        # Keep the slack the exact interval keeps: a plan on the very edge of the limits
+        # is a degenerate QP.
+        inner = good * (1.0 - 1e-6)
+        return -math.log(inner if inner >= s_min and works(inner) else good) / w
 
     def _double_support(self, a: Footstep, b: Footstep) -> tuple[np.ndarray, np.ndarray]:
         """Frame and half extents of the rectangle around two footprints (mid-point centred).
@@ -776,12 +803,13 @@ class Planner:
         return self._double_support(self._feet[LEFT], self._feet[RIGHT])
 
     def _make_plan(self, t, pos, vel, entries, free_idx, sol, e_mat, beta, lb, ub, targets,
-                   times, swings=()) -> Plan:
+                   times, swings=(), tail=()) -> Plan:
         p = self._params
         window = self._window
         n_free = len(free_idx)
         lengths = sol.a[:2 * n_free].reshape(n_free, 2)
-        footsteps = [e.foot for e in self._walk if e.time > t and not e.shift]
+        footsteps = [entries[i].foot for i in free_idx]
+        footsteps.extend(tail)
         stance = [self._feet[LEFT], self._feet[RIGHT]]
         first_free = free_idx[0] if free_idx else len(entries)
         if free_idx and first_free > 0 and t >= entries[first_free - 1].time + window:
@@ -790,7 +818,8 @@ class Planner:
         feasible = sol.feasible
         margin = _margin(e_mat, lb, ub, beta, feasible, sol.residual)
         if feasible:
-            msg = ('step lengths ' + ', '.join(f'({v[0]:+.3f}, {v[1]:+.3f})' for v in lengths)
+            msg = ('step lengths ' + ', '.join(f'({x:+.3f}, {y:+.3f})'
+                                               for x, y in lengths.tolist())
                    if n_free else ('standing' if not self._walk else 'final transition'))
         else:
             msg = (f'not capturable: capture point {np.linalg.norm(sol.residual):.4f} m '
@@ -821,6 +850,15 @@ class Planner:
             eq_y = zy + PiecewisePolynomial(breaks, cy)
             plan.equivalent_zmp_x, plan.equivalent_zmp_y = eq_x, eq_y
         return plan
+
+
+def _boundedness_weights(unit: UnitTransition, t: float, times: list[float]) -> np.ndarray:
+    """psi_k = X_k - X_{k+1} (X_0 = 1, X_{K+1} = 0) with X_k = x_u*(t) of the unit
+    transition at ``times[k]``: x_u*(t; p) = sum_k psi_k v_k for the targets v_k."""
+    xs = [1.0]
+    xs.extend(unit.x_u_star_floats([t - tau for tau in times]))
+    xs.append(0.0)
+    return np.array([a - b for a, b in zip(xs, xs[1:])])
 
 
 def _piece_x_u_star(coeffs: np.ndarray, start: float, end: float, t: float,
@@ -873,22 +911,41 @@ def _swing_coefficients(duration: float, apex: float, gravity: float,
 
 
 def _margin(e_mat, lb, ub, beta, feasible, residual) -> float:
-    """Spare capture-point capacity along the needed correction [m] (< 0: shortfall)."""
+    """Spare capture-point capacity along the needed correction [m] (< 0: shortfall).
+
+    The support function of the zonotope {E a : lb <= a <= ub} along the direction from
+    its centre to ``beta``, minus how far ``beta`` already is (floats: tiny problem).
+    """
     if not feasible:
-        return -float(np.linalg.norm(residual))
-    centre = e_mat @ (0.5 * (lb + ub))
-    d = beta - centre
-    norm = float(np.linalg.norm(d))
-    if norm < 1e-12:
-        d = np.array([1.0, 0.0])
-    else:
-        d = d / norm
-    proj = e_mat.T @ d
-    support = float(np.sum(np.maximum(proj * lb, proj * ub)))
-    return max(support - float(d @ beta), 0.0)
+        return -math.hypot(*residual.tolist())
+    e0, e1 = e_mat.tolist()
+    lo, hi = lb.tolist(), ub.tolist()
+    mid = [0.5 * (a + b) for a, b in zip(lo, hi)]
+    b0, b1 = beta.tolist()
+    d0 = b0 - math.fsum(map(operator.mul, e0, mid))
+    d1 = b1 - math.fsum(map(operator.mul, e1, mid))
+    norm = math.hypot(d0, d1)
+    d0, d1 = (d0 / norm, d1 / norm) if norm >= 1e-12 else (1.0, 0.0)
+    support = math.fsum(max(p * a, p * b) for p, a, b in
+                        zip([d0 * x + d1 * y for x, y in zip(e0, e1)], lo, hi))
+    return max(support - (d0 * b0 + d1 * b1), 0.0)
 
 
 def _check_input(t: Any, position: Any, velocity: Any):
+    values = None
+    try:
+        # The usual case, checked on floats (numpy's per-call cost dominates here).
+        if getattr(position, 'ndim', 1) == 1 and getattr(velocity, 'ndim', 1) == 1:
+            px, py = position
+            vx, vy = velocity
+            values = (float(t), float(px), float(py), float(vx), float(vy))
+    except (TypeError, ValueError):
+        values = None
+    if values is not None and all(map(math.isfinite, values)):
+        t, px, py, vx, vy = values
+        if max(abs(px), abs(py)) <= MAX_POSITION and max(abs(vx), abs(vy)) <= MAX_SPEED:
+            return t, np.array([px, py]), np.array([vx, vy])
+    # Anything else: the checks that name what is wrong.
     (t,) = require_finite(time=t)
     try:
         pos = np.asarray(position, dtype=float).reshape(2)

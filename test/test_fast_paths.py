@@ -1,0 +1,120 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""The replan's shortcuts give what the plain computations give.
+
+A replan reuses the horizon's QP between touchdowns, re-solves it parametrically, and does
+its small arithmetic on floats. These tests run the same closed loops with every cache
+dropped before each replan and compare, and compare each float routine with numpy.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+from bipedplan_ros import Planner, PlannerParams
+from bipedplan_ros.exceptions import InvalidInput
+from bipedplan_ros.plan import UnitTransition
+from bipedplan_ros.planner import _check_input, _margin
+
+
+class ColdPlanner(Planner):
+    """A planner that forgets its horizon QP (and its held limits) before every replan."""
+
+    def replan(self, t, com_position, com_velocity):
+        self._horizon_cache = None
+        self._standing_cache = None
+        return super().replan(t, com_position, com_velocity)
+
+
+def lockstep(params, goal, pushes, duration, period=0.005):
+    """Drive one robot with a caching planner and compare every plan with a cold one."""
+    hot, cold = Planner(params), ColdPlanner(params)
+    x, v, t = np.zeros(2), np.zeros(2), 0.0
+    for planner in (hot, cold):
+        planner.replan(t, x, v)
+        planner.set_goal(*goal)
+    pending = sorted(pushes)
+    worst = worst_time = 0.0
+    samples = np.linspace(0.0, 2.0, 41)
+    for _ in range(int(round(duration / period))):
+        while pending and pending[0][0] <= t + 1e-12:
+            v = v + np.asarray(pending.pop(0)[1], float)
+        a, b = hot.replan(t, x, v), cold.replan(t, x, v)
+        assert a.capturable == b.capturable
+        assert len(a.footsteps) == len(b.footsteps)
+        worst_time = max(worst_time, float(np.abs(a.transition_times
+                                                  - b.transition_times).max(initial=0.0)))
+        # (The ZMP is compared by its values: with the step basis it jumps at touchdowns,
+        # which may differ by rounding.)
+        ea, eb = a.evaluate(t + samples), b.evaluate(t + samples)
+        for key in ('com', 'com_velocity', 'dcm'):
+            worst = max(worst, float(np.abs(ea[key] - eb[key]).max()))
+        worst = max(worst, float(np.abs(a.zmp_values - b.zmp_values).max()))
+        for fa, fb in zip(a.footsteps, b.footsteps):
+            worst = max(worst, float(np.abs(fa.position - fb.position).max()))
+            assert fa.side == fb.side
+        x, v = a.propagate(t, x, v, t + period)
+        t += period
+    print(f'largest difference: {worst:.3g} m, touchdown times {worst_time:.3g} s')
+    return worst, hot
+
+
+@pytest.mark.parametrize('basis', ['cubic', 'step'])
+def test_cached_horizon_plans_equal_cold_plans(basis):
+    params = PlannerParams(zmp_basis=basis)
+    worst, hot = lockstep(params, (1.5, 0.3, 0.3),
+                          [(1.3, (0.3, 0.1)), (2.6, (-0.2, -0.25))], duration=6.0)
+    assert worst < 1e-6
+
+
+def test_most_replans_take_the_parametric_path():
+    worst, hot = lockstep(PlannerParams(), (20.0, 0.0, 0.0), [], duration=2.0)
+    assert worst < 1e-6
+    # The QP now in use (built at the last touchdown) was re-solved without the
+    # from-scratch solver on every replan since, but its first.
+    qp = hot._horizon_cache.qp
+    assert qp.solves >= 40
+    assert qp.fast_solves >= qp.solves - 1
+
+
+def test_x_u_star_on_floats_equals_numpy():
+    for window in (0.0, 0.05, 0.1, 0.37):
+        unit = UnitTransition(window, 3.3)
+        s = np.concatenate([np.linspace(-4.0, 2.0, 3001), [0.0, window, window - 1e-13]])
+        np.testing.assert_allclose(unit.x_u_star_floats(s.tolist()), unit.x_u_star(s),
+                                   rtol=0, atol=1e-12)
+
+
+def reference_margin(e_mat, lb, ub, beta):
+    centre = e_mat @ (0.5 * (lb + ub))
+    d = beta - centre
+    d = d / np.linalg.norm(d)
+    proj = e_mat.T @ d
+    return max(float(np.sum(np.maximum(proj * lb, proj * ub))) - float(d @ beta), 0.0)
+
+
+def test_margin_on_floats_equals_numpy():
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        n = int(rng.integers(2, 16))
+        e_mat = rng.normal(size=(2, n))
+        lb, ub = -rng.uniform(0, 1, n), rng.uniform(0, 1, n)
+        beta = rng.normal(size=2)
+        got = _margin(e_mat, lb, ub, beta, True, np.zeros(2))
+        assert got == pytest.approx(reference_margin(e_mat, lb, ub, beta), abs=1e-12)
+    assert _margin(e_mat, lb, ub, beta, False, np.array([0.3, 0.4])) == pytest.approx(-0.5)
+
+
+def test_state_check_fast_path_equals_the_careful_one():
+    for value in ([1.0, 2.0], (1, 2), np.array([1.0, 2.0]), np.array([[1.0], [2.0]])):
+        t, pos, vel = _check_input(0.5, value, value)
+        assert t == 0.5 and pos.tolist() == [1.0, 2.0] and vel.tolist() == [1.0, 2.0]
+        assert pos.dtype == float and pos.shape == (2,)
+    for bad in ([1.0, math.nan], [1.0], 'ab', [1.0, 2.0, 3.0], [2e5, 0.0]):
+        with pytest.raises(InvalidInput):
+            _check_input(0.0, bad, [0.0, 0.0])
+    with pytest.raises(InvalidInput):
+        _check_input(0.0, [0.0, 0.0], [0.0, 2e3])
+    with pytest.raises(InvalidInput):
+        _check_input(math.inf, [0.0, 0.0], [0.0, 0.0])
