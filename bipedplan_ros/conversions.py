@@ -290,17 +290,17 @@ class CdrPath:
         self._count_offset = offsets['count']
         stamps = offsets['stamps']
         positions = offsets['positions']
-        # The first pose may be padded differently; all later ones share one stride.
+        # The first pose may be padded differently: it is written field by field; all
+        # later ones share one stride and are written through strided numpy views.
         self._stride = stamps[2] - stamps[1]
         self._size_head = stamps[1]
+        self._stamp0, self._pose0 = stamps[0], positions[0]
         n = capacity - 1
         s = self._stride
-        self._sec = [np.ndarray((1,), '<i4', buf, stamps[0]),
-                     np.ndarray((n,), '<i4', buf, stamps[1], (s,))]
-        self._nsec = [np.ndarray((1,), '<u4', buf, stamps[0] + 4),
-                      np.ndarray((n,), '<u4', buf, stamps[1] + 4, (s,))]
-        self._pose = [np.ndarray((1, 7), '<f8', buf, positions[0], (s, 8)),
-                      np.ndarray((n, 7), '<f8', buf, positions[1], (s, 8))]
+        self._sec = np.ndarray((n,), '<i4', buf, stamps[1], (s,))
+        self._nsec = np.ndarray((n,), '<u4', buf, stamps[1] + 4, (s,))
+        self._pose = np.ndarray((n, 7), '<f8', buf, positions[1], (s, 8))
+        self._turned = False          # some heading is not the identity
 
     def size(self, count: int) -> int:
         """Length of the serialized message with ``count`` poses [bytes]."""
@@ -322,29 +322,40 @@ class CdrPath:
         count = len(pose_ns)
         if count > self.capacity:
             self._allocate(max(count, 2 * self.capacity))
-        struct.pack_into('<iI', self._buf, 4, *divmod(int(stamp_ns), _NS))
-        struct.pack_into('<I', self._buf, self._count_offset, count)
+        buf = self._buf
+        struct.pack_into('<iI', buf, 4, *divmod(int(stamp_ns), _NS))
+        struct.pack_into('<I', buf, self._count_offset, count)
         self.count = count
         if count == 0:
             return
         xy = np.asarray(xy, dtype=float)
         if xy.shape[1] == 3:
             xy, z = xy[:, :2], xy[:, 2]
-        z = np.broadcast_to(np.asarray(z, dtype=float), (count,))
-        sec, nsec = np.divmod(np.asarray(pose_ns, dtype=np.int64), _NS)
-        first, rest = self._pose[0], self._pose[1][:count - 1]
-        self._sec[0][:] = sec[:1]
-        self._sec[1][:count - 1] = sec[1:]
-        self._nsec[0][:] = nsec[:1]
-        self._nsec[1][:count - 1] = nsec[1:]
-        first[:, 0:2] = xy[:1]
+        scalar_z = isinstance(z, (int, float))
+        x0, y0 = xy[0].tolist()
+        z0 = float(z) if scalar_z else float(z[0])
+        qz0, qw0 = (0.0, 1.0) if yaw is None else (math.sin(0.5 * float(yaw[0])),
+                                                  math.cos(0.5 * float(yaw[0])))
+        struct.pack_into('<iI', buf, self._stamp0, *divmod(int(pose_ns[0]), _NS))
+        struct.pack_into('<7d', buf, self._pose0, x0, y0, z0, 0.0, 0.0, qz0, qw0)
+        n = count - 1
+        if n == 0:
+            return
+        sec, nsec = np.divmod(np.asarray(pose_ns[1:], dtype=np.int64), _NS)
+        self._sec[:n] = sec
+        self._nsec[:n] = nsec
+        rest = self._pose[:n]
         rest[:, 0:2] = xy[1:]
-        first[:, 2] = z[:1]
-        rest[:, 2] = z[1:]
+        rest[:, 2] = z if scalar_z else np.asarray(z, dtype=float)[1:]
         if yaw is not None:
-            half = 0.5 * np.asarray(yaw, dtype=float)
-            first[:, 5], rest[:, 5] = np.sin(half[:1]), np.sin(half[1:])
-            first[:, 6], rest[:, 6] = np.cos(half[:1]), np.cos(half[1:])
+            half = 0.5 * np.asarray(yaw[1:], dtype=float)
+            rest[:, 5] = np.sin(half)
+            rest[:, 6] = np.cos(half)
+            self._turned = True
+        elif self._turned:
+            self._pose[:, 5] = 0.0
+            self._pose[:, 6] = 1.0
+            self._turned = False
 
     def data(self) -> bytes:
         """The serialized message (a copy)."""

@@ -89,8 +89,12 @@ class _Horizon:
     tail: list[Footstep]      # footholds of the walk beyond the horizon (nominal)
 
     @functools.cached_property
-    def z_flat(self) -> np.ndarray:
-        return self.z_map.reshape(-1, self.z_map.shape[-1])
+    def outputs(self) -> tuple[np.ndarray, np.ndarray]:
+        """ZMP targets and free footholds, stacked, as ``base + map @ a`` (rows of 2)."""
+        n_free = len(self.free_idx)
+        base = np.vstack([self.qp.base, np.tile(self.last_fixed, (n_free, 1))])
+        maps = np.concatenate([self.qp.bmat, self.z_map], axis=0)   # (K+1+n_free, 2, nv)
+        return base, maps
 
     @functools.cached_property
     def time_list(self) -> list[float]:
@@ -627,12 +631,13 @@ class Planner:
                 plan.timing_adapted = True
                 return plan
         # Commit the solution to the walk: this is the plan in force.
-        if free_idx:
-            footholds = hz.last_fixed + (hz.z_flat @ sol.a).reshape(-1, 2)
-            for j, i in enumerate(free_idx):
-                old = entries[i].foot
-                entries[i].foot = Footstep(footholds[j], old.yaw, old.side, old.touchdown_time)
-        targets = qp.base + qp.bmat @ sol.a
+        out_base, out_map = hz.outputs
+        out = out_base + out_map @ sol.a
+        targets = out[:len(entries) + 1]                  # ZMP targets (K+1, 2)
+        footholds = out[len(entries) + 1:]                # free footholds (n_free, 2)
+        for j, i in enumerate(free_idx):
+            old = entries[i].foot
+            entries[i].foot = Footstep(footholds[j], old.yaw, old.side, old.touchdown_time)
         if hz.prep_free:
             entries[0].foot = entries[0].foot.moved(position=targets[1])
         return self._make_plan(t, pos, vel, entries, free_idx, sol, e_mat, beta, qp.lb, qp.ub,
