@@ -39,7 +39,7 @@ from . import conversions
 from .exceptions import InvalidInput
 from .params import PARAMETER_INFO, PlannerParams, ZMP_BASES, from_mapping
 from .planner import Planner
-from .ros_spin import run_node
+from .ros_spin import ThrottledWarnings, run_node
 
 #: References: a late subscriber (RViz, the recorder) gets the latest plan.
 REFERENCE_QOS = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
@@ -95,6 +95,7 @@ class PlannerNode(Node):
         self._planner = Planner(params)
         self._frame = params.world_frame
         self._messages = conversions.ReferenceMessages(self._frame)
+        self._warn = ThrottledWarnings(self.get_logger())
         self._markers = conversions.MarkerBuilder(self._frame)
 
         self._state: conversions.StateSample | None = None
@@ -263,10 +264,10 @@ class PlannerNode(Node):
             return None
         self._plan, self._refs = plan, refs
         if plan.solve_time > SLOW_SOLVE:
-            self.get_logger().warning(
-                f'slow replan: {plan.solve_time * 1e3:.0f} ms from t={state.t!r}, '
-                f'position={state.position.tolist()}, velocity={state.velocity.tolist()} '
-                f'({plan.message})', throttle_duration_sec=1.0)
+            self._warn('slow replan',
+                       f'slow replan: {plan.solve_time * 1e3:.0f} ms from t={state.t!r}, '
+                       f'position={state.position.tolist()}, '
+                       f'velocity={state.velocity.tolist()} ({plan.message})')
         self._solve_times[self._solves % SOLVE_WINDOW] = plan.solve_time
         self._solves += 1
         self._publish_references(state.stamp_ns)
@@ -305,7 +306,7 @@ class PlannerNode(Node):
         self._last_error = reason
         self._last_error_level = level
         self._last_error_ns = self._now_ns()
-        self.get_logger().warning(reason, throttle_duration_sec=1.0)
+        self._warn('reject', reason)
         self._check_diagnostics()
 
     def _fail(self, what: str, error: Exception) -> None:

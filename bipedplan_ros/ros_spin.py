@@ -55,3 +55,26 @@ def run_node(name: str, factory: Callable[[], Any], argv: list[str] | None) -> i
         node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+class ThrottledWarnings:
+    """``logger.warning`` at most once per ``period`` per key, checked before calling rclpy.
+
+    rclpy's own ``throttle_duration_sec`` inspects the caller's frame and source file on
+    every call, logged or not: ~0.45 ms here, which a flood of bad input at 500 Hz would
+    pay on every message.
+    """
+
+    def __init__(self, logger: Any, period: float = 1.0) -> None:
+        self._logger = logger
+        self._period = period
+        self._last: dict[str, float] = {}
+
+    def __call__(self, key: str, text: str) -> None:
+        import time
+
+        now = time.monotonic()
+        last = self._last.get(key)
+        if last is None or now - last >= self._period:
+            self._last[key] = now
+            self._logger.warning(text)

@@ -27,7 +27,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from . import conversions
-from .ros_spin import run_node
+from .ros_spin import ThrottledWarnings, run_node
 
 _NS = 1_000_000_000
 
@@ -103,6 +103,7 @@ class SimNode(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('sim_node', **kwargs)
+        self._warn = ThrottledWarnings(self.get_logger())
         declared = {
             'rate': (500.0, 'Integration and com_state publishing rate [Hz].', (1.0, 5000.0)),
             'com_height': (0.8, 'Constant CoM height z_c of the pendulum [m].', (1e-3, 1e4)),
@@ -165,13 +166,11 @@ class SimNode(Node):
             path = conversions.read_path(data)
         except Exception as error:  # noqa: BLE001 - a malformed reference is ignored
             self._ignored += 1
-            self.get_logger().warning(f'ignored zmp_reference: {error}',
-                                      throttle_duration_sec=1.0)
+            self._warn('bad reference', f'ignored zmp_reference: {error}')
             return
         if path.frame_id != self._frame:
             self._ignored += 1
-            self.get_logger().warning(
-                f"ignored zmp_reference in frame '{path.frame_id}'", throttle_duration_sec=1.0)
+            self._warn('frame', f"ignored zmp_reference in frame '{path.frame_id}'")
             return
         self._zmp.set(path)
 

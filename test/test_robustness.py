@@ -627,3 +627,27 @@ def test_no_reference_was_ever_non_finite(session):
     infinite number."""
     assert session.references_seen > 0
     assert not session.non_finite, session.non_finite[:10]
+
+
+def test_throttled_warnings_log_once_per_period_and_key():
+    """A flood of bad input logs one warning per second per kind (rclpy's own throttle
+    costs ~0.45 ms per call, logged or not)."""
+    from bipedplan_ros.ros_spin import ThrottledWarnings
+
+    class Collect:
+        def __init__(self):
+            self.lines = []
+
+        def warning(self, text):
+            self.lines.append(text)
+
+    logger = Collect()
+    warn = ThrottledWarnings(logger, period=0.2)
+    for _ in range(1000):
+        warn('a', 'bad state')
+        warn('b', 'bad goal')
+    assert logger.lines == ['bad state', 'bad goal']
+    import time
+    time.sleep(0.25)
+    warn('a', 'bad state again')
+    assert logger.lines[-1] == 'bad state again'
