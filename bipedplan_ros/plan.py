@@ -4,7 +4,9 @@ r"""A planned CoM/ZMP trajectory in both horizontal axes, evaluated in closed fo
 
 from __future__ import annotations
 
+import bisect
 import math
+import operator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -26,6 +28,7 @@ class UnitTransition:
     def __init__(self, window: float, omega: float) -> None:
         self.d = float(window)
         self.w = float(omega)
+        self._pieces: _PieceMap | None = None
         if self.d > 0.0:
             w, d = self.w, self.d
             ud, u1d, u2d, u3d = self._derivs(np.array(d))
@@ -119,6 +122,109 @@ class UnitTransition:
         after = 1.0 + np.exp(-w * np.maximum(s - self.d, 0.0)) * (self._f_end - 1.0)
         return np.where(s <= 0.0, 0.0, np.where(s >= self.d, after, inside))
 
+    @property
+    def pieces(self) -> _PieceMap:
+        """Constants of the per-piece evaluation (:class:`_PieceMap`), built on first use."""
+        if self._pieces is None:
+            self._pieces = _PieceMap(self)
+        return self._pieces
+
+
+class _PieceMap:
+    r"""Constants of the per-piece closed form of :meth:`Plan.evaluate`, for one unit.
+
+    With non-overlapping transitions, time splits into pieces at the breaks (every
+    :math:`\tau_k`, and every :math:`\tau_k + d` for the cubic). On a piece the ZMP is
+    :math:`V + J_w u(c)` (:math:`c` the time since the piece began, :math:`J_w` the jump
+    under way, 0 between transitions) and the LIP solution from the plan's state is
+
+    .. math::
+
+        x_u = V + J_w q_u(c) + \alpha E,\qquad x_s = V + J_w q_s(c) + \beta / E,\qquad
+        E = e^{\omega (t - t_0)},
+
+    :math:`q_{u,s} = u \pm u'/\omega + u''/\omega^2 \pm u'''/\omega^3`. :math:`\alpha` sums
+    the transitions still to come, :math:`\kappa e_k J_k` with
+    :math:`e_k = e^{-\omega(\tau_k - t_0)}`, and the running window's tail
+    :math:`(1 - q_u(d)) e^{-\omega d} e_k J_k`; :math:`\beta` the completed windows'
+    :math:`(F(d) - 1) e^{\omega d} h_k J_k` (``filtered``, :math:`h_k = 1/e_k`) and the running
+    one's :math:`-q_s(0) h_k J_k`; both also hold the state's share
+    (:math:`x_u - x_u^*`, :math:`x_s - S` at :math:`t_0`). So the four sources of every piece
+    (V, J_w, beta, alpha) are one constant matrix (:meth:`sums`) times the ZMP values and
+    :math:`h_k J_k`, :math:`e_k J_k` (a transition long past never cancels against one to
+    come in a running sum), and ``weights`` maps them to the coefficients of the features
+    :math:`(1, c, c^2, c^3, E, 1/E)` (step basis: :math:`(1, E, 1/E)`) of ZMP, CoM
+    :math:`(x_u + x_s)/2`, CoM velocity :math:`\omega (x_u - x_s)/2` and capture point.
+    """
+
+    def __init__(self, unit: UnitTransition) -> None:
+        w, d = unit.w, unit.d
+        self.d = d
+        self.growth = np.array([[w], [-w]])     # E and 1/E, or h_k and e_k, from t - t0
+        self.rates = np.array([w, -w])
+        self.clip = np.array(_EXP_CLIP)
+        self._sums: dict[int, np.ndarray] = {}
+        if d > 0.0:
+            u = [0.0, 0.0, 3.0 / d**2, -2.0 / d**3]      # ascending powers of c
+            u1 = [0.0, 6.0 / d**2, -6.0 / d**3, 0.0]
+            u2 = [6.0 / d**2, -12.0 / d**3, 0.0, 0.0]
+            u3 = [-12.0 / d**3, 0.0, 0.0, 0.0]
+            even = [a + b / w**2 for a, b in zip(u, u2)]           # (q_u + q_s) / 2
+            odd = [a / w + b / w**3 for a, b in zip(u1, u3)]       # (q_u - q_s) / 2
+            self.q_u = [a + b for a, b in zip(even, odd)]
+            self.q_s = [a - b for a, b in zip(even, odd)]
+            self.tail = (1.0 - unit._qm_d) * math.exp(-w * d)
+            self.settle = (unit._f_end - 1.0) * math.exp(w * d)
+            self.qs0 = unit._qp0
+            self.n_steps = 2
+            poly = [(u[f], even[f], w * odd[f], even[f] + odd[f]) for f in range(4)]
+        else:
+            self.q_u = self.q_s = [0.0]
+            self.tail = self.qs0 = 0.0
+            self.settle = -1.0
+            self.n_steps = 1
+            poly = [(0.0, 0.0, 0.0, 0.0)]
+        self.kappa = unit._kappa
+        self.offsets = np.array([0.0, d][:self.n_steps])
+        n = len(poly)
+        weights = np.zeros((n + 2, 4, 4))               # feature, output, source
+        for f, column in enumerate(poly):
+            weights[f, :, 1] = column
+        weights[0, [0, 1, 3], 0] = 1.0
+        weights[n, 1:, 3] = 0.5, 0.5 * w, 1.0
+        weights[n + 1, 1:3, 2] = 0.5, -0.5 * w
+        self.features = n + 2
+        # (axis, source) -> (feature, output, axis): the piece coefficients in one product.
+        self.weights = np.einsum('fos,ab->asfob', weights, np.eye(2)).reshape(8, -1)
+
+    def sums(self, n: int, start: int) -> np.ndarray:
+        """(3n + 3, 4P) matrix taking (V_0..V_n, h_k J_k, e_k J_k, beta_0, alpha_0) to the
+        sources (V, J_w, beta, alpha) of the P = n_steps n + 1 pieces, where beta and alpha
+        are those of piece ``start`` (the one of t0) plus the state's beta_0, alpha_0; so
+        only the breaks between a piece and ``start`` enter its sum. Built once per
+        (n, start), the last 64 kept."""
+        key = (n, start)
+        if key not in self._sums:
+            steps = self.n_steps
+            pieces = steps * n + 1
+            out = np.zeros((3 * n + 3, 4, pieces))
+            for p in range(pieces):
+                m, inside = divmod(p, steps)                  # transitions begun, window
+                inside = inside == 1
+                out[m, 0, p] = 1.0                            # V = V_m
+                if inside:
+                    out[m + 1, 1, p], out[m, 1, p] = 1.0, -1.0    # J_w = J_m
+                    out[n + 1 + m, 2, p] = -self.qs0
+                    out[2 * n + 1 + m, 3, p] = self.tail
+                out[n + 1:n + 1 + m, 2, p] = self.settle      # completed
+                out[2 * n + 1 + m + inside:3 * n + 1, 3, p] = self.kappa   # to come
+            out[:, 2:] -= out[:, 2:, start, None]
+            out[3 * n + 1, 2] = out[3 * n + 2, 3] = 1.0
+            if len(self._sums) >= 64:
+                self._sums.clear()
+            self._sums[key] = out.reshape(3 * n + 3, -1)
+        return self._sums[key]
+
 
 def zmp_polynomial(start: float, times: np.ndarray, targets: np.ndarray,
                    window: float) -> PiecewisePolynomial:
@@ -160,6 +266,10 @@ def _summed_transitions(start: float, times: np.ndarray, jumps: np.ndarray,
     return total
 
 
+_TABLE_EXPONENT = 600.0  # largest omega |tau_k - t0| for the per-piece tables (e^600 ~ 1e260)
+_EXP_CLIP = 700.0        # omega |t - t0| at which the growing exponential is capped
+
+
 @dataclass
 class Plan:
     """A plan from one measured state: ZMP, CoM and capture point on the horizon.
@@ -190,6 +300,7 @@ class Plan:
     unit: UnitTransition | None = None
     _traj: tuple[LipTrajectory, LipTrajectory] | None = field(default=None, repr=False)
     _cache: tuple[Any, dict] | None = field(default=None, repr=False)
+    _pieces: tuple | bool | None = field(default=None, repr=False, compare=False)
 
     def evaluate(self, t: ArrayLike) -> dict[str, np.ndarray]:
         """ZMP, CoM, CoM velocity and capture point at times ``t >= t0``, all at once.
@@ -248,6 +359,119 @@ class Plan:
     def _closed_form(self, t: np.ndarray, t0: float | None = None,
                      position: np.ndarray | None = None,
                      velocity: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """ZMP, CoM, CoM velocity and capture point at ``t`` from the plan's state, or from
+        ``(position, velocity)`` at ``t0``: per piece (:meth:`_piece_tables`) when the
+        transitions do not overlap, else :meth:`_closed_form_reference`.
+
+        Per sample: its piece, the local time c and its powers, E and 1/E, and one
+        contraction of these features with the piece's coefficients.
+        """
+        if t.ndim != 1:
+            if t.ndim == 0:
+                return {k: v[0] for k, v in
+                        self._closed_form(t[None], t0, position, velocity).items()}
+            return self._closed_form_reference(t, t0, position, velocity)
+        tables = self._pieces
+        if tables is None:
+            tables = self._pieces = self._piece_tables() or False
+        if tables is False:
+            return self._closed_form_reference(t, t0, position, velocity)
+        weights, breaks, starts, origin, pm = tables[:5]
+        if t0 is not None:
+            weights = self._piece_weights(tables, float(t0), np.asarray(position, float),
+                                          np.asarray(velocity, float))
+            if weights is None:
+                return self._closed_form_reference(t, t0, position, velocity)
+        x = t - origin
+        piece = breaks.searchsorted(t, 'right')
+        feats = np.empty((pm.features, len(t)))     # 1, (c, c^2, c^3,) E, 1/E
+        feats[0] = 1.0
+        if pm.features > 3:
+            c = np.subtract(t, starts[piece], feats[1])
+            np.multiply(c, c, feats[2])
+            np.multiply(feats[2], c, feats[3])
+        grow = feats[-2:]
+        np.multiply(pm.growth, x, grow)
+        np.minimum(grow, pm.clip, grow)   # beyond, the capture point has diverged anyway;
+        np.exp(grow, grow)                # zero coefficients must not meet inf
+        out = np.einsum('nfk,fn->nk', weights.take(piece, 0), feats).reshape(-1, 4, 2)
+        return {'zmp': out[:, 0], 'com': out[:, 1], 'com_velocity': out[:, 2],
+                'dcm': out[:, 3]}
+
+    def _piece_tables(self) -> tuple | None:
+        r"""Per-piece coefficients of ZMP, CoM, CoM velocity and capture point from the
+        plan's state (see :class:`_PieceMap`), with what :meth:`_piece_weights` needs for
+        other states; None when the transitions overlap or lie so far from ``t0`` that
+        :math:`e^{\pm\omega(\tau_k - t_0)}` would not be exact.
+        """
+        unit = self.unit
+        if unit.w != self.omega:
+            return None
+        d, w = unit.d, unit.w
+        times = self.transition_times.tolist()
+        t_ref = float(self.t0)
+        breaks: list[float] = []
+        end = -math.inf
+        for tk in times:
+            if tk < end:
+                return None
+            end = tk + d
+            breaks += (tk, end)
+        if times and w * max(t_ref - times[0], end - t_ref) > _TABLE_EXPONENT:
+            return None
+        pm = unit.pieces
+        if pm.n_steps == 1:
+            breaks = times
+        grow = [math.exp(w * (tk - t_ref)) for tk in times]        # h_k = 1 / e_k
+        values = self.zmp_values.tolist()
+        rows = []                                  # per axis: V_0..V_n, h_k J_k, e_k J_k
+        for v in zip(*values):
+            jumps = list(map(operator.sub, v[1:], v))
+            rows.append([*v, *map(operator.mul, grow, jumps), *map(operator.truediv, jumps, grow)])
+        starts = np.array(breaks[:1] + breaks if breaks else [t_ref])
+        tables = (None, starts[1:], starts, np.array(t_ref), pm, rows, values, times, t_ref)
+        return (self._piece_weights(tables, t_ref, self.position, self.velocity),) + tables[1:]
+
+    def _piece_weights(self, tables: tuple, t0: float, position: np.ndarray,
+                       velocity: np.ndarray) -> np.ndarray | None:
+        r"""Feature coefficients (piece, feature, output and axis) of the solution through
+        ``(position, velocity)`` at ``t0``: alpha and beta of t0's piece become
+        :math:`(x_u - V - J_w q_u(c))/E` and :math:`(x_s - V - J_w q_s(c)) E` there, the
+        other pieces' differ from them by the breaks in between (:meth:`_PieceMap.sums`).
+        None if ``t0`` lies too far from the plan's."""
+        pm, rows, values, times, t_ref = tables[4:]
+        w = self.omega
+        grow = w * (t0 - t_ref)
+        if abs(grow) > _TABLE_EXPONENT:
+            return None
+        grow = math.exp(grow)
+        begun = bisect.bisect_right(times, t0)
+        piece = pm.n_steps * begun
+        vx, vy = values[begun]
+        q_u = q_s = jx = jy = 0.0
+        if pm.n_steps == 2 and begun and t0 < times[begun - 1] + pm.d:   # inside a window
+            piece -= 1
+            c = t0 - times[begun - 1]
+            a, b = pm.q_u, pm.q_s
+            q_u = ((a[3] * c + a[2]) * c + a[1]) * c + a[0]
+            q_s = ((b[3] * c + b[2]) * c + b[1]) * c + b[0]
+            jx, jy = vx, vy
+            vx, vy = values[begun - 1]
+            jx, jy = jx - vx, jy - vy
+        (px, py), (ux, uy) = position.tolist(), (velocity / w).tolist()
+        terms = np.array((rows[0] + [(px - ux - vx - jx * q_s) * grow,
+                                     (px + ux - vx - jx * q_u) / grow],
+                          rows[1] + [(py - uy - vy - jy * q_s) * grow,
+                                     (py + uy - vy - jy * q_u) / grow]))
+        n_pieces = len(tables[2])
+        sources = (terms @ pm.sums(len(times), piece)).reshape(8, n_pieces)
+        return (sources.T @ pm.weights).reshape(n_pieces, pm.features, 8)
+
+    def _closed_form_reference(self, t: np.ndarray, t0: float | None = None,
+                               position: np.ndarray | None = None,
+                               velocity: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """The closed form as a superposition over all transitions, (N, K) at once: the
+        reference of the per-piece form and its fallback for overlapping transitions."""
         scalar = t.ndim == 0
         t = np.atleast_1d(t)
         w = self.omega
