@@ -148,22 +148,20 @@ class _PieceMap:
     :math:`e_k = e^{-\omega(\tau_k - t_0)}`, and the running window's tail
     :math:`(1 - q_u(d)) e^{-\omega d} e_k J_k`; :math:`\beta` the completed windows'
     :math:`(F(d) - 1) e^{\omega d} h_k J_k` (``filtered``, :math:`h_k = 1/e_k`) and the running
-    one's :math:`-q_s(0) h_k J_k`; both also hold the state's share
-    (:math:`x_u - x_u^*`, :math:`x_s - S` at :math:`t_0`). So the four sources of every piece
-    (V, J_w, beta, alpha) are one constant matrix (:meth:`sums`) times the ZMP values and
-    :math:`h_k J_k`, :math:`e_k J_k` (a transition long past never cancels against one to
-    come in a running sum), and ``weights`` maps them to the coefficients of the features
-    :math:`(1, c, c^2, c^3, E, 1/E)` (step basis: :math:`(1, E, 1/E)`) of ZMP, CoM
-    :math:`(x_u + x_s)/2`, CoM velocity :math:`\omega (x_u - x_s)/2` and capture point.
+    one's :math:`-q_s(0) h_k J_k`; both also hold the state's share, constant over the pieces.
+    So the four sources of every piece (V, J_w, beta, alpha) are the ZMP values,
+    :math:`h_k J_k`, :math:`e_k J_k` and the state's share times one constant matrix
+    (:meth:`sums`), and ``mix`` turns the features :math:`(1, c, c^2, c^3, E, 1/E)` (step
+    basis: :math:`(1, E, 1/E)`) of a sample into the factors of its piece's sources in ZMP,
+    CoM :math:`(x_u + x_s)/2`, CoM velocity :math:`\omega (x_u - x_s)/2` and capture point.
     """
 
     def __init__(self, unit: UnitTransition) -> None:
         w, d = unit.w, unit.d
         self.d = d
-        self.growth = np.array([[w], [-w]])     # E and 1/E, or h_k and e_k, from t - t0
-        self.rates = np.array([w, -w])
+        self.growth = np.array([[w], [-w]])             # E and 1/E from t - t0
         self.clip = np.array(_EXP_CLIP)
-        self._sums: dict[int, np.ndarray] = {}
+        self._sums: dict[tuple[int, int], np.ndarray] = {}
         if d > 0.0:
             u = [0.0, 0.0, 3.0 / d**2, -2.0 / d**3]      # ascending powers of c
             u1 = [0.0, 6.0 / d**2, -6.0 / d**3, 0.0]
@@ -176,41 +174,38 @@ class _PieceMap:
             self.tail = (1.0 - unit._qm_d) * math.exp(-w * d)
             self.settle = (unit._f_end - 1.0) * math.exp(w * d)
             self.qs0 = unit._qp0
-            self.n_steps = 2
+            self.n_steps = 2                             # breaks per transition
             poly = [(u[f], even[f], w * odd[f], even[f] + odd[f]) for f in range(4)]
         else:
             self.q_u = self.q_s = [0.0]
             self.tail = self.qs0 = 0.0
-            self.settle = -1.0
+            self.settle = -1.0                           # F(s) = 1 - e^{-w s}
             self.n_steps = 1
             poly = [(0.0, 0.0, 0.0, 0.0)]
         self.kappa = unit._kappa
-        self.offsets = np.array([0.0, d][:self.n_steps])
         n = len(poly)
-        weights = np.zeros((n + 2, 4, 4))               # feature, output, source
-        for f, column in enumerate(poly):
-            weights[f, :, 1] = column
-        weights[0, [0, 1, 3], 0] = 1.0
-        weights[n, 1:, 3] = 0.5, 0.5 * w, 1.0
-        weights[n + 1, 1:3, 2] = 0.5, -0.5 * w
+        mix = np.zeros((4, 4, n + 2))                    # output, source, feature
+        mix[:, 1, :n] = np.transpose(poly)               # J_w: u, (q_u + q_s)/2, ...
+        mix[[0, 1, 3], 0, 0] = 1.0                       # V
+        mix[1:, 3, n] = 0.5, 0.5 * w, 1.0                # alpha E
+        mix[1:3, 2, n + 1] = 0.5, -0.5 * w               # beta / E
         self.features = n + 2
-        # (axis, source) -> (feature, output, axis): the piece coefficients in one product.
-        self.weights = np.einsum('fos,ab->asfob', weights, np.eye(2)).reshape(8, -1)
+        self.mix = mix.reshape(16, -1)
 
     def sums(self, n: int, start: int) -> np.ndarray:
         """(3n + 3, 4P) matrix taking (V_0..V_n, h_k J_k, e_k J_k, beta_0, alpha_0) to the
-        sources (V, J_w, beta, alpha) of the P = n_steps n + 1 pieces, where beta and alpha
-        are those of piece ``start`` (the one of t0) plus the state's beta_0, alpha_0; so
-        only the breaks between a piece and ``start`` enter its sum. Built once per
-        (n, start), the last 64 kept."""
+        sources (V, J_w, beta, alpha) of the P = n_steps n + 1 pieces, beta and alpha being
+        those of piece ``start`` (t0's) plus the state's beta_0 and alpha_0: a piece's sum
+        holds only the breaks between it and ``start``. Built once per (n, start), the
+        last 64 kept."""
         key = (n, start)
-        if key not in self._sums:
+        out = self._sums.get(key)
+        if out is None:
             steps = self.n_steps
             pieces = steps * n + 1
             out = np.zeros((3 * n + 3, 4, pieces))
             for p in range(pieces):
                 m, inside = divmod(p, steps)                  # transitions begun, window
-                inside = inside == 1
                 out[m, 0, p] = 1.0                            # V = V_m
                 if inside:
                     out[m + 1, 1, p], out[m, 1, p] = 1.0, -1.0    # J_w = J_m
@@ -220,10 +215,11 @@ class _PieceMap:
                 out[2 * n + 1 + m + inside:3 * n + 1, 3, p] = self.kappa   # to come
             out[:, 2:] -= out[:, 2:, start, None]
             out[3 * n + 1, 2] = out[3 * n + 2, 3] = 1.0
+            out = out.reshape(3 * n + 3, -1)
             if len(self._sums) >= 64:
                 self._sums.clear()
-            self._sums[key] = out.reshape(3 * n + 3, -1)
-        return self._sums[key]
+            self._sums[key] = out
+        return out
 
 
 def zmp_polynomial(start: float, times: np.ndarray, targets: np.ndarray,
@@ -305,8 +301,8 @@ class Plan:
     def evaluate(self, t: ArrayLike) -> dict[str, np.ndarray]:
         """ZMP, CoM, CoM velocity and capture point at times ``t >= t0``, all at once.
 
-        Closed form from the transition structure (no piecewise-polynomial recursion);
-        identical to :meth:`zmp`, :meth:`com`, ... which use the general core.
+        Closed form from the transition structure (no piecewise-polynomial recursion),
+        equal to the general core (:meth:`_general`) to rounding.
 
         Returns:
             dict with keys ``zmp``, ``com``, ``com_velocity``, ``dcm``, each (N, 2).
@@ -359,12 +355,13 @@ class Plan:
     def _closed_form(self, t: np.ndarray, t0: float | None = None,
                      position: np.ndarray | None = None,
                      velocity: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        """ZMP, CoM, CoM velocity and capture point at ``t`` from the plan's state, or from
-        ``(position, velocity)`` at ``t0``: per piece (:meth:`_piece_tables`) when the
+        r"""ZMP, CoM, CoM velocity and capture point at ``t`` from the plan's state, or from
+        ``(position, velocity)`` at ``t0``: per piece (:class:`_PieceMap`) when the
         transitions do not overlap, else :meth:`_closed_form_reference`.
 
-        Per sample: its piece, the local time c and its powers, E and 1/E, and one
-        contraction of these features with the piece's coefficients.
+        Per sample: its piece (one search), the time c since the piece began and its powers,
+        :math:`E = e^{\omega (t - t_0)}` and 1/E; one product turns these features into the
+        factors of the piece's four sources in each output, one contraction applies them.
         """
         if t.ndim != 1:
             if t.ndim == 0:
@@ -376,15 +373,15 @@ class Plan:
             tables = self._pieces = self._piece_tables() or False
         if tables is False:
             return self._closed_form_reference(t, t0, position, velocity)
-        weights, breaks, starts, origin, pm = tables[:5]
+        sources, breaks, starts, origin, pm = tables[:5]
         if t0 is not None:
-            weights = self._piece_weights(tables, float(t0), np.asarray(position, float),
+            sources = self._piece_sources(tables, float(t0), np.asarray(position, float),
                                           np.asarray(velocity, float))
-            if weights is None:
+            if sources is None:
                 return self._closed_form_reference(t, t0, position, velocity)
         x = t - origin
         piece = breaks.searchsorted(t, 'right')
-        feats = np.empty((pm.features, len(t)))     # 1, (c, c^2, c^3,) E, 1/E
+        feats = np.empty((pm.features, len(t)))      # 1, (c, c^2, c^3,) E, 1/E
         feats[0] = 1.0
         if pm.features > 3:
             c = np.subtract(t, starts[piece], feats[1])
@@ -394,15 +391,20 @@ class Plan:
         np.multiply(pm.growth, x, grow)
         np.minimum(grow, pm.clip, grow)   # beyond, the capture point has diverged anyway;
         np.exp(grow, grow)                # zero coefficients must not meet inf
-        out = np.einsum('nfk,fn->nk', weights.take(piece, 0), feats).reshape(-1, 4, 2)
+        mix = np.dot(pm.mix, feats).reshape(4, 4, -1)   # output, source, sample
+        out = np.einsum('osn,asn->noa', mix, sources.take(piece, 2))
         return {'zmp': out[:, 0], 'com': out[:, 1], 'com_velocity': out[:, 2],
                 'dcm': out[:, 3]}
 
     def _piece_tables(self) -> tuple | None:
-        r"""Per-piece coefficients of ZMP, CoM, CoM velocity and capture point from the
-        plan's state (see :class:`_PieceMap`), with what :meth:`_piece_weights` needs for
-        other states; None when the transitions overlap or lie so far from ``t0`` that
+        r"""The per-piece tables, built once per plan: (sources from the plan's state, the
+        breaks, the piece starts, t0 as a 0-d array, the :class:`_PieceMap`, then what
+        :meth:`_piece_sources` needs for other states). None when the transitions overlap
+        (:meth:`_closed_form_reference` then) or lie so far from ``t0`` that
         :math:`e^{\pm\omega(\tau_k - t_0)}` would not be exact.
+
+        Per axis the inputs of :meth:`_PieceMap.sums` are the ZMP values and the jumps times
+        :math:`h_k = e^{\omega(\tau_k - t_0)}` and :math:`e_k = 1/h_k`, computed on floats.
         """
         unit = self.unit
         if unit.w != self.omega:
@@ -423,23 +425,23 @@ class Plan:
         if pm.n_steps == 1:
             breaks = times
         grow = [math.exp(w * (tk - t_ref)) for tk in times]        # h_k = 1 / e_k
-        values = self.zmp_values.tolist()
-        rows = []                                  # per axis: V_0..V_n, h_k J_k, e_k J_k
-        for v in zip(*values):
+        rows = self.zmp_values.T.tolist()          # per axis: V_0..V_n, h_k J_k, e_k J_k
+        for v in rows:
             jumps = list(map(operator.sub, v[1:], v))
-            rows.append([*v, *map(operator.mul, grow, jumps), *map(operator.truediv, jumps, grow)])
+            v += map(operator.mul, grow, jumps)
+            v += map(operator.truediv, jumps, grow)
         starts = np.array(breaks[:1] + breaks if breaks else [t_ref])
-        tables = (None, starts[1:], starts, np.array(t_ref), pm, rows, values, times, t_ref)
-        return (self._piece_weights(tables, t_ref, self.position, self.velocity),) + tables[1:]
+        tables = (None, starts[1:], starts, np.array(t_ref), pm, rows, times, t_ref)
+        return (self._piece_sources(tables, t_ref, self.position, self.velocity),) + tables[1:]
 
-    def _piece_weights(self, tables: tuple, t0: float, position: np.ndarray,
+    def _piece_sources(self, tables: tuple, t0: float, position: np.ndarray,
                        velocity: np.ndarray) -> np.ndarray | None:
-        r"""Feature coefficients (piece, feature, output and axis) of the solution through
-        ``(position, velocity)`` at ``t0``: alpha and beta of t0's piece become
-        :math:`(x_u - V - J_w q_u(c))/E` and :math:`(x_s - V - J_w q_s(c)) E` there, the
-        other pieces' differ from them by the breaks in between (:meth:`_PieceMap.sums`).
-        None if ``t0`` lies too far from the plan's."""
-        pm, rows, values, times, t_ref = tables[4:]
+        r"""Sources (axis, V/J_w/beta/alpha, piece) of the solution through
+        ``(position, velocity)`` at ``t0``: alpha and beta of t0's piece are
+        :math:`(x_u - V - J_w q_u(c))/E` and :math:`(x_s - V - J_w q_s(c)) E` there, as the
+        state requires, and the other pieces' differ from them by the breaks in between
+        (:meth:`_PieceMap.sums`). None if ``t0`` lies too far from the plan's."""
+        pm, (row_x, row_y), times, t_ref = tables[4:]
         w = self.omega
         grow = w * (t0 - t_ref)
         if abs(grow) > _TABLE_EXPONENT:
@@ -447,7 +449,7 @@ class Plan:
         grow = math.exp(grow)
         begun = bisect.bisect_right(times, t0)
         piece = pm.n_steps * begun
-        vx, vy = values[begun]
+        vx, vy = row_x[begun], row_y[begun]
         q_u = q_s = jx = jy = 0.0
         if pm.n_steps == 2 and begun and t0 < times[begun - 1] + pm.d:   # inside a window
             piece -= 1
@@ -456,16 +458,17 @@ class Plan:
             q_u = ((a[3] * c + a[2]) * c + a[1]) * c + a[0]
             q_s = ((b[3] * c + b[2]) * c + b[1]) * c + b[0]
             jx, jy = vx, vy
-            vx, vy = values[begun - 1]
+            vx, vy = row_x[begun - 1], row_y[begun - 1]
             jx, jy = jx - vx, jy - vy
-        (px, py), (ux, uy) = position.tolist(), (velocity / w).tolist()
-        terms = np.array((rows[0] + [(px - ux - vx - jx * q_s) * grow,
-                                     (px + ux - vx - jx * q_u) / grow],
-                          rows[1] + [(py - uy - vy - jy * q_s) * grow,
-                                     (py + uy - vy - jy * q_u) / grow]))
+        (px, py), (ux, uy) = position.tolist(), velocity.tolist()
+        ux /= w
+        uy /= w
+        terms = np.array((row_x + [(px - ux - vx - jx * q_s) * grow,
+                                   (px + ux - vx - jx * q_u) / grow],
+                          row_y + [(py - uy - vy - jy * q_s) * grow,
+                                   (py + uy - vy - jy * q_u) / grow]))
         n_pieces = len(tables[2])
-        sources = (terms @ pm.sums(len(times), piece)).reshape(8, n_pieces)
-        return (sources.T @ pm.weights).reshape(n_pieces, pm.features, 8)
+        return np.dot(terms, pm.sums(len(times), piece)).reshape(2, 4, n_pieces)
 
     def _closed_form_reference(self, t: np.ndarray, t0: float | None = None,
                                position: np.ndarray | None = None,
