@@ -159,7 +159,7 @@ class _PieceMap:
     def __init__(self, unit: UnitTransition) -> None:
         w, d = unit.w, unit.d
         self.d = d
-        self.growth = np.array([[w], [-w]])             # E and 1/E from t - t0
+        self.growth = np.array([[0.0], [w], [-w]])      # 1, E and 1/E from t - t0
         self.clip = np.array(_EXP_CLIP)
         self._sums: dict[tuple[int, int], np.ndarray] = {}
         if d > 0.0:
@@ -185,10 +185,10 @@ class _PieceMap:
         self.kappa = unit._kappa
         n = len(poly)
         mix = np.zeros((4, 4, n + 2))                    # output, source, feature
-        mix[:, 1, :n] = np.transpose(poly)               # J_w: u, (q_u + q_s)/2, ...
+        mix[:, 1, [0, *range(3, n + 2)]] = np.transpose(poly)   # J_w: u, (q_u + q_s)/2, ..
         mix[[0, 1, 3], 0, 0] = 1.0                       # V
-        mix[1:, 3, n] = 0.5, 0.5 * w, 1.0                # alpha E
-        mix[1:3, 2, n + 1] = 0.5, -0.5 * w               # beta / E
+        mix[1:, 3, 1] = 0.5, 0.5 * w, 1.0                # alpha E
+        mix[1:3, 2, 2] = 0.5, -0.5 * w                   # beta / E
         self.features = n + 2
         self.mix = mix.reshape(16, -1)
 
@@ -379,18 +379,16 @@ class Plan:
                                           np.asarray(velocity, float))
             if sources is None:
                 return self._closed_form_reference(t, t0, position, velocity)
-        x = t - origin
         piece = breaks.searchsorted(t, 'right')
-        feats = np.empty((pm.features, len(t)))      # 1, (c, c^2, c^3,) E, 1/E
-        feats[0] = 1.0
-        if pm.features > 3:
-            c = np.subtract(t, starts[piece], feats[1])
-            np.multiply(c, c, feats[2])
-            np.multiply(feats[2], c, feats[3])
-        grow = feats[-2:]
-        np.multiply(pm.growth, x, grow)
+        feats = np.empty((pm.features, len(t)))      # 1, E, 1/E (, c, c^2, c^3)
+        grow = feats[:3]
+        np.multiply(pm.growth, t - origin, grow)
         np.minimum(grow, pm.clip, grow)   # beyond, the capture point has diverged anyway;
         np.exp(grow, grow)                # zero coefficients must not meet inf
+        if pm.features > 3:
+            c = np.subtract(t, starts[piece], feats[3])
+            np.multiply(c, c, feats[4])
+            np.multiply(feats[4], c, feats[5])
         mix = np.dot(pm.mix, feats).reshape(4, 4, -1)   # output, source, sample
         out = np.einsum('osn,asn->noa', mix, sources.take(piece, 2))
         return {'zmp': out[:, 0], 'com': out[:, 1], 'com_velocity': out[:, 2],
@@ -398,8 +396,9 @@ class Plan:
 
     def _piece_tables(self) -> tuple | None:
         r"""The per-piece tables, built once per plan: (sources from the plan's state, the
-        breaks, the piece starts, t0 as a 0-d array, the :class:`_PieceMap`, then what
-        :meth:`_piece_sources` needs for other states). None when the transitions overlap
+        breaks, the piece starts (None for the step), t0 as a 0-d array, the
+        :class:`_PieceMap`, then what :meth:`_piece_sources` needs for other states: the
+        rows below, the transition times and t0 as floats). None when the transitions overlap
         (:meth:`_closed_form_reference` then) or lie so far from ``t0`` that
         :math:`e^{\pm\omega(\tau_k - t_0)}` would not be exact.
 
@@ -422,16 +421,19 @@ class Plan:
         if times and w * max(t_ref - times[0], end - t_ref) > _TABLE_EXPONENT:
             return None
         pm = unit.pieces
-        if pm.n_steps == 1:
-            breaks = times
         grow = [math.exp(w * (tk - t_ref)) for tk in times]        # h_k = 1 / e_k
         rows = self.zmp_values.T.tolist()          # per axis: V_0..V_n, h_k J_k, e_k J_k
         for v in rows:
             jumps = list(map(operator.sub, v[1:], v))
             v += map(operator.mul, grow, jumps)
             v += map(operator.truediv, jumps, grow)
-        starts = np.array(breaks[:1] + breaks if breaks else [t_ref])
-        tables = (None, starts[1:], starts, np.array(t_ref), pm, rows, times, t_ref)
+        if pm.n_steps == 1:                        # the step: no local time needed
+            starts = None
+            breaks = np.asarray(self.transition_times, dtype=float)
+        else:
+            starts = np.array(breaks[:1] + breaks if breaks else [t_ref])
+            breaks = starts[1:]
+        tables = (None, breaks, starts, np.array(t_ref), pm, rows, times, t_ref)
         return (self._piece_sources(tables, t_ref, self.position, self.velocity),) + tables[1:]
 
     def _piece_sources(self, tables: tuple, t0: float, position: np.ndarray,
@@ -467,8 +469,7 @@ class Plan:
                                    (px + ux - vx - jx * q_u) / grow],
                           row_y + [(py - uy - vy - jy * q_s) * grow,
                                    (py + uy - vy - jy * q_u) / grow]))
-        n_pieces = len(tables[2])
-        return np.dot(terms, pm.sums(len(times), piece)).reshape(2, 4, n_pieces)
+        return np.dot(terms, pm.sums(len(times), piece)).reshape(2, 4, -1)
 
     def _closed_form_reference(self, t: np.ndarray, t0: float | None = None,
                                position: np.ndarray | None = None,
