@@ -509,17 +509,15 @@ def sample_plan(plan: Any, sample_period: float) -> ReferenceArrays:
     count = min(len(plan.sample_times(sample_period)), MAX_POSES)
     offsets_ns = np.rint(np.arange(count) * (sample_period * _NS)).astype(np.int64)
     times = plan.t0 + offsets_ns / _NS
-    steps = plan.footsteps
-    foot_times = np.array([s.touchdown_time for s in steps], dtype=float)
+    foot_xy, foot_yaw, foot_times = plan.footstep_arrays()
     return ReferenceArrays(
         offsets_ns=offsets_ns,
         zmp=np.asarray(plan.zmp(times), dtype=float).reshape(-1, 2),
         com=np.asarray(plan.com(times), dtype=float).reshape(-1, 2),
         dcm=np.asarray(plan.dcm(times), dtype=float).reshape(-1, 2),
-        foot_offsets_ns=np.rint((foot_times - plan.t0) * _NS).astype(np.int64)
-        if len(steps) else np.zeros(0, dtype=np.int64),
-        foot_xy=np.array([s.position for s in steps], dtype=float).reshape(-1, 2),
-        foot_yaw=np.array([s.yaw for s in steps], dtype=float),
+        foot_offsets_ns=np.rint((foot_times - plan.t0) * _NS).astype(np.int64),
+        foot_xy=foot_xy,
+        foot_yaw=foot_yaw,
     )
 
 

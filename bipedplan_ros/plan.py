@@ -7,8 +7,8 @@ from __future__ import annotations
 import bisect
 import math
 import operator
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import InitVar, dataclass, field
+from typing import Any, Callable
 
 import numpy as np
 
@@ -283,8 +283,6 @@ class Plan:
     footsteps: list[Footstep]       # footholds still to touch down, in order
     stance: list[Footstep]          # feet on the ground at t0
     capturable: bool                # boundedness (4) holds within the limits
-    margin: float                   # [m] spare capture-point capacity (< 0: shortfall)
-    message: str
     step_lengths: np.ndarray        # [m] planned foothold increments (n, 2), step frames
     horizon_end: float              # [s] time after which the ZMP is constant
     solve_time: float = 0.0         # [s] CPU time of the replan
@@ -297,6 +295,35 @@ class Plan:
     _traj: tuple[LipTrajectory, LipTrajectory] | None = field(default=None, repr=False)
     _cache: tuple[Any, dict] | None = field(default=None, repr=False)
     _pieces: tuple | bool | None = field(default=None, repr=False, compare=False)
+    # What a person reads (diagnostics, the replan service) is made on first use:
+    # ``summary() -> (margin, message)`` when they are not given.
+    summary: Callable[[], tuple[float, str]] | None = field(default=None, repr=False,
+                                                            compare=False)
+    _feet: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(default=None, repr=False,
+                                                                     compare=False)
+    margin: InitVar[float | None] = None   # [m] spare capture-point capacity (< 0: shortfall)
+    message: InitVar[str | None] = None    # the step lengths, or why not capturable
+
+    def __post_init__(self, margin: float | None, message: str | None) -> None:
+        self._margin_value = margin
+        self._message_value = message
+
+    def _summarise(self) -> None:
+        margin, message = self.summary() if self.summary is not None else (math.nan, '')
+        if self._margin_value is None:
+            self._margin_value = margin
+        if self._message_value is None:
+            self._message_value = message
+
+    def footstep_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The footholds still to touch down as arrays: positions (K, 2) [m], yaws (K,)
+        [rad], touchdown times (K,) [s]."""
+        if self._feet is None:
+            steps = self.footsteps
+            self._feet = (np.array([s.position for s in steps], dtype=float).reshape(-1, 2),
+                          np.array([s.yaw for s in steps], dtype=float),
+                          np.array([s.touchdown_time for s in steps], dtype=float))
+        return self._feet
 
     def evaluate(self, t: ArrayLike) -> dict[str, np.ndarray]:
         """ZMP, CoM, CoM velocity and capture point at times ``t >= t0``, all at once.
@@ -565,3 +592,22 @@ class Plan:
     def dcm(self, t: ArrayLike) -> np.ndarray:
         """Desired capture point x_u = x_c + v_c/omega at times ``t >= t0`` [m], (N, 2)."""
         return self.evaluate(t)['dcm']
+
+
+def _plan_margin(self: Plan) -> float:
+    if self._margin_value is None:
+        self._summarise()
+    return self._margin_value
+
+
+def _plan_message(self: Plan) -> str:
+    if self._message_value is None:
+        self._summarise()
+    return self._message_value
+
+
+# (Properties set after the dataclass is made, so that ``margin=`` and ``message=`` stay
+# constructor keywords.)
+Plan.margin = property(_plan_margin, doc='[m] spare capture-point capacity (< 0: shortfall)')
+Plan.message = property(_plan_message, doc='The step lengths, or why the plan is not '
+                                           'capturable.')

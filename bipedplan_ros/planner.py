@@ -97,6 +97,16 @@ class _Horizon:
         return base, maps
 
     @functools.cached_property
+    def feet_meta(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Yaws and touchdown times of the free footholds then the tail, the tail's
+        positions (what :meth:`Plan.footstep_arrays` needs besides the solution)."""
+        free = [self.entries[i].foot for i in self.free_idx]
+        steps = free + self.tail
+        return (np.array([s.yaw for s in steps], dtype=float),
+                np.array([s.touchdown_time for s in steps], dtype=float),
+                np.array([s.position for s in self.tail], dtype=float).reshape(-1, 2))
+
+    @functools.cached_property
     def time_list(self) -> list[float]:
         return self.times.tolist()
 
@@ -641,7 +651,7 @@ class Planner:
         if hz.prep_free:
             entries[0].foot = entries[0].foot.moved(position=targets[1])
         return self._make_plan(t, pos, vel, entries, free_idx, sol, e_mat, beta, qp.lb, qp.ub,
-                               targets, hz.times, swings, hz.tail)
+                               targets, hz.times, swings, hz.tail, footholds, hz.feet_meta)
 
     def _swing_terms(self, t, entries, base, bmat, free_pos, z_map, last_fixed, nv):
         """Swing-leg terms of the equivalent ZMP (23) for the swings not yet landed.
@@ -808,7 +818,7 @@ class Planner:
         return self._double_support(self._feet[LEFT], self._feet[RIGHT])
 
     def _make_plan(self, t, pos, vel, entries, free_idx, sol, e_mat, beta, lb, ub, targets,
-                   times, swings=(), tail=()) -> Plan:
+                   times, swings=(), tail=(), footholds=None, feet_meta=None) -> Plan:
         p = self._params
         window = self._window
         n_free = len(free_idx)
@@ -821,19 +831,31 @@ class Planner:
             swing_side = entries[first_free].foot.side
             stance = [f for f in stance if f.side != swing_side]
         feasible = sol.feasible
-        margin = _margin(e_mat, lb, ub, beta, feasible, sol.residual)
-        if feasible:
-            msg = ('step lengths ' + ', '.join(f'({x:+.3f}, {y:+.3f})'
-                                               for x, y in lengths.tolist())
-                   if n_free else ('standing' if not self._walk else 'final transition'))
-        else:
-            msg = (f'not capturable: capture point {np.linalg.norm(sol.residual):.4f} m '
-                   f'beyond what the step limits can absorb')
+        walking = bool(self._walk)
+
+        def summary() -> tuple[float, str]:
+            # (Made when first read: diagnostics and the replan service, not every state.)
+            margin = _margin(e_mat, lb, ub, beta, feasible, sol.residual)
+            if feasible:
+                msg = ('step lengths ' + ', '.join(f'({x:+.3f}, {y:+.3f})'
+                                                   for x, y in lengths.tolist())
+                       if n_free else ('final transition' if walking else 'standing'))
+            else:
+                msg = (f'not capturable: capture point {np.linalg.norm(sol.residual):.4f} m '
+                       f'beyond what the step limits can absorb')
+            return margin, msg
+
+        feet = None
+        if feet_meta is not None:
+            yaws, touchdowns, tail_xy = feet_meta
+            feet = (np.concatenate([footholds, tail_xy]) if len(tail_xy) else footholds,
+                    yaws, touchdowns)
         horizon_end = (times[-1] + window) if times.size else t
         plan = Plan(t0=t, omega=p.omega, position=pos, velocity=vel, zmp_x=None, zmp_y=None,
-                    footsteps=footsteps, stance=stance, capturable=feasible, margin=margin,
-                    message=msg, step_lengths=lengths, horizon_end=float(horizon_end),
-                    transition_times=times, zmp_values=targets, unit=self._unit())
+                    footsteps=footsteps, stance=stance, capturable=feasible,
+                    step_lengths=lengths, horizon_end=float(horizon_end),
+                    transition_times=times, zmp_values=targets, unit=self._unit(),
+                    summary=summary, _feet=feet)
         if swings:
             # All swing terms on their (disjoint) swing intervals, as one polynomial per axis.
             breaks, cx, cy = [], [], []

@@ -118,3 +118,29 @@ def test_state_check_fast_path_equals_the_careful_one():
         _check_input(0.0, [0.0, 0.0], [0.0, 2e3])
     with pytest.raises(InvalidInput):
         _check_input(math.inf, [0.0, 0.0], [0.0, 0.0])
+
+
+def test_plan_summary_and_footstep_arrays_are_what_the_plan_says():
+    """Margin and message are made on first read; the footstep arrays list the footsteps."""
+    import dataclasses
+
+    planner = Planner()
+    planner.replan(0.0, [0.0, 0.0], [0.0, 0.0])
+    planner.set_goal(3.0, 0.0, 0.0)
+    plan = planner.replan(0.0, [0.0, 0.0], [0.0, 0.0])
+    for k in range(60):
+        t = plan.t0 + 0.01
+        x, v = plan.propagate(plan.t0, plan.position, plan.velocity, t)
+        plan = planner.replan(t, x, v + [0.002 * (-1) ** k, 0.0])   # a little noise
+    assert plan.message.startswith('step lengths (')
+    assert plan.message.count('(') == len(plan.step_lengths)
+    assert 0.0 < plan.margin < 10.0
+    xy, yaw, times = plan.footstep_arrays()
+    assert xy.shape == (len(plan.footsteps), 2) and len(plan.footsteps) > 6
+    np.testing.assert_array_equal(xy, [s.position for s in plan.footsteps])
+    np.testing.assert_array_equal(yaw, [s.yaw for s in plan.footsteps])
+    np.testing.assert_array_equal(times, [s.touchdown_time for s in plan.footsteps])
+    # A copy keeps the numbers; given ones are kept as given.
+    copy = dataclasses.replace(plan, capturable=False, message='capture point out')
+    assert copy.message == 'capture point out' and copy.margin == plan.margin
+    assert dataclasses.replace(plan, margin=-1.0).margin == -1.0
