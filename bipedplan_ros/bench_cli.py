@@ -306,16 +306,12 @@ def push_bounds(phase: float) -> dict[str, float]:
 
 def bisect(recovers: Callable[[float], bool], high: float, iterations: int) -> float:
     """Largest impulse in [0, high·2^k] that ``recovers`` (monotone), to high/2^iterations."""
+    from .planner import bisect_boundary
+
     low = 0.0
     while recovers(high) and high < 20.0:
         low, high = high, 2.0 * high
-    for _ in range(iterations):
-        mid = 0.5 * (low + high)
-        if recovers(mid):
-            low = mid
-        else:
-            high = mid
-    return low
+    return bisect_boundary(recovers, low, high, iterations)
 
 
 def bipedplan_push_trials(phase: float, dt: float, settle: float) -> Callable[[float], bool]:
@@ -364,18 +360,13 @@ def scan_then_bisect(recovers: Callable[[float], bool], high: float, points: int
     For controllers whose recovery need not be monotone in the impulse (an integrator
     winding up may settle by luck above a failure), the smallest failure counts.
     """
+    from .planner import bisect_boundary
+
     previous = 0.0
     for k in range(1, points + 1):
         dv = high * k / points
         if not recovers(dv):
-            low, top = previous, dv
-            for _ in range(iterations):
-                mid = 0.5 * (low + top)
-                if recovers(mid):
-                    low = mid
-                else:
-                    top = mid
-            return low
+            return bisect_boundary(recovers, previous, dv, iterations)
         previous = dv
     return high
 

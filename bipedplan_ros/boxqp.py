@@ -15,6 +15,10 @@ solved exactly: primal-dual active-set steps warm-started from the previous repl
 and, should they not settle, Nocedal & Wright's primal active set from an LP vertex. If they
 do not, the equality is relaxed by a stiff penalty and the box problem solved by a primal
 active set: the minimiser is the plan whose capture point comes closest to bounded.
+
+:class:`ParametricBoxQP` holds one horizon's problem between touchdowns, where only the
+weights of the equality change, and re-solves it from the held limits of the previous
+solution with a 2x2 system (verified against the KKT conditions; else the above).
 """
 
 from __future__ import annotations

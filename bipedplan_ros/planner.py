@@ -16,6 +16,11 @@ QP solved exactly (:mod:`.boxqp`). When no footholds within the limits can, the 
 touchdown is moved earlier, within ``[min_step_duration, step_duration]``: eq. (13)
 generalised, solved exactly on the 2-D set of reachable capture points. What is left is
 reported as "not capturable" with the plan whose capture point comes closest.
+
+Between touchdowns only the weights of (4) move with time, so the QP of a horizon is built
+once (:meth:`Planner._horizon`) and re-solved parametrically
+(:class:`~bipedplan_ros.boxqp.ParametricBoxQP`); the little arithmetic of a replan is done
+on floats, where numpy's per-call cost would dominate.
 """
 
 from __future__ import annotations
@@ -777,13 +782,7 @@ class Planner:
             return 0.0
         if not works(s_min):
             return room                     # not capturable: the earliest touchdown helps most
-        bad, good = 1.0, s_min
-        for _ in range(TIMING_BISECTIONS):
-            mid = 0.5 * (bad + good)
-            if works(mid):
-                good = mid
-            else:
-                bad = mid
+        good = bisect_boundary(works, s_min, 1.0, TIMING_BISECTIONS)
         # Keep the slack the exact interval keeps: a plan on the very edge of the limits
         # is a degenerate QP.
         inner = good * (1.0 - 1e-6)
@@ -877,6 +876,19 @@ class Planner:
             eq_y = zy + PiecewisePolynomial(breaks, cy)
             plan.equivalent_zmp_x, plan.equivalent_zmp_y = eq_x, eq_y
         return plan
+
+
+def bisect_boundary(holds: Any, good: float, bad: float, iterations: int) -> float:
+    """The end of the interval where ``holds`` is true, between ``good`` (where it holds)
+    and ``bad`` (where it does not), to ``|bad - good| / 2^iterations``; returns a point
+    where it holds."""
+    for _ in range(iterations):
+        mid = 0.5 * (good + bad)
+        if holds(mid):
+            good = mid
+        else:
+            bad = mid
+    return good
 
 
 def _boundedness_weights(unit: UnitTransition, t: float, times: list[float]) -> np.ndarray:
