@@ -144,3 +144,15 @@ def test_plan_summary_and_footstep_arrays_are_what_the_plan_says():
     copy = dataclasses.replace(plan, capturable=False, message='capture point out')
     assert copy.message == 'capture point out' and copy.margin == plan.margin
     assert dataclasses.replace(plan, margin=-1.0).margin == -1.0
+
+
+def test_bisection_finds_the_boundary_from_either_side():
+    from bipedplan_ros.bench_cli import bisect, scan_then_bisect
+    from bipedplan_ros.planner import bisect_boundary
+
+    assert bisect_boundary(lambda s: s <= 0.3, 0.0, 1.0, 40) == pytest.approx(0.3, abs=1e-9)
+    # Largest feasible scale below 1 (the touchdown time): good end at the small side.
+    assert bisect_boundary(lambda s: s <= 0.6, 0.2, 1.0, 40) == pytest.approx(0.6, abs=1e-9)
+    assert bisect_boundary(lambda s: s >= 0.7, 1.0, 0.2, 40) == pytest.approx(0.7, abs=1e-9)
+    assert bisect(lambda dv: dv < 1.234, 0.5, 30) == pytest.approx(1.234, abs=1e-6)
+    assert scan_then_bisect(lambda dv: dv < 0.8, 2.0, 10, 30) == pytest.approx(0.8, abs=1e-6)
