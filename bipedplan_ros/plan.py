@@ -292,13 +292,18 @@ class Plan:
     transition_times: np.ndarray | None = None  # [s] start of every ZMP transition (K,)
     zmp_values: np.ndarray | None = None        # [m] ZMP before and after each (K+1, 2)
     unit: UnitTransition | None = None
-    _traj: tuple[LipTrajectory, LipTrajectory] | None = field(default=None, repr=False)
-    _cache: tuple[Any, dict] | None = field(default=None, repr=False)
-    _pieces: tuple | bool | None = field(default=None, repr=False, compare=False)
+    # Caches of what the fields above give (not copied by dataclasses.replace).
+    _traj: tuple[LipTrajectory, LipTrajectory] | None = field(default=None, repr=False,
+                                                              init=False, compare=False)
+    _cache: tuple[Any, dict] | None = field(default=None, repr=False, init=False,
+                                            compare=False)
+    _pieces: tuple | bool | None = field(default=None, repr=False, init=False, compare=False)
     # What a person reads (diagnostics, the replan service) is made on first use:
-    # ``summary() -> (margin, message)`` when they are not given.
-    summary: Callable[[], tuple[float, str]] | None = field(default=None, repr=False,
-                                                            compare=False)
+    # ``_summary() -> (margin, message)`` when they are not given; ``_feet``, the
+    # footstep arrays, when the planner has them (a copy with other footsteps must pass
+    # ``_feet=None``).
+    _summary: Callable[[], tuple[float, str]] | None = field(default=None, repr=False,
+                                                             compare=False)
     _feet: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(default=None, repr=False,
                                                                      compare=False)
     margin: InitVar[float | None] = None   # [m] spare capture-point capacity (< 0: shortfall)
@@ -309,7 +314,7 @@ class Plan:
         self._message_value = message
 
     def _summarise(self) -> None:
-        margin, message = self.summary() if self.summary is not None else (math.nan, '')
+        margin, message = self._summary() if self._summary is not None else (math.nan, '')
         if self._margin_value is None:
             self._margin_value = margin
         if self._message_value is None:

@@ -854,7 +854,7 @@ class Planner:
                     footsteps=footsteps, stance=stance, capturable=feasible,
                     step_lengths=lengths, horizon_end=float(horizon_end),
                     transition_times=times, zmp_values=targets, unit=self._unit(),
-                    summary=summary, _feet=feet)
+                    _summary=summary, _feet=feet)
         if swings:
             # All swing terms on their (disjoint) swing intervals, as one polynomial per axis.
             breaks, cx, cy = [], [], []
