@@ -414,13 +414,13 @@ class Plan:
         piece = breaks.searchsorted(t, 'right')
         feats = np.empty((pm.features, len(t)))      # 1, E, 1/E (, c, c^2, c^3)
         grow = feats[:3]
-        np.multiply(pm.growth, t - origin, grow)
-        np.minimum(grow, pm.clip, grow)   # beyond, the capture point has diverged anyway;
-        np.exp(grow, grow)                # zero coefficients must not meet inf
+        np.multiply(pm.growth, t - origin, out=grow)
+        np.minimum(grow, pm.clip, out=grow)  # beyond, the capture point has diverged anyway;
+        np.exp(grow, out=grow)                # zero coefficients must not meet inf
         if pm.features > 3:
-            c = np.subtract(t, starts[piece], feats[3])
-            np.multiply(c, c, feats[4])
-            np.multiply(feats[4], c, feats[5])
+            c = np.subtract(t, starts[piece], out=feats[3])
+            np.multiply(c, c, out=feats[4])
+            np.multiply(feats[4], c, out=feats[5])
         mix = np.dot(pm.mix, feats).reshape(4, 4, -1)   # output, source, sample
         out = np.einsum('osn,asn->noa', mix, sources.take(piece, 2))
         return {'zmp': out[:, 0], 'com': out[:, 1], 'com_velocity': out[:, 2],

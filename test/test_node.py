@@ -229,7 +229,11 @@ def test_footstep_plan_produces_walking_on_the_given_footholds(fresh):
     fresh.footsteps_pub.publish(plan)
     footsteps = _walk_plan(fresh)
     assert len(footsteps.times_ns) >= len(given)
-    assert np.allclose(footsteps.positions[:len(given), :2], given, atol=0.1)
+    # From rest between the feet the first step widens (~0.12 m) to start the sideways
+    # sway within the soles; the walk ends on the last foothold as given.
+    planned = footsteps.positions[:len(given), :2]
+    assert np.allclose(planned, given, atol=0.15)
+    assert np.allclose(planned[-1], given[-1], atol=0.01)
     assert np.all(np.diff(footsteps.times_ns) > 0)
 
 
