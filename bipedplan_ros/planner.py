@@ -518,9 +518,12 @@ class Planner:
         prep_free = bool(entries) and entries[0].prep and entries[0].time >= t
         key = (p, n_fixed, prep_free, len(entries),
                tuple([(e.serial, e.time) for e in entries[:n_fixed + p.horizon_steps]]))
-        if self._horizon_cache is not None and self._horizon_cache.key == key:
-            return self._horizon_cache
+        old = self._horizon_cache
+        if old is not None and old.key == key:
+            return old
         hz = self._build_horizon(t, key, prep_free) if entries else None
+        if hz is not None and old is not None:
+            hz.qp.active = _carried_limits(old, hz)
         self._horizon_cache = hz
         return hz
 
@@ -876,6 +879,24 @@ class Planner:
             eq_y = zy + PiecewisePolynomial(breaks, cy)
             plan.equivalent_zmp_x, plan.equivalent_zmp_y = eq_x, eq_y
         return plan
+
+
+def _carried_limits(old: _Horizon, new: _Horizon) -> np.ndarray | None:
+    """The limits held in ``old``'s last solution, for the same footholds in ``new``: the
+    first guess of the new horizon's solve after a touchdown (only a guess: the solve checks
+    it and starts from scratch if it is not the minimiser's)."""
+    held = old.qp.active
+    if held is None or old.prep_free or new.prep_free:
+        return None
+    where = {old.entries[i].serial: j for j, i in enumerate(old.free_idx)}
+    out = np.zeros(new.qp.n, dtype=held.dtype)
+    for j, i in enumerate(new.free_idx):
+        k = where.get(new.entries[i].serial)
+        if k is not None:
+            out[2 * j:2 * j + 2] = held[2 * k:2 * k + 2]
+    n_old, n_new = len(old.free_idx), len(new.free_idx)
+    out[2 * n_new:2 * n_new + 2] = held[2 * n_old:2 * n_old + 2]     # final ZMP offset
+    return out
 
 
 def bisect_boundary(holds: Any, good: float, bad: float, iterations: int) -> float:

@@ -72,10 +72,11 @@ def test_most_replans_take_the_parametric_path():
     worst, hot = lockstep(PlannerParams(), (20.0, 0.0, 0.0), [], duration=2.0)
     assert worst < 1e-6
     # The QP now in use (built at the last touchdown) was re-solved without the
-    # from-scratch solver on every replan since, but its first.
+    # from-scratch solver on every replan since, its first too (from the limits held
+    # before the touchdown).
     qp = hot._horizon_cache.qp
     assert qp.solves >= 40
-    assert qp.fast_solves >= qp.solves - 1
+    assert qp.fast_solves == qp.solves
 
 
 def test_x_u_star_on_floats_equals_numpy():
