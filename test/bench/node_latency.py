@@ -35,10 +35,10 @@ import time
 from pathlib import Path as FilePath
 
 import numpy as np
+from references import REFERENCES, CompletePlans
 
 REPO = FilePath(__file__).resolve().parents[2]
 CONFIG = REPO / 'config' / 'planner.yaml'
-REFERENCES = ('zmp_reference', 'com_reference', 'dcm_reference', 'footsteps')
 GOAL_X = 20.0   # [m] far enough to keep walking through every measurement
 WARM_UP = 2.0   # [s] walking before a measurement starts
 _NS = 1_000_000_000
@@ -85,7 +85,7 @@ class Listener:
         for topic in REFERENCES:
             node.create_subscription(Path, f'{namespace}/{topic}', self._on_reference,
                                      references, raw=True)
-        self.pending: dict[int, int] = {}
+        self.plans = CompletePlans(None)
         self.states: list[int] = []
         self.latencies: dict[int, int] = {}
         self.measuring = False
@@ -102,16 +102,10 @@ class Listener:
             self.states.append(header_stamp_ns(data))
 
     def _on_reference(self, data: bytes) -> None:
-        from bipedplan_ros.conversions import header_stamp_ns
-
         received = self.node.get_clock().now().nanoseconds
-        stamp = header_stamp_ns(data)
-        seen = self.pending.get(stamp, 0) + 1
-        if seen == len(REFERENCES):
-            del self.pending[stamp]
+        stamp = self.plans.add(data)
+        if stamp is not None:
             self.latencies[stamp] = received - stamp
-        else:
-            self.pending[stamp] = seen
 
     def publish_state(self) -> None:
         """A standing state stamped now (floor runs: the floor does not plan from it)."""

@@ -34,11 +34,11 @@ import time
 from pathlib import Path as FilePath
 
 import numpy as np
+from references import REFERENCES, CompletePlans
 
 REPO = FilePath(__file__).resolve().parents[2]
 CONFIG = REPO / 'config' / 'planner.yaml'
 NAMESPACE = '/soak'
-REFERENCES = ('zmp_reference', 'com_reference', 'dcm_reference', 'footsteps')
 LEVELS = ('OK', 'WARN', 'ERROR', 'STALE')
 #: A CoM this far from the mid-point of the feet means the robot fell [m]: the soak then
 #: restarts sim_node between the feet and resets the planner (counted as "lost").
@@ -92,7 +92,7 @@ class Listener:
         self.stance: np.ndarray | None = None   # mid-point of the feet on the ground [m]
         self.push_pub = node.create_publisher(Vector3Stamped, f'{NAMESPACE}/push', 10)
         self.goal_pub = node.create_publisher(PoseStamped, f'{NAMESPACE}/goal_pose', 10)
-        self.pending: dict[int, int] = {}
+        self.plans = CompletePlans(1000)
         self.last_state = None
         self.reset()
 
@@ -109,19 +109,10 @@ class Listener:
         self.last_state = data
 
     def _on_reference(self, data: bytes) -> None:
-        from bipedplan_ros.conversions import header_stamp_ns
-
         received = self.node.get_clock().now().nanoseconds
-        stamp = header_stamp_ns(data)
-        seen = self.pending.get(stamp, 0) + 1
-        if seen == len(REFERENCES):
-            del self.pending[stamp]
+        stamp = self.plans.add(data)
+        if stamp is not None:
             self.latencies.append(received - stamp)
-        else:
-            self.pending[stamp] = seen
-        if len(self.pending) > 1000:   # drop stamps whose other references were lost
-            for key in sorted(self.pending)[:500]:
-                del self.pending[key]
 
     def _on_markers(self, msg) -> None:
         feet = [(m.pose.position.x, m.pose.position.y) for m in msg.markers
