@@ -331,7 +331,7 @@ class CdrPath:
         xy = np.asarray(xy, dtype=float)
         if xy.shape[1] == 3:
             xy, z = xy[:, :2], xy[:, 2]
-        scalar_z = isinstance(z, (int, float))
+        scalar_z = isinstance(z, (int, float)) or getattr(z, 'ndim', 1) == 0
         x0, y0 = xy[0].tolist()
         z0 = float(z) if scalar_z else float(z[0])
         qz0, qw0 = (0.0, 1.0) if yaw is None else (math.sin(0.5 * float(yaw[0])),

@@ -210,3 +210,10 @@ def test_diagnostic_array_holds_one_status_with_its_level_and_values():
     assert status.name == 'planner_node: planner' and status.message == 'not capturable'
     assert [(kv.key, kv.value) for kv in status.values] == [('capturable', 'false')]
     assert cv.stamp_to_ns(array.header.stamp) == STAMP
+
+
+@pytest.mark.parametrize('height', [0.8, np.float32(0.8), np.array(0.8), np.full(5, 0.8)])
+def test_path_height_may_be_any_scalar_or_one_per_pose(height):
+    buffer = cv.CdrPath('world')
+    buffer.write(STAMP, STAMP + np.arange(5), np.zeros((5, 2)), height)
+    np.testing.assert_allclose(cv.read_path(buffer.data()).positions[:, 2], 0.8, rtol=1e-7)
