@@ -521,20 +521,18 @@ class Planner:
         old = self._horizon_cache
         if old is not None and old.key == key:
             return old
-        hz = self._build_horizon(t, key, prep_free) if entries else None
+        hz = self._build_horizon(key, n_fixed, prep_free) if entries else None
         if hz is not None and old is not None:
             hz.qp.active = _carried_limits(old, hz)
         self._horizon_cache = hz
         return hz
 
-    def _build_horizon(self, t: float, key: tuple, prep_free: bool) -> '_Horizon':
+    def _build_horizon(self, key: tuple, n_fixed: int, prep_free: bool) -> '_Horizon':
         p = self._params
-        entries = list(self._walk)
-        # Horizon: the transitions already begun, then at most horizon_steps free footholds.
-        free_idx = [i for i, e in enumerate(entries) if e.time > t and not e.shift]
-        if len(free_idx) > p.horizon_steps:
-            entries = entries[:free_idx[p.horizon_steps - 1] + 1]
-            free_idx = free_idx[:p.horizon_steps]
+        # Horizon: the n_fixed transitions begun (or weight shifts), then at most
+        # horizon_steps free footholds.
+        entries = self._walk[:n_fixed + p.horizon_steps]
+        free_idx = list(range(n_fixed, len(entries)))
         truncated = len(entries) < len(self._walk)
         walk_end = entries[-1].final and not truncated
         zmp_start = (self._zmp_start if self._zmp_start is not None else
@@ -659,7 +657,7 @@ class Planner:
         if hz.prep_free:
             entries[0].foot = entries[0].foot.moved(position=targets[1])
         return self._make_plan(t, pos, vel, entries, free_idx, sol, e_mat, beta, qp.lb, qp.ub,
-                               targets, hz.times, swings, hz.tail, footholds, hz.feet_meta)
+                               targets, hz.times, swings, hz, footholds)
 
     def _swing_terms(self, t, entries, base, bmat, free_pos, z_map, last_fixed, nv):
         """Swing-leg terms of the equivalent ZMP (23) for the swings not yet landed.
@@ -820,13 +818,15 @@ class Planner:
         return self._double_support(self._feet[LEFT], self._feet[RIGHT])
 
     def _make_plan(self, t, pos, vel, entries, free_idx, sol, e_mat, beta, lb, ub, targets,
-                   times, swings=(), tail=(), footholds=None, feet_meta=None) -> Plan:
+                   times, swings=(), hz: _Horizon | None = None,
+                   footholds: np.ndarray | None = None) -> Plan:
         p = self._params
         window = self._window
         n_free = len(free_idx)
         lengths = sol.a[:2 * n_free].reshape(n_free, 2)
         footsteps = [entries[i].foot for i in free_idx]
-        footsteps.extend(tail)
+        if hz is not None:
+            footsteps.extend(hz.tail)
         stance = [self._feet[LEFT], self._feet[RIGHT]]
         first_free = free_idx[0] if free_idx else len(entries)
         if free_idx and first_free > 0 and t >= entries[first_free - 1].time + window:
@@ -848,8 +848,8 @@ class Planner:
             return margin, msg
 
         feet = None
-        if feet_meta is not None:
-            yaws, touchdowns, tail_xy = feet_meta
+        if hz is not None:
+            yaws, touchdowns, tail_xy = hz.feet_meta
             feet = (np.concatenate([footholds, tail_xy]) if len(tail_xy) else footholds,
                     yaws, touchdowns)
         horizon_end = (times[-1] + window) if times.size else t
