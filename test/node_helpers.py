@@ -83,6 +83,7 @@ class Probe:
         self.node = rclpy.create_node(name, namespace=namespace, context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
+        self._trigger_clients: dict[str, Any] = {}
 
     def close(self) -> None:
         """Destroy the node and shut the context down."""
@@ -126,19 +127,46 @@ class Probe:
         assert future.done(), f'no answer within {timeout} s'
         return future.result()
 
+    def request(self, send: Callable[[], Any], timeout: float = 10.0,
+                resend_after: float = 2.0) -> Any:
+        """The answer to a service request: ``send()`` makes the call and returns its
+        future; unanswered after ``resend_after`` seconds, it is sent again (until
+        ``timeout``), and the first answer to any of the calls is returned.
+
+        A client that has just matched a service can lose its first answer: the server's
+        response writer may not have matched the client's response reader yet (Fast DDS
+        waits 100 ms for it, then drops the response; on 2 loaded cores that happens). Only
+        for requests that may be repeated, such as Trigger calls and parameter reads/sets.
+        """
+        end = time.monotonic() + timeout
+        futures = [send()]
+        resend = time.monotonic() + resend_after
+        while time.monotonic() < end:
+            done = next((f for f in futures if f.done()), None)
+            if done is not None:
+                return done.result()
+            if time.monotonic() >= resend:
+                futures.append(send())
+                resend = time.monotonic() + resend_after
+            self.executor.spin_once(timeout_sec=0.02)
+        done = next((f for f in futures if f.done()), None)
+        assert done is not None, f'no answer within {timeout} s ({len(futures)} requests)'
+        return done.result()
+
     def trigger(self, service: str, timeout: float = 10.0) -> Any:
-        """Call a std_srvs/Trigger service; return the response."""
+        """Call a std_srvs/Trigger service (one client per service, kept); return the
+        response."""
         from std_srvs.srv import Trigger
 
-        client = self.node.create_client(Trigger, service)
-        try:
-            end = time.monotonic() + timeout
-            while not client.service_is_ready() and time.monotonic() < end:
-                self.executor.spin_once(timeout_sec=0.05)
-            assert client.service_is_ready(), f'service {service} not available'
-            return self.wait_future(client.call_async(Trigger.Request()), timeout)
-        finally:
-            self.node.destroy_client(client)
+        client = self._trigger_clients.get(service)
+        if client is None:
+            client = self._trigger_clients[service] = self.node.create_client(Trigger, service)
+        end = time.monotonic() + timeout
+        while not client.service_is_ready() and time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=0.05)
+        assert client.service_is_ready(), f'service {service} not available'
+        return self.request(lambda: client.call_async(Trigger.Request()),
+                            max(1.0, end - time.monotonic()))
 
 
 class Latest:

@@ -36,6 +36,7 @@ class Session:
         self.planner = planner_process(tmp_path, '-r', f'__ns:={NAMESPACE}', '-r',
                                        f'__node:={NODE}', '-r', 'com_state:=odom')
         self.probe = Probe('node_test_probe', namespace=NAMESPACE)
+        self._parameter_client = None
         node = self.probe.node
         best_effort = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
         self.state_pub = node.create_publisher(type(odometry(0)), 'odom', best_effort)
@@ -82,9 +83,11 @@ class Session:
         """An AsyncParameterClient for the planner."""
         from rclpy.parameter_client import AsyncParameterClient
 
-        client = AsyncParameterClient(self.probe.node, f'{NAMESPACE}/{NODE}')
-        assert client.wait_for_services(timeout_sec=10.0)
-        return client
+        if self._parameter_client is None:  # one client: a new one can lose its first answer
+            self._parameter_client = AsyncParameterClient(self.probe.node,
+                                                          f'{NAMESPACE}/{NODE}')
+        assert self._parameter_client.wait_for_services(timeout_sec=10.0)
+        return self._parameter_client
 
     def close(self) -> int:
         self.probe.close()
@@ -153,7 +156,7 @@ def test_parameter_changes_take_effect_and_bad_ones_are_refused_with_the_reason(
     client = fresh.parameters()
     probe = fresh.probe
     try:
-        result = probe.wait_future(client.set_parameters([Parameter('sample_period',
+        result = probe.request(lambda: client.set_parameters([Parameter('sample_period',
                                                                     value=0.02)]))
         assert result.results[0].successful, result.results[0].reason
         fresh.plan_from_state()
@@ -162,24 +165,24 @@ def test_parameter_changes_take_effect_and_bad_ones_are_refused_with_the_reason(
 
         bad = [Parameter('min_step_width', value=0.5), Parameter('com_height', value=-1.0),
                Parameter('zmp_basis', value='quintic')]
-        result = probe.wait_future(client.set_parameters(bad))
+        result = probe.request(lambda: client.set_parameters(bad))
         reasons = [r.reason for r in result.results]
         assert not any(r.successful for r in result.results)
         assert 'min_step_width' in reasons[0]
         assert 'com_height' in reasons[1] or 'range' in reasons[1]
         assert 'zmp_basis' in reasons[2]
-        values = probe.wait_future(client.get_parameters(
+        values = probe.request(lambda: client.get_parameters(
             ['min_step_width', 'com_height', 'zmp_basis', 'sample_period'])).values
         assert [v.double_value for v in values[:2]] == [DEFAULTS.min_step_width,
                                                         DEFAULTS.com_height]
         assert values[2].string_value == DEFAULTS.zmp_basis
         assert values[3].double_value == 0.02
 
-        described = probe.wait_future(client.describe_parameters(['com_height'])).descriptors
+        described = probe.request(lambda: client.describe_parameters(['com_height'])).descriptors
         assert described[0].description
         assert described[0].floating_point_range[0].from_value == 0.05
     finally:
-        probe.wait_future(client.set_parameters(
+        probe.request(lambda: client.set_parameters(
             [Parameter('sample_period', value=DEFAULTS.sample_period)]))
 
 
@@ -319,7 +322,7 @@ def test_replan_on_state_false_plans_only_when_asked(fresh):
     probe = fresh.probe
     fresh.plan_from_state()
     try:
-        result = probe.wait_future(client.set_parameters([Parameter('replan_on_state',
+        result = probe.request(lambda: client.set_parameters([Parameter('replan_on_state',
                                                                     value=False)]))
         assert result.results[0].successful
         stamp = fresh.publish_state()
@@ -328,7 +331,7 @@ def test_replan_on_state_false_plans_only_when_asked(fresh):
         assert fresh.probe.trigger('replan').success
         assert probe.spin_until(lambda: fresh.answered(stamp), 5.0)
     finally:
-        probe.wait_future(client.set_parameters([Parameter('replan_on_state', value=True)]))
+        probe.request(lambda: client.set_parameters([Parameter('replan_on_state', value=True)]))
 
 
 def test_params_file_values_are_loaded(tmp_path):
@@ -345,7 +348,7 @@ def test_params_file_values_are_loaded(tmp_path):
     try:
         client = AsyncParameterClient(probe.node, 'planner_file')
         assert client.wait_for_services(timeout_sec=20.0), process.output()
-        values = probe.wait_future(client.get_parameters(
+        values = probe.request(lambda: client.get_parameters(
             ['sample_period', 'zmp_basis', 'horizon_steps', 'com_height'])).values
         assert values[0].double_value == 0.05 and values[1].string_value == 'step'
         assert values[2].integer_value == 3 and values[3].double_value == DEFAULTS.com_height

@@ -43,6 +43,7 @@ class Session:
     def __init__(self, tmp_path) -> None:
         self.tmp_path = tmp_path
         self.starts = 0
+        self._parameter_client = None
         self.planner = self._start_planner()
         self.probe = Probe('robustness_probe', namespace=NAMESPACE)
         node = self.probe.node
@@ -167,9 +168,11 @@ class Session:
         """An AsyncParameterClient for the planner."""
         from rclpy.parameter_client import AsyncParameterClient
 
-        client = AsyncParameterClient(self.probe.node, f'{NAMESPACE}/{NODE}')
-        assert client.wait_for_services(timeout_sec=10.0)
-        return client
+        if self._parameter_client is None:  # one client: a new one can lose its first answer
+            self._parameter_client = AsyncParameterClient(self.probe.node,
+                                                          f'{NAMESPACE}/{NODE}')
+        assert self._parameter_client.wait_for_services(timeout_sec=10.0)
+        return self._parameter_client
 
     def alive(self) -> bool:
         """The planner process is still running."""
@@ -474,7 +477,7 @@ def parameter_values(session, client, names) -> list:
     """Current values of ``names`` through the parameter services."""
     from rclpy.parameter import parameter_value_to_python
 
-    values = session.probe.wait_future(client.get_parameters(list(names))).values
+    values = session.probe.request(lambda: client.get_parameters(list(names))).values
     return [parameter_value_to_python(v) for v in values]
 
 
@@ -487,7 +490,7 @@ def test_bad_parameters_are_refused_with_the_reason_and_nothing_changes(fresh):
     names = sorted(vars(DEFAULTS))
     before = parameter_values(fresh, client, names)
     for case, (name, value, reason) in sorted(BAD_PARAMETERS.items()):
-        result = fresh.probe.wait_future(client.set_parameters([Parameter(name, value=value)]))
+        result = fresh.probe.request(lambda: client.set_parameters([Parameter(name, value=value)]))
         answer = result.results[0]
         assert not answer.successful, case
         assert reason in answer.reason or 'range' in answer.reason, (case, answer.reason)
@@ -511,7 +514,7 @@ def test_atomic_parameter_change_with_a_bad_value_is_not_half_applied(fresh, cha
     client = fresh.parameters()
     names = [name for name, _ in changes]
     before = parameter_values(fresh, client, names)
-    result = fresh.probe.wait_future(client.set_parameters_atomically(
+    result = fresh.probe.request(lambda: client.set_parameters_atomically(
         [Parameter(name, value=value) for name, value in changes]))
     assert not result.result.successful
     assert result.result.reason
