@@ -19,7 +19,7 @@ setup(
     ],
     python_requires='>=3.10',
     # Only the numerical core's needs; ROS comes from package.xml (rosdep) or the extra.
-    install_requires=['numpy', 'scipy', 'pyyaml', 'matplotlib'],
+    install_requires=['numpy', 'scipy', 'numba>=0.59', 'pyyaml', 'matplotlib'],
     extras_require={
         'ros': [
             'ros-jazzy-rclpy[fastrtps]',

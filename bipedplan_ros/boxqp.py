@@ -23,13 +23,12 @@ solution with a 2x2 system (verified against the KKT conditions; else the above)
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
-import operator
-from operator import mul
 
 import numpy as np
 from scipy.optimize import linprog  # imported up front: the first import takes ~1 s
+
+from . import kernels
 
 PENALTY = 1e8       # weight of the relaxed boundedness residual [1/m^2]
 FEASIBILITY_TOL = 1e-9  # [m] boundedness residual accepted as exact
@@ -310,9 +309,10 @@ class ParametricBoxQP:
         self._k = bmat.shape[0]
         self._bflat = bmat.reshape(self._k, 2 * self.n)
         scale = 1.0 + np.abs(lb).max() + np.abs(ub).max()
-        self._lb_list, self._ub_list = lb.tolist(), ub.tolist()
-        self._lo_list = (lb - 1e-10 * scale).tolist()
-        self._hi_list = (ub + 1e-10 * scale).tolist()
+        self._lb = np.ascontiguousarray(lb, dtype=float)
+        self._ub = np.ascontiguousarray(ub, dtype=float)
+        self._lo = self._lb - 1e-10 * scale       # a limit crossed beyond this: not the one
+        self._hi = self._ub + 1e-10 * scale
         self._factors: dict[bytes, tuple | None] = {}
         self.active: np.ndarray | None = None   # limits held by the last exact solution
         self.solves = 0                          # calls of solve
@@ -352,7 +352,8 @@ class ParametricBoxQP:
                                     y.reshape(k, -1)], axis=1)
                 g0 = (self.h @ a0 + self.f)[held]
                 sign = active[held].astype(float)
-                out = (q, a0.tolist(), g0.tolist(), sign.tolist(), active.copy())
+                out = (np.ascontiguousarray(q), a0, np.ascontiguousarray(g0), sign,
+                       active.copy())
         if len(self._factors) > 16:
             self._factors.clear()
         self._factors[key] = out
@@ -381,44 +382,18 @@ class ParametricBoxQP:
         return sol, e, beta
 
     def _fast(self, fac, psi, x_u):
-        """The KKT solution for the held limits of ``fac``, or None if it is not the minimiser.
-
-        The problem is tiny: after the one product with ``psi`` the work is done on floats,
-        which costs far less here than numpy's per-call overhead.
-        """
+        """The KKT solution for the held limits of ``fac``, or None if it is not the minimiser
+        (:func:`~bipedplan_ros.kernels.parametric_solve`: the problem is tiny, numpy's
+        per-call cost would dominate)."""
         q, a0, g0, sign, active = fac
         n = self.n
-        product = psi @ q
-        v = product.tolist()
-        e0, e1, m0, m1 = v[:n], v[n:2 * n], v[2 * n:3 * n], v[3 * n:4 * n]
+        a = np.empty(n)
+        e = np.empty((2, n))
+        out = np.empty(4)
         xu0, xu1 = x_u.tolist()
-        beta0, beta1 = xu0 - v[4 * n], xu1 - v[4 * n + 1]
-        rhs0, rhs1 = xu0 - v[4 * n + 2], xu1 - v[4 * n + 3]
-        s00, s01 = math.fsum(map(mul, e0, m0)), math.fsum(map(mul, e0, m1))
-        s10, s11 = math.fsum(map(mul, e1, m0)), math.fsum(map(mul, e1, m1))
-        det = s00 * s11 - s01 * s10
-        if not abs(det) > 1e-300:
+        status = kernels.parametric_solve(psi, q, n, a0, g0, sign, self._lo, self._hi,
+                                          self._lb, self._ub, xu0, xu1, FEASIBILITY_TOL,
+                                          a, e, out)
+        if status != kernels.OK:
             return None
-        l0 = (s11 * rhs0 - s01 * rhs1) / det
-        l1 = (s00 * rhs1 - s10 * rhs0) / det
-        a = [c + l0 * g + l1 * h for c, g, h in zip(a0, m0, m1)]
-        for x, lo, hi in zip(a, self._lo_list, self._hi_list):
-            if x < lo or x > hi:
-                return None
-        if any(map(operator.lt, a, self._lb_list)) or any(map(operator.gt, a, self._ub_list)):
-            a = [min(max(x, lo), hi) for x, lo, hi in zip(a, self._lb_list, self._ub_list)]
-        held = len(g0)
-        y = v[4 * n + 4:]
-        grads = [g + l0 * r + l1 * s for g, r, s in zip(g0, y[:held], y[held:])]
-        gtol = 1e-9 * (1.0 + max(map(abs, grads), default=0.0))
-        for s, g in zip(sign, grads):
-            if s * g < -gtol:
-                return None
-        r0 = math.fsum(map(mul, e0, a)) - beta0
-        r1 = math.fsum(map(mul, e1, a)) - beta1
-        if abs(r0) > FEASIBILITY_TOL or abs(r1) > FEASIBILITY_TOL:
-            return None
-        a = np.array(a)
-        e = product[:2 * n].reshape(2, n)
-        return (BoxQPResult(a, np.array([r0, r1]), True, active, 1), e,
-                np.array([beta0, beta1]))
+        return BoxQPResult(a, out[2:], True, active, 1), e, out[:2]

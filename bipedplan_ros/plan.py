@@ -4,14 +4,13 @@ r"""A planned CoM/ZMP trajectory in both horizontal axes, evaluated in closed fo
 
 from __future__ import annotations
 
-import bisect
 import math
-import operator
 from dataclasses import InitVar, dataclass, field
 from typing import Any, Callable
 
 import numpy as np
 
+from . import kernels
 from .basis import ArrayLike, PiecewisePolynomial, cubic_basis, step_basis
 from .footsteps import Footstep
 from .lip import LipTrajectory
@@ -37,8 +36,9 @@ class UnitTransition:
             self._qp0 = u0 - u10 / w + u20 / w**2 - u30 / w**3
             self._kappa = float(self._xu_inside(np.array([0.0]))[0])
             self._f_end = float(self._filt_inside(np.array([self.d]))[0])
+            self._gap = float(1.0 - self._qm_d)
         else:
-            self._kappa, self._f_end = 1.0, 0.0
+            self._kappa, self._f_end, self._gap = 1.0, 0.0, 0.0
 
     def _derivs(self, s: np.ndarray):
         d = self.d
@@ -74,25 +74,15 @@ class UnitTransition:
         inside = self._xu_inside(np.clip(s, 0.0, self.d))
         return np.where(s < 0.0, before, np.where(s >= self.d, 1.0, inside))
 
-    def x_u_star_floats(self, s: list[float]) -> list[float]:
-        """:meth:`x_u_star` of a few relative times, on floats (a replan's handful of
-        transitions: numpy's per-call cost would dominate)."""
-        w, d, kappa = self.w, self.d, self._kappa
-        out = []
-        for x in s:
-            if x < 0.0:
-                out.append(kappa * math.exp(w * x))
-            elif x >= d:
-                out.append(1.0)
-            else:
-                r = x / d                                   # u = (3 - 2r) r^2
-                u = (3.0 - 2.0 * r) * r * r
-                u1 = 6.0 * r * (1.0 - r) / d
-                u2 = (6.0 - 12.0 * r) / (d * d)
-                u3 = -12.0 / (d * d * d)
-                out.append(u + u1 / w + u2 / (w * w) + u3 / (w * w * w)
-                           + math.exp(-w * (d - x)) * (1.0 - self._qm_d))
-        return out
+    def boundedness_weights(self, t: float, times: np.ndarray) -> np.ndarray:
+        r"""psi_k = X_k - X_{k+1} (X_0 = 1, X_{K+1} = 0) with X_k = ``x_u_star(t -
+        times[k])``: :math:`x_u^*(t) = \sum_k \psi_k v_k` for a ZMP moving onto the targets
+        v_1..v_K at ``times`` from v_0 (compiled: a replan's handful of transitions,
+        where numpy's per-call cost would dominate). ``times`` (K,) float64."""
+        psi = np.empty(times.shape[0] + 1)
+        kernels.boundedness_weights(float(t), times, self.w, self.d, self._kappa, self._gap,
+                                    psi)
+        return psi
 
     def all(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``value``, ``x_u_star`` and ``filtered`` at once (one pass over ``s``)."""
@@ -149,19 +139,15 @@ class _PieceMap:
     :math:`(1 - q_u(d)) e^{-\omega d} e_k J_k`; :math:`\beta` the completed windows'
     :math:`(F(d) - 1) e^{\omega d} h_k J_k` (``filtered``, :math:`h_k = 1/e_k`) and the running
     one's :math:`-q_s(0) h_k J_k`; both also hold the state's share, constant over the pieces.
-    So the four sources of every piece (V, J_w, beta, alpha) are the ZMP values,
-    :math:`h_k J_k`, :math:`e_k J_k` and the state's share times one constant matrix
-    (:meth:`sums`), and ``mix`` turns the features :math:`(1, c, c^2, c^3, E, 1/E)` (step
-    basis: :math:`(1, E, 1/E)`) of a sample into the factors of its piece's sources in ZMP,
+    :func:`~bipedplan_ros.kernels.piece_sources` makes the four sources of every piece (V,
+    J_w, beta, alpha) and :func:`~bipedplan_ros.kernels.evaluate_pieces` the samples: ZMP,
     CoM :math:`(x_u + x_s)/2`, CoM velocity :math:`\omega (x_u - x_s)/2` and capture point.
+    Here: the constants, ``u_c``, ``q_u`` and ``q_s`` as ascending coefficients in c.
     """
 
     def __init__(self, unit: UnitTransition) -> None:
         w, d = unit.w, unit.d
         self.d = d
-        self.growth = np.array([[0.0], [w], [-w]])      # 1, E and 1/E from t - t0
-        self.clip = np.array(_EXP_CLIP)
-        self._sums: dict[tuple[int, int], np.ndarray] = {}
         if d > 0.0:
             u = [0.0, 0.0, 3.0 / d**2, -2.0 / d**3]      # ascending powers of c
             u1 = [0.0, 6.0 / d**2, -6.0 / d**3, 0.0]
@@ -169,57 +155,19 @@ class _PieceMap:
             u3 = [-12.0 / d**3, 0.0, 0.0, 0.0]
             even = [a + b / w**2 for a, b in zip(u, u2)]           # (q_u + q_s) / 2
             odd = [a / w + b / w**3 for a, b in zip(u1, u3)]       # (q_u - q_s) / 2
-            self.q_u = [a + b for a, b in zip(even, odd)]
-            self.q_s = [a - b for a, b in zip(even, odd)]
+            q_u = [a + b for a, b in zip(even, odd)]
+            q_s = [a - b for a, b in zip(even, odd)]
             self.tail = (1.0 - unit._qm_d) * math.exp(-w * d)
             self.settle = (unit._f_end - 1.0) * math.exp(w * d)
             self.qs0 = unit._qp0
             self.n_steps = 2                             # breaks per transition
-            poly = [(u[f], even[f], w * odd[f], even[f] + odd[f]) for f in range(4)]
         else:
-            self.q_u = self.q_s = [0.0]
+            u = q_u = q_s = [0.0] * 4                    # (the step's J_w is always 0)
             self.tail = self.qs0 = 0.0
             self.settle = -1.0                           # F(s) = 1 - e^{-w s}
             self.n_steps = 1
-            poly = [(0.0, 0.0, 0.0, 0.0)]
+        self.u_c, self.q_u, self.q_s = (np.array(c, dtype=float) for c in (u, q_u, q_s))
         self.kappa = unit._kappa
-        n = len(poly)
-        mix = np.zeros((4, 4, n + 2))                    # output, source, feature
-        mix[:, 1, [0, *range(3, n + 2)]] = np.transpose(poly)   # J_w: u, (q_u + q_s)/2, ..
-        mix[[0, 1, 3], 0, 0] = 1.0                       # V
-        mix[1:, 3, 1] = 0.5, 0.5 * w, 1.0                # alpha E
-        mix[1:3, 2, 2] = 0.5, -0.5 * w                   # beta / E
-        self.features = n + 2
-        self.mix = mix.reshape(16, -1)
-
-    def sums(self, n: int, start: int) -> np.ndarray:
-        """(3n + 3, 4P) matrix taking (V_0..V_n, h_k J_k, e_k J_k, beta_0, alpha_0) to the
-        sources (V, J_w, beta, alpha) of the P = n_steps n + 1 pieces, beta and alpha being
-        those of piece ``start`` (t0's) plus the state's beta_0 and alpha_0: a piece's sum
-        holds only the breaks between it and ``start``. Built once per (n, start), the
-        last 64 kept."""
-        key = (n, start)
-        out = self._sums.get(key)
-        if out is None:
-            steps = self.n_steps
-            pieces = steps * n + 1
-            out = np.zeros((3 * n + 3, 4, pieces))
-            for p in range(pieces):
-                m, inside = divmod(p, steps)                  # transitions begun, window
-                out[m, 0, p] = 1.0                            # V = V_m
-                if inside:
-                    out[m + 1, 1, p], out[m, 1, p] = 1.0, -1.0    # J_w = J_m
-                    out[n + 1 + m, 2, p] = -self.qs0
-                    out[2 * n + 1 + m, 3, p] = self.tail
-                out[n + 1:n + 1 + m, 2, p] = self.settle      # completed
-                out[2 * n + 1 + m + inside:3 * n + 1, 3, p] = self.kappa   # to come
-            out[:, 2:] -= out[:, 2:, start, None]
-            out[3 * n + 1, 2] = out[3 * n + 2, 3] = 1.0
-            out = out.reshape(3 * n + 3, -1)
-            if len(self._sums) >= 64:
-                self._sums.clear()
-            self._sums[key] = out
-        return out
 
 
 def zmp_polynomial(start: float, times: np.ndarray, targets: np.ndarray,
@@ -391,9 +339,8 @@ class Plan:
         ``(position, velocity)`` at ``t0``: per piece (:class:`_PieceMap`) when the
         transitions do not overlap, else :meth:`_closed_form_reference`.
 
-        Per sample: its piece (one search), the time c since the piece began and its powers,
-        :math:`E = e^{\omega (t - t_0)}` and 1/E; one product turns these features into the
-        factors of the piece's four sources in each output, one contraction applies them.
+        One compiled pass over the samples (:func:`~bipedplan_ros.kernels.evaluate_pieces`):
+        its piece, the time c since the piece began, :math:`E = e^{\omega (t - t_0)}`.
         """
         if t.ndim != 1:
             if t.ndim == 0:
@@ -402,106 +349,42 @@ class Plan:
             return self._closed_form_reference(t, t0, position, velocity)
         tables = self._pieces
         if tables is None:
-            tables = self._pieces = self._piece_tables() or False
+            tables = self._pieces = self._piece_tables(self.t0, self.position,
+                                                       self.velocity) or False
         if tables is False:
             return self._closed_form_reference(t, t0, position, velocity)
-        sources, breaks, starts, origin, pm = tables[:5]
         if t0 is not None:
-            sources = self._piece_sources(tables, float(t0), np.asarray(position, float),
-                                          np.asarray(velocity, float))
-            if sources is None:
+            tables = self._piece_tables(float(t0), position, velocity)
+            if tables is None:
                 return self._closed_form_reference(t, t0, position, velocity)
-        piece = breaks.searchsorted(t, 'right')
-        feats = np.empty((pm.features, len(t)))      # 1, E, 1/E (, c, c^2, c^3)
-        grow = feats[:3]
-        np.multiply(pm.growth, t - origin, out=grow)
-        np.minimum(grow, pm.clip, out=grow)  # beyond, the capture point has diverged anyway;
-        np.exp(grow, out=grow)                # zero coefficients must not meet inf
-        if pm.features > 3:
-            c = np.subtract(t, starts[piece], out=feats[3])
-            np.multiply(c, c, out=feats[4])
-            np.multiply(feats[4], c, out=feats[5])
-        mix = np.dot(pm.mix, feats).reshape(4, 4, -1)   # output, source, sample
-        out = np.einsum('osn,asn->noa', mix, sources.take(piece, 2))
-        return {'zmp': out[:, 0], 'com': out[:, 1], 'com_velocity': out[:, 2],
-                'dcm': out[:, 3]}
+        sources, breaks, starts, pm = tables
+        out = np.empty((4, len(t), 2))
+        kernels.evaluate_pieces(np.ascontiguousarray(t), breaks, starts, float(self.t0),
+                                self.omega, _EXP_CLIP, pm.u_c, pm.q_u, pm.q_s, sources, out)
+        return {'zmp': out[0], 'com': out[1], 'com_velocity': out[2], 'dcm': out[3]}
 
-    def _piece_tables(self) -> tuple | None:
-        r"""The per-piece tables, built once per plan: (sources from the plan's state, the
-        breaks, the piece starts (None for the step), t0 as a 0-d array, the
-        :class:`_PieceMap`, then what :meth:`_piece_sources` needs for other states: the
-        rows below, the transition times and t0 as floats). None when the transitions overlap
-        (:meth:`_closed_form_reference` then) or lie so far from ``t0`` that
-        :math:`e^{\pm\omega(\tau_k - t_0)}` would not be exact.
-
-        Per axis the inputs of :meth:`_PieceMap.sums` are the ZMP values and the jumps times
-        :math:`h_k = e^{\omega(\tau_k - t_0)}` and :math:`e_k = 1/h_k`, computed on floats.
-        """
+    def _piece_tables(self, t0: float, position: Any, velocity: Any) -> tuple | None:
+        r"""The per-piece tables of the solution through ``(position, velocity)`` at
+        ``t0`` (:func:`~bipedplan_ros.kernels.piece_tables`): (sources, breaks, piece starts
+        (empty for the step), the :class:`_PieceMap`); those of the plan's own state are
+        built once. None when the transitions overlap (:meth:`_closed_form_reference` then)
+        or lie so far from ``t0`` that :math:`e^{\pm\omega(\tau_k - t_0)}` would not be
+        exact."""
         unit = self.unit
         if unit.w != self.omega:
             return None
-        d, w = unit.d, unit.w
-        times = self.transition_times.tolist()
-        t_ref = float(self.t0)
-        breaks: list[float] = []
-        end = -math.inf
-        for tk in times:
-            if tk < end:
-                return None
-            end = tk + d
-            breaks += (tk, end)
-        if times and w * max(t_ref - times[0], end - t_ref) > _TABLE_EXPONENT:
-            return None
         pm = unit.pieces
-        grow = [math.exp(w * (tk - t_ref)) for tk in times]        # h_k = 1 / e_k
-        rows = self.zmp_values.T.tolist()          # per axis: V_0..V_n, h_k J_k, e_k J_k
-        for v in rows:
-            jumps = list(map(operator.sub, v[1:], v))
-            v += map(operator.mul, grow, jumps)
-            v += map(operator.truediv, jumps, grow)
-        if pm.n_steps == 1:                        # the step: no local time needed
-            starts = None
-            breaks = np.asarray(self.transition_times, dtype=float)
-        else:
-            starts = np.array(breaks[:1] + breaks if breaks else [t_ref])
-            breaks = starts[1:]
-        tables = (None, breaks, starts, np.array(t_ref), pm, rows, times, t_ref)
-        return (self._piece_sources(tables, t_ref, self.position, self.velocity),) + tables[1:]
-
-    def _piece_sources(self, tables: tuple, t0: float, position: np.ndarray,
-                       velocity: np.ndarray) -> np.ndarray | None:
-        r"""Sources (axis, V/J_w/beta/alpha, piece) of the solution through
-        ``(position, velocity)`` at ``t0``: alpha and beta of t0's piece are
-        :math:`(x_u - V - J_w q_u(c))/E` and :math:`(x_s - V - J_w q_s(c)) E` there, as the
-        state requires, and the other pieces' differ from them by the breaks in between
-        (:meth:`_PieceMap.sums`). None if ``t0`` lies too far from the plan's."""
-        pm, (row_x, row_y), times, t_ref = tables[4:]
-        w = self.omega
-        grow = w * (t0 - t_ref)
-        if abs(grow) > _TABLE_EXPONENT:
-            return None
-        grow = math.exp(grow)
-        begun = bisect.bisect_right(times, t0)
-        piece = pm.n_steps * begun
-        vx, vy = row_x[begun], row_y[begun]
-        q_u = q_s = jx = jy = 0.0
-        if pm.n_steps == 2 and begun and t0 < times[begun - 1] + pm.d:   # inside a window
-            piece -= 1
-            c = t0 - times[begun - 1]
-            a, b = pm.q_u, pm.q_s
-            q_u = ((a[3] * c + a[2]) * c + a[1]) * c + a[0]
-            q_s = ((b[3] * c + b[2]) * c + b[1]) * c + b[0]
-            jx, jy = vx, vy
-            vx, vy = row_x[begun - 1], row_y[begun - 1]
-            jx, jy = jx - vx, jy - vy
-        (px, py), (ux, uy) = position.tolist(), velocity.tolist()
-        ux /= w
-        uy /= w
-        terms = np.array((row_x + [(px - ux - vx - jx * q_s) * grow,
-                                   (px + ux - vx - jx * q_u) / grow],
-                          row_y + [(py - uy - vy - jy * q_s) * grow,
-                                   (py + uy - vy - jy * q_u) / grow]))
-        return np.dot(terms, pm.sums(len(times), piece)).reshape(2, 4, -1)
+        times = np.ascontiguousarray(self.transition_times, dtype=float)
+        n = pm.n_steps * len(times)
+        breaks = np.empty(n)
+        starts = np.empty(n + 1 if pm.n_steps == 2 else 0)
+        sources = np.empty((2, 4, n + 1))
+        status = kernels.piece_tables(
+            times, np.ascontiguousarray(self.zmp_values, dtype=float), float(self.t0),
+            float(t0), np.ascontiguousarray(position, dtype=float),
+            np.ascontiguousarray(velocity, dtype=float), self.omega, pm.d, pm.kappa, pm.tail,
+            pm.settle, pm.qs0, _TABLE_EXPONENT, pm.q_u, pm.q_s, breaks, starts, sources)
+        return (sources, breaks, starts, pm) if status == kernels.OK else None
 
     def _closed_form_reference(self, t: np.ndarray, t0: float | None = None,
                                position: np.ndarray | None = None,

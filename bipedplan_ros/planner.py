@@ -35,6 +35,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from . import kernels
 from .basis import PiecewisePolynomial
 from .boxqp import ParametricBoxQP, solve_box_qp, zonotope_scale_interval
 from .exceptions import InvalidInput
@@ -99,7 +100,7 @@ class _Horizon:
         n_free = len(self.free_idx)
         base = np.vstack([self.qp.base, np.tile(self.last_fixed, (n_free, 1))])
         maps = np.concatenate([self.qp.bmat, self.z_map], axis=0)   # (K+1+n_free, 2, nv)
-        return base, maps
+        return np.ascontiguousarray(base), np.ascontiguousarray(maps)
 
     @functools.cached_property
     def feet_meta(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -110,10 +111,6 @@ class _Horizon:
         return (np.array([s.yaw for s in steps], dtype=float),
                 np.array([s.touchdown_time for s in steps], dtype=float),
                 np.array([s.position for s in self.tail], dtype=float).reshape(-1, 2))
-
-    @functools.cached_property
-    def time_list(self) -> list[float]:
-        return self.times.tolist()
 
 
 class Planner:
@@ -620,7 +617,7 @@ class Planner:
             return self._solve_standing(t, pos, vel, x_u)
         entries, free_idx, qp = hz.entries, hz.free_idx, hz.qp
         # Boundedness (4): x_u(t) = x_u*(t; p) = sum_k psi_k v_k.
-        psi = _boundedness_weights(self._unit(), t, hz.time_list)
+        psi = self._unit().boundedness_weights(t, hz.times)
         swings = []
         if p.swing_compensation and p.swing_leg_mass > 0.0:
             # The body CoM follows the equivalent ZMP (23): add the swing terms' integrals.
@@ -648,7 +645,8 @@ class Planner:
                 return plan
         # Commit the solution to the walk: this is the plan in force.
         out_base, out_map = hz.outputs
-        out = out_base + out_map @ sol.a
+        out = np.empty(out_base.shape)
+        kernels.affine_rows(out_base, out_map, sol.a, out)
         targets = out[:len(entries) + 1]                  # ZMP targets (K+1, 2)
         footholds = out[len(entries) + 1:]                # free footholds (n_free, 2)
         for j, i in enumerate(free_idx):
@@ -910,15 +908,6 @@ def bisect_boundary(holds: Any, good: float, bad: float, iterations: int) -> flo
         else:
             bad = mid
     return good
-
-
-def _boundedness_weights(unit: UnitTransition, t: float, times: list[float]) -> np.ndarray:
-    """psi_k = X_k - X_{k+1} (X_0 = 1, X_{K+1} = 0) with X_k = x_u*(t) of the unit
-    transition at ``times[k]``: x_u*(t; p) = sum_k psi_k v_k for the targets v_k."""
-    xs = [1.0]
-    xs.extend(unit.x_u_star_floats([t - tau for tau in times]))
-    xs.append(0.0)
-    return np.array([a - b for a, b in zip(xs, xs[1:])])
 
 
 def _piece_x_u_star(coeffs: np.ndarray, start: float, end: float, t: float,

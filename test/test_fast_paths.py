@@ -79,12 +79,16 @@ def test_most_replans_take_the_parametric_path():
     assert qp.fast_solves == qp.solves
 
 
-def test_x_u_star_on_floats_equals_numpy():
+def test_compiled_boundedness_weights_equal_numpy():
+    """psi from the kernel equals the differences of the numpy x_u* (psi sums to 1)."""
     for window in (0.0, 0.05, 0.1, 0.37):
         unit = UnitTransition(window, 3.3)
         s = np.concatenate([np.linspace(-4.0, 2.0, 3001), [0.0, window, window - 1e-13]])
-        np.testing.assert_allclose(unit.x_u_star_floats(s.tolist()), unit.x_u_star(s),
-                                   rtol=0, atol=1e-12)
+        times = np.sort(-s)                     # t = 0: relative times -times = s
+        psi = unit.boundedness_weights(0.0, times)
+        x = np.concatenate([[1.0], unit.x_u_star(-times), [0.0]])
+        np.testing.assert_allclose(psi, x[:-1] - x[1:], rtol=0, atol=1e-12)
+        assert abs(psi.sum() - 1.0) < 1e-12
 
 
 def reference_margin(e_mat, lb, ub, beta):
@@ -157,3 +161,63 @@ def test_bisection_finds_the_boundary_from_either_side():
     assert bisect_boundary(lambda s: s >= 0.7, 1.0, 0.2, 40) == pytest.approx(0.7, abs=1e-9)
     assert bisect(lambda dv: dv < 1.234, 0.5, 30) == pytest.approx(1.234, abs=1e-6)
     assert scan_then_bisect(lambda dv: dv < 0.8, 2.0, 10, 30) == pytest.approx(0.8, abs=1e-6)
+
+
+# ------------------------------------------------------------------ compiled kernels
+_WALK = '''
+import json, sys
+import numpy as np
+from bipedplan_ros import Planner, PlannerParams, kernels
+planner = Planner(PlannerParams(zmp_basis=sys.argv[1]))
+x, v, t = np.zeros(2), np.zeros(2), 0.0
+planner.replan(t, x, v)
+planner.set_goal(1.0, 0.3, 0.4)
+rows = []
+for i in range(300):
+    if i == 150:
+        v = v + [0.2, -0.15]
+    plan = planner.replan(t, x, v)
+    if i % 30 == 0:
+        out = plan.evaluate(t + np.linspace(0.0, 2.0, 21))
+        rows.append([out[k].tolist() for k in ('zmp', 'com', 'com_velocity', 'dcm')])
+    x, v = plan.propagate(t, x, v, t + 0.005)
+    x, v, t = np.array(x), np.array(v), t + 0.005
+print(json.dumps({'compiled': kernels.COMPILED, 'rows': rows}))
+'''
+
+
+def test_kernels_are_compiled_with_fixed_signatures():
+    """The test run uses the compiled kernels, one signature each: nothing compiles later."""
+    import numba
+
+    from bipedplan_ros import kernels
+
+    assert kernels.COMPILED
+    for name in ('boundedness_weights', 'parametric_solve', 'affine_rows', 'piece_tables',
+                 'evaluate_pieces'):
+        function = getattr(kernels, name)
+        assert isinstance(function, numba.core.registry.CPUDispatcher), name
+        assert len(function.signatures) == 1, (name, function.signatures)
+    with pytest.raises(TypeError):            # a strided view is refused, not compiled
+        kernels.affine_rows(np.zeros((3, 4))[:, ::2], np.zeros((3, 2, 1)), np.zeros(1),
+                            np.zeros((3, 2)))
+
+
+@pytest.mark.parametrize('basis', ['cubic', 'step'])
+def test_plain_python_kernels_plan_the_same(basis):
+    """With NUMBA_DISABLE_JIT=1 (what runs without numba) a pushed walk plans the same."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    def run(disable: str) -> dict:
+        env = dict(os.environ, NUMBA_DISABLE_JIT=disable)
+        done = subprocess.run([sys.executable, '-c', _WALK, basis], env=env, check=True,
+                              capture_output=True, text=True, timeout=300)
+        return json.loads(done.stdout)
+
+    compiled, plain = run('0'), run('1')
+    assert compiled['compiled'] and not plain['compiled']
+    np.testing.assert_allclose(np.array(plain['rows']), np.array(compiled['rows']),
+                               rtol=0, atol=1e-9)

@@ -1,0 +1,284 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+r"""Compiled kernels of a replan's arithmetic and of the closed-form evaluation.
+
+A replan works on a dozen numbers: numpy's per-call cost (1-5 us each) and Python's
+per-operation cost dominate the few hundred flops it needs. These loops are compiled by
+numba (cached on disk after the first run of a process, :func:`warm_up`); they are plain
+Python too, which is what runs when numba is missing (much slower, the same results) or
+under ``NUMBA_DISABLE_JIT=1`` for debugging.
+
+The maths is documented where it is used: :class:`~bipedplan_ros.boxqp.ParametricBoxQP`
+(the parametric solve), :class:`~bipedplan_ros.plan._PieceMap` (the per-piece closed
+form), :meth:`~bipedplan_ros.plan.UnitTransition.boundedness_weights` (the weights psi).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import warnings
+
+import numpy as np
+
+try:
+    import numba
+except ImportError:                        # pragma: no cover - numba is a dependency
+    numba = None
+    warnings.warn('numba is not installed: bipedplan runs its kernels as plain Python '
+                  '(the same results, ~100x slower)', RuntimeWarning, stacklevel=2)
+
+COMPILED = numba is not None and os.environ.get('NUMBA_DISABLE_JIT', '0') in ('', '0')
+
+
+def _kernel(signature: str):
+    """Compile with the explicit ``signature`` when the module is imported (from the disk
+    cache after the first time): no compilation can happen later, in a control loop, and
+    an argument of another type (a strided view, an int array) is refused with a
+    TypeError instead of compiling a second version."""
+    if numba is None:
+        return lambda function: function
+    return numba.njit(signature, cache=True, nogil=True)
+
+
+# Status codes of the kernels.
+OK = 0
+FAIL = 1          # parametric solve: not the minimiser (the exact solver decides)
+OVERLAP = 1       # piece tables: transitions overlap (the reference form then)
+TOO_FAR = 2       # piece tables: e^{omega |tau - t_ref|} would not be exact
+
+_V = 'float64[::1]'          # C-contiguous float64 arrays of 1, 2 and 3 dimensions
+_M = 'float64[:, ::1]'
+_T = 'float64[:, :, ::1]'
+
+
+@_kernel(f'void(float64, {_V}, float64, float64, float64, float64, {_V})')
+def boundedness_weights(t, times, w, d, kappa, gap, psi):
+    r"""psi_k = X_k - X_{k+1} (X_0 = 1, X_{K+1} = 0), X_k = x_u^*(t - times[k]) of the
+    unit transition (step when ``d == 0``, else the cubic over ``d``; ``kappa`` its
+    x_u^*(0), ``gap`` = 1 - q_u(d)); written to ``psi`` (K + 1,)."""
+    prev = 1.0
+    for k in range(times.shape[0]):
+        x = t - times[k]
+        if x < 0.0:
+            value = kappa * math.exp(w * x)
+        elif x >= d:
+            value = 1.0
+        else:
+            r = x / d                                       # u = (3 - 2r) r^2
+            u = (3.0 - 2.0 * r) * r * r
+            u1 = 6.0 * r * (1.0 - r) / d
+            u2 = (6.0 - 12.0 * r) / (d * d)
+            u3 = -12.0 / (d * d * d)
+            value = (u + u1 / w + u2 / (w * w) + u3 / (w * w * w)
+                     + math.exp(-w * (d - x)) * gap)
+        psi[k] = prev - value
+        prev = value
+    psi[times.shape[0]] = prev
+
+
+@_kernel(f'int64({_V}, {_M}, int64, {_V}, {_V}, {_V}, {_V}, {_V}, {_V}, {_V}, '
+         f'float64, float64, float64, {_V}, {_M}, {_V})')
+def parametric_solve(psi, q, n, a0, g0, sign, lo, hi, lb, ub, xu0, xu1, tol,
+                     a, e, out):
+    r"""The KKT solution of :class:`~bipedplan_ros.boxqp.ParametricBoxQP` for one set of
+    held limits: ``product = psi @ q`` gives E (2, n), E_F M scattered (2, n), the sums
+    psi base and psi (base + B a0), and the held limits' gradient map; then the 2x2
+    multiplier solve and the checks. Writes ``a`` (n,), ``e`` (2, n) and ``out`` = (beta0,
+    beta1, r0, r1); returns OK, or FAIL when this is not the minimiser (a limit crossed
+    beyond 1e-10 of its scale, a multiplier of the wrong sign, the equality missed by more
+    than ``tol``, a singular system)."""
+    cols = q.shape[1]
+    product = np.zeros(cols)
+    for k in range(psi.shape[0]):
+        pk = psi[k]
+        if pk != 0.0:
+            for j in range(cols):
+                product[j] += pk * q[k, j]
+    for j in range(n):
+        e[0, j] = product[j]
+        e[1, j] = product[n + j]
+    beta0 = xu0 - product[4 * n]
+    beta1 = xu1 - product[4 * n + 1]
+    rhs0 = xu0 - product[4 * n + 2]
+    rhs1 = xu1 - product[4 * n + 3]
+    out[0] = beta0
+    out[1] = beta1
+    s00 = s01 = s10 = s11 = 0.0
+    for j in range(n):
+        s00 += product[j] * product[2 * n + j]
+        s01 += product[j] * product[3 * n + j]
+        s10 += product[n + j] * product[2 * n + j]
+        s11 += product[n + j] * product[3 * n + j]
+    det = s00 * s11 - s01 * s10
+    if not abs(det) > 1e-300:
+        return FAIL
+    l0 = (s11 * rhs0 - s01 * rhs1) / det
+    l1 = (s00 * rhs1 - s10 * rhs0) / det
+    for j in range(n):
+        x = a0[j] + l0 * product[2 * n + j] + l1 * product[3 * n + j]
+        if x < lo[j] or x > hi[j]:
+            return FAIL
+        a[j] = min(max(x, lb[j]), ub[j])
+    held = g0.shape[0]
+    base = 4 * n + 4
+    biggest = 0.0
+    for i in range(held):
+        g = g0[i] + l0 * product[base + i] + l1 * product[base + held + i]
+        biggest = max(biggest, abs(g))
+    gtol = 1e-9 * (1.0 + biggest)
+    for i in range(held):
+        g = g0[i] + l0 * product[base + i] + l1 * product[base + held + i]
+        if sign[i] * g < -gtol:
+            return FAIL
+    r0 = -beta0
+    r1 = -beta1
+    for j in range(n):
+        r0 += product[j] * a[j]
+        r1 += product[n + j] * a[j]
+    out[2] = r0
+    out[3] = r1
+    if abs(r0) > tol or abs(r1) > tol:
+        return FAIL
+    return OK
+
+
+@_kernel(f'void({_M}, {_T}, {_V}, {_M})')
+def affine_rows(base, maps, a, out):
+    """``out = base + maps @ a`` for ``base`` (R, 2), ``maps`` (R, 2, n)."""
+    for r in range(base.shape[0]):
+        for c in range(2):
+            s = base[r, c]
+            for j in range(a.shape[0]):
+                s += maps[r, c, j] * a[j]
+            out[r, c] = s
+
+
+@_kernel(f'int64({_V}, {_M}, float64, float64, {_V}, {_V}, float64, float64, float64, '
+         f'float64, float64, float64, float64, {_V}, {_V}, {_V}, {_V}, {_T})')
+def piece_tables(times, values, t_ref, t0, position, velocity, w, d, kappa, tail,
+                 settle, qs0, limit, q_u, q_s, breaks, starts, sources):
+    r"""The per-piece tables of a plan (:class:`~bipedplan_ros.plan._PieceMap`) whose ZMP
+    moves onto ``values[k + 1]`` at ``times[k]`` (K,) from ``values[0]``, for the solution
+    through ``(position, velocity)`` at ``t0``; exponentials relative to ``t_ref``.
+
+    Writes ``breaks`` (n_steps K: every :math:`\tau_k`, and :math:`\tau_k + d` for the
+    cubic), ``starts`` (the cubic's piece starts, K 2 + 1; empty for the step) and
+    ``sources`` (axis, V/J_w/beta/alpha, piece) (2, 4, n_steps K + 1). Per axis, with
+    :math:`J_k = V_{k+1} - V_k` and :math:`h_k = e^{\omega(\tau_k - t_{ref})}`, piece p =
+    n_steps m + inside (inside: during transition m's window) has V = V_m, J_w = J_m
+    inside, :math:`\beta` = settle :math:`\sum_{k<m} h_k J_k` (- qs0 :math:`h_m J_m`
+    inside) and :math:`\alpha` = kappa :math:`\sum_{k \ge m + inside} J_k / h_k` (+ tail
+    :math:`J_m / h_m` inside); then every piece's beta and alpha are shifted so that t0's
+    piece has the state's, the others keeping their differences to it.
+
+    Returns OK, OVERLAP when a transition begins before the previous one ended, TOO_FAR
+    when :math:`\omega |\tau - t_{ref}|` or :math:`\omega |t_0 - t_{ref}|` exceeds
+    ``limit`` (the exponentials would not be exact).
+    """
+    n = times.shape[0]
+    steps = 2 if d > 0.0 else 1
+    pieces = steps * n + 1
+    end = -np.inf
+    for k in range(n):
+        tk = times[k]
+        if tk < end:
+            return OVERLAP
+        end = tk + d
+        if steps == 2:
+            breaks[2 * k] = tk
+            breaks[2 * k + 1] = end
+        else:
+            breaks[k] = tk
+    if (n and w * max(t_ref - times[0], end - t_ref) > limit) or w * abs(t0 - t_ref) > limit:
+        return TOO_FAR
+    if steps == 2:
+        starts[0] = breaks[0] if n else t_ref
+        for p in range(2 * n):
+            starts[p + 1] = breaks[p]
+    begun = 0                                   # transitions begun by t0 (bisect right)
+    while begun < n and times[begun] <= t0:
+        begun += 1
+    start = steps * begun
+    c = 0.0
+    if steps == 2 and begun > 0 and t0 < times[begun - 1] + d:
+        start -= 1                              # inside the window of the last begun
+        c = t0 - times[begun - 1]
+    qu_c = ((q_u[3] * c + q_u[2]) * c + q_u[1]) * c + q_u[0]
+    qs_c = ((q_s[3] * c + q_s[2]) * c + q_s[1]) * c + q_s[0]
+    grow = math.exp(w * (t0 - t_ref))
+    h = np.empty(n)
+    for k in range(n):
+        h[k] = math.exp(w * (times[k] - t_ref))
+    coming = np.zeros(n + 1)                    # sum_{k >= m} J_k / h_k
+    for a in range(2):
+        for k in range(n - 1, -1, -1):
+            coming[k] = coming[k + 1] + (values[k + 1, a] - values[k, a]) / h[k]
+        done = 0.0                              # sum_{k < m} h_k J_k
+        for m in range(n + 1):
+            p = steps * m
+            sources[a, 0, p] = values[m, a]
+            sources[a, 1, p] = 0.0
+            sources[a, 2, p] = settle * done
+            sources[a, 3, p] = kappa * coming[m]
+            if m < n:
+                jump = values[m + 1, a] - values[m, a]
+                if steps == 2:
+                    sources[a, 0, p + 1] = values[m, a]
+                    sources[a, 1, p + 1] = jump
+                    sources[a, 2, p + 1] = settle * done - qs0 * h[m] * jump
+                    sources[a, 3, p + 1] = kappa * coming[m + 1] + tail * jump / h[m]
+                done += h[m] * jump
+        v = sources[a, 0, start]
+        j = sources[a, 1, start]
+        u = velocity[a] / w
+        shift_beta = (position[a] - u - v - j * qs_c) * grow - sources[a, 2, start]
+        shift_alpha = (position[a] + u - v - j * qu_c) / grow - sources[a, 3, start]
+        for p in range(pieces):
+            sources[a, 2, p] += shift_beta
+            sources[a, 3, p] += shift_alpha
+    return OK
+
+
+@_kernel(f'void({_V}, {_V}, {_V}, float64, float64, float64, {_V}, {_V}, {_V}, {_T}, '
+         f'{_T})')
+def evaluate_pieces(t, breaks, starts, t_ref, w, clip, u_c, q_u, q_s, sources, out):
+    r"""ZMP, CoM, CoM velocity and capture point at times ``t`` (N,) into ``out`` (4, N,
+    2): on the piece of each sample, :math:`x_u = V + J_w q_u(c) + \alpha E`,
+    :math:`x_s = V + J_w q_s(c) + \beta / E`, ZMP :math:`V + J_w u(c)`, CoM
+    :math:`(x_u + x_s)/2`, velocity :math:`\omega(x_u - x_s)/2`, with c the time since
+    the piece began (``starts``; empty for the step, whose J_w is 0) and
+    :math:`E = e^{\omega(t - t_{ref})}`, its exponent capped at ``clip`` (beyond, the
+    capture point has diverged anyway; zero factors must not meet inf). ``u_c``,
+    ``q_u``, ``q_s``: ascending coefficients in c."""
+    n_breaks = breaks.shape[0]
+    cubic = starts.shape[0] > 0
+    for i in range(t.shape[0]):
+        ti = t[i]
+        lo = 0                                   # searchsorted(breaks, ti, 'right')
+        hi = n_breaks
+        while lo < hi:
+            mid = (lo + hi) >> 1
+            if breaks[mid] <= ti:
+                lo = mid + 1
+            else:
+                hi = mid
+        p = lo
+        g = w * (ti - t_ref)
+        grow = math.exp(min(g, clip))
+        decay = math.exp(min(-g, clip))
+        u = qu = qs = 0.0
+        if cubic:
+            c = ti - starts[p]
+            u = ((u_c[3] * c + u_c[2]) * c + u_c[1]) * c + u_c[0]
+            qu = ((q_u[3] * c + q_u[2]) * c + q_u[1]) * c + q_u[0]
+            qs = ((q_s[3] * c + q_s[2]) * c + q_s[1]) * c + q_s[0]
+        for a in range(2):
+            v = sources[a, 0, p]
+            j = sources[a, 1, p]
+            x_u = v + j * qu + sources[a, 3, p] * grow
+            x_s = v + j * qs + sources[a, 2, p] * decay
+            out[0, i, a] = v + j * u
+            out[1, i, a] = 0.5 * (x_u + x_s)
+            out[2, i, a] = 0.5 * w * (x_u - x_s)
+            out[3, i, a] = x_u
