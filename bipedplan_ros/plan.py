@@ -214,6 +214,26 @@ _TABLE_EXPONENT = 600.0  # largest omega |tau_k - t0| for the per-piece tables (
 _EXP_CLIP = 700.0        # omega |t - t0| at which the growing exponential is capped
 
 
+class _Footsteps:
+    """The ``footsteps`` field of :class:`Plan`: a list of :class:`Footstep`, or None for
+    "made from the footstep arrays (``_feet``, ``_sides``) when first read" (a replan's
+    plan is mostly sampled, its records rarely read)."""
+
+    def __get__(self, plan: Any, owner: Any = None) -> Any:
+        if plan is None:
+            raise AttributeError('footsteps')       # (no default: a required field)
+        steps = plan.__dict__['_footsteps']
+        if steps is None:
+            xy, yaws, times = plan._feet
+            steps = [Footstep(p, y, side, t) for p, y, side, t in
+                     zip(xy, yaws.tolist(), plan._sides, times.tolist())]
+            plan.__dict__['_footsteps'] = steps
+        return steps
+
+    def __set__(self, plan: Any, steps: Any) -> None:
+        plan.__dict__['_footsteps'] = steps
+
+
 @dataclass
 class Plan:
     """A plan from one measured state: ZMP, CoM and capture point on the horizon.
@@ -228,7 +248,7 @@ class Plan:
     velocity: np.ndarray            # [m/s] measured CoM velocity (2,)
     zmp_x: PiecewisePolynomial | None
     zmp_y: PiecewisePolynomial | None
-    footsteps: list[Footstep]       # footholds still to touch down, in order
+    footsteps: list[Footstep] = _Footsteps()  # footholds still to touch down, in order
     stance: list[Footstep]          # feet on the ground at t0
     capturable: bool                # boundedness (4) holds within the limits
     step_lengths: np.ndarray        # [m] planned foothold increments (n, 2), step frames
@@ -249,11 +269,13 @@ class Plan:
     # What a person reads (diagnostics, the replan service) is made on first use:
     # ``_summary() -> (margin, message)`` when they are not given; ``_feet``, the
     # footstep arrays, when the planner has them (a copy with other footsteps must pass
-    # ``_feet=None``).
+    # ``_feet=None``); ``footsteps=None`` with ``_feet`` and ``_sides``: the Footstep
+    # records are made from the arrays when first read.
     _summary: Callable[[], tuple[float, str]] | None = field(default=None, repr=False,
                                                              compare=False)
     _feet: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(default=None, repr=False,
                                                                      compare=False)
+    _sides: tuple[str, ...] | None = field(default=None, repr=False, compare=False)
     margin: InitVar[float | None] = None   # [m] spare capture-point capacity (< 0: shortfall)
     message: InitVar[str | None] = None    # the step lengths, or why not capturable
 

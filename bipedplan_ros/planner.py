@@ -69,13 +69,29 @@ _SERIALS = itertools.count()
 class _Entry:
     """One ZMP transition of the walk: onto a foothold (or, last, between the feet)."""
 
-    foot: Footstep            # planned foothold (position adapted by the planner)
+    _foot: Footstep           # planned foothold (position adapted by the planner): ``foot``
     nominal: np.ndarray       # [m] foothold the user or the goal asked for
     time: float               # [s] start of the ZMP transition (touchdown)
     shift: bool = False       # weight shift onto a foot already on the ground
     prep: bool = False        # first move of the ZMP inside the double support (free once)
     final: bool = False       # last transition: the ZMP goes between the two feet
     serial: int = field(default_factory=lambda: next(_SERIALS))  # identity in cache keys
+    # The position the last replan solved for, not yet made a Footstep (every replan
+    # moves the free footholds; the record is made when something reads it).
+    solved: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def foot(self) -> Footstep:
+        if self.solved is not None:
+            old = self._foot
+            self._foot = Footstep(self.solved, old.yaw, old.side, old.touchdown_time)
+            self.solved = None
+        return self._foot
+
+    @foot.setter
+    def foot(self, value: Footstep) -> None:
+        self._foot = value
+        self.solved = None
 
 
 @dataclass(eq=False)
@@ -96,21 +112,28 @@ class _Horizon:
 
     @functools.cached_property
     def outputs(self) -> tuple[np.ndarray, np.ndarray]:
-        """ZMP targets and free footholds, stacked, as ``base + map @ a`` (rows of 2)."""
+        """ZMP targets, free footholds and the tail's footholds, stacked, as ``base + map @
+        a`` (rows of 2; the tail's rows do not depend on ``a``)."""
         n_free = len(self.free_idx)
-        base = np.vstack([self.qp.base, np.tile(self.last_fixed, (n_free, 1))])
-        maps = np.concatenate([self.qp.bmat, self.z_map], axis=0)   # (K+1+n_free, 2, nv)
+        tail_xy = np.array([s.position for s in self.tail], dtype=float).reshape(-1, 2)
+        base = np.vstack([self.qp.base, np.tile(self.last_fixed, (n_free, 1)), tail_xy])
+        maps = np.concatenate([self.qp.bmat, self.z_map,
+                               np.zeros((len(tail_xy), 2, self.qp.n))], axis=0)
         return np.ascontiguousarray(base), np.ascontiguousarray(maps)
 
     @functools.cached_property
-    def feet_meta(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Yaws and touchdown times of the free footholds then the tail, the tail's
-        positions (what :meth:`Plan.footstep_arrays` needs besides the solution)."""
+    def feet_meta(self) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+        """Yaws, touchdown times and sides of the free footholds then the tail (what
+        :meth:`Plan.footstep_arrays` needs besides the solution)."""
         free = [self.entries[i].foot for i in self.free_idx]
         steps = free + self.tail
         return (np.array([s.yaw for s in steps], dtype=float),
                 np.array([s.touchdown_time for s in steps], dtype=float),
-                np.array([s.position for s in self.tail], dtype=float).reshape(-1, 2))
+                tuple(s.side for s in steps))
+
+    @functools.cached_property
+    def free_entries(self) -> list[_Entry]:
+        return [self.entries[i] for i in self.free_idx]
 
 
 class Planner:
@@ -648,10 +671,9 @@ class Planner:
         out = np.empty(out_base.shape)
         kernels.affine_rows(out_base, out_map, sol.a, out)
         targets = out[:len(entries) + 1]                  # ZMP targets (K+1, 2)
-        footholds = out[len(entries) + 1:]                # free footholds (n_free, 2)
-        for j, i in enumerate(free_idx):
-            old = entries[i].foot
-            entries[i].foot = Footstep(footholds[j], old.yaw, old.side, old.touchdown_time)
+        footholds = out[len(entries) + 1:]                # free footholds, then the tail's
+        for e, xy in zip(hz.free_entries, footholds):
+            e.solved = xy
         if hz.prep_free:
             entries[0].foot = entries[0].foot.moved(position=targets[1])
         return self._make_plan(t, pos, vel, entries, free_idx, sol, e_mat, beta, qp.lb, qp.ub,
@@ -822,9 +844,12 @@ class Planner:
         window = self._window
         n_free = len(free_idx)
         lengths = sol.a[:2 * n_free].reshape(n_free, 2)
-        footsteps = [entries[i].foot for i in free_idx]
-        if hz is not None:
-            footsteps.extend(hz.tail)
+        footsteps = sides = feet = None
+        if hz is not None:            # (the records are made from the arrays when read)
+            yaws, touchdowns, sides = hz.feet_meta
+            feet = (footholds, yaws, touchdowns)
+        else:
+            footsteps = [entries[i].foot for i in free_idx]
         stance = [self._feet[LEFT], self._feet[RIGHT]]
         first_free = free_idx[0] if free_idx else len(entries)
         if free_idx and first_free > 0 and t >= entries[first_free - 1].time + window:
@@ -845,17 +870,12 @@ class Planner:
                        f'beyond what the step limits can absorb')
             return margin, msg
 
-        feet = None
-        if hz is not None:
-            yaws, touchdowns, tail_xy = hz.feet_meta
-            feet = (np.concatenate([footholds, tail_xy]) if len(tail_xy) else footholds,
-                    yaws, touchdowns)
         horizon_end = (times[-1] + window) if times.size else t
         plan = Plan(t0=t, omega=p.omega, position=pos, velocity=vel, zmp_x=None, zmp_y=None,
                     footsteps=footsteps, stance=stance, capturable=feasible,
                     step_lengths=lengths, horizon_end=float(horizon_end),
                     transition_times=times, zmp_values=targets, unit=self._unit(),
-                    _summary=summary, _feet=feet)
+                    _summary=summary, _feet=feet, _sides=sides)
         if swings:
             # All swing terms on their (disjoint) swing intervals, as one polynomial per axis.
             breaks, cx, cy = [], [], []
