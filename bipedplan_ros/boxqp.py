@@ -34,7 +34,7 @@ PENALTY = 1e8       # weight of the relaxed boundedness residual [1/m^2]
 FEASIBILITY_TOL = 1e-9  # [m] boundedness residual accepted as exact
 
 
-@dataclass(frozen=True)
+@dataclass
 class BoxQPResult:
     """Solution of :func:`solve_box_qp`."""
 

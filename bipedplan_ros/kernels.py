@@ -145,12 +145,15 @@ def parametric_solve(psi, q, n, a0, g0, sign, lo, hi, lb, ub, xu0, xu1, tol,
 
 @_kernel(f'void({_M}, {_T}, {_V}, {_M})')
 def affine_rows(base, maps, a, out):
-    """``out = base + maps @ a`` for ``base`` (R, 2), ``maps`` (R, 2, n)."""
+    """``out = base + maps @ a`` for ``base`` (R, 2) and ``maps`` (R', 2, n): the rows from
+    R' on do not depend on ``a`` and are copied from ``base``."""
+    dependent = maps.shape[0]
     for r in range(base.shape[0]):
         for c in range(2):
             s = base[r, c]
-            for j in range(a.shape[0]):
-                s += maps[r, c, j] * a[j]
+            if r < dependent:
+                for j in range(a.shape[0]):
+                    s += maps[r, c, j] * a[j]
             out[r, c] = s
 
 

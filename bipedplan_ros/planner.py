@@ -109,16 +109,17 @@ class _Horizon:
     free_pos: dict[int, int]  # entry index -> free foothold index
     qp: ParametricBoxQP
     tail: list[Footstep]      # footholds of the walk beyond the horizon (nominal)
+    timing: tuple             # horizon end, swing lift-off and side (:func:`_timing`)
 
     @functools.cached_property
     def outputs(self) -> tuple[np.ndarray, np.ndarray]:
         """ZMP targets, free footholds and the tail's footholds, stacked, as ``base + map @
-        a`` (rows of 2; the tail's rows do not depend on ``a``)."""
+        a`` (rows of 2; the map stops before the tail's rows, which do not depend on ``a``:
+        :func:`~bipedplan_ros.kernels.affine_rows`)."""
         n_free = len(self.free_idx)
         tail_xy = np.array([s.position for s in self.tail], dtype=float).reshape(-1, 2)
         base = np.vstack([self.qp.base, np.tile(self.last_fixed, (n_free, 1)), tail_xy])
-        maps = np.concatenate([self.qp.bmat, self.z_map,
-                               np.zeros((len(tail_xy), 2, self.qp.n))], axis=0)
+        maps = np.concatenate([self.qp.bmat, self.z_map], axis=0)
         return np.ascontiguousarray(base), np.ascontiguousarray(maps)
 
     @functools.cached_property
@@ -313,15 +314,14 @@ class Planner:
             InvalidInput: non-finite or malformed input; the planner's state is unchanged.
         """
         start = time.perf_counter()
-        t, pos, vel = _check_input(t, com_position, com_velocity)
         p = self._params
         w = p.omega
+        t, pos, vel, x_u = _check_input(t, com_position, com_velocity, w)
         if self._feet is None:
             half = 0.5 * p.nominal_step_width
             self._feet = {LEFT: Footstep(pos + [0.0, half], 0.0, LEFT, -math.inf),
                           RIGHT: Footstep(pos - [0.0, half], 0.0, RIGHT, -math.inf)}
         self._advance(t)
-        x_u = pos + vel / w
         pending = self._pending_goal is not None or self._pending_steps is not None
         if pending and self._walk:
             self._start_walk(t, x_u)        # replace the steps not yet on the ground
@@ -629,7 +629,8 @@ class Planner:
         qp = ParametricBoxQP(h, f, bmat, base, lb, ub, start)
         tail = [e.foot for e in self._walk[len(entries):] if not e.shift]
         return _Horizon(key, entries, free_idx, first_free, prep_free, times, z_map,
-                        last_fixed, free_pos, qp, tail)
+                        last_fixed, free_pos, qp, tail,
+                        _timing(entries, free_idx, times, self._window))
 
     def _solve(self, t: float, pos: np.ndarray, vel: np.ndarray, x_u: np.ndarray,
                allow_timing: bool = True) -> Plan:
@@ -841,20 +842,22 @@ class Planner:
                    times, swings=(), hz: _Horizon | None = None,
                    footholds: np.ndarray | None = None) -> Plan:
         p = self._params
-        window = self._window
         n_free = len(free_idx)
         lengths = sol.a[:2 * n_free].reshape(n_free, 2)
         footsteps = sides = feet = None
         if hz is not None:            # (the records are made from the arrays when read)
             yaws, touchdowns, sides = hz.feet_meta
             feet = (footholds, yaws, touchdowns)
+            horizon_end, lift_off, swing_side = hz.timing
         else:
             footsteps = [entries[i].foot for i in free_idx]
-        stance = [self._feet[LEFT], self._feet[RIGHT]]
-        first_free = free_idx[0] if free_idx else len(entries)
-        if free_idx and first_free > 0 and t >= entries[first_free - 1].time + window:
-            swing_side = entries[first_free].foot.side
-            stance = [f for f in stance if f.side != swing_side]
+            horizon_end, lift_off, swing_side = _timing(entries, free_idx, times,
+                                                        self._window)
+        left, right = self._feet[LEFT], self._feet[RIGHT]
+        if t < lift_off:
+            stance = [left, right]
+        else:
+            stance = [right] if swing_side == LEFT else [left]
         feasible = sol.feasible
         walking = bool(self._walk)
 
@@ -870,10 +873,9 @@ class Planner:
                        f'beyond what the step limits can absorb')
             return margin, msg
 
-        horizon_end = (times[-1] + window) if times.size else t
         plan = Plan(t0=t, omega=p.omega, position=pos, velocity=vel, zmp_x=None, zmp_y=None,
                     footsteps=footsteps, stance=stance, capturable=feasible,
-                    step_lengths=lengths, horizon_end=float(horizon_end),
+                    step_lengths=lengths, horizon_end=t if horizon_end is None else horizon_end,
                     transition_times=times, zmp_values=targets, unit=self._unit(),
                     _summary=summary, _feet=feet, _sides=sides)
         if swings:
@@ -897,6 +899,17 @@ class Planner:
             eq_y = zy + PiecewisePolynomial(breaks, cy)
             plan.equivalent_zmp_x, plan.equivalent_zmp_y = eq_x, eq_y
         return plan
+
+
+def _timing(entries: list[_Entry], free_idx: list[int], times: np.ndarray,
+            window: float) -> tuple[float | None, float, str | None]:
+    """(time after which the ZMP is constant (None: no transition), time from which the
+    next swing foot is off the ground (inf: none), that foot's side) of a horizon."""
+    horizon_end = float(times[-1] + window) if times.size else None
+    first_free = free_idx[0] if free_idx else len(entries)
+    if free_idx and first_free > 0:
+        return horizon_end, entries[first_free - 1].time + window, entries[first_free]._foot.side
+    return horizon_end, math.inf, None
 
 
 def _carried_limits(old: _Horizon, new: _Horizon) -> np.ndarray | None:
@@ -1000,20 +1013,23 @@ def _margin(e_mat, lb, ub, beta, feasible, residual) -> float:
     return max(support - (d0 * b0 + d1 * b1), 0.0)
 
 
-def _check_input(t: Any, position: Any, velocity: Any):
+def _check_input(t: Any, position: Any, velocity: Any, omega: float):
+    """``(t, position, velocity, capture point)`` checked: finite, (x, y) pairs, not absurd
+    (:class:`InvalidInput` naming what is wrong otherwise)."""
     values = None
     try:
         # The usual case, checked on floats (numpy's per-call cost dominates here).
         if getattr(position, 'ndim', 1) == 1 and getattr(velocity, 'ndim', 1) == 1:
-            px, py = position
-            vx, vy = velocity
+            px, py = position.tolist() if type(position) is np.ndarray else position
+            vx, vy = velocity.tolist() if type(velocity) is np.ndarray else velocity
             values = (float(t), float(px), float(py), float(vx), float(vy))
     except (TypeError, ValueError):
         values = None
     if values is not None and all(map(math.isfinite, values)):
         t, px, py, vx, vy = values
         if max(abs(px), abs(py)) <= MAX_POSITION and max(abs(vx), abs(vy)) <= MAX_SPEED:
-            return t, np.array([px, py]), np.array([vx, vy])
+            return (t, np.array([px, py]), np.array([vx, vy]),
+                    np.array([px + vx / omega, py + vy / omega]))
     # Anything else: the checks that name what is wrong.
     (t,) = require_finite(time=t)
     try:
@@ -1028,7 +1044,7 @@ def _check_input(t: Any, position: Any, velocity: Any):
         raise InvalidInput(f'CoM position {pos.tolist()} is absurd (beyond {MAX_POSITION:g} m)')
     if np.abs(vel).max() > MAX_SPEED:
         raise InvalidInput(f'CoM velocity {vel.tolist()} is absurd (beyond {MAX_SPEED:g} m/s)')
-    return t, pos.copy(), vel.copy()
+    return t, pos.copy(), vel.copy(), pos + vel / omega
 
 
 

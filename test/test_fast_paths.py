@@ -113,16 +113,17 @@ def test_margin_on_floats_equals_numpy():
 
 def test_state_check_fast_path_equals_the_careful_one():
     for value in ([1.0, 2.0], (1, 2), np.array([1.0, 2.0]), np.array([[1.0], [2.0]])):
-        t, pos, vel = _check_input(0.5, value, value)
+        t, pos, vel, x_u = _check_input(0.5, value, value, 2.0)
         assert t == 0.5 and pos.tolist() == [1.0, 2.0] and vel.tolist() == [1.0, 2.0]
         assert pos.dtype == float and pos.shape == (2,)
+        assert x_u.tolist() == [1.5, 3.0]
     for bad in ([1.0, math.nan], [1.0], 'ab', [1.0, 2.0, 3.0], [2e5, 0.0]):
         with pytest.raises(InvalidInput):
-            _check_input(0.0, bad, [0.0, 0.0])
+            _check_input(0.0, bad, [0.0, 0.0], 3.0)
     with pytest.raises(InvalidInput):
-        _check_input(0.0, [0.0, 0.0], [0.0, 2e3])
+        _check_input(0.0, [0.0, 0.0], [0.0, 2e3], 3.0)
     with pytest.raises(InvalidInput):
-        _check_input(math.inf, [0.0, 0.0], [0.0, 0.0])
+        _check_input(math.inf, [0.0, 0.0], [0.0, 0.0], 3.0)
 
 
 def test_plan_summary_and_footstep_arrays_are_what_the_plan_says():
