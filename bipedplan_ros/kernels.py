@@ -47,6 +47,12 @@ FAIL = 1          # parametric solve: not the minimiser (the exact solver decide
 OVERLAP = 1       # piece tables: transitions overlap (the reference form then)
 TOO_FAR = 2       # piece tables: e^{omega |tau - t_ref|} would not be exact
 
+# The unit transition's constants of the per-piece form, one array (fewer arguments: each
+# costs ~0.1 us in the call): omega, d, kappa, tail, settle, qs0, then the ascending
+# coefficients in c of u, q_u and q_s (4 each). See plan._PieceMap.
+W, D, KAPPA, TAIL, SETTLE, QS0, U_C, Q_U, Q_S = 0, 1, 2, 3, 4, 5, 6, 10, 14
+N_CONSTANTS = 18
+
 _V = 'float64[::1]'          # C-contiguous float64 arrays of 1, 2 and 3 dimensions
 _M = 'float64[:, ::1]'
 _T = 'float64[:, :, ::1]'
@@ -157,10 +163,9 @@ def affine_rows(base, maps, a, out):
             out[r, c] = s
 
 
-@_kernel(f'int64({_V}, {_M}, float64, float64, {_V}, {_V}, float64, float64, float64, '
-         f'float64, float64, float64, float64, {_V}, {_V}, {_V}, {_V}, {_T})')
-def piece_tables(times, values, t_ref, t0, position, velocity, w, d, kappa, tail,
-                 settle, qs0, limit, q_u, q_s, breaks, starts, sources):
+@_kernel(f'int64({_V}, {_M}, float64, float64, {_V}, {_V}, {_V}, float64, {_V}, {_V}, {_T})')
+def piece_tables(times, values, t_ref, t0, position, velocity, consts, limit, breaks,
+                 starts, sources):
     r"""The per-piece tables of a plan (:class:`~bipedplan_ros.plan._PieceMap`) whose ZMP
     moves onto ``values[k + 1]`` at ``times[k]`` (K,) from ``values[0]``, for the solution
     through ``(position, velocity)`` at ``t0``; exponentials relative to ``t_ref``.
@@ -177,8 +182,12 @@ def piece_tables(times, values, t_ref, t0, position, velocity, w, d, kappa, tail
 
     Returns OK, OVERLAP when a transition begins before the previous one ended, TOO_FAR
     when :math:`\omega |\tau - t_{ref}|` or :math:`\omega |t_0 - t_{ref}|` exceeds
-    ``limit`` (the exponentials would not be exact).
+    ``limit`` (the exponentials would not be exact). ``consts``: see N_CONSTANTS.
     """
+    w, d, kappa, tail = consts[W], consts[D], consts[KAPPA], consts[TAIL]
+    settle, qs0 = consts[SETTLE], consts[QS0]
+    q_u = consts[Q_U:Q_U + 4]
+    q_s = consts[Q_S:Q_S + 4]
     n = times.shape[0]
     steps = 2 if d > 0.0 else 1
     pieces = steps * n + 1
@@ -243,17 +252,20 @@ def piece_tables(times, values, t_ref, t0, position, velocity, w, d, kappa, tail
     return OK
 
 
-@_kernel(f'void({_V}, {_V}, {_V}, float64, float64, float64, {_V}, {_V}, {_V}, {_T}, '
-         f'{_T})')
-def evaluate_pieces(t, breaks, starts, t_ref, w, clip, u_c, q_u, q_s, sources, out):
+@_kernel(f'void({_V}, {_V}, {_V}, float64, float64, {_V}, {_T}, {_T})')
+def evaluate_pieces(t, breaks, starts, t_ref, clip, consts, sources, out):
     r"""ZMP, CoM, CoM velocity and capture point at times ``t`` (N,) into ``out`` (4, N,
     2): on the piece of each sample, :math:`x_u = V + J_w q_u(c) + \alpha E`,
     :math:`x_s = V + J_w q_s(c) + \beta / E`, ZMP :math:`V + J_w u(c)`, CoM
     :math:`(x_u + x_s)/2`, velocity :math:`\omega(x_u - x_s)/2`, with c the time since
     the piece began (``starts``; empty for the step, whose J_w is 0) and
     :math:`E = e^{\omega(t - t_{ref})}`, its exponent capped at ``clip`` (beyond, the
-    capture point has diverged anyway; zero factors must not meet inf). ``u_c``,
-    ``q_u``, ``q_s``: ascending coefficients in c."""
+    capture point has diverged anyway; zero factors must not meet inf). ``consts``: see
+    N_CONSTANTS."""
+    w = consts[W]
+    u_c = consts[U_C:U_C + 4]
+    q_u = consts[Q_U:Q_U + 4]
+    q_s = consts[Q_S:Q_S + 4]
     n_breaks = breaks.shape[0]
     cubic = starts.shape[0] > 0
     for i in range(t.shape[0]):
@@ -285,3 +297,17 @@ def evaluate_pieces(t, breaks, starts, t_ref, w, clip, u_c, q_u, q_s, sources, o
             out[1, i, a] = 0.5 * (x_u + x_s)
             out[2, i, a] = 0.5 * w * (x_u - x_s)
             out[3, i, a] = x_u
+
+
+@_kernel(f'int64({_V}, {_V}, {_M}, float64, {_V}, {_V}, {_V}, float64, float64, {_V}, {_V}, '
+         f'{_T}, {_T})')
+def tables_and_evaluate(t, times, values, t_ref, position, velocity, consts, limit, clip,
+                        breaks, starts, sources, out):
+    """:func:`piece_tables` of the plan's own state, then :func:`evaluate_pieces` (a plan's
+    first evaluation, one call); returns the status of the tables (``out`` is written
+    only when OK)."""
+    status = piece_tables(times, values, t_ref, t_ref, position, velocity, consts, limit,
+                          breaks, starts, sources)
+    if status == OK:
+        evaluate_pieces(t, breaks, starts, t_ref, clip, consts, sources, out)
+    return status

@@ -142,7 +142,8 @@ class _PieceMap:
     :func:`~bipedplan_ros.kernels.piece_sources` makes the four sources of every piece (V,
     J_w, beta, alpha) and :func:`~bipedplan_ros.kernels.evaluate_pieces` the samples: ZMP,
     CoM :math:`(x_u + x_s)/2`, CoM velocity :math:`\omega (x_u - x_s)/2` and capture point.
-    Here: the constants, ``u_c``, ``q_u`` and ``q_s`` as ascending coefficients in c.
+    Here: the constants, with ``u``, ``q_u`` and ``q_s`` as ascending coefficients in c, in
+    one array for the kernels (``consts``, layout in :mod:`.kernels`).
     """
 
     def __init__(self, unit: UnitTransition) -> None:
@@ -166,8 +167,12 @@ class _PieceMap:
             self.tail = self.qs0 = 0.0
             self.settle = -1.0                           # F(s) = 1 - e^{-w s}
             self.n_steps = 1
-        self.u_c, self.q_u, self.q_s = (np.array(c, dtype=float) for c in (u, q_u, q_s))
         self.kappa = unit._kappa
+        self.consts = np.zeros(kernels.N_CONSTANTS)
+        self.consts[:6] = w, d, self.kappa, self.tail, self.settle, self.qs0
+        self.consts[kernels.U_C:kernels.U_C + 4] = u
+        self.consts[kernels.Q_U:kernels.Q_U + 4] = q_u
+        self.consts[kernels.Q_S:kernels.Q_S + 4] = q_s
 
 
 def zmp_polynomial(start: float, times: np.ndarray, targets: np.ndarray,
@@ -370,6 +375,8 @@ class Plan:
                         self._closed_form(t[None], t0, position, velocity).items()}
             return self._closed_form_reference(t, t0, position, velocity)
         tables = self._pieces
+        if tables is None and t0 is None:
+            return self._first_evaluation(t)
         if tables is None:
             tables = self._pieces = self._piece_tables(self.t0, self.position,
                                                        self.velocity) or False
@@ -382,30 +389,49 @@ class Plan:
         sources, breaks, starts, pm = tables
         out = np.empty((4, len(t), 2))
         kernels.evaluate_pieces(np.ascontiguousarray(t), breaks, starts, float(self.t0),
-                                self.omega, _EXP_CLIP, pm.u_c, pm.q_u, pm.q_s, sources, out)
+                                _EXP_CLIP, pm.consts, sources, out)
+        return {'zmp': out[0], 'com': out[1], 'com_velocity': out[2], 'dcm': out[3]}
+
+    def _table_arrays(self) -> tuple:
+        """(unit constants, transition times, piece tables' buffers) for the kernels."""
+        pm = self.unit.pieces
+        times = np.ascontiguousarray(self.transition_times, dtype=float)
+        n = pm.n_steps * len(times)
+        return (pm, times, np.empty(n), np.empty(n + 1 if pm.n_steps == 2 else 0),
+                np.empty((2, 4, n + 1)))
+
+    def _first_evaluation(self, t: np.ndarray) -> dict[str, np.ndarray]:
+        """The tables of the plan's own state and the samples ``t``, in one kernel call."""
+        if self.unit.w != self.omega:
+            self._pieces = False
+            return self._closed_form_reference(t)
+        pm, times, breaks, starts, sources = self._table_arrays()
+        out = np.empty((4, len(t), 2))
+        status = kernels.tables_and_evaluate(
+            np.ascontiguousarray(t), times, np.ascontiguousarray(self.zmp_values, dtype=float),
+            float(self.t0), np.ascontiguousarray(self.position, dtype=float),
+            np.ascontiguousarray(self.velocity, dtype=float), pm.consts, _TABLE_EXPONENT,
+            _EXP_CLIP, breaks, starts, sources, out)
+        if status != kernels.OK:
+            self._pieces = False
+            return self._closed_form_reference(t)
+        self._pieces = (sources, breaks, starts, pm)
         return {'zmp': out[0], 'com': out[1], 'com_velocity': out[2], 'dcm': out[3]}
 
     def _piece_tables(self, t0: float, position: Any, velocity: Any) -> tuple | None:
         r"""The per-piece tables of the solution through ``(position, velocity)`` at
         ``t0`` (:func:`~bipedplan_ros.kernels.piece_tables`): (sources, breaks, piece starts
-        (empty for the step), the :class:`_PieceMap`); those of the plan's own state are
-        built once. None when the transitions overlap (:meth:`_closed_form_reference` then)
-        or lie so far from ``t0`` that :math:`e^{\pm\omega(\tau_k - t_0)}` would not be
-        exact."""
-        unit = self.unit
-        if unit.w != self.omega:
+        (empty for the step), the :class:`_PieceMap`). None when the transitions overlap
+        (:meth:`_closed_form_reference` then) or lie so far from ``t0`` that
+        :math:`e^{\pm\omega(\tau_k - t_0)}` would not be exact."""
+        if self.unit.w != self.omega:
             return None
-        pm = unit.pieces
-        times = np.ascontiguousarray(self.transition_times, dtype=float)
-        n = pm.n_steps * len(times)
-        breaks = np.empty(n)
-        starts = np.empty(n + 1 if pm.n_steps == 2 else 0)
-        sources = np.empty((2, 4, n + 1))
+        pm, times, breaks, starts, sources = self._table_arrays()
         status = kernels.piece_tables(
             times, np.ascontiguousarray(self.zmp_values, dtype=float), float(self.t0),
             float(t0), np.ascontiguousarray(position, dtype=float),
-            np.ascontiguousarray(velocity, dtype=float), self.omega, pm.d, pm.kappa, pm.tail,
-            pm.settle, pm.qs0, _TABLE_EXPONENT, pm.q_u, pm.q_s, breaks, starts, sources)
+            np.ascontiguousarray(velocity, dtype=float), pm.consts, _TABLE_EXPONENT, breaks,
+            starts, sources)
         return (sources, breaks, starts, pm) if status == kernels.OK else None
 
     def _closed_form_reference(self, t: np.ndarray, t0: float | None = None,
