@@ -24,6 +24,7 @@ solution with a 2x2 system (verified against the KKT conditions; else the above)
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.optimize import linprog  # imported up front: the first import takes ~1 s
@@ -376,10 +377,44 @@ class ParametricBoxQP:
                 if sol is not None:
                     self.fast_solves += 1
                     return sol
+        return self._exact(psi, x_u, warm)
+
+    def _exact(self, psi: np.ndarray, x_u: np.ndarray, warm: np.ndarray | None):
+        """:func:`solve_box_qp` from ``warm``; its limits are the next warm start."""
         e, beta = self.matrices(psi, x_u)
         sol = solve_box_qp(self.h, self.f, e, beta, self.lb, self.ub, self.start, warm)
         self.active = sol.active if sol.feasible else None
         return sol, e, beta
+
+    def solve_at(self, t: float, times: np.ndarray, unit: Any,
+                 x_u: np.ndarray) -> tuple[BoxQPResult, np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`solve` for the weights of the boundedness row at time ``t``: psi_k =
+        X_k - X_{k+1} of the unit transition ``unit`` (its ``w``, ``d``, ``_kappa``,
+        ``_gap``; see :meth:`~bipedplan_ros.plan.UnitTransition.boundedness_weights`)
+        starting at ``times`` (K,), psi (K + 1,), computed in the same compiled call as the
+        parametric solve. Returns ``(result, E, beta, psi)``."""
+        psi = np.empty(times.shape[0] + 1)
+        self.solves += 1
+        warm = self.active
+        fac = self._factor(warm) if warm is not None else None
+        if fac is not None:
+            q, a0, g0, sign, active = fac
+            n = self.n
+            a = np.empty(n)
+            e = np.empty((2, n))
+            out = np.empty(4)
+            xu0, xu1 = x_u.tolist()
+            status = kernels.weights_and_solve(t, times, unit.w, unit.d, unit._kappa,
+                                               unit._gap, psi, q, n, a0, g0, sign, self._lo,
+                                               self._hi, self._lb, self._ub, xu0, xu1,
+                                               FEASIBILITY_TOL, a, e, out)
+            if status == kernels.OK:
+                self.fast_solves += 1
+                return BoxQPResult(a, out[2:], True, active, 1), e, out[:2], psi
+        else:
+            kernels.boundedness_weights(t, times, unit.w, unit.d, unit._kappa, unit._gap,
+                                        psi)
+        return (*self._exact(psi, x_u, warm), psi)
 
     def _fast(self, fac, psi, x_u):
         """The KKT solution for the held limits of ``fac``, or None if it is not the minimiser

@@ -58,6 +58,24 @@ _M = 'float64[:, ::1]'
 _T = 'float64[:, :, ::1]'
 
 
+@_kernel(f'boolean({_V}, {_V}, float64, float64, float64, {_M})')
+def state_rows(position, velocity, omega, max_position, max_speed, out):
+    """The usual CoM state (finite, (x, y), not absurd) as rows of ``out`` (3, 2):
+    position, velocity, capture point x + v / omega. False (``out`` undefined) for
+    anything else, which the careful check then names."""
+    if position.shape[0] != 2 or velocity.shape[0] != 2:
+        return False
+    for a in range(2):
+        x = position[a]
+        v = velocity[a]
+        if not (abs(x) <= max_position and abs(v) <= max_speed):    # (NaN fails too)
+            return False
+        out[0, a] = x
+        out[1, a] = v
+        out[2, a] = x + v / omega
+    return True
+
+
 @_kernel(f'void(float64, {_V}, float64, float64, float64, float64, {_V})')
 def boundedness_weights(t, times, w, d, kappa, gap, psi):
     r"""psi_k = X_k - X_{k+1} (X_0 = 1, X_{K+1} = 0), X_k = x_u^*(t - times[k]) of the
@@ -281,7 +299,7 @@ def evaluate_pieces(t, breaks, starts, t_ref, clip, consts, sources, out):
         p = lo
         g = w * (ti - t_ref)
         grow = math.exp(min(g, clip))
-        decay = math.exp(min(-g, clip))
+        decay = 1.0 / grow if -clip < g < clip else math.exp(min(-g, clip))
         u = qu = qs = 0.0
         if cubic:
             c = ti - starts[p]
@@ -311,3 +329,13 @@ def tables_and_evaluate(t, times, values, t_ref, position, velocity, consts, lim
     if status == OK:
         evaluate_pieces(t, breaks, starts, t_ref, clip, consts, sources, out)
     return status
+
+
+@_kernel(f'int64(float64, {_V}, float64, float64, float64, float64, {_V}, {_M}, int64, {_V}, '
+         f'{_V}, {_V}, {_V}, {_V}, {_V}, {_V}, float64, float64, float64, {_V}, {_M}, {_V})')
+def weights_and_solve(t, times, w, d, kappa, gap, psi, q, n, a0, g0, sign, lo, hi, lb, ub,
+                      xu0, xu1, tol, a, e, out):
+    """:func:`boundedness_weights` into ``psi``, then :func:`parametric_solve` with them
+    (one call per replan); ``psi`` is written whatever the status."""
+    boundedness_weights(t, times, w, d, kappa, gap, psi)
+    return parametric_solve(psi, q, n, a0, g0, sign, lo, hi, lb, ub, xu0, xu1, tol, a, e, out)

@@ -641,9 +641,9 @@ class Planner:
             return self._solve_standing(t, pos, vel, x_u)
         entries, free_idx, qp = hz.entries, hz.free_idx, hz.qp
         # Boundedness (4): x_u(t) = x_u*(t; p) = sum_k psi_k v_k.
-        psi = self._unit().boundedness_weights(t, hz.times)
         swings = []
         if p.swing_compensation and p.swing_leg_mass > 0.0:
+            psi = self._unit().boundedness_weights(t, hz.times)
             # The body CoM follows the equivalent ZMP (23): add the swing terms' integrals.
             e_mat, beta = qp.matrices(psi, x_u)
             swings = self._swing_terms(t, entries, qp.base, qp.bmat, hz.free_pos, hz.z_map,
@@ -655,7 +655,7 @@ class Planner:
             sol = solve_box_qp(qp.h, qp.f, e_mat, beta, qp.lb, qp.ub, qp.start, qp.active)
             qp.active = sol.active if sol.feasible else None
         else:
-            sol, e_mat, beta = qp.solve(psi, x_u)
+            sol, e_mat, beta, psi = qp.solve_at(t, hz.times, self._unit(), x_u)
         if allow_timing and not sol.feasible and free_idx:
             moving = np.tensordot(psi[hz.first_free + 1:], qp.bmat[hz.first_free + 1:], axes=1)
             shift = self._timing_shift(t, entries, hz.first_free, e_mat, beta, qp.lb, qp.ub,
@@ -1016,9 +1016,21 @@ def _margin(e_mat, lb, ub, beta, feasible, residual) -> float:
 def _check_input(t: Any, position: Any, velocity: Any, omega: float):
     """``(t, position, velocity, capture point)`` checked: finite, (x, y) pairs, not absurd
     (:class:`InvalidInput` naming what is wrong otherwise)."""
+    # The usual case (float64 arrays) in one compiled check, whose output rows are the
+    # three arrays (numpy's and Python's per-call costs dominate at this size).
+    if (type(position) is np.ndarray and type(velocity) is np.ndarray
+            and position.dtype == np.float64 and velocity.dtype == np.float64
+            and position.ndim == 1 and velocity.ndim == 1):
+        rows = np.empty((3, 2))
+        t_value = float(t)
+        if (math.isfinite(t_value) and kernels.state_rows(
+                np.ascontiguousarray(position), np.ascontiguousarray(velocity), omega,
+                MAX_POSITION, MAX_SPEED, rows)):
+            pos, vel, x_u = rows
+            return t_value, pos, vel, x_u
     values = None
     try:
-        # The usual case, checked on floats (numpy's per-call cost dominates here).
+        # Other sequences of two numbers, checked on floats.
         if getattr(position, 'ndim', 1) == 1 and getattr(velocity, 'ndim', 1) == 1:
             px, py = position.tolist() if type(position) is np.ndarray else position
             vx, vy = velocity.tolist() if type(velocity) is np.ndarray else velocity

@@ -117,9 +117,16 @@ def test_state_check_fast_path_equals_the_careful_one():
         assert t == 0.5 and pos.tolist() == [1.0, 2.0] and vel.tolist() == [1.0, 2.0]
         assert pos.dtype == float and pos.shape == (2,)
         assert x_u.tolist() == [1.5, 3.0]
-    for bad in ([1.0, math.nan], [1.0], 'ab', [1.0, 2.0, 3.0], [2e5, 0.0]):
+    for bad in ([1.0, math.nan], [1.0], 'ab', [1.0, 2.0, 3.0], [2e5, 0.0], [-math.inf, 0.0]):
         with pytest.raises(InvalidInput):
             _check_input(0.0, bad, [0.0, 0.0], 3.0)
+        if bad != 'ab':        # the compiled check of float64 arrays refuses them too
+            with pytest.raises(InvalidInput):
+                _check_input(0.0, np.array(bad), np.zeros(2), 3.0)
+            with pytest.raises(InvalidInput):
+                _check_input(0.0, np.zeros(2), np.array(bad) * 1e3, 3.0)
+    strided = np.array([1.0, 9.0, 2.0, 9.0])[::2]
+    assert _check_input(0.5, strided, strided, 2.0)[1].tolist() == [1.0, 2.0]
     with pytest.raises(InvalidInput):
         _check_input(0.0, [0.0, 0.0], [0.0, 2e3], 3.0)
     with pytest.raises(InvalidInput):
@@ -195,7 +202,7 @@ def test_kernels_are_compiled_with_fixed_signatures():
 
     assert kernels.COMPILED
     for name in ('boundedness_weights', 'parametric_solve', 'affine_rows', 'piece_tables',
-                 'evaluate_pieces', 'tables_and_evaluate'):
+                 'evaluate_pieces', 'tables_and_evaluate', 'weights_and_solve', 'state_rows'):
         function = getattr(kernels, name)
         assert isinstance(function, numba.core.registry.CPUDispatcher), name
         assert len(function.signatures) == 1, (name, function.signatures)
