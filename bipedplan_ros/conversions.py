@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 import struct
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -562,100 +562,134 @@ FOOT_SIZE = (0.22, 0.10, 0.02)
 MARKER_POINTS = 50
 
 
+# Marker types and actions (visualization_msgs/Marker constants).
+CUBE, SPHERE, LINE_STRIP, TEXT_VIEW_FACING, DELETEALL = 1, 2, 4, 9, 3
+_NO_POSE = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
+_STRIP_VALUES = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.015, 0.0, 0.0)
+
+
 class MarkerBuilder:
-    """Builds the ``visualization_msgs/MarkerArray`` of a plan.
+    """Builds the ``visualization_msgs/MarkerArray`` of a plan, as its serialized bytes.
 
     Namespaces and ids are stable: ``footsteps`` (one CUBE per foot, stance first, then the
     planned footholds, coloured by side), ``zmp`` and ``com`` (LINE_STRIPs), ``capture_point``
     (SPHERE) and ``status`` (TEXT_VIEW_FACING), both red when the plan is not capturable.
     When the number of markers shrinks, a DELETEALL marker comes first so no stale
     footprint is left in the viewer.
+
+    The CDR bytes are written directly (``Publisher.publish`` takes them): building and
+    serialising ~100 Marker objects through rclpy took ~4 ms, long enough for the node to
+    miss states at 500 Hz. :func:`rclpy.serialization.deserialize_message` reads them.
     """
 
     def __init__(self, frame_id: str) -> None:
-        from geometry_msgs.msg import Point
-        from visualization_msgs.msg import Marker, MarkerArray
-
         self.frame_id = frame_id
-        self._marker, self._array, self._point = Marker, MarkerArray, Point
-        self._pool: dict[tuple[str, int], Any] = {}
         self._count = 0
+        self._chunks: dict[tuple, bytes] = {}
 
-    def _new(self, kind: int, ns: str, marker_id: int, stamp: Any, colour: tuple) -> Any:
-        """The marker (ns, id), reused from the last build (a new Marker costs ~70 us)."""
-        m = self._pool.get((ns, marker_id))
-        if m is None:
-            m = self._marker()
-            m.header.frame_id = self.frame_id
-            m.ns = ns
-            m.id = marker_id
-            m.type = kind
-            m.action = self._marker.ADD
-            m.pose.orientation.w = 1.0
-            m.frame_locked = False
-            self._pool[(ns, marker_id)] = m
-        m.header.stamp = stamp
-        m.color.r, m.color.g, m.color.b, m.color.a = colour
-        return m
+    def _const(self, w: _CdrWriter, key: tuple, write: Callable[[_CdrWriter], Any]) -> None:
+        """Append fields that many markers share, cached per alignment: ``write`` may only
+        write fields aligned to at most 4 (their bytes then depend on the offset mod 4)."""
+        phase = (len(w.buf) - 4) % 4
+        data = self._chunks.get(key + (phase,))
+        if data is None:
+            scratch = _CdrWriter()
+            scratch.buf += b'\x00' * phase
+            write(scratch)
+            data = self._chunks[key + (phase,)] = bytes(scratch.buf[4 + phase:])
+        w.buf += data
 
-    def _strip(self, ns: str, stamp: Any, xy: np.ndarray, z: float, colour: tuple) -> Any:
-        m = self._new(self._marker.LINE_STRIP, ns, 0, stamp, colour)
-        m.scale.x = 0.015
-        step = max(1, -(-len(xy) // MARKER_POINTS))
-        values = xy[::step].tolist()
-        points = m.points
-        if len(points) != len(values):
-            points = [self._point() for _ in values]
-        for point, (x, y) in zip(points, values):
-            point.x, point.y, point.z = x, y, z
-        m.points = points
-        return m
+    def _marker(self, w: _CdrWriter, stamp: tuple[int, int], ns: str, marker_id: int,
+                kind: int, action: int = 0, values: Sequence[float] = _NO_POSE,
+                colour: Sequence[float] = (0.0, 0.0, 0.0, 0.0),
+                points: np.ndarray | None = None, text: str = '') -> None:
+        """Append one Marker: ``values`` = pose (x, y, z, qx, qy, qz, qw) then scale
+        (x, y, z); ``points`` (N, 3); no lifetime, frame not locked, nothing else."""
+        w.align(4)
+        w.buf += struct.pack('<iI', *stamp)
+        self._const(w, ('head', ns), lambda c: (c.string(self.frame_id), c.string(ns)))
+        w.align(4)
+        w.buf += struct.pack('<3i', marker_id, kind, action)
+        w.align(8)
+        w.buf += struct.pack('<10d4f2IB', *values, *colour, 0, 0, 0)   # lifetime, locked
+        w.align(4)
+        n = 0 if points is None else len(points)
+        w.buf += struct.pack('<I', n)
+        if n:
+            w.align(8)
+            w.buf += np.ascontiguousarray(points, dtype='<f8').tobytes()
+        self._const(w, ('middle',), _empty_marker_middle)
+        w.string(text)
+        self._const(w, ('tail',), _empty_marker_tail)
 
-    def build(self, plan: Any, refs: ReferenceArrays, stamp: Any, com_height: float) -> Any:
-        """Return the MarkerArray of ``plan``, sampled as ``refs`` (see :func:`sample_plan`).
+    def build(self, plan: Any, refs: ReferenceArrays, stamp: Any, com_height: float) -> bytes:
+        """Return the serialized MarkerArray of ``plan``, sampled as ``refs`` (see
+        :func:`sample_plan`).
 
         ``stamp`` is a ``builtin_interfaces/Time``; the line strips reuse the samples of the
         published references (at most ``MARKER_POINTS`` points each), nothing is re-evaluated.
         """
-        Marker = self._marker
-        markers = []
-        feet = list(plan.stance) + list(plan.footsteps)
-        for i, foot in enumerate(feet):
-            colour = LEFT_COLOUR if foot.side == 'left' else RIGHT_COLOUR
-            if i < len(plan.stance):
+        stamp = (int(stamp.sec), int(stamp.nanosec))
+        xy, yaws, _ = plan.footstep_arrays()
+        stance = plan.stance
+        n_feet = len(stance) + len(xy)
+        count = n_feet + 4
+        w = _CdrWriter()
+        w.u32(count + (1 if count < self._count else 0))
+        if count < self._count:
+            self._marker(w, stamp, '', 0, 0, DELETEALL)
+        sides = [f.side for f in stance] + list(plan.footstep_sides())
+        positions = [f.position[:2].tolist() for f in stance] + xy.tolist()
+        headings = [f.yaw for f in stance] + yaws.tolist()
+        sx, sy, sz = FOOT_SIZE
+        for i, (side, (x, y), yaw) in enumerate(zip(sides, positions, headings)):
+            colour = LEFT_COLOUR if side == 'left' else RIGHT_COLOUR
+            if i < len(stance):
                 colour = colour[:3] + (1.0,)
-            m = self._new(Marker.CUBE, 'footsteps', i, stamp, colour)
-            m.pose.position.x, m.pose.position.y = (float(v) for v in foot.position[:2])
-            m.pose.position.z = FOOT_SIZE[2] / 2
-            m.pose.orientation.z = math.sin(foot.yaw / 2)
-            m.pose.orientation.w = math.cos(foot.yaw / 2)
-            m.scale.x, m.scale.y, m.scale.z = FOOT_SIZE
-            markers.append(m)
-        markers.append(self._strip('zmp', stamp, refs.zmp, 0.005, ZMP_COLOUR))
-        markers.append(self._strip('com', stamp, refs.com, com_height, COM_COLOUR))
+            self._marker(w, stamp, 'footsteps', i, CUBE, 0,
+                         (x, y, sz / 2, 0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2),
+                          sx, sy, sz), colour)
+        for ns, samples, z, colour in (('zmp', refs.zmp, 0.005, ZMP_COLOUR),
+                                       ('com', refs.com, com_height, COM_COLOUR)):
+            step = max(1, -(-len(samples) // MARKER_POINTS))
+            points = np.empty((len(samples[::step]), 3))
+            points[:, :2] = samples[::step]
+            points[:, 2] = z
+            self._marker(w, stamp, ns, 0, LINE_STRIP, 0, _STRIP_VALUES, colour, points)
         state_colour = OK_COLOUR if plan.capturable else ERROR_COLOUR
-        sphere = self._new(Marker.SPHERE, 'capture_point', 0, stamp, state_colour)
-        sphere.pose.position.x, sphere.pose.position.y = (float(v) for v in refs.dcm[0])
-        sphere.pose.position.z = 0.03
-        sphere.scale.x = sphere.scale.y = sphere.scale.z = 0.06
-        markers.append(sphere)
-        text = self._new(Marker.TEXT_VIEW_FACING, 'status', 0, stamp,
-                         COM_COLOUR if plan.capturable else ERROR_COLOUR)
-        text.pose.position.x, text.pose.position.y = (float(v) for v in refs.com[0])
-        text.pose.position.z = com_height + 0.25
-        text.scale.z = 0.08
-        text.text = plan.message if plan.capturable else f'not capturable: {plan.message}'
-        markers.append(text)
-        array = self._array()
-        if len(markers) < self._count:
-            clear = Marker()
-            clear.header.frame_id = self.frame_id
-            clear.header.stamp = stamp
-            clear.action = Marker.DELETEALL
-            array.markers.append(clear)
-        array.markers.extend(markers)
-        self._count = len(markers)
-        return array
+        dcm = refs.dcm[0].tolist()
+        self._marker(w, stamp, 'capture_point', 0, SPHERE, 0,
+                     (dcm[0], dcm[1], 0.03, 0.0, 0.0, 0.0, 1.0, 0.06, 0.06, 0.06),
+                     state_colour)
+        com = refs.com[0].tolist()
+        self._marker(w, stamp, 'status', 0, TEXT_VIEW_FACING, 0,
+                     (com[0], com[1], com_height + 0.25, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.08),
+                     COM_COLOUR if plan.capturable else ERROR_COLOUR,
+                     text=plan.message if plan.capturable else
+                     f'not capturable: {plan.message}')
+        self._count = count
+        return bytes(w.buf)
+
+
+
+def _empty_marker_middle(w: _CdrWriter) -> None:
+    """A Marker's fields from ``colors`` to before ``text``, all empty."""
+    w.u32(0)                    # colors
+    w.string('')                # texture_resource
+    w.u32(0)                    # texture: header stamp, frame_id, format, data
+    w.u32(0)
+    w.string('')
+    w.string('')
+    w.u32(0)
+    w.u32(0)                    # uv_coordinates
+
+
+def _empty_marker_tail(w: _CdrWriter) -> None:
+    """A Marker's fields after ``text``, all empty."""
+    w.string('')                # mesh_resource
+    w.string('')                # mesh_file: filename, data
+    w.u32(0)
+    w.buf += b'\x00'            # mesh_use_embedded_materials
 
 
 # --------------------------------------------------------------------------------------------

@@ -305,6 +305,12 @@ class Plan:
                           np.array([s.touchdown_time for s in steps], dtype=float))
         return self._feet
 
+    def footstep_sides(self) -> tuple[str, ...]:
+        """The sides ('left', 'right') of the footholds still to touch down."""
+        if self._sides is None:
+            self._sides = tuple(s.side for s in self.footsteps)
+        return self._sides
+
     def evaluate(self, t: ArrayLike) -> dict[str, np.ndarray]:
         """ZMP, CoM, CoM velocity and capture point at times ``t >= t0``, all at once.
 

@@ -177,10 +177,23 @@ def test_markers_have_stable_ids_two_foot_colours_red_when_not_capturable_and_de
 
     standing, walking = _plans()
     builder = cv.MarkerBuilder('world')
-    first = builder.build(walking, cv.sample_plan(walking, 0.04), Time(), 0.8).markers
+
+    def markers(plan, stamp=Time()):
+        return read_markers(builder.build(plan, cv.sample_plan(plan, 0.04), stamp, 0.8))
+
+    first = markers(walking, Time(sec=12, nanosec=345))
     assert first[0].action == Marker.ADD
+    assert all(m.header.stamp.sec == 12 and m.header.stamp.nanosec == 345 for m in first)
+    assert all(m.header.frame_id == 'world' for m in first)
     feet = [m for m in first if m.ns == 'footsteps']
     assert [m.id for m in feet] == list(range(len(walking.stance) + len(walking.footsteps)))
+    assert all(m.type == Marker.CUBE for m in feet)
+    for m, foot in zip(feet, walking.stance + walking.footsteps):
+        assert (m.pose.position.x, m.pose.position.y) == tuple(foot.position[:2])
+        assert m.pose.orientation.z == pytest.approx(math.sin(foot.yaw / 2), abs=1e-15)
+        assert (m.scale.x, m.scale.y, m.scale.z) == cv.FOOT_SIZE
+        assert (m.color.b > 0.5) == (foot.side == 'left')
+    assert [m.color.a for m in feet[:len(walking.stance)]] == [1.0] * len(walking.stance)
     colours = {m.color.b > 0.5 for m in feet}
     assert colours == {True, False}
     by_ns = {m.ns: m for m in first}
@@ -189,15 +202,43 @@ def test_markers_have_stable_ids_two_foot_colours_red_when_not_capturable_and_de
     assert by_ns['capture_point'].type == Marker.SPHERE
     assert by_ns['status'].type == Marker.TEXT_VIEW_FACING
 
-    second = builder.build(standing, cv.sample_plan(standing, 0.04), Time(), 0.8).markers
+    second = markers(standing)
     assert second[0].action == Marker.DELETEALL
     assert all(m.action == Marker.ADD for m in second[1:])
 
     lost = dataclasses.replace(standing, capturable=False, message='capture point out')
-    third = builder.build(lost, cv.sample_plan(lost, 0.04), Time(), 0.8).markers
+    third = markers(lost)
     by_ns = {m.ns: m for m in third}
     assert by_ns['capture_point'].color.r == 1.0 and by_ns['capture_point'].color.g < 0.2
     assert by_ns['status'].color.r == 1.0 and 'not capturable' in by_ns['status'].text
+
+
+def read_markers(data: bytes) -> list:
+    """The markers of serialized MarkerArray bytes. rclpy must serialise what it read to
+    as many bytes, the same but for the padding (which Fast CDR leaves uninitialised), and
+    read that back equal."""
+    from rclpy.serialization import deserialize_message, serialize_message
+    from visualization_msgs.msg import MarkerArray
+
+    array = deserialize_message(data, MarkerArray)
+    again = serialize_message(array)
+    assert len(again) == len(data)
+    assert deserialize_message(again, MarkerArray) == array
+    return array.markers
+
+
+def test_markers_serialise_like_rclpy_for_any_text_and_frame():
+    """The hand-written CDR equals rclpy's serialisation whatever the string lengths
+    (alignment) and the number of footprints."""
+    from builtin_interfaces.msg import Time
+
+    standing, walking = _plans()
+    for frame in ('w', 'world', 'odom_frame_x'):
+        builder = cv.MarkerBuilder(frame)
+        for plan in (walking, standing, walking):
+            for message in ('', 'a', 'abc', 'abcdefg'):
+                copy = dataclasses.replace(plan, message=message)
+                read_markers(builder.build(copy, cv.sample_plan(copy, 0.04), Time(sec=3), 0.8))
 
 
 def test_diagnostic_array_holds_one_status_with_its_level_and_values():
