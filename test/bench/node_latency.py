@@ -85,10 +85,6 @@ class Listener:
         for topic in REFERENCES:
             node.create_subscription(Path, f'{namespace}/{topic}', self._on_reference,
                                      references, raw=True)
-        from diagnostic_msgs.msg import DiagnosticArray
-
-        self.counts: dict[str, int] = {}       # the node's latest counters (/diagnostics)
-        node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 50)
         self.plans = CompletePlans(None)
         self.states: list[int] = []
         self.latencies: dict[int, int] = {}
@@ -98,22 +94,6 @@ class Listener:
         self.msg.child_frame_id = 'base_link'
         self.msg.pose.pose.orientation.w = 1.0
         self.msg.pose.pose.position.z = 0.8
-
-    def _on_diagnostics(self, msg) -> None:
-        for status in msg.status:
-            if status.name.endswith(': planner'):
-                for kv in status.values:
-                    if kv.key in ('states_received', 'plans_published'):
-                        self.counts[kv.key] = int(kv.value)
-
-    def counters(self, executor, after: float = 1.2) -> dict[str, int]:
-        """The node's counters as its next status gives them (one comes at least every
-        second)."""
-        self.counts = {}
-        end = time.monotonic() + after
-        while time.monotonic() < end and len(self.counts) < 2:
-            executor.spin_once(timeout_sec=0.02)
-        return dict(self.counts)
 
     def _on_state(self, data: bytes) -> None:
         from bipedplan_ros.conversions import header_stamp_ns
@@ -189,21 +169,13 @@ def measure(node, executor, kind: str, rate: float, seconds: float, log_dir: Fil
         run(executor, listener, 20.0, 0.5, measure=False)   # a first plan
         listener.send_goal()
         run(executor, listener, rate, WARM_UP, measure=False)
-        before = listener.counters(executor)
         run(executor, listener, rate, seconds, measure=True)
-        after = listener.counters(executor)
     finally:
         stop(processes)
     states = listener.states
     lat = np.array([listener.latencies[s] for s in states if s in listener.latencies]) / 1e6
     p50, p90, p99 = np.percentile(lat, [50, 90, 99]) if len(lat) else (math.nan,) * 3
-    # What reached the node and what it published, over the measurement (the counters
-    # are those of two statuses, so about the same window: a share, not a tally).
-    reach = math.nan
-    if states and 'states_received' in before and 'states_received' in after:
-        reach = (after['states_received'] - before['states_received']) / len(states)
     return {'states': len(states), 'answered': len(lat) / len(states) if states else 0.0,
-            'reached': reach,
             'p50': p50, 'p90': p90, 'p99': p99, 'max': lat.max() if len(lat) else math.nan}
 
 
@@ -237,13 +209,11 @@ def main(argv: list[str] | None = None) -> int:
 
     print(f'state -> all four references, cross-process, {args.seconds:g} s per row, '
           f'{os.cpu_count()} cores, default config; logs in {log_dir}')
-    print(f'{"node":<8} {"rate Hz":>7} {"states":>7} {"reached":>8} {"answered":>9} '
-          f'{"p50 ms":>7} {"p90 ms":>7} {"p99 ms":>7} {"max ms":>7}')
+    print(f'{"node":<8} {"rate Hz":>7} {"states":>7} {"answered":>9} {"p50 ms":>7} '
+          f'{"p90 ms":>7} {"p99 ms":>7} {"max ms":>7}')
     for (kind, rate), r in results.items():
-        print(f'{kind:<8} {rate:7.0f} {r["states"]:7d} {r["reached"]:8.1%} '
-              f'{r["answered"]:9.1%} {r["p50"]:7.2f} {r["p90"]:7.2f} {r["p99"]:7.2f} '
-              f'{r["max"]:7.2f}')
-    print('reached: states the node received (its /diagnostics counter) per state sent')
+        print(f'{kind:<8} {rate:7.0f} {r["states"]:7d} {r["answered"]:9.1%} {r["p50"]:7.2f} '
+              f'{r["p90"]:7.2f} {r["p99"]:7.2f} {r["max"]:7.2f}')
     for rate in args.rates:
         p, f = results[('planner', rate)], results[('floor', rate)]
         print(f'{rate:.0f} Hz: planner / floor  p50 {p["p50"] / f["p50"]:.2f}x, '
