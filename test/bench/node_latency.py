@@ -6,20 +6,24 @@ Usage::
 
     .venv/bin/python test/bench/node_latency.py [--seconds 5] [--rates 200 500]
 
-For each state rate, in the same run:
+For each state rate, in the same run, this process publishes the same ``com_state``
+sequence at RATE to
 
-- **planner**: ``planner_node`` (the package's ``config/planner.yaml``) in closed loop with
-  ``sim_node -p rate:=RATE``, walking toward a goal 20 m ahead — the real load: every
-  state is re-planned from (push recovery);
-- **floor**: ``planner_node --floor`` fed ``com_state`` at RATE by this process; it answers
-  every state by re-stamping and republishing its last walking plan through the same
-  message code without calling the planner — the bare cost of receiving a state and
-  building, serialising and publishing the same four messages.
+- **planner**: ``planner_node`` (the package's ``config/planner.yaml``), walking toward a
+  goal 20 m ahead — the real load: every state is re-planned from (push recovery);
+- **floor**: ``planner_node --floor``, which answers every state by re-stamping and
+  republishing its last walking plan through the same message code without calling the
+  planner — the bare cost of receiving a state and building, serialising and publishing
+  the same four messages.
 
-This process listens (raw subscriptions: no deserialisation) and measures, per state
-stamp, the time from the stamp to the arrival here of the last of the four references
-stamped with it (``zmp_reference``, ``com_reference``, ``dcm_reference``, ``footsteps``),
-and the share of states so answered. Each (node, rate) runs in fresh processes.
+The states are those of an ideal LIP robot walking to the goal under the same planner,
+computed here before the run and replayed at the times of their stamps: the two nodes
+get the same input from the same two-process set-up (a robot simulator in only one of
+them would load the cores only there). This process listens (raw subscriptions: no
+deserialisation) and measures, per state stamp, the time from the stamp to the arrival
+here of the last of the four references stamped with it (``zmp_reference``,
+``com_reference``, ``dcm_reference``, ``footsteps``), and the share of states so answered.
+Each (node, rate) runs in a fresh node process.
 """
 
 from __future__ import annotations
@@ -62,10 +66,43 @@ def stop(processes: list[subprocess.Popen]) -> None:
             process.kill()
 
 
-class Listener:
-    """Matches reference stamps to state stamps in one namespace."""
+class Replay:
+    """An ideal LIP robot walking to the goal under a Planner with the node's
+    configuration, computed before the run: standing at the origin, then (from the first
+    replan on) walking, following its plans exactly; :meth:`state` gives its CoM at any
+    time since the walk began (exact, from the plan in force then)."""
 
-    def __init__(self, node, namespace: str, own_states: bool) -> None:
+    def __init__(self, rate: float, seconds: float) -> None:
+        import yaml
+
+        from bipedplan_ros import Planner
+        from bipedplan_ros.params import from_mapping
+
+        values = yaml.safe_load(CONFIG.read_text())['/**']['ros__parameters']
+        planner = Planner(from_mapping(values))
+        self.dt = dt = 1.0 / rate
+        x, v = np.zeros(2), np.zeros(2)
+        planner.replan(0.0, x, v)
+        planner.set_goal(GOAL_X, 0.0, 0.0)
+        self.steps = []                  # (time, position, velocity, plan) every dt
+        for i in range(1, int(seconds * rate) + 2):
+            plan = planner.replan(i * dt, x, v)
+            self.steps.append((i * dt, x, v, plan))
+            x, v = plan.propagate(i * dt, x, v, (i + 1) * dt)
+
+    def state(self, since_start: float) -> tuple[np.ndarray, np.ndarray]:
+        """CoM position and velocity ``since_start`` seconds after the walk began."""
+        t = self.dt + max(since_start, 0.0)
+        i = min(int(t / self.dt) - 1, len(self.steps) - 1)
+        t_i, x, v, plan = self.steps[i]
+        return plan.propagate(t_i, x, v, t)
+
+
+class Listener:
+    """Publishes the replayed states and matches reference stamps to them, in one
+    namespace."""
+
+    def __init__(self, node, namespace: str, replay: Replay) -> None:
         from geometry_msgs.msg import PoseStamped
         from nav_msgs.msg import Odometry, Path
         from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -74,18 +111,14 @@ class Listener:
         references = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE,
                                 durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.goal_pub = node.create_publisher(PoseStamped, f'{namespace}/goal_pose', 10)
-        if own_states:
-            state_qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
-            self.state_pub = node.create_publisher(Odometry, f'{namespace}/com_state',
-                                                   state_qos)
-        else:
-            self.state_pub = None
-            node.create_subscription(Odometry, f'{namespace}/com_state', self._on_state,
-                                     QoSProfile(depth=100), raw=True)
+        state_qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+        self.state_pub = node.create_publisher(Odometry, f'{namespace}/com_state', state_qos)
         for topic in REFERENCES:
             node.create_subscription(Path, f'{namespace}/{topic}', self._on_reference,
                                      references, raw=True)
         self.plans = CompletePlans(None)
+        self.replay = replay
+        self.walk_start: int | None = None   # [ns] when the goal was sent
         self.states: list[int] = []
         self.latencies: dict[int, int] = {}
         self.measuring = False
@@ -95,12 +128,6 @@ class Listener:
         self.msg.pose.pose.orientation.w = 1.0
         self.msg.pose.pose.position.z = 0.8
 
-    def _on_state(self, data: bytes) -> None:
-        from bipedplan_ros.conversions import header_stamp_ns
-
-        if self.measuring:
-            self.states.append(header_stamp_ns(data))
-
     def _on_reference(self, data: bytes) -> None:
         received = self.node.get_clock().now().nanoseconds
         stamp = self.plans.add(data)
@@ -108,10 +135,17 @@ class Listener:
             self.latencies[stamp] = received - stamp
 
     def publish_state(self) -> None:
-        """A standing state stamped now (floor runs: the floor does not plan from it)."""
+        """The replayed robot's state now (standing until the goal is sent), stamped now."""
         from bipedplan_ros.conversions import set_stamp
 
         now = self.node.get_clock().now().nanoseconds
+        position = velocity = (0.0, 0.0)
+        if self.walk_start is not None:
+            position, velocity = self.replay.state((now - self.walk_start) / 1e9)
+        p = self.msg.pose.pose.position
+        p.x, p.y = float(position[0]), float(position[1])
+        t = self.msg.twist.twist.linear
+        t.x, t.y = float(velocity[0]), float(velocity[1])
         set_stamp(self.msg.header.stamp, now)
         self.state_pub.publish(self.msg)
         if self.measuring:
@@ -125,23 +159,24 @@ class Listener:
         goal.pose.position.x = GOAL_X
         goal.pose.orientation.w = 1.0
         self.goal_pub.publish(goal)
+        self.walk_start = self.node.get_clock().now().nanoseconds
 
     def wait_matched(self, executor, timeout: float = 30.0) -> None:
         deadline = time.monotonic() + timeout
-        while self.goal_pub.get_subscription_count() == 0 or (
-                self.state_pub is not None and self.state_pub.get_subscription_count() == 0):
+        while (self.goal_pub.get_subscription_count() == 0
+               or self.state_pub.get_subscription_count() == 0):
             assert time.monotonic() < deadline, 'the node did not come up'
             executor.spin_once(timeout_sec=0.05)
 
 
 def run(executor, listener: Listener, rate: float, seconds: float, measure: bool) -> None:
-    """Spin for ``seconds`` (publishing states at ``rate`` if the listener owns them)."""
+    """Spin for ``seconds``, publishing states at ``rate``."""
     listener.measuring = measure
     period = 1.0 / rate
     begin = time.perf_counter()
     next_t = begin
     while (now := time.perf_counter()) - begin < seconds:
-        if listener.state_pub is not None and now >= next_t:
+        if now >= next_t:
             listener.publish_state()
             next_t = max(next_t + period, now - period)
         executor.spin_once(timeout_sec=max(0.0, min(next_t - time.perf_counter(), 0.01)))
@@ -151,22 +186,17 @@ def run(executor, listener: Listener, rate: float, seconds: float, measure: bool
         executor.spin_once(timeout_sec=0.01)
 
 
-def measure(node, executor, kind: str, rate: float, seconds: float, log_dir: FilePath) -> dict:
+def measure(node, executor, kind: str, rate: float, seconds: float, log_dir: FilePath,
+            replay: Replay) -> dict:
     """One (node, rate) row."""
     namespace = f'/bench_{kind}_{int(rate)}'
     params = ['--ros-args', '--params-file', str(CONFIG), '-r', f'__ns:={namespace}']
-    if kind == 'planner':
-        processes = [start('planner_node', params, log_dir / f'{namespace[1:]}.log'),
-                     start('sim_node', ['--ros-args', '-r', f'__ns:={namespace}', '-p',
-                                        f'rate:={float(rate)}'],
-                           log_dir / f'{namespace[1:]}_sim.log')]
-    else:
-        processes = [start('planner_node', ['--floor', *params],
-                           log_dir / f'{namespace[1:]}.log')]
-    listener = Listener(node, namespace, own_states=kind == 'floor')
+    extra = ['--floor'] if kind == 'floor' else []
+    processes = [start('planner_node', [*extra, *params], log_dir / f'{namespace[1:]}.log')]
+    listener = Listener(node, namespace, replay)
     try:
         listener.wait_matched(executor)
-        run(executor, listener, 20.0, 0.5, measure=False)   # a first plan
+        run(executor, listener, 20.0, 0.5, measure=False)   # a first plan, standing
         listener.send_goal()
         run(executor, listener, rate, WARM_UP, measure=False)
         run(executor, listener, rate, seconds, measure=True)
@@ -199,9 +229,10 @@ def main(argv: list[str] | None = None) -> int:
     results = {}
     try:
         for rate in args.rates:
+            replay = Replay(rate, WARM_UP + args.seconds + 2.0)
             for kind in ('planner', 'floor'):
                 results[(kind, rate)] = measure(node, executor, kind, rate, args.seconds,
-                                                log_dir)
+                                                log_dir, replay)
     finally:
         executor.shutdown(timeout_sec=1.0)
         node.destroy_node()
