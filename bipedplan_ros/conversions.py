@@ -602,15 +602,18 @@ class MarkerBuilder:
     def _marker(self, w: _CdrWriter, stamp: tuple[int, int], ns: str, marker_id: int,
                 kind: int, action: int = 0, values: Sequence[float] = _NO_POSE,
                 colour: Sequence[float] = (0.0, 0.0, 0.0, 0.0),
-                points: np.ndarray | None = None, text: str = '') -> None:
+                points: np.ndarray | None = None, text: str = '') -> tuple[int, int]:
         """Append one Marker: ``values`` = pose (x, y, z, qx, qy, qz, qw) then scale
-        (x, y, z); ``points`` (N, 3); no lifetime, frame not locked, nothing else."""
+        (x, y, z); ``points`` (N, 3); no lifetime, frame not locked, nothing else. Returns
+        the offsets in ``w.buf`` of its id and its pose."""
         w.align(4)
         w.buf += struct.pack('<iI', *stamp)
         self._const(w, ('head', ns), lambda c: (c.string(self.frame_id), c.string(ns)))
         w.align(4)
+        id_offset = len(w.buf)
         w.buf += struct.pack('<3i', marker_id, kind, action)
         w.align(8)
+        pose_offset = len(w.buf)
         w.buf += struct.pack('<10d4f2IB', *values, *colour, 0, 0, 0)   # lifetime, locked
         w.align(4)
         n = 0 if points is None else len(points)
@@ -621,6 +624,34 @@ class MarkerBuilder:
         self._const(w, ('middle',), _empty_marker_middle)
         w.string(text)
         self._const(w, ('tail',), _empty_marker_tail)
+        return id_offset, pose_offset
+
+    def _footprints(self, w: _CdrWriter, stamp: tuple[int, int], feet: list[tuple]) -> None:
+        """Append the footprint CUBEs, ``feet`` = (x, y, yaw, colour) in id order: each is
+        a template's bytes (one per alignment and colour, written by :meth:`_marker`) with
+        its id and pose packed in (what ~100 markers need, at ~2 us each)."""
+        templates: dict[tuple, tuple[bytes, bytes, bytes]] = {}
+        z = FOOT_SIZE[2] / 2
+        for marker_id, (x, y, yaw, colour) in enumerate(feet):
+            w.align(4)
+            phase = (len(w.buf) - 4) % 8
+            parts = templates.get((phase, colour))
+            if parts is None:
+                scratch = _CdrWriter()
+                scratch.buf += b'\x00' * phase
+                at_id, at_pose = self._marker(scratch, stamp, 'footsteps', 0, CUBE, 0,
+                                              _NO_POSE[:7] + FOOT_SIZE, colour)
+                data = bytes(scratch.buf[4 + phase:])
+                at_id -= 4 + phase
+                at_pose -= 4 + phase
+                parts = templates[(phase, colour)] = (data[:at_id], data[at_id + 4:at_pose],
+                                                      data[at_pose + 56:])
+            head, middle, tail = parts
+            w.buf += head
+            w.buf += struct.pack('<i', marker_id)
+            w.buf += middle
+            w.buf += struct.pack('<7d', x, y, z, 0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
+            w.buf += tail
 
     def build(self, plan: Any, refs: ReferenceArrays, stamp: Any, com_height: float) -> bytes:
         """Return the serialized MarkerArray of ``plan``, sampled as ``refs`` (see
@@ -641,14 +672,13 @@ class MarkerBuilder:
         sides = [f.side for f in stance] + list(plan.footstep_sides())
         positions = [f.position[:2].tolist() for f in stance] + xy.tolist()
         headings = [f.yaw for f in stance] + yaws.tolist()
-        sx, sy, sz = FOOT_SIZE
+        feet = []
         for i, (side, (x, y), yaw) in enumerate(zip(sides, positions, headings)):
             colour = LEFT_COLOUR if side == 'left' else RIGHT_COLOUR
             if i < len(stance):
                 colour = colour[:3] + (1.0,)
-            self._marker(w, stamp, 'footsteps', i, CUBE, 0,
-                         (x, y, sz / 2, 0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2),
-                          sx, sy, sz), colour)
+            feet.append((x, y, yaw, colour))
+        self._footprints(w, stamp, feet)
         for ns, samples, z, colour in (('zmp', refs.zmp, 0.005, ZMP_COLOUR),
                                        ('com', refs.com, com_height, COM_COLOUR)):
             step = max(1, -(-len(samples) // MARKER_POINTS))

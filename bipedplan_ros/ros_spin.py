@@ -10,6 +10,7 @@ loop spins with a timeout, sees the flag within ``SPIN_TIMEOUT`` and shuts down 
 
 from __future__ import annotations
 
+import gc
 import signal
 import sys
 from typing import Any, Callable
@@ -47,6 +48,10 @@ def run_node(name: str, factory: Callable[[], Any], argv: list[str] | None) -> i
         return 1
     executor = EventsExecutor(context=node.context)
     executor.add_node(node)
+    # What start-up made (rclpy, numpy, numba, the messages) lives as long as the process:
+    # out of the garbage collector's sight, its full collections do not walk it (they
+    # took milliseconds, in the middle of a state's callback).
+    gc.freeze()
     try:
         while not stop and node.context.ok():
             executor.spin_once(timeout_sec=SPIN_TIMEOUT)
