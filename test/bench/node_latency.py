@@ -118,7 +118,8 @@ class Listener:
                                      references, raw=True)
         self.plans = CompletePlans(None)
         self.replay = replay
-        self.walk_start: int | None = None   # [ns] when the goal was sent
+        self.goal_sent = False
+        self.walk_start: int | None = None   # [ns] stamp of the first state after the goal
         self.states: list[int] = []
         self.latencies: dict[int, int] = {}
         self.measuring = False
@@ -140,6 +141,8 @@ class Listener:
 
         now = self.node.get_clock().now().nanoseconds
         position = velocity = (0.0, 0.0)
+        if self.goal_sent and self.walk_start is None:
+            self.walk_start = now             # the node walks from this state on
         if self.walk_start is not None:
             position, velocity = self.replay.state((now - self.walk_start) / 1e9)
         p = self.msg.pose.pose.position
@@ -159,7 +162,7 @@ class Listener:
         goal.pose.position.x = GOAL_X
         goal.pose.orientation.w = 1.0
         self.goal_pub.publish(goal)
-        self.walk_start = self.node.get_clock().now().nanoseconds
+        self.goal_sent = True
 
     def wait_matched(self, executor, timeout: float = 30.0) -> None:
         deadline = time.monotonic() + timeout
@@ -198,6 +201,9 @@ def measure(node, executor, kind: str, rate: float, seconds: float, log_dir: Fil
         listener.wait_matched(executor)
         run(executor, listener, 20.0, 0.5, measure=False)   # a first plan, standing
         listener.send_goal()
+        end = time.monotonic() + 0.1          # the goal arrives before the next state
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.01)
         run(executor, listener, rate, WARM_UP, measure=False)
         run(executor, listener, rate, seconds, measure=True)
     finally:
