@@ -167,6 +167,8 @@ class Planner:
         self._goal_retries = 0
         self._unit_cache: tuple[PlannerParams, UnitTransition] | None = None
         self._horizon_cache: _Horizon | None = None   # QP of the horizon, until it changes
+        self._prepared: tuple[_Horizon, Plan] | None = None   # by prepare(), for the plan
+        self.prepared_used = 0           # horizons prepare() built that a replan then used
         self._standing_cache: tuple[tuple, ParametricBoxQP, tuple] | None = None
 
     # ------------------------------------------------------------------ configuration
@@ -296,6 +298,7 @@ class Planner:
     def reset(self) -> None:
         """Drop goal and plan; stand still on the feet now on the ground."""
         self._walk = []
+        self._prepared = None
         self._zmp_start = None
         self._pending_goal = None
         self._pending_steps = None
@@ -379,6 +382,37 @@ class Planner:
         plan.solve_time = time.perf_counter() - start
         self._last_plan = plan
         return plan
+
+    def prepare(self, within: float) -> bool:
+        """Do now what the first replan after the next touchdown would have to: build the
+        QP of its horizon and factorise it for the limits it will start from — if that
+        touchdown comes within ``within`` seconds of the last replan.
+
+        For idle time: a node calls it after publishing a plan, so that the replan at the
+        touchdown (otherwise ~0.7 ms, ten times an ordinary one) is as cheap as the others.
+        The work is used only by the next replan, and only if nothing changed in between
+        (the plans are the same with or without it). Returns whether it prepared.
+        """
+        plan = self._last_plan
+        if plan is None or not self._walk or not within > 0.0:
+            return False
+        t0 = plan.t0
+        t_next = next((e.time for e in self._walk if not e.shift and e.time > t0), None)
+        if t_next is None or t_next - t0 > within:
+            return False
+        saved = (self._walk, self._feet, self._zmp_start, self._horizon_cache)
+        self._walk, self._feet = list(self._walk), dict(self._feet)
+        try:
+            self._advance(t_next)             # (on copies: the touchdown, as replan sees it)
+            hz = self._horizon(t_next)
+            if hz is not None and hz is not saved[3] and hz.qp.active is not None:
+                hz.qp._factor(hz.qp.active)
+        finally:
+            self._walk, self._feet, self._zmp_start, self._horizon_cache = saved
+        if hz is None or hz is saved[3]:
+            return False
+        self._prepared = (hz, plan)
+        return True
 
     def _extended(self, t: float, pos: np.ndarray, vel: np.ndarray, x_u: np.ndarray,
                   plan: Plan) -> Plan:
@@ -541,7 +575,13 @@ class Planner:
         old = self._horizon_cache
         if old is not None and old.key == key:
             return old
-        hz = self._build_horizon(key, n_fixed, prep_free) if entries else None
+        prepared, self._prepared = self._prepared, None
+        if (prepared is not None and prepared[0].key == key
+                and prepared[1] is self._last_plan):      # (no replan since: still exact)
+            hz = prepared[0]
+            self.prepared_used += 1
+        else:
+            hz = self._build_horizon(key, n_fixed, prep_free) if entries else None
         if hz is not None and old is not None:
             hz.qp.active = _carried_limits(old, hz)
         self._horizon_cache = hz

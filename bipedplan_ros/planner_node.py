@@ -19,6 +19,7 @@ parameter changes still plan (so the floor republishes a walking plan of realist
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import traceback
 from typing import Any
@@ -61,6 +62,8 @@ MARKER_PERIOD = 0.2
 WARN_HOLD = 1.0
 #: A replan slower than this is logged with its input [s].
 SLOW_SOLVE = 0.05
+#: A touchdown is prepared for when it comes within this many state intervals.
+PREPARE_MARGIN = 1.5
 #: Solve times kept for the percentiles on /diagnostics.
 SOLVE_WINDOW = 10000
 
@@ -102,6 +105,7 @@ class PlannerNode(Node):
         self._plan: Any = None
         self._refs: conversions.ReferenceArrays | None = None
         self._plan_stamp_ns = 0
+        self._last_plan_t = math.inf     # [s] state time of the last plan (-> its interval)
         self._markers_stamp_ns = -1
         self._counts = {'states_received': 0, 'states_rejected': 0, 'plans_published': 0}
         self._solve_times = np.zeros(SOLVE_WINDOW)
@@ -271,6 +275,14 @@ class PlannerNode(Node):
         self._solve_times[self._solves % SOLVE_WINDOW] = plan.solve_time
         self._solves += 1
         self._publish_references(state.stamp_ns)
+        # Idle time until the next state: if it comes after a touchdown, have that replan's
+        # new horizon ready (it would cost it ~0.7 ms).
+        interval = state.t - self._last_plan_t
+        self._last_plan_t = state.t
+        try:
+            self._planner.prepare(min(max(PREPARE_MARGIN * interval, 1e-3), 0.05))
+        except Exception as error:  # noqa: BLE001 - a planner bug must not stop the node
+            self._fail('prepare', error)
         return plan
 
     def _publish_references(self, stamp_ns: int) -> None:

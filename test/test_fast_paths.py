@@ -27,8 +27,9 @@ class ColdPlanner(Planner):
         return super().replan(t, com_position, com_velocity)
 
 
-def lockstep(params, goal, pushes, duration, period=0.005):
-    """Drive one robot with a caching planner and compare every plan with a cold one."""
+def lockstep(params, goal, pushes, duration, period=0.005, prepare=None):
+    """Drive one robot with a caching planner and compare every plan with a cold one;
+    ``prepare``: the caching planner prepares touchdowns that close after each replan."""
     hot, cold = Planner(params), ColdPlanner(params)
     x, v, t = np.zeros(2), np.zeros(2), 0.0
     for planner in (hot, cold):
@@ -41,6 +42,8 @@ def lockstep(params, goal, pushes, duration, period=0.005):
         while pending and pending[0][0] <= t + 1e-12:
             v = v + np.asarray(pending.pop(0)[1], float)
         a, b = hot.replan(t, x, v), cold.replan(t, x, v)
+        if prepare is not None:
+            hot.prepare(prepare)
         assert a.capturable == b.capturable
         assert len(a.footsteps) == len(b.footsteps)
         worst_time = max(worst_time, float(np.abs(a.transition_times
@@ -65,6 +68,22 @@ def test_cached_horizon_plans_equal_cold_plans(basis):
     params = PlannerParams(zmp_basis=basis)
     worst, hot = lockstep(params, (1.5, 0.3, 0.3),
                           [(1.3, (0.3, 0.1)), (2.6, (-0.2, -0.25))], duration=6.0)
+    assert worst < 1e-6
+
+
+@pytest.mark.parametrize('basis', ['cubic', 'step'])
+def test_prepared_touchdowns_plan_like_cold_plans(basis):
+    """Planner.prepare between replans (the touchdown's horizon built ahead, in idle time)
+    changes no plan, through pushes and timing adaptation, and is used at touchdowns."""
+    params = PlannerParams(zmp_basis=basis)
+    worst, hot = lockstep(params, (1.5, 0.3, 0.3),
+                          [(1.3, (0.3, 0.1)), (2.6, (-0.2, -0.25))], duration=6.0,
+                          prepare=0.006)
+    assert worst < 1e-6
+    assert hot.prepared_used >= 5
+    # Prepared on every replan (a wide window): only the last before each touchdown is
+    # still exact when the touchdown comes, the others are dropped; the same plans.
+    worst, early = lockstep(params, (1.0, 0.0, 0.0), [], duration=3.0, prepare=0.1)
     assert worst < 1e-6
 
 
