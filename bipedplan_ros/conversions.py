@@ -24,6 +24,7 @@ strided numpy views.
 
 from __future__ import annotations
 
+import functools
 import math
 import struct
 from dataclasses import dataclass
@@ -493,12 +494,25 @@ class ReferenceArrays:
     foot_xy: np.ndarray        # (K, 2) [m]
     foot_yaw: np.ndarray       # (K,) [rad]
 
+    foot_times_finite: bool = True  # the touchdown times were (before the conversion)
+
     def is_finite(self) -> bool:
-        """True when no number of the sampled plan is NaN or infinite."""
-        return bool(np.isfinite(self.zmp).all() and np.isfinite(self.com).all()
-                    and np.isfinite(self.dcm).all() and np.isfinite(self.foot_xy).all()
-                    and np.isfinite(self.foot_yaw).all()
-                    and np.isfinite(self.foot_offsets_ns).all())
+        """True when no number of the sampled plan is NaN or infinite (one sum per array:
+        it is finite if and only if they all are, as these numbers are far below 1e300)."""
+        return self.foot_times_finite and math.isfinite(
+            self.zmp.sum() + self.com.sum() + self.dcm.sum() + self.foot_xy.sum()
+            + self.foot_yaw.sum())
+
+
+@functools.lru_cache(maxsize=8)
+def _sample_offsets(count: int, sample_period: float) -> tuple[np.ndarray, np.ndarray]:
+    """Pose times relative to t0 of ``count`` samples: integer [ns] and float [s] (read
+    only: shared by every plan with that count)."""
+    offsets_ns = np.rint(np.arange(count) * (sample_period * _NS)).astype(np.int64)
+    offsets = offsets_ns / _NS
+    offsets_ns.setflags(write=False)
+    offsets.setflags(write=False)
+    return offsets_ns, offsets
 
 
 def sample_plan(plan: Any, sample_period: float) -> ReferenceArrays:
@@ -506,18 +520,23 @@ def sample_plan(plan: Any, sample_period: float) -> ReferenceArrays:
     # The horizon's length comes from the plan; the pose times are counted in integer
     # nanoseconds from t0 so that the stamps are spaced by exactly sample_period (absolute
     # float seconds carry ~0.2 us of rounding).
-    count = min(len(plan.sample_times(sample_period)), MAX_POSES)
-    offsets_ns = np.rint(np.arange(count) * (sample_period * _NS)).astype(np.int64)
-    times = plan.t0 + offsets_ns / _NS
+    count = min(plan.sample_count(sample_period), MAX_POSES)
+    offsets_ns, offsets = _sample_offsets(count, sample_period)
+    times = plan.t0 + offsets
     foot_xy, foot_yaw, foot_times = plan.footstep_arrays()
+    out = plan.evaluate(times)
+    foot_offsets = (foot_times - plan.t0) * _NS
+    finite = math.isfinite(foot_offsets.sum())
     return ReferenceArrays(
         offsets_ns=offsets_ns,
-        zmp=np.asarray(plan.zmp(times), dtype=float).reshape(-1, 2),
-        com=np.asarray(plan.com(times), dtype=float).reshape(-1, 2),
-        dcm=np.asarray(plan.dcm(times), dtype=float).reshape(-1, 2),
-        foot_offsets_ns=np.rint((foot_times - plan.t0) * _NS).astype(np.int64),
+        zmp=np.asarray(out['zmp'], dtype=float).reshape(-1, 2),
+        com=np.asarray(out['com'], dtype=float).reshape(-1, 2),
+        dcm=np.asarray(out['dcm'], dtype=float).reshape(-1, 2),
+        foot_offsets_ns=(np.rint(foot_offsets).astype(np.int64) if finite
+                         else np.zeros(len(foot_offsets), np.int64)),
         foot_xy=foot_xy,
         foot_yaw=foot_yaw,
+        foot_times_finite=finite,
     )
 
 

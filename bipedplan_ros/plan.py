@@ -508,9 +508,12 @@ class Plan:
 
     def sample_times(self, period: float, settle: float = 0.5) -> np.ndarray:
         """Times from t0 to ``settle`` s after the last ZMP change, ``period`` apart [s]."""
+        return self.t0 + period * np.arange(self.sample_count(period, settle))
+
+    def sample_count(self, period: float, settle: float = 0.5) -> int:
+        """How many :meth:`sample_times` there are."""
         end = max(self.horizon_end + settle, self.t0 + period)
-        n = int(np.floor((end - self.t0) / period + 1e-9)) + 1
-        return self.t0 + period * np.arange(n)
+        return int(math.floor((end - self.t0) / period + 1e-9)) + 1
 
     def zmp(self, t: ArrayLike) -> np.ndarray:
         """Desired (total) ZMP at times ``t`` [m], shape (N, 2)."""

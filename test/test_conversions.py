@@ -150,6 +150,24 @@ def _plans():
     return standing, walking
 
 
+def test_a_nan_or_inf_anywhere_in_the_sampled_plan_is_found():
+    """is_finite is False for one NaN or inf in any reference or footstep array, or in the
+    touchdown times (made integer nanoseconds, where a NaN would no longer show)."""
+    _, walking = _plans()
+    assert cv.sample_plan(walking, 0.04).is_finite()
+    for name in ('zmp', 'com', 'dcm', 'foot_xy', 'foot_yaw'):
+        for bad in (math.nan, math.inf, -math.inf):
+            refs = cv.sample_plan(walking, 0.04)
+            refs = dataclasses.replace(refs, **{name: getattr(refs, name).copy()})
+            getattr(refs, name).reshape(-1)[-1] = bad     # (a copy: the plan's stays)
+            assert not refs.is_finite(), (name, bad)
+    xy, yaw, times = walking.footstep_arrays()
+    bad_times = times.copy()
+    bad_times[0] = math.nan
+    lost = dataclasses.replace(walking, _feet=(xy, yaw, bad_times))
+    assert not cv.sample_plan(lost, 0.04).is_finite()
+
+
 def test_sample_plan_spaces_poses_exactly_and_starts_at_the_state():
     """Sampled references start at t0 with the measured CoM, are spaced by exactly
     sample_period in integer nanoseconds, and the written paths carry absolute stamps."""
