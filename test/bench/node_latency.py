@@ -118,8 +118,8 @@ class Listener:
                                      references, raw=True)
         self.plans = CompletePlans(None)
         self.replay = replay
-        self.goal_sent = False
-        self.walk_start: int | None = None   # [ns] stamp of the first state after the goal
+        self.last_stamp = 0                  # [ns] of the latest state sent
+        self.walk_start: int | None = None   # [ns] stamp of the state the walk began from
         self.states: list[int] = []
         self.latencies: dict[int, int] = {}
         self.measuring = False
@@ -141,8 +141,6 @@ class Listener:
 
         now = self.node.get_clock().now().nanoseconds
         position = velocity = (0.0, 0.0)
-        if self.goal_sent and self.walk_start is None:
-            self.walk_start = now             # the node walks from this state on
         if self.walk_start is not None:
             position, velocity = self.replay.state((now - self.walk_start) / 1e9)
         p = self.msg.pose.pose.position
@@ -151,6 +149,7 @@ class Listener:
         t.x, t.y = float(velocity[0]), float(velocity[1])
         set_stamp(self.msg.header.stamp, now)
         self.state_pub.publish(self.msg)
+        self.last_stamp = now
         if self.measuring:
             self.states.append(now)
 
@@ -162,7 +161,9 @@ class Listener:
         goal.pose.position.x = GOAL_X
         goal.pose.orientation.w = 1.0
         self.goal_pub.publish(goal)
-        self.goal_sent = True
+        # The node replans from its latest state when the goal comes: the walk begins at
+        # that state (no state is sent until the goal has arrived).
+        self.walk_start = self.last_stamp
 
     def wait_matched(self, executor, timeout: float = 30.0) -> None:
         deadline = time.monotonic() + timeout
@@ -201,7 +202,7 @@ def measure(node, executor, kind: str, rate: float, seconds: float, log_dir: Fil
         listener.wait_matched(executor)
         run(executor, listener, 20.0, 0.5, measure=False)   # a first plan, standing
         listener.send_goal()
-        end = time.monotonic() + 0.1          # the goal arrives before the next state
+        end = time.monotonic() + 0.1          # the goal arrives before any other state
         while time.monotonic() < end:
             executor.spin_once(timeout_sec=0.01)
         run(executor, listener, rate, WARM_UP, measure=False)
