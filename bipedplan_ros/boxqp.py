@@ -397,38 +397,35 @@ class ParametricBoxQP:
         self.solves += 1
         warm = self.active
         fac = self._factor(warm) if warm is not None else None
-        if fac is not None:
-            q, a0, g0, sign, active = fac
-            n = self.n
-            a = np.empty(n)
-            e = np.empty((2, n))
-            out = np.empty(4)
-            xu0, xu1 = x_u.tolist()
-            status = kernels.weights_and_solve(t, times, unit.w, unit.d, unit._kappa,
-                                               unit._gap, psi, q, n, a0, g0, sign, self._lo,
-                                               self._hi, self._lb, self._ub, xu0, xu1,
-                                               FEASIBILITY_TOL, a, e, out)
-            if status == kernels.OK:
-                self.fast_solves += 1
-                return BoxQPResult(a, out[2:], True, active, 1), e, out[:2], psi
-        else:
+        if fac is None:
             kernels.boundedness_weights(t, times, unit.w, unit.d, unit._kappa, unit._gap,
                                         psi)
+        else:
+            sol = self._fast(fac, psi, x_u, (t, times, unit))
+            if sol is not None:
+                self.fast_solves += 1
+                return (*sol, psi)
         return (*self._exact(psi, x_u, warm), psi)
 
-    def _fast(self, fac, psi, x_u):
+    def _fast(self, fac, psi, x_u, weights: tuple | None = None):
         """The KKT solution for the held limits of ``fac``, or None if it is not the minimiser
         (:func:`~bipedplan_ros.kernels.parametric_solve`: the problem is tiny, numpy's
-        per-call cost would dominate)."""
+        per-call cost would dominate). ``weights`` = (t, times, unit): ``psi`` is an output,
+        made in the same call (:func:`~bipedplan_ros.kernels.weights_and_solve`)."""
         q, a0, g0, sign, active = fac
         n = self.n
         a = np.empty(n)
         e = np.empty((2, n))
         out = np.empty(4)
         xu0, xu1 = x_u.tolist()
-        status = kernels.parametric_solve(psi, q, n, a0, g0, sign, self._lo, self._hi,
-                                          self._lb, self._ub, xu0, xu1, FEASIBILITY_TOL,
-                                          a, e, out)
+        rest = (q, n, a0, g0, sign, self._lo, self._hi, self._lb, self._ub, xu0, xu1,
+                FEASIBILITY_TOL, a, e, out)
+        if weights is None:
+            status = kernels.parametric_solve(psi, *rest)
+        else:
+            t, times, unit = weights
+            status = kernels.weights_and_solve(t, times, unit.w, unit.d, unit._kappa,
+                                               unit._gap, psi, *rest)
         if status != kernels.OK:
             return None
         return BoxQPResult(a, out[2:], True, active, 1), e, out[:2]
