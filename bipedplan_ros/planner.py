@@ -1062,7 +1062,10 @@ def _check_input(t: Any, position: Any, velocity: Any, omega: float):
             and position.dtype == np.float64 and velocity.dtype == np.float64
             and position.ndim == 1 and velocity.ndim == 1):
         rows = np.empty((3, 2))
-        t_value = float(t)
+        try:
+            t_value = float(t)
+        except (TypeError, ValueError):
+            t_value = math.nan                # (the careful check below names it)
         if (math.isfinite(t_value) and kernels.state_rows(
                 np.ascontiguousarray(position), np.ascontiguousarray(velocity), omega,
                 MAX_POSITION, MAX_SPEED, rows)):

@@ -144,6 +144,9 @@ def test_state_check_fast_path_equals_the_careful_one():
                 _check_input(0.0, np.array(bad), np.zeros(2), 3.0)
             with pytest.raises(InvalidInput):
                 _check_input(0.0, np.zeros(2), np.array(bad) * 1e3, 3.0)
+    for bad_time in ('abc', None, math.nan, math.inf):
+        with pytest.raises(InvalidInput):
+            _check_input(bad_time, np.zeros(2), np.zeros(2), 3.0)
     strided = np.array([1.0, 9.0, 2.0, 9.0])[::2]
     assert _check_input(0.5, strided, strided, 2.0)[1].tolist() == [1.0, 2.0]
     with pytest.raises(InvalidInput):
