@@ -139,7 +139,7 @@ class _PieceMap:
     :math:`(1 - q_u(d)) e^{-\omega d} e_k J_k`; :math:`\beta` the completed windows'
     :math:`(F(d) - 1) e^{\omega d} h_k J_k` (``filtered``, :math:`h_k = 1/e_k`) and the running
     one's :math:`-q_s(0) h_k J_k`; both also hold the state's share, constant over the pieces.
-    :func:`~bipedplan_ros.kernels.piece_sources` makes the four sources of every piece (V,
+    :func:`~bipedplan_ros.kernels.piece_tables` makes the four sources of every piece (V,
     J_w, beta, alpha) and :func:`~bipedplan_ros.kernels.evaluate_pieces` the samples: ZMP,
     CoM :math:`(x_u + x_s)/2`, CoM velocity :math:`\omega (x_u - x_s)/2` and capture point.
     Here: the constants, with ``u``, ``q_u`` and ``q_s`` as ascending coefficients in c, in
