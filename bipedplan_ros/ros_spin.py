@@ -48,9 +48,10 @@ def run_node(name: str, factory: Callable[[], Any], argv: list[str] | None) -> i
         return 1
     executor = EventsExecutor(context=node.context)
     executor.add_node(node)
-    # What start-up made (rclpy, numpy, numba, the messages) lives as long as the process:
-    # out of the garbage collector's sight, its full collections do not walk it (they
-    # took milliseconds, in the middle of a state's callback).
+    # What start-up made (rclpy, numpy, numba, the messages: ~156 000 objects) lives as
+    # long as the process: out of the garbage collector's sight, a full collection does
+    # not walk it (55 ms here, in the middle of a state's callback, where it now takes
+    # microseconds).
     gc.freeze()
     try:
         while not stop and node.context.ok():
