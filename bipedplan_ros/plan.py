@@ -381,17 +381,14 @@ class Plan:
                         self._closed_form(t[None], t0, position, velocity).items()}
             return self._closed_form_reference(t, t0, position, velocity)
         tables = self._pieces
-        if tables is None and t0 is None:
-            return self._first_evaluation(t)
-        if tables is None:
-            tables = self._pieces = self._piece_tables(self.t0, self.position,
-                                                       self.velocity) or False
         if tables is False:
             return self._closed_form_reference(t, t0, position, velocity)
         if t0 is not None:
             tables = self._piece_tables(float(t0), position, velocity)
             if tables is None:
                 return self._closed_form_reference(t, t0, position, velocity)
+        elif tables is None:
+            return self._first_evaluation(t)
         sources, breaks, starts, pm = tables
         out = np.empty((4, len(t), 2))
         kernels.evaluate_pieces(np.ascontiguousarray(t), breaks, starts, float(self.t0),
@@ -399,23 +396,24 @@ class Plan:
         return {'zmp': out[0], 'com': out[1], 'com_velocity': out[2], 'dcm': out[3]}
 
     def _table_arrays(self) -> tuple:
-        """(unit constants, transition times, piece tables' buffers) for the kernels."""
+        """(unit constants, transition times, ZMP values, piece tables' buffers) for the
+        kernels."""
         pm = self.unit.pieces
         times = np.ascontiguousarray(self.transition_times, dtype=float)
         n = pm.n_steps * len(times)
-        return (pm, times, np.empty(n), np.empty(n + 1 if pm.n_steps == 2 else 0),
-                np.empty((2, 4, n + 1)))
+        return (pm, times, np.ascontiguousarray(self.zmp_values, dtype=float), np.empty(n),
+                np.empty(n + 1 if pm.n_steps == 2 else 0), np.empty((2, 4, n + 1)))
 
     def _first_evaluation(self, t: np.ndarray) -> dict[str, np.ndarray]:
         """The tables of the plan's own state and the samples ``t``, in one kernel call."""
         if self.unit.w != self.omega:
             self._pieces = False
             return self._closed_form_reference(t)
-        pm, times, breaks, starts, sources = self._table_arrays()
+        pm, times, values, breaks, starts, sources = self._table_arrays()
         out = np.empty((4, len(t), 2))
         status = kernels.tables_and_evaluate(
-            np.ascontiguousarray(t), times, np.ascontiguousarray(self.zmp_values, dtype=float),
-            float(self.t0), np.ascontiguousarray(self.position, dtype=float),
+            np.ascontiguousarray(t), times, values, float(self.t0),
+            np.ascontiguousarray(self.position, dtype=float),
             np.ascontiguousarray(self.velocity, dtype=float), pm.consts, _TABLE_EXPONENT,
             _EXP_CLIP, breaks, starts, sources, out)
         if status != kernels.OK:
@@ -426,16 +424,17 @@ class Plan:
 
     def _piece_tables(self, t0: float, position: Any, velocity: Any) -> tuple | None:
         r"""The per-piece tables of the solution through ``(position, velocity)`` at
-        ``t0`` (:func:`~bipedplan_ros.kernels.piece_tables`): (sources, breaks, piece starts
-        (empty for the step), the :class:`_PieceMap`). None when the transitions overlap
+        ``t0`` (:func:`~bipedplan_ros.kernels.piece_tables`; those of the plan's own state
+        come with its first evaluation): (sources, breaks, piece starts (empty for the
+        step), the :class:`_PieceMap`). None when the transitions overlap
         (:meth:`_closed_form_reference` then) or lie so far from ``t0`` that
         :math:`e^{\pm\omega(\tau_k - t_0)}` would not be exact."""
         if self.unit.w != self.omega:
             return None
-        pm, times, breaks, starts, sources = self._table_arrays()
+        pm, times, values, breaks, starts, sources = self._table_arrays()
         status = kernels.piece_tables(
-            times, np.ascontiguousarray(self.zmp_values, dtype=float), float(self.t0),
-            float(t0), np.ascontiguousarray(position, dtype=float),
+            times, values, float(self.t0), float(t0),
+            np.ascontiguousarray(position, dtype=float),
             np.ascontiguousarray(velocity, dtype=float), pm.consts, _TABLE_EXPONENT, breaks,
             starts, sources)
         return (sources, breaks, starts, pm) if status == kernels.OK else None

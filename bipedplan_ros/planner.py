@@ -1056,35 +1056,23 @@ def _margin(e_mat, lb, ub, beta, feasible, residual) -> float:
 def _check_input(t: Any, position: Any, velocity: Any, omega: float):
     """``(t, position, velocity, capture point)`` checked: finite, (x, y) pairs, not absurd
     (:class:`InvalidInput` naming what is wrong otherwise)."""
-    # The usual case (float64 arrays) in one compiled check, whose output rows are the
-    # three arrays (numpy's and Python's per-call costs dominate at this size).
-    if (type(position) is np.ndarray and type(velocity) is np.ndarray
-            and position.dtype == np.float64 and velocity.dtype == np.float64
-            and position.ndim == 1 and velocity.ndim == 1):
+    # The usual case, (x, y) pairs of finite numbers, in one compiled check whose output
+    # rows are the three arrays (numpy's and Python's per-call costs dominate at this
+    # size); float64 arrays are not converted.
+    try:
+        t_value = float(t)
+        p = (position if type(position) is np.ndarray and position.dtype == np.float64
+             else np.asarray(position, dtype=float))
+        v = (velocity if type(velocity) is np.ndarray and velocity.dtype == np.float64
+             else np.asarray(velocity, dtype=float))
+    except (TypeError, ValueError):
+        p = v = None                          # (the careful check below names it)
+    if p is not None and p.ndim == 1 and v.ndim == 1 and math.isfinite(t_value):
         rows = np.empty((3, 2))
-        try:
-            t_value = float(t)
-        except (TypeError, ValueError):
-            t_value = math.nan                # (the careful check below names it)
-        if (math.isfinite(t_value) and kernels.state_rows(
-                np.ascontiguousarray(position), np.ascontiguousarray(velocity), omega,
-                MAX_POSITION, MAX_SPEED, rows)):
+        if kernels.state_rows(np.ascontiguousarray(p), np.ascontiguousarray(v), omega,
+                              MAX_POSITION, MAX_SPEED, rows):
             pos, vel, x_u = rows
             return t_value, pos, vel, x_u
-    values = None
-    try:
-        # Other sequences of two numbers, checked on floats.
-        if getattr(position, 'ndim', 1) == 1 and getattr(velocity, 'ndim', 1) == 1:
-            px, py = position.tolist() if type(position) is np.ndarray else position
-            vx, vy = velocity.tolist() if type(velocity) is np.ndarray else velocity
-            values = (float(t), float(px), float(py), float(vx), float(vy))
-    except (TypeError, ValueError):
-        values = None
-    if values is not None and all(map(math.isfinite, values)):
-        t, px, py, vx, vy = values
-        if max(abs(px), abs(py)) <= MAX_POSITION and max(abs(vx), abs(vy)) <= MAX_SPEED:
-            return (t, np.array([px, py]), np.array([vx, vy]),
-                    np.array([px + vx / omega, py + vy / omega]))
     # Anything else: the checks that name what is wrong.
     (t,) = require_finite(time=t)
     try:
