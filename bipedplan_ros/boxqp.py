@@ -324,8 +324,9 @@ class ParametricBoxQP:
         e = (psi @ self._bflat).reshape(2, self.n)
         return e, x_u - psi @ self.base
 
-    def _factor(self, active: np.ndarray):
-        """Everything of the KKT solution with limits ``active`` held that ``psi`` leaves."""
+    def factor(self, active: np.ndarray):
+        """Everything of the KKT solution with limits ``active`` held that ``psi`` leaves
+        (cached per set of limits: the planner computes it ahead for a coming touchdown)."""
         key = active.tobytes()
         if key in self._factors:
             return self._factors[key]
@@ -371,7 +372,7 @@ class ParametricBoxQP:
         if warm is None:
             warm = self.active
         if warm is not None:
-            fac = self._factor(warm)
+            fac = self.factor(warm)
             if fac is not None:
                 sol = self._fast(fac, psi, x_u)
                 if sol is not None:
@@ -396,7 +397,7 @@ class ParametricBoxQP:
         psi = np.empty(times.shape[0] + 1)
         self.solves += 1
         warm = self.active
-        fac = self._factor(warm) if warm is not None else None
+        fac = self.factor(warm) if warm is not None else None
         if fac is None:
             kernels.boundedness_weights(t, times, unit.w, unit.d, unit._kappa, unit._gap,
                                         psi)

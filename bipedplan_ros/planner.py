@@ -406,7 +406,7 @@ class Planner:
             self._advance(t_next)             # (on copies: the touchdown, as replan sees it)
             hz = self._horizon(t_next)
             if hz is not None and hz is not saved[3] and hz.qp.active is not None:
-                hz.qp._factor(hz.qp.active)
+                hz.qp.factor(hz.qp.active)
         finally:
             self._walk, self._feet, self._zmp_start, self._horizon_cache = saved
         if hz is None or hz is saved[3]:
