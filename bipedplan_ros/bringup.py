@@ -33,7 +33,8 @@ from pathlib import Path as FilePath
 from typing import Any
 
 import numpy as np
-import yaml
+
+from .params import params_file_values
 
 #: Default scenario: walk 2 m forward, pushed sideways and forward mid-walk.
 DEFAULT_GOAL = (2.0, 0.0)
@@ -346,11 +347,7 @@ class Bringup:
 
     def start(self, params_file: FilePath, log_dir: FilePath) -> None:
         """Start planner, robot and recorder."""
-        params = yaml.safe_load(params_file.read_text()) or {}
-        ros_params: dict[str, Any] = {}
-        for section in params.values():
-            if isinstance(section, dict):
-                ros_params.update(section.get('ros__parameters', {}))
+        ros_params = params_file_values(params_file)
         self.frame = str(ros_params.get('world_frame', 'world'))
         sim_args = ['--ros-args', '-p', f'rate:={self.sim_rate}']
         for name in ('com_height', 'gravity'):

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, fields
+from pathlib import Path
 from typing import Any, Mapping
 
 from .exceptions import ParameterError
@@ -160,3 +161,16 @@ def from_mapping(values: Mapping[str, Any], base: PlannerParams | None = None) -
     params = dataclasses.replace(base, **changes)
     params.validate()
     return params
+
+
+def params_file_values(path: Any) -> dict[str, Any]:
+    """The parameters of a ``--ros-args --params-file`` YAML file, every node section's
+    ``ros__parameters`` merged in file order (``/**`` and named nodes alike)."""
+    import yaml
+
+    data = yaml.safe_load(Path(path).read_text()) or {}
+    values: dict[str, Any] = {}
+    for section in data.values():
+        if isinstance(section, dict):
+            values.update(section.get('ros__parameters', {}))
+    return values

@@ -119,14 +119,6 @@ class Probe:
             self.executor.spin_once(timeout_sec=0.005)
         return predicate() or None
 
-    def wait_future(self, future: Any, timeout: float = 5.0) -> Any:
-        """The result of an rclpy future, spinning at most ``timeout`` seconds."""
-        end = time.monotonic() + timeout
-        while not future.done() and time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=0.02)
-        assert future.done(), f'no answer within {timeout} s'
-        return future.result()
-
     def request(self, send: Callable[[], Any], timeout: float = 10.0,
                 resend_after: float = 2.0) -> Any:
         """The answer to a service request: ``send()`` makes the call and returns its

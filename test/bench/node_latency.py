@@ -73,13 +73,10 @@ class Replay:
     time since the walk began (exact, from the plan in force then)."""
 
     def __init__(self, rate: float, seconds: float) -> None:
-        import yaml
-
         from bipedplan_ros import Planner
-        from bipedplan_ros.params import from_mapping
+        from bipedplan_ros.params import from_mapping, params_file_values
 
-        values = yaml.safe_load(CONFIG.read_text())['/**']['ros__parameters']
-        planner = Planner(from_mapping(values))
+        planner = Planner(from_mapping(params_file_values(CONFIG)))
         self.dt = dt = 1.0 / rate
         x, v = np.zeros(2), np.zeros(2)
         planner.replan(0.0, x, v)
