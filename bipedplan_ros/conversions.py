@@ -682,8 +682,7 @@ class MarkerBuilder:
         stamp = (int(stamp.sec), int(stamp.nanosec))
         xy, yaws, _ = plan.footstep_arrays()
         stance = plan.stance
-        n_feet = len(stance) + len(xy)
-        count = n_feet + 4
+        count = len(stance) + len(xy) + 4             # footprints, 2 strips, sphere, text
         w = _CdrWriter()
         w.u32(count + (1 if count < self._count else 0))
         if count < self._count:
@@ -700,9 +699,9 @@ class MarkerBuilder:
         self._footprints(w, stamp, feet)
         for ns, samples, z, colour in (('zmp', refs.zmp, 0.005, ZMP_COLOUR),
                                        ('com', refs.com, com_height, COM_COLOUR)):
-            step = max(1, -(-len(samples) // MARKER_POINTS))
-            points = np.empty((len(samples[::step]), 3))
-            points[:, :2] = samples[::step]
+            kept = samples[::max(1, -(-len(samples) // MARKER_POINTS))]
+            points = np.empty((len(kept), 3))
+            points[:, :2] = kept
             points[:, 2] = z
             self._marker(w, stamp, ns, 0, LINE_STRIP, 0, _STRIP_VALUES, colour, points)
         state_colour = OK_COLOUR if plan.capturable else ERROR_COLOUR
