@@ -310,11 +310,10 @@ class ParametricBoxQP:
         self._k = bmat.shape[0]
         self._bflat = bmat.reshape(self._k, 2 * self.n)
         scale = 1.0 + np.abs(lb).max() + np.abs(ub).max()
-        self._lb = np.ascontiguousarray(lb, dtype=float)
-        self._ub = np.ascontiguousarray(ub, dtype=float)
-        self._lo = self._lb - 1e-10 * scale       # a limit crossed beyond this: not the one
-        self._hi = self._ub + 1e-10 * scale
+        # Rows lo, hi (a limit crossed beyond these: not the held ones), lb, ub.
+        self.limits = np.array([lb - 1e-10 * scale, ub + 1e-10 * scale, lb, ub], dtype=float)
         self._factors: dict[bytes, tuple | None] = {}
+        self._last_factor: tuple | None = None
         self.active: np.ndarray | None = None   # limits held by the last exact solution
         self.solves = 0                          # calls of solve
         self.fast_solves = 0                     # of which reused a factorisation
@@ -324,12 +323,19 @@ class ParametricBoxQP:
         e = (psi @ self._bflat).reshape(2, self.n)
         return e, x_u - psi @ self.base
 
-    def factor(self, active: np.ndarray):
-        """Everything of the KKT solution with limits ``active`` held that ``psi`` leaves
-        (cached per set of limits: the planner computes it ahead for a coming touchdown)."""
+    def factor(self, active: np.ndarray) -> tuple | None:
+        """Everything of the KKT solution with limits ``active`` held that ``psi`` leaves:
+        ``(q, fac, active)`` for :func:`~bipedplan_ros.kernels.parametric_solve` (``fac`` =
+        a0, g0, sign; ``active`` a copy, what the solution reports as held), or None when
+        those limits leave fewer than two variables free or a singular system. Cached per
+        set of limits (the planner computes it ahead for a coming touchdown)."""
+        last = self._last_factor
+        if last is not None and active is last[2]:     # (the limits it returned last time)
+            return last
         key = active.tobytes()
         if key in self._factors:
-            return self._factors[key]
+            self._last_factor = out = self._factors[key]
+            return out
         free = active == 0
         held = ~free
         out = None
@@ -354,11 +360,12 @@ class ParametricBoxQP:
                                     y.reshape(k, -1)], axis=1)
                 g0 = (self.h @ a0 + self.f)[held]
                 sign = active[held].astype(float)
-                out = (np.ascontiguousarray(q), a0, np.ascontiguousarray(g0), sign,
+                out = (np.ascontiguousarray(q), np.concatenate([a0, g0, sign]),
                        active.copy())
         if len(self._factors) > 16:
             self._factors.clear()
         self._factors[key] = out
+        self._last_factor = out
         return out
 
     def solve(self, psi: np.ndarray, x_u: np.ndarray,
@@ -387,46 +394,18 @@ class ParametricBoxQP:
         self.active = sol.active if sol.feasible else None
         return sol, e, beta
 
-    def solve_at(self, t: float, times: np.ndarray, unit: Any,
-                 x_u: np.ndarray) -> tuple[BoxQPResult, np.ndarray, np.ndarray, np.ndarray]:
-        """:meth:`solve` for the weights of the boundedness row at time ``t``: psi_k =
-        X_k - X_{k+1} of the unit transition ``unit`` (its ``w``, ``d``, ``_kappa``,
-        ``_gap``; see :meth:`~bipedplan_ros.plan.UnitTransition.boundedness_weights`)
-        starting at ``times`` (K,), psi (K + 1,), computed in the same compiled call as the
-        parametric solve. Returns ``(result, E, beta, psi)``."""
-        psi = np.empty(times.shape[0] + 1)
-        self.solves += 1
-        warm = self.active
-        fac = self.factor(warm) if warm is not None else None
-        if fac is None:
-            kernels.boundedness_weights(t, times, unit.w, unit.d, unit._kappa, unit._gap,
-                                        psi)
-        else:
-            sol = self._fast(fac, psi, x_u, (t, times, unit))
-            if sol is not None:
-                self.fast_solves += 1
-                return (*sol, psi)
-        return (*self._exact(psi, x_u, warm), psi)
-
-    def _fast(self, fac, psi, x_u, weights: tuple | None = None):
+    def _fast(self, fac, psi, x_u):
         """The KKT solution for the held limits of ``fac``, or None if it is not the minimiser
         (:func:`~bipedplan_ros.kernels.parametric_solve`: the problem is tiny, numpy's
-        per-call cost would dominate). ``weights`` = (t, times, unit): ``psi`` is an output,
-        made in the same call (:func:`~bipedplan_ros.kernels.weights_and_solve`)."""
-        q, a0, g0, sign, active = fac
+        per-call cost would dominate)."""
+        q, vec, active = fac
         n = self.n
         a = np.empty(n)
-        e = np.empty((2, n))
+        e = np.empty(2 * n)
         out = np.empty(4)
-        xu0, xu1 = x_u.tolist()
-        rest = (q, n, a0, g0, sign, self._lo, self._hi, self._lb, self._ub, xu0, xu1,
-                FEASIBILITY_TOL, a, e, out)
-        if weights is None:
-            status = kernels.parametric_solve(psi, *rest)
-        else:
-            t, times, unit = weights
-            status = kernels.weights_and_solve(t, times, unit.w, unit.d, unit._kappa,
-                                               unit._gap, psi, *rest)
+        status = kernels.parametric_solve(np.ascontiguousarray(psi, dtype=float), q, vec, n,
+                                          self.limits, np.ascontiguousarray(x_u, dtype=float),
+                                          FEASIBILITY_TOL, a, e, out)
         if status != kernels.OK:
             return None
-        return BoxQPResult(a, out[2:], True, active, 1), e, out[:2]
+        return BoxQPResult(a, out[2:], True, active, 1), e.reshape(2, n), out[:2]

@@ -47,11 +47,12 @@ FAIL = 1          # parametric solve: not the minimiser (the exact solver decide
 OVERLAP = 1       # piece tables: transitions overlap (the reference form then)
 TOO_FAR = 2       # piece tables: e^{omega |tau - t_ref|} would not be exact
 
-# The unit transition's constants of the per-piece form, one array (fewer arguments: each
-# costs ~0.1 us in the call): omega, d, kappa, tail, settle, qs0, then the ascending
-# coefficients in c of u, q_u and q_s (4 each). See plan._PieceMap.
-W, D, KAPPA, TAIL, SETTLE, QS0, U_C, Q_U, Q_S = 0, 1, 2, 3, 4, 5, 6, 10, 14
-N_CONSTANTS = 18
+# The unit transition's constants, one array (fewer arguments: each costs ~0.1 us in the
+# call): omega, d, kappa, tail, settle, qs0, the ascending coefficients in c of u, q_u and
+# q_s (4 each; see plan._PieceMap), then gap = 1 - q_u(d) of the boundedness weights.
+W, D, KAPPA, TAIL, SETTLE, QS0, U_C, Q_U, Q_S, GAP = 0, 1, 2, 3, 4, 5, 6, 10, 14, 18
+N_CONSTANTS = 19
+TABLES = 10       # replan_step: + the piece tables' status when they are not OK
 
 _V = 'float64[::1]'          # C-contiguous float64 arrays of 1, 2 and 3 dimensions
 _M = 'float64[:, ::1]'
@@ -101,17 +102,16 @@ def boundedness_weights(t, times, w, d, kappa, gap, psi):
     psi[times.shape[0]] = prev
 
 
-@_kernel(f'int64({_V}, {_M}, int64, {_V}, {_V}, {_V}, {_V}, {_V}, {_V}, {_V}, '
-         f'float64, float64, float64, {_V}, {_M}, {_V})')
-def parametric_solve(psi, q, n, a0, g0, sign, lo, hi, lb, ub, xu0, xu1, tol,
-                     a, e, out):
+@_kernel(f'int64({_V}, {_M}, {_V}, int64, {_M}, {_V}, float64, {_V}, {_V}, {_V})')
+def parametric_solve(psi, q, fac, n, limits, x_u, tol, a, e, out):
     r"""The KKT solution of :class:`~bipedplan_ros.boxqp.ParametricBoxQP` for one set of
     held limits: ``product = psi @ q`` gives E (2, n), E_F M scattered (2, n), the sums
     psi base and psi (base + B a0), and the held limits' gradient map; then the 2x2
-    multiplier solve and the checks. Writes ``a`` (n,), ``e`` (2, n) and ``out`` = (beta0,
-    beta1, r0, r1); returns OK, or FAIL when this is not the minimiser (a limit crossed
-    beyond 1e-10 of its scale, a multiplier of the wrong sign, the equality missed by more
-    than ``tol``, a singular system)."""
+    multiplier solve and the checks. ``fac`` = (a0 (n), g0 (held), sign (held)),
+    ``limits`` = rows lo, hi, lb, ub (4, n). Writes ``a`` (n,), ``e`` (E by rows, 2 n)
+    and ``out`` = (beta0, beta1, r0, r1); returns OK, or FAIL when this is not the
+    minimiser (a limit crossed beyond 1e-10 of its scale, a multiplier of the wrong sign,
+    the equality missed by more than ``tol``, a singular system)."""
     cols = q.shape[1]
     product = np.zeros(cols)
     for k in range(psi.shape[0]):
@@ -119,9 +119,10 @@ def parametric_solve(psi, q, n, a0, g0, sign, lo, hi, lb, ub, xu0, xu1, tol,
         if pk != 0.0:
             for j in range(cols):
                 product[j] += pk * q[k, j]
-    for j in range(n):
-        e[0, j] = product[j]
-        e[1, j] = product[n + j]
+    for j in range(2 * n):
+        e[j] = product[j]
+    xu0 = x_u[0]
+    xu1 = x_u[1]
     beta0 = xu0 - product[4 * n]
     beta1 = xu1 - product[4 * n + 1]
     rhs0 = xu0 - product[4 * n + 2]
@@ -140,20 +141,20 @@ def parametric_solve(psi, q, n, a0, g0, sign, lo, hi, lb, ub, xu0, xu1, tol,
     l0 = (s11 * rhs0 - s01 * rhs1) / det
     l1 = (s00 * rhs1 - s10 * rhs0) / det
     for j in range(n):
-        x = a0[j] + l0 * product[2 * n + j] + l1 * product[3 * n + j]
-        if x < lo[j] or x > hi[j]:
+        x = fac[j] + l0 * product[2 * n + j] + l1 * product[3 * n + j]
+        if x < limits[0, j] or x > limits[1, j]:
             return FAIL
-        a[j] = min(max(x, lb[j]), ub[j])
-    held = g0.shape[0]
+        a[j] = min(max(x, limits[2, j]), limits[3, j])
+    held = (fac.shape[0] - n) // 2
     base = 4 * n + 4
     biggest = 0.0
     for i in range(held):
-        g = g0[i] + l0 * product[base + i] + l1 * product[base + held + i]
+        g = fac[n + i] + l0 * product[base + i] + l1 * product[base + held + i]
         biggest = max(biggest, abs(g))
     gtol = 1e-9 * (1.0 + biggest)
     for i in range(held):
-        g = g0[i] + l0 * product[base + i] + l1 * product[base + held + i]
-        if sign[i] * g < -gtol:
+        g = fac[n + i] + l0 * product[base + i] + l1 * product[base + held + i]
+        if fac[n + held + i] * g < -gtol:
             return FAIL
     r0 = -beta0
     r1 = -beta1
@@ -185,7 +186,8 @@ def affine_rows(base, maps, a, out):
 def piece_tables(times, values, t_ref, t0, position, velocity, consts, limit, breaks,
                  starts, sources):
     r"""The per-piece tables of a plan (:class:`~bipedplan_ros.plan._PieceMap`) whose ZMP
-    moves onto ``values[k + 1]`` at ``times[k]`` (K,) from ``values[0]``, for the solution
+    moves onto ``values[k + 1]`` at ``times[k]`` (K,) from ``values[0]`` (rows beyond K
+    are not read), for the solution
     through ``(position, velocity)`` at ``t0``; exponentials relative to ``t_ref``.
 
     Writes ``breaks`` (n_steps K: every :math:`\tau_k`, and :math:`\tau_k + d` for the
@@ -331,11 +333,44 @@ def tables_and_evaluate(t, times, values, t_ref, position, velocity, consts, lim
     return status
 
 
-@_kernel(f'int64(float64, {_V}, float64, float64, float64, float64, {_V}, {_M}, int64, {_V}, '
-         f'{_V}, {_V}, {_V}, {_V}, {_V}, {_V}, float64, float64, float64, {_V}, {_M}, {_V})')
-def weights_and_solve(t, times, w, d, kappa, gap, psi, q, n, a0, g0, sign, lo, hi, lb, ub,
-                      xu0, xu1, tol, a, e, out):
-    """:func:`boundedness_weights` into ``psi``, then :func:`parametric_solve` with them
-    (one call per replan); ``psi`` is written whatever the status."""
-    boundedness_weights(t, times, w, d, kappa, gap, psi)
-    return parametric_solve(psi, q, n, a0, g0, sign, lo, hi, lb, ub, xu0, xu1, tol, a, e, out)
+@_kernel(f'int64(float64, {_V}, {_V}, {_M}, {_V}, int64, {_M}, {_V}, float64, {_M}, {_T}, '
+         f'{_V}, {_V}, float64, {_V}, {_M}, {_T})')
+def replan_step(t, times, consts, q, fac, n, limits, x_u, tol, rows_base, rows_map, position,
+                velocity, limit, scratch, rows, sources):
+    """A replan between touchdowns in one call (entering a compiled call costs ~1 us, more
+    with every array): the weights psi at ``t`` of the K transitions at ``times``
+    (:func:`boundedness_weights`), the parametric solve for the held limits ``fac``
+    (:func:`parametric_solve`), the plan's ZMP values and footholds ``rows = rows_base +
+    rows_map @ a`` (:func:`affine_rows`), and the plan's piece tables from its state
+    ``(position, velocity)`` at ``t`` (:func:`piece_tables`, the values being the first
+    K + 1 rows). ``scratch`` holds psi (K + 1), a (n), E by rows (2 n), (beta0, beta1,
+    r0, r1), the breaks and the piece starts, in this order (:func:`scratch_size`).
+
+    Returns OK; FAIL when the solve is not the minimiser (the rest unwritten: the exact
+    solver decides); TABLES + their status when only the tables failed (the plan then
+    evaluates by its reference form)."""
+    k = times.shape[0]
+    o = k + 1
+    psi = scratch[0:o]
+    a = scratch[o:o + n]
+    e = scratch[o + n:o + 3 * n]
+    out = scratch[o + 3 * n:o + 3 * n + 4]
+    o += 3 * n + 4
+    n_breaks = k * (2 if consts[D] > 0.0 else 1)
+    breaks = scratch[o:o + n_breaks]
+    starts = scratch[o + n_breaks:]
+    boundedness_weights(t, times, consts[W], consts[D], consts[KAPPA], consts[GAP], psi)
+    if parametric_solve(psi, q, fac, n, limits, x_u, tol, a, e, out) != OK:
+        return FAIL
+    affine_rows(rows_base, rows_map, a, rows)
+    status = piece_tables(times, rows, t, t, position, velocity, consts, limit, breaks, starts,
+                          sources)
+    return OK if status == OK else TABLES + status
+
+
+def scratch_size(k: int, n: int, cubic: bool) -> tuple[int, int, int]:
+    """(length of :func:`replan_step`'s ``scratch`` for K = ``k`` transitions and n
+    variables, offset of its breaks, their number)."""
+    n_breaks = k * (2 if cubic else 1)
+    o = k + 1 + 3 * n + 4
+    return o + n_breaks + (n_breaks + 1 if cubic else 0), o, n_breaks

@@ -173,6 +173,13 @@ class _PieceMap:
         self.consts[kernels.U_C:kernels.U_C + 4] = u
         self.consts[kernels.Q_U:kernels.Q_U + 4] = q_u
         self.consts[kernels.Q_S:kernels.Q_S + 4] = q_s
+        self.consts[kernels.GAP] = unit._gap
+
+    def buffers(self, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Empty (breaks, piece starts, sources) of the tables of ``k`` transitions
+        (:func:`~bipedplan_ros.kernels.piece_tables`)."""
+        n = self.n_steps * k
+        return np.empty(n), np.empty(n + 1 if self.n_steps == 2 else 0), np.empty((2, 4, n + 1))
 
 
 def zmp_polynomial(start: float, times: np.ndarray, targets: np.ndarray,
@@ -215,7 +222,7 @@ def _summed_transitions(start: float, times: np.ndarray, jumps: np.ndarray,
     return total
 
 
-_TABLE_EXPONENT = 600.0  # largest omega |tau_k - t0| for the per-piece tables (e^600 ~ 1e260)
+TABLE_EXPONENT = 600.0  # largest omega |tau_k - t0| for the per-piece tables (e^600 ~ 1e260)
 _EXP_CLIP = 700.0        # omega |t - t0| at which the growing exponential is capped
 
 
@@ -400,9 +407,8 @@ class Plan:
         kernels."""
         pm = self.unit.pieces
         times = np.ascontiguousarray(self.transition_times, dtype=float)
-        n = pm.n_steps * len(times)
-        return (pm, times, np.ascontiguousarray(self.zmp_values, dtype=float), np.empty(n),
-                np.empty(n + 1 if pm.n_steps == 2 else 0), np.empty((2, 4, n + 1)))
+        return (pm, times, np.ascontiguousarray(self.zmp_values, dtype=float),
+                *pm.buffers(len(times)))
 
     def _first_evaluation(self, t: np.ndarray) -> dict[str, np.ndarray]:
         """The tables of the plan's own state and the samples ``t``, in one kernel call."""
@@ -414,7 +420,7 @@ class Plan:
         status = kernels.tables_and_evaluate(
             np.ascontiguousarray(t), times, values, float(self.t0),
             np.ascontiguousarray(self.position, dtype=float),
-            np.ascontiguousarray(self.velocity, dtype=float), pm.consts, _TABLE_EXPONENT,
+            np.ascontiguousarray(self.velocity, dtype=float), pm.consts, TABLE_EXPONENT,
             _EXP_CLIP, breaks, starts, sources, out)
         if status != kernels.OK:
             self._pieces = False
@@ -435,7 +441,7 @@ class Plan:
         status = kernels.piece_tables(
             times, values, float(self.t0), float(t0),
             np.ascontiguousarray(position, dtype=float),
-            np.ascontiguousarray(velocity, dtype=float), pm.consts, _TABLE_EXPONENT, breaks,
+            np.ascontiguousarray(velocity, dtype=float), pm.consts, TABLE_EXPONENT, breaks,
             starts, sources)
         return (sources, breaks, starts, pm) if status == kernels.OK else None
 

@@ -37,14 +37,15 @@ import numpy as np
 
 from . import kernels
 from .basis import PiecewisePolynomial
-from .boxqp import ParametricBoxQP, solve_box_qp, zonotope_scale_interval
+from .boxqp import (FEASIBILITY_TOL, BoxQPResult, ParametricBoxQP, solve_box_qp,
+                    zonotope_scale_interval)
 from .exceptions import InvalidInput
 from .footsteps import (FOOT_LENGTH, FOOT_WIDTH, LEFT, MAX_GOAL_DISTANCE, RIGHT, Footstep,
                         check_pose, in_place_footsteps, nominal_footsteps, other_side,
                         rotation, side_sign)
 from .lip import check_state, require_finite
 from .params import PlannerParams, from_mapping
-from .plan import Plan, UnitTransition
+from .plan import TABLE_EXPONENT, Plan, UnitTransition
 
 FINAL_WEIGHT = 1000.0    # cost weight of the walk's last foothold (reach the goal)
 ANKLE_WEIGHT = 1e5       # cost weight of the ZMP offset inside the final support
@@ -110,6 +111,7 @@ class _Horizon:
     qp: ParametricBoxQP
     tail: list[Footstep]      # footholds of the walk beyond the horizon (nominal)
     timing: tuple             # horizon end, swing lift-off and side (:func:`_timing`)
+    layout: tuple | None = None   # kernels.scratch_size of its replans (made by the first)
 
     @functools.cached_property
     def outputs(self) -> tuple[np.ndarray, np.ndarray]:
@@ -167,6 +169,7 @@ class Planner:
         self._goal_retries = 0
         self._unit_cache: tuple[PlannerParams, UnitTransition] | None = None
         self._horizon_cache: _Horizon | None = None   # QP of the horizon, until it changes
+        self._rev = 0     # revision of the walk: +1 whenever its entries or their times change
         self._prepared: tuple[_Horizon, Plan] | None = None   # by prepare(), for the plan
         self.prepared_used = 0           # horizons prepare() built that a replan then used
         self._standing_cache: tuple[tuple, ParametricBoxQP, tuple] | None = None
@@ -298,6 +301,7 @@ class Planner:
     def reset(self) -> None:
         """Drop goal and plan; stand still on the feet now on the ground."""
         self._walk = []
+        self._rev += 1
         self._prepared = None
         self._zmp_start = None
         self._pending_goal = None
@@ -318,8 +322,7 @@ class Planner:
         """
         start = time.perf_counter()
         p = self._params
-        w = p.omega
-        t, pos, vel, x_u = _check_input(t, com_position, com_velocity, w)
+        t, pos, vel, x_u = _check_input(t, com_position, com_velocity, self._unit().w)
         if self._feet is None:
             half = 0.5 * p.nominal_step_width
             self._feet = {LEFT: Footstep(pos + [0.0, half], 0.0, LEFT, -math.inf),
@@ -349,6 +352,7 @@ class Planner:
                         if goal_far:
                             self._pending_goal = self._goal
                         self._walk = []
+                        self._rev += 1
                         self._zmp_start = None
                         self._start_walk(t, x_u, prep * p.step_duration)
                         walk_plan = self._extended(t, pos, vel, x_u,
@@ -361,6 +365,7 @@ class Planner:
                     tried = []
                     for first in (True, False):
                         self._walk = []
+                        self._rev += 1
                         self._zmp_start = None
                         self._start_recovery(t, x_u, first)
                         walk_plan = self._extended(t, pos, vel, x_u,
@@ -370,6 +375,7 @@ class Planner:
                         tried.append((walk_plan.margin, list(self._walk), walk_plan))
                     else:
                         _, self._walk, walk_plan = max(tried, key=lambda c: c[0])
+                        self._rev += 1
                 if walk_plan.capturable or not standing_ok:
                     plan = walk_plan
                     if goal_far:
@@ -377,6 +383,7 @@ class Planner:
                 else:
                     # Starting now would not keep the CoM bounded: stand, start later.
                     self._walk = []
+                    self._rev += 1
                     self._zmp_start = None
                     self._pending_goal, self._pending_steps = backup
         plan.solve_time = time.perf_counter() - start
@@ -400,7 +407,7 @@ class Planner:
         t_next = next((e.time for e in self._walk if not e.shift and e.time > t0), None)
         if t_next is None or t_next - t0 > within:
             return False
-        saved = (self._walk, self._feet, self._zmp_start, self._horizon_cache)
+        saved = (self._walk, self._feet, self._zmp_start, self._horizon_cache, self._rev)
         self._walk, self._feet = list(self._walk), dict(self._feet)
         try:
             self._advance(t_next)             # (on copies: the touchdown, as replan sees it)
@@ -408,7 +415,7 @@ class Planner:
             if hz is not None and hz is not saved[3] and hz.qp.active is not None:
                 hz.qp.factor(hz.qp.active)
         finally:
-            self._walk, self._feet, self._zmp_start, self._horizon_cache = saved
+            self._walk, self._feet, self._zmp_start, self._horizon_cache, self._rev = saved
         if hz is None or hz is saved[3]:
             return False
         self._prepared = (hz, plan)
@@ -430,20 +437,22 @@ class Planner:
     # -------------------------------------------------------------- walk bookkeeping
     def _advance(self, t: float) -> None:
         """Put on the ground the footholds touched down by ``t``; end a finished walk."""
-        window = self._window
         for e in self._walk:          # (in time order: the landed ones come first)
             if e.shift:
                 continue
             if e.time > t:
                 break
-            self._feet[e.foot.side] = e.foot
-        if self._walk and self._walk[-1].final and t >= self._walk[-1].time + window:
+            foot = e.foot
+            self._feet[foot.side] = foot
+        if self._walk and self._walk[-1].final and t >= self._walk[-1].time + self._window:
             self._walk = []
+            self._rev += 1
             self._zmp_start = None
             return
         # Drop transitions that are complete and no longer needed as a start value.
         while len(self._walk) > 1 and t >= self._walk[1].time:
             first = self._walk.pop(0)
+            self._rev += 1
             self._zmp_start = first.foot.position.copy()
 
     def _stance_for(self, toward: np.ndarray) -> tuple[Footstep, Footstep]:
@@ -468,6 +477,7 @@ class Planner:
             next_time = max((fixed[-1].time if fixed else t) + p.step_duration,
                             t + p.min_step_duration)
             self._walk = fixed
+            self._rev += 1
             for e in self._walk:
                 e.final = False
         else:
@@ -478,11 +488,13 @@ class Planner:
             shift_time = t + (0.5 * p.step_duration if prep_time is None else prep_time)
             self._walk = [_Entry(prep, mid.copy(), t, shift=True, prep=True),
                           _Entry(stance, stance.position.copy(), shift_time, shift=True)]
+            self._rev += 1
             next_time = shift_time + p.step_duration
         side = other_side(self._walk[-1].foot.side)
         for s in steps:
             foot = Footstep(s.position.copy(), s.yaw, side, next_time)
             self._walk.append(_Entry(foot, s.position.copy(), next_time))
+            self._rev += 1
             next_time += p.step_duration
             side = other_side(side)
         if len(self._walk) >= 2:
@@ -542,6 +554,7 @@ class Planner:
             time_next = self._walk[-1].time + p.step_duration
             foot = Footstep(nominal.copy(), yaw, side, time_next)
             self._walk.append(_Entry(foot, nominal.copy(), time_next))
+            self._rev += 1
         self._walk[-1].final = True
 
     def _start_recovery(self, t: float, x_u: np.ndarray, toward: bool = True) -> None:
@@ -570,8 +583,7 @@ class Planner:
                 break
             n_fixed += 1
         prep_free = bool(entries) and entries[0].prep and entries[0].time >= t
-        key = (p, n_fixed, prep_free, len(entries),
-               tuple([(e.serial, e.time) for e in entries[:n_fixed + p.horizon_steps]]))
+        key = (p, self._rev, n_fixed, prep_free)
         old = self._horizon_cache
         if old is not None and old.key == key:
             return old
@@ -680,10 +692,12 @@ class Planner:
         if hz is None:
             return self._solve_standing(t, pos, vel, x_u)
         entries, free_idx, qp = hz.entries, hz.free_idx, hz.qp
+        unit = self._unit()
         # Boundedness (4): x_u(t) = x_u*(t; p) = sum_k psi_k v_k.
         swings = []
+        rows = pieces = None
         if p.swing_compensation and p.swing_leg_mass > 0.0:
-            psi = self._unit().boundedness_weights(t, hz.times)
+            psi = unit.boundedness_weights(t, hz.times)
             # The body CoM follows the equivalent ZMP (23): add the swing terms' integrals.
             e_mat, beta = qp.matrices(psi, x_u)
             swings = self._swing_terms(t, entries, qp.base, qp.bmat, hz.free_pos, hz.z_map,
@@ -694,13 +708,21 @@ class Planner:
                     beta = beta - chi * b0
             sol = solve_box_qp(qp.h, qp.f, e_mat, beta, qp.lb, qp.ub, qp.start, qp.active)
             qp.active = sol.active if sol.feasible else None
+            equality = _given(e_mat, beta)
         else:
-            sol, e_mat, beta, psi = qp.solve_at(t, hz.times, self._unit(), x_u)
+            step = _parametric_step(t, pos, vel, x_u, hz, unit)
+            if step is not None:
+                sol, equality, rows, pieces = step
+            else:
+                psi = unit.boundedness_weights(t, hz.times)
+                sol, e_mat, beta = qp.solve(psi, x_u)
+                equality = _given(e_mat, beta)
         if allow_timing and not sol.feasible and free_idx:
             moving = np.tensordot(psi[hz.first_free + 1:], qp.bmat[hz.first_free + 1:], axes=1)
             shift = self._timing_shift(t, entries, hz.first_free, e_mat, beta, qp.lb, qp.ub,
                                        p.omega, moving)
             if shift > 0.0:
+                self._rev += 1
                 for e in self._walk[hz.first_free:]:
                     e.time -= shift
                     e.foot = e.foot.moved(touchdown_time=e.time)
@@ -708,17 +730,21 @@ class Planner:
                 plan.timing_adapted = True
                 return plan
         # Commit the solution to the walk: this is the plan in force.
-        out_base, out_map = hz.outputs
-        out = np.empty(out_base.shape)
-        kernels.affine_rows(out_base, out_map, sol.a, out)
-        targets = out[:len(entries) + 1]                  # ZMP targets (K+1, 2)
-        footholds = out[len(entries) + 1:]                # free footholds, then the tail's
+        if rows is None:
+            out_base, out_map = hz.outputs
+            rows = np.empty(out_base.shape)
+            kernels.affine_rows(out_base, out_map, sol.a, rows)
+        targets = rows[:len(entries) + 1]                  # ZMP targets (K+1, 2)
+        footholds = rows[len(entries) + 1:]                # free footholds, then the tail's
         for e, xy in zip(hz.free_entries, footholds):
             e.solved = xy
         if hz.prep_free:
             entries[0].foot = entries[0].foot.moved(position=targets[1])
-        return self._make_plan(t, pos, vel, entries, free_idx, sol, e_mat, beta, qp.lb, qp.ub,
-                               targets, hz.times, swings, hz, footholds)
+        plan = self._make_plan(t, pos, vel, entries, free_idx, sol, equality, qp.lb, qp.ub,
+                               targets, hz.times, swings, hz, footholds, unit)
+        if pieces is not None:
+            plan._pieces = pieces
+        return plan
 
     def _swing_terms(self, t, entries, base, bmat, free_pos, z_map, last_fixed, nv):
         """Swing-leg terms of the equivalent ZMP (23) for the swings not yet landed.
@@ -799,8 +825,8 @@ class Planner:
         sol, e_mat, beta = qp.solve(psi, x_u)
         targets = np.array([mid + rot @ sol.a[:2], mid + rot @ sol.a[2:]])
         times = np.array([t + p.step_duration])
-        return self._make_plan(t, pos, vel, [], [], sol, e_mat, beta, qp.lb, qp.ub, targets,
-                               times)
+        return self._make_plan(t, pos, vel, [], [], sol, _given(e_mat, beta), qp.lb, qp.ub,
+                               targets, times)
 
     def _timing_shift(self, t: float, entries: list[_Entry], first_free: int,
                       e_mat: np.ndarray, beta: np.ndarray, lb: np.ndarray, ub: np.ndarray,
@@ -878,9 +904,10 @@ class Planner:
                                                        p.min_step_width + FOOT_WIDTH])
         return self._double_support(self._feet[LEFT], self._feet[RIGHT])
 
-    def _make_plan(self, t, pos, vel, entries, free_idx, sol, e_mat, beta, lb, ub, targets,
+    def _make_plan(self, t, pos, vel, entries, free_idx, sol, equality, lb, ub, targets,
                    times, swings=(), hz: _Horizon | None = None,
-                   footholds: np.ndarray | None = None) -> Plan:
+                   footholds: np.ndarray | None = None,
+                   unit: UnitTransition | None = None) -> Plan:
         p = self._params
         n_free = len(free_idx)
         lengths = sol.a[:2 * n_free].reshape(n_free, 2)
@@ -903,6 +930,7 @@ class Planner:
 
         def summary() -> tuple[float, str]:
             # (Made when first read: diagnostics and the replan service, not every state.)
+            e_mat, beta = equality()          # (E, beta) of the boundedness equality
             margin = _margin(e_mat, lb, ub, beta, feasible, sol.residual)
             if feasible:
                 msg = ('step lengths ' + ', '.join(f'({x:+.3f}, {y:+.3f})'
@@ -916,7 +944,8 @@ class Planner:
         plan = Plan(t0=t, omega=p.omega, position=pos, velocity=vel, zmp_x=None, zmp_y=None,
                     footsteps=footsteps, stance=stance, capturable=feasible,
                     step_lengths=lengths, horizon_end=t if horizon_end is None else horizon_end,
-                    transition_times=times, zmp_values=targets, unit=self._unit(),
+                    transition_times=times, zmp_values=targets,
+                    unit=self._unit() if unit is None else unit,
                     _summary=summary, _feet=feet, _sides=sides)
         if swings:
             # All swing terms on their (disjoint) swing intervals, as one polynomial per axis.
@@ -939,6 +968,53 @@ class Planner:
             eq_y = zy + PiecewisePolynomial(breaks, cy)
             plan.equivalent_zmp_x, plan.equivalent_zmp_y = eq_x, eq_y
         return plan
+
+
+def _given(e_mat: np.ndarray, beta: np.ndarray):
+    """``() -> (e_mat, beta)``: the boundedness equality for :meth:`Planner._make_plan`."""
+    return lambda: (e_mat, beta)
+
+
+def _parametric_step(t: float, pos: np.ndarray, vel: np.ndarray, x_u: np.ndarray,
+                     hz: _Horizon, unit: UnitTransition):
+    """The usual replan between touchdowns, in one compiled call
+    (:func:`~bipedplan_ros.kernels.replan_step`): the weights at ``t``, the parametric
+    solve for the limits the last solution held, the plan's ZMP values and footholds, and
+    its piece tables. Returns ``(result, () -> (E, beta), rows, piece tables or False)``,
+    or None
+    when those limits are not the minimiser's (the exact solver decides then)."""
+    qp = hz.qp
+    warm = qp.active
+    fac = qp.factor(warm) if warm is not None else None
+    if fac is None:
+        return None
+    q, vec, active = fac
+    n = qp.n
+    times = hz.times
+    k = times.shape[0]
+    pm = unit.pieces
+    rows_base, rows_map = hz.outputs
+    if hz.layout is None:
+        hz.layout = kernels.scratch_size(k, n, unit.d > 0.0)
+    size, o, n_breaks = hz.layout
+    scratch = np.empty(size)
+    rows = np.empty(rows_base.shape)
+    sources = np.empty((2, 4, n_breaks + 1))
+    status = kernels.replan_step(t, times, pm.consts, q, vec, n, qp.limits, x_u,
+                                 FEASIBILITY_TOL, rows_base, rows_map, pos, vel,
+                                 TABLE_EXPONENT, scratch, rows, sources)
+    if status == kernels.FAIL:
+        return None
+    qp.solves += 1
+    qp.fast_solves += 1
+    pieces = ((sources, scratch[o:o + n_breaks], scratch[o + n_breaks:], pm)
+              if status == kernels.OK else False)
+    a = scratch[k + 1:k + 1 + n]
+
+    def equality() -> tuple[np.ndarray, np.ndarray]:
+        return scratch[k + 1 + n:k + 1 + 3 * n].reshape(2, n), scratch[o - 4:o - 2]
+
+    return BoxQPResult(a, scratch[o - 2:o], True, active, 1), equality, rows, pieces
 
 
 def _timing(entries: list[_Entry], free_idx: list[int], times: np.ndarray,
@@ -1056,23 +1132,22 @@ def _margin(e_mat, lb, ub, beta, feasible, residual) -> float:
 def _check_input(t: Any, position: Any, velocity: Any, omega: float):
     """``(t, position, velocity, capture point)`` checked: finite, (x, y) pairs, not absurd
     (:class:`InvalidInput` naming what is wrong otherwise)."""
-    # The usual case, (x, y) pairs of finite numbers, in one compiled check whose output
-    # rows are the three arrays (numpy's and Python's per-call costs dominate at this
-    # size); float64 arrays are not converted.
+    # The usual case, 1-D float64 arrays of finite numbers, in one compiled check whose
+    # output rows are the three arrays (numpy's and Python's per-call costs dominate at
+    # this size). The kernel refuses other types with a TypeError (and, run as plain
+    # Python, fails on them somehow): the careful path converts and checks those.
     try:
         t_value = float(t)
-        p = (position if type(position) is np.ndarray and position.dtype == np.float64
-             else np.asarray(position, dtype=float))
-        v = (velocity if type(velocity) is np.ndarray and velocity.dtype == np.float64
-             else np.asarray(velocity, dtype=float))
     except (TypeError, ValueError):
-        p = v = None                          # (the careful check below names it)
-    if p is not None and p.ndim == 1 and v.ndim == 1 and math.isfinite(t_value):
+        t_value = math.nan
+    if math.isfinite(t_value):
         rows = np.empty((3, 2))
-        if kernels.state_rows(np.ascontiguousarray(p), np.ascontiguousarray(v), omega,
-                              MAX_POSITION, MAX_SPEED, rows):
-            pos, vel, x_u = rows
-            return t_value, pos, vel, x_u
+        try:
+            fine = kernels.state_rows(position, velocity, omega, MAX_POSITION, MAX_SPEED, rows)
+        except (TypeError, ValueError, AttributeError, IndexError):
+            fine = False
+        if fine:
+            return t_value, rows[0], rows[1], rows[2]     # (indexing: unpacking is slower)
     # Anything else: the checks that name what is wrong.
     (t,) = require_finite(time=t)
     try:
