@@ -327,8 +327,15 @@ class Plan:
         Returns:
             dict with keys ``zmp``, ``com``, ``com_velocity``, ``dcm``, each (N, 2).
         """
-        if self._cache is not None and self._cache[0] is t:
-            return self._cache[1]
+        cache = self._cache
+        if cache is not None and cache[0] is t:
+            return cache[1]
+        tables = self._pieces
+        if tables and type(t) is np.ndarray and t.ndim == 1 and self.equivalent_zmp_x is None:
+            # (The usual case, tables made with the plan: straight to the kernel.)
+            out = self._on_pieces(t, tables)
+            self._cache = (t, out)
+            return out
         arr = np.asarray(t, dtype=float)
         if not self._fast:
             out = {'zmp': self._general('zmp', arr), 'com': self._general('com', arr),
@@ -396,10 +403,18 @@ class Plan:
                 return self._closed_form_reference(t, t0, position, velocity)
         elif tables is None:
             return self._first_evaluation(t)
+        return self._on_pieces(t, tables)
+
+    def _on_pieces(self, t: np.ndarray, tables: tuple) -> dict[str, np.ndarray]:
+        """The samples ``t`` (N,) on the piece tables ``tables``."""
         sources, breaks, starts, pm = tables
-        out = np.empty((4, len(t), 2))
-        kernels.evaluate_pieces(np.ascontiguousarray(t), breaks, starts, float(self.t0),
-                                _EXP_CLIP, pm.consts, sources, out)
+        out = np.empty((4, t.shape[0], 2))
+        try:
+            kernels.evaluate_pieces(t, breaks, starts, float(self.t0), _EXP_CLIP, pm.consts,
+                                    sources, out)
+        except TypeError:                 # (not contiguous float64: converted first)
+            kernels.evaluate_pieces(np.ascontiguousarray(t, dtype=float), breaks, starts,
+                                    float(self.t0), _EXP_CLIP, pm.consts, sources, out)
         return {'zmp': out[0], 'com': out[1], 'com_velocity': out[2], 'dcm': out[3]}
 
     def _table_arrays(self) -> tuple:

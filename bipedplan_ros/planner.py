@@ -76,23 +76,29 @@ class _Entry:
     shift: bool = False       # weight shift onto a foot already on the ground
     prep: bool = False        # first move of the ZMP inside the double support (free once)
     final: bool = False       # last transition: the ZMP goes between the two feet
-    serial: int = field(default_factory=lambda: next(_SERIALS))  # identity in cache keys
-    # The position the last replan solved for, not yet made a Footstep (every replan
-    # moves the free footholds; the record is made when something reads it).
-    solved: np.ndarray | None = field(default=None, repr=False)
+    serial: int = field(default_factory=lambda: next(_SERIALS))  # identity in its horizon
+    # While free in the horizon in use, the position is row ``_row`` of the footholds its
+    # last solve gave, ``_cell[0]`` (shared by the horizon's free entries: a replan sets
+    # one array, not every entry); the Footstep record is made when something reads it.
+    _cell: list | None = field(default=None, repr=False)
+    _row: int = field(default=0, repr=False)
+    _seen: Any = field(default=None, repr=False)    # the footholds ``_foot`` was made from
 
     @property
     def foot(self) -> Footstep:
-        if self.solved is not None:
-            old = self._foot
-            self._foot = Footstep(self.solved, old.yaw, old.side, old.touchdown_time)
-            self.solved = None
+        cell = self._cell
+        if cell is not None:
+            xy = cell[0]
+            if xy is not None and xy is not self._seen:
+                old = self._foot
+                self._foot = Footstep(xy[self._row], old.yaw, old.side, old.touchdown_time)
+                self._seen = xy
         return self._foot
 
     @foot.setter
     def foot(self, value: Footstep) -> None:
-        self._foot = value
-        self.solved = None
+        self._foot = value           # (until the next solve of its horizon moves it)
+        self._seen = self._cell[0] if self._cell is not None else None
 
 
 @dataclass(eq=False)
@@ -134,9 +140,18 @@ class _Horizon:
                 np.array([s.touchdown_time for s in steps], dtype=float),
                 tuple(s.side for s in steps))
 
-    @functools.cached_property
-    def free_entries(self) -> list[_Entry]:
-        return [self.entries[i] for i in self.free_idx]
+    cell: list | None = None      # [footholds of its last solve], once in use (:meth:`use`)
+
+    def use(self) -> list:
+        """Make this the horizon whose solves place its free entries (before its first
+        solve); returns the cell to put each solve's footholds in."""
+        if self.cell is None:
+            self.cell = [None]
+            for j, i in enumerate(self.free_idx):
+                e = self.entries[i]
+                e._foot = e.foot             # (where the horizon before left it)
+                e._cell, e._row, e._seen = self.cell, j, None
+        return self.cell
 
 
 class Planner:
@@ -736,8 +751,7 @@ class Planner:
             kernels.affine_rows(out_base, out_map, sol.a, rows)
         targets = rows[:len(entries) + 1]                  # ZMP targets (K+1, 2)
         footholds = rows[len(entries) + 1:]                # free footholds, then the tail's
-        for e, xy in zip(hz.free_entries, footholds):
-            e.solved = xy
+        (hz.cell or hz.use())[0] = footholds
         if hz.prep_free:
             entries[0].foot = entries[0].foot.moved(position=targets[1])
         plan = self._make_plan(t, pos, vel, entries, free_idx, sol, equality, qp.lb, qp.ub,
