@@ -24,7 +24,6 @@ solution with a 2x2 system (verified against the KKT conditions; else the above)
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from scipy.optimize import linprog  # imported up front: the first import takes ~1 s

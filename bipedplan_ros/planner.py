@@ -117,7 +117,8 @@ class _Horizon:
     qp: ParametricBoxQP
     tail: list[Footstep]      # footholds of the walk beyond the horizon (nominal)
     timing: tuple             # horizon end, swing lift-off and side (:func:`_timing`)
-    layout: tuple | None = None   # kernels.scratch_size of its replans (made by the first)
+    layout: tuple | None = None   # kernels.scratch_size of its replans and the unit's
+    #                               _PieceMap (made by the first)
 
     @functools.cached_property
     def outputs(self) -> tuple[np.ndarray, np.ndarray]:
@@ -459,7 +460,8 @@ class Planner:
                 break
             foot = e.foot
             self._feet[foot.side] = foot
-        if self._walk and self._walk[-1].final and t >= self._walk[-1].time + self._window:
+        last = self._walk[-1] if self._walk else None
+        if last is not None and last.final and t >= last.time and t >= last.time + self._window:
             self._walk = []
             self._rev += 1
             self._zmp_start = None
@@ -922,7 +924,8 @@ class Planner:
                    times, swings=(), hz: _Horizon | None = None,
                    footholds: np.ndarray | None = None,
                    unit: UnitTransition | None = None) -> Plan:
-        p = self._params
+        if unit is None:
+            unit = self._unit()
         n_free = len(free_idx)
         lengths = sol.a[:2 * n_free].reshape(n_free, 2)
         footsteps = sides = feet = None
@@ -955,11 +958,10 @@ class Planner:
                        f'beyond what the step limits can absorb')
             return margin, msg
 
-        plan = Plan(t0=t, omega=p.omega, position=pos, velocity=vel, zmp_x=None, zmp_y=None,
+        plan = Plan(t0=t, omega=unit.w, position=pos, velocity=vel, zmp_x=None, zmp_y=None,
                     footsteps=footsteps, stance=stance, capturable=feasible,
                     step_lengths=lengths, horizon_end=t if horizon_end is None else horizon_end,
-                    transition_times=times, zmp_values=targets,
-                    unit=self._unit() if unit is None else unit,
+                    transition_times=times, zmp_values=targets, unit=unit,
                     _summary=summary, _feet=feet, _sides=sides)
         if swings:
             # All swing terms on their (disjoint) swing intervals, as one polynomial per axis.
@@ -1006,11 +1008,10 @@ def _parametric_step(t: float, pos: np.ndarray, vel: np.ndarray, x_u: np.ndarray
     n = qp.n
     times = hz.times
     k = times.shape[0]
-    pm = unit.pieces
     rows_base, rows_map = hz.outputs
     if hz.layout is None:
-        hz.layout = kernels.scratch_size(k, n, unit.d > 0.0)
-    size, o, n_breaks = hz.layout
+        hz.layout = (*kernels.scratch_size(k, n, unit.d > 0.0), unit.pieces)
+    size, o, n_breaks, pm = hz.layout
     scratch = np.empty(size)
     rows = np.empty(rows_base.shape)
     sources = np.empty((2, 4, n_breaks + 1))
