@@ -303,8 +303,11 @@ class ParametricBoxQP:
 
     def __init__(self, h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarray,
                  lb: np.ndarray, ub: np.ndarray, start: np.ndarray | None = None) -> None:
-        self.h, self.f, self.lb, self.ub, self.start = h, f, lb, ub, start
-        self.bmat, self.base = bmat, base
+        self.h, self.f = np.ascontiguousarray(h, float), np.ascontiguousarray(f, float)
+        self.lb, self.ub = np.ascontiguousarray(lb, float), np.ascontiguousarray(ub, float)
+        self.bmat = np.ascontiguousarray(bmat, float)
+        self.base = np.ascontiguousarray(base, float)
+        self.start = start
         self.n = h.shape[0]
         self._k = bmat.shape[0]
         self._bflat = bmat.reshape(self._k, 2 * self.n)
@@ -335,32 +338,13 @@ class ParametricBoxQP:
         if key in self._factors:
             self._last_factor = out = self._factors[key]
             return out
-        free = active == 0
-        held = ~free
-        out = None
-        if int(free.sum()) >= 2:
-            a0 = np.where(active > 0, self.lb, self.ub)
-            a0[free] = 0.0
-            try:
-                m = np.linalg.inv(self.h[np.ix_(free, free)])
-            except np.linalg.LinAlgError:
-                m = None
-            if m is not None:
-                a0[free] = -m @ (self.f[free] + self.h[np.ix_(free, held)] @ a0[held])
-                k, n = self._k, self.n
-                bm = np.zeros((k, 2, n))
-                bm[:, :, free] = self.bmat[:, :, free] @ m
-                # Gradient on the held limits: g0 + (E_F M H_FA - E_A)^T lam.
-                y = self.bmat[:, :, free] @ m @ self.h[np.ix_(free, held)] - self.bmat[:, :, held]
-                # One product with psi gives E, (E_F M) scattered, sum psi base, E a0 + ...,
-                # and the held limits' gradient map.
-                q = np.concatenate([self._bflat, bm.reshape(k, 2 * n), self.base,
-                                    self.base + self.bmat @ a0,
-                                    y.reshape(k, -1)], axis=1)
-                g0 = (self.h @ a0 + self.f)[held]
-                sign = active[held].astype(float)
-                out = (np.ascontiguousarray(q), np.concatenate([a0, g0, sign]),
-                       active.copy())
+        act = np.ascontiguousarray(active, dtype=np.int64)       # (bool when relaxed)
+        n_held = int(np.count_nonzero(act))
+        q = np.empty((self._k, 4 * self.n + 4 + 2 * n_held))
+        vec = np.empty(self.n + 2 * n_held)
+        status = kernels.factor_limits(self.h, self.f, self.bmat, self.base, self.lb, self.ub,
+                                       act, q, vec)
+        out = (q, vec, active.copy()) if status == kernels.OK else None
         if len(self._factors) > 16:
             self._factors.clear()
         self._factors[key] = out

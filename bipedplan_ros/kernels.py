@@ -168,6 +168,214 @@ def parametric_solve(psi, q, fac, n, limits, x_u, tol, a, e, out):
     return OK
 
 
+@_kernel(f'int64({_M}, {_V}, {_T}, {_M}, {_V}, {_V}, int64[::1], {_M}, {_V})')
+def factor_limits(h, f, bmat, base, lb, ub, active, q, fac):
+    r"""What :func:`parametric_solve` needs for the limits ``active`` (+1 lower, -1 upper,
+    0 free; n,) of :class:`~bipedplan_ros.boxqp.ParametricBoxQP` (cost ``h``, ``f``, maps
+    ``bmat`` (K, 2, n) and ``base`` (K, 2), bounds ``lb``, ``ub``): with
+    :math:`M = H_{FF}^{-1}` (Gauss-Jordan, partial pivoting) and :math:`a_0` the cost
+    minimiser for those limits, the rows of ``q`` (K, 4 n + 4 + 2 held) are B_k by rows,
+    :math:`(B_k)_F M` scattered by rows, base_k, base_k + B_k a_0 and
+    :math:`(B_k)_F M H_{FA} - (B_k)_A` by rows; ``fac`` (n + 2 held) = a_0, the gradient
+    on the held limits :math:`(H a_0 + f)_A` and their signs. Returns OK, or FAIL when
+    fewer than two variables are free or :math:`H_{FF}` is singular."""
+    n = h.shape[0]
+    k = bmat.shape[0]
+    free = np.empty(n, np.int64)
+    held = np.empty(n, np.int64)
+    nf = 0
+    nh = 0
+    for j in range(n):
+        if active[j] == 0:
+            free[nf] = j
+            nf += 1
+        else:
+            held[nh] = j
+            nh += 1
+    if nf < 2:
+        return FAIL
+    g = np.empty((nf, 2 * nf))                  # [H_FF | I] -> [I | M]
+    for r in range(nf):
+        for c in range(nf):
+            g[r, c] = h[free[r], free[c]]
+            g[r, nf + c] = 1.0 if r == c else 0.0
+    for c in range(nf):
+        pivot = c
+        best = abs(g[c, c])
+        for r in range(c + 1, nf):
+            if abs(g[r, c]) > best:
+                best = abs(g[r, c])
+                pivot = r
+        if not best > 0.0:
+            return FAIL
+        if pivot != c:
+            for j in range(2 * nf):
+                g[c, j], g[pivot, j] = g[pivot, j], g[c, j]
+        scale = 1.0 / g[c, c]
+        for j in range(2 * nf):
+            g[c, j] *= scale
+        for r in range(nf):
+            if r != c:
+                x = g[r, c]
+                if x != 0.0:
+                    for j in range(2 * nf):
+                        g[r, j] -= x * g[c, j]
+    a0 = np.zeros(n)
+    for j in range(n):
+        if active[j] > 0:
+            a0[j] = lb[j]
+        elif active[j] < 0:
+            a0[j] = ub[j]
+    rhs = np.empty(nf)
+    for r in range(nf):
+        x = f[free[r]]
+        for i in range(nh):
+            x += h[free[r], held[i]] * a0[held[i]]
+        rhs[r] = x
+    for r in range(nf):
+        x = 0.0
+        for c in range(nf):
+            x += g[r, nf + c] * rhs[c]
+        a0[free[r]] = -x
+    for kk in range(k):
+        for ax in range(2):
+            row = ax * n
+            for j in range(n):
+                q[kk, row + j] = bmat[kk, ax, j]
+                q[kk, 2 * n + row + j] = 0.0
+            for c in range(nf):
+                x = 0.0
+                for r in range(nf):
+                    x += bmat[kk, ax, free[r]] * g[r, nf + c]
+                q[kk, 2 * n + row + free[c]] = x
+            q[kk, 4 * n + ax] = base[kk, ax]
+            x = base[kk, ax]
+            for j in range(n):
+                x += bmat[kk, ax, j] * a0[j]
+            q[kk, 4 * n + 2 + ax] = x
+            for i in range(nh):
+                x = -bmat[kk, ax, held[i]]
+                for c in range(nf):
+                    x += q[kk, 2 * n + row + free[c]] * h[free[c], held[i]]
+                q[kk, 4 * n + 4 + ax * nh + i] = x
+    for j in range(n):
+        fac[j] = a0[j]
+    for i in range(nh):
+        x = f[held[i]]
+        for j in range(n):
+            x += h[held[i], j] * a0[j]
+        fac[n + i] = x
+        fac[n + nh + i] = float(active[held[i]])
+    return OK
+
+
+@_kernel(f'void({_V}, {_M}, {_V}, {_V}, {_M}, int64[::1], {_V}, {_V}, {_M}, {_V}, {_V}, {_M}, '
+         f'{_V}, {_V}, int64, int64, {_M}, {_V}, {_T}, {_M}, {_V}, {_V}, {_V}, {_T})')
+def horizon_qp(yaws, nominal, sgn, weights, positions, slot, zmp_start, last_fixed, r_prep,
+               half_prep, other, final_r, final_half, limits, prep_free, walk_end, h, f, bmat,
+               base, lb, ub, start, z_map):
+    r"""The QP of a horizon (:meth:`~bipedplan_ros.planner.Planner._build_horizon`, which
+    documents it) from its entries' numbers. Variables: the n free step increments in
+    their step frames (yaw ``yaws``, side sign ``sgn``), the final ZMP offset, then
+    (``prep_free``) the prep ZMP offset. Entry e moves the ZMP onto ``positions[e]``, or
+    onto free foothold ``slot[e]`` (-1: fixed). ``limits`` = (max step length, min and
+    max width, ankle weight, prep weight). Writes the cost ``h``, ``f``, the target maps
+    ``bmat``/``base`` (target 0: ``zmp_start``), the bounds, the nominal ``start`` and
+    the footholds' maps ``z_map``; all outputs are zeroed first."""
+    n_free = yaws.shape[0]
+    nv = h.shape[0]
+    i_final = 2 * n_free
+    n_t = base.shape[0]
+    h[:, :] = 0.0
+    f[:] = 0.0
+    bmat[:, :, :] = 0.0
+    z_map[:, :, :] = 0.0
+    start[:] = 0.0
+    rot = np.empty((n_free, 2, 2))
+    for m in range(n_free):
+        c = math.cos(yaws[m])
+        s = math.sin(yaws[m])
+        rot[m, 0, 0] = c
+        rot[m, 0, 1] = -s
+        rot[m, 1, 0] = s
+        rot[m, 1, 1] = c
+    for j in range(n_free):                   # z_j = last_fixed + sum_{m<=j} R_m a_m
+        for m in range(j + 1):
+            for ax in range(2):
+                for b in range(2):
+                    z_map[j, ax, 2 * m + b] = rot[m, ax, b]
+    base[0, 0] = zmp_start[0]
+    base[0, 1] = zmp_start[1]
+    for e in range(n_t - 1):
+        j = slot[e]
+        if j >= 0:
+            for ax in range(2):
+                base[e + 1, ax] = last_fixed[ax]
+                for v in range(nv):
+                    bmat[e + 1, ax, v] = z_map[j, ax, v]
+        else:
+            base[e + 1, 0] = positions[e, 0]
+            base[e + 1, 1] = positions[e, 1]
+    if prep_free:
+        for ax in range(2):
+            for b in range(2):
+                bmat[1, ax, nv - 2 + b] = r_prep[ax, b]
+    last = n_t - 1
+    if walk_end:
+        partner = n_t - 2                     # the last foothold before the final move
+        for ax in range(2):
+            if partner >= 1:
+                base[last, ax] = 0.5 * (base[last, ax] + base[partner, ax])
+                for v in range(nv):
+                    bmat[last, ax, v] = 0.5 * (bmat[last, ax, v] + bmat[partner, ax, v])
+            else:
+                base[last, ax] = 0.5 * (base[last, ax] + other[ax])
+                for v in range(nv):
+                    bmat[last, ax, v] *= 0.5
+    for ax in range(2):
+        for b in range(2):
+            bmat[last, ax, i_final + b] += final_r[ax, b]
+    max_length, min_width, max_width = limits[0], limits[1], limits[2]
+    for m in range(n_free):
+        lb[2 * m] = -max_length
+        ub[2 * m] = max_length
+        if sgn[m] > 0:
+            lb[2 * m + 1] = min_width
+            ub[2 * m + 1] = max_width
+        else:
+            lb[2 * m + 1] = -max_width
+            ub[2 * m + 1] = -min_width
+    for b in range(2):
+        lb[i_final + b] = -final_half[b]
+        ub[i_final + b] = final_half[b]
+        if prep_free:
+            lb[nv - 2 + b] = -half_prep[b]
+            ub[nv - 2 + b] = half_prep[b]
+    # Cost: sum_j W_j |z_j - n_j|^2 (+ ankle and prep weights on the offsets).
+    for j in range(n_free):
+        wj = weights[j]
+        for ax in range(2):
+            d = last_fixed[ax] - nominal[j, ax]
+            for u in range(nv):
+                zu = z_map[j, ax, u]
+                if zu != 0.0:
+                    f[u] += wj * zu * d
+                    for v in range(nv):
+                        h[u, v] += wj * zu * z_map[j, ax, v]
+    for v in range(nv):
+        h[v, v] += 1e-9
+    for b in range(2):
+        h[i_final + b, i_final + b] += limits[3]
+        if prep_free:
+            h[nv - 2 + b, nv - 2 + b] += limits[4]
+    for j in range(n_free):                   # the nominal increments, in step frames
+        for b in range(2):
+            prev = last_fixed[b] if j == 0 else nominal[j - 1, b]
+            d = nominal[j, b] - prev
+            for a in range(2):
+                start[2 * j + a] += rot[j, b, a] * d
+
+
 @_kernel(f'void({_M}, {_T}, {_V}, {_M})')
 def affine_rows(base, maps, a, out):
     """``out = base + maps @ a`` for ``base`` (R, 2) and ``maps`` (R', 2, n): the rows from

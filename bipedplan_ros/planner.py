@@ -629,71 +629,45 @@ class Planner:
         n_free = len(free_idx)
         first_free = free_idx[0] if free_idx else len(entries)
         # Variables: free step increments (step frames), final ZMP offset, prep ZMP offset.
+        # Footholds are affine maps of them, z_j = last_fixed + sum_{m<=j} R_m a_m; every ZMP
+        # target v_k = base_k + B_k vars, k = 0 (start) .. K; the cost is
+        # sum_j W_j |z_j - n_j|^2 + ANKLE |final offset|^2 (+ PREP |prep offset|^2); the
+        # bounds: step lengths, widths (feet never cross), the offsets within their
+        # supports. Built by kernels.horizon_qp from these numbers:
         nv = 2 * n_free + 2 + (2 if prep_free else 0)
-        i_final = 2 * n_free
-        yaws = np.array([entries[i].foot.yaw for i in free_idx])
-        cos, sin = np.cos(yaws), np.sin(yaws)
-        rots = np.stack([np.stack([cos, -sin], -1), np.stack([sin, cos], -1)], -2)  # (n,2,2)
+        free_feet = [entries[i].foot for i in free_idx]
         last_fixed = entries[first_free - 1].foot.position if first_free > 0 else zmp_start
-        # Footholds as affine maps of the variables: z_j = last_fixed + sum_{m<=j} R_m a_m.
-        tril = np.tril(np.ones((n_free, n_free)))
-        z_map = np.zeros((n_free, 2, nv))
-        z_map[:, :, :2 * n_free] = np.einsum('jm,mab->jamb', tril, rots).reshape(
-            n_free, 2, 2 * n_free)
-        # Every ZMP target v_k = base_k + B_k vars, k = 0 (start) .. K.
-        n_t = len(entries) + 1
-        base = np.zeros((n_t, 2))
-        bmat = np.zeros((n_t, 2, nv))
-        base[0] = zmp_start
-        free_pos = {i: j for j, i in enumerate(free_idx)}
-        for k, e in enumerate(entries, start=1):
-            if (k - 1) in free_pos:
-                base[k] = last_fixed
-                bmat[k] = z_map[free_pos[k - 1]]
-            else:
-                # (The free prep move is an offset from where the walk asked for it.)
-                base[k] = e.nominal if e.prep and prep_free else e.foot.position
-        half_prep = None
-        if prep_free:
-            r_prep, half_prep = self._double_support(self._feet[LEFT], self._feet[RIGHT])
-            bmat[1, :, -2:] = r_prep
-        if walk_end:
-            partner = len(entries) - 1  # target index of the last foothold before the final
-            if partner >= 1:
-                base[-1] = 0.5 * (base[-1] + base[partner])
-                bmat[-1] = 0.5 * (bmat[-1] + bmat[partner])
-            else:
-                other = self._feet[other_side(entries[-1].foot.side)].position
-                base[-1] = 0.5 * (base[-1] + other)
-                bmat[-1] = 0.5 * bmat[-1]
+        slot = np.full(len(entries), -1, dtype=np.int64)
+        slot[first_free:] = np.arange(n_free)
+        positions = np.zeros((len(entries), 2))
+        for k in range(first_free):          # (the fixed ones: a prefix)
+            e = entries[k]
+            # (The free prep move is an offset from where the walk asked for it.)
+            positions[k] = e.nominal if e.prep and prep_free else e.foot.position
+        r_prep, half_prep = ((self._double_support(self._feet[LEFT], self._feet[RIGHT]))
+                             if prep_free else (np.zeros((2, 2)), np.zeros(2)))
+        other = (self._feet[other_side(entries[-1].foot.side)].position
+                 if walk_end and len(entries) < 2 else np.zeros(2))
         final_r, final_half = self._final_support(entries, walk_end)
-        bmat[-1, :, i_final:i_final + 2] += final_r
-        lb = np.empty(nv)
-        ub = np.empty(nv)
-        sgn = np.array([side_sign(entries[i].foot.side) for i in free_idx])
-        lb[0:2 * n_free:2], ub[0:2 * n_free:2] = -p.max_step_length, p.max_step_length
-        lb[1:2 * n_free:2] = np.where(sgn > 0, p.min_step_width, -p.max_step_width)
-        ub[1:2 * n_free:2] = np.where(sgn > 0, p.max_step_width, -p.min_step_width)
-        lb[i_final:i_final + 2], ub[i_final:i_final + 2] = -final_half, final_half
-        if prep_free:
-            lb[-2:], ub[-2:] = -half_prep, half_prep
-        # Cost: sum_j W_j |z_j - n_j|^2 + ANKLE |offsets|^2.
-        nominal = np.array([entries[i].nominal for i in free_idx]).reshape(n_free, 2)
         weights = np.ones(n_free)
         if walk_end and n_free and free_idx[-1] == len(entries) - 1:
             weights[-1] = FINAL_WEIGHT
-        a_mat = z_map.reshape(2 * n_free, nv)
-        w_rows = np.repeat(weights, 2)
-        h = a_mat.T @ (w_rows[:, None] * a_mat)
-        h[np.diag_indices(nv)] += 1e-9
-        h[i_final:i_final + 2, i_final:i_final + 2] += ANKLE_WEIGHT * np.eye(2)
-        if prep_free:
-            h[-2:, -2:] += PREP_WEIGHT * np.eye(2)
-        f = a_mat.T @ (w_rows * (last_fixed - nominal).reshape(-1))
-        # Start from the nominal increments.
-        prev = np.vstack([last_fixed, nominal[:-1]]) if n_free else np.zeros((0, 2))
-        start = np.zeros(nv)
-        start[:2 * n_free] = np.einsum('jba,jb->ja', rots, nominal - prev).reshape(-1)
+        h, f = np.empty((nv, nv)), np.empty(nv)
+        bmat, base = np.empty((len(entries) + 1, 2, nv)), np.empty((len(entries) + 1, 2))
+        lb, ub, start, z_map = np.empty(nv), np.empty(nv), np.empty(nv), np.empty((n_free, 2, nv))
+        kernels.horizon_qp(
+            np.array([s.yaw for s in free_feet], dtype=float),
+            np.array([entries[i].nominal for i in free_idx], dtype=float).reshape(n_free, 2),
+            np.array([side_sign(s.side) for s in free_feet], dtype=float), weights, positions,
+            slot, np.ascontiguousarray(zmp_start, dtype=float),
+            np.ascontiguousarray(last_fixed, dtype=float), np.ascontiguousarray(r_prep),
+            np.ascontiguousarray(half_prep, dtype=float), np.ascontiguousarray(other, float),
+            np.ascontiguousarray(final_r, dtype=float),
+            np.ascontiguousarray(final_half, dtype=float),
+            np.array([p.max_step_length, p.min_step_width, p.max_step_width, ANKLE_WEIGHT,
+                      PREP_WEIGHT]), int(prep_free), int(walk_end), h, f, bmat, base, lb, ub,
+            start, z_map)
+        free_pos = {i: j for j, i in enumerate(free_idx)}
         times = np.array([e.time for e in entries])
         qp = ParametricBoxQP(h, f, bmat, base, lb, ub, start)
         tail = [e.foot for e in self._walk[len(entries):] if not e.shift]
