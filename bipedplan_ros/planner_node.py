@@ -66,6 +66,9 @@ SLOW_SOLVE = 0.05
 PREPARE_MARGIN = 1.5
 #: Solve times kept for the percentiles on /diagnostics.
 SOLVE_WINDOW = 10000
+#: The percentiles are recomputed at most this often [s] (over 10000 solves, ~0.3 ms: at
+#: 500 Hz, once a second delayed the state behind it), and whenever the solves doubled.
+PERCENTILE_PERIOD = 5.0
 
 
 def parameter_descriptor(name: str) -> ParameterDescriptor:
@@ -110,6 +113,7 @@ class PlannerNode(Node):
         self._counts = {'states_received': 0, 'states_rejected': 0, 'plans_published': 0}
         self._solve_times = np.zeros(SOLVE_WINDOW)
         self._solves = 0
+        self._percentiles = (0, 0, 0.0, 0.0)   # (when [ns], of how many solves, p50, p99)
         self._last_error = ''
         self._last_error_level = 'WARN'
         self._last_error_ns: int | None = None
@@ -276,7 +280,7 @@ class PlannerNode(Node):
         self._solves += 1
         self._publish_references(state.stamp_ns)
         # Idle time until the next state: if it comes after a touchdown, have that replan's
-        # new horizon ready (it would cost it ~0.7 ms).
+        # new horizon ready (it would cost it ~0.2 ms).
         interval = state.t - self._last_plan_t
         self._last_plan_t = state.t
         try:
@@ -356,9 +360,7 @@ class PlannerNode(Node):
         now_ns = self._now_ns() if now_ns is None else now_ns
         level, message = self._level(now_ns)
         plan = self._plan
-        solves = self._solve_times[:min(self._solves, SOLVE_WINDOW)] * 1e3
-        p50, p99 = np.percentile(solves, [50, 99]) if len(solves) else (0.0, 0.0)
-        worst = solves.max() if len(solves) else 0.0
+        p50, p99, worst = self._solve_percentiles(now_ns)
         values = {
             'solve_time_ms': f'{plan.solve_time * 1e3:.3f}' if plan is not None else '',
             'capturability_margin_m': f'{plan.margin:.4f}' if plan is not None else '',
@@ -376,6 +378,19 @@ class PlannerNode(Node):
             now_ns, f'{self.get_name()}: planner', level, message, values))
         self._status = (level, message)
         self._status_ns = now_ns
+
+    def _solve_percentiles(self, now_ns: int) -> tuple[float, float, float]:
+        """p50, p99 and max of the last SOLVE_WINDOW solve times [ms]; the percentiles as
+        of at most PERCENTILE_PERIOD ago (or half as many solves)."""
+        count = min(self._solves, SOLVE_WINDOW)
+        if not count:
+            return 0.0, 0.0, 0.0
+        solves = self._solve_times[:count]
+        done_ns, done_count, p50, p99 = self._percentiles
+        if now_ns - done_ns >= PERCENTILE_PERIOD * 1e9 or self._solves >= 2 * done_count:
+            p50, p99 = (float(v) for v in np.percentile(solves, [50, 99]) * 1e3)
+            self._percentiles = (now_ns, self._solves, p50, p99)
+        return p50, p99, float(solves.max()) * 1e3
 
     def _now_ns(self) -> int:
         return self.get_clock().now().nanoseconds
