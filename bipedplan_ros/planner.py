@@ -590,7 +590,9 @@ class Planner:
         """The QP of the horizon at ``t``: built once, reused until a touchdown or a change.
 
         Everything but the weights of the boundedness row (which move with ``t``) stays
-        fixed between touchdowns; the key names what it was built from.
+        fixed between touchdowns; the key names what it was built from: the parameters,
+        the walk's revision (``_rev``: every change of its entries or their times bumps
+        it), the transitions begun and whether the prep move is still free.
         """
         p = self._params
         entries = self._walk
