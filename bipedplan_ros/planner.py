@@ -115,7 +115,7 @@ class _Horizon:
     last_fixed: np.ndarray
     free_pos: dict[int, int]  # entry index -> free foothold index
     qp: ParametricBoxQP
-    tail: list[Footstep]      # footholds of the walk beyond the horizon (nominal)
+    tail: tuple               # footholds of the walk beyond the horizon: Planner._tail
     timing: tuple             # horizon end, swing lift-off and side (:func:`_timing`)
     layout: tuple | None = None   # kernels.scratch_size of its replans and the unit's
     #                               _PieceMap (made by the first)
@@ -126,8 +126,7 @@ class _Horizon:
         a`` (rows of 2; the map stops before the tail's rows, which do not depend on ``a``:
         :func:`~bipedplan_ros.kernels.affine_rows`)."""
         n_free = len(self.free_idx)
-        tail_xy = np.array([s.position for s in self.tail], dtype=float).reshape(-1, 2)
-        base = np.vstack([self.qp.base, np.tile(self.last_fixed, (n_free, 1)), tail_xy])
+        base = np.vstack([self.qp.base, np.tile(self.last_fixed, (n_free, 1)), self.tail[0]])
         maps = np.concatenate([self.qp.bmat, self.z_map], axis=0)
         return np.ascontiguousarray(base), np.ascontiguousarray(maps)
 
@@ -136,10 +135,11 @@ class _Horizon:
         """Yaws, touchdown times and sides of the free footholds then the tail (what
         :meth:`Plan.footstep_arrays` needs besides the solution)."""
         free = [self.entries[i].foot for i in self.free_idx]
-        steps = free + self.tail
-        return (np.array([s.yaw for s in steps], dtype=float),
-                np.array([s.touchdown_time for s in steps], dtype=float),
-                tuple(s.side for s in steps))
+        _, yaws, touchdowns, sides = self.tail
+        return (np.concatenate([np.array([s.yaw for s in free], dtype=float), yaws]),
+                np.concatenate([np.array([s.touchdown_time for s in free], dtype=float),
+                                touchdowns]),
+                tuple(s.side for s in free) + sides)
 
     cell: list | None = None      # [footholds of its last solve], once in use (:meth:`use`)
 
@@ -185,7 +185,11 @@ class Planner:
         self._goal_retries = 0
         self._unit_cache: tuple[PlannerParams, UnitTransition] | None = None
         self._horizon_cache: _Horizon | None = None   # QP of the horizon, until it changes
-        self._rev = 0     # revision of the walk: +1 whenever its entries or their times change
+        # Revision of the walk: +1 whenever its entries or their times change (``_rev``), or
+        # its first entry is dropped (``_pops``; the rest is the same then).
+        self._rev = 0
+        self._pops = 0
+        self._tail_cache: tuple | None = None     # (key, entries, their arrays): _tail
         self._prepared: tuple[_Horizon, Plan] | None = None   # by prepare(), for the plan
         self.prepared_used = 0           # horizons prepare() built that a replan then used
         self._standing_cache: tuple[tuple, ParametricBoxQP, tuple] | None = None
@@ -423,7 +427,8 @@ class Planner:
         t_next = next((e.time for e in self._walk if not e.shift and e.time > t0), None)
         if t_next is None or t_next - t0 > within:
             return False
-        saved = (self._walk, self._feet, self._zmp_start, self._horizon_cache, self._rev)
+        saved = (self._walk, self._feet, self._zmp_start, self._horizon_cache, self._rev,
+                 self._pops)
         self._walk, self._feet = list(self._walk), dict(self._feet)
         try:
             self._advance(t_next)             # (on copies: the touchdown, as replan sees it)
@@ -431,7 +436,8 @@ class Planner:
             if hz is not None and hz is not saved[3] and hz.qp.active is not None:
                 hz.qp.factor(hz.qp.active)
         finally:
-            self._walk, self._feet, self._zmp_start, self._horizon_cache, self._rev = saved
+            (self._walk, self._feet, self._zmp_start, self._horizon_cache, self._rev,
+             self._pops) = saved
         if hz is None or hz is saved[3]:
             return False
         self._prepared = (hz, plan)
@@ -469,7 +475,7 @@ class Planner:
         # Drop transitions that are complete and no longer needed as a start value.
         while len(self._walk) > 1 and t >= self._walk[1].time:
             first = self._walk.pop(0)
-            self._rev += 1
+            self._pops += 1
             self._zmp_start = first.foot.position.copy()
 
     def _stance_for(self, toward: np.ndarray) -> tuple[Footstep, Footstep]:
@@ -591,8 +597,8 @@ class Planner:
 
         Everything but the weights of the boundedness row (which move with ``t``) stays
         fixed between touchdowns; the key names what it was built from: the parameters,
-        the walk's revision (``_rev``: every change of its entries or their times bumps
-        it), the transitions begun and whether the prep move is still free.
+        the walk's revision (``_rev``, ``_pops``: every change of its entries or their
+        times bumps them), the transitions begun and whether the prep move is still free.
         """
         p = self._params
         entries = self._walk
@@ -602,7 +608,7 @@ class Planner:
                 break
             n_fixed += 1
         prep_free = bool(entries) and entries[0].prep and entries[0].time >= t
-        key = (p, self._rev, n_fixed, prep_free)
+        key = (p, self._rev, self._pops, n_fixed, prep_free)
         old = self._horizon_cache
         if old is not None and old.key == key:
             return old
@@ -672,10 +678,32 @@ class Planner:
         free_pos = {i: j for j, i in enumerate(free_idx)}
         times = np.array([e.time for e in entries])
         qp = ParametricBoxQP(h, f, bmat, base, lb, ub, start)
-        tail = [e.foot for e in self._walk[len(entries):] if not e.shift]
         return _Horizon(key, entries, free_idx, first_free, prep_free, times, z_map,
-                        last_fixed, free_pos, qp, tail,
+                        last_fixed, free_pos, qp, self._tail(len(entries)),
                         _timing(entries, free_idx, times, self._window))
+
+    def _tail(self, start: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, tuple]:
+        """The footholds of the walk from entry ``start`` on (weight shifts skipped):
+        positions (T, 2), yaws, touchdown times, sides. A touchdown's horizon has the last
+        one's tail but its first step: the arrays are made once per walk (``_rev``) and
+        sliced (a walk to a goal 20 m away has ~100 steps)."""
+        rest = self._walk[start:]
+        first = next((e for e in rest if not e.shift), None)
+        cache = self._tail_cache
+        if cache is not None and cache[0] == (self._rev, self._params) and first is not None:
+            index, arrays = cache[1], cache[2]
+            j = index.get(first.serial)
+            if j is not None:
+                return (*(a[j:] for a in arrays[:3]), arrays[3][j:])
+        steps = [e for e in rest if not e.shift]
+        feet = [e.foot for e in steps]
+        arrays = (np.array([s.position for s in feet], dtype=float).reshape(-1, 2),
+                  np.array([s.yaw for s in feet], dtype=float),
+                  np.array([s.touchdown_time for s in feet], dtype=float),
+                  tuple(s.side for s in feet))
+        self._tail_cache = ((self._rev, self._params),
+                            {e.serial: j for j, e in enumerate(steps)}, arrays)
+        return arrays
 
     def _solve(self, t: float, pos: np.ndarray, vel: np.ndarray, x_u: np.ndarray,
                allow_timing: bool = True) -> Plan:

@@ -19,11 +19,13 @@ from bipedplan_ros.planner import _check_input, _margin
 
 
 class ColdPlanner(Planner):
-    """A planner that forgets its horizon QP (and its held limits) before every replan."""
+    """A planner that forgets its horizon QP (and its held limits) and the arrays of the
+    walk's later footholds before every replan."""
 
     def replan(self, t, com_position, com_velocity):
         self._horizon_cache = None
         self._standing_cache = None
+        self._tail_cache = None
         return super().replan(t, com_position, com_velocity)
 
 
@@ -56,10 +58,12 @@ def lockstep(params, goal, pushes, duration, period=0.005, prepare=None):
         worst = max(worst, float(np.abs(a.zmp_values - b.zmp_values).max()))
         for fa, fb in zip(a.footsteps, b.footsteps):
             worst = max(worst, float(np.abs(fa.position - fb.position).max()))
-            assert fa.side == fb.side
+            worst_time = max(worst_time, abs(fa.touchdown_time - fb.touchdown_time))
+            assert fa.side == fb.side and fa.yaw == pytest.approx(fb.yaw, abs=1e-12)
         x, v = a.propagate(t, x, v, t + period)
         t += period
     print(f'largest difference: {worst:.3g} m, touchdown times {worst_time:.3g} s')
+    assert worst_time < 1e-9
     return worst, hot
 
 
