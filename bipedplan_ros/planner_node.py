@@ -110,6 +110,8 @@ class PlannerNode(Node):
         self._plan_stamp_ns = 0
         self._last_plan_t = math.inf     # [s] state time of the last plan (-> its interval)
         self._markers_stamp_ns = -1
+        self._markers_due = False        # periodic work waiting for the next state's end
+        self._diagnostics_due = False
         self._counts = {'states_received': 0, 'states_rejected': 0, 'plans_published': 0}
         self._solve_times = np.zeros(SOLVE_WINDOW)
         self._solves = 0
@@ -161,6 +163,12 @@ class PlannerNode(Node):
             self._publish_references(state.stamp_ns)
         elif params.replan_on_state or self._refs is None:
             self._plan_and_publish()
+        # The periodic work due (markers, the once-a-second status) now, just after the
+        # references went out: the next state is a whole interval away.
+        if self._markers_due:
+            self._publish_markers()
+        if self._diagnostics_due:
+            self._publish_diagnostics()
         self._check_diagnostics()
 
     def _on_goal(self, msg: PoseStamped) -> None:
@@ -220,14 +228,28 @@ class PlannerNode(Node):
         self._replan_latest()
 
     def _on_diagnostics_timer(self) -> None:
-        """Publish the status when it changed (e.g. went stale) or once a second."""
+        """Publish the status when it changed (e.g. went stale) at once; once a second
+        after the next state's references (or at the next tick if no state came)."""
         if self._now_ns() - self._status_ns >= DIAGNOSTICS_PERIOD * 1e9:
-            self._publish_diagnostics()
+            if self._diagnostics_due:
+                self._publish_diagnostics()
+            else:
+                self._diagnostics_due = True
         else:
             self._check_diagnostics(min_interval=0.0)
 
     def _on_markers_timer(self) -> None:
-        """Publish the markers of the latest plan, at most 1 / MARKER_PERIOD per second."""
+        """Markers at most 1 / MARKER_PERIOD per second: after the next state's references
+        (their 0.4 ms would delay a state arriving meanwhile), or at the next tick if no
+        state came."""
+        if self._markers_due:
+            self._publish_markers()
+        else:
+            self._markers_due = True
+
+    def _publish_markers(self) -> None:
+        """Publish the markers of the latest plan (unless already published)."""
+        self._markers_due = False
         if self._plan is None or self._plan_stamp_ns == self._markers_stamp_ns:
             return
         self._markers_stamp_ns = self._plan_stamp_ns
@@ -378,6 +400,7 @@ class PlannerNode(Node):
             now_ns, f'{self.get_name()}: planner', level, message, values))
         self._status = (level, message)
         self._status_ns = now_ns
+        self._diagnostics_due = False
 
     def _solve_percentiles(self, now_ns: int) -> tuple[float, float, float]:
         """p50, p99 and max of the last SOLVE_WINDOW solve times [ms]; the percentiles as
