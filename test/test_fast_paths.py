@@ -114,6 +114,116 @@ def test_compiled_boundedness_weights_equal_numpy():
         assert abs(psi.sum() - 1.0) < 1e-12
 
 
+def test_compiled_factorisation_equals_numpy():
+    """kernels.factor_limits (what ParametricBoxQP.factor returns) equals the KKT algebra
+    written with numpy's inverse, for random problems and sets of held limits."""
+    from bipedplan_ros.boxqp import ParametricBoxQP
+
+    rng = np.random.default_rng(11)
+    for _ in range(100):
+        n, k = int(rng.integers(2, 16)), int(rng.integers(1, 10))
+        a = rng.normal(size=(n + 3, n))
+        h, f = a.T @ a + 0.1 * np.eye(n), rng.normal(size=n)
+        bmat, base = rng.normal(size=(k, 2, n)), rng.normal(size=(k, 2))
+        lb, ub = -rng.uniform(0.1, 1, n), rng.uniform(0.1, 1, n)
+        active = rng.choice([-1, 0, 0, 1], size=n)
+        qp = ParametricBoxQP(h, f, bmat, base, lb, ub)
+        free, held = active == 0, active != 0
+        fac = qp.factor(active)
+        if free.sum() < 2:
+            assert fac is None
+            continue
+        m = np.linalg.inv(h[np.ix_(free, free)])
+        a0 = np.where(active > 0, lb, ub)
+        a0[free] = -m @ (f[free] + h[np.ix_(free, held)] @ a0[held])
+        bm = np.zeros((k, 2, n))
+        bm[:, :, free] = bmat[:, :, free] @ m
+        y = bmat[:, :, free] @ m @ h[np.ix_(free, held)] - bmat[:, :, held]
+        q = np.concatenate([bmat.reshape(k, -1), bm.reshape(k, -1), base, base + bmat @ a0,
+                            y.reshape(k, -1)], axis=1)
+        vec = np.concatenate([a0, (h @ a0 + f)[held], active[held].astype(float)])
+        np.testing.assert_allclose(fac[0], q, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(fac[1], vec, rtol=1e-9, atol=1e-9)
+        assert (fac[2] == active).all() and fac[2] is not active
+
+
+def reference_horizon_qp(yaws, nominal, sgn, weights, positions, slot, zmp_start,
+                         last_fixed, r_prep, half_prep, other, final_r, final_half, limits,
+                         prep_free, walk_end):
+    """The horizon's QP with numpy (what planner.py built before kernels.horizon_qp)."""
+    n_free = len(yaws)
+    nv = 2 * n_free + 2 + (2 if prep_free else 0)
+    i_final = 2 * n_free
+    cos, sin = np.cos(yaws), np.sin(yaws)
+    rots = np.stack([np.stack([cos, -sin], -1), np.stack([sin, cos], -1)], -2)
+    z_map = np.zeros((n_free, 2, nv))
+    z_map[:, :, :2 * n_free] = np.einsum('jm,mab->jamb', np.tril(np.ones((n_free, n_free))),
+                                         rots).reshape(n_free, 2, 2 * n_free)
+    n_t = len(slot) + 1
+    base, bmat = np.zeros((n_t, 2)), np.zeros((n_t, 2, nv))
+    base[0] = zmp_start
+    for k, j in enumerate(slot, start=1):
+        if j >= 0:
+            base[k], bmat[k] = last_fixed, z_map[j]
+        else:
+            base[k] = positions[k - 1]
+    if prep_free:
+        bmat[1, :, -2:] = r_prep
+    if walk_end:
+        if n_t - 2 >= 1:
+            base[-1] = 0.5 * (base[-1] + base[n_t - 2])
+            bmat[-1] = 0.5 * (bmat[-1] + bmat[n_t - 2])
+        else:
+            base[-1] = 0.5 * (base[-1] + other)
+            bmat[-1] = 0.5 * bmat[-1]
+    bmat[-1, :, i_final:i_final + 2] += final_r
+    lb, ub = np.empty(nv), np.empty(nv)
+    lb[0:i_final:2], ub[0:i_final:2] = -limits[0], limits[0]
+    lb[1:i_final:2] = np.where(sgn > 0, limits[1], -limits[2])
+    ub[1:i_final:2] = np.where(sgn > 0, limits[2], -limits[1])
+    lb[i_final:i_final + 2], ub[i_final:i_final + 2] = -final_half, final_half
+    if prep_free:
+        lb[-2:], ub[-2:] = -half_prep, half_prep
+    a_mat = z_map.reshape(2 * n_free, nv)
+    w_rows = np.repeat(weights, 2)
+    h = a_mat.T @ (w_rows[:, None] * a_mat) + 1e-9 * np.eye(nv)
+    h[i_final:i_final + 2, i_final:i_final + 2] += limits[3] * np.eye(2)
+    if prep_free:
+        h[-2:, -2:] += limits[4] * np.eye(2)
+    f = a_mat.T @ (w_rows * (last_fixed - nominal).reshape(-1))
+    prev = np.vstack([last_fixed, nominal[:-1]]) if n_free else np.zeros((0, 2))
+    start = np.zeros(nv)
+    start[:i_final] = np.einsum('jba,jb->ja', rots, nominal - prev).reshape(-1)
+    return h, f, bmat, base, lb, ub, start, z_map
+
+
+def test_compiled_horizon_qp_equals_numpy():
+    """kernels.horizon_qp (the QP of a new horizon) equals the numpy assembly, for random
+    horizons with and without the free prep move and the walk's end."""
+    from bipedplan_ros import kernels
+
+    rng = np.random.default_rng(5)
+    for trial in range(200):
+        n_fixed, n_free = int(rng.integers(0, 3)), int(rng.integers(0, 7))
+        n_e = max(n_fixed + n_free, 1)
+        prep_free, walk_end = bool(trial % 2), bool(trial % 3 == 0)
+        slot = np.full(n_e, -1, dtype=np.int64)
+        slot[n_e - n_free:] = np.arange(n_free)
+        args = (rng.uniform(-3, 3, n_free), rng.normal(size=(n_free, 2)),
+                rng.choice([-1.0, 1.0], n_free), rng.uniform(1, 1000, n_free),
+                rng.normal(size=(n_e, 2)), slot, rng.normal(size=2), rng.normal(size=2),
+                rng.normal(size=(2, 2)), rng.uniform(0, 1, 2), rng.normal(size=2),
+                rng.normal(size=(2, 2)), rng.uniform(0, 1, 2),
+                np.array([0.4, 0.1, 0.4, 1e5, 30.0]), prep_free, walk_end)
+        nv = 2 * n_free + 2 + (2 if prep_free else 0)
+        out = (np.full((nv, nv), np.nan), np.full(nv, np.nan), np.full((n_e + 1, 2, nv), np.nan),
+               np.full((n_e + 1, 2), np.nan), np.empty(nv), np.empty(nv), np.full(nv, np.nan),
+               np.full((n_free, 2, nv), np.nan))
+        kernels.horizon_qp(*args[:14], int(prep_free), int(walk_end), *out)
+        for got, want in zip(out, reference_horizon_qp(*args)):
+            np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-9)
+
+
 def reference_margin(e_mat, lb, ub, beta):
     centre = e_mat @ (0.5 * (lb + ub))
     d = beta - centre
