@@ -19,8 +19,9 @@ reported as "not capturable" with the plan whose capture point comes closest.
 
 Between touchdowns only the weights of (4) move with time, so the QP of a horizon is built
 once (:meth:`Planner._horizon`) and re-solved parametrically
-(:class:`~bipedplan_ros.boxqp.ParametricBoxQP`); the little arithmetic of a replan is done
-on floats, where numpy's per-call cost would dominate.
+(:class:`~bipedplan_ros.boxqp.ParametricBoxQP`): such a replan is one compiled call
+(:func:`~bipedplan_ros.kernels.replan_step`), as numpy's per-call cost would dominate its
+little arithmetic.
 """
 
 from __future__ import annotations
@@ -466,7 +467,7 @@ class Planner:
                 break
             foot = e.foot
             self._feet[foot.side] = foot
-        last = self._walk[-1] if self._walk else None
+        last = self._walk[-1] if self._walk else None     # (the cheap tests first)
         if last is not None and last.final and t >= last.time and t >= last.time + self._window:
             self._walk = []
             self._rev += 1
@@ -517,7 +518,6 @@ class Planner:
         for s in steps:
             foot = Footstep(s.position.copy(), s.yaw, side, next_time)
             self._walk.append(_Entry(foot, s.position.copy(), next_time))
-            self._rev += 1
             next_time += p.step_duration
             side = other_side(side)
         if len(self._walk) >= 2:
@@ -577,8 +577,8 @@ class Planner:
             time_next = self._walk[-1].time + p.step_duration
             foot = Footstep(nominal.copy(), yaw, side, time_next)
             self._walk.append(_Entry(foot, nominal.copy(), time_next))
-            self._rev += 1
         self._walk[-1].final = True
+        self._rev += 1
 
     def _start_recovery(self, t: float, x_u: np.ndarray, toward: bool = True) -> None:
         """Step in place after a push while standing: the weight goes onto the stance foot
