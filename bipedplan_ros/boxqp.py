@@ -310,7 +310,7 @@ class ParametricBoxQP:
         self.start = start
         self.n = h.shape[0]
         self._k = bmat.shape[0]
-        self._bflat = bmat.reshape(self._k, 2 * self.n)
+        self._bflat = self.bmat.reshape(self._k, 2 * self.n)
         scale = 1.0 + np.abs(lb).max() + np.abs(ub).max()
         # Rows lo, hi (a limit crossed beyond these: not the held ones), lb, ub.
         self.limits = np.array([lb - 1e-10 * scale, ub + 1e-10 * scale, lb, ub], dtype=float)

@@ -223,7 +223,7 @@ def _summed_transitions(start: float, times: np.ndarray, jumps: np.ndarray,
 
 
 TABLE_EXPONENT = 600.0  # largest omega |tau_k - t0| for the per-piece tables (e^600 ~ 1e260)
-_EXP_CLIP = 700.0        # omega |t - t0| at which the growing exponential is capped
+_EXP_CLIP = 700.0       # omega |t - t0| at which the growing exponential is capped
 
 
 class _Footsteps:

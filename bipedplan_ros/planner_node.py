@@ -110,7 +110,7 @@ class PlannerNode(Node):
         self._plan_stamp_ns = 0
         self._last_plan_t = math.inf     # [s] state time of the last plan (-> its interval)
         self._markers_stamp_ns = -1
-        self._markers_due = False        # periodic work waiting for the next state's end
+        self._markers_due = False        # periodic work waiting for the next state's callback
         self._diagnostics_due = False
         self._counts = {'states_received': 0, 'states_rejected': 0, 'plans_published': 0}
         self._solve_times = np.zeros(SOLVE_WINDOW)
