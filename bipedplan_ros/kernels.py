@@ -4,13 +4,16 @@ r"""Compiled kernels of a replan's arithmetic and of the closed-form evaluation.
 
 A replan works on a dozen numbers: numpy's per-call cost (1-5 us each) and Python's
 per-operation cost dominate the few hundred flops it needs. These loops are compiled by
-numba when this module is imported (~6 s the first time, then loaded from the disk cache
-in ``__pycache__``, with numba itself ~1 s); they are plain Python too, which runs when numba is
-missing (much slower, the same results) or under ``NUMBA_DISABLE_JIT=1`` for debugging.
+numba when this module is imported (~11 s the first time, then loaded from the disk cache
+in ``__pycache__``, with numba itself ~1.2 s); they are plain Python too, which runs when
+numba is missing (much slower, the same results) or under ``NUMBA_DISABLE_JIT=1`` for
+debugging.
 
 The maths is documented where it is used: :class:`~bipedplan_ros.boxqp.ParametricBoxQP`
-(the parametric solve), :class:`~bipedplan_ros.plan._PieceMap` (the per-piece closed
-form), :meth:`~bipedplan_ros.plan.UnitTransition.boundedness_weights` (the weights psi).
+(the parametric solve and its factorisation), :class:`~bipedplan_ros.plan._PieceMap` (the
+per-piece closed form), :meth:`~bipedplan_ros.plan.UnitTransition.boundedness_weights`
+(the weights psi), :meth:`~bipedplan_ros.planner.Planner._build_horizon` (the horizon's
+QP).
 """
 
 from __future__ import annotations
