@@ -544,6 +544,22 @@ def tables_and_evaluate(t, times, values, t_ref, position, velocity, consts, lim
     return status
 
 
+@_kernel('UniTuple(int64, 6)(int64, int64, boolean)')
+def scratch_layout(k, n, cubic):
+    """Where :func:`replan_step`'s ``scratch`` holds what, for K = ``k`` transitions and n
+    variables (the one statement of it, for the kernel and its caller): psi (K + 1) first,
+    then the offsets of a (n), E by rows (2 n), (beta0, beta1, r0, r1), the breaks (K, 2 K
+    for the cubic), the piece starts (2 K + 1 for the cubic, none for the step), and the
+    length."""
+    n_breaks = 2 * k if cubic else k
+    o_a = k + 1
+    o_e = o_a + n
+    o_out = o_e + 2 * n
+    o_breaks = o_out + 4
+    o_starts = o_breaks + n_breaks
+    return o_a, o_e, o_out, o_breaks, o_starts, o_starts + (n_breaks + 1 if cubic else 0)
+
+
 @_kernel(f'int64(float64, {_V}, {_V}, {_M}, {_V}, int64, {_M}, {_V}, float64, {_M}, {_T}, '
          f'{_V}, {_V}, float64, {_V}, {_M}, {_T})')
 def replan_step(t, times, consts, q, fac, n, limits, x_u, tol, rows_base, rows_map, position,
@@ -554,22 +570,22 @@ def replan_step(t, times, consts, q, fac, n, limits, x_u, tol, rows_base, rows_m
     (:func:`parametric_solve`), the plan's ZMP values and footholds ``rows = rows_base +
     rows_map @ a`` (:func:`affine_rows`), and the plan's piece tables from its state
     ``(position, velocity)`` at ``t`` (:func:`piece_tables`, the values being the first
-    K + 1 rows). ``scratch`` holds psi (K + 1), a (n), E by rows (2 n), (beta0, beta1,
-    r0, r1), the breaks and the piece starts, in this order (:func:`scratch_size`).
+    K + 1 rows). ``scratch`` holds psi, a, E, (beta0, beta1, r0, r1), the breaks and the
+    piece starts as :func:`scratch_layout` says.
 
     Returns OK; FAIL when the solve is not the minimiser (the rest unwritten: the exact
-    solver decides); TABLES + their status when only the tables failed (the plan then
-    evaluates by its reference form)."""
-    k = times.shape[0]
-    o = k + 1
-    psi = scratch[0:o]
-    a = scratch[o:o + n]
-    e = scratch[o + n:o + 3 * n]
-    out = scratch[o + 3 * n:o + 3 * n + 4]
-    o += 3 * n + 4
-    n_breaks = k * (2 if consts[D] > 0.0 else 1)
-    breaks = scratch[o:o + n_breaks]
-    starts = scratch[o + n_breaks:]
+    solver decides) or ``scratch`` is not of the layout's length; TABLES + their status
+    when only the tables failed (the plan then evaluates by its reference form)."""
+    o_a, o_e, o_out, o_breaks, o_starts, size = scratch_layout(times.shape[0], n,
+                                                               consts[D] > 0.0)
+    if scratch.shape[0] != size:
+        return FAIL
+    psi = scratch[0:o_a]
+    a = scratch[o_a:o_e]
+    e = scratch[o_e:o_out]
+    out = scratch[o_out:o_breaks]
+    breaks = scratch[o_breaks:o_starts]
+    starts = scratch[o_starts:size]
     boundedness_weights(t, times, consts[W], consts[D], consts[KAPPA], consts[GAP], psi)
     if parametric_solve(psi, q, fac, n, limits, x_u, tol, a, e, out) != OK:
         return FAIL
@@ -577,11 +593,3 @@ def replan_step(t, times, consts, q, fac, n, limits, x_u, tol, rows_base, rows_m
     status = piece_tables(times, rows, t, t, position, velocity, consts, limit, breaks, starts,
                           sources)
     return OK if status == OK else TABLES + status
-
-
-def scratch_size(k: int, n: int, cubic: bool) -> tuple[int, int, int]:
-    """(length of :func:`replan_step`'s ``scratch`` for K = ``k`` transitions and n
-    variables, offset of its breaks, their number)."""
-    n_breaks = k * (2 if cubic else 1)
-    o = k + 1 + 3 * n + 4
-    return o + n_breaks + (n_breaks + 1 if cubic else 0), o, n_breaks

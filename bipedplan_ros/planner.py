@@ -118,7 +118,7 @@ class _Horizon:
     qp: ParametricBoxQP
     tail: tuple               # footholds of the walk beyond the horizon: Planner._tail
     timing: tuple             # horizon end, swing lift-off and side (:func:`_timing`)
-    layout: tuple | None = None   # kernels.scratch_size of its replans and the unit's
+    layout: tuple | None = None   # kernels.scratch_layout of its replans and the unit's
     #                               _PieceMap (made by the first)
 
     @functools.cached_property
@@ -1014,11 +1014,11 @@ def _parametric_step(t: float, pos: np.ndarray, vel: np.ndarray, x_u: np.ndarray
     k = times.shape[0]
     rows_base, rows_map = hz.outputs
     if hz.layout is None:
-        hz.layout = (*kernels.scratch_size(k, n, unit.d > 0.0), unit.pieces)
-    size, o, n_breaks, pm = hz.layout
+        hz.layout = (*kernels.scratch_layout(k, n, unit.d > 0.0), unit.pieces)
+    o_a, o_e, o_out, o_breaks, o_starts, size, pm = hz.layout
     scratch = np.empty(size)
     rows = np.empty(rows_base.shape)
-    sources = np.empty((2, 4, n_breaks + 1))
+    sources = np.empty((2, 4, o_starts - o_breaks + 1))
     status = kernels.replan_step(t, times, pm.consts, q, vec, n, qp.limits, x_u,
                                  FEASIBILITY_TOL, rows_base, rows_map, pos, vel,
                                  TABLE_EXPONENT, scratch, rows, sources)
@@ -1026,14 +1026,14 @@ def _parametric_step(t: float, pos: np.ndarray, vel: np.ndarray, x_u: np.ndarray
         return None
     qp.solves += 1
     qp.fast_solves += 1
-    pieces = ((sources, scratch[o:o + n_breaks], scratch[o + n_breaks:], pm)
+    pieces = ((sources, scratch[o_breaks:o_starts], scratch[o_starts:], pm)
               if status == kernels.OK else False)
-    a = scratch[k + 1:k + 1 + n]
 
     def equality() -> tuple[np.ndarray, np.ndarray]:
-        return scratch[k + 1 + n:k + 1 + 3 * n].reshape(2, n), scratch[o - 4:o - 2]
+        return scratch[o_e:o_out].reshape(2, n), scratch[o_out:o_out + 2]
 
-    return BoxQPResult(a, scratch[o - 2:o], True, active, 1), equality, rows, pieces
+    return (BoxQPResult(scratch[o_a:o_e], scratch[o_out + 2:o_breaks], True, active, 1),
+            equality, rows, pieces)
 
 
 def _timing(entries: list[_Entry], free_idx: list[int], times: np.ndarray,

@@ -339,7 +339,7 @@ def test_kernels_are_compiled_with_fixed_signatures():
     assert kernels.COMPILED
     for name in ('boundedness_weights', 'parametric_solve', 'affine_rows', 'piece_tables',
                  'evaluate_pieces', 'tables_and_evaluate', 'replan_step', 'state_rows',
-                 'factor_limits'):
+                 'factor_limits', 'horizon_qp', 'scratch_layout'):
         function = getattr(kernels, name)
         assert isinstance(function, numba.core.registry.CPUDispatcher), name
         assert len(function.signatures) == 1, (name, function.signatures)
