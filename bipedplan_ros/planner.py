@@ -120,6 +120,7 @@ class _Horizon:
     timing: tuple             # horizon end, swing lift-off and side (:func:`_timing`)
     layout: tuple | None = None   # kernels.scratch_layout of its replans and the unit's
     #                               _PieceMap (made by the first)
+    cell: list | None = None      # [footholds of its last solve], once in use (:meth:`use`)
 
     @functools.cached_property
     def outputs(self) -> tuple[np.ndarray, np.ndarray]:
@@ -141,8 +142,6 @@ class _Horizon:
                 np.concatenate([np.array([s.touchdown_time for s in free], dtype=float),
                                 touchdowns]),
                 tuple(s.side for s in free) + sides)
-
-    cell: list | None = None      # [footholds of its last solve], once in use (:meth:`use`)
 
     def use(self) -> list:
         """Make this the horizon whose solves place its free entries (before its first
@@ -321,8 +320,7 @@ class Planner:
 
     def reset(self) -> None:
         """Drop goal and plan; stand still on the feet now on the ground."""
-        self._walk = []
-        self._rev += 1
+        self._set_walk([])
         self._prepared = None
         self._zmp_start = None
         self._pending_goal = None
@@ -372,8 +370,7 @@ class Planner:
                         self._pending_goal, self._pending_steps = backup
                         if goal_far:
                             self._pending_goal = self._goal
-                        self._walk = []
-                        self._rev += 1
+                        self._set_walk([])
                         self._zmp_start = None
                         self._start_walk(t, x_u, prep * p.step_duration)
                         walk_plan = self._extended(t, pos, vel, x_u,
@@ -385,8 +382,7 @@ class Planner:
                     # the foot that can catch it (the one on its side first).
                     tried = []
                     for first in (True, False):
-                        self._walk = []
-                        self._rev += 1
+                        self._set_walk([])
                         self._zmp_start = None
                         self._start_recovery(t, x_u, first)
                         walk_plan = self._extended(t, pos, vel, x_u,
@@ -395,16 +391,15 @@ class Planner:
                             break
                         tried.append((walk_plan.margin, list(self._walk), walk_plan))
                     else:
-                        _, self._walk, walk_plan = max(tried, key=lambda c: c[0])
-                        self._rev += 1
+                        _, walk, walk_plan = max(tried, key=lambda c: c[0])
+                        self._set_walk(walk)
                 if walk_plan.capturable or not standing_ok:
                     plan = walk_plan
                     if goal_far:
                         self._goal_retries += 1
                 else:
                     # Starting now would not keep the CoM bounded: stand, start later.
-                    self._walk = []
-                    self._rev += 1
+                    self._set_walk([])
                     self._zmp_start = None
                     self._pending_goal, self._pending_steps = backup
         plan.solve_time = time.perf_counter() - start
@@ -417,7 +412,7 @@ class Planner:
         touchdown comes within ``within`` seconds of the last replan.
 
         For idle time: a node calls it after publishing a plan, so that the replan at the
-        touchdown (otherwise ~0.7 ms, ten times an ordinary one) is as cheap as the others.
+        touchdown (otherwise ~0.2 ms, five times an ordinary one) is as cheap as the others.
         The work is used only by the next replan, and only if nothing changed in between
         (the plans are the same with or without it). Returns whether it prepared.
         """
@@ -458,6 +453,12 @@ class Planner:
         return plan
 
     # -------------------------------------------------------------- walk bookkeeping
+    def _set_walk(self, entries: list[_Entry]) -> None:
+        """Replace the walk: a new revision (the horizon and tail caches built from the
+        old one no longer apply)."""
+        self._walk = entries
+        self._rev += 1
+
     def _advance(self, t: float) -> None:
         """Put on the ground the footholds touched down by ``t``; end a finished walk."""
         for e in self._walk:          # (in time order: the landed ones come first)
@@ -469,8 +470,7 @@ class Planner:
             self._feet[foot.side] = foot
         last = self._walk[-1] if self._walk else None     # (the cheap tests first)
         if last is not None and last.final and t >= last.time and t >= last.time + self._window:
-            self._walk = []
-            self._rev += 1
+            self._set_walk([])
             self._zmp_start = None
             return
         # Drop transitions that are complete and no longer needed as a start value.
@@ -500,8 +500,7 @@ class Planner:
             fixed = [e for e in self._walk if e.time <= t or e.shift]
             next_time = max((fixed[-1].time if fixed else t) + p.step_duration,
                             t + p.min_step_duration)
-            self._walk = fixed
-            self._rev += 1
+            self._set_walk(fixed)
             for e in self._walk:
                 e.final = False
         else:
@@ -510,9 +509,8 @@ class Planner:
             self._zmp_start = mid
             prep = Footstep(mid.copy(), 0.5 * (stance.yaw + swing.yaw), stance.side, t)
             shift_time = t + (0.5 * p.step_duration if prep_time is None else prep_time)
-            self._walk = [_Entry(prep, mid.copy(), t, shift=True, prep=True),
-                          _Entry(stance, stance.position.copy(), shift_time, shift=True)]
-            self._rev += 1
+            self._set_walk([_Entry(prep, mid.copy(), t, shift=True, prep=True),
+                            _Entry(stance, stance.position.copy(), shift_time, shift=True)])
             next_time = shift_time + p.step_duration
         side = other_side(self._walk[-1].foot.side)
         for s in steps:
