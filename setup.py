@@ -38,11 +38,11 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'planner_node = bipedplan_ros.planner_node:main',
-            'sim_node = bipedplan_ros.sim_node:main',
-            'recorder = bipedplan_ros.recorder:main',
-            'bringup = bipedplan_ros.bringup:main',
-            'bipedplan = bipedplan_ros.cli:main',
+            'planner_node = bipedplan_ros.ros.planner_node:main',
+            'sim_node = bipedplan_ros.ros.sim_node:main',
+            'recorder = bipedplan_ros.ros.recorder:main',
+            'bringup = bipedplan_ros.tools.bringup:main',
+            'bipedplan = bipedplan_ros.tools.cli:main',
         ],
     },
 )

@@ -3,25 +3,31 @@
 """bipedplan: CoM/ZMP planning with the LIP boundedness constraint.
 
 The names exported here are the numerical core and the online planner; importing this
-package never imports rclpy (the nodes live in ``planner_node``, ``sim_node``, ...).
+package never imports rclpy (the nodes live in :mod:`bipedplan_ros.ros`).
+
+The folders are the layers: ``core`` (the paper's maths), ``online`` (the planner),
+``fast`` (compiled kernels), ``ros`` (nodes and messages), ``tools`` (command line, plots,
+bring-up, benchmark).
 """
 
-from .basis import (PiecewisePolynomial, bump_height, cubic_basis, linear_height,
-                    quintic_basis, step_basis, zmp_basis)
-from .design import (Constraint, Design, DesignResult, StepTiming, ZmpFamily,
-                     boundedness_row, capture_point_step, design, final_position_row,
-                     final_velocity_row, fixed_step_row, solve_design, stack,
-                     total_distance_row, variable_step_length, variable_step_time)
+from . import _legacy
+from .core.basis import (PiecewisePolynomial, bump_height, cubic_basis, linear_height,
+                         quintic_basis, step_basis, zmp_basis)
+from .core.design import (Constraint, Design, DesignResult, StepTiming, ZmpFamily,
+                          boundedness_row, capture_point_step, design, final_position_row,
+                          final_velocity_row, fixed_step_row, solve_design, stack,
+                          total_distance_row, variable_step_length, variable_step_time)
+from .core.footsteps import Footstep
+from .core.lip import LipTrajectory, omega_from_height, stable_coordinate, unstable_coordinate
+from .core.swing import TwoMassModel, equivalent_zmp_family, total_zmp, walking_swing
 from .exceptions import (BipedplanError, DesignError, InvalidInput, ParameterError,
                          ScenarioError)
-from .footsteps import Footstep
-from .lip import (LipTrajectory, omega_from_height, stable_coordinate,
-                  unstable_coordinate)
-from .params import PlannerParams
-from .plan import Plan
-from .planner import Planner
-from .scenario import load_scenario, plan_scenario
-from .swing import TwoMassModel, equivalent_zmp_family, total_zmp, walking_swing
+from .online.params import PlannerParams
+from .online.plan import Plan
+from .online.planner import Planner
+from .tools.scenario import load_scenario, plan_scenario
+
+_legacy.install()        # the 0.1 module paths (bipedplan_ros.planner, ...) for one release
 
 __all__ = [
     'BipedplanError', 'Constraint', 'Design', 'DesignError', 'DesignResult', 'Footstep',

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from bipedplan_ros.baselines.gait import lip_step, walk_gait
-from bipedplan_ros.baselines.preview import preview_gains, track
+from bipedplan_ros.tools.bench.baselines.gait import lip_step, walk_gait
+from bipedplan_ros.tools.bench.baselines.preview import preview_gains, track
 
 OMEGA = math.sqrt(9.81 / 0.8)
 
@@ -60,7 +60,7 @@ def test_mpc_in_place_update_matches_a_rebuild():
     """The in-place MPC (e re-stacked) gives the rebuilt MPC's jerks after the bounds move."""
     pytest.importorskip('qpmpc')
     pytest.importorskip('quadprog')
-    from bipedplan_ros.baselines.lipm_mpc import LipmMpc
+    from bipedplan_ros.tools.bench.baselines.lipm_mpc import LipmMpc
 
     gait = walk_gait(4, 0.2, 0.2, 0.5, 1.0, 0.1)
     state = np.array([0.02, 0.1, 0.0])
@@ -75,7 +75,7 @@ def test_mpc_keeps_the_predicted_zmp_in_the_support():
     """Every constrained sample of the MPC's predicted ZMP lies in the fixed support."""
     pytest.importorskip('qpmpc')
     pytest.importorskip('quadprog')
-    from bipedplan_ros.baselines.lipm_mpc import LipmMpc
+    from bipedplan_ros.tools.bench.baselines.lipm_mpc import LipmMpc
 
     gait = walk_gait(4, 0.2, 0.2, 0.5, 1.0, 0.1)
     mpc = LipmMpc(gait, 0, OMEGA, solver='quadprog', mode='rebuild')
@@ -88,7 +88,7 @@ def test_mpc_keeps_the_predicted_zmp_in_the_support():
 def test_placo_walks_on_the_box_biped():
     """placo loads the box biped's URDF and its planned ZMP reaches each footstep."""
     pytest.importorskip('placo')
-    from bipedplan_ros.baselines.placo_wpg import PlacoWalk
+    from bipedplan_ros.tools.bench.baselines.placo_wpg import PlacoWalk
 
     walk = PlacoWalk(steps=4)
     assert {'trunk', 'left_foot', 'right_foot', 'left_hip_yaw'} <= set(

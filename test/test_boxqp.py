@@ -6,7 +6,7 @@ factorisations while the held limits stay the same."""
 import numpy as np
 import pytest
 
-from bipedplan_ros.boxqp import ParametricBoxQP, solve_box_qp
+from bipedplan_ros.online.boxqp import ParametricBoxQP, solve_box_qp
 
 
 def random_problem(rng, k=7, n=10):

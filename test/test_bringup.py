@@ -27,7 +27,7 @@ def test_bringup_runs_the_scenario_and_reports_a_summary(tmp_path):
     stops them cleanly and writes a summary with steps, pushes, error and latencies."""
     summary_path = tmp_path / 'summary.json'
     run = subprocess.run(
-        [sys.executable, '-m', 'bipedplan_ros.bringup', '--duration', str(DURATION), '--quiet',
+        [sys.executable, '-m', 'bipedplan_ros.tools.bringup', '--duration', str(DURATION), '--quiet',
          '--summary-json', str(summary_path), '--log-dir', str(tmp_path / 'logs')],
         capture_output=True, text=True, timeout=90)
     assert run.returncode == 0, run.stdout + run.stderr
@@ -49,7 +49,7 @@ def test_bringup_reports_a_process_that_dies_and_stops_the_rest(tmp_path):
     bad = tmp_path / 'bad.yaml'
     bad.write_text(CONFIG.read_text().replace('min_step_width: 0.1', 'min_step_width: 0.9'))
     run = subprocess.run(
-        [sys.executable, '-m', 'bipedplan_ros.bringup', '--duration', '5', '--quiet',
+        [sys.executable, '-m', 'bipedplan_ros.tools.bringup', '--duration', '5', '--quiet',
          '--params-file', str(bad), '--log-dir', str(tmp_path / 'logs')],
         capture_output=True, text=True, timeout=60)
     assert run.returncode == 1
@@ -62,7 +62,7 @@ def test_bringup_stops_everything_cleanly_on_ctrl_c(tmp_path):
     """SIGINT to bringup (Ctrl-C) stops planner and robot with SIGINT, prints the summary
     of the run so far and exits with status 130."""
     process = subprocess.Popen(
-        [sys.executable, '-m', 'bipedplan_ros.bringup', '--duration', '60',
+        [sys.executable, '-m', 'bipedplan_ros.tools.bringup', '--duration', '60',
          '--log-dir', str(tmp_path / 'logs')],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     lines = []

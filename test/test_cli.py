@@ -13,9 +13,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from bipedplan_ros.cli import main
+from bipedplan_ros.tools.cli import main
 from bipedplan_ros.exceptions import ScenarioError
-from bipedplan_ros.scenario import load_scenario, parse_scenario
+from bipedplan_ros.tools.scenario import load_scenario, parse_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = sorted((ROOT / 'config' / 'scenarios').glob('*.yaml'))

@@ -73,7 +73,7 @@ def test_installed_planner_node_starts_with_the_installed_config_and_answers(wor
     through the ament index, loads it with --params-file and answers the replan service."""
     env = _workspace_environment(workspace / 'install')
     lookup = subprocess.run(
-        [sys.executable, '-c', 'import bipedplan_ros, bipedplan_ros.bringup as b; '
+        [sys.executable, '-c', 'import bipedplan_ros, bipedplan_ros.tools.bringup as b; '
          'print(bipedplan_ros.__file__); print(b.package_config())'],
         env=env, cwd=tmp_path, capture_output=True, text=True, timeout=60)
     assert lookup.returncode == 0, lookup.stderr

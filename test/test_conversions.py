@@ -15,9 +15,9 @@ import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from visualization_msgs.msg import Marker
 
-from bipedplan_ros import conversions as cv
-from bipedplan_ros.params import PlannerParams
-from bipedplan_ros.planner import Planner
+from bipedplan_ros.ros import conversions as cv
+from bipedplan_ros.online.params import PlannerParams
+from bipedplan_ros.online.planner import Planner
 
 STAMP = 1_797_000_000_123_456_789
 

@@ -5,9 +5,9 @@
 import subprocess
 import sys
 
-CORE = ('bipedplan_ros', 'bipedplan_ros.basis', 'bipedplan_ros.lip', 'bipedplan_ros.design',
-        'bipedplan_ros.swing', 'bipedplan_ros.scenario', 'bipedplan_ros.figures',
-        'bipedplan_ros.cli')
+CORE = ('bipedplan_ros', 'bipedplan_ros.core.basis', 'bipedplan_ros.core.lip', 'bipedplan_ros.core.design',
+        'bipedplan_ros.core.swing', 'bipedplan_ros.tools.scenario', 'bipedplan_ros.tools.figures',
+        'bipedplan_ros.tools.cli')
 
 
 def test_core_modules_do_not_import_rclpy_or_messages():

@@ -14,8 +14,8 @@ import pytest
 
 from bipedplan_ros import Planner, PlannerParams
 from bipedplan_ros.exceptions import InvalidInput
-from bipedplan_ros.plan import UnitTransition
-from bipedplan_ros.planner import _check_input, _margin
+from bipedplan_ros.online.plan import UnitTransition
+from bipedplan_ros.online.planner import _check_input, _margin
 
 
 class ColdPlanner(Planner):
@@ -117,7 +117,7 @@ def test_compiled_boundedness_weights_equal_numpy():
 def test_compiled_factorisation_equals_numpy():
     """kernels.factor_limits (what ParametricBoxQP.factor returns) equals the KKT algebra
     written with numpy's inverse, for random problems and sets of held limits."""
-    from bipedplan_ros.boxqp import ParametricBoxQP
+    from bipedplan_ros.online.boxqp import ParametricBoxQP
 
     rng = np.random.default_rng(11)
     for _ in range(100):
@@ -200,7 +200,7 @@ def reference_horizon_qp(yaws, nominal, sgn, weights, positions, slot, zmp_start
 def test_compiled_horizon_qp_equals_numpy():
     """kernels.horizon_qp (the QP of a new horizon) equals the numpy assembly, for random
     horizons with and without the free prep move and the walk's end."""
-    from bipedplan_ros import kernels
+    from bipedplan_ros.fast import kernels
 
     rng = np.random.default_rng(5)
     for trial in range(200):
@@ -296,8 +296,8 @@ def test_plan_summary_and_footstep_arrays_are_what_the_plan_says():
 
 
 def test_bisection_finds_the_boundary_from_either_side():
-    from bipedplan_ros.bench_cli import bisect, scan_then_bisect
-    from bipedplan_ros.planner import bisect_boundary
+    from bipedplan_ros.tools.bench.cli import bisect, scan_then_bisect
+    from bipedplan_ros.online.planner import bisect_boundary
 
     assert bisect_boundary(lambda s: s <= 0.3, 0.0, 1.0, 40) == pytest.approx(0.3, abs=1e-9)
     # Largest feasible scale below 1 (the touchdown time): good end at the small side.
@@ -311,7 +311,8 @@ def test_bisection_finds_the_boundary_from_either_side():
 _WALK = '''
 import json, sys
 import numpy as np
-from bipedplan_ros import Planner, PlannerParams, kernels
+from bipedplan_ros import Planner, PlannerParams
+from bipedplan_ros.fast import kernels
 planner = Planner(PlannerParams(zmp_basis=sys.argv[1]))
 x, v, t = np.zeros(2), np.zeros(2), 0.0
 planner.replan(t, x, v)
@@ -334,7 +335,7 @@ def test_kernels_are_compiled_with_fixed_signatures():
     """The test run uses the compiled kernels, one signature each: nothing compiles later."""
     import numba
 
-    from bipedplan_ros import kernels
+    from bipedplan_ros.fast import kernels
 
     assert kernels.COMPILED
     for name in ('boundedness_weights', 'parametric_solve', 'affine_rows', 'piece_tables',

@@ -30,7 +30,7 @@ import numpy as np
 import pytest
 
 from bipedplan_ros import BipedplanError, InvalidInput, Plan, Planner, PlannerParams
-from bipedplan_ros.params import PARAMETER_INFO
+from bipedplan_ros.online.params import PARAMETER_INFO
 
 LONG = 'BIPEDPLAN_FUZZ_EXAMPLES' in os.environ
 #: Examples of the whole fuzz: 85 % random operation sequences, 15 % extreme states (these

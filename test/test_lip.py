@@ -9,9 +9,9 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from scipy.integrate import quad, solve_ivp
 
-from bipedplan_ros.basis import (bump_height, cubic_basis, linear_height, quintic_basis,
+from bipedplan_ros.core.basis import (bump_height, cubic_basis, linear_height, quintic_basis,
                                  step_basis)
-from bipedplan_ros.lip import LipTrajectory
+from bipedplan_ros.core.lip import LipTrajectory
 
 KINDS = ('step', 'cubic', 'quintic')
 

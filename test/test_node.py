@@ -20,8 +20,8 @@ import numpy as np
 import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-from bipedplan_ros.conversions import set_stamp
-from bipedplan_ros.params import PlannerParams
+from bipedplan_ros.ros.conversions import set_stamp
+from bipedplan_ros.online.params import PlannerParams
 
 NAMESPACE = '/node_test'
 NODE = 'planner_nt'

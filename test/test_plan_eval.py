@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from bipedplan_ros import LipTrajectory, Planner, PlannerParams
-from bipedplan_ros.plan import Plan, UnitTransition
+from bipedplan_ros.online.plan import Plan, UnitTransition
 
 KEYS = ('zmp', 'com', 'com_velocity', 'dcm')
 

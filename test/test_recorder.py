@@ -19,8 +19,8 @@ from rosbags.rosbag2.errors import ReaderError
 from std_msgs.msg import String
 import yaml
 
-from bipedplan_ros.plotting import plot_bag
-from bipedplan_ros.recorder import (BagWriter, iter_mcap_records, mcap_is_complete,
+from bipedplan_ros.tools.plotting import plot_bag
+from bipedplan_ros.ros.recorder import (BagWriter, iter_mcap_records, mcap_is_complete,
                                     read_metadata)
 
 TOPIC_TYPES = {
@@ -227,7 +227,7 @@ def test_namespace_explicit_topics_and_sigterm(tmp_path):
 def test_existing_output_directory_is_refused(tmp_path):
     """The recorder never overwrites: an existing output directory makes it exit 1."""
     result = subprocess.run([sys.executable, '-c',
-                             'import sys; from bipedplan_ros.recorder import main; '
+                             'import sys; from bipedplan_ros.ros.recorder import main; '
                              'sys.exit(main(sys.argv[1:]))', '-o', str(tmp_path)],
                             capture_output=True, text=True, timeout=60)
     assert result.returncode == 1 and 'exists already' in result.stderr

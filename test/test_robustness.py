@@ -26,8 +26,8 @@ import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import MarkerArray
 
-from bipedplan_ros.conversions import read_path
-from bipedplan_ros.params import PlannerParams
+from bipedplan_ros.ros.conversions import read_path
+from bipedplan_ros.online.params import PlannerParams
 
 NAMESPACE = '/robust'
 NODE = 'planner_rb'
@@ -133,7 +133,7 @@ class Session:
 
     def stance_feet(self, stamp: int, timeout: float = 3.0) -> np.ndarray | None:
         """(x, y) of the feet on the ground in the markers of a plan from ``stamp`` on."""
-        from bipedplan_ros.conversions import stamp_to_ns
+        from bipedplan_ros.ros.conversions import stamp_to_ns
 
         def find():
             for array in reversed(self.markers):
@@ -602,7 +602,7 @@ def test_recorder_killed_the_planner_keeps_going(fresh):
     """A recorder of the planner's topics is SIGKILLed mid-run: the planner stays up and
     answers nearly every state of the next two seconds."""
     topics = [f'{NAMESPACE}/{name}' for name in REFERENCES + ('com_state',)]
-    recorder = NodeProcess(module_command('recorder', '-o', str(fresh.tmp_path / 'bag'),
+    recorder = NodeProcess(module_command('ros.recorder', '-o', str(fresh.tmp_path / 'bag'),
                                           *topics), fresh.tmp_path / 'recorder.log')
     try:
         assert fresh.probe.spin_until(lambda: fresh.state_pub.get_subscription_count() > 1,
@@ -635,7 +635,7 @@ def test_no_reference_was_ever_non_finite(session):
 def test_throttled_warnings_log_once_per_period_and_key():
     """A flood of bad input logs one warning per second per kind (rclpy's own throttle
     costs ~0.45 ms per call, logged or not)."""
-    from bipedplan_ros.ros_spin import ThrottledWarnings
+    from bipedplan_ros.ros.spin import ThrottledWarnings
 
     class Collect:
         def __init__(self):

@@ -12,8 +12,8 @@ import pytest
 import rclpy
 from scipy.integrate import solve_ivp
 
-from bipedplan_ros import conversions as cv
-from bipedplan_ros.sim_node import lip_step, SimNode, ZmpReference
+from bipedplan_ros.ros import conversions as cv
+from bipedplan_ros.ros.sim_node import lip_step, SimNode, ZmpReference
 
 OMEGA = math.sqrt(9.81 / 0.8)
 T0 = 1_797_000_000_000_000_000

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from bipedplan_ros.basis import step_basis
-from bipedplan_ros.design import ZmpFamily, boundedness_row, design, total_distance_row
+from bipedplan_ros.core.basis import step_basis
+from bipedplan_ros.core.design import ZmpFamily, boundedness_row, design, total_distance_row
 from bipedplan_ros.exceptions import InvalidInput
-from bipedplan_ros.swing import (SWING_TERMS, TwoMassModel, equivalent_zmp_family, total_zmp,
+from bipedplan_ros.core.swing import (SWING_TERMS, TwoMassModel, equivalent_zmp_family, total_zmp,
                                  total_zmp_along, walking_swing)
 
 OMEGA_HEIGHT = 0.30

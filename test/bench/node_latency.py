@@ -74,7 +74,7 @@ class Replay:
 
     def __init__(self, rate: float, seconds: float) -> None:
         from bipedplan_ros import Planner
-        from bipedplan_ros.params import from_mapping, params_file_values
+        from bipedplan_ros.online.params import from_mapping, params_file_values
 
         planner = Planner(from_mapping(params_file_values(CONFIG)))
         self.dt = dt = 1.0 / rate
@@ -134,7 +134,7 @@ class Listener:
 
     def publish_state(self) -> None:
         """The replayed robot's state now (standing until the goal is sent), stamped now."""
-        from bipedplan_ros.conversions import set_stamp
+        from bipedplan_ros.ros.conversions import set_stamp
 
         now = self.node.get_clock().now().nanoseconds
         position = velocity = (0.0, 0.0)
@@ -193,7 +193,7 @@ def measure(node, executor, kind: str, rate: float, seconds: float, log_dir: Fil
     namespace = f'/bench_{kind}_{int(rate)}'
     params = ['--ros-args', '--params-file', str(CONFIG), '-r', f'__ns:={namespace}']
     extra = ['--floor'] if kind == 'floor' else []
-    processes = [start('planner_node', [*extra, *params], log_dir / f'{namespace[1:]}.log')]
+    processes = [start('ros.planner_node', [*extra, *params], log_dir / f'{namespace[1:]}.log')]
     listener = Listener(node, namespace, replay)
     try:
         listener.wait_matched(executor)

@@ -132,7 +132,7 @@ class Listener:
     def push(self, vx: float, vy: float) -> None:
         from geometry_msgs.msg import Vector3Stamped
 
-        from bipedplan_ros.conversions import set_stamp
+        from bipedplan_ros.ros.conversions import set_stamp
 
         msg = Vector3Stamped()
         set_stamp(msg.header.stamp, self.node.get_clock().now().nanoseconds)
@@ -179,7 +179,7 @@ def restart_robot(executor, listener: Listener, sim: subprocess.Popen, rate: flo
     while not future.done() and time.monotonic() < deadline:
         executor.spin_once(timeout_sec=0.02)
     x, y = listener.stance if listener.stance is not None else (0.0, 0.0)
-    return start('sim_node', ['--ros-args', '-r', f'__ns:={NAMESPACE}', '-p',
+    return start('ros.sim_node', ['--ros-args', '-r', f'__ns:={NAMESPACE}', '-p',
                               f'rate:={float(rate)!r}', '-p', f'initial_x:={float(x)!r}', '-p',
                               f'initial_y:={float(y)!r}'], logs / f'sim_{count}.log')
 
@@ -222,9 +222,9 @@ def main(argv: list[str] | None = None) -> int:
 
     logs = FilePath(tempfile.mkdtemp(prefix='bipedplan-soak-'))
     planner = sim = None
-    planner = start('planner_node', ['--ros-args', '--params-file', str(CONFIG), '-r',
+    planner = start('ros.planner_node', ['--ros-args', '--params-file', str(CONFIG), '-r',
                                      f'__ns:={NAMESPACE}'], logs / 'planner.log')
-    sim = start('sim_node', ['--ros-args', '-r', f'__ns:={NAMESPACE}', '-p',
+    sim = start('ros.sim_node', ['--ros-args', '-r', f'__ns:={NAMESPACE}', '-p',
                              f'rate:={float(args.rate)!r}'], logs / 'sim.log')
     context = rclpy.Context()
     rclpy.init(context=context)

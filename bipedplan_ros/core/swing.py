@@ -20,8 +20,8 @@ For a known swing motion the body obeys the LIP (22) driven by the *equivalent* 
 
 With :math:`x_{swg} = x_{swg,0} + \\sum_i \\alpha_i q_i` (24) and a height profile that does
 not depend on :math:`\\alpha`, :math:`x^{eq}_{zmp}` is affine in :math:`\\alpha`: this module
-builds it as a :class:`~bipedplan_ros.design.ZmpFamily`, so the design of
-:mod:`bipedplan_ros.design` stays linear. All positions are in one fixed frame; (21) only
+builds it as a :class:`~bipedplan_ros.core.design.ZmpFamily`, so the design of
+:mod:`bipedplan_ros.core.design` stays linear. All positions are in one fixed frame; (21) only
 involves differences of positions, so it holds in any frame.
 """
 
@@ -36,7 +36,7 @@ import numpy as np
 from .basis import (ArrayLike, PiecewisePolynomial, bump_height, linear_height,
                     quintic_basis)
 from .design import ZmpFamily
-from .exceptions import InvalidInput
+from ..exceptions import InvalidInput
 from .lip import GRAVITY, LipTrajectory
 
 #: The terms of (23) a design can keep: the static swing-mass term
@@ -214,7 +214,7 @@ def walking_swing(step_times: Sequence[float], start_time: float, end_time: floa
     new stance foot :math:`f_N`. Horizontally each phase is the rest-to-rest quintic of
     Fig. 5, so :math:`x_{swg}` is linear in :math:`\\alpha` (24); vertically the height is
     either piecewise linear (``'linear'``, :math:`\\ddot z_{swg} = 0` as in IV-C) or the
-    smooth quartic bump of :func:`~bipedplan_ros.basis.bump_height` (``'bump'``,
+    smooth quartic bump of :func:`~bipedplan_ros.core.basis.bump_height` (``'bump'``,
     :math:`\\ddot z_{swg} \\ne 0`).
 
     Args:

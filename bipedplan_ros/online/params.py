@@ -14,7 +14,7 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, Mapping
 
-from .exceptions import ParameterError
+from ..exceptions import ParameterError
 
 ZMP_BASES = ('step', 'cubic')
 

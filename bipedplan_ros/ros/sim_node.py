@@ -27,7 +27,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from . import conversions
-from .ros_spin import ThrottledWarnings, run_node
+from .spin import ThrottledWarnings, run_node
 
 _NS = 1_000_000_000
 

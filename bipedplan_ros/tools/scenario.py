@@ -65,13 +65,13 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from .basis import PiecewisePolynomial, cubic_basis, step_basis
-from .design import (Constraint, DesignResult, StepTiming, ZmpFamily, boundedness_row,
+from ..core.basis import PiecewisePolynomial, cubic_basis, step_basis
+from ..core.design import (Constraint, DesignResult, StepTiming, ZmpFamily, boundedness_row,
                      final_position_row, final_velocity_row, solve_design, stack,
                      total_distance_row, variable_step_time)
-from .exceptions import BipedplanError, DesignError, InvalidInput, ScenarioError
-from .lip import GRAVITY, LipTrajectory
-from .swing import (HEIGHT_PROFILES, SWING_TERMS, SwingMotion, TwoMassModel,
+from ..exceptions import BipedplanError, DesignError, InvalidInput, ScenarioError
+from ..core.lip import GRAVITY, LipTrajectory
+from ..core.swing import (HEIGHT_PROFILES, SWING_TERMS, SwingMotion, TwoMassModel,
                     equivalent_zmp_family, total_zmp_along, walking_swing)
 
 _TOP_KEYS = ('name', 'description', 'model', 'basis', 'initial_state', 'initial_zmp', 'steps',
@@ -101,7 +101,7 @@ class StepSpec:
 
 @dataclass(frozen=True)
 class SwingSpec:
-    """The swing leg of a scenario (see :func:`~bipedplan_ros.swing.walking_swing`)."""
+    """The swing leg of a scenario (see :func:`~bipedplan_ros.core.swing.walking_swing`)."""
 
     body_mass: float
     swing_mass: float
@@ -443,7 +443,7 @@ class ScenarioPlan:
         com: The CoM motion from the actual initial state.
         capturable: Whether the design absorbed the initial state.
         ratio: :math:`\\rho` of (15) for a free time, else None.
-        result: The :class:`~bipedplan_ros.design.DesignResult` (None without free lengths).
+        result: The :class:`~bipedplan_ros.core.design.DesignResult` (None without free lengths).
         C, b, constraint_names: The solved system (None without free lengths).
         swing: The swing motion and its mass model, or None.
     """

@@ -3,7 +3,7 @@
 """The ``bipedplan`` command line: ``plan``, ``plot`` and ``bench`` (contract section 6).
 
 ``bipedplan plan SCENARIO.yaml [--json OUT|-] [--plot FILE.png]`` solves a scenario file
-(:mod:`bipedplan_ros.scenario`), prints a summary, and writes the sampled plan as JSON and
+(:mod:`bipedplan_ros.tools.scenario`), prints a summary, and writes the sampled plan as JSON and
 the paper's figure. Errors of the project are printed as ``bipedplan: error: ...`` on
 stderr with exit status 2, never as a traceback.
 """
@@ -17,7 +17,7 @@ import math
 import sys
 from typing import Sequence
 
-from .exceptions import BipedplanError
+from ..exceptions import BipedplanError
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -97,11 +97,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _plan(args)
         if args.command == 'plot':
             try:
-                return int(_delegate('plotting', lambda m: m.main(args)) or 0)
+                return int(_delegate('tools.plotting', lambda m: m.main(args)) or 0)
             except (OSError, KeyError, ValueError) as exc:
                 raise BipedplanError(f'cannot plot {args.input!r}: {exc}') from None
         try:
-            return int(_delegate('bench_cli', lambda m: m.main(rest)) or 0)
+            return int(_delegate('tools.bench.cli', lambda m: m.main(rest)) or 0)
         except SystemExit as exc:          # argparse inside the benchmark: keep its status
             return int(exc.code or 0) if not isinstance(exc.code, str) else 2
     except BipedplanError as exc:

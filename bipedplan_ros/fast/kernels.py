@@ -9,10 +9,10 @@ in ``__pycache__``, with numba itself ~1.2 s); they are plain Python too, which 
 numba is missing (much slower, the same results) or under ``NUMBA_DISABLE_JIT=1`` for
 debugging.
 
-The maths is documented where it is used: :class:`~bipedplan_ros.boxqp.ParametricBoxQP`
-(the parametric solve and its factorisation), :class:`~bipedplan_ros.plan._PieceMap` (the
-per-piece closed form), :meth:`~bipedplan_ros.plan.UnitTransition.boundedness_weights`
-(the weights psi), :meth:`~bipedplan_ros.planner.Planner._build_horizon` (the horizon's
+The maths is documented where it is used: :class:`~bipedplan_ros.online.boxqp.ParametricBoxQP`
+(the parametric solve and its factorisation), :class:`~bipedplan_ros.online.plan._PieceMap` (the
+per-piece closed form), :meth:`~bipedplan_ros.online.plan.UnitTransition.boundedness_weights`
+(the weights psi), :meth:`~bipedplan_ros.online.planner.Planner._build_horizon` (the horizon's
 QP).
 """
 
@@ -107,7 +107,7 @@ def boundedness_weights(t, times, w, d, kappa, gap, psi):
 
 @_kernel(f'int64({_V}, {_M}, {_V}, int64, {_M}, {_V}, float64, {_V}, {_V}, {_V})')
 def parametric_solve(psi, q, fac, n, limits, x_u, tol, a, e, out):
-    r"""The KKT solution of :class:`~bipedplan_ros.boxqp.ParametricBoxQP` for one set of
+    r"""The KKT solution of :class:`~bipedplan_ros.online.boxqp.ParametricBoxQP` for one set of
     held limits: ``product = psi @ q`` gives E (2, n), E_F M scattered (2, n), the sums
     psi base and psi (base + B a0), and the held limits' gradient map; then the 2x2
     multiplier solve and the checks. ``fac`` = (a0 (n), g0 (held), sign (held)),
@@ -174,7 +174,7 @@ def parametric_solve(psi, q, fac, n, limits, x_u, tol, a, e, out):
 @_kernel(f'int64({_M}, {_V}, {_T}, {_M}, {_V}, {_V}, int64[::1], {_M}, {_V})')
 def factor_limits(h, f, bmat, base, lb, ub, active, q, fac):
     r"""What :func:`parametric_solve` needs for the limits ``active`` (+1 lower, -1 upper,
-    0 free; n,) of :class:`~bipedplan_ros.boxqp.ParametricBoxQP` (cost ``h``, ``f``, maps
+    0 free; n,) of :class:`~bipedplan_ros.online.boxqp.ParametricBoxQP` (cost ``h``, ``f``, maps
     ``bmat`` (K, 2, n) and ``base`` (K, 2), bounds ``lb``, ``ub``): with
     :math:`M = H_{FF}^{-1}` (Gauss-Jordan, partial pivoting) and :math:`a_0` the cost
     minimiser for those limits, the rows of ``q`` (K, 4 n + 4 + 2 held) are B_k by rows,
@@ -277,7 +277,7 @@ def factor_limits(h, f, bmat, base, lb, ub, active, q, fac):
 def horizon_qp(yaws, nominal, sgn, weights, positions, slot, zmp_start, last_fixed, r_prep,
                half_prep, other, final_r, final_half, limits, prep_free, walk_end, h, f, bmat,
                base, lb, ub, start, z_map):
-    r"""The QP of a horizon (:meth:`~bipedplan_ros.planner.Planner._build_horizon`, which
+    r"""The QP of a horizon (:meth:`~bipedplan_ros.online.planner.Planner._build_horizon`, which
     documents it) from its entries' numbers. Variables: the n free step increments in
     their step frames (yaw ``yaws``, side sign ``sgn``), the final ZMP offset, then
     (``prep_free``) the prep ZMP offset. Entry e moves the ZMP onto ``positions[e]``, or
@@ -396,7 +396,7 @@ def affine_rows(base, maps, a, out):
 @_kernel(f'int64({_V}, {_M}, float64, float64, {_V}, {_V}, {_V}, float64, {_V}, {_V}, {_T})')
 def piece_tables(times, values, t_ref, t0, position, velocity, consts, limit, breaks,
                  starts, sources):
-    r"""The per-piece tables of a plan (:class:`~bipedplan_ros.plan._PieceMap`) whose ZMP
+    r"""The per-piece tables of a plan (:class:`~bipedplan_ros.online.plan._PieceMap`) whose ZMP
     moves onto ``values[k + 1]`` at ``times[k]`` (K,) from ``values[0]`` (rows beyond K
     are not read), for the solution
     through ``(position, velocity)`` at ``t0``; exponentials relative to ``t_ref``.

@@ -61,7 +61,7 @@ def iter_bag_messages(bag_dir, skip=None):
     from rosbags.rosbag2 import Reader
     from rosbags.typesys import get_typestore, Stores
 
-    from .recorder import iter_mcap_records, mcap_is_complete, read_metadata
+    from ..ros.recorder import iter_mcap_records, mcap_is_complete, read_metadata
 
     typestore = get_typestore(Stores.ROS2_JAZZY)
     info = read_metadata(bag_dir)

@@ -19,8 +19,8 @@ reported as "not capturable" with the plan whose capture point comes closest.
 
 Between touchdowns only the weights of (4) move with time, so the QP of a horizon is built
 once (:meth:`Planner._horizon`) and re-solved parametrically
-(:class:`~bipedplan_ros.boxqp.ParametricBoxQP`): such a replan is one compiled call
-(:func:`~bipedplan_ros.kernels.replan_step`), as numpy's per-call cost would dominate its
+(:class:`~bipedplan_ros.online.boxqp.ParametricBoxQP`): such a replan is one compiled call
+(:func:`~bipedplan_ros.fast.kernels.replan_step`), as numpy's per-call cost would dominate its
 little arithmetic.
 """
 
@@ -36,15 +36,15 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from . import kernels
-from .basis import PiecewisePolynomial
+from ..fast import kernels
+from ..core.basis import PiecewisePolynomial
 from .boxqp import (FEASIBILITY_TOL, BoxQPResult, ParametricBoxQP, solve_box_qp,
                     zonotope_scale_interval)
-from .exceptions import InvalidInput
-from .footsteps import (FOOT_LENGTH, FOOT_WIDTH, LEFT, MAX_GOAL_DISTANCE, RIGHT, Footstep,
+from ..exceptions import InvalidInput
+from ..core.footsteps import (FOOT_LENGTH, FOOT_WIDTH, LEFT, MAX_GOAL_DISTANCE, RIGHT, Footstep,
                         check_pose, in_place_footsteps, nominal_footsteps, other_side,
                         rotation, side_sign)
-from .lip import check_state, require_finite
+from ..core.lip import check_state, require_finite
 from .params import PlannerParams, from_mapping
 from .plan import TABLE_EXPONENT, Plan, UnitTransition
 
@@ -126,7 +126,7 @@ class _Horizon:
     def outputs(self) -> tuple[np.ndarray, np.ndarray]:
         """ZMP targets, free footholds and the tail's footholds, stacked, as ``base + map @
         a`` (rows of 2; the map stops before the tail's rows, which do not depend on ``a``:
-        :func:`~bipedplan_ros.kernels.affine_rows`)."""
+        :func:`~bipedplan_ros.fast.kernels.affine_rows`)."""
         n_free = len(self.free_idx)
         base = np.vstack([self.qp.base, np.tile(self.last_fixed, (n_free, 1)), self.tail[0]])
         maps = np.concatenate([self.qp.bmat, self.z_map], axis=0)
@@ -996,7 +996,7 @@ def _given(e_mat: np.ndarray, beta: np.ndarray):
 def _parametric_step(t: float, pos: np.ndarray, vel: np.ndarray, x_u: np.ndarray,
                      hz: _Horizon, unit: UnitTransition):
     """The usual replan between touchdowns, in one compiled call
-    (:func:`~bipedplan_ros.kernels.replan_step`): the weights at ``t``, the parametric
+    (:func:`~bipedplan_ros.fast.kernels.replan_step`): the weights at ``t``, the parametric
     solve for the limits the last solution held, the plan's ZMP values and footholds, and
     its piece tables. Returns ``(result, () -> (E, beta), rows, piece tables or False)``,
     or None

@@ -37,10 +37,10 @@ from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
 from . import conversions
-from .exceptions import InvalidInput
-from .params import PARAMETER_INFO, PlannerParams, ZMP_BASES, from_mapping
-from .planner import Planner
-from .ros_spin import ThrottledWarnings, run_node
+from ..exceptions import InvalidInput
+from ..online.params import PARAMETER_INFO, PlannerParams, ZMP_BASES, from_mapping
+from ..online.planner import Planner
+from .spin import ThrottledWarnings, run_node
 
 #: References: a late subscriber (RViz, the recorder) gets the latest plan.
 REFERENCE_QOS = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linprog  # imported up front: the first import takes ~1 s
 
-from . import kernels
+from ..fast import kernels
 
 PENALTY = 1e8       # weight of the relaxed boundedness residual [1/m^2]
 FEASIBILITY_TOL = 1e-9  # [m] boundedness residual accepted as exact
@@ -327,7 +327,7 @@ class ParametricBoxQP:
 
     def factor(self, active: np.ndarray) -> tuple | None:
         """Everything of the KKT solution with limits ``active`` held that ``psi`` leaves:
-        ``(q, fac, active)`` for :func:`~bipedplan_ros.kernels.parametric_solve` (``fac`` =
+        ``(q, fac, active)`` for :func:`~bipedplan_ros.fast.kernels.parametric_solve` (``fac`` =
         a0, g0, sign; ``active`` a copy, what the solution reports as held), or None when
         those limits leave fewer than two variables free or a singular system. Cached per
         set of limits (the planner computes it ahead for a coming touchdown)."""
@@ -379,7 +379,7 @@ class ParametricBoxQP:
 
     def _fast(self, fac, psi, x_u):
         """The KKT solution for the held limits of ``fac``, or None if it is not the minimiser
-        (:func:`~bipedplan_ros.kernels.parametric_solve`: the problem is tiny, numpy's
+        (:func:`~bipedplan_ros.fast.kernels.parametric_solve`: the problem is tiny, numpy's
         per-call cost would dominate)."""
         q, vec, active = fac
         n = self.n

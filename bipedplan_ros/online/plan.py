@@ -10,10 +10,10 @@ from typing import Any, Callable
 
 import numpy as np
 
-from . import kernels
-from .basis import ArrayLike, PiecewisePolynomial, cubic_basis, step_basis
-from .footsteps import Footstep
-from .lip import LipTrajectory
+from ..fast import kernels
+from ..core.basis import ArrayLike, PiecewisePolynomial, cubic_basis, step_basis
+from ..core.footsteps import Footstep
+from ..core.lip import LipTrajectory
 
 
 class UnitTransition:
@@ -139,8 +139,8 @@ class _PieceMap:
     :math:`(1 - q_u(d)) e^{-\omega d} e_k J_k`; :math:`\beta` the completed windows'
     :math:`(F(d) - 1) e^{\omega d} h_k J_k` (``filtered``, :math:`h_k = 1/e_k`) and the running
     one's :math:`-q_s(0) h_k J_k`; both also hold the state's share, constant over the pieces.
-    :func:`~bipedplan_ros.kernels.piece_tables` makes the four sources of every piece (V,
-    J_w, beta, alpha) and :func:`~bipedplan_ros.kernels.evaluate_pieces` the samples: ZMP,
+    :func:`~bipedplan_ros.fast.kernels.piece_tables` makes the four sources of every piece (V,
+    J_w, beta, alpha) and :func:`~bipedplan_ros.fast.kernels.evaluate_pieces` the samples: ZMP,
     CoM :math:`(x_u + x_s)/2`, CoM velocity :math:`\omega (x_u - x_s)/2` and capture point.
     Here: the constants, with ``u``, ``q_u`` and ``q_s`` as ascending coefficients in c, in
     one array for the kernels (``consts``, layout in :mod:`.kernels`).
@@ -177,7 +177,7 @@ class _PieceMap:
 
     def buffers(self, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Empty (breaks, piece starts, sources) of the tables of ``k`` transitions
-        (:func:`~bipedplan_ros.kernels.piece_tables`)."""
+        (:func:`~bipedplan_ros.fast.kernels.piece_tables`)."""
         n = self.n_steps * k
         return np.empty(n), np.empty(n + 1 if self.n_steps == 2 else 0), np.empty((2, 4, n + 1))
 
@@ -386,7 +386,7 @@ class Plan:
         ``(position, velocity)`` at ``t0``: per piece (:class:`_PieceMap`) when the
         transitions do not overlap, else :meth:`_closed_form_reference`.
 
-        One compiled pass over the samples (:func:`~bipedplan_ros.kernels.evaluate_pieces`):
+        One compiled pass over the samples (:func:`~bipedplan_ros.fast.kernels.evaluate_pieces`):
         its piece, the time c since the piece began, :math:`E = e^{\omega (t - t_0)}`.
         """
         if t.ndim != 1:
@@ -445,7 +445,7 @@ class Plan:
 
     def _piece_tables(self, t0: float, position: Any, velocity: Any) -> tuple | None:
         r"""The per-piece tables of the solution through ``(position, velocity)`` at
-        ``t0`` (:func:`~bipedplan_ros.kernels.piece_tables`; those of the plan's own state
+        ``t0`` (:func:`~bipedplan_ros.fast.kernels.piece_tables`; those of the plan's own state
         come with its first evaluation): (sources, breaks, piece starts (empty for the
         step), the :class:`_PieceMap`). None when the transitions overlap
         (:meth:`_closed_form_reference` then) or lie so far from ``t0`` that

@@ -8,9 +8,9 @@ The desired ZMP is an affine family in the design parameters :math:`\\alpha` (eq
 
 where :math:`p_0` collects everything that is fixed (the foothold before the first step, the
 steps whose length is given) and :math:`u_i` are unit bases (step, cubic, or the
-swing-compensated equivalents of :mod:`bipedplan_ros.swing`). Every specification the paper
+swing-compensated equivalents of :mod:`bipedplan_ros.core.swing`). Every specification the paper
 uses is linear in :math:`\\alpha`, so it becomes one row of :math:`C\\alpha = b`, built here
-from the exact integrals of :mod:`bipedplan_ros.basis` for any basis:
+from the exact integrals of :mod:`bipedplan_ros.core.basis` for any basis:
 
 - boundedness (4)/(17) from the actual initial state :math:`(x_0, \\dot x_0)` at
   :math:`t_0`: :math:`\\sum_i \\alpha_i x_u^*(t_0; u_i) = x_0 + \\dot x_0/\\omega -
@@ -37,7 +37,7 @@ from typing import Sequence
 import numpy as np
 
 from .basis import ArrayLike, PiecewisePolynomial
-from .exceptions import DesignError, InvalidInput
+from ..exceptions import DesignError, InvalidInput
 from .lip import LipTrajectory, check_omega, check_state
 
 #: Default absolute tolerance on :math:`\|C\alpha - b\|` for an exact solution [m].

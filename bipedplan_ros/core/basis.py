@@ -27,7 +27,7 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
-from .exceptions import InvalidInput
+from ..exceptions import InvalidInput
 
 ArrayLike = float | Sequence[float] | np.ndarray
 

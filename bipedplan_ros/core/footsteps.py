@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .exceptions import InvalidInput
+from ..exceptions import InvalidInput
 from .lip import require_finite
 
 LEFT, RIGHT = 'left', 'right'

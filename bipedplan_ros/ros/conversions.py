@@ -516,7 +516,7 @@ def _sample_offsets(count: int, sample_period: float) -> tuple[np.ndarray, np.nd
 
 
 def sample_plan(plan: Any, sample_period: float) -> ReferenceArrays:
-    """Evaluate a :class:`~bipedplan_ros.plan.Plan` every ``sample_period`` [s] of its horizon."""
+    """Evaluate a :class:`~bipedplan_ros.online.plan.Plan` every ``sample_period`` [s] of its horizon."""
     # The horizon's length comes from the plan; the pose times are counted in integer
     # nanoseconds from t0 so that the stamps are spaced by exactly sample_period (absolute
     # float seconds carry ~0.2 us of rounding).

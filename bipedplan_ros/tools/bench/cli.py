@@ -22,7 +22,7 @@ same horizon. Five measures, printed as one table (progress goes to stderr):
    when it exists (else "not measured").
 5. Peak RSS (VmHWM) of ``planner_node`` fed 500 Hz states for some minutes.
 
-The baselines (:mod:`bipedplan_ros.baselines`) need the ``bench`` extra; a missing one is
+The baselines (:mod:`bipedplan_ros.tools.bench.baselines`) need the ``bench`` extra; a missing one is
 reported in its row and the rest still runs.
 """
 
@@ -43,7 +43,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[3]
 NODE_LATENCY = REPO / 'test' / 'bench' / 'node_latency.py'
 STEP_DURATION = 0.5     # [s]
 COM_HEIGHT = 0.8        # [m]
@@ -79,7 +79,7 @@ def stats_ms(samples_ns: Sequence[int]) -> dict[str, float]:
 
 
 def _params(**changes: Any):
-    from .params import PlannerParams
+    from ...online.params import PlannerParams
 
     base = dict(step_duration=STEP_DURATION, com_height=COM_HEIGHT, gravity=GRAVITY,
                 max_step_length=MAX_STEP, min_step_duration=MIN_STEP_DURATION,
@@ -123,7 +123,7 @@ class LipLoop:
 # ------------------------------------------------------------------ 1. CPU time
 def time_bipedplan(cycles: int, basis: str = 'cubic') -> dict[str, Any]:
     """Replan + evaluate (2 s, 100 samples) while walking to a far goal, 6-step horizon."""
-    from .planner import Planner
+    from ...online.planner import Planner
 
     loop = LipLoop(Planner(_params(zmp_basis=basis)))
     loop.step()
@@ -306,7 +306,7 @@ def push_bounds(phase: float) -> dict[str, float]:
 
 def bisect(recovers: Callable[[float], bool], high: float, iterations: int) -> float:
     """Largest impulse in [0, high·2^k] that ``recovers`` (monotone), to high/2^iterations."""
-    from .planner import bisect_boundary
+    from ...online.planner import bisect_boundary
 
     low = 0.0
     while recovers(high) and high < 20.0:
@@ -321,7 +321,7 @@ def bipedplan_push_trials(phase: float, dt: float, settle: float) -> Callable[[f
     the walk (lengthened by the planner as it needs) ends with the CoM at rest within
     ``settle`` [s]; diverged: the capture point 1.5 m from the ZMP.
     """
-    from .planner import Planner
+    from ...online.planner import Planner
 
     planner = Planner(_params(zmp_basis='step'))
     loop = LipLoop(planner, dt)
@@ -360,7 +360,7 @@ def scan_then_bisect(recovers: Callable[[float], bool], high: float, points: int
     For controllers whose recovery need not be monotone in the impulse (an integrator
     winding up may settle by luck above a failure), the smallest failure counts.
     """
-    from .planner import bisect_boundary
+    from ...online.planner import bisect_boundary
 
     previous = 0.0
     for k in range(1, points + 1):
@@ -511,7 +511,7 @@ def _lag(times, com, ideal, dt) -> tuple[float, float]:
 def measure_tracking() -> dict[str, Any]:
     """A 10-step walk (0.2 m steps): each method's ZMP vs the footholds, CoM at the end."""
     from .baselines.gait import Gait
-    from .planner import Planner
+    from ...online.planner import Planner
 
     out: dict[str, Any] = {}
     log('tracking: bipedplan')

@@ -24,7 +24,7 @@ import math
 import numpy as np
 
 from .basis import ArrayLike, PiecewisePolynomial
-from .exceptions import InvalidInput
+from ..exceptions import InvalidInput
 
 GRAVITY = 9.81  # [m/s^2]
 

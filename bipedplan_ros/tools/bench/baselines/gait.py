@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-FOOT_LENGTH = 0.2  # [m] the planner's footprint (bipedplan_ros.footsteps)
+FOOT_LENGTH = 0.2  # [m] the planner's footprint (bipedplan_ros.core.footsteps)
 FOOT_WIDTH = 0.1   # [m]
 
 

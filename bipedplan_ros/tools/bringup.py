@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from .params import params_file_values
+from ..online.params import params_file_values
 
 #: Default scenario: walk 2 m forward, pushed sideways and forward mid-walk.
 DEFAULT_GOAL = (2.0, 0.0)
@@ -74,7 +74,7 @@ def package_config(name: str = 'planner.yaml') -> FilePath:
             pass
     except ImportError:
         pass
-    candidate = FilePath(__file__).resolve().parent.parent / 'config' / name
+    candidate = FilePath(__file__).resolve().parents[2] / 'config' / name
     if candidate.is_file():
         return candidate
     raise FileNotFoundError(f'config/{name} of bipedplan not found (not in the ament index '
@@ -235,7 +235,7 @@ def _make_scenario_node(observed: Observations) -> Any:
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from visualization_msgs.msg import MarkerArray
 
-    from . import conversions
+    from ..ros import conversions
 
     class ScenarioNode(Node):
         """Sends the goal and pushes; records CoM, steps, latency and planner status."""
