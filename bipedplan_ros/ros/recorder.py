@@ -3,14 +3,10 @@
 """Record ROS 2 topics into a rosbag2 directory: ``metadata.yaml`` plus MCAP storage.
 
 ``recorder -o DIR [TOPIC ...]`` is the package's stand-in for ``ros2 bag record`` where
-rosbag2 is not installed (contract section 4). The bag is what rosbag2 (Jazzy, metadata
-version 8, storage ``mcap``) writes: a ``ros2``-profile MCAP file ``DIR/DIR_0.mcap`` whose
-schemas are the ``ros2msg`` message definitions and whose channels carry
-``offered_qos_profiles`` and ``topic_type_hash`` metadata, zstd-compressed chunks, and a
-``metadata.yaml`` with the topics, their types, type hashes, offered QoS profiles and
-message counts. The MCAP file is written by the maintained ``mcap`` library; the message
-definitions and type hashes come from the ``rosbags`` Jazzy typestore (and the hash from
-the DDS graph when it has one).
+rosbag2 is not installed (contract section 4). The bag's format, and why an abrupt kill
+loses at most the last ``--flush-interval`` (default 0.5 s), are in ``bag``; reading a
+bag cut short and completing it (``recorder --recover DIR``) in ``bag_recovery``. This
+module is the node that fills the bag.
 
 How messages get in:
 
@@ -23,27 +19,14 @@ How messages get in:
   publisher that the current subscription cannot match makes the recorder resubscribe
   with the weaker QoS.
 - Callbacks take the CDR bytes (``raw=True``), stamped with the receive time of the
-  node's clock; the bytes are stored unchanged.
-
-Why an abrupt kill loses at most the last ``--flush-interval`` (default 0.5 s): every
-interval the recorder closes the MCAP chunk in progress, writes it to the file and
-``fsync``s it (``mcap.writer.Writer.flush``), then rewrites ``metadata.yaml`` atomically
-(temporary file + rename) with the counts of exactly what is now in the file. A SIGKILL
-therefore leaves complete chunks, a ``metadata.yaml`` that matches them, and no MCAP
-summary or footer. MCAP readers that stream records (``mcap``'s ``StreamReader``) read
-such a file as it is; ``recover_bag`` (``recorder --recover DIR``, the equivalent of
-``ros2 bag reindex``) rewrites it as a complete MCAP with summary and footer so that
-seeking readers (``rosbags``, Foxglove) open it too. SIGINT and SIGTERM stop the
-recorder cleanly: the last chunk, the summary, the footer and the final ``metadata.yaml``
-are written.
-
-Measured on this machine (2 cores, Python 3.11) by replaying the bag of a bringup demo
-run (18 s, 20 849 messages, about 1 160 a second: four Paths per plan cycle and 500 Hz
-``com_state``): ``write`` costs 11 µs per message (the chunk is built in memory); a
-flush (zstd of the half-second chunk, write, ``fsync``, then metadata.yaml dumped by
-libyaml, written and ``fsync``ed) 5.7 ms median, 17 ms at most, about 1 % of the time;
-each flush adds about 130 kB, the whole bag is 4.6 MB.
+  node's clock; the bytes are stored unchanged (deserialising the planner's Paths would
+  cost more than writing them).
+- Every ``--flush-interval`` the bag is flushed; SIGINT and SIGTERM stop the recorder
+  cleanly: the last chunk, the summary, the footer and the final ``metadata.yaml`` are
+  written.
 """
+
+from __future__ import annotations
 
 import argparse
 import datetime
@@ -52,11 +35,23 @@ import os
 import signal
 import sys
 import time
+from collections.abc import Callable, Iterable, Sequence
+from typing import Any, TYPE_CHECKING
 
-from mcap.records import Channel, Message, Schema
-from mcap.stream_reader import StreamReader
-from mcap.writer import CompressionType, Writer
-import yaml
+from .bag import (BagWriter, make_metadata, qos_to_dict, read_metadata, ROS_DISTRO,
+                  ROSBAG2_VERSION, write_metadata)
+from .bag_recovery import iter_mcap_records, mcap_is_complete, recover_bag
+
+if TYPE_CHECKING:
+    from rclpy.executors import Executor
+    from rclpy.node import Node
+    from rclpy.qos import QoSProfile
+
+__all__ = [
+    'BagWriter', 'DEFAULT_TOPICS', 'iter_mcap_records', 'main', 'make_metadata',
+    'mcap_is_complete', 'qos_to_dict', 'read_metadata', 'recover_bag', 'ROS_DISTRO',
+    'ROSBAG2_VERSION', 'write_metadata',
+]
 
 #: The planner's references, footsteps and markers, the simulated CoM state, the pushes
 #: and the diagnostics (contract sections 2 and 3); relative, so a namespace moves them.
@@ -65,328 +60,24 @@ DEFAULT_TOPICS = (
     'com_state', 'push', '/diagnostics',
 )
 
-#: rosbag2's representation of an infinite QoS duration.
-_INFINITE_NS = 9223372036854775807
-
-#: libyaml's dumper when present: it makes rewriting metadata.yaml ~8x cheaper.
-_DUMPER = getattr(yaml, 'CSafeDumper', yaml.SafeDumper)
-
-ROSBAG2_VERSION = 8
-ROS_DISTRO = 'jazzy'
+#: How often the graph is looked at for new topics and publishers [s].
+GRAPH_POLL_INTERVAL = 0.25
+#: The longest one spin waits for a message, so the loop sees signals and timers [s].
+SPIN_TIMEOUT = 0.05
 
 
-def _duration_dict(nanoseconds):
-    """Split a duration [ns] into rosbag2's ``{sec, nsec}`` form."""
-    nanoseconds = int(nanoseconds)
-    if nanoseconds >= _INFINITE_NS:
-        nanoseconds = _INFINITE_NS
-    return {'sec': nanoseconds // 1_000_000_000, 'nsec': nanoseconds % 1_000_000_000}
+def _log(text: str) -> None:
+    """Print ``text`` on stderr, prefixed."""
+    print(f'[recorder] {text}', file=sys.stderr, flush=True)
 
 
-def qos_to_dict(qos):
-    """Return an ``rclpy.qos.QoSProfile`` as the dictionary rosbag2 stores per offer.
-
-    The enumerations are rmw's numbers (reliability 1 reliable, 2 best effort; durability
-    1 transient local, 2 volatile), which rclpy's policies share.
-    """
-    return {
-        'history': int(qos.history),
-        'depth': int(qos.depth),
-        'reliability': int(qos.reliability),
-        'durability': int(qos.durability),
-        'deadline': _duration_dict(qos.deadline.nanoseconds),
-        'lifespan': _duration_dict(qos.lifespan.nanoseconds),
-        'liveliness': int(qos.liveliness),
-        'liveliness_lease_duration': _duration_dict(qos.liveliness_lease_duration.nanoseconds),
-        'avoid_ros_namespace_conventions': bool(qos.avoid_ros_namespace_conventions),
-    }
-
-
-def _dump_qos_profiles(profiles):
-    """Serialise offered QoS profiles as rosbag2 version 8 does: a YAML string."""
-    if not profiles:
-        return ''
-    return _dump_yaml(list(profiles)).strip()
-
-
-def _dump_yaml(data, stream=None):
-    """Dump ``data`` as block-style YAML in insertion order (libyaml if available)."""
-    return yaml.dump(data, stream, Dumper=_DUMPER, default_flow_style=False, sort_keys=False)
-
-
-class BagWriter:
-    """A rosbag2 directory being written: one MCAP file plus ``metadata.yaml``.
-
-    No rclpy here: topics are added with their type, type hash and offered QoS
-    dictionaries, messages are CDR bytes with a timestamp [ns].
-
-    :param bag_dir: directory to create; it must not exist.
-    :param chunk_size: chunk size [bytes] at which a chunk is closed even before a flush.
-    :param fsync: whether ``flush`` also forces the data onto the disk.
-    """
-
-    def __init__(self, bag_dir, chunk_size=4 * 1024 * 1024, fsync=True):
-        """Create the directory, the MCAP file with its header, and an empty metadata.yaml."""
-        from rosbags.typesys import get_typestore, Stores
-
-        self.bag_dir = os.path.abspath(bag_dir)
-        os.makedirs(self.bag_dir)  # raises FileExistsError like rosbag2 refuses
-        self.file_name = os.path.basename(self.bag_dir.rstrip('/')) + '_0.mcap'
-        self.mcap_path = os.path.join(self.bag_dir, self.file_name)
-        self._fsync = fsync
-        self._typestore = get_typestore(Stores.ROS2_JAZZY)
-        self._stream = open(self.mcap_path, 'wb')
-        self._writer = Writer(self._stream, chunk_size=chunk_size,
-                              compression=CompressionType.ZSTD)
-        self._writer.start(profile='ros2', library='bipedplan recorder (mcap python)')
-        self._schemas = {}          # type name -> schema id
-        self.topics = {}            # topic -> dict(type, hash, qos, channel, count)
-        self._pending = {}          # topic -> count written since the last flush
-        self.start_ns = None
-        self.end_ns = None
-        self._flushed_start_ns = None
-        self._flushed_end_ns = None
-        self.closed = False
-        self._dirty = False
-        self.write_metadata()
-
-    def has_type(self, msgtype):
-        """Return whether the typestore knows ``msgtype`` (e.g. ``nav_msgs/msg/Path``)."""
-        return msgtype in self._typestore.fielddefs
-
-    def add_topic(self, topic, msgtype, offered_qos=(), type_hash=None):
-        """Add a channel for ``topic`` of type ``msgtype``; return nothing.
-
-        :param offered_qos: QoS dictionaries (``qos_to_dict``) of the publishers.
-        :param type_hash: ``RIHS01_…`` hash; computed from the typestore if None.
-        :raises KeyError: if the typestore does not know the type.
-        """
-        if topic in self.topics:
-            return
-        if msgtype not in self._schemas:
-            msgdef, _ = self._typestore.generate_msgdef(msgtype, ros_version=2)
-            self._schemas[msgtype] = self._writer.register_schema(
-                name=msgtype, encoding='ros2msg', data=msgdef.encode())
-        if type_hash is None:
-            type_hash = self._typestore.hash_rihs01(msgtype)
-        qos_text = _dump_qos_profiles(offered_qos)
-        channel = self._writer.register_channel(
-            topic=topic, message_encoding='cdr', schema_id=self._schemas[msgtype],
-            metadata={'offered_qos_profiles': qos_text, 'topic_type_hash': type_hash})
-        self.topics[topic] = {'type': msgtype, 'hash': type_hash, 'qos': list(offered_qos),
-                              'channel': channel, 'count': 0}
-        self._pending[topic] = 0
-        self._dirty = True
-
-    def update_offered_qos(self, topic, offered_qos):
-        """Replace the offered QoS profiles listed for ``topic`` in metadata.yaml."""
-        self.topics[topic]['qos'] = list(offered_qos)
-        self._dirty = True
-
-    def write(self, topic, timestamp_ns, data):
-        """Append one CDR message of ``topic`` with log and publish time ``timestamp_ns``."""
-        self._writer.add_message(self.topics[topic]['channel'], timestamp_ns, data,
-                                 timestamp_ns)
-        self._pending[topic] += 1
-        self._dirty = True
-        if self.start_ns is None or timestamp_ns < self.start_ns:
-            self.start_ns = timestamp_ns
-        if self.end_ns is None or timestamp_ns > self.end_ns:
-            self.end_ns = timestamp_ns
-
-    def flush(self):
-        """Write the chunk in progress to the file (and disk), then update metadata.yaml.
-
-        Does nothing if nothing changed since the last flush.
-        """
-        if not self._dirty:
-            return
-        self._dirty = False
-        self._writer.flush()
-        if self._fsync:
-            os.fsync(self._stream.fileno())
-        for topic, pending in self._pending.items():
-            self.topics[topic]['count'] += pending
-            self._pending[topic] = 0
-        self._flushed_start_ns, self._flushed_end_ns = self.start_ns, self.end_ns
-        self.write_metadata()
-
-    def message_counts(self, include_pending=True):
-        """Return ``{topic: messages}``, with or without those not flushed yet."""
-        return {t: d['count'] + (self._pending[t] if include_pending else 0)
-                for t, d in self.topics.items()}
-
-    def metadata(self):
-        """Return the ``rosbag2_bagfile_information`` of what has been flushed."""
-        return make_metadata(
-            self.file_name,
-            [(t, d['type'], d['hash'], d['qos'], d['count']) for t, d in self.topics.items()],
-            self._flushed_start_ns, self._flushed_end_ns)
-
-    def write_metadata(self):
-        """Rewrite metadata.yaml atomically (temporary file, then rename)."""
-        write_metadata(self.bag_dir, self.metadata())
-
-    def close(self):
-        """Finish the MCAP (last chunk, rosbag2 metadata record, summary, footer)."""
-        if self.closed:
-            return
-        self.flush()
-        info = self.metadata()
-        self._writer.add_metadata('rosbag2', {
-            'serialized_metadata': _dump_yaml(info)})
-        self._writer.finish()
-        self._stream.flush()
-        if self._fsync:
-            os.fsync(self._stream.fileno())
-        self._stream.close()
-        self.write_metadata()
-        self.closed = True
-
-
-def make_metadata(file_name, topics, start_ns, end_ns):
-    """Build rosbag2 (version 8) bag information for one storage file.
-
-    :param topics: ``(name, type, type_hash, offered_qos_dicts, message_count)`` tuples.
-    :param start_ns: first message time [ns] or None; ``end_ns`` the last.
-    """
-    total = sum(t[4] for t in topics)
-    start = int(start_ns) if start_ns is not None else 0
-    duration = int(end_ns - start_ns) if start_ns is not None else 0
-    return {
-        'version': ROSBAG2_VERSION,
-        'storage_identifier': 'mcap',
-        'duration': {'nanoseconds': duration},
-        'starting_time': {'nanoseconds_since_epoch': start},
-        'message_count': total,
-        'topics_with_message_count': [
-            {'topic_metadata': {'name': name, 'type': msgtype, 'serialization_format': 'cdr',
-                                'offered_qos_profiles': _dump_qos_profiles(qos),
-                                'type_description_hash': type_hash},
-             'message_count': count}
-            for name, msgtype, type_hash, qos, count in topics],
-        'compression_format': '',
-        'compression_mode': '',
-        'relative_file_paths': [file_name],
-        'files': [{'path': file_name, 'starting_time': {'nanoseconds_since_epoch': start},
-                   'duration': {'nanoseconds': duration}, 'message_count': total}],
-        'custom_data': None,
-        'ros_distro': ROS_DISTRO,
-    }
-
-
-def write_metadata(bag_dir, info):
-    """Write ``{'rosbag2_bagfile_information': info}`` to ``bag_dir/metadata.yaml`` atomically."""
-    path = os.path.join(bag_dir, 'metadata.yaml')
-    tmp = path + '.tmp'
-    with open(tmp, 'w', encoding='utf-8') as stream:
-        _dump_yaml({'rosbag2_bagfile_information': info}, stream)
-        stream.flush()
-        os.fsync(stream.fileno())
-    os.replace(tmp, path)
-
-
-def read_metadata(bag_dir):
-    """Return the ``rosbag2_bagfile_information`` dictionary of a bag directory."""
-    with open(os.path.join(bag_dir, 'metadata.yaml'), encoding='utf-8') as stream:
-        return yaml.safe_load(stream)['rosbag2_bagfile_information']
-
-
-def mcap_is_complete(mcap_path):
-    """Return whether an MCAP file ends with its closing magic (has a footer)."""
-    with open(mcap_path, 'rb') as stream:
-        stream.seek(0, os.SEEK_END)
-        if stream.tell() < 16:
-            return False
-        stream.seek(-8, os.SEEK_END)
-        return stream.read(8) == b'\x89MCAP0\r\n'
-
-
-def iter_mcap_records(mcap_path):
-    """Yield the schemas, channels and messages of an MCAP file, complete or cut short.
-
-    Records are streamed in file order; a file without summary and footer (the recorder
-    was killed) ends at its last complete chunk instead of raising.
-    """
-    with open(mcap_path, 'rb') as stream:
-        reader = StreamReader(stream)
-        try:
-            for record in reader.records:
-                if isinstance(record, (Schema, Channel, Message)):
-                    yield record
-        except Exception:  # noqa: BLE001 - any parse error at a cut-off tail ends the file
-            if mcap_is_complete(mcap_path):
-                raise
-
-
-def recover_bag(bag_dir):
-    """Make a bag left by a killed recorder complete, like ``ros2 bag reindex``.
-
-    Rewrites the MCAP file with every message of its complete chunks, followed by a
-    summary and footer, and rewrites metadata.yaml with the counts found. A complete bag
-    is left alone.
-
-    :returns: ``{topic: message count}`` of the recovered bag.
-    """
-    info = read_metadata(bag_dir)
-    file_name = info['relative_file_paths'][0]
-    mcap_path = os.path.join(bag_dir, file_name)
-    old_topics = {t['topic_metadata']['name']: t['topic_metadata']
-                  for t in info['topics_with_message_count']}
-    if mcap_is_complete(mcap_path):
-        return {t['topic_metadata']['name']: t['message_count']
-                for t in info['topics_with_message_count']}
-    tmp_path = mcap_path + '.recovering'
-    schemas, schema_names, channels, channel_map, counts = {}, {}, {}, {}, {}
-    start_ns = end_ns = None
-    with open(tmp_path, 'wb') as stream:
-        writer = Writer(stream, compression=CompressionType.ZSTD)
-        writer.start(profile='ros2', library='bipedplan recorder --recover (mcap python)')
-        for record in iter_mcap_records(mcap_path):
-            if isinstance(record, Schema):
-                schemas[record.id] = writer.register_schema(record.name, record.encoding,
-                                                            record.data)
-                schema_names[record.id] = record.name
-            elif isinstance(record, Channel):
-                channels[record.id] = record
-                channel_map[record.id] = writer.register_channel(
-                    record.topic, record.message_encoding, schemas.get(record.schema_id, 0),
-                    dict(record.metadata))
-                counts.setdefault(record.topic, 0)
-            else:
-                writer.add_message(channel_map[record.channel_id], record.log_time,
-                                   record.data, record.publish_time, record.sequence)
-                counts[channels[record.channel_id].topic] += 1
-                start_ns = record.log_time if start_ns is None else min(start_ns,
-                                                                        record.log_time)
-                end_ns = record.log_time if end_ns is None else max(end_ns, record.log_time)
-        topics = []
-        for channel in channels.values():
-            old = old_topics.get(channel.topic, {})
-            qos_text = channel.metadata.get('offered_qos_profiles', '')
-            qos = yaml.safe_load(qos_text) if qos_text else []
-            schema_name = schema_names.get(channel.schema_id) or old.get('type', '')
-            topics.append((channel.topic, schema_name,
-                           channel.metadata.get('topic_type_hash',
-                                                old.get('type_description_hash', '')),
-                           qos or [], counts[channel.topic]))
-        recovered = make_metadata(file_name, topics, start_ns, end_ns)
-        writer.add_metadata('rosbag2', {'serialized_metadata': _dump_yaml(recovered)})
-        writer.finish()
-        stream.flush()
-        os.fsync(stream.fileno())
-    os.replace(tmp_path, mcap_path)
-    write_metadata(bag_dir, recovered)
-    return counts
-
-
-def _message_class(msgtype):
+def _message_class(msgtype: str) -> type:
     """Import the rclpy message class of ``pkg/msg/Name``."""
     package, kind, name = msgtype.split('/')
     return getattr(importlib.import_module(f'{package}.{kind}'), name)
 
 
-def _adapted_qos(publisher_infos):
+def _adapted_qos(publisher_infos: Iterable[Any]) -> QoSProfile:
     """Return the subscription QoS that matches every offer (rosbag2's adaptation)."""
     from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile,
                            ReliabilityPolicy)
@@ -400,7 +91,7 @@ def _adapted_qos(publisher_infos):
                     else DurabilityPolicy.VOLATILE))
 
 
-def _weaker(new, old):
+def _weaker(new: QoSProfile, old: QoSProfile) -> bool:
     """Return whether QoS ``new`` accepts publishers that ``old`` cannot match."""
     return (int(new.reliability) > int(old.reliability)
             or int(new.durability) > int(old.durability))
@@ -409,29 +100,36 @@ def _weaker(new, old):
 class _Recording:
     """The recorder node's state: wanted topics, subscriptions and the bag."""
 
-    def __init__(self, node, bag, topics, log):
+    def __init__(self, node: Node, bag: BagWriter, topics: Iterable[str],
+                 log: Callable[[str], None]) -> None:
         """Keep the node, the ``BagWriter`` and the resolved topic names."""
         self.node = node
         self.bag = bag
         self.log = log
-        self.wanted = []
+        self.wanted: list[str] = []
         for name in topics:
             resolved = node.resolve_topic_name(name)
             if resolved not in self.wanted:
                 self.wanted.append(resolved)
-        self.subscriptions = {}     # topic -> (subscription, qos)
-        self.warned = set()
+        self.subscriptions: dict[str, tuple[Any, QoSProfile]] = {}  # topic -> (sub, qos)
+        self.warned: set[tuple[str, str]] = set()
 
-    def _callback(self, topic):
+    def _callback(self, topic: str) -> Callable[[bytes], None]:
         """Return the raw-CDR callback that writes messages of ``topic``."""
         clock = self.node.get_clock()
 
-        def callback(data):
+        def callback(data: bytes) -> None:
             """Write the CDR bytes stamped with the receive time."""
             self.bag.write(topic, clock.now().nanoseconds, data)
         return callback
 
-    def poll_graph(self):
+    def _warn_once(self, kind: str, topic: str, text: str) -> None:
+        """Log ``text`` the first time a warning of ``kind`` comes up for ``topic``."""
+        if (kind, topic) not in self.warned:
+            self.warned.add((kind, topic))
+            self.log(text)
+
+    def poll_graph(self) -> None:
         """Subscribe to wanted topics that gained publishers; adapt QoS to new offers."""
         types = dict(self.node.get_topic_names_and_types())
         for topic in self.wanted:
@@ -441,37 +139,38 @@ class _Recording:
             if not infos:
                 continue
             msgtype = types[topic][0]
-            if len(types[topic]) > 1 and ('types', topic) not in self.warned:
-                self.warned.add(('types', topic))
-                self.log(f'{topic} has several types {types[topic]}; recording {msgtype}')
+            if len(types[topic]) > 1:
+                self._warn_once('types', topic,
+                                f'{topic} has several types {types[topic]}; recording {msgtype}')
             if topic not in self.subscriptions:
                 self._subscribe(topic, msgtype, infos)
-                continue
-            subscription, qos = self.subscriptions[topic]
-            wanted_qos = _adapted_qos([i for i in infos if i.topic_type == self.bag.topics[
-                topic]['type']] or infos)
-            seen = self.bag.topics[topic]['qos']
-            new = [q for q in (qos_to_dict(i.qos_profile) for i in infos) if q not in seen]
-            if new:  # every offer seen during the recording, as publishers come and go
-                self.bag.update_offered_qos(topic, seen + new)
-            if _weaker(wanted_qos, qos):
-                self.log(f'{topic}: a new publisher needs weaker QoS; resubscribing')
-                self.node.destroy_subscription(subscription)
-                self._create(topic, self.bag.topics[topic]['type'], wanted_qos)
+            else:
+                self._follow_offers(topic, infos)
 
-    def _subscribe(self, topic, msgtype, infos):
+    def _follow_offers(self, topic: str, infos: Sequence[Any]) -> None:
+        """List new offers of a recorded topic; resubscribe if one needs weaker QoS."""
+        subscription, qos = self.subscriptions[topic]
+        msgtype = self.bag.topics[topic]['type']
+        wanted_qos = _adapted_qos([i for i in infos if i.topic_type == msgtype] or infos)
+        seen = self.bag.topics[topic]['qos']
+        new = [q for q in (qos_to_dict(i.qos_profile) for i in infos) if q not in seen]
+        if new:  # every offer seen during the recording, as publishers come and go
+            self.bag.update_offered_qos(topic, seen + new)
+        if _weaker(wanted_qos, qos):
+            self.log(f'{topic}: a new publisher needs weaker QoS; resubscribing')
+            self.node.destroy_subscription(subscription)
+            self._create(topic, msgtype, wanted_qos)
+
+    def _subscribe(self, topic: str, msgtype: str, infos: Sequence[Any]) -> None:
         """Add ``topic`` to the bag and subscribe to it with QoS matched to ``infos``."""
         if not self.bag.has_type(msgtype):
-            if ('type', topic) not in self.warned:
-                self.warned.add(('type', topic))
-                self.log(f'{topic}: type {msgtype} is not in the Jazzy typestore; skipped')
+            self._warn_once('type', topic,
+                            f'{topic}: type {msgtype} is not in the Jazzy typestore; skipped')
             return
         try:
             _message_class(msgtype)
         except (ImportError, AttributeError, ValueError):
-            if ('import', topic) not in self.warned:
-                self.warned.add(('import', topic))
-                self.log(f'{topic}: cannot import {msgtype}; skipped')
+            self._warn_once('import', topic, f'{topic}: cannot import {msgtype}; skipped')
             return
         same_type = [i for i in infos if i.topic_type == msgtype] or infos
         self.bag.add_topic(topic, msgtype, [qos_to_dict(i.qos_profile) for i in infos],
@@ -481,20 +180,20 @@ class _Recording:
         self.log(f'subscribed to {topic} [{msgtype}] '
                  f'{qos.reliability.name.lower()} {qos.durability.name.lower()}')
 
-    def _create(self, topic, msgtype, qos):
+    def _create(self, topic: str, msgtype: str, qos: QoSProfile) -> None:
         """Create the raw subscription and remember it with its QoS."""
         subscription = self.node.create_subscription(
             _message_class(msgtype), topic, self._callback(topic), qos, raw=True)
         self.subscriptions[topic] = (subscription, qos)
 
 
-def _progress_line(counts, elapsed):
+def _progress_line(counts: dict[str, int], elapsed: float) -> str:
     """Format ``{topic: count}`` as one progress line."""
     parts = ' '.join(f'{topic}={count}' for topic, count in counts.items())
     return f'[recorder] {elapsed:6.1f} s  {sum(counts.values())} msgs  {parts or "(waiting)"}'
 
 
-def _parse_args(argv):
+def _parse_args(argv: Sequence[str]) -> argparse.Namespace:
     """Parse the recorder's command line (ROS arguments already removed)."""
     parser = argparse.ArgumentParser(
         prog='recorder', description='Record topics into a rosbag2 directory (MCAP).')
@@ -514,78 +213,100 @@ def _parse_args(argv):
     return parser.parse_args(argv)
 
 
-def main(argv=None):
-    """Run ``recorder -o DIR [TOPIC ...] [--ros-args ...]``; return the exit status."""
+class _StopSignal:
+    """The SIGINT or SIGTERM that asked the recorder to stop, once one has."""
+
+    def __init__(self) -> None:
+        """Catch SIGINT and SIGTERM from now on."""
+        self.signum: int | None = None
+        signal.signal(signal.SIGINT, self._on_signal)
+        signal.signal(signal.SIGTERM, self._on_signal)
+
+    def _on_signal(self, signum: int, _frame: Any) -> None:
+        """Remember the signal; the main loop stops and closes the bag."""
+        self.signum = signum
+
+
+def _spin(executor: Executor, recording: _Recording, args: argparse.Namespace,
+          stop: _StopSignal, started: float) -> None:
+    """Poll the graph, flush the bag and print progress until a signal or ``--duration``."""
+    bag = recording.bag
+    next_graph = next_flush = started
+    next_progress = started + args.progress_interval
+    while stop.signum is None:
+        now = time.monotonic()
+        if args.duration is not None and now - started >= args.duration:
+            break
+        if now >= next_graph:
+            recording.poll_graph()
+            next_graph = now + GRAPH_POLL_INTERVAL
+        if now >= next_flush:
+            bag.flush()
+            next_flush = now + args.flush_interval
+        if now >= next_progress:
+            print(_progress_line(bag.message_counts(), now - started), file=sys.stderr,
+                  flush=True)
+            next_progress = now + args.progress_interval
+        executor.spin_once(timeout_sec=min(SPIN_TIMEOUT, max(0.0, next_flush - now)))
+
+
+def _record(bag: BagWriter, args: argparse.Namespace, argv: Sequence[str],
+            stop: _StopSignal) -> float:
+    """Record into ``bag`` with a node of its own, then close it; return the start [s]."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
-    from rclpy.utilities import remove_ros_args
 
-    if argv is None:
-        argv = sys.argv[1:]
-    args = _parse_args(remove_ros_args(['recorder'] + list(argv))[1:])
-
-    def log(text):
-        """Print ``text`` on stderr, prefixed."""
-        print(f'[recorder] {text}', file=sys.stderr, flush=True)
-
-    if args.recover:
-        counts = recover_bag(args.recover)
-        log(f'recovered {args.recover}: {sum(counts.values())} messages {counts}')
-        return 0
-    output = args.output or datetime.datetime.now().strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
-    try:
-        bag = BagWriter(output)
-    except FileExistsError:
-        log(f'{output} exists already, not overwriting')
-        return 1
-
-    stop = {'signal': None}
-
-    def on_signal(signum, _frame):
-        """Remember the signal; the main loop stops and closes the bag."""
-        stop['signal'] = signum
-
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
+    # The recorder's own handlers stop it, so that the bag is closed before rclpy shuts down.
     rclpy.init(args=['recorder'] + list(argv),
                signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node('bipedplan_recorder')
     executor = SingleThreadedExecutor()
     executor.add_node(node)
-    recording = _Recording(node, bag, args.topics or DEFAULT_TOPICS, log)
-    log(f'recording {" ".join(recording.wanted)} into {bag.bag_dir}')
+    recording = _Recording(node, bag, args.topics or DEFAULT_TOPICS, _log)
+    _log(f'recording {" ".join(recording.wanted)} into {bag.bag_dir}')
     started = time.monotonic()
-    next_graph = next_flush = started
-    next_progress = started + args.progress_interval
     try:
-        while stop['signal'] is None:
-            now = time.monotonic()
-            if args.duration is not None and now - started >= args.duration:
-                break
-            if now >= next_graph:
-                recording.poll_graph()
-                next_graph = now + 0.25
-            if now >= next_flush:
-                bag.flush()
-                next_flush = now + args.flush_interval
-            if now >= next_progress:
-                print(_progress_line(bag.message_counts(), now - started), file=sys.stderr,
-                      flush=True)
-                next_progress = now + args.progress_interval
-            executor.spin_once(timeout_sec=min(0.05, max(0.0, next_flush - now)))
+        _spin(executor, recording, args, stop, started)
     finally:
         bag.close()
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
+    return started
+
+
+def _report(bag: BagWriter, signum: int | None, started: float) -> None:
+    """Log why the recorder stopped and what the bag holds, topic by topic."""
     counts = bag.message_counts()
     size = os.path.getsize(bag.mcap_path)
-    reason = signal.Signals(stop['signal']).name if stop['signal'] else 'done'
-    log(f'stopped ({reason}) after {time.monotonic() - started:.1f} s: '
-        f'{sum(counts.values())} messages, {size / 1024:.1f} kB in {bag.mcap_path}')
+    reason = signal.Signals(signum).name if signum else 'done'
+    _log(f'stopped ({reason}) after {time.monotonic() - started:.1f} s: '
+         f'{sum(counts.values())} messages, {size / 1024:.1f} kB in {bag.mcap_path}')
     for topic, count in counts.items():
-        log(f'  {topic:32s} {count:8d}  [{bag.topics[topic]["type"]}]')
+        _log(f'  {topic:32s} {count:8d}  [{bag.topics[topic]["type"]}]')
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``recorder -o DIR [TOPIC ...] [--ros-args ...]``; return the exit status."""
+    from rclpy.utilities import remove_ros_args
+
+    if argv is None:
+        argv = sys.argv[1:]
+    args = _parse_args(remove_ros_args(['recorder'] + list(argv))[1:])
+    if args.recover:
+        counts = recover_bag(args.recover)
+        _log(f'recovered {args.recover}: {sum(counts.values())} messages {counts}')
+        return 0
+    output = args.output or datetime.datetime.now().strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
+    try:
+        bag = BagWriter(output)
+    except FileExistsError:
+        _log(f'{output} exists already, not overwriting')
+        return 1
+    stop = _StopSignal()
+    started = _record(bag, args, argv, stop)
+    _report(bag, stop.signum, started)
     return 0
 
 
