@@ -10,13 +10,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..exceptions import InvalidInput
+# The foot and the goal limit are defined in constants; importable here too.
+from .constants import FOOT_LENGTH as FOOT_LENGTH
+from .constants import FOOT_WIDTH as FOOT_WIDTH
+from .constants import MAX_GOAL_DISTANCE as MAX_GOAL_DISTANCE
 from .lip import require_finite
 
 LEFT, RIGHT = 'left', 'right'
 MAX_TURN_PER_STEP = 0.3   # [rad] nominal heading change of one step
-MAX_GOAL_DISTANCE = 100.0  # [m] farther goals are refused as unreachable
-FOOT_LENGTH = 0.2         # [m] footprint used for the standing support region and markers
-FOOT_WIDTH = 0.1          # [m]
 
 
 def side_sign(side: str) -> float:

@@ -23,10 +23,9 @@ import math
 
 import numpy as np
 
-from .basis import ArrayLike, PiecewisePolynomial
 from ..exceptions import InvalidInput
-
-GRAVITY = 9.81  # [m/s^2]
+from .basis import ArrayLike, PiecewisePolynomial
+from .constants import GRAVITY as GRAVITY  # (defined in constants; importable here too)
 
 
 def omega_from_height(com_height: float, gravity: float = GRAVITY) -> float:

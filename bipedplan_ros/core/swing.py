@@ -33,11 +33,12 @@ from typing import Sequence
 
 import numpy as np
 
+from ..exceptions import InvalidInput
 from .basis import (ArrayLike, PiecewisePolynomial, bump_height, linear_height,
                     quintic_basis)
+from .constants import GRAVITY
 from .design import ZmpFamily
-from ..exceptions import InvalidInput
-from .lip import GRAVITY, LipTrajectory
+from .lip import LipTrajectory
 
 #: The terms of (23) a design can keep: the static swing-mass term
 #: :math:`\frac{m}{M}(x^{tot} - x_{swg})`, the horizontal acceleration term
