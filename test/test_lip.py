@@ -9,8 +9,10 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from scipy.integrate import quad, solve_ivp
 
-from bipedplan_ros.core.basis import (bump_height, cubic_basis, linear_height, quintic_basis,
-                                 step_basis)
+from bipedplan_ros.core.basis import (bump_coefficients, bump_height, cubic_basis,
+                                      cubic_coefficients, linear_height, quintic_basis,
+                                      quintic_coefficients, step_basis)
+from bipedplan_ros.exceptions import InvalidInput
 from bipedplan_ros.core.lip import LipTrajectory
 
 KINDS = ('step', 'cubic', 'quintic')
@@ -160,3 +162,34 @@ def test_bounded_state_converges_and_unmatched_diverges():
     assert abs(numeric[-1, 0] - 0.55) < 1e-4
     off = LipTrajectory(omega, zmp, 0.0, x0, v0 + 0.01)
     assert abs(float(off.com(4.0)) - 0.55) > 0.5 * 0.01 / omega * math.exp(omega * 4.0) * 0.9
+
+
+@settings(max_examples=40, deadline=None)
+@given(d=st.floats(0.01, 3.0), apex=st.floats(-0.2, 0.2))
+def test_transition_polynomials_meet_their_end_conditions(d, apex):
+    """Cubic (Fig. 1), quintic (24) and bump rise as the paper says, and are the bases' pieces."""
+    poly = np.polynomial.polynomial
+    cubic, quintic, bump = (cubic_coefficients(d), quintic_coefficients(d),
+                            bump_coefficients(d, apex))
+    # value and derivatives at s = 0 and s = d: 0 -> 1, flat ends (quintic: no acceleration).
+    for coeffs, order in ((cubic, 1), (quintic, 2)):
+        for k in range(order + 1):
+            c = poly.polyder(coeffs, k)
+            assert poly.polyval(0.0, c) == pytest.approx(0.0, abs=1e-9 / d**k)
+            assert poly.polyval(d, c) == pytest.approx(1.0 if k == 0 else 0.0, abs=1e-9 / d**k)
+    assert poly.polyval(0.5 * d, bump) == pytest.approx(apex, abs=1e-12)
+    for s in (0.0, d):
+        assert poly.polyval(s, bump) == pytest.approx(0.0, abs=1e-12)
+        assert poly.polyval(s, poly.polyder(bump)) == pytest.approx(0.0, abs=1e-9 / d)
+    np.testing.assert_array_equal(cubic_basis(0.0, d).coeffs[0], cubic)
+    np.testing.assert_array_equal(quintic_basis(0.0, d).coeffs[0], quintic)
+    np.testing.assert_array_equal(bump_height(0.0, d, apex).coeffs[0], bump)
+
+
+@pytest.mark.parametrize('make', [cubic_coefficients, quintic_coefficients,
+                                  lambda d: bump_coefficients(d, 0.05)])
+@pytest.mark.parametrize('duration', [0.0, -0.1, math.inf, math.nan])
+def test_transition_polynomials_refuse_empty_or_bad_durations(make, duration):
+    """A transition over no time (or a non-finite one) has no polynomial: InvalidInput."""
+    with pytest.raises(InvalidInput, match='must be'):
+        make(duration)

@@ -289,6 +289,81 @@ class PiecewisePolynomial:
                 f'coeffs={self.coeffs.tolist()}, before={self.before})')
 
 
+# ---------------------------------------------------------- the transition polynomials
+# The one definition of each transition shape: the bases below are built from them, and so
+# should anything else that needs these polynomials (the planner's horizon, the kernels).
+def _duration(name: str, value: float) -> float:
+    """``value`` as a float, or InvalidInput if it is not positive and finite."""
+    d = _finite(name, value)
+    if d <= 0.0:
+        raise InvalidInput(f'{name} must be > 0, got {value!r}')
+    return d
+
+
+def cubic_coefficients(window: float) -> np.ndarray:
+    """Ascending coefficients of the cubic ZMP transition of Fig. 1 in local time.
+
+    .. math:: u(s) = \\frac{3 s^2}{d^2} - \\frac{2 s^3}{d^3}, \\qquad 0 \\le s \\le d
+
+    rises from 0 to 1 over the double-support window with zero slope at both ends.
+
+    Args:
+        window: Window length :math:`d` [s], > 0.
+
+    Returns:
+        ``[0, 0, 3/d^2, -2/d^3]``, shape (4,).
+
+    Raises:
+        InvalidInput: a non-positive or non-finite length.
+    """
+    d = _duration('window', window)
+    return np.array([0.0, 0.0, 3.0 / d**2, -2.0 / d**3])
+
+
+def quintic_coefficients(duration: float) -> np.ndarray:
+    """Ascending coefficients of the rest-to-rest swing quintic of Fig. 5 and eq. (24).
+
+    .. math:: q(s) = 10 \\frac{s^3}{d^3} - 15 \\frac{s^4}{d^4} + 6 \\frac{s^5}{d^5},
+              \\qquad 0 \\le s \\le d
+
+    goes from 0 to 1 with zero velocity and acceleration at both ends.
+
+    Args:
+        duration: Swing duration :math:`d` [s], > 0.
+
+    Returns:
+        ``[0, 0, 0, 10/d^3, -15/d^4, 6/d^5]``, shape (6,).
+
+    Raises:
+        InvalidInput: a non-positive or non-finite duration.
+    """
+    d = _duration('duration', duration)
+    return np.array([0.0, 0.0, 0.0, 10.0 / d**3, -15.0 / d**4, 6.0 / d**5])
+
+
+def bump_coefficients(duration: float, apex: float) -> np.ndarray:
+    """Ascending coefficients of the smooth swing height in local time.
+
+    .. math:: z(s) = 16 h \\frac{s^2}{d^2}\\left(1 - \\frac{s}{d}\\right)^2,
+              \\qquad 0 \\le s \\le d
+
+    is 0 with zero velocity at both ends and :math:`h` midway.
+
+    Args:
+        duration: Swing duration :math:`d` [s], > 0.
+        apex: Height :math:`h` at mid-swing [m].
+
+    Returns:
+        ``16 h [0, 0, 1/d^2, -2/d^3, 1/d^4]``, shape (5,).
+
+    Raises:
+        InvalidInput: a non-positive duration, or a non-finite duration or apex.
+    """
+    d = _duration('duration', duration)
+    h = 16.0 * _finite('apex', apex)
+    return np.array([0.0, 0.0, h / d**2, -2.0 * h / d**3, h / d**4])
+
+
 # ---------------------------------------------------------------------------- the bases
 def step_basis(t_step: float) -> PiecewisePolynomial:
     """Heaviside unit step :math:`u_{step}(t - t_{step})` (point feet)."""
@@ -300,7 +375,8 @@ def cubic_basis(ds_start: float, ds_end: float, step_start: float | None = None,
     """Constant/cubic/constant unit basis of Fig. 1.
 
     0 before ``ds_start``, :math:`3s^2 - 2s^3` with :math:`s = (t - t_a)/(t_b - t_a)` over the
-    double-support window ``[ds_start, ds_end]``, 1 after. A zero-length window is the step.
+    double-support window ``[ds_start, ds_end]`` (:func:`cubic_coefficients`), 1 after. A
+    zero-length window is the step.
 
     Args:
         ds_start: Start of the double-support window [s].
@@ -325,8 +401,8 @@ def cubic_basis(ds_start: float, ds_end: float, step_start: float | None = None,
     d = b - a
     if d == 0.0:
         return step_basis(a)
-    return PiecewisePolynomial([a, b], [[0.0, 0.0, 3.0 / d**2, -2.0 / d**3],
-                                        [1.0, 0.0, 0.0, 0.0]], before=0.0)
+    return PiecewisePolynomial([a, b], [cubic_coefficients(d), [1.0, 0.0, 0.0, 0.0]],
+                               before=0.0)
 
 
 def zmp_basis(kind: str, t_touchdown: float, double_support: float = 0.0) -> PiecewisePolynomial:
@@ -354,8 +430,7 @@ def quintic_basis(t_lift: float, t_land: float) -> PiecewisePolynomial:
     b = _finite('t_land', t_land)
     if b <= a:
         raise InvalidInput(f'swing must land (t_land={b}) after lift-off (t_lift={a})')
-    d = b - a
-    return PiecewisePolynomial([a, b], [[0.0, 0.0, 0.0, 10.0 / d**3, -15.0 / d**4, 6.0 / d**5],
+    return PiecewisePolynomial([a, b], [quintic_coefficients(b - a),
                                         [1.0, 0.0, 0.0, 0.0, 0.0, 0.0]], before=0.0)
 
 
@@ -374,7 +449,5 @@ def bump_height(t_lift: float, t_land: float, apex: float) -> PiecewisePolynomia
     a, b = _finite('t_lift', t_lift), _finite('t_land', t_land)
     if b <= a:
         raise InvalidInput(f'swing must land (t_land={b}) after lift-off (t_lift={a})')
-    d = b - a
-    h = 16.0 * _finite('apex', apex)
-    return PiecewisePolynomial([a, b], [[0.0, 0.0, h / d**2, -2.0 * h / d**3, h / d**4],
+    return PiecewisePolynomial([a, b], [bump_coefficients(b - a, apex),
                                         [0.0, 0.0, 0.0, 0.0, 0.0]], before=0.0)
