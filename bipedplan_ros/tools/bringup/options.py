@@ -1,0 +1,129 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""What ``bringup`` is asked to do: its command line, the default scenario, its files.
+
+The default scenario walks 2 m forward and is pushed sideways and forward on the way; the
+planner's parameters come from the package's ``config/planner.yaml`` unless
+``--params-file`` names another file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import shutil
+from collections.abc import Callable, Sequence
+from pathlib import Path as FilePath
+
+#: Default scenario: walk 2 m forward, pushed sideways and forward mid-walk.
+DEFAULT_GOAL = (2.0, 0.0)
+DEFAULT_PUSHES = ('0.2,0.1@3.0',)
+DEFAULT_DURATION = 16.0
+
+
+def package_config(name: str = 'planner.yaml') -> FilePath:
+    """Path of a file of the package's ``config/``.
+
+    From the ament index share directory when the package is installed by colcon, else
+    from the source checkout this module lives in (a pip editable install).
+    """
+    try:
+        from ament_index_python.packages import (PackageNotFoundError,
+                                                 get_package_share_directory)
+        try:
+            candidate = FilePath(get_package_share_directory('bipedplan')) / 'config' / name
+            if candidate.is_file():
+                return candidate
+        except (PackageNotFoundError, OSError, ValueError, LookupError):
+            pass
+    except ImportError:
+        pass
+    # The checkout holds bipedplan_ros/tools/bringup/, so it is three folders up.
+    candidate = FilePath(__file__).resolve().parents[3] / 'config' / name
+    if candidate.is_file():
+        return candidate
+    raise FileNotFoundError(f'config/{name} of bipedplan not found (not in the ament index '
+                            f'and not at {candidate})')
+
+
+def _pair(text: str) -> tuple[float, float]:
+    """``'X,Y'`` -> (x, y), two finite numbers."""
+    parts = text.split(',')
+    if len(parts) != 2:
+        raise argparse.ArgumentTypeError(f'expected X,Y, got {text!r}')
+    try:
+        x, y = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'expected two numbers X,Y, got {text!r}') from None
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise argparse.ArgumentTypeError(f'non-finite value in {text!r}')
+    return x, y
+
+
+def parse_push(text: str) -> tuple[float, float, float]:
+    """``'VX,VY@T'`` -> (vx [m/s], vy [m/s], t [s] after the start)."""
+    velocity, at, when = text.partition('@')
+    if not at:
+        raise argparse.ArgumentTypeError(f'expected VX,VY@T, got {text!r}')
+    vx, vy = _pair(velocity)
+    try:
+        t = float(when)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'expected a time after @ in {text!r}') from None
+    if not (math.isfinite(t) and t >= 0.0):
+        raise argparse.ArgumentTypeError(f'push time must be >= 0 in {text!r}')
+    return vx, vy, t
+
+
+def _parser() -> argparse.ArgumentParser:
+    """The argument parser of ``bringup``."""
+    parser = argparse.ArgumentParser(
+        prog='bringup', description='Run planner_node, sim_node (and the recorder) through '
+        'a walk-and-push scenario and print a summary.')
+    parser.add_argument('--duration', type=float, default=DEFAULT_DURATION, metavar='S',
+                        help=f'scenario length in seconds (default {DEFAULT_DURATION:g})')
+    parser.add_argument('--push', type=parse_push, action='append', metavar='VX,VY@T',
+                        help='add VX,VY [m/s] to the CoM T seconds after the start; repeatable; '
+                        'write --push=-0.2,0.1@5 when VX is negative '
+                        f'(default {" ".join(DEFAULT_PUSHES)})')
+    parser.add_argument('--no-push', action='store_true', help='no push at all')
+    parser.add_argument('--goal', type=_pair, default=DEFAULT_GOAL, metavar='X,Y',
+                        help='goal in the world frame [m] (default %g,%g; --goal=-1,0 for a '
+                        'negative X)' % DEFAULT_GOAL)
+    parser.add_argument('--bag', metavar='DIR', help='record the run into this bag directory '
+                        '(an existing bag there is replaced)')
+    parser.add_argument('--plot', metavar='FILE', help='plot the bag into this PNG')
+    parser.add_argument('--params-file', metavar='YAML', help='planner parameters '
+                        '(default: the package config/planner.yaml)')
+    parser.add_argument('--log-dir', metavar='DIR', help="where the processes' output goes "
+                        '(default: a new temporary directory)')
+    parser.add_argument('--summary-json', metavar='FILE', help='also write the summary as JSON')
+    parser.add_argument('--quiet', action='store_true', help='no progress lines')
+    return parser
+
+
+def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
+    """The command line of ``bringup``; ``push`` is the list of (vx, vy, t) to send."""
+    parser = _parser()
+    args = parser.parse_args(argv)
+    if args.duration <= 0 or not math.isfinite(args.duration):
+        parser.error('--duration must be positive')
+    if args.no_push:
+        args.push = []
+    elif args.push is None:
+        args.push = [parse_push(p) for p in DEFAULT_PUSHES]
+    return args
+
+
+def prepare_bag_dir(bag: FilePath, log: Callable[[str], None]) -> None:
+    """Make room for the recorder: replace an earlier bag, never anything else."""
+    if not bag.exists():
+        bag.parent.mkdir(parents=True, exist_ok=True)
+        return
+    if (bag / 'metadata.yaml').exists() or any(bag.glob('*.mcap')):
+        log(f'replacing the earlier bag {bag}')
+        shutil.rmtree(bag)
+    elif bag.is_dir() and not any(bag.iterdir()):
+        bag.rmdir()
+    else:
+        raise SystemExit(f'bringup: {bag} exists and is not a bag; not touching it')

@@ -1,0 +1,114 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""The processes ``bringup`` runs: planner, simulated robot and recorder, and their end.
+
+Each runs in its own session with its output in a log file, so that Ctrl-C reaches
+bringup alone and bringup decides how the others stop: SIGINT first, then SIGTERM, then
+SIGKILL, each after a timeout.
+"""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path as FilePath
+from typing import Any
+
+#: How long processes get to stop after SIGINT, after SIGTERM and after SIGKILL [s].
+SIGINT_TIMEOUT = 5.0
+SIGTERM_TIMEOUT = 2.0
+SIGKILL_TIMEOUT = 5.0
+
+
+@dataclass
+class Child:
+    """A started process and where its output goes."""
+
+    name: str
+    process: subprocess.Popen
+    log_path: FilePath
+
+    def tail(self, lines: int = 15) -> str:
+        """The last lines of its output."""
+        try:
+            text = self.log_path.read_text(errors='replace').rstrip().splitlines()
+        except OSError:
+            return ''
+        return '\n'.join(f'    {line}' for line in text[-lines:])
+
+
+def _module_command(module: str, *args: str) -> list[str]:
+    """Run ``bipedplan_ros.<module>.main`` with this interpreter (pip or colcon install)."""
+    code = f'import sys; from bipedplan_ros.{module} import main; sys.exit(main(sys.argv[1:]))'
+    return [sys.executable, '-c', code, *args]
+
+
+def child_commands(params_file: FilePath, ros_params: Mapping[str, Any], frame: str,
+                   sim_rate: float, bag: str | None) -> list[tuple[str, list[str]]]:
+    """The ``(name, command)`` of each process to start.
+
+    :param ros_params: the planner's parameters from ``params_file``; the robot takes the
+        same CoM height and gravity.
+    :param frame: the world frame of planner and robot.
+    :param sim_rate: rate of the robot's ``com_state`` [Hz].
+    :param bag: bag directory for the recorder; None for no recorder.
+    """
+    sim_args = ['--ros-args', '-p', f'rate:={sim_rate}']
+    for name in ('com_height', 'gravity'):
+        if name in ros_params:
+            sim_args += ['-p', f'{name}:={float(ros_params[name])!r}']
+    sim_args += ['-p', f'world_frame:={frame}']
+    commands = [
+        ('planner_node', _module_command('ros.planner_node', '--ros-args', '--params-file',
+                                         str(params_file))),
+        ('sim_node', _module_command('ros.sim_node', *sim_args)),
+    ]
+    if bag:
+        commands.append(('recorder', _module_command('ros.recorder', '-o', bag)))
+    return commands
+
+
+def start_child(name: str, command: list[str], log_dir: FilePath) -> Child:
+    """Start ``command`` in its own session (Ctrl-C reaches bringup only), output to a log."""
+    log_path = log_dir / f'{name}.log'
+    with open(log_path, 'wb') as log:
+        process = subprocess.Popen(command, stdin=subprocess.DEVNULL, stdout=log,
+                                   stderr=subprocess.STDOUT, start_new_session=True)
+    return Child(name, process, log_path)
+
+
+def ended_by_itself(child: Child) -> str | None:
+    """How ``child`` ended (``'exited with status 1'``, ``'killed by SIGSEGV'``), if it has."""
+    code = child.process.poll()
+    if code is None:
+        return None
+    return f'killed by {signal.Signals(-code).name}' if code < 0 else f'exited with status {code}'
+
+
+def stop_children(children: list[Child]) -> dict[str, str]:
+    """SIGINT, then SIGTERM, then SIGKILL after timeouts; return how each one ended."""
+    ended: dict[str, str] = {}
+    for stage, timeout in ((signal.SIGINT, SIGINT_TIMEOUT), (signal.SIGTERM, SIGTERM_TIMEOUT),
+                           (signal.SIGKILL, SIGKILL_TIMEOUT)):
+        running = [c for c in children if c.process.poll() is None]
+        if not running:
+            break
+        for child in running:
+            try:
+                child.process.send_signal(stage)
+            except ProcessLookupError:
+                pass
+        deadline = time.monotonic() + timeout
+        for child in running:
+            try:
+                child.process.wait(max(0.0, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                continue
+            ended[child.name] = f'{stage.name} -> exit {child.process.returncode}'
+    for child in children:
+        ended.setdefault(child.name, f'exit {child.process.returncode}')
+    return ended

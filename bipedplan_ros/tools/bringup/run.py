@@ -1,0 +1,240 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""One ``bringup`` run: start the processes, wait until they are up, play the scenario.
+
+The scenario is a timeline: the goal ``GOAL_DELAY`` after everything is up, each push at
+its time, and ``RECOVERY_WINDOW`` after each push the judgement whether it was
+recovered. A process that ends by itself stops the run (exit status 1); SIGINT (Ctrl-C)
+or SIGTERM stop it with the summary of the run so far (status 130 after SIGINT).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import sys
+import tempfile
+import time
+from pathlib import Path as FilePath
+from typing import Any
+
+from ...online.params import params_file_values
+from .node import make_scenario_node, Observations
+from .options import package_config, parse_args, prepare_bag_dir
+from .processes import Child, child_commands, ended_by_itself, start_child, stop_children
+from .summary import format_summary, judge_push, level_name, make_summary, RunOutcome
+
+#: The goal is sent this long after everything is up [s].
+GOAL_DELAY = 0.5
+#: A push is judged (``summary.judge_push``) this long after it was sent [s].
+RECOVERY_WINDOW = 2.5
+#: Rate of the simulated robot (its com_state) [Hz].
+SIM_RATE = 500.0
+#: How long processes get to come up [s].
+STARTUP_TIMEOUT = 30.0
+#: The longest one spin of the scenario loop waits, so that events go out on time [s].
+SCENARIO_SPIN = 0.02
+
+
+class Bringup:
+    """One run of the scenario."""
+
+    def __init__(self, args: argparse.Namespace) -> None:
+        self.args = args
+        self.children: list[Child] = []
+        self.stop_signal: int | None = None
+        self.crashed: list[str] = []
+        self.observed = Observations()
+        self.push_checks: list[dict[str, Any]] = []
+        self.sim_rate = SIM_RATE
+
+    def log(self, text: str) -> None:
+        """Print ``text`` on stdout, prefixed."""
+        print(f'[bringup] {text}', flush=True)
+
+    # ---------------------------------------------------------------- processes
+
+    def start(self, params_file: FilePath, log_dir: FilePath) -> None:
+        """Start planner, robot and recorder."""
+        ros_params = params_file_values(params_file)
+        self.frame = str(ros_params.get('world_frame', 'world'))
+        for name, command in child_commands(params_file, ros_params, self.frame,
+                                            self.sim_rate, self.args.bag):
+            self.children.append(start_child(name, command, log_dir))
+        self.log('started ' + ', '.join(f'{c.name} (pid {c.process.pid})'
+                                        for c in self.children) + f'; output in {log_dir}')
+
+    def check_children(self) -> bool:
+        """False (and a report) if a process has ended on its own."""
+        for child in self.children:
+            how = ended_by_itself(child)
+            if how is not None and child.name not in self.crashed:
+                self.crashed.append(child.name)
+                self.log(f'ERROR: {child.name} {how}; its last output:\n{child.tail()}')
+        return not self.crashed
+
+    # ---------------------------------------------------------------- the run
+
+    def run(self) -> int:
+        """Run everything; return the exit status."""
+        import rclpy
+        from rclpy.experimental import EventsExecutor
+        from rclpy.signals import SignalHandlerOptions
+
+        params_file, self.log_dir = self._prepare_files()
+        self._catch_signals()
+        rclpy.init(args=['bringup'], signal_handler_options=SignalHandlerOptions.NO)
+        node = make_scenario_node(self.observed)
+        executor = EventsExecutor(context=node.context)
+        executor.add_node(node)
+        self.node = node
+        self.executor = executor
+        self.log(f'parameters {params_file}')
+        try:
+            self.start(params_file, self.log_dir)
+            ready = self._wait_ready()
+            if ready:
+                self._scenario()
+        finally:
+            ended = stop_children(self.children)
+            self.log('stopped: ' + ', '.join(f'{k} {v}' for k, v in ended.items()))
+            executor.shutdown(timeout_sec=1.0)
+            node.destroy_node()
+            rclpy.try_shutdown()
+        summary = self.summary(ended)
+        self.log(format_summary(summary, self.sim_rate))
+        if self.args.summary_json:
+            FilePath(self.args.summary_json).write_text(json.dumps(summary, indent=2))
+        if self.crashed or not ready:
+            return 1
+        return self._finish()
+
+    def _prepare_files(self) -> tuple[FilePath, FilePath]:
+        """The parameters file and the log directory; room for the bag."""
+        args = self.args
+        params_file = FilePath(args.params_file) if args.params_file else package_config()
+        if args.bag:
+            prepare_bag_dir(FilePath(args.bag), self.log)
+        log_dir = FilePath(args.log_dir) if args.log_dir else FilePath(
+            tempfile.mkdtemp(prefix='bipedplan_bringup_'))
+        log_dir.mkdir(parents=True, exist_ok=True)
+        return params_file, log_dir
+
+    def _catch_signals(self) -> None:
+        """SIGINT and SIGTERM end the run (the first one counts), not the process."""
+        def on_signal(signum: int, _frame: Any) -> None:
+            """Remember the first signal; the loops stop at their next turn."""
+            if self.stop_signal is None:
+                self.stop_signal = signum
+                print(f'\n[bringup] {signal.Signals(signum).name}: stopping', flush=True)
+
+        signal.signal(signal.SIGINT, on_signal)
+        signal.signal(signal.SIGTERM, on_signal)
+
+    def _finish(self) -> int:
+        """Plot the bag if asked; return the exit status of a run that went through."""
+        args = self.args
+        if args.plot and args.bag and self.stop_signal is None:
+            from ..plotting import plot_bag
+            try:
+                out = plot_bag(args.bag, args.plot)
+            except Exception as error:  # noqa: BLE001 - the run itself went fine
+                self.log(f'ERROR: plotting {args.bag} failed: {type(error).__name__}: {error}')
+                return 1
+            self.log(f'plot {out or args.plot}')
+        if args.bag:
+            self.log(f'bag {args.bag}')
+        return 130 if self.stop_signal == signal.SIGINT else 0
+
+    def _spin(self, seconds: float) -> None:
+        """Handle the node's messages for ``seconds``."""
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=max(0.0, min(0.05, end - time.monotonic())))
+
+    def _wait_ready(self) -> bool:
+        """Wait until the robot publishes, the planner answers and the goal/push topics match."""
+        observed, node = self.observed, self.node
+        deadline = time.monotonic() + STARTUP_TIMEOUT
+        while time.monotonic() < deadline:
+            if self.stop_signal is not None or not self.check_children():
+                return False
+            if (observed.com is not None and observed.references > 0
+                    and node.goal_pub.get_subscription_count() > 0
+                    and node.push_pub.get_subscription_count() > 0):
+                return True
+            self._spin(0.05)
+        self.log(f'ERROR: not up after {STARTUP_TIMEOUT:g} s (com_state: '
+                 f'{observed.com is not None}, references: {observed.references})')
+        return False
+
+    # ---------------------------------------------------------------- scenario
+
+    def _scenario(self) -> None:
+        """Send the goal and the pushes on time, print progress, check recoveries."""
+        args = self.args
+        events = [(GOAL_DELAY, 'goal', args.goal)]
+        events += [(t, 'push', (vx, vy)) for vx, vy, t in args.push]
+        events.sort(key=lambda e: e[0])
+        start = time.monotonic()
+        next_progress = 1.0
+        self.goal_sent = False
+        while self.stop_signal is None and self.check_children():
+            elapsed = time.monotonic() - start
+            if elapsed >= args.duration:
+                break
+            while events and events[0][0] <= elapsed:
+                _, kind, data = events.pop(0)
+                self._play(kind, data, elapsed, events)
+            if elapsed >= next_progress:
+                next_progress += 1.0
+                if not args.quiet:
+                    self.log(self._progress(elapsed))
+            self._spin(SCENARIO_SPIN)
+        # Pushes sent whose recovery window did not end before the run: judge them now
+        # (pushes never sent, because the run ended first, are not counted).
+        for _, kind, data in events:
+            if kind == 'check':
+                self.push_checks.append(judge_push(self.observed, *data, early=True))
+
+    def _play(self, kind: str, data: tuple[float, ...], elapsed: float,
+              events: list[tuple[float, str, tuple[float, ...]]]) -> None:
+        """Send a goal or a push (and schedule its check), or judge a push, at ``elapsed``."""
+        if kind == 'goal':
+            self.node.send_goal(*data, self.frame)
+            self.goal_sent = True
+            self.log(f'{elapsed:5.1f} s  goal ({data[0]:.2f}, {data[1]:.2f}) m')
+        elif kind == 'push':
+            self.node.send_push(*data, self.frame)
+            self.log(f'{elapsed:5.1f} s  push ({data[0]:+.2f}, {data[1]:+.2f}) m/s')
+            events.append((elapsed + RECOVERY_WINDOW, 'check', (*data, elapsed)))
+            events.sort(key=lambda e: e[0])
+        else:
+            self.push_checks.append(judge_push(self.observed, *data))
+
+    def _progress(self, elapsed: float) -> str:
+        """The progress line: time, CoM, steps taken and planned, the planner's status."""
+        o = self.observed
+        com = f'({o.com[0]:6.3f}, {o.com[1]:6.3f})' if o.com is not None else '(-, -)'
+        message = o.status.message if o.status is not None else ''
+        return (f'{elapsed:5.1f} s  CoM {com} m  steps {o.steps:2d} (+{o.footholds_left} planned)'
+                f'  {level_name(o.status)} {message}')
+
+    # ---------------------------------------------------------------- summary
+
+    def summary(self, ended: dict[str, str]) -> dict[str, Any]:
+        """The results of the run as plain data (``summary.make_summary``)."""
+        return make_summary(self.observed, RunOutcome(
+            goal=self.args.goal, sim_rate=self.sim_rate, pushes=self.push_checks,
+            pushes_planned=len(self.args.push), crashed=self.crashed, stopped=ended,
+            interrupted=self.stop_signal is not None, log_dir=str(self.log_dir)))
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``bringup``; returns the exit status."""
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    if args.plot and not args.bag:
+        args.bag = os.path.join(tempfile.mkdtemp(prefix='bipedplan_bag_'), 'bag')
+    return Bringup(args).run()

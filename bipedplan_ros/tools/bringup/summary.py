@@ -1,0 +1,162 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""The results of a ``bringup`` run: whether each push was recovered, the summary, its text.
+
+The summary is plain data (what ``--summary-json`` writes): the final CoM and its error
+to the goal, steps taken, each push and whether it was recovered, the planner's solve
+times and the state -> references latency percentiles, and how each process ended.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ...core.constants import NS_PER_S
+from .node import Observations
+
+#: A push counts as recovered if, when it is judged, the planner reports a capturable plan
+#: and the CoM moves slower than this [m/s].
+RECOVERED_SPEED = 1.0
+
+_LEVELS = {0: 'OK', 1: 'WARN', 2: 'ERROR', 3: 'STALE'}
+
+
+@dataclass
+class RunOutcome:
+    """What bringup itself knows at the end of a run; the node's view is ``Observations``."""
+
+    goal: tuple[float, float]          # [m]
+    sim_rate: float                    # the robot's com_state rate [Hz]
+    pushes: list[dict[str, Any]]       # ``judge_push`` of each push sent, in that order
+    pushes_planned: int
+    crashed: list[str]                 # names of the processes that ended by themselves
+    stopped: dict[str, str]            # name -> how it was stopped
+    interrupted: bool                  # by SIGINT or SIGTERM
+    log_dir: str
+
+
+def judge_push(observed: Observations, vx: float, vy: float, t: float,
+               early: bool = False) -> dict[str, Any]:
+    """Whether the push (vx, vy) [m/s] sent at ``t`` [s] is recovered from, judged now.
+
+    :param early: the run ended before the push's recovery window did.
+    """
+    speed = float(np.hypot(*observed.velocity)) if observed.velocity is not None else math.nan
+    capturable = observed.values.get('capturable') == 'true'
+    recovered = capturable and speed < RECOVERED_SPEED
+    return {'push': [vx, vy], 'time': t, 'recovered': bool(recovered),
+            'capturable': capturable, 'speed': speed, 'judged_early': early}
+
+
+def level_name(status: Any) -> str:
+    """The name of a ``DiagnosticStatus`` level ('OK', 'WARN', ...); '-' without a status."""
+    if status is None:
+        return '-'
+    return _LEVELS.get(status.level[0] if isinstance(status.level, bytes) else status.level,
+                       '?')
+
+
+def percentiles(values: list[float] | np.ndarray) -> dict[str, float]:
+    """p50, p90, p99, max and count of ``values``; empty without values."""
+    if len(values) == 0:
+        return {}
+    p50, p90, p99 = np.percentile(values, [50, 90, 99])
+    return {'p50': float(p50), 'p90': float(p90), 'p99': float(p99),
+            'max': float(np.max(values)), 'n': int(len(values))}
+
+
+def make_summary(observed: Observations, run: RunOutcome) -> dict[str, Any]:
+    """The results of the run as plain data."""
+    o = observed
+    goal = np.asarray(run.goal, dtype=float)
+    error = float(np.linalg.norm(o.com - goal)) if o.com is not None else None
+
+    def number(key: str) -> float | None:
+        """The planner's diagnostics value ``key`` as a number, if it reported one."""
+        try:
+            return float(o.values[key])
+        except (KeyError, ValueError):
+            return None
+
+    # The robot publishes at sim_rate on a fixed timer: count the states by their stamps.
+    states = (round((o.last_state_ns - o.first_state_ns) / NS_PER_S * run.sim_rate) + 1
+              if o.first_state_ns is not None else 0)
+    return {
+        'goal': goal.tolist(),
+        'final_com': o.com.tolist() if o.com is not None else None,
+        'final_com_error_m': error,
+        'steps_taken': o.steps,
+        'pushes': run.pushes,
+        'pushes_planned': run.pushes_planned,
+        'pushes_recovered': sum(p['recovered'] for p in run.pushes),
+        'latency_ms': percentiles(np.array(o.latencies_ns) / 1e6),
+        'solve_time_ms': {'p50': number('solve_time_p50_ms'),
+                          'p99': number('solve_time_p99_ms'),
+                          'max': number('solve_time_max_ms')},
+        'states_received': number('states_received'),
+        'states_rejected': number('states_rejected'),
+        'plans_published': number('plans_published'),
+        'states_published': states,
+        'states_answered': (o.references / states) if states else None,
+        'markers_received': o.markers,
+        'last_status': ({'level': level_name(o.status), 'message': o.status.message}
+                        if o.status is not None else None),
+        'crashed': run.crashed,
+        'stopped': run.stopped,
+        'interrupted': run.interrupted,
+        'log_dir': run.log_dir,
+    }
+
+
+def _pushes_line(s: dict[str, Any]) -> str:
+    """The summary's line on the pushes, with one line below it per push."""
+    unsent = s['pushes_planned'] - len(s['pushes'])
+    return (f'  pushes recovered {s["pushes_recovered"]}/{len(s["pushes"])}'
+            + (f' ({unsent} not sent: the run ended first)' if unsent else '') + ''.join(
+        f'\n    ({p["push"][0]:+.2f}, {p["push"][1]:+.2f}) m/s at {p["time"]:.1f} s: '
+        f'{"recovered" if p["recovered"] else "NOT recovered"} (capturable '
+        f'{p["capturable"]}, speed {p["speed"]:.2f} m/s'
+        f'{", judged at the end of the run" if p["judged_early"] else ""})'
+        for p in s['pushes']))
+
+
+def _timing_lines(s: dict[str, Any], sim_rate: float) -> list[str]:
+    """The summary's lines on solve times, latency and the share of states answered."""
+    lines = []
+    solve = s['solve_time_ms']
+    if solve['p50'] is not None:
+        lines.append(f'  solve time p50 {solve["p50"]:.2f} ms, p99 {solve["p99"]:.2f} ms, '
+                     f'max {solve["max"] or 0:.2f} ms (planner, last 10000 solves)')
+    lat = s['latency_ms']
+    if lat:
+        lines.append(f'  state -> references latency p50 {lat["p50"]:.2f} ms, p90 '
+                     f'{lat["p90"]:.2f} ms, p99 {lat["p99"]:.2f} ms, max {lat["max"]:.2f} ms '
+                     f'({lat["n"]} plans)')
+    if s['states_answered'] is not None:
+        lines.append(f'  states answered {s["states_answered"]:.1%} ({lat.get("n", 0)} plans '
+                     f'for ~{s["states_published"]} states at {sim_rate:g} Hz; the planner '
+                     f'took {s["states_received"] or 0:.0f}, rejected '
+                     f'{s["states_rejected"] or 0:.0f})')
+    return lines
+
+
+def format_summary(s: dict[str, Any], sim_rate: float) -> str:
+    """The summary ``s`` (``make_summary``) as the lines bringup prints."""
+    lines = ['summary']
+    if s['final_com'] is not None:
+        lines.append(f'  final CoM ({s["final_com"][0]:.3f}, {s["final_com"][1]:.3f}) m, '
+                     f'goal ({s["goal"][0]:.2f}, {s["goal"][1]:.2f}) m: error '
+                     f'{s["final_com_error_m"]:.3f} m')
+    lines.append(f'  steps taken {s["steps_taken"]}')
+    lines.append(_pushes_line(s))
+    lines += _timing_lines(s, sim_rate)
+    if s['last_status']:
+        lines.append(f'  planner status {s["last_status"]["level"]} '
+                     f'{s["last_status"]["message"]}; {s["markers_received"]} marker arrays')
+    if s['crashed']:
+        lines.append(f'  CRASHED: {", ".join(s["crashed"])} (output in {s["log_dir"]})')
+    return '\n'.join(lines)
