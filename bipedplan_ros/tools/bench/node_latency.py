@@ -1,10 +1,10 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""Benchmark (not a test): state -> all references published, across processes.
+"""Node latency: state -> all references published, across processes (bench measure 4).
 
 Usage::
 
-    .venv/bin/python test/bench/node_latency.py [--seconds 5] [--rates 200 500]
+    python -m bipedplan_ros.tools.bench.node_latency [--seconds 5] [--rates 200 500]
 
 For each state rate, in the same run, this process publishes the same ``com_state``
 sequence at RATE to
@@ -23,7 +23,8 @@ them would load the cores only there). This process listens (raw subscriptions: 
 deserialisation) and measures, per state stamp, the time from the stamp to the arrival
 here of the last of the four references stamped with it (``zmp_reference``,
 ``com_reference``, ``dcm_reference``, ``footsteps``), and the share of states so answered.
-Each (node, rate) runs in a fresh node process.
+Each (node, rate) runs in a fresh node process. ``bipedplan bench`` runs this module as a
+process (:func:`measure_node_latency`) and reads its rows back (:func:`parse_rows`).
 """
 
 from __future__ import annotations
@@ -37,22 +38,30 @@ import sys
 import tempfile
 import time
 from pathlib import Path as FilePath
+from typing import Any, Sequence
 
 import numpy as np
-from references import REFERENCES, CompletePlans
 
-REPO = FilePath(__file__).resolve().parents[2]
-CONFIG = REPO / 'config' / 'planner.yaml'
+from .references import REFERENCES, CompletePlans
+from .settings import log
+
 GOAL_X = 20.0   # [m] far enough to keep walking through every measurement
 WARM_UP = 2.0   # [s] walking before a measurement starts
-_NS = 1_000_000_000
+MODULE = 'bipedplan_ros.tools.bench.node_latency'
 
 
-def start(module: str, args: list[str], log: FilePath) -> subprocess.Popen:
-    """Run ``bipedplan_ros.<module>.main(args)`` as a process, output into ``log``."""
+def config() -> FilePath:
+    """The package's ``config/planner.yaml``, which both nodes and the replay use."""
+    from ..bringup import package_config
+
+    return package_config('planner.yaml')
+
+
+def start(module: str, args: list[str], log_path: FilePath) -> subprocess.Popen:
+    """Run ``bipedplan_ros.<module>.main(args)`` as a process, output into ``log_path``."""
     code = f'import sys; from bipedplan_ros.{module} import main; sys.exit(main(sys.argv[1:]))'
     return subprocess.Popen([sys.executable, '-c', code, *args], stdin=subprocess.DEVNULL,
-                            stdout=open(log, 'wb'), stderr=subprocess.STDOUT)
+                            stdout=open(log_path, 'wb'), stderr=subprocess.STDOUT)
 
 
 def stop(processes: list[subprocess.Popen]) -> None:
@@ -73,10 +82,10 @@ class Replay:
     time since the walk began (exact, from the plan in force then)."""
 
     def __init__(self, rate: float, seconds: float) -> None:
-        from bipedplan_ros import Planner
-        from bipedplan_ros.online.params import from_mapping, params_file_values
+        from ...online.params import from_mapping, params_file_values
+        from ...online.planner import Planner
 
-        planner = Planner(from_mapping(params_file_values(CONFIG)))
+        planner = Planner(from_mapping(params_file_values(config())))
         self.dt = dt = 1.0 / rate
         x, v = np.zeros(2), np.zeros(2)
         planner.replan(0.0, x, v)
@@ -99,7 +108,7 @@ class Listener:
     """Publishes the replayed states and matches reference stamps to them, in one
     namespace."""
 
-    def __init__(self, node, namespace: str, replay: Replay) -> None:
+    def __init__(self, node: Any, namespace: str, replay: Replay) -> None:
         from geometry_msgs.msg import PoseStamped
         from nav_msgs.msg import Odometry, Path
         from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -127,6 +136,7 @@ class Listener:
         self.msg.pose.pose.position.z = 0.8
 
     def _on_reference(self, data: bytes) -> None:
+        """Count a reference's bytes; the latency when it is the last of its state's four."""
         received = self.node.get_clock().now().nanoseconds
         stamp = self.plans.add(data)
         if stamp is not None:
@@ -134,7 +144,7 @@ class Listener:
 
     def publish_state(self) -> None:
         """The replayed robot's state now (standing until the goal is sent), stamped now."""
-        from bipedplan_ros.ros.conversions import set_stamp
+        from ...ros.conversions import set_stamp
 
         now = self.node.get_clock().now().nanoseconds
         position = velocity = (0.0, 0.0)
@@ -151,6 +161,7 @@ class Listener:
             self.states.append(now)
 
     def send_goal(self) -> None:
+        """Send the goal 20 m ahead; the replayed walk starts at the latest state sent."""
         from geometry_msgs.msg import PoseStamped
 
         goal = PoseStamped()
@@ -162,7 +173,8 @@ class Listener:
         # that state (no state is sent until the goal has arrived).
         self.walk_start = self.last_stamp
 
-    def wait_matched(self, executor, timeout: float = 30.0) -> None:
+    def wait_matched(self, executor: Any, timeout: float = 30.0) -> None:
+        """Spin until the node subscribes to the goal and the states (at most ``timeout``)."""
         deadline = time.monotonic() + timeout
         while (self.goal_pub.get_subscription_count() == 0
                or self.state_pub.get_subscription_count() == 0):
@@ -170,7 +182,7 @@ class Listener:
             executor.spin_once(timeout_sec=0.05)
 
 
-def run(executor, listener: Listener, rate: float, seconds: float, measure: bool) -> None:
+def run(executor: Any, listener: Listener, rate: float, seconds: float, measure: bool) -> None:
     """Spin for ``seconds``, publishing states at ``rate``."""
     listener.measuring = measure
     period = 1.0 / rate
@@ -187,11 +199,11 @@ def run(executor, listener: Listener, rate: float, seconds: float, measure: bool
         executor.spin_once(timeout_sec=0.01)
 
 
-def measure(node, executor, kind: str, rate: float, seconds: float, log_dir: FilePath,
+def measure(node: Any, executor: Any, kind: str, rate: float, seconds: float, log_dir: FilePath,
             replay: Replay) -> dict:
     """One (node, rate) row."""
     namespace = f'/bench_{kind}_{int(rate)}'
-    params = ['--ros-args', '--params-file', str(CONFIG), '-r', f'__ns:={namespace}']
+    params = ['--ros-args', '--params-file', str(config()), '-r', f'__ns:={namespace}']
     extra = ['--floor'] if kind == 'floor' else []
     processes = [start('ros.planner_node', [*extra, *params], log_dir / f'{namespace[1:]}.log')]
     listener = Listener(node, namespace, replay)
@@ -213,12 +225,8 @@ def measure(node, executor, kind: str, rate: float, seconds: float, log_dir: Fil
             'p50': p50, 'p90': p90, 'p99': p99, 'max': lat.max() if len(lat) else math.nan}
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Run the benchmark and print the table."""
-    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
-    parser.add_argument('--seconds', type=float, default=5.0, help='per measurement')
-    parser.add_argument('--rates', type=float, nargs='+', default=[200.0, 500.0])
-    args = parser.parse_args(argv)
+def _run_all(seconds: float, rates: Sequence[float]) -> tuple[dict, FilePath]:
+    """Every (node, rate) row in one listener process; the rows and the nodes' log folder."""
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 101))
 
@@ -232,29 +240,80 @@ def main(argv: list[str] | None = None) -> int:
     executor.add_node(node)
     results = {}
     try:
-        for rate in args.rates:
-            replay = Replay(rate, WARM_UP + args.seconds + 2.0)
+        for rate in rates:
+            replay = Replay(rate, WARM_UP + seconds + 2.0)
             for kind in ('planner', 'floor'):
-                results[(kind, rate)] = measure(node, executor, kind, rate, args.seconds,
+                results[(kind, rate)] = measure(node, executor, kind, rate, seconds,
                                                 log_dir, replay)
     finally:
         executor.shutdown(timeout_sec=1.0)
         node.destroy_node()
         rclpy.try_shutdown()
+    return results, log_dir
 
-    print(f'state -> all four references, cross-process, {args.seconds:g} s per row, '
-          f'{os.cpu_count()} cores, default config; logs in {log_dir}')
-    print(f'{"node":<8} {"rate Hz":>7} {"states":>7} {"answered":>9} {"p50 ms":>7} '
-          f'{"p90 ms":>7} {"p99 ms":>7} {"max ms":>7}')
+
+def table(results: dict, seconds: float, rates: Sequence[float], log_dir: FilePath) -> str:
+    """The printed table: a row per (node, rate), then planner / floor per rate."""
+    lines = [f'state -> all four references, cross-process, {seconds:g} s per row, '
+             f'{os.cpu_count()} cores, default config; logs in {log_dir}',
+             f'{"node":<8} {"rate Hz":>7} {"states":>7} {"answered":>9} {"p50 ms":>7} '
+             f'{"p90 ms":>7} {"p99 ms":>7} {"max ms":>7}']
     for (kind, rate), r in results.items():
-        print(f'{kind:<8} {rate:7.0f} {r["states"]:7d} {r["answered"]:9.1%} {r["p50"]:7.2f} '
-              f'{r["p90"]:7.2f} {r["p99"]:7.2f} {r["max"]:7.2f}')
-    for rate in args.rates:
+        lines.append(f'{kind:<8} {rate:7.0f} {r["states"]:7d} {r["answered"]:9.1%} '
+                     f'{r["p50"]:7.2f} {r["p90"]:7.2f} {r["p99"]:7.2f} {r["max"]:7.2f}')
+    for rate in rates:
         p, f = results[('planner', rate)], results[('floor', rate)]
-        print(f'{rate:.0f} Hz: planner / floor  p50 {p["p50"] / f["p50"]:.2f}x, '
-              f'p99 {p["p99"] / f["p99"]:.2f}x')
+        lines.append(f'{rate:.0f} Hz: planner / floor  p50 {p["p50"] / f["p50"]:.2f}x, '
+                     f'p99 {p["p99"] / f["p99"]:.2f}x')
+    return '\n'.join(lines)
+
+
+def parse_rows(text: str) -> list[dict[str, Any]]:
+    """The (node, rate) rows of :func:`table`'s text; other lines are passed over."""
+    rows = []
+    for line in text.splitlines():
+        parts = line.split()
+        if len(parts) == 8 and parts[0] in ('planner', 'floor'):
+            try:
+                rows.append({'node': parts[0], 'rate_hz': float(parts[1]),
+                             'states': int(parts[2]),
+                             'answered': float(parts[3].rstrip('%')) / 100.0,
+                             'p50_ms': float(parts[4]), 'p90_ms': float(parts[5]),
+                             'p99_ms': float(parts[6]), 'max_ms': float(parts[7])})
+            except ValueError:
+                continue
+    return rows
+
+
+def measure_node_latency(seconds: float, rates: Sequence[float]) -> dict[str, Any]:
+    """Run this module as a process (its own DDS participants) and read its rows back."""
+    arguments = ['--seconds', f'{seconds:g}', '--rates', *[f'{r:g}' for r in rates]]
+    cmd = [sys.executable, '-m', MODULE, *arguments]
+    log('node latency: ' + ' '.join(cmd[1:]))
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True,
+                              timeout=120 + 20 * seconds * len(rates))
+    except subprocess.TimeoutExpired:
+        return {'error': 'node_latency.py timed out: not measured', 'command': cmd}
+    rows = parse_rows(proc.stdout)
+    result: dict[str, Any] = {'command': ' '.join(cmd[1:]), 'arguments': ' '.join(arguments),
+                              'rows': rows, 'returncode': proc.returncode}
+    if not rows:
+        result['error'] = ('node_latency.py printed no rows: not measured; stderr tail: '
+                           + proc.stderr[-300:])
+    return result
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the benchmark and print the table."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--seconds', type=float, default=5.0, help='per measurement')
+    parser.add_argument('--rates', type=float, nargs='+', default=[200.0, 500.0])
+    args = parser.parse_args(argv)
+    results, log_dir = _run_all(args.seconds, args.rates)
+    print(table(results, args.seconds, args.rates, log_dir))
     return 0
 
 
-if __name__ == '__main__':
+if __name__ == '__main__':  # pragma: no cover
     sys.exit(main())
