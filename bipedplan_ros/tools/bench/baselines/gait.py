@@ -15,8 +15,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-FOOT_LENGTH = 0.2  # [m] the planner's footprint (bipedplan_ros.core.footsteps)
-FOOT_WIDTH = 0.1   # [m]
+# The planner's footprint, so that the baselines' supports are the planner's.
+from ....core.constants import FOOT_LENGTH, FOOT_WIDTH
+
+__all__ = ['FOOT_LENGTH', 'FOOT_WIDTH', 'Gait', 'lip_step', 'walk_gait']
 
 
 @dataclass(frozen=True)

@@ -30,6 +30,7 @@ Two ways to re-solve at every control cycle:
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import numpy as np
 
@@ -52,17 +53,12 @@ class LipmMpc:
         if mode not in ('rebuild', 'inplace'):
             raise ValueError(f'mode must be rebuild or inplace, got {mode!r}')
         self._qpmpc = qpmpc
-        self.gait = gait
-        self.axis = axis
-        self.omega = omega
-        self.period = period
-        self.control_dt = control_dt
+        self.gait, self.axis, self.omega = gait, axis, omega
+        self.period, self.control_dt = period, control_dt
         self.steps = steps + 1                 # one control cycle, then steps x period
         self.offsets = np.concatenate([[0.0], control_dt + period * np.arange(steps)])
-        self.solver = solver
-        self.mode = mode
-        self.jerk_weight = jerk_weight
-        self.terminal_weight = terminal_weight
+        self.solver, self.mode = solver, mode
+        self.jerk_weight, self.terminal_weight = jerk_weight, terminal_weight
         self.stage_weight = stage_weight
         self.a = [_transition(control_dt)] + [_transition(period)] * steps
         self.b = [_input(control_dt)] + [_input(period)] * steps
@@ -87,29 +83,34 @@ class LipmMpc:
         self._table = np.stack([upper[:, self.axis], -lower[:, self.axis],
                                 centre[:, self.axis], np.where(walking, speed, 0.0)], axis=1)
 
-    def _rows(self, times: np.ndarray) -> np.ndarray:
+    def support_rows(self, times: np.ndarray) -> np.ndarray:
+        """The tabulated (upper, -lower, centre, nominal speed) of this axis at ``times``.
+
+        The MPC's bounds at a sample are the first two columns: at a support switch the
+        float time decides which side of it the sample is (on the 1 ms grid).
+        """
         index = np.clip(np.floor(times / TABLE_DT + 1e-6).astype(int), 0,
                         len(self._table) - 1)
         return self._table[index]
 
     def _bounds(self, t: float) -> list[np.ndarray]:
         # Sample 0 is the measured state, which no input changes: left unconstrained.
-        rows = self._rows(t + self.offsets)
+        rows = self.support_rows(t + self.offsets)
         bounds = list(rows[:, :2])
         bounds[0] = np.array([UNBOUNDED, UNBOUNDED])
         return bounds
 
     def _goal(self, t: float) -> np.ndarray:
-        row = self._rows(np.array([t + self.offsets[-1] + self.period]))[0]
+        row = self.support_rows(np.array([t + self.offsets[-1] + self.period]))[0]
         return np.array([row[2], row[3], 0.0])
 
     def _targets(self, t: float) -> np.ndarray:
         """Stage targets (c, dc, ddc) at the horizon samples: the support centre, the
         nominal speed, no acceleration (CoM centring and velocity tracking, Herdt-style)."""
-        rows = self._rows(t + self.offsets)
+        rows = self.support_rows(t + self.offsets)
         return np.stack([rows[:, 2], rows[:, 3], np.zeros(len(rows))], axis=1)
 
-    def _new_problem(self, t: float, state: np.ndarray):
+    def _new_problem(self, t: float, state: np.ndarray) -> Any:
         return self._qpmpc.MPCProblem(
             transition_state_matrix=self.a, transition_input_matrix=self.b,
             ineq_state_matrix=self.ineq, ineq_input_matrix=None,
@@ -119,7 +120,7 @@ class LipmMpc:
             stage_input_cost_weight=self.jerk_weight, initial_state=state,
             goal_state=self._goal(t), target_states=self._targets(t))
 
-    def _update_inplace(self, t: float, state: np.ndarray):
+    def _update_inplace(self, t: float, state: np.ndarray) -> Any:
         if self._qp is None:
             self._problem = self._new_problem(t, state)
             self._qp = self._qpmpc.MPCQP(self._problem)

@@ -12,8 +12,11 @@ from __future__ import annotations
 
 import os
 import tempfile
+from typing import Any
 
 import numpy as np
+
+from ....core.constants import FOOT_LENGTH, FOOT_THICKNESS, FOOT_WIDTH, GRAVITY
 
 HIP_OFFSET = 0.1   # [m] lateral hip offset = half the nominal step width
 THIGH = 0.4        # [m]
@@ -58,8 +61,8 @@ def biped_urdf() -> str:
                   (0, 0, -SHIN / 2)),
                  ('ankle_pitch', f'0 0 {-SHIN:g}', '0 1 0', 0.3, (0.04, 0.04, 0.04),
                   (0.0, 0.0, 0.0)),
-                 ('ankle_roll', f'0 0 {-ANKLE:g}', '1 0 0', 1.0, (0.2, 0.1, 0.02),
-                  (0.0, 0.0, 0.01))]
+                 ('ankle_roll', f'0 0 {-ANKLE:g}', '1 0 0', 1.0,
+                  (FOOT_LENGTH, FOOT_WIDTH, FOOT_THICKNESS), (0.0, 0.0, 0.5 * FOOT_THICKNESS))]
         parent = 'trunk'
         for k, (joint, xyz, axis, mass, size, offset) in enumerate(chain):
             child = f'{side}_foot' if k == len(chain) - 1 else f'{side}_{joint}_link'
@@ -105,8 +108,8 @@ class PlacoWalk:
         p.startend_double_support_ratio = 1.0
         p.walk_com_height = com_height
         p.feet_spacing = width
-        p.foot_length = 0.2
-        p.foot_width = 0.1
+        p.foot_length = FOOT_LENGTH
+        p.foot_width = FOOT_WIDTH
         p.zmp_margin = 0.0
         p.walk_max_dx_forward = max_step
         p.walk_max_dx_backward = max_step
@@ -121,7 +124,7 @@ class PlacoWalk:
         p.dcm_offset_polygon = [np.array(v) for v in ((-0.1, 0.05), (0.1, 0.05),
                                                       (0.1, -0.05), (-0.1, -0.05))]
         self.parameters = p
-        self.omega = float(np.sqrt(9.81 / com_height))
+        self.omega = float(np.sqrt(GRAVITY / com_height))
         self.urdf = write_urdf()
         self.robot = placo.HumanoidRobot(self.urdf)
         self.robot.update_kinematics()
@@ -131,7 +134,7 @@ class PlacoWalk:
         self.trajectory = None
         self.supports = None
 
-    def plan(self, com: np.ndarray | None = None):
+    def plan(self, com: np.ndarray | None = None) -> Any:
         """First plan from standing (CoM ``com`` (3,) [m], default above the feet)."""
         placo = self._placo
         left = placo.flatten_on_floor(self.robot.get_T_world_left())
@@ -149,14 +152,14 @@ class PlacoWalk:
         """placo replans only where a support can be replaced (not the last ones)."""
         return bool(self.wpg.can_replan_supports(self.trajectory, t))
 
-    def replan(self, t: float, last: float):
+    def replan(self, t: float, last: float) -> Any:
         """Re-plan the supports (footstep planner) and the CoM from time ``t`` [s]."""
         supports = self.wpg.replan_supports(self.footsteps_planner, self.trajectory, t, last)
         self.supports = supports
         self.trajectory = self.wpg.replan(supports, self.trajectory, t)
         return self.trajectory
 
-    def update_supports(self, t: float, dcm: np.ndarray):
+    def update_supports(self, t: float, dcm: np.ndarray) -> Any:
         """placo's DCM viability update of the current step (timing and target)."""
         self.supports = self.wpg.update_supports(t, self.supports, np.asarray(dcm[:2], float))
         return self.supports

@@ -19,6 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ....core.constants import GRAVITY
+
 
 @dataclass
 class PreviewGains:
@@ -36,7 +38,7 @@ class PreviewGains:
 
 
 def preview_gains(dt: float = 0.005, preview: float = 1.6, com_height: float = 0.8,
-                  gravity: float = 9.81, q_e: float = 1.0, r: float = 1e-6) -> PreviewGains:
+                  gravity: float = GRAVITY, q_e: float = 1.0, r: float = 1e-6) -> PreviewGains:
     """Preview gains from scipy's discrete Riccati solver (Katayama's augmented system).
 
     Args:
