@@ -1,8 +1,9 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""The benchmark baselines' maths on tiny cases (no timing asserts)."""
+"""The benchmark: its baselines' maths and its own pieces on tiny cases (no timing asserts)."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -99,3 +100,121 @@ def test_placo_walks_on_the_box_biped():
     zmp = traj.get_p_world_ZMP(t, walk.omega)[:2]
     assert not traj.support_is_both(t)
     assert np.linalg.norm(zmp - support.frame()[:2, 3]) < 0.02
+
+
+# ------------------------------------------------------------------ the bench package
+def test_bounded_com_solves_the_lip_equation():
+    """bounded_com's CoM satisfies c'' = omega^2 (c - p) (finite differences) and stays
+    bounded for a ZMP ramp held at both ends."""
+    from bipedplan_ros.tools.bench.settings import OMEGA
+    from bipedplan_ros.tools.bench.tracking import bounded_com
+
+    dt = 0.001
+    t = dt * np.arange(4000)
+    zmp = np.clip((t - 1.5) / 1.0, 0.0, 1.0) * 0.2
+    com = bounded_com(zmp, dt)
+    acc = (com[2:] - 2.0 * com[1:-1] + com[:-2]) / dt ** 2
+    residual = acc - OMEGA ** 2 * (com[1:-1] - zmp[1:-1])
+    assert np.max(np.abs(residual[100:-100])) < 1e-3
+    assert np.all(com >= -1e-12) and np.all(com <= 0.2 + 1e-12)
+    assert com[0] == pytest.approx(0.0, abs=1e-3) and com[-1] == pytest.approx(0.2, abs=1e-3)
+
+
+def test_push_bounds_follow_the_capture_point_closed_form():
+    """push_bounds: omega l_max e^(-omega t1) / (1 - e^(-omega T)), larger with early
+    touchdowns, and the ankle bound omega times half the planner's foot."""
+    from bipedplan_ros.core.constants import FOOT_LENGTH
+    from bipedplan_ros.tools.bench.push import push_bounds
+    from bipedplan_ros.tools.bench.settings import MAX_STEP, OMEGA, STEP_DURATION
+
+    bounds = push_bounds(0.5)
+    t_1 = 0.5 * STEP_DURATION
+    assert bounds['t1_s'] == pytest.approx(t_1)
+    assert bounds['fixed_timing'] == pytest.approx(
+        OMEGA * MAX_STEP * math.exp(-OMEGA * t_1) / (1.0 - math.exp(-OMEGA * STEP_DURATION)))
+    assert bounds['timing_adapted'] > bounds['fixed_timing']
+    assert bounds['ankle'] == pytest.approx(OMEGA * 0.5 * FOOT_LENGTH)
+
+
+def test_baselines_use_the_planners_foot():
+    """The baselines' support is the planner's foot (one definition in core.constants)."""
+    from bipedplan_ros.core import constants
+    from bipedplan_ros.tools.bench.baselines import gait
+
+    assert (gait.FOOT_LENGTH, gait.FOOT_WIDTH) == (constants.FOOT_LENGTH, constants.FOOT_WIDTH)
+    _, lower, upper = walk_gait(2, 0.2, 0.2, 0.5, 1.0).support(np.array([1.2]))
+    np.testing.assert_allclose(upper - lower, [[constants.FOOT_LENGTH, constants.FOOT_WIDTH]])
+
+
+def test_node_latency_rows_read_back_as_printed():
+    """The node benchmark's table parses back into its rows; other lines are passed over."""
+    from bipedplan_ros.tools.bench.node_latency import parse_rows, table
+
+    row = {'states': 2500, 'answered': 0.998, 'p50': 1.01, 'p90': 1.2, 'p99': 1.46, 'max': 3.1}
+    results = {('planner', 500.0): row, ('floor', 500.0): dict(row, p50=0.87)}
+    rows = parse_rows(table(results, 5.0, [500.0], Path('/tmp/logs')))
+    assert [(r['node'], r['rate_hz'], r['states']) for r in rows] == [
+        ('planner', 500.0, 2500), ('floor', 500.0, 2500)]
+    assert rows[0]['answered'] == pytest.approx(0.998)
+    assert rows[1]['p50_ms'] == pytest.approx(0.87) and rows[0]['max_ms'] == pytest.approx(3.1)
+
+
+def test_complete_plans_counts_the_four_references_per_stamp():
+    """A state's plan is complete at the fourth reference with its stamp, not before."""
+    import struct
+
+    from bipedplan_ros.tools.bench.references import CompletePlans, REFERENCES
+
+    def reference(sec: int, nanosec: int) -> bytes:
+        # CDR little-endian encapsulation header, then the header stamp.
+        return b'\x00\x01\x00\x00' + struct.pack('<iI', sec, nanosec) + b'\x00' * 8
+
+    plans = CompletePlans(None)
+    stamps = [plans.add(reference(3, 5)) for _ in REFERENCES]
+    assert stamps[:-1] == [None] * (len(REFERENCES) - 1)
+    assert stamps[-1] == 3 * 1_000_000_000 + 5 and not plans.pending
+
+
+def test_report_rows_say_what_was_not_measured():
+    """The table keeps a row per measure when a measure failed or was skipped."""
+    from bipedplan_ros.tools.bench.report import render, table_rows
+
+    rows = table_rows({'timing': {'placo replan': {'error': 'ImportError: no placo'}},
+                       'node': {'error': 'skipped in --quick'},
+                       'memory': {'error': 'skipped (--memory-minutes 0)'}})
+    assert [r[0] for r in rows] == ['1 CPU/replan', '4 node', '5 memory']
+    assert 'not measured: ImportError: no placo' in rows[0][3]
+    text = render(rows)
+    assert text.splitlines()[0] == '| measure | method | settings | figure | ratio |'
+    assert 'skipped in --quick' in text
+
+
+def test_state_publisher_sways_then_walks_on():
+    """The memory load's CoM sways over the feet, then moves on at its walking speed."""
+    from types import SimpleNamespace as Ns
+
+    from bipedplan_ros.tools.bench.state_publisher import sway, WALK_SPEED, WALK_START
+
+    msg = Ns(pose=Ns(pose=Ns(position=Ns(x=0.0, y=0.0))), twist=Ns(twist=Ns(linear=Ns())))
+    sway(msg, 0.25)
+    assert msg.pose.pose.position.x == 0.0 and msg.twist.twist.linear.x == 0.0
+    assert msg.pose.pose.position.y == pytest.approx(0.03)
+    sway(msg, WALK_START + 2.0)
+    assert msg.pose.pose.position.x == pytest.approx(2.0 * WALK_SPEED)
+    assert msg.twist.twist.linear.x == WALK_SPEED
+
+
+def test_bench_programs_run_as_modules_of_the_package():
+    """The node benchmark and the state publisher are modules of the installed package
+    (``python -m``), and no bench module points at the source checkout."""
+    import subprocess
+    import sys
+
+    import bipedplan_ros.tools.bench as bench
+
+    out = subprocess.run([sys.executable, '-m', 'bipedplan_ros.tools.bench.node_latency',
+                          '--help'], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and '--rates' in out.stdout
+    for path in Path(bench.__file__).parent.rglob('*.py'):
+        text = path.read_text()
+        assert 'REPO' not in text and "'test'" not in text, path
