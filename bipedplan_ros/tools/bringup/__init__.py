@@ -19,14 +19,15 @@ The parts, in the order a run uses them:
 
 - ``options``: the command line, the default scenario, ``package_config``, the bag folder;
 - ``processes``: the planner, robot and recorder processes, started and stopped;
-- ``node``: the in-process node that sends goal and pushes, and what it ``Observations``;
+- ``node``: the in-process node that sends the goal and the pushes and watches the run;
+- ``observations``: what that node saw, as plain numbers;
 - ``run``: ``Bringup``, one run from start-up through the scenario's timeline to the end;
 - ``summary``: whether each push was recovered, the summary and its printed lines.
 """
 
 from __future__ import annotations
 
-from .node import make_scenario_node, Observations, PLANNER_STATUS
+from .observations import Observations, PLANNER_STATUS
 from .options import (DEFAULT_DURATION, DEFAULT_GOAL, DEFAULT_PUSHES, package_config,
                       parse_args, parse_push, prepare_bag_dir)
 from .processes import (Child, SIGINT_TIMEOUT, SIGKILL_TIMEOUT, SIGTERM_TIMEOUT, start_child,
@@ -37,9 +38,8 @@ from .summary import (format_summary, judge_push, make_summary, RECOVERED_SPEED,
 
 __all__ = [
     'Bringup', 'Child', 'DEFAULT_DURATION', 'DEFAULT_GOAL', 'DEFAULT_PUSHES',
-    'format_summary', 'GOAL_DELAY', 'judge_push', 'main', 'make_scenario_node',
-    'make_summary', 'Observations', 'package_config', 'parse_args', 'parse_push',
-    'PLANNER_STATUS', 'prepare_bag_dir', 'RECOVERED_SPEED', 'RECOVERY_WINDOW', 'RunOutcome',
-    'SIGINT_TIMEOUT', 'SIGKILL_TIMEOUT', 'SIGTERM_TIMEOUT', 'SIM_RATE', 'start_child',
-    'STARTUP_TIMEOUT', 'stop_children',
+    'format_summary', 'GOAL_DELAY', 'judge_push', 'main', 'make_summary', 'Observations',
+    'package_config', 'parse_args', 'parse_push', 'PLANNER_STATUS', 'prepare_bag_dir',
+    'RECOVERED_SPEED', 'RECOVERY_WINDOW', 'RunOutcome', 'SIGINT_TIMEOUT', 'SIGKILL_TIMEOUT',
+    'SIGTERM_TIMEOUT', 'SIM_RATE', 'start_child', 'STARTUP_TIMEOUT', 'stop_children',
 ]

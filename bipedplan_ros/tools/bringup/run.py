@@ -21,7 +21,7 @@ from pathlib import Path as FilePath
 from typing import Any
 
 from ...online.params import params_file_values
-from .node import make_scenario_node, Observations
+from .observations import Observations
 from .options import package_config, parse_args, prepare_bag_dir
 from .processes import Child, child_commands, ended_by_itself, start_child, stop_children
 from .summary import format_summary, judge_push, level_name, make_summary, RunOutcome
@@ -83,10 +83,12 @@ class Bringup:
         from rclpy.experimental import EventsExecutor
         from rclpy.signals import SignalHandlerOptions
 
+        from .node import ScenarioNode
+
         params_file, self.log_dir = self._prepare_files()
         self._catch_signals()
         rclpy.init(args=['bringup'], signal_handler_options=SignalHandlerOptions.NO)
-        node = make_scenario_node(self.observed)
+        node = ScenarioNode(self.observed)
         executor = EventsExecutor(context=node.context)
         executor.add_node(node)
         self.node = node

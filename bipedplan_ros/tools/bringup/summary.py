@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from ...core.constants import NS_PER_S
-from .node import Observations
+from .observations import Observations
 
 #: A push counts as recovered if, when it is judged, the planner reports a capturable plan
 #: and the CoM moves slower than this [m/s].
