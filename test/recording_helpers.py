@@ -2,6 +2,8 @@
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
 """Run ``test/bag_publisher.py`` and the ``recorder`` console script as two processes."""
 
+from __future__ import annotations
+
 import base64
 import json
 import os
@@ -16,7 +18,7 @@ PUBLISHER = os.path.join(HERE, 'bag_publisher.py')
 RECORDER = os.path.join(os.path.dirname(sys.executable), 'recorder')
 
 
-def _wait_line(process, wanted, timeout):
+def _wait_line(process, wanted, timeout) -> None:
     """Read ``process``'s stdout until a line equal to ``wanted``; fail after ``timeout``."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
@@ -31,7 +33,7 @@ def _wait_line(process, wanted, timeout):
 
 
 def record_session(workdir, stop='SIGINT', rounds=40, rate=20.0, kill_after=None,
-                   topics=(), ros_args=()):
+                   topics=(), ros_args=()) -> dict:
     """Publish known messages in one process and record them with ``recorder`` in another.
 
     :param stop: signal that ends the recorder: ``SIGINT`` or ``SIGTERM`` after the
@@ -82,7 +84,7 @@ def record_session(workdir, stop='SIGINT', rounds=40, rate=20.0, kill_after=None
             'stderr': stderr_text}
 
 
-def published_messages(log):
+def published_messages(log) -> dict[str, tuple[str, list[bytes]]]:
     """Return ``{absolute topic: (type, [CDR bytes, ...])}`` from the publisher's log."""
     messages = {}
     with open(log, encoding='utf-8') as stream:

@@ -22,13 +22,13 @@ GOAL_TOLERANCE = 0.1
 DURATION = 15.0
 
 
-def test_bringup_runs_the_scenario_and_reports_a_summary(tmp_path):
+def test_bringup_runs_the_scenario_and_reports_a_summary(tmp_path) -> None:
     """`bringup` starts planner and robot as processes, walks to the goal through the push,
     stops them cleanly and writes a summary with steps, pushes, error and latencies."""
     summary_path = tmp_path / 'summary.json'
     run = subprocess.run(
-        [sys.executable, '-m', 'bipedplan_ros.tools.bringup', '--duration', str(DURATION), '--quiet',
-         '--summary-json', str(summary_path), '--log-dir', str(tmp_path / 'logs')],
+        [sys.executable, '-m', 'bipedplan_ros.tools.bringup', '--duration', str(DURATION),
+         '--quiet', '--summary-json', str(summary_path), '--log-dir', str(tmp_path / 'logs')],
         capture_output=True, text=True, timeout=90)
     assert run.returncode == 0, run.stdout + run.stderr
     summary = json.loads(summary_path.read_text())
@@ -43,7 +43,7 @@ def test_bringup_runs_the_scenario_and_reports_a_summary(tmp_path):
     assert 'summary' in run.stdout and 'pushes recovered 1/1' in run.stdout
 
 
-def test_bringup_reports_a_process_that_dies_and_stops_the_rest(tmp_path):
+def test_bringup_reports_a_process_that_dies_and_stops_the_rest(tmp_path) -> None:
     """With parameters the planner refuses, bringup names the dead process, shows its
     output, stops the robot and exits with status 1."""
     bad = tmp_path / 'bad.yaml'
@@ -58,7 +58,7 @@ def test_bringup_reports_a_process_that_dies_and_stops_the_rest(tmp_path):
     assert 'sim_node SIGINT' in run.stdout
 
 
-def test_bringup_stops_everything_cleanly_on_ctrl_c(tmp_path):
+def test_bringup_stops_everything_cleanly_on_ctrl_c(tmp_path) -> None:
     """SIGINT to bringup (Ctrl-C) stops planner and robot with SIGINT, prints the summary
     of the run so far and exits with status 130."""
     process = subprocess.Popen(

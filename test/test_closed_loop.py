@@ -4,6 +4,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from nav_msgs.msg import Odometry, Path
@@ -41,7 +43,7 @@ class Walk:
 
 
 @pytest.fixture(scope='module')
-def walk(tmp_path_factory):
+def walk(tmp_path_factory) -> Iterator[Walk]:
     """Run planner and robot; send the default goal and push; watch for WATCH seconds."""
     tmp_path = tmp_path_factory.mktemp('closed_loop')
     planner = planner_process(tmp_path, '-r', f'__ns:={NAMESPACE}', '-r', '__node:=planner_cl')
@@ -89,7 +91,7 @@ def walk(tmp_path_factory):
     assert codes == (0, 0), planner.output() + sim.output()
 
 
-def test_robot_reaches_the_goal_and_stands(walk):
+def test_robot_reaches_the_goal_and_stands(walk) -> None:
     """The simulated robot, following the planner's ZMP, ends at the goal and at rest."""
     final = walk.com[-1]
     assert np.linalg.norm(final - np.array(DEFAULT_GOAL)) < GOAL_TOLERANCE, \
@@ -97,7 +99,7 @@ def test_robot_reaches_the_goal_and_stands(walk):
     assert np.linalg.norm(walk.velocity) < REST_SPEED
 
 
-def test_default_push_is_recovered(walk):
+def test_default_push_is_recovered(walk) -> None:
     """After the default push the CoM stays bounded, the planner's last status is OK and
     capturable, and the push did change the motion (it was felt)."""
     com = np.array(walk.com)
@@ -108,7 +110,7 @@ def test_default_push_is_recovered(walk):
     assert diagnostics_values(last)['capturable'] == 'true'
 
 
-def test_markers_for_rviz_are_published(walk):
+def test_markers_for_rviz_are_published(walk) -> None:
     """plan_markers carries footprints in two colours (CUBE), ZMP and CoM strips, a capture
     point sphere and a status text, in the world frame, with stable ids."""
     assert walk.markers

@@ -32,7 +32,7 @@ def _workspace_environment(install: FilePath) -> dict[str, str]:
 
 
 @pytest.fixture(scope='module')
-def workspace(tmp_path_factory):
+def workspace(tmp_path_factory) -> FilePath:
     """A colcon workspace with a copy of the package built in it."""
     if not COLCON.exists():
         pytest.skip(f'{COLCON} not installed')
@@ -54,7 +54,7 @@ def workspace(tmp_path_factory):
     return root
 
 
-def test_colcon_build_installs_the_executables_index_marker_and_share_files(workspace):
+def test_colcon_build_installs_the_executables_index_marker_and_share_files(workspace) -> None:
     """colcon build installs lib/bipedplan/planner_node (what `ros2 run` resolves) and the
     other executables, the ament index marker, package.xml and config/planner.yaml."""
     install = workspace / 'install' / 'bipedplan'
@@ -68,7 +68,7 @@ def test_colcon_build_installs_the_executables_index_marker_and_share_files(work
 
 
 def test_installed_planner_node_starts_with_the_installed_config_and_answers(workspace,
-                                                                             tmp_path):
+                                                                             tmp_path) -> None:
     """The installed planner_node, run with the workspace environment, finds its config
     through the ament index, loads it with --params-file and answers the replan service."""
     env = _workspace_environment(workspace / 'install')

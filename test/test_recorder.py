@@ -2,6 +2,8 @@
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
 """The ``recorder`` console script against a live publisher process, through real DDS."""
 
+from __future__ import annotations
+
 import importlib
 import os
 import signal
@@ -21,7 +23,7 @@ import yaml
 
 from bipedplan_ros.tools.plotting import plot_bag
 from bipedplan_ros.ros.recorder import (BagWriter, iter_mcap_records, mcap_is_complete,
-                                    read_metadata)
+                                         read_metadata)
 
 TOPIC_TYPES = {
     '/zmp_reference': 'nav_msgs/msg/Path',
@@ -37,13 +39,13 @@ LATCHED = ('/zmp_reference', '/com_reference', '/dcm_reference', '/footsteps')
 BEST_EFFORT = ('/com_state',)
 
 
-def message_class(msgtype):
+def message_class(msgtype) -> type:
     """Import the rclpy class of ``pkg/msg/Name``."""
     package, kind, name = msgtype.split('/')
     return getattr(importlib.import_module(f'{package}.{kind}'), name)
 
 
-def bag_messages_rosbags(bag):
+def bag_messages_rosbags(bag) -> dict[str, list[bytes]]:
     """Return ``{topic: [CDR bytes]}`` read with rosbags' reader, in time order."""
     messages = {}
     with Reader(bag) as reader:
@@ -52,32 +54,32 @@ def bag_messages_rosbags(bag):
     return messages
 
 
-def metadata_counts(bag):
+def metadata_counts(bag) -> dict[str, int]:
     """Return ``{topic: message_count}`` from metadata.yaml."""
     return {t['topic_metadata']['name']: t['message_count']
             for t in read_metadata(bag)['topics_with_message_count']}
 
 
-def is_subsequence(recorded, published):
+def is_subsequence(recorded, published) -> bool:
     """Return whether ``recorded`` occurs in ``published`` in order."""
     remaining = iter(published)
     return all(any(item == candidate for candidate in remaining) for item in recorded)
 
 
 @pytest.fixture(scope='module')
-def clean_session(tmp_path_factory):
+def clean_session(tmp_path_factory) -> dict:
     """Record the default topics from a publisher process; stop the recorder with SIGINT."""
     return record_session(str(tmp_path_factory.mktemp('sigint')), stop='SIGINT')
 
 
 @pytest.fixture(scope='module')
-def killed_session(tmp_path_factory):
+def killed_session(tmp_path_factory) -> dict:
     """Record the default topics at 40 Hz and SIGKILL the recorder 2.5 s into the stream."""
     return record_session(str(tmp_path_factory.mktemp('sigkill')), stop='SIGKILL',
                           rounds=400, rate=40.0, kill_after=2.5)
 
 
-def test_sigint_leaves_a_complete_bag(clean_session):
+def test_sigint_leaves_a_complete_bag(clean_session) -> None:
     """After SIGINT the recorder exits 0 with a summary, and the MCAP has its footer."""
     assert clean_session['returncode'] == 0, clean_session['stderr']
     assert 'stopped (SIGINT)' in clean_session['stderr']
@@ -90,7 +92,7 @@ def test_sigint_leaves_a_complete_bag(clean_session):
     assert summary is not None and summary.statistics.message_count == info['message_count']
 
 
-def test_metadata_is_rosbag2_v8_with_types_and_offered_qos(clean_session):
+def test_metadata_is_rosbag2_v8_with_types_and_offered_qos(clean_session) -> None:
     """metadata.yaml is version 8 MCAP with every topic's type, hash and offered QoS."""
     info = read_metadata(clean_session['bag'])
     assert info['version'] == 8 and info['storage_identifier'] == 'mcap'
@@ -108,13 +110,13 @@ def test_metadata_is_rosbag2_v8_with_types_and_offered_qos(clean_session):
     assert info['files'][0]['message_count'] == info['message_count']
 
 
-def deserialised(topic_type, data):
+def deserialised(topic_type, data) -> list:
     """Return the rclpy messages of a list of CDR byte strings."""
     cls = message_class(topic_type)
     return [deserialize_message(raw, cls) for raw in data]
 
 
-def test_rosbags_reads_every_message_equal_to_what_was_published(clean_session):
+def test_rosbags_reads_every_message_equal_to_what_was_published(clean_session) -> None:
     """Every message rosbags reads deserialises (rclpy) equal to the one published, in order."""
     published = published_messages(clean_session['log'])
     recorded = bag_messages_rosbags(clean_session['bag'])
@@ -130,7 +132,7 @@ def test_rosbags_reads_every_message_equal_to_what_was_published(clean_session):
             assert got == expected, topic
 
 
-def test_latched_plan_published_before_the_recorder_started_is_in_the_bag(clean_session):
+def test_latched_plan_published_before_the_recorder_started_is_in_the_bag(clean_session) -> None:
     """The transient-local plan published before the recorder existed is its first message."""
     published = published_messages(clean_session['log'])
     recorded = bag_messages_rosbags(clean_session['bag'])
@@ -139,7 +141,7 @@ def test_latched_plan_published_before_the_recorder_started_is_in_the_bag(clean_
         assert deserialised(msgtype, recorded[topic][:1]) == deserialised(msgtype, sent[:1])
 
 
-def test_metadata_counts_match_both_readers(clean_session):
+def test_metadata_counts_match_both_readers(clean_session) -> None:
     """metadata.yaml counts equal what rosbags and the mcap reader find, with the same bytes."""
     bag = clean_session['bag']
     counts = metadata_counts(bag)
@@ -158,7 +160,7 @@ def test_metadata_counts_match_both_readers(clean_session):
     assert by_mcap == by_rosbags
 
 
-def test_sigkill_loses_at_most_the_last_second(killed_session):
+def test_sigkill_loses_at_most_the_last_second(killed_session) -> None:
     """A SIGKILLed recorder leaves metadata and MCAP chunks, readable up to the last flush."""
     assert killed_session['returncode'] == -9
     bag = killed_session['bag']
@@ -182,7 +184,7 @@ def test_sigkill_loses_at_most_the_last_second(killed_session):
         assert is_subsequence(deserialised(msgtype, data), deserialised(msgtype, sent)), topic
 
 
-def test_plot_reads_a_killed_bag_as_it_is(killed_session, tmp_path):
+def test_plot_reads_a_killed_bag_as_it_is(killed_session, tmp_path) -> None:
     """``plot_bag`` reads a killed bag without recovering it and leaves the bag untouched."""
     mcap_path = os.path.join(killed_session['bag'],
                              read_metadata(killed_session['bag'])['relative_file_paths'][0])
@@ -193,7 +195,7 @@ def test_plot_reads_a_killed_bag_as_it_is(killed_session, tmp_path):
     assert os.path.getsize(mcap_path) == size and not mcap_is_complete(mcap_path)
 
 
-def test_recover_makes_a_killed_bag_complete_for_rosbags(killed_session, tmp_path):
+def test_recover_makes_a_killed_bag_complete_for_rosbags(killed_session, tmp_path) -> None:
     """``recorder --recover`` rewrites a killed bag so rosbags reads all it had."""
     bag = str(tmp_path / 'copy')
     subprocess.run(['cp', '-r', killed_session['bag'], bag], check=True)
@@ -208,7 +210,7 @@ def test_recover_makes_a_killed_bag_complete_for_rosbags(killed_session, tmp_pat
         {t: c for t, c in before.items() if c}
 
 
-def test_namespace_explicit_topics_and_sigterm(tmp_path):
+def test_namespace_explicit_topics_and_sigterm(tmp_path) -> None:
     """Relative names follow a namespace, explicit topics come from the graph, SIGTERM is clean."""
     session = record_session(str(tmp_path), stop='SIGTERM', rounds=10, rate=20.0,
                              topics=('com_state', 'zmp_reference'),
@@ -224,7 +226,7 @@ def test_namespace_explicit_topics_and_sigterm(tmp_path):
     assert counts['/robot1/zmp_reference'] == 11
 
 
-def test_existing_output_directory_is_refused(tmp_path):
+def test_existing_output_directory_is_refused(tmp_path) -> None:
     """The recorder never overwrites: an existing output directory makes it exit 1."""
     result = subprocess.run([sys.executable, '-c',
                              'import sys; from bipedplan_ros.ros.recorder import main; '
@@ -233,7 +235,7 @@ def test_existing_output_directory_is_refused(tmp_path):
     assert result.returncode == 1 and 'exists already' in result.stderr
 
 
-def test_recording_of_the_live_planner_and_robot(tmp_path):
+def test_recording_of_the_live_planner_and_robot(tmp_path) -> None:
     """planner_node and sim_node recorded for a few seconds give a bag that reads and plots."""
     bindir = os.path.dirname(RECORDER)
     nodes = [os.path.join(bindir, name) for name in ('planner_node', 'sim_node')]
@@ -273,7 +275,7 @@ def test_recording_of_the_live_planner_and_robot(tmp_path):
     assert os.path.getsize(out) > 20_000
 
 
-def test_a_bag_cut_at_any_byte_reads_as_a_prefix_of_its_messages(tmp_path):
+def test_a_bag_cut_at_any_byte_reads_as_a_prefix_of_its_messages(tmp_path) -> None:
     """Wherever an MCAP file is cut, the streaming reader yields a prefix of its messages."""
     bag = BagWriter(str(tmp_path / 'bag'), fsync=False)
     bag.add_topic('/chatter', 'std_msgs/msg/String')
