@@ -14,7 +14,7 @@ from bipedplan_ros.tools.bench.baselines.preview import preview_gains, track
 OMEGA = math.sqrt(9.81 / 0.8)
 
 
-def test_lip_step_solves_the_pendulum_equation():
+def test_lip_step_solves_the_pendulum_equation() -> None:
     """lip_step matches the closed form x(t) = p + (x0 - p) cosh + v0 sinh / omega."""
     x, v = lip_step(OMEGA, np.array([0.03]), np.array([0.2]), np.array([0.01]), 0.3)
     c, s = math.cosh(OMEGA * 0.3), math.sinh(OMEGA * 0.3)
@@ -22,7 +22,7 @@ def test_lip_step_solves_the_pendulum_equation():
     assert v[0] == pytest.approx(0.02 * OMEGA * s + 0.2 * c, abs=1e-12)
 
 
-def test_gait_support_switches_at_touchdowns():
+def test_gait_support_switches_at_touchdowns() -> None:
     """The walk's support centre is the foothold between touchdowns, between feet at rest."""
     gait = walk_gait(4, 0.2, 0.2, 0.5, 1.0)
     centre, lower, upper = gait.support(np.array([0.2, 0.7, 1.2, 10.0]))
@@ -30,7 +30,7 @@ def test_gait_support_switches_at_touchdowns():
     assert np.all(lower <= centre) and np.all(centre <= upper)
 
 
-def test_preview_gains_satisfy_the_riccati_equation_structure():
+def test_preview_gains_satisfy_the_riccati_equation_structure() -> None:
     """The first preview gain is minus the integral gain and the gains decay (Katayama)."""
     gains = preview_gains(0.005, 1.6)
     assert gains.g_d.size == 320
@@ -38,7 +38,7 @@ def test_preview_gains_satisfy_the_riccati_equation_structure():
     assert abs(gains.g_d[-1]) < 0.02 * abs(gains.g_d).max()
 
 
-def test_preview_control_tracks_a_zmp_step():
+def test_preview_control_tracks_a_zmp_step() -> None:
     """Preview control's ZMP follows a 0.1 m step within 1 mm from 0.3 s after it on."""
     gains = preview_gains(0.005, 1.6)
     reference = np.r_[np.zeros(400), 0.1 * np.ones(1000)]
@@ -48,7 +48,7 @@ def test_preview_control_tracks_a_zmp_step():
     assert out['com'][-1] == pytest.approx(0.1, abs=1e-4)
 
 
-def test_preview_control_clipped_zmp_stays_in_the_foot():
+def test_preview_control_clipped_zmp_stays_in_the_foot() -> None:
     """With the ZMP clipped to +-0.1 m, a small push is absorbed with the ZMP in the foot."""
     gains = preview_gains(0.005, 1.6)
     n = 1200 + gains.g_d.size + 1
@@ -57,7 +57,7 @@ def test_preview_control_clipped_zmp_stays_in_the_foot():
     assert abs(out['velocity'][-1]) < 1e-3 and abs(out['com'][-1]) < 1e-3
 
 
-def test_mpc_in_place_update_matches_a_rebuild():
+def test_mpc_in_place_update_matches_a_rebuild() -> None:
     """The in-place MPC (e re-stacked) gives the rebuilt MPC's jerks after the bounds move."""
     pytest.importorskip('qpmpc')
     pytest.importorskip('quadprog')
@@ -72,7 +72,7 @@ def test_mpc_in_place_update_matches_a_rebuild():
         np.testing.assert_allclose(inplace.solve(t, state), rebuilt, atol=1e-8)
 
 
-def test_mpc_keeps_the_predicted_zmp_in_the_support():
+def test_mpc_keeps_the_predicted_zmp_in_the_support() -> None:
     """Every constrained sample of the MPC's predicted ZMP lies in the fixed support."""
     pytest.importorskip('qpmpc')
     pytest.importorskip('quadprog')
@@ -86,7 +86,7 @@ def test_mpc_keeps_the_predicted_zmp_in_the_support():
     assert np.all(zmp[1:] >= lower[1:, 0] - 1e-6) and np.all(zmp[1:] <= upper[1:, 0] + 1e-6)
 
 
-def test_placo_walks_on_the_box_biped():
+def test_placo_walks_on_the_box_biped() -> None:
     """placo loads the box biped's URDF and its planned ZMP reaches each footstep."""
     pytest.importorskip('placo')
     from bipedplan_ros.tools.bench.baselines.placo_wpg import PlacoWalk
@@ -103,7 +103,7 @@ def test_placo_walks_on_the_box_biped():
 
 
 # ------------------------------------------------------------------ the bench package
-def test_bounded_com_solves_the_lip_equation():
+def test_bounded_com_solves_the_lip_equation() -> None:
     """bounded_com's CoM satisfies c'' = omega^2 (c - p) (finite differences) and stays
     bounded for a ZMP ramp held at both ends."""
     from bipedplan_ros.tools.bench.settings import OMEGA
@@ -120,7 +120,7 @@ def test_bounded_com_solves_the_lip_equation():
     assert com[0] == pytest.approx(0.0, abs=1e-3) and com[-1] == pytest.approx(0.2, abs=1e-3)
 
 
-def test_push_bounds_follow_the_capture_point_closed_form():
+def test_push_bounds_follow_the_capture_point_closed_form() -> None:
     """push_bounds: omega l_max e^(-omega t1) / (1 - e^(-omega T)), larger with early
     touchdowns, and the ankle bound omega times half the planner's foot."""
     from bipedplan_ros.core.constants import FOOT_LENGTH
@@ -136,7 +136,7 @@ def test_push_bounds_follow_the_capture_point_closed_form():
     assert bounds['ankle'] == pytest.approx(OMEGA * 0.5 * FOOT_LENGTH)
 
 
-def test_baselines_use_the_planners_foot():
+def test_baselines_use_the_planners_foot() -> None:
     """The baselines' support is the planner's foot (one definition in core.constants)."""
     from bipedplan_ros.core import constants
     from bipedplan_ros.tools.bench.baselines import gait
@@ -146,7 +146,7 @@ def test_baselines_use_the_planners_foot():
     np.testing.assert_allclose(upper - lower, [[constants.FOOT_LENGTH, constants.FOOT_WIDTH]])
 
 
-def test_node_latency_rows_read_back_as_printed():
+def test_node_latency_rows_read_back_as_printed() -> None:
     """The node benchmark's table parses back into its rows; other lines are passed over."""
     from bipedplan_ros.tools.bench.node_latency import parse_rows, table
 
@@ -159,7 +159,7 @@ def test_node_latency_rows_read_back_as_printed():
     assert rows[1]['p50_ms'] == pytest.approx(0.87) and rows[0]['max_ms'] == pytest.approx(3.1)
 
 
-def test_complete_plans_counts_the_four_references_per_stamp():
+def test_complete_plans_counts_the_four_references_per_stamp() -> None:
     """A state's plan is complete at the fourth reference with its stamp, not before."""
     import struct
 
@@ -175,7 +175,7 @@ def test_complete_plans_counts_the_four_references_per_stamp():
     assert stamps[-1] == 3 * 1_000_000_000 + 5 and not plans.pending
 
 
-def test_report_rows_say_what_was_not_measured():
+def test_report_rows_say_what_was_not_measured() -> None:
     """The table keeps a row per measure when a measure failed or was skipped."""
     from bipedplan_ros.tools.bench.report import render, table_rows
 
@@ -189,7 +189,7 @@ def test_report_rows_say_what_was_not_measured():
     assert 'skipped in --quick' in text
 
 
-def test_state_publisher_sways_then_walks_on():
+def test_state_publisher_sways_then_walks_on() -> None:
     """The memory load's CoM sways over the feet, then moves on at its walking speed."""
     from types import SimpleNamespace as Ns
 
@@ -204,7 +204,7 @@ def test_state_publisher_sways_then_walks_on():
     assert msg.twist.twist.linear.x == WALK_SPEED
 
 
-def test_bench_programs_run_as_modules_of_the_package():
+def test_bench_programs_run_as_modules_of_the_package() -> None:
     """The node benchmark and the state publisher are modules of the installed package
     (``python -m``), and no bench module points at the source checkout."""
     import subprocess
