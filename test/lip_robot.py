@@ -89,6 +89,6 @@ def run_closed_loop(params: PlannerParams | None = None, goal=None, footsteps=No
         times.append(t)
         xs.append(x)
         vs.append(v)
-        if not np.all(np.isfinite(x)) or np.abs(x).max() > 1e3:
-            break
+        if not np.all(np.isfinite(x)) or np.abs(x).max() > 1e3 or np.abs(v).max() > 20.0:
+            break                   # (diverged: a biped at 20 m/s has long fallen)
     return Run(np.array(times), np.array(xs), np.array(vs), not_capturable, planner, plans)

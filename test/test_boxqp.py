@@ -6,7 +6,8 @@ factorisations while the held limits stay the same."""
 import numpy as np
 import pytest
 
-from bipedplan_ros.online.boxqp import ParametricBoxQP, solve_box_qp
+from bipedplan_ros.core.qp import solve_box_qp
+from bipedplan_ros.online.parametric import ParametricBoxQP
 
 
 def random_problem(rng, k=7, n=10):

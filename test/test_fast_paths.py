@@ -14,25 +14,17 @@ import pytest
 
 from bipedplan_ros import Planner, PlannerParams
 from bipedplan_ros.exceptions import InvalidInput
-from bipedplan_ros.online.plan import UnitTransition
-from bipedplan_ros.online.planner import _check_input, _margin
-
-
-class ColdPlanner(Planner):
-    """A planner that forgets its horizon QP (and its held limits) and the arrays of the
-    walk's later footholds before every replan."""
-
-    def replan(self, t, com_position, com_velocity):
-        self._horizon_cache = None
-        self._standing_cache = None
-        self._tail_cache = None
-        return super().replan(t, com_position, com_velocity)
+from bipedplan_ros.fast.unit import UnitTransition
+from bipedplan_ros.online.solution import margin as plan_margin
+from bipedplan_ros.online.state import checked_state as _check_input
 
 
 def lockstep(params, goal, pushes, duration, period=0.005, prepare=None):
-    """Drive one robot with a caching planner and compare every plan with a cold one;
-    ``prepare``: the caching planner prepares touchdowns that close after each replan."""
-    hot, cold = Planner(params), ColdPlanner(params)
+    """Drive one robot with a planner that reuses what did not change and compare every
+    plan with one that reuses nothing (``reuse=False``: every horizon built and solved
+    from scratch); ``prepare``: the first prepares touchdowns that close after each
+    replan."""
+    hot, cold = Planner(params), Planner(params, reuse=False)
     x, v, t = np.zeros(2), np.zeros(2), 0.0
     for planner in (hot, cold):
         planner.replan(t, x, v)
@@ -64,6 +56,10 @@ def lockstep(params, goal, pushes, duration, period=0.005, prepare=None):
         t += period
     print(f'largest difference: {worst:.3g} m, touchdown times {worst_time:.3g} s')
     assert worst_time < 1e-9
+    # The comparison is not vacuous: the cold planner solved every replan from scratch,
+    # the hot one mostly from the held limits.
+    assert cold.stats.fast_solves == 0 and cold.stats.exact_solves > 0
+    assert hot.stats.fast_solves > hot.stats.exact_solves
     return worst, hot
 
 
@@ -92,14 +88,13 @@ def test_prepared_touchdowns_plan_like_cold_plans(basis):
 
 
 def test_most_replans_take_the_parametric_path():
+    """Undisturbed, every replan after the walk's first solves from the held limits,
+    touchdowns included (the limits held before a touchdown carry over to its horizon)."""
     worst, hot = lockstep(PlannerParams(), (20.0, 0.0, 0.0), [], duration=2.0)
     assert worst < 1e-6
-    # The QP now in use (built at the last touchdown) was re-solved without the
-    # from-scratch solver on every replan since, its first too (from the limits held
-    # before the touchdown).
-    qp = hot._horizon_cache.qp
-    assert qp.solves >= 40
-    assert qp.fast_solves == qp.solves
+    assert hot.stats.horizons_built >= 5
+    assert hot.stats.exact_solves <= 3
+    assert hot.stats.fast_solves >= 400 - 3
 
 
 def test_compiled_boundedness_weights_equal_numpy():
@@ -115,9 +110,10 @@ def test_compiled_boundedness_weights_equal_numpy():
 
 
 def test_compiled_factorisation_equals_numpy():
-    """kernels.factor_limits (what ParametricBoxQP.factor returns) equals the KKT algebra
+    """fast.qp.factor_limits (what ParametricBoxQP.factor returns) equals the KKT algebra
     written with numpy's inverse, for random problems and sets of held limits."""
-    from bipedplan_ros.online.boxqp import ParametricBoxQP
+    from bipedplan_ros.fast.qp import factor_limits_reference
+    from bipedplan_ros.online.parametric import ParametricBoxQP
 
     rng = np.random.default_rng(11)
     for _ in range(100):
@@ -128,79 +124,58 @@ def test_compiled_factorisation_equals_numpy():
         lb, ub = -rng.uniform(0.1, 1, n), rng.uniform(0.1, 1, n)
         active = rng.choice([-1, 0, 0, 1], size=n)
         qp = ParametricBoxQP(h, f, bmat, base, lb, ub)
-        free, held = active == 0, active != 0
         fac = qp.factor(active)
-        if free.sum() < 2:
+        want = factor_limits_reference(h, f, bmat, base, lb, ub, active)
+        if want is None:
             assert fac is None
             continue
-        m = np.linalg.inv(h[np.ix_(free, free)])
-        a0 = np.where(active > 0, lb, ub)
-        a0[free] = -m @ (f[free] + h[np.ix_(free, held)] @ a0[held])
-        bm = np.zeros((k, 2, n))
-        bm[:, :, free] = bmat[:, :, free] @ m
-        y = bmat[:, :, free] @ m @ h[np.ix_(free, held)] - bmat[:, :, held]
-        q = np.concatenate([bmat.reshape(k, -1), bm.reshape(k, -1), base, base + bmat @ a0,
-                            y.reshape(k, -1)], axis=1)
-        vec = np.concatenate([a0, (h @ a0 + f)[held], active[held].astype(float)])
-        np.testing.assert_allclose(fac[0], q, rtol=1e-9, atol=1e-9)
-        np.testing.assert_allclose(fac[1], vec, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(fac[0], want[0], rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(fac[1], want[1], rtol=1e-9, atol=1e-9)
         assert (fac[2] == active).all() and fac[2] is not active
 
 
-def reference_horizon_qp(yaws, nominal, sgn, weights, positions, slot, zmp_start,
-                         last_fixed, r_prep, half_prep, other, final_r, final_half, limits,
-                         prep_free, walk_end):
-    """The horizon's QP with numpy (what planner.py built before kernels.horizon_qp)."""
-    n_free = len(yaws)
-    nv = 2 * n_free + 2 + (2 if prep_free else 0)
-    i_final = 2 * n_free
-    cos, sin = np.cos(yaws), np.sin(yaws)
-    rots = np.stack([np.stack([cos, -sin], -1), np.stack([sin, cos], -1)], -2)
-    z_map = np.zeros((n_free, 2, nv))
-    z_map[:, :, :2 * n_free] = np.einsum('jm,mab->jamb', np.tril(np.ones((n_free, n_free))),
-                                         rots).reshape(n_free, 2, 2 * n_free)
-    n_t = len(slot) + 1
-    base, bmat = np.zeros((n_t, 2)), np.zeros((n_t, 2, nv))
-    base[0] = zmp_start
-    for k, j in enumerate(slot, start=1):
-        if j >= 0:
-            base[k], bmat[k] = last_fixed, z_map[j]
-        else:
-            base[k] = positions[k - 1]
-    if prep_free:
-        bmat[1, :, -2:] = r_prep
-    if walk_end:
-        if n_t - 2 >= 1:
-            base[-1] = 0.5 * (base[-1] + base[n_t - 2])
-            bmat[-1] = 0.5 * (bmat[-1] + bmat[n_t - 2])
-        else:
-            base[-1] = 0.5 * (base[-1] + other)
-            bmat[-1] = 0.5 * bmat[-1]
-    bmat[-1, :, i_final:i_final + 2] += final_r
-    lb, ub = np.empty(nv), np.empty(nv)
-    lb[0:i_final:2], ub[0:i_final:2] = -limits[0], limits[0]
-    lb[1:i_final:2] = np.where(sgn > 0, limits[1], -limits[2])
-    ub[1:i_final:2] = np.where(sgn > 0, limits[2], -limits[1])
-    lb[i_final:i_final + 2], ub[i_final:i_final + 2] = -final_half, final_half
-    if prep_free:
-        lb[-2:], ub[-2:] = -half_prep, half_prep
-    a_mat = z_map.reshape(2 * n_free, nv)
-    w_rows = np.repeat(weights, 2)
-    h = a_mat.T @ (w_rows[:, None] * a_mat) + 1e-9 * np.eye(nv)
-    h[i_final:i_final + 2, i_final:i_final + 2] += limits[3] * np.eye(2)
-    if prep_free:
-        h[-2:, -2:] += limits[4] * np.eye(2)
-    f = a_mat.T @ (w_rows * (last_fixed - nominal).reshape(-1))
-    prev = np.vstack([last_fixed, nominal[:-1]]) if n_free else np.zeros((0, 2))
-    start = np.zeros(nv)
-    start[:i_final] = np.einsum('jba,jb->ja', rots, nominal - prev).reshape(-1)
-    return h, f, bmat, base, lb, ub, start, z_map
+def test_held_limits_solve_is_the_kkt_minimiser():
+    """ParametricBoxQP.held_solution (compiled) equals the KKT system solved by numpy, and
+    where it accepts a solution the exact solver finds the same minimiser."""
+    from bipedplan_ros.fast.qp import parametric_solve_reference
+    from bipedplan_ros.core.qp import solve_box_qp
+    from bipedplan_ros.online.parametric import ParametricBoxQP
+
+    rng = np.random.default_rng(17)
+    accepted = 0
+    for _ in range(300):
+        n, k = int(rng.integers(3, 12)), int(rng.integers(2, 8))
+        a = rng.normal(size=(n + 3, n))
+        h, f = a.T @ a + 0.1 * np.eye(n), rng.normal(size=n)
+        bmat, base = rng.normal(size=(k, 2, n)), rng.normal(size=(k, 2))
+        lb, ub = -rng.uniform(0.5, 2, n), rng.uniform(0.5, 2, n)
+        psi, x_u = rng.dirichlet(np.ones(k)), rng.normal(size=2)
+        qp = ParametricBoxQP(h, f, bmat, base, lb, ub)
+        e_mat, beta = qp.matrices(psi, x_u)
+        exact = solve_box_qp(h, f, e_mat, beta, lb, ub)
+        if not exact.feasible:
+            continue
+        fac = qp.factor(np.asarray(exact.active, dtype=np.int64))
+        if fac is None:
+            continue
+        got = qp.held_solution(fac, psi, x_u)
+        assert got is not None, 'the exact minimiser\'s own limits are accepted'
+        accepted += 1
+        want = parametric_solve_reference(h, f, bmat, base, lb, ub, exact.active, psi, x_u)
+        np.testing.assert_allclose(got[0].a, want, rtol=1e-7, atol=1e-9)
+        np.testing.assert_allclose(got[0].a, exact.a, rtol=1e-6, atol=1e-8)
+        wrong = -np.asarray(exact.active) if np.any(exact.active) else None
+        if wrong is not None and (fac := qp.factor(wrong.astype(np.int64))) is not None:
+            other = qp.held_solution(fac, psi, x_u)
+            assert other is None or np.allclose(other[0].a, exact.a, atol=1e-8)
+    assert accepted > 100
 
 
 def test_compiled_horizon_qp_equals_numpy():
-    """kernels.horizon_qp (the QP of a new horizon) equals the numpy assembly, for random
-    horizons with and without the free prep move and the walk's end."""
-    from bipedplan_ros.fast import kernels
+    """fast.horizon.horizon_qp (the QP of a new horizon) equals the numpy assembly, for
+    random horizons with and without the free prep move and the walk's end."""
+    from bipedplan_ros.fast.horizon import (HorizonInput, HorizonOutput, horizon_qp,
+                                            horizon_qp_reference)
 
     rng = np.random.default_rng(5)
     for trial in range(200):
@@ -209,19 +184,19 @@ def test_compiled_horizon_qp_equals_numpy():
         prep_free, walk_end = bool(trial % 2), bool(trial % 3 == 0)
         slot = np.full(n_e, -1, dtype=np.int64)
         slot[n_e - n_free:] = np.arange(n_free)
-        args = (rng.uniform(-3, 3, n_free), rng.normal(size=(n_free, 2)),
-                rng.choice([-1.0, 1.0], n_free), rng.uniform(1, 1000, n_free),
-                rng.normal(size=(n_e, 2)), slot, rng.normal(size=2), rng.normal(size=2),
-                rng.normal(size=(2, 2)), rng.uniform(0, 1, 2), rng.normal(size=2),
-                rng.normal(size=(2, 2)), rng.uniform(0, 1, 2),
-                np.array([0.4, 0.1, 0.4, 1e5, 30.0]), prep_free, walk_end)
+        given = HorizonInput(
+            rng.uniform(-3, 3, n_free), rng.normal(size=(n_free, 2)),
+            rng.choice([-1.0, 1.0], n_free), rng.uniform(1, 1000, n_free),
+            rng.normal(size=(n_e, 2)), slot, rng.normal(size=2), rng.normal(size=2),
+            rng.normal(size=(2, 2)), rng.uniform(0, 1, 2), rng.normal(size=2),
+            rng.normal(size=(2, 2)), rng.uniform(0, 1, 2), np.array([0.4, 0.1, 0.4, 1e5, 30.0]),
+            int(prep_free), int(walk_end))
         nv = 2 * n_free + 2 + (2 if prep_free else 0)
-        out = (np.full((nv, nv), np.nan), np.full(nv, np.nan), np.full((n_e + 1, 2, nv), np.nan),
-               np.full((n_e + 1, 2), np.nan), np.empty(nv), np.empty(nv), np.full(nv, np.nan),
-               np.full((n_free, 2, nv), np.nan))
-        kernels.horizon_qp(*args[:14], int(prep_free), int(walk_end), *out)
-        for got, want in zip(out, reference_horizon_qp(*args)):
-            np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-9)
+        out = HorizonOutput(*(np.full(a.shape, np.nan) for a in
+                              HorizonOutput.empty(nv, n_e, n_free)))
+        horizon_qp(given, out)
+        for name, got, want in zip(HorizonOutput._fields, out, horizon_qp_reference(given)):
+            np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-9, err_msg=name)
 
 
 def reference_margin(e_mat, lb, ub, beta):
@@ -239,9 +214,9 @@ def test_margin_on_floats_equals_numpy():
         e_mat = rng.normal(size=(2, n))
         lb, ub = -rng.uniform(0, 1, n), rng.uniform(0, 1, n)
         beta = rng.normal(size=2)
-        got = _margin(e_mat, lb, ub, beta, True, np.zeros(2))
+        got = plan_margin(e_mat, lb, ub, beta, True, np.zeros(2))
         assert got == pytest.approx(reference_margin(e_mat, lb, ub, beta), abs=1e-12)
-    assert _margin(e_mat, lb, ub, beta, False, np.array([0.3, 0.4])) == pytest.approx(-0.5)
+    assert plan_margin(e_mat, lb, ub, beta, False, np.array([0.3, 0.4])) == pytest.approx(-0.5)
 
 
 def test_state_check_fast_path_equals_the_careful_one():
@@ -297,7 +272,7 @@ def test_plan_summary_and_footstep_arrays_are_what_the_plan_says():
 
 def test_bisection_finds_the_boundary_from_either_side():
     from bipedplan_ros.tools.bench.cli import bisect, scan_then_bisect
-    from bipedplan_ros.online.planner import bisect_boundary
+    from bipedplan_ros.online.timing import bisect_boundary
 
     assert bisect_boundary(lambda s: s <= 0.3, 0.0, 1.0, 40) == pytest.approx(0.3, abs=1e-9)
     # Largest feasible scale below 1 (the touchdown time): good end at the small side.
@@ -311,8 +286,7 @@ def test_bisection_finds_the_boundary_from_either_side():
 _WALK = '''
 import json, sys
 import numpy as np
-from bipedplan_ros import Planner, PlannerParams
-from bipedplan_ros.fast import kernels
+from bipedplan_ros import Planner, PlannerParams, fast
 planner = Planner(PlannerParams(zmp_basis=sys.argv[1]))
 x, v, t = np.zeros(2), np.zeros(2), 0.0
 planner.replan(t, x, v)
@@ -327,7 +301,7 @@ for i in range(300):
         rows.append([out[k].tolist() for k in ('zmp', 'com', 'com_velocity', 'dcm')])
     x, v = plan.propagate(t, x, v, t + 0.005)
     x, v, t = np.array(x), np.array(v), t + 0.005
-print(json.dumps({'compiled': kernels.COMPILED, 'rows': rows}))
+print(json.dumps({'compiled': fast.COMPILED, 'rows': rows}))
 '''
 
 
@@ -335,17 +309,16 @@ def test_kernels_are_compiled_with_fixed_signatures():
     """The test run uses the compiled kernels, one signature each: nothing compiles later."""
     import numba
 
-    from bipedplan_ros.fast import kernels
+    from bipedplan_ros import fast
 
-    assert kernels.COMPILED
-    for name in ('boundedness_weights', 'parametric_solve', 'affine_rows', 'piece_tables',
-                 'evaluate_pieces', 'tables_and_evaluate', 'replan_step', 'state_rows',
-                 'factor_limits', 'horizon_qp', 'scratch_layout'):
-        function = getattr(kernels, name)
+    assert fast.COMPILED
+    assert len(fast.KERNELS) == 11
+    for name in fast.KERNELS:
+        function = getattr(fast, name)
         assert isinstance(function, numba.core.registry.CPUDispatcher), name
         assert len(function.signatures) == 1, (name, function.signatures)
     with pytest.raises(TypeError):            # a strided view is refused, not compiled
-        kernels.affine_rows(np.zeros((3, 4))[:, ::2], np.zeros((3, 2, 1)), np.zeros(1),
+        fast.affine_rows(np.zeros((3, 4))[:, ::2], np.zeros((3, 2, 1)), np.zeros(1),
                             np.zeros((3, 2)))
 
 
@@ -367,3 +340,54 @@ def test_plain_python_kernels_plan_the_same(basis):
     assert compiled['compiled'] and not plain['compiled']
     np.testing.assert_allclose(np.array(plain['rows']), np.array(compiled['rows']),
                                rtol=0, atol=1e-9)
+
+
+def test_one_call_replan_equals_its_steps():
+    """fast.replan.replan_step gives what its steps give one by one: the weights, the
+    held-limits solve, the affine rows and the piece tables."""
+    from bipedplan_ros import fast
+    from bipedplan_ros.fast.qp import parametric_solve
+    from bipedplan_ros.core.qp import FEASIBILITY_TOL
+    from bipedplan_ros.online.parametric import ParametricBoxQP
+
+    rng = np.random.default_rng(23)
+    checked = 0
+    for trial in range(200):
+        unit = UnitTransition(0.1 * (trial % 2), rng.uniform(2.0, 6.0))
+        k, n = int(rng.integers(2, 7)), int(rng.integers(3, 10))
+        times = np.sort(rng.uniform(0.0, 3.0, k)) + np.arange(k) * 0.2
+        a = rng.normal(size=(n + 3, n))
+        h, f = a.T @ a + 0.1 * np.eye(n), rng.normal(size=n)
+        bmat, base = rng.normal(size=(k + 1, 2, n)), rng.normal(size=(k + 1, 2))
+        qp = ParametricBoxQP(h, f, bmat, base, -np.ones(n), np.ones(n))
+        t, pos, vel = float(rng.uniform(-0.5, 1.0)), rng.normal(size=2), rng.normal(size=2)
+        x_u = pos + vel / unit.w
+        sol, _, _ = qp.exact(unit.boundedness_weights(t, times), x_u)
+        if not sol.feasible or qp.factor(qp.active) is None:
+            continue
+        q, vec = qp.factor(qp.active)[:2]
+        layout = fast.scratch_layout(k, n, unit.d > 0.0)
+        rows_base, rows_map = rng.normal(size=(k + 3, 2)), bmat.copy()
+        rows_base[:k + 1] = base
+        scratch, rows = np.empty(layout[5]), np.empty((k + 3, 2))
+        sources = np.empty((2, 4, layout[4] - layout[3] + 1))
+        status = fast.replan_step(t, (pos, vel, x_u), (times, unit.consts, rows_base, rows_map),
+                                  (q, vec, qp.limits, n, FEASIBILITY_TOL),
+                                  (scratch, rows, sources))
+        assert status == fast.Status.OK
+        psi = unit.boundedness_weights(t, times)
+        np.testing.assert_allclose(scratch[:k + 1], psi, atol=1e-15)
+        a_one, e_one, out_one = np.empty(n), np.empty(2 * n), np.empty(4)
+        assert parametric_solve(psi, q, vec, n, qp.limits, x_u, FEASIBILITY_TOL, a_one, e_one,
+                                out_one) == fast.Status.OK
+        np.testing.assert_array_equal(scratch[layout[0]:layout[1]], a_one)
+        want_rows = np.empty_like(rows)
+        fast.affine_rows(rows_base, rows_map, a_one, want_rows)
+        np.testing.assert_array_equal(rows, want_rows)
+        pm = unit.pieces
+        breaks, starts, want_sources = pm.buffers(k)
+        assert fast.piece_tables(times, want_rows, t, t, pos, vel, unit.consts, breaks, starts,
+                                 want_sources) == fast.Status.OK
+        np.testing.assert_array_equal(sources, want_sources)
+        checked += 1
+    assert checked > 50

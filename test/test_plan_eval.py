@@ -1,7 +1,7 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
 """Plan.evaluate (per-piece closed form) against the superposition over all transitions
-(``Plan._closed_form_reference``) and the general core (``Plan._general``: piecewise
+(``Plan._superposition``) and the general core (``Plan._general``: piecewise
 polynomials and LipTrajectory), on random plans built directly and by the Planner.
 
 Tolerances are 1e-9 relative to the magnitudes involved, plus the one error no formulation
@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 from bipedplan_ros import LipTrajectory, Planner, PlannerParams
-from bipedplan_ros.online.plan import Plan, UnitTransition
+from bipedplan_ros.fast.unit import UnitTransition
+from bipedplan_ros.online.plan import Plan
 
 KEYS = ('zmp', 'com', 'com_velocity', 'dcm')
 
@@ -99,7 +100,7 @@ def test_random_plans_match_the_reference_and_the_general_core(window, touching)
         t = sample_times(rng, plan)
         new = plan.evaluate(t)
         assert plan._pieces is not False, 'non-overlapping transitions take the fast path'
-        assert_close(plan, t, new, plan._closed_form_reference(t), f'trial {trial} ref')
+        assert_close(plan, t, new, plan._superposition(t), f'trial {trial} ref')
         later = np.sort(t[t >= plan.t0])
         assert_close(plan, later, plan._closed_form(later), general(plan, later),
                      f'trial {trial} core')
@@ -146,7 +147,7 @@ def test_the_plan_starts_at_its_state_and_scalars_work():
             np.testing.assert_allclose(out['com'], plan.position, atol=1e-12)
             np.testing.assert_allclose(out['com_velocity'], plan.velocity, atol=1e-11)
             t = plan.t0 + 0.37
-            ref = plan._closed_form_reference(np.array([t]))
+            ref = plan._superposition(np.array([t]))
             for key in KEYS:
                 np.testing.assert_allclose(plan.evaluate(t)[key], ref[key][0], atol=1e-9)
 
@@ -166,7 +167,7 @@ def test_propagate_from_other_states_matches_the_reference_and_the_core():
             t1 = t0 + rng.uniform(0.0, 2.0)
             x0, v0 = rng.normal(0, 0.2, 2), rng.normal(0, 0.4, 2)
             pos, vel = plan.propagate(t0, x0, v0, t1)
-            ref = plan._closed_form_reference(np.array([t1]), t0, x0, v0)
+            ref = plan._superposition(np.array([t1]), t0, x0, v0)
             zx, zy = plan.zmp_polynomials()
             core = [LipTrajectory(plan.omega, z, t0, x0[i], v0[i]) for i, z in enumerate((zx, zy))]
             core_pos = np.array([float(c.com(t1)) for c in core])
@@ -200,7 +201,7 @@ def test_planner_plans_match_the_reference_and_the_core(basis):
         new = plan.evaluate(samples)
         assert plan._pieces is not False
         if step % 3 == 0:
-            assert_close(plan, samples, new, plan._closed_form_reference(samples), 'ref')
+            assert_close(plan, samples, new, plan._superposition(samples), 'ref')
             assert_close(plan, samples, new, general(plan, samples), 'core')
         x, v = plan.propagate(t, x, v, t + 0.013)
         nudge = rng.normal(0, 1e-4, 2)

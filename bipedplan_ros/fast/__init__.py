@@ -2,4 +2,35 @@
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
 """Compiled kernels (numba) of the replan and of the closed-form evaluation, each beside the
 plain numpy formula it implements.
+
+| module | kernels | the numpy formula beside them |
+|---|---|---|
+| :mod:`.unit` | ``boundedness_weights`` | :class:`UnitTransition` (x_u*, F of a transition) |
+| :mod:`.pieces` | ``piece_tables``, ``evaluate_pieces``, ``affine_rows`` | ``superposition`` |
+| :mod:`.qp` | ``factor_limits``, ``parametric_solve`` | ``*_reference`` (numpy inverse) |
+| :mod:`.horizon` | ``horizon_qp`` | ``horizon_qp_reference`` |
+| :mod:`.state` | ``state_rows`` | ``state_rows_reference`` |
+| :mod:`.replan` | ``replan_step`` (one call of the above) | the steps one by one |
+
+Result codes: :class:`~.status.Status`. How they compile: :mod:`._jit`.
 """
+
+from ._jit import COMPILED
+from .horizon import HorizonInput, HorizonOutput, horizon_qp
+from .pieces import (EXP_CLIP, TABLE_EXPONENT, PieceMap, affine_rows, evaluate_pieces,
+                     piece_tables, superposition, tables_and_evaluate)
+from .qp import factor_limits, parametric_solve
+from .replan import replan_step, scratch_layout
+from .state import state_rows
+from .status import Status
+from .unit import N_CONSTANTS, UnitTransition, boundedness_weights, unit_constants
+
+KERNELS = ('boundedness_weights', 'parametric_solve', 'factor_limits', 'horizon_qp',
+           'affine_rows', 'piece_tables', 'evaluate_pieces', 'tables_and_evaluate',
+           'state_rows', 'scratch_layout', 'replan_step')
+
+__all__ = ['COMPILED', 'EXP_CLIP', 'HorizonInput', 'HorizonOutput', 'KERNELS', 'N_CONSTANTS',
+           'PieceMap', 'Status', 'TABLE_EXPONENT', 'UnitTransition', 'affine_rows',
+           'boundedness_weights', 'evaluate_pieces', 'factor_limits', 'horizon_qp',
+           'parametric_solve', 'piece_tables', 'replan_step', 'scratch_layout',
+           'state_rows', 'superposition', 'tables_and_evaluate', 'unit_constants']

@@ -10,176 +10,13 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..fast import kernels
-from ..core.basis import ArrayLike, PiecewisePolynomial, cubic_basis, step_basis
+from ..core.basis import (ArrayLike, PiecewisePolynomial, cubic_basis, cubic_coefficients,
+                          step_basis)
 from ..core.footsteps import Footstep
 from ..core.lip import LipTrajectory
-
-
-class UnitTransition:
-    r"""The unit ZMP transition (step, or the cubic of Fig. 1 over ``window``) and its exact
-    LIP integrals, vectorised over any array of relative times ``s = t - tau``.
-
-    ``value(s)``; ``x_u_star(s)`` = :math:`\omega\int_s^\infty e^{-\omega(r-s)}u(r)dr`;
-    ``filtered(s)`` = :math:`\omega\int_{-\infty}^s e^{-\omega(s-r)}u(r)dr`.
-    """
-
-    def __init__(self, window: float, omega: float) -> None:
-        self.d = float(window)
-        self.w = float(omega)
-        self._pieces: _PieceMap | None = None
-        if self.d > 0.0:
-            w, d = self.w, self.d
-            ud, u1d, u2d, u3d = self._derivs(np.array(d))
-            self._qm_d = ud + u1d / w + u2d / w**2 + u3d / w**3
-            u0, u10, u20, u30 = self._derivs(np.array(0.0))
-            self._qp0 = u0 - u10 / w + u20 / w**2 - u30 / w**3
-            self._kappa = float(self._xu_inside(np.array([0.0]))[0])
-            self._f_end = float(self._filt_inside(np.array([self.d]))[0])
-            self._gap = float(1.0 - self._qm_d)
-        else:
-            self._kappa, self._f_end, self._gap = 1.0, 0.0, 0.0
-
-    def _derivs(self, s: np.ndarray):
-        d = self.d
-        u = (3.0 - 2.0 * s / d) * s * s / d**2
-        u1 = 6.0 * s / d**2 - 6.0 * s * s / d**3
-        u2 = 6.0 / d**2 - 12.0 * s / d**3
-        u3 = -12.0 / d**3
-        return u, u1, u2, u3
-
-    def _xu_inside(self, s: np.ndarray) -> np.ndarray:
-        w, d = self.w, self.d
-        u, u1, u2, u3 = self._derivs(s)
-        qm = u + u1 / w + u2 / w**2 + u3 / w**3
-        return qm + np.exp(-w * (d - s)) * (1.0 - self._qm_d)
-
-    def _filt_inside(self, s: np.ndarray) -> np.ndarray:
-        w = self.w
-        u, u1, u2, u3 = self._derivs(s)
-        qp = u - u1 / w + u2 / w**2 - u3 / w**3
-        return qp - np.exp(-w * s) * self._qp0
-
-    def value(self, s: np.ndarray) -> np.ndarray:
-        if self.d <= 0.0:
-            return (s >= 0.0).astype(float)
-        c = np.clip(s / self.d, 0.0, 1.0)
-        return c * c * (3.0 - 2.0 * c)
-
-    def x_u_star(self, s: np.ndarray) -> np.ndarray:
-        w = self.w
-        before = self._kappa * np.exp(w * np.minimum(s, 0.0))
-        if self.d <= 0.0:
-            return np.where(s < 0.0, before, 1.0)
-        inside = self._xu_inside(np.clip(s, 0.0, self.d))
-        return np.where(s < 0.0, before, np.where(s >= self.d, 1.0, inside))
-
-    def boundedness_weights(self, t: float, times: np.ndarray) -> np.ndarray:
-        r"""psi_k = X_k - X_{k+1} (X_0 = 1, X_{K+1} = 0) with X_k = ``x_u_star(t -
-        times[k])``: :math:`x_u^*(t) = \sum_k \psi_k v_k` for a ZMP moving onto the targets
-        v_1..v_K at ``times`` from v_0 (compiled: a replan's handful of transitions,
-        where numpy's per-call cost would dominate). ``times`` (K,) float64."""
-        psi = np.empty(times.shape[0] + 1)
-        kernels.boundedness_weights(float(t), times, self.w, self.d, self._kappa, self._gap,
-                                    psi)
-        return psi
-
-    def all(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``value``, ``x_u_star`` and ``filtered`` at once (one pass over ``s``)."""
-        w, d = self.w, self.d
-        if d <= 0.0:
-            return self.value(s), self.x_u_star(s), self.filtered(s)
-        c = np.clip(s, 0.0, d)
-        u, u1, u2, u3 = self._derivs(c)
-        value = u
-        qm = u + u1 / w + u2 / w**2 + u3 / w**3
-        qp = u - u1 / w + u2 / w**2 - u3 / w**3
-        xu_in = qm + np.exp(-w * (d - c)) * (1.0 - self._qm_d)
-        f_in = qp - np.exp(-w * c) * self._qp0
-        before = s < 0.0
-        after = s >= d
-        xu = np.where(before, self._kappa * np.exp(w * np.minimum(s, 0.0)),
-                      np.where(after, 1.0, xu_in))
-        f_after = 1.0 + np.exp(-w * np.maximum(s - d, 0.0)) * (self._f_end - 1.0)
-        filt = np.where(s <= 0.0, 0.0, np.where(after, f_after, f_in))
-        return value, xu, filt
-
-    def filtered(self, s: np.ndarray) -> np.ndarray:
-        w = self.w
-        if self.d <= 0.0:
-            return np.where(s > 0.0, 1.0 - np.exp(-w * np.maximum(s, 0.0)), 0.0)
-        inside = self._filt_inside(np.clip(s, 0.0, self.d))
-        after = 1.0 + np.exp(-w * np.maximum(s - self.d, 0.0)) * (self._f_end - 1.0)
-        return np.where(s <= 0.0, 0.0, np.where(s >= self.d, after, inside))
-
-    @property
-    def pieces(self) -> _PieceMap:
-        """Constants of the per-piece evaluation (:class:`_PieceMap`), built on first use."""
-        if self._pieces is None:
-            self._pieces = _PieceMap(self)
-        return self._pieces
-
-
-class _PieceMap:
-    r"""Constants of the per-piece closed form of :meth:`Plan.evaluate`, for one unit.
-
-    With non-overlapping transitions, time splits into pieces at the breaks (every
-    :math:`\tau_k`, and every :math:`\tau_k + d` for the cubic). On a piece the ZMP is
-    :math:`V + J_w u(c)` (:math:`c` the time since the piece began, :math:`J_w` the jump
-    under way, 0 between transitions) and the LIP solution from the plan's state is
-
-    .. math::
-
-        x_u = V + J_w q_u(c) + \alpha E,\qquad x_s = V + J_w q_s(c) + \beta / E,\qquad
-        E = e^{\omega (t - t_0)},
-
-    :math:`q_{u,s} = u \pm u'/\omega + u''/\omega^2 \pm u'''/\omega^3`. :math:`\alpha` sums
-    the transitions still to come, :math:`\kappa e_k J_k` with
-    :math:`e_k = e^{-\omega(\tau_k - t_0)}`, and the running window's tail
-    :math:`(1 - q_u(d)) e^{-\omega d} e_k J_k`; :math:`\beta` the completed windows'
-    :math:`(F(d) - 1) e^{\omega d} h_k J_k` (``filtered``, :math:`h_k = 1/e_k`) and the running
-    one's :math:`-q_s(0) h_k J_k`; both also hold the state's share, constant over the pieces.
-    :func:`~bipedplan_ros.fast.kernels.piece_tables` makes the four sources of every piece (V,
-    J_w, beta, alpha) and :func:`~bipedplan_ros.fast.kernels.evaluate_pieces` the samples: ZMP,
-    CoM :math:`(x_u + x_s)/2`, CoM velocity :math:`\omega (x_u - x_s)/2` and capture point.
-    Here: the constants, with ``u``, ``q_u`` and ``q_s`` as ascending coefficients in c, in
-    one array for the kernels (``consts``, layout in :mod:`.kernels`).
-    """
-
-    def __init__(self, unit: UnitTransition) -> None:
-        w, d = unit.w, unit.d
-        self.d = d
-        if d > 0.0:
-            u = [0.0, 0.0, 3.0 / d**2, -2.0 / d**3]      # ascending powers of c
-            u1 = [0.0, 6.0 / d**2, -6.0 / d**3, 0.0]
-            u2 = [6.0 / d**2, -12.0 / d**3, 0.0, 0.0]
-            u3 = [-12.0 / d**3, 0.0, 0.0, 0.0]
-            even = [a + b / w**2 for a, b in zip(u, u2)]           # (q_u + q_s) / 2
-            odd = [a / w + b / w**3 for a, b in zip(u1, u3)]       # (q_u - q_s) / 2
-            q_u = [a + b for a, b in zip(even, odd)]
-            q_s = [a - b for a, b in zip(even, odd)]
-            self.tail = (1.0 - unit._qm_d) * math.exp(-w * d)
-            self.settle = (unit._f_end - 1.0) * math.exp(w * d)
-            self.qs0 = unit._qp0
-            self.n_steps = 2                             # breaks per transition
-        else:
-            u = q_u = q_s = [0.0] * 4                    # (the step's J_w is always 0)
-            self.tail = self.qs0 = 0.0
-            self.settle = -1.0                           # F(s) = 1 - e^{-w s}
-            self.n_steps = 1
-        self.kappa = unit._kappa
-        self.consts = np.zeros(kernels.N_CONSTANTS)
-        self.consts[:6] = w, d, self.kappa, self.tail, self.settle, self.qs0
-        self.consts[kernels.U_C:kernels.U_C + 4] = u
-        self.consts[kernels.Q_U:kernels.Q_U + 4] = q_u
-        self.consts[kernels.Q_S:kernels.Q_S + 4] = q_s
-        self.consts[kernels.GAP] = unit._gap
-
-    def buffers(self, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Empty (breaks, piece starts, sources) of the tables of ``k`` transitions
-        (:func:`~bipedplan_ros.fast.kernels.piece_tables`)."""
-        n = self.n_steps * k
-        return np.empty(n), np.empty(n + 1 if self.n_steps == 2 else 0), np.empty((2, 4, n + 1))
+from ..fast.pieces import evaluate_pieces, piece_tables, superposition, tables_and_evaluate
+from ..fast.status import Status
+from ..fast.unit import UnitTransition
 
 
 def zmp_polynomial(start: float, times: np.ndarray, targets: np.ndarray,
@@ -203,11 +40,10 @@ def zmp_polynomial(start: float, times: np.ndarray, targets: np.ndarray,
     breaks = np.empty(2 * k)
     breaks[0::2] = times
     breaks[1::2] = times + window
-    coeffs = np.zeros((2 * k, 4))
-    jump = np.diff(values)
-    coeffs[0::2, 0] = values[:-1]
-    coeffs[0::2, 2] = 3.0 * jump / window**2
-    coeffs[0::2, 3] = -2.0 * jump / window**3
+    unit = cubic_coefficients(window)                 # the cubic of Fig. 1 on [0, d]
+    coeffs = np.zeros((2 * k, unit.size))
+    coeffs[0::2] = np.diff(values)[:, None] * unit
+    coeffs[0::2, 0] += values[:-1]
     coeffs[1::2, 0] = values[1:]
     return PiecewisePolynomial(breaks, coeffs, before=start)
 
@@ -220,10 +56,6 @@ def _summed_transitions(start: float, times: np.ndarray, jumps: np.ndarray,
         unit = step_basis(tk) if window <= 0.0 else cubic_basis(tk, tk + window)
         total = total + unit * float(jump)
     return total
-
-
-TABLE_EXPONENT = 600.0  # largest omega |tau_k - t0| for the per-piece tables (e^600 ~ 1e260)
-_EXP_CLIP = 700.0       # omega |t - t0| at which the growing exponential is capped
 
 
 class _Footsteps:
@@ -277,7 +109,9 @@ class Plan:
                                                               init=False, compare=False)
     _cache: tuple[Any, dict] | None = field(default=None, repr=False, init=False,
                                             compare=False)
-    _pieces: tuple | bool | None = field(default=None, repr=False, init=False, compare=False)
+    # The piece tables (:mod:`bipedplan_ros.fast.pieces`) of the plan's own state: made by
+    # the solve or at the first evaluation; False where they do not apply.
+    _pieces: tuple | bool | None = field(default=None, repr=False, compare=False)
     # What a person reads (diagnostics, the replan service) is made on first use:
     # ``_summary() -> (margin, message)`` when they are not given; ``_feet``, the
     # footstep arrays, when the planner has them (a copy with other footsteps must pass
@@ -382,25 +216,21 @@ class Plan:
     def _closed_form(self, t: np.ndarray, t0: float | None = None,
                      position: np.ndarray | None = None,
                      velocity: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        r"""ZMP, CoM, CoM velocity and capture point at ``t`` from the plan's state, or from
-        ``(position, velocity)`` at ``t0``: per piece (:class:`_PieceMap`) when the
-        transitions do not overlap, else :meth:`_closed_form_reference`.
-
-        One compiled pass over the samples (:func:`~bipedplan_ros.fast.kernels.evaluate_pieces`):
-        its piece, the time c since the piece began, :math:`E = e^{\omega (t - t_0)}`.
-        """
+        """ZMP, CoM, CoM velocity and capture point at ``t`` from the plan's state, or from
+        ``(position, velocity)`` at ``t0``: per piece (:mod:`bipedplan_ros.fast.pieces`)
+        when the transitions do not overlap, else by :meth:`_superposition`."""
         if t.ndim != 1:
             if t.ndim == 0:
                 return {k: v[0] for k, v in
                         self._closed_form(t[None], t0, position, velocity).items()}
-            return self._closed_form_reference(t, t0, position, velocity)
+            return self._superposition(t, t0, position, velocity)
         tables = self._pieces
         if tables is False:
-            return self._closed_form_reference(t, t0, position, velocity)
+            return self._superposition(t, t0, position, velocity)
         if t0 is not None:
             tables = self._piece_tables(float(t0), position, velocity)
             if tables is None:
-                return self._closed_form_reference(t, t0, position, velocity)
+                return self._superposition(t, t0, position, velocity)
         elif tables is None:
             return self._first_evaluation(t)
         return self._on_pieces(t, tables)
@@ -410,16 +240,14 @@ class Plan:
         sources, breaks, starts, pm = tables
         out = np.empty((4, t.shape[0], 2))
         try:
-            kernels.evaluate_pieces(t, breaks, starts, float(self.t0), _EXP_CLIP, pm.consts,
-                                    sources, out)
+            evaluate_pieces(t, breaks, starts, float(self.t0), pm.consts, sources, out)
         except TypeError:                 # (not contiguous float64: converted first)
-            kernels.evaluate_pieces(np.ascontiguousarray(t, dtype=float), breaks, starts,
-                                    float(self.t0), _EXP_CLIP, pm.consts, sources, out)
+            evaluate_pieces(np.ascontiguousarray(t, dtype=float), breaks, starts,
+                            float(self.t0), pm.consts, sources, out)
         return {'zmp': out[0], 'com': out[1], 'com_velocity': out[2], 'dcm': out[3]}
 
     def _table_arrays(self) -> tuple:
-        """(unit constants, transition times, ZMP values, piece tables' buffers) for the
-        kernels."""
+        """(piece map, transition times, ZMP values, the tables' buffers) for the kernels."""
         pm = self.unit.pieces
         times = np.ascontiguousarray(self.transition_times, dtype=float)
         return (pm, times, np.ascontiguousarray(self.zmp_values, dtype=float),
@@ -429,69 +257,45 @@ class Plan:
         """The tables of the plan's own state and the samples ``t``, in one kernel call."""
         if self.unit.w != self.omega:
             self._pieces = False
-            return self._closed_form_reference(t)
+            return self._superposition(t)
         pm, times, values, breaks, starts, sources = self._table_arrays()
         out = np.empty((4, len(t), 2))
-        status = kernels.tables_and_evaluate(
+        status = tables_and_evaluate(
             np.ascontiguousarray(t), times, values, float(self.t0),
             np.ascontiguousarray(self.position, dtype=float),
-            np.ascontiguousarray(self.velocity, dtype=float), pm.consts, TABLE_EXPONENT,
-            _EXP_CLIP, breaks, starts, sources, out)
-        if status != kernels.OK:
+            np.ascontiguousarray(self.velocity, dtype=float), pm.consts, breaks, starts,
+            sources, out)
+        if status != Status.OK:
             self._pieces = False
-            return self._closed_form_reference(t)
+            return self._superposition(t)
         self._pieces = (sources, breaks, starts, pm)
         return {'zmp': out[0], 'com': out[1], 'com_velocity': out[2], 'dcm': out[3]}
 
     def _piece_tables(self, t0: float, position: Any, velocity: Any) -> tuple | None:
-        r"""The per-piece tables of the solution through ``(position, velocity)`` at
-        ``t0`` (:func:`~bipedplan_ros.fast.kernels.piece_tables`; those of the plan's own state
-        come with its first evaluation): (sources, breaks, piece starts (empty for the
-        step), the :class:`_PieceMap`). None when the transitions overlap
-        (:meth:`_closed_form_reference` then) or lie so far from ``t0`` that
-        :math:`e^{\pm\omega(\tau_k - t_0)}` would not be exact."""
+        """The piece tables of the solution through ``(position, velocity)`` at ``t0``
+        (those of the plan's own state come with the solve or the first evaluation), or
+        None where they do not apply (:func:`~bipedplan_ros.fast.pieces.piece_tables`)."""
         if self.unit.w != self.omega:
             return None
         pm, times, values, breaks, starts, sources = self._table_arrays()
-        status = kernels.piece_tables(
-            times, values, float(self.t0), float(t0),
-            np.ascontiguousarray(position, dtype=float),
-            np.ascontiguousarray(velocity, dtype=float), pm.consts, TABLE_EXPONENT, breaks,
-            starts, sources)
-        return (sources, breaks, starts, pm) if status == kernels.OK else None
+        status = piece_tables(times, values, float(self.t0), float(t0),
+                              np.ascontiguousarray(position, dtype=float),
+                              np.ascontiguousarray(velocity, dtype=float), pm.consts, breaks,
+                              starts, sources)
+        return (sources, breaks, starts, pm) if status == Status.OK else None
 
-    def _closed_form_reference(self, t: np.ndarray, t0: float | None = None,
-                               position: np.ndarray | None = None,
-                               velocity: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        """The closed form as a superposition over all transitions, (N, K) at once: the
-        reference of the per-piece form and its fallback for overlapping transitions."""
+    def _superposition(self, t: np.ndarray, t0: float | None = None,
+                       position: np.ndarray | None = None,
+                       velocity: np.ndarray | None = None) -> dict[str, np.ndarray]:
+        """The closed form summed over all transitions
+        (:func:`~bipedplan_ros.fast.pieces.superposition`): the reference of the per-piece
+        form and its fallback for overlapping transitions."""
         scalar = t.ndim == 0
-        t = np.atleast_1d(t)
-        w = self.omega
-        t0 = self.t0 if t0 is None else t0
-        position = self.position if position is None else position
-        velocity = self.velocity if velocity is None else velocity
-        v0 = self.zmp_values[0]
-        jumps = np.diff(self.zmp_values, axis=0)            # (K, 2)
-        rel = t[:, None] - self.transition_times[None, :]   # (N, K)
-        rel0 = t0 - self.transition_times
-        u = self.unit
-        val, xus, filt = u.all(rel)
-        _, xus0, filt0 = u.all(rel0)
-        zmp = v0 + val @ jumps
-        xu_star = v0 + xus @ jumps
-        xu_star0 = v0 + xus0 @ jumps
-        decay = np.exp(-w * (t - t0))[:, None]
-        x_u0 = position + velocity / w
-        x_s0 = position - velocity / w
-        x_u = xu_star + (x_u0 - xu_star0) / decay
-        x_s = (decay * x_s0 + v0 * (1.0 - decay)
-               + (filt - decay * filt0[None, :]) @ jumps)
-        out = {'zmp': zmp, 'com': 0.5 * (x_u + x_s), 'com_velocity': 0.5 * w * (x_u - x_s),
-               'dcm': x_u}
-        if scalar:
-            out = {k: v[0] for k, v in out.items()}
-        return out
+        out = superposition(self.unit, np.atleast_1d(t), self.transition_times,
+                            self.zmp_values, self.t0 if t0 is None else t0,
+                            self.position if position is None else position,
+                            self.velocity if velocity is None else velocity)
+        return {k: v[0] for k, v in out.items()} if scalar else out
 
     def zmp_polynomials(self) -> tuple[PiecewisePolynomial, PiecewisePolynomial]:
         """The desired ZMP per axis as piecewise polynomials (built on first use)."""

@@ -47,7 +47,7 @@ def push_bounds(phase: float) -> dict[str, float]:
 
 def bisect(recovers: Callable[[float], bool], high: float, iterations: int) -> float:
     """Largest impulse in [0, high·2^k] that ``recovers`` (monotone), to high/2^iterations."""
-    from ...online.planner import bisect_boundary
+    from ...online.timing import bisect_boundary
 
     low = 0.0
     while recovers(high) and high < 20.0:
@@ -62,7 +62,7 @@ def scan_then_bisect(recovers: Callable[[float], bool], high: float, points: int
     For controllers whose recovery need not be monotone in the impulse (an integrator
     winding up may settle by luck above a failure), the smallest failure counts.
     """
-    from ...online.planner import bisect_boundary
+    from ...online.timing import bisect_boundary
 
     previous = 0.0
     for k in range(1, points + 1):

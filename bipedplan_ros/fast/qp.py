@@ -1,0 +1,256 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+r"""The footstep QP re-solved for held limits, compiled; and the same algebra with numpy.
+
+The QP of a horizon (:class:`~bipedplan_ros.online.parametric.ParametricBoxQP`) is
+:math:`\min \tfrac12 a^T H a + f^T a` subject to :math:`E(\psi) a = \beta(\psi)` and box
+limits, where only the weights :math:`\psi` move between touchdowns:
+:math:`E = \sum_k \psi_k B_k`, :math:`\beta = x_u - \sum_k \psi_k base_k`. With a set of
+limits held (A) and the rest free (F), :math:`M = H_{FF}^{-1}` and :math:`a_0` the cost
+minimiser for those limits, the minimiser is :math:`a = a_0 + (E_F M)^T \lambda`, the two
+multipliers solving :math:`E_F M E_F^T \lambda = x_u - E a_0`. :func:`factor_limits` makes,
+once per set of limits, every product of that which :math:`\psi` leaves;
+:func:`parametric_solve` then needs one product with :math:`\psi` and a 2x2 solve, and
+checks the KKT conditions. ``*_reference`` are the same with numpy's inverse.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._jit import M, T, V, inline_helper, kernel
+from .status import NOT_MINIMISER, OK, SINGULAR
+
+
+@inline_helper
+def _invert_free(h: np.ndarray, free: np.ndarray, nf: int) -> tuple[np.ndarray, bool]:
+    """[H_FF | I] -> [I | M] by Gauss-Jordan with partial pivoting; False when singular."""
+    g = np.empty((nf, 2 * nf))
+    for r in range(nf):
+        for c in range(nf):
+            g[r, c] = h[free[r], free[c]]
+            g[r, nf + c] = 1.0 if r == c else 0.0
+    for c in range(nf):
+        pivot = c
+        best = abs(g[c, c])
+        for r in range(c + 1, nf):
+            if abs(g[r, c]) > best:
+                best = abs(g[r, c])
+                pivot = r
+        if not best > 0.0:
+            return g, False
+        if pivot != c:
+            for j in range(2 * nf):
+                g[c, j], g[pivot, j] = g[pivot, j], g[c, j]
+        scale = 1.0 / g[c, c]
+        for j in range(2 * nf):
+            g[c, j] *= scale
+        for r in range(nf):
+            if r != c:
+                x = g[r, c]
+                if x != 0.0:
+                    for j in range(2 * nf):
+                        g[r, j] -= x * g[c, j]
+    return g, True
+
+
+@inline_helper
+def _held_minimiser(h: np.ndarray, f: np.ndarray, lb: np.ndarray, ub: np.ndarray,
+                    active: np.ndarray, free: np.ndarray, nf: int, held: np.ndarray,
+                    nh: int, g: np.ndarray) -> np.ndarray:
+    """a_0: the held limits at their bounds, the free variables minimising the cost."""
+    n = h.shape[0]
+    a0 = np.zeros(n)
+    for j in range(n):
+        if active[j] > 0:
+            a0[j] = lb[j]
+        elif active[j] < 0:
+            a0[j] = ub[j]
+    rhs = np.empty(nf)
+    for r in range(nf):
+        x = f[free[r]]
+        for i in range(nh):
+            x += h[free[r], held[i]] * a0[held[i]]
+        rhs[r] = x
+    for r in range(nf):
+        x = 0.0
+        for c in range(nf):
+            x += g[r, nf + c] * rhs[c]
+        a0[free[r]] = -x
+    return a0
+
+
+@kernel(f'int64({M}, {V}, {T}, {M}, {V}, {V}, int64[::1], {M}, {V})')
+def factor_limits(h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarray,
+                  lb: np.ndarray, ub: np.ndarray, active: np.ndarray, q: np.ndarray,
+                  fac: np.ndarray) -> int:
+    r"""What :func:`parametric_solve` needs for the limits ``active`` (+1 lower, -1 upper,
+    0 free; n,) of the QP with cost ``h``, ``f``, maps ``bmat`` (K, 2, n) and ``base``
+    (K, 2), bounds ``lb``, ``ub``: the rows of ``q`` (K, 4 n + 4 + 2 held) are B_k by rows,
+    :math:`(B_k)_F M` scattered by rows, base_k, base_k + B_k a_0 and
+    :math:`(B_k)_F M H_{FA} - (B_k)_A` by rows; ``fac`` (n + 2 held) = a_0, the gradient
+    on the held limits :math:`(H a_0 + f)_A` and their signs. Returns OK, or SINGULAR when
+    fewer than two variables are free or :math:`H_{FF}` is singular."""
+    n = h.shape[0]
+    free = np.empty(n, np.int64)
+    held = np.empty(n, np.int64)
+    nf = 0
+    nh = 0
+    for j in range(n):
+        if active[j] == 0:
+            free[nf] = j
+            nf += 1
+        else:
+            held[nh] = j
+            nh += 1
+    if nf < 2:
+        return SINGULAR
+    g, regular = _invert_free(h, free, nf)
+    if not regular:
+        return SINGULAR
+    a0 = _held_minimiser(h, f, lb, ub, active, free, nf, held, nh, g)
+    for kk in range(bmat.shape[0]):
+        for ax in range(2):
+            row = ax * n
+            for j in range(n):
+                q[kk, row + j] = bmat[kk, ax, j]
+                q[kk, 2 * n + row + j] = 0.0
+            for c in range(nf):
+                x = 0.0
+                for r in range(nf):
+                    x += bmat[kk, ax, free[r]] * g[r, nf + c]
+                q[kk, 2 * n + row + free[c]] = x
+            q[kk, 4 * n + ax] = base[kk, ax]
+            x = base[kk, ax]
+            for j in range(n):
+                x += bmat[kk, ax, j] * a0[j]
+            q[kk, 4 * n + 2 + ax] = x
+            for i in range(nh):
+                x = -bmat[kk, ax, held[i]]
+                for c in range(nf):
+                    x += q[kk, 2 * n + row + free[c]] * h[free[c], held[i]]
+                q[kk, 4 * n + 4 + ax * nh + i] = x
+    for j in range(n):
+        fac[j] = a0[j]
+    for i in range(nh):
+        x = f[held[i]]
+        for j in range(n):
+            x += h[held[i], j] * a0[j]
+        fac[n + i] = x
+        fac[n + nh + i] = float(active[held[i]])
+    return OK
+
+
+@inline_helper
+def _signs_hold(fac: np.ndarray, n: int, product: np.ndarray, l0: float, l1: float) -> bool:
+    """The held limits' multipliers have the right signs (to 1e-9 of the largest)."""
+    held = (fac.shape[0] - n) // 2
+    base = 4 * n + 4
+    biggest = 0.0
+    for i in range(held):
+        g = fac[n + i] + l0 * product[base + i] + l1 * product[base + held + i]
+        biggest = max(biggest, abs(g))
+    gtol = 1e-9 * (1.0 + biggest)
+    for i in range(held):
+        g = fac[n + i] + l0 * product[base + i] + l1 * product[base + held + i]
+        if fac[n + held + i] * g < -gtol:
+            return False
+    return True
+
+
+@kernel(f'int64({V}, {M}, {V}, int64, {M}, {V}, float64, {V}, {V}, {V})')
+def parametric_solve(psi: np.ndarray, q: np.ndarray, fac: np.ndarray, n: int,
+                     limits: np.ndarray, x_u: np.ndarray, tol: float, a: np.ndarray,
+                     e: np.ndarray, out: np.ndarray) -> int:
+    r"""The KKT solution for one set of held limits (module docstring): ``product = psi @
+    q`` gives E (2, n), E_F M scattered (2, n), the sums psi base and psi (base + B a0),
+    and the held limits' gradient map; then the 2x2 multiplier solve and the checks.
+    ``q``, ``fac`` from :func:`factor_limits`; ``limits`` = rows lo, hi, lb, ub (4, n).
+    Writes ``a`` (n,), ``e`` (E by rows, 2 n) and ``out`` = (beta0, beta1, r0, r1);
+    returns OK, or NOT_MINIMISER (a limit crossed beyond 1e-10 of its scale, a multiplier
+    of the wrong sign, the equality missed by more than ``tol``, a singular system)."""
+    cols = q.shape[1]
+    product = np.zeros(cols)
+    for k in range(psi.shape[0]):
+        pk = psi[k]
+        if pk != 0.0:
+            for j in range(cols):
+                product[j] += pk * q[k, j]
+    for j in range(2 * n):
+        e[j] = product[j]
+    beta0 = x_u[0] - product[4 * n]
+    beta1 = x_u[1] - product[4 * n + 1]
+    rhs0 = x_u[0] - product[4 * n + 2]
+    rhs1 = x_u[1] - product[4 * n + 3]
+    out[0] = beta0
+    out[1] = beta1
+    s00 = s01 = s10 = s11 = 0.0
+    for j in range(n):
+        s00 += product[j] * product[2 * n + j]
+        s01 += product[j] * product[3 * n + j]
+        s10 += product[n + j] * product[2 * n + j]
+        s11 += product[n + j] * product[3 * n + j]
+    det = s00 * s11 - s01 * s10
+    if not abs(det) > 1e-300:
+        return NOT_MINIMISER
+    l0 = (s11 * rhs0 - s01 * rhs1) / det
+    l1 = (s00 * rhs1 - s10 * rhs0) / det
+    for j in range(n):
+        x = fac[j] + l0 * product[2 * n + j] + l1 * product[3 * n + j]
+        if x < limits[0, j] or x > limits[1, j]:
+            return NOT_MINIMISER
+        a[j] = min(max(x, limits[2, j]), limits[3, j])
+    if not _signs_hold(fac, n, product, l0, l1):
+        return NOT_MINIMISER
+    r0 = -beta0
+    r1 = -beta1
+    for j in range(n):
+        r0 += product[j] * a[j]
+        r1 += product[n + j] * a[j]
+    out[2] = r0
+    out[3] = r1
+    if abs(r0) > tol or abs(r1) > tol:
+        return NOT_MINIMISER
+    return OK
+
+
+def factor_limits_reference(h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarray,
+                            lb: np.ndarray, ub: np.ndarray,
+                            active: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """:func:`factor_limits` with numpy's inverse: ``(q, fac)``, or None when fewer than
+    two variables are free."""
+    free, held = active == 0, active != 0
+    if free.sum() < 2:
+        return None
+    k, n = bmat.shape[0], h.shape[0]
+    m = np.linalg.inv(h[np.ix_(free, free)])
+    a0 = np.where(active > 0, lb, ub).astype(float)
+    a0[free] = -m @ (f[free] + h[np.ix_(free, held)] @ a0[held])
+    scattered = np.zeros((k, 2, n))
+    scattered[:, :, free] = bmat[:, :, free] @ m
+    held_map = bmat[:, :, free] @ m @ h[np.ix_(free, held)] - bmat[:, :, held]
+    q = np.concatenate([bmat.reshape(k, -1), scattered.reshape(k, -1), base, base + bmat @ a0,
+                        held_map.reshape(k, -1)], axis=1)
+    fac = np.concatenate([a0, (h @ a0 + f)[held], active[held].astype(float)])
+    return q, fac
+
+
+def parametric_solve_reference(h: np.ndarray, f: np.ndarray, bmat: np.ndarray,
+                               base: np.ndarray, lb: np.ndarray, ub: np.ndarray,
+                               active: np.ndarray, psi: np.ndarray,
+                               x_u: np.ndarray) -> np.ndarray:
+    """The minimiser with ``active`` held, from the KKT system solved by numpy (no checks):
+    what :func:`parametric_solve` returns when it returns OK."""
+    free = active == 0
+    e = np.tensordot(psi, bmat, axes=1)
+    beta = x_u - psi @ base
+    a = np.where(active > 0, lb, np.where(active < 0, ub, 0.0)).astype(float)
+    nf = int(free.sum())
+    kkt = np.zeros((nf + 2, nf + 2))
+    kkt[:nf, :nf] = h[np.ix_(free, free)]
+    kkt[:nf, nf:] = e[:, free].T
+    kkt[nf:, :nf] = e[:, free]
+    rhs = np.concatenate([-(f[free] + h[np.ix_(free, ~free)] @ a[~free]),
+                          beta - e[:, ~free] @ a[~free]])
+    a[free] = np.linalg.solve(kkt, rhs)[:nf]
+    return a

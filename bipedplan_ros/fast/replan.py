@@ -1,0 +1,82 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""A replan between touchdowns in one compiled call.
+
+Between touchdowns a replan is: the boundedness weights at t
+(:func:`~.unit.boundedness_weights`), the parametric solve for the limits held last time
+(:func:`~.qp.parametric_solve`), the plan's ZMP values and footholds as an affine map of
+the solution (:func:`~.pieces.affine_rows`), and the plan's piece tables from the measured
+state (:func:`~.pieces.piece_tables`). Entering a compiled call costs about as much as a
+handful of those operations, so they are one call; its arguments travel in four groups
+(plain tuples: a named tuple costs more to pass than its arrays):
+
+- ``state`` = (position (2,), velocity (2,), capture point (2,)) at ``t``;
+- ``horizon`` = (transition times (K,), unit constants, rows base (R, 2), rows map
+  (R', 2, n)): fixed between touchdowns;
+- ``factor`` = (q, fac, limits (4, n), n, tolerance): of the held limits
+  (:func:`~.qp.factor_limits`);
+- ``out`` = (scratch, rows (R, 2), sources): written; ``scratch`` laid out as
+  :func:`scratch_layout` says.
+
+The same steps one by one are the reference (the tests compare them).
+"""
+
+from __future__ import annotations
+
+from ._jit import kernel, numba
+from .pieces import affine_rows, piece_tables
+from .qp import parametric_solve
+from .status import BAD_SCRATCH, OK
+from .unit import D, boundedness_weights
+
+
+@kernel('UniTuple(int64, 6)(int64, int64, boolean)')
+def scratch_layout(k: int, n: int, cubic: bool) -> tuple[int, int, int, int, int, int]:
+    """Where the replan's ``scratch`` holds what, for K = ``k`` transitions and n
+    variables (the one statement of it, for the kernel and its caller): psi (K + 1) first,
+    then the offsets of a (n), E by rows (2 n), (beta0, beta1, r0, r1), the breaks (K, 2 K
+    for the cubic), the piece starts (2 K + 1 for the cubic, none for the step), and the
+    length."""
+    n_breaks = 2 * k if cubic else k
+    o_a = k + 1
+    o_e = o_a + n
+    o_out = o_e + 2 * n
+    o_breaks = o_out + 4
+    o_starts = o_breaks + n_breaks
+    return o_a, o_e, o_out, o_breaks, o_starts, o_starts + (n_breaks + 1 if cubic else 0)
+
+
+def _signature() -> object:
+    """The replan kernel's argument groups as numba types (None without numba)."""
+    if numba is None:
+        return None
+    t = numba.types
+    v, m, c = t.float64[::1], t.float64[:, ::1], t.float64[:, :, ::1]
+    return t.int64(t.float64, t.UniTuple(v, 3), t.Tuple((v, v, m, c)),
+                   t.Tuple((m, v, m, t.int64, t.float64)), t.Tuple((v, m, c)))
+
+
+@kernel(_signature())
+def replan_step(t: float, state: tuple, horizon: tuple, factor: tuple, out: tuple) -> int:
+    """One replan (module docstring). Returns OK; NOT_MINIMISER when the held limits are
+    not the minimiser's (the rest unwritten: the exact solver decides); BAD_SCRATCH when
+    ``scratch`` is not of the layout's length; OVERLAP or TOO_FAR when only the tables
+    failed (the plan then evaluates by the reference form)."""
+    position, velocity, x_u = state
+    times, consts, rows_base, rows_map = horizon
+    q, fac, limits, n, tol = factor
+    scratch, rows, sources = out
+    o_a, o_e, o_out, o_breaks, o_starts, size = scratch_layout(times.shape[0], n,
+                                                               consts[D] > 0.0)
+    if scratch.shape[0] != size:
+        return BAD_SCRATCH
+    psi = scratch[0:o_a]
+    a = scratch[o_a:o_e]
+    boundedness_weights(t, times, consts, psi)
+    status = parametric_solve(psi, q, fac, n, limits, x_u, tol, a, scratch[o_e:o_out],
+                              scratch[o_out:o_breaks])
+    if status != OK:
+        return status
+    affine_rows(rows_base, rows_map, a, rows)
+    return piece_tables(times, rows, t, t, position, velocity, consts,
+                        scratch[o_breaks:o_starts], scratch[o_starts:size], sources)

@@ -1,0 +1,233 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+r"""The QP of a horizon: the free footholds that keep the CoM bounded, built from the walk.
+
+The horizon is the transitions begun (or weight shifts) and at most ``horizon_steps`` free
+footholds after them. Variables: the free step increments in their step frames, the final
+ZMP offset inside the last support, and, for a walk from standing, the offset of the first
+ZMP move. Footholds are affine in them, :math:`z_j = z_{fixed} + \sum_{m \le j} R_m a_m`;
+so is every ZMP target, :math:`v_k = base_k + B_k a`. The cost is
+:math:`\sum_j W_j |z_j - n_j|^2` (nominal footholds :math:`n_j`) plus stiff weights on the
+offsets; the bounds are the step-length and step-width limits (feet never cross) and the
+supports. Between touchdowns only the weights of the boundedness row (4) move with time,
+so a horizon is built once per touchdown and re-solved parametrically
+(:class:`~bipedplan_ros.online.parametric.ParametricBoxQP`).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..core.constants import FOOT_LENGTH, FOOT_WIDTH
+from ..core.footsteps import LEFT, RIGHT, Footstep, other_side, rotation, side_sign
+from ..fast.horizon import HorizonInput, HorizonOutput, horizon_qp
+from .parametric import ParametricBoxQP
+from .params import PlannerParams
+from .walk import Entry, Placement, Walk, mid_point
+
+FINAL_WEIGHT = 1000.0    # cost weight of the walk's last foothold (reach the goal)
+ANKLE_WEIGHT = 1e5       # cost weight of the ZMP offset inside the final support
+PREP_WEIGHT = 30.0       # cost weight of the first ZMP move of a walk from standing
+
+Tail = tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]
+
+
+@dataclass(eq=False)
+class Horizon:
+    """The QP of one horizon and what its solution maps to."""
+
+    key: tuple
+    entries: list[Entry]      # transitions in the horizon
+    free_idx: list[int]       # entries whose foothold is free
+    first_free: int
+    prep_free: bool
+    times: np.ndarray         # [s] start of every transition
+    z_map: np.ndarray         # free footholds = last_fixed + z_map @ a
+    last_fixed: np.ndarray
+    free_pos: dict[int, int]  # entry index -> free foothold index
+    qp: ParametricBoxQP
+    tail: Tail                # footholds of the walk beyond the horizon (:class:`TailArrays`)
+    timing: tuple             # horizon end, swing lift-off and side (:func:`horizon_timing`)
+    layout: tuple | None = None     # the replan kernel's scratch layout, made by the first
+    placement: Placement | None = None   # its solves' footholds, once in use (:meth:`use`)
+
+    @functools.cached_property
+    def outputs(self) -> tuple[np.ndarray, np.ndarray]:
+        """ZMP targets, free footholds and the tail's footholds, stacked, as ``base + map @
+        a`` (rows of 2; the map stops before the tail's rows, which do not depend on ``a``:
+        :func:`~bipedplan_ros.fast.pieces.affine_rows`)."""
+        n_free = len(self.free_idx)
+        base = np.vstack([self.qp.base, np.tile(self.last_fixed, (n_free, 1)), self.tail[0]])
+        maps = np.concatenate([self.qp.bmat, self.z_map], axis=0)
+        return np.ascontiguousarray(base), np.ascontiguousarray(maps)
+
+    @functools.cached_property
+    def feet_meta(self) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
+        """Yaws, touchdown times and sides of the free footholds then the tail (what
+        :meth:`Plan.footstep_arrays` needs besides the solution)."""
+        free = [self.entries[i].foot for i in self.free_idx]
+        _, yaws, touchdowns, sides = self.tail
+        return (np.concatenate([np.array([s.yaw for s in free], dtype=float), yaws]),
+                np.concatenate([np.array([s.touchdown_time for s in free], dtype=float),
+                                touchdowns]),
+                tuple(s.side for s in free) + sides)
+
+    def use(self) -> Placement:
+        """Make this the horizon whose solves place its free entries (before its first
+        solve); returns the placement to put each solve's footholds in."""
+        if self.placement is None:
+            self.placement = Placement()
+            for j, i in enumerate(self.free_idx):
+                self.entries[i].place(self.placement, j)
+        return self.placement
+
+
+def horizon_key(params: PlannerParams, walk: Walk, t: float) -> tuple:
+    """Everything a horizon at ``t`` is built from: the parameters, the walk's revision and
+    first entry, the transitions begun, and whether the first ZMP move is still free."""
+    return (params, *walk.key(t))
+
+
+class TailArrays:
+    """The footholds of a walk beyond a horizon, as arrays made once per walk revision.
+
+    A touchdown's horizon has the last one's tail but its first step, so the arrays of the
+    whole walk are made once and sliced (a walk to a goal 20 m away has ~100 steps).
+    """
+
+    def __init__(self, enabled: bool = True) -> None:
+        self.enabled = enabled
+        self._memo: tuple | None = None     # ((revision, params), serial -> row, arrays)
+
+    def __call__(self, walk: Walk, start: int, params: PlannerParams) -> Tail:
+        """Positions (T, 2), yaws, touchdown times and sides from entry ``start`` on
+        (weight shifts skipped)."""
+        rest = walk.entries[start:]
+        first = next((e for e in rest if not e.shift), None)
+        memo = self._memo
+        if memo is not None and memo[0] == (walk.revision, params) and first is not None:
+            j = memo[1].get(first.serial)
+            if j is not None:
+                arrays = memo[2]
+                return (*(a[j:] for a in arrays[:3]), arrays[3][j:])
+        steps = [e for e in rest if not e.shift]
+        feet = [e.foot for e in steps]
+        arrays = (np.array([s.position for s in feet], dtype=float).reshape(-1, 2),
+                  np.array([s.yaw for s in feet], dtype=float),
+                  np.array([s.touchdown_time for s in feet], dtype=float),
+                  tuple(s.side for s in feet))
+        if self.enabled:
+            self._memo = ((walk.revision, params), {e.serial: j for j, e in enumerate(steps)},
+                          arrays)
+        return arrays
+
+
+def double_support(a: Footstep, b: Footstep) -> tuple[np.ndarray, np.ndarray]:
+    """Frame and half extents of the rectangle around two footprints (mid-point centred).
+
+    The rectangle bounds the support polygon of both feet; it is the region the resting
+    ZMP may use (the ankle strategy).
+    """
+    r = rotation(0.5 * (a.yaw + b.yaw))
+    gap = np.abs(r.T @ (a.position - b.position))
+    return r, 0.5 * np.array([gap[0] + FOOT_LENGTH, gap[1] + FOOT_WIDTH])
+
+
+def final_support(entries: list[Entry], walk_end: bool, feet: dict[str, Footstep],
+                  min_step_width: float) -> tuple[np.ndarray, np.ndarray]:
+    """Frame and half extents of the region the resting ZMP may use at a horizon's end.
+
+    While the last footholds are still free its size must not depend on them (the
+    solution would change the region it was computed in): a sole for a truncated
+    horizon, the feet at their narrowest allowed width for the end of a walk; the real
+    rectangle of both footprints once they are on the ground.
+    """
+    if entries and not walk_end:
+        return rotation(entries[-1].foot.yaw), np.array([0.5 * FOOT_LENGTH, 0.5 * FOOT_WIDTH])
+    if walk_end:
+        return rotation(entries[-1].foot.yaw), 0.5 * np.array([FOOT_LENGTH,
+                                                               min_step_width + FOOT_WIDTH])
+    return double_support(feet[LEFT], feet[RIGHT])
+
+
+def build_horizon(key: tuple, walk: Walk, feet: dict[str, Footstep], params: PlannerParams,
+                  window: float, tail: TailArrays) -> Horizon:
+    """The QP of the horizon ``key`` (:func:`horizon_key`) of ``walk`` (module docstring),
+    assembled by :func:`~bipedplan_ros.fast.horizon.horizon_qp`."""
+    p = params
+    n_fixed, prep_free = key[3], key[4]
+    entries = walk.entries[:n_fixed + p.horizon_steps]
+    free_idx = list(range(n_fixed, len(entries)))
+    walk_end = entries[-1].final and len(entries) == len(walk.entries)
+    zmp_start = walk.zmp_start if walk.zmp_start is not None else mid_point(feet)
+    n_free = len(free_idx)
+    first_free = free_idx[0] if free_idx else len(entries)
+    nv = 2 * n_free + 2 + (2 if prep_free else 0)
+    free_feet = [entries[i].foot for i in free_idx]
+    last_fixed = entries[first_free - 1].foot.position if first_free > 0 else zmp_start
+    slot = np.full(len(entries), -1, dtype=np.int64)
+    slot[first_free:] = np.arange(n_free)
+    positions = np.zeros((len(entries), 2))
+    for k in range(first_free):          # (the fixed ones: a prefix)
+        e = entries[k]
+        # (The free prep move is an offset from where the walk asked for it.)
+        positions[k] = e.nominal if e.prep and prep_free else e.foot.position
+    r_prep, half_prep = (double_support(feet[LEFT], feet[RIGHT]) if prep_free
+                         else (np.zeros((2, 2)), np.zeros(2)))
+    other = (feet[other_side(entries[-1].foot.side)].position
+             if walk_end and len(entries) < 2 else np.zeros(2))
+    final_r, final_half = final_support(entries, walk_end, feet, p.min_step_width)
+    weights = np.ones(n_free)
+    if walk_end and n_free and free_idx[-1] == len(entries) - 1:
+        weights[-1] = FINAL_WEIGHT
+    qp_in = HorizonInput(
+        np.array([s.yaw for s in free_feet], dtype=float),
+        np.array([entries[i].nominal for i in free_idx], dtype=float).reshape(n_free, 2),
+        np.array([side_sign(s.side) for s in free_feet], dtype=float), weights, positions,
+        slot, np.ascontiguousarray(zmp_start, dtype=float),
+        np.ascontiguousarray(last_fixed, dtype=float), np.ascontiguousarray(r_prep),
+        np.ascontiguousarray(half_prep, dtype=float), np.ascontiguousarray(other, float),
+        np.ascontiguousarray(final_r, dtype=float), np.ascontiguousarray(final_half, float),
+        np.array([p.max_step_length, p.min_step_width, p.max_step_width, ANKLE_WEIGHT,
+                  PREP_WEIGHT]), int(prep_free), int(walk_end))
+    qp_out = HorizonOutput.empty(nv, len(entries), n_free)
+    horizon_qp(qp_in, qp_out)
+    times = np.array([e.time for e in entries])
+    qp = ParametricBoxQP(qp_out.h, qp_out.f, qp_out.bmat, qp_out.base, qp_out.lb, qp_out.ub,
+                         qp_out.start)
+    return Horizon(key, entries, free_idx, first_free, prep_free, times, qp_out.z_map,
+                   last_fixed, {i: j for j, i in enumerate(free_idx)}, qp,
+                   tail(walk, len(entries), p), horizon_timing(entries, free_idx, times, window))
+
+
+def horizon_timing(entries: list[Entry], free_idx: list[int], times: np.ndarray,
+                   window: float) -> tuple[float | None, float, str | None]:
+    """(time after which the ZMP is constant (None: no transition), time from which the
+    next swing foot is off the ground (inf: none), that foot's side) of a horizon."""
+    horizon_end = float(times[-1] + window) if times.size else None
+    first_free = free_idx[0] if free_idx else len(entries)
+    if free_idx and first_free > 0:
+        return horizon_end, entries[first_free - 1].time + window, entries[first_free]._foot.side
+    return horizon_end, math.inf, None
+
+
+def carried_limits(old: Horizon, new: Horizon) -> np.ndarray | None:
+    """The limits held in ``old``'s last solution, for the same footholds in ``new``: the
+    first guess of the new horizon's solve after a touchdown (only a guess: the solve checks
+    it and starts from scratch if it is not the minimiser's)."""
+    held = old.qp.active
+    if held is None or old.prep_free or new.prep_free:
+        return None
+    where = {old.entries[i].serial: j for j, i in enumerate(old.free_idx)}
+    out = np.zeros(new.qp.n, dtype=held.dtype)
+    for j, i in enumerate(new.free_idx):
+        k = where.get(new.entries[i].serial)
+        if k is not None:
+            out[2 * j:2 * j + 2] = held[2 * k:2 * k + 2]
+    n_old, n_new = len(old.free_idx), len(new.free_idx)
+    out[2 * n_new:2 * n_new + 2] = held[2 * n_old:2 * n_old + 2]     # final ZMP offset
+    return out

@@ -1,0 +1,161 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""The footstep QP of one horizon, re-solved for every measured state from its held limits.
+
+The fast path (the KKT solution for the limits the last solution held, compiled in
+:mod:`bipedplan_ros.fast.qp`) is a public, tested method: :meth:`ParametricBoxQP.solve`
+takes it when it gives the minimiser and falls back to the exact solver
+(:func:`~bipedplan_ros.online.boxqp.solve_box_qp`) otherwise; the planner's one-call
+replan (:mod:`bipedplan_ros.fast.replan`) uses the same factorisation.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..fast.qp import factor_limits, parametric_solve
+from ..fast.replan import replan_step
+from ..fast.status import BAD_SCRATCH, NOT_MINIMISER, OK, Status
+from ..core.qp import FEASIBILITY_TOL, BoxQPResult, solve_box_qp
+
+
+class ParametricBoxQP:
+    """The footstep QP of one horizon, re-solved for every measured state.
+
+    Between two touchdowns the planner's QP keeps its cost, its limits and the affine map
+    from the variables to the ZMP targets, ``v_k = base_k + B_k a``; only the weights of the
+    boundedness row change with time and state:
+
+    .. math:: E(\\psi) = \\sum_k \\psi_k B_k, \\qquad
+              \\beta(\\psi, x_u) = x_u - \\sum_k \\psi_k\\, base_k .
+
+    With the limits held as in the previous solution (the usual case a few milliseconds
+    later) the minimiser is affine in the two equality multipliers ``lam``:
+    ``a = a_0 + (E_F M)^T lam`` with ``M = H_FF^{-1}`` and ``a_0`` the cost minimiser for
+    those limits, ``lam`` solving the 2x2 system ``E_F M E_F^T lam = x_u - E a_0``. Everything
+    that does not depend on ``psi`` is factorised once per set of held limits, so a
+    re-solve is one product with ``psi`` and a 2x2 solve. The result is accepted only when
+    it satisfies the KKT conditions (limits, multiplier signs, the equality); otherwise
+    :func:`solve_box_qp` solves the problem from scratch and its limits are used next time.
+
+    Args:
+        h, f: Cost (n, n) positive definite and (n,).
+        bmat: (K, 2, n) maps of the variables to the K ZMP targets.
+        base: (K, 2) the targets at ``a = 0``.
+        lb, ub: Bounds (n,).
+        start: Initial guess for the general solver.
+    """
+
+    def __init__(self, h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarray,
+                 lb: np.ndarray, ub: np.ndarray, start: np.ndarray | None = None) -> None:
+        self.h, self.f = np.ascontiguousarray(h, float), np.ascontiguousarray(f, float)
+        self.lb, self.ub = np.ascontiguousarray(lb, float), np.ascontiguousarray(ub, float)
+        self.bmat = np.ascontiguousarray(bmat, float)
+        self.base = np.ascontiguousarray(base, float)
+        self.start = start
+        self.n = h.shape[0]
+        self._k = bmat.shape[0]
+        self._bflat = self.bmat.reshape(self._k, 2 * self.n)
+        scale = 1.0 + np.abs(lb).max() + np.abs(ub).max()
+        # Rows lo, hi (a limit crossed beyond these: not the held ones), lb, ub.
+        self.limits = np.array([lb - 1e-10 * scale, ub + 1e-10 * scale, lb, ub], dtype=float)
+        self._factors: dict[bytes, tuple | None] = {}
+        self._last_factor: tuple | None = None
+        self.active: np.ndarray | None = None   # limits held by the last exact solution
+        self.solves = 0                          # calls of solve
+        self.fast_solves = 0                     # of which reused a factorisation
+
+    def matrices(self, psi: np.ndarray, x_u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(E, beta)`` of the boundedness equality for weights ``psi`` (K,)."""
+        e = (psi @ self._bflat).reshape(2, self.n)
+        return e, x_u - psi @ self.base
+
+    def factor(self, active: np.ndarray) -> tuple | None:
+        """Everything of the KKT solution with limits ``active`` held that ``psi`` leaves:
+        ``(q, fac, active, group)`` for :func:`~bipedplan_ros.fast.qp.parametric_solve`
+        (``fac`` = a0, g0, sign; ``active`` a copy, what the solution reports as held;
+        ``group`` the replan kernel's ``factor`` argument), or None when
+        those limits leave fewer than two variables free or a singular system. Cached per
+        set of limits (the planner computes it ahead for a coming touchdown)."""
+        last = self._last_factor
+        if last is not None and active is last[2]:     # (the limits it returned last time)
+            return last
+        key = active.tobytes()
+        if key in self._factors:
+            self._last_factor = out = self._factors[key]
+            return out
+        act = np.ascontiguousarray(active, dtype=np.int64)       # (bool when relaxed)
+        n_held = int(np.count_nonzero(act))
+        q = np.empty((self._k, 4 * self.n + 4 + 2 * n_held))
+        vec = np.empty(self.n + 2 * n_held)
+        status = factor_limits(self.h, self.f, self.bmat, self.base, self.lb, self.ub, act, q,
+                               vec)
+        out = ((q, vec, active.copy(), (q, vec, self.limits, self.n, FEASIBILITY_TOL))
+               if status == Status.OK else None)
+        if len(self._factors) > 16:
+            self._factors.clear()
+        self._factors[key] = out
+        self._last_factor = out
+        return out
+
+    def solve(self, psi: np.ndarray, x_u: np.ndarray,
+              warm: np.ndarray | None = None) -> tuple[BoxQPResult, np.ndarray, np.ndarray]:
+        """Solve for weights ``psi`` (K,) and capture point ``x_u`` (2,): from the held
+        limits ``warm`` (default: those of the last exact solution) when they give the
+        minimiser, else exactly. Returns ``(result, E, beta)``."""
+        self.solves += 1
+        if warm is None:
+            warm = self.active
+        if warm is not None:
+            fac = self.factor(warm)
+            if fac is not None:
+                sol = self.held_solution(fac, psi, x_u)
+                if sol is not None:
+                    self.fast_solves += 1
+                    return sol
+        return self.exact(psi, x_u, warm)
+
+    def exact(self, psi: np.ndarray, x_u: np.ndarray,
+              warm: np.ndarray | None = None) -> tuple[BoxQPResult, np.ndarray, np.ndarray]:
+        """:func:`solve_box_qp` from ``warm``; its limits are the next warm start."""
+        e, beta = self.matrices(psi, x_u)
+        sol = solve_box_qp(self.h, self.f, e, beta, self.lb, self.ub, self.start, warm)
+        self.active = sol.active if sol.feasible else None
+        return sol, e, beta
+
+    def held_solution(self, fac: tuple, psi: np.ndarray,
+                      x_u: np.ndarray) -> tuple[BoxQPResult, np.ndarray, np.ndarray] | None:
+        """The KKT solution for the held limits of ``fac`` (:meth:`factor`), or None if it is
+        not the minimiser (:func:`~bipedplan_ros.fast.qp.parametric_solve`)."""
+        q, vec, active, _ = fac
+        n = self.n
+        a = np.empty(n)
+        e = np.empty(2 * n)
+        out = np.empty(4)
+        status = parametric_solve(np.ascontiguousarray(psi, dtype=float), q, vec, n,
+                                  self.limits, np.ascontiguousarray(x_u, dtype=float),
+                                  FEASIBILITY_TOL, a, e, out)
+        if status != Status.OK:
+            return None
+        return BoxQPResult(a, out[2:], True, active, 1), e.reshape(2, n), out[:2]
+
+    def replan_held(self, t: float, state: tuple, horizon: tuple, layout: tuple,
+                    rows: np.ndarray, sources: np.ndarray) -> tuple | None:
+        """:meth:`held_solution` at ``t`` fused with the plan's arithmetic in one compiled
+        call (:func:`~bipedplan_ros.fast.replan.replan_step`: the weights, this solve, the
+        ``rows`` of ZMP values and footholds, the piece ``sources``); ``layout`` is
+        :func:`~bipedplan_ros.fast.replan.scratch_layout`'s. Returns ``(result, scratch,
+        tables_ok)``, or None when there are no held limits or they are not the
+        minimiser's (then :meth:`exact`)."""
+        fac = self.factor(self.active) if self.active is not None else None
+        if fac is None:
+            return None
+        scratch = np.empty(layout[5])
+        status = replan_step(t, state, horizon, fac[3], (scratch, rows, sources))
+        if status == NOT_MINIMISER or status == BAD_SCRATCH:
+            return None
+        self.solves += 1
+        self.fast_solves += 1
+        o_a, o_e, o_out, o_breaks = layout[:4]
+        return (BoxQPResult(scratch[o_a:o_e], scratch[o_out + 2:o_breaks], True, fac[2], 1),
+                scratch, status == OK)

@@ -1,0 +1,103 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""A solve's result as a :class:`~bipedplan_ros.online.plan.Plan`, with its capturability
+margin and the message a person reads (both made when first read)."""
+
+from __future__ import annotations
+
+import math
+import operator
+from typing import Callable
+
+import numpy as np
+
+from ..core.footsteps import LEFT, RIGHT, Footstep
+from ..fast.unit import UnitTransition
+from ..core.qp import BoxQPResult
+from .horizon import Horizon, horizon_timing
+from .plan import Plan
+from .swing_terms import SwingTerm, equivalent_zmp
+
+Equality = Callable[[], tuple[np.ndarray, np.ndarray]]
+
+
+def given(e_mat: np.ndarray, beta: np.ndarray) -> Equality:
+    """``() -> (e_mat, beta)``: the boundedness equality, for :func:`make_plan`."""
+    return lambda: (e_mat, beta)
+
+
+def margin(e_mat: np.ndarray, lb: np.ndarray, ub: np.ndarray, beta: np.ndarray,
+           feasible: bool, residual: np.ndarray) -> float:
+    """Spare capture-point capacity along the needed correction [m] (< 0: shortfall).
+
+    The support function of the zonotope {E a : lb <= a <= ub} along the direction from
+    its centre to ``beta``, minus how far ``beta`` already is (on floats: a tiny problem).
+    """
+    if not feasible:
+        return -math.hypot(*residual.tolist())
+    e0, e1 = e_mat.tolist()
+    lo, hi = lb.tolist(), ub.tolist()
+    mid = [0.5 * (a + b) for a, b in zip(lo, hi)]
+    b0, b1 = beta.tolist()
+    d0 = b0 - math.fsum(map(operator.mul, e0, mid))
+    d1 = b1 - math.fsum(map(operator.mul, e1, mid))
+    norm = math.hypot(d0, d1)
+    d0, d1 = (d0 / norm, d1 / norm) if norm >= 1e-12 else (1.0, 0.0)
+    support = math.fsum(max(p * a, p * b) for p, a, b in
+                        zip([d0 * x + d1 * y for x, y in zip(e0, e1)], lo, hi))
+    return max(support - (d0 * b0 + d1 * b1), 0.0)
+
+
+def _summary(sol: BoxQPResult, equality: Equality, lb: np.ndarray, ub: np.ndarray,
+             lengths: np.ndarray, walking: bool) -> Callable[[], tuple[float, str]]:
+    """``() -> (margin, message)`` of a solve (what diagnostics and the replan service
+    read, not every state)."""
+    def summary() -> tuple[float, str]:
+        e_mat, beta = equality()
+        spare = margin(e_mat, lb, ub, beta, sol.feasible, sol.residual)
+        if not sol.feasible:
+            return spare, (f'not capturable: capture point {np.linalg.norm(sol.residual):.4f}'
+                           f' m beyond what the step limits can absorb')
+        if len(lengths):
+            return spare, 'step lengths ' + ', '.join(f'({x:+.3f}, {y:+.3f})'
+                                                      for x, y in lengths.tolist())
+        return spare, 'final transition' if walking else 'standing'
+    return summary
+
+
+def make_plan(t: float, pos: np.ndarray, vel: np.ndarray, feet: dict[str, Footstep],
+              walking: bool, sol: BoxQPResult, equality: Equality, lb: np.ndarray,
+              ub: np.ndarray, targets: np.ndarray, times: np.ndarray, unit: UnitTransition,
+              hz: Horizon | None = None, footholds: np.ndarray | None = None,
+              swings: list[list[SwingTerm]] = (), tables: object = None) -> Plan:
+    """The plan of solution ``sol``: ZMP ``targets`` (K + 1, 2) at transition ``times``;
+    the footholds still to touch down from the horizon ``hz`` (``footholds``: its free
+    ones then its tail), none when standing (``hz`` None); ``tables``: the plan's piece
+    tables when the solve made them."""
+    n_free = len(hz.free_idx) if hz is not None else 0
+    lengths = sol.a[:2 * n_free].reshape(n_free, 2)
+    if hz is not None:            # (the Footstep records are made from the arrays when read)
+        yaws, touchdowns, sides = hz.feet_meta
+        feet_arrays = (footholds, yaws, touchdowns)
+        horizon_end, lift_off, swing_side = hz.timing
+        footsteps = None
+    else:
+        sides = feet_arrays = None
+        footsteps = []
+        horizon_end, lift_off, swing_side = horizon_timing([], [], times, unit.d)
+    left, right = feet[LEFT], feet[RIGHT]
+    if t < lift_off:
+        stance = [left, right]
+    else:
+        stance = [right] if swing_side == LEFT else [left]
+    plan = Plan(t0=t, omega=unit.w, position=pos, velocity=vel, zmp_x=None, zmp_y=None,
+                footsteps=footsteps, stance=stance, capturable=sol.feasible,
+                step_lengths=lengths, horizon_end=t if horizon_end is None else horizon_end,
+                transition_times=times, zmp_values=targets, unit=unit,
+                _summary=_summary(sol, equality, lb, ub, lengths, walking),
+                _feet=feet_arrays, _sides=sides, _pieces=tables)
+    if swings:
+        plan.equivalent_zmp_x, plan.equivalent_zmp_y = equivalent_zmp(
+            plan.zmp_polynomials(), swings, sol.a)
+    return plan
+

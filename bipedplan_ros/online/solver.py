@@ -1,0 +1,200 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+r"""One solve of the boundedness constraint (4) for the free footholds of the horizon.
+
+The ZMP is a sum of transitions onto successive footholds,
+
+.. math:: p(t) = v_0 + \sum_k (v_k - v_{k-1})\, u_b(t - \tau_k),
+
+so its boundedness integral is linear in the footholds:
+:math:`x_u^*(t; p) = \sum_k \psi_k v_k` (:meth:`~bipedplan_ros.fast.unit.UnitTransition.
+boundedness_weights`). The free footholds are the ones nearest to the nominal ones whose
+increments respect the limits and that make the CoM bounded (:mod:`.horizon`). When none
+can, the next touchdown comes earlier (:mod:`.timing`); what is left is reported as "not
+capturable" with the plan whose capture point comes closest.
+
+:class:`Solver` keeps what a solve reuses (the horizon's QP between touchdowns, one built
+ahead by :meth:`Solver.prepare`, the walk's later footholds, the standing QP), each keyed
+on exactly what it is built from; ``reuse=False`` turns all of it off, which is how the
+tests check that reusing changes no plan.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import numpy as np
+
+from ..core.footsteps import Footstep
+from ..fast.pieces import affine_rows
+from ..fast.replan import scratch_layout
+from ..fast.unit import UnitTransition
+from ..core.qp import solve_box_qp
+from .horizon import Horizon, TailArrays, build_horizon, carried_limits, horizon_key
+from .params import PlannerParams
+from .plan import Plan
+from .solution import Equality, given, make_plan
+from .standing import StandingBalance
+from .swing_terms import add_to_equality, swing_terms
+from .timing import timing_room, timing_shift
+from .walk import Walk
+
+StateRows = tuple[np.ndarray, np.ndarray, np.ndarray]     # position, velocity, capture point
+
+
+@dataclass
+class SolveStats:
+    """What the solves did (counters since the planner was made)."""
+
+    horizons_built: int = 0    # QPs of new horizons assembled
+    prepared_used: int = 0     # horizons :meth:`Solver.prepare` built that a replan used
+    fast_solves: int = 0       # solves from the held limits (one compiled call)
+    exact_solves: int = 0      # solves by the exact active-set solver
+
+
+class Solver:
+    """Solves of the walk's horizons (module docstring)."""
+
+    def __init__(self, reuse: bool = True) -> None:
+        self.reuse = reuse
+        self.stats = SolveStats()
+        self._horizon: Horizon | None = None               # the horizon in use
+        self._prepared: tuple[Horizon, Plan | None] | None = None
+        self._tail = TailArrays(reuse)
+        self._standing = StandingBalance(reuse)
+
+    @property
+    def horizon_in_use(self) -> Horizon | None:
+        """The horizon the last solve used (None: standing)."""
+        return self._horizon
+
+    def _horizon_at(self, t: float, walk: Walk, feet: dict[str, Footstep],
+                    params: PlannerParams, window: float,
+                    last_plan: Plan | None) -> Horizon | None:
+        """The horizon at ``t``: the one in use while its key holds, else the prepared one
+        when it is for this key and nothing was planned since, else a new one."""
+        key = (params, *walk.key(t))              # (horizon_key, inlined: every replan)
+        old = self._horizon
+        if self.reuse and old is not None and old.key == key:
+            return old
+        prepared, self._prepared = self._prepared, None
+        if prepared is not None and prepared[0].key == key and prepared[1] is last_plan:
+            hz = prepared[0]
+            self.stats.prepared_used += 1
+        elif walk.entries:
+            hz = build_horizon(key, walk, feet, params, window, self._tail)
+            self.stats.horizons_built += 1
+            if self.reuse and old is not None:
+                hz.qp.active = carried_limits(old, hz)
+        else:
+            hz = None
+        self._horizon = hz
+        return hz
+
+    def prepare(self, t_next: float, walk: Walk, feet: dict[str, Footstep],
+                params: PlannerParams, window: float, last_plan: Plan | None) -> bool:
+        """Build the horizon of the touchdown at ``t_next`` (``walk`` and ``feet`` as they
+        will be then) and factorise it for the limits it will start from; it is used by the
+        next solve if nothing was planned in between. Returns whether it prepared."""
+        key = horizon_key(params, walk, t_next)
+        old = self._horizon
+        if not self.reuse or not walk.entries or (old is not None and old.key == key):
+            return False
+        hz = build_horizon(key, walk, feet, params, window, self._tail)
+        self.stats.horizons_built += 1
+        if old is not None:
+            hz.qp.active = carried_limits(old, hz)
+        if hz.qp.active is not None:
+            hz.qp.factor(hz.qp.active)
+        self._prepared = (hz, last_plan)
+        return True
+
+    def forget(self) -> None:
+        """Drop the prepared horizon (the walk changed)."""
+        self._prepared = None
+
+    def solve(self, t: float, state: StateRows, walk: Walk, feet: dict[str, Footstep],
+              params: PlannerParams, unit: UnitTransition, last_plan: Plan | None,
+              allow_timing: bool = True) -> Plan:
+        """The plan from ``state`` at ``t`` for the walk (standing when it is empty)."""
+        p = params
+        hz = self._horizon_at(t, walk, feet, p, unit.d, last_plan)
+        if hz is None:
+            return self._solve_standing(t, state, feet, p, unit)
+        qp = hz.qp
+        swings: list = []
+        rows = tables = psi = None
+        if p.swing_compensation and p.swing_leg_mass > 0.0:
+            psi = unit.boundedness_weights(t, hz.times)
+            swings = swing_terms(t, hz, feet, p, unit.d)
+            e_mat, beta = add_to_equality(swings, *qp.matrices(psi, state[2]))
+            sol = solve_box_qp(qp.h, qp.f, e_mat, beta, qp.lb, qp.ub, qp.start, qp.active)
+            qp.active = sol.active if sol.feasible else None
+            equality = given(e_mat, beta)
+            self.stats.exact_solves += 1
+        else:
+            fused = self._held(t, state, hz, unit)
+            if fused is not None:
+                sol, equality, rows, tables = fused
+            else:
+                psi = unit.boundedness_weights(t, hz.times)
+                sol, e_mat, beta = qp.exact(psi, state[2])
+                equality = given(e_mat, beta)
+                self.stats.exact_solves += 1
+        if allow_timing and not sol.feasible and hz.free_idx:
+            moving = np.tensordot(psi[hz.first_free + 1:], qp.bmat[hz.first_free + 1:], axes=1)
+            room = timing_room(t, hz.times, hz.first_free, p.min_step_duration, unit.d)
+            shift = timing_shift(room, p.omega, e_mat, beta, qp.lb, qp.ub, moving)
+            if shift > 0.0:
+                walk.shift_times(hz.first_free, shift)
+                plan = self.solve(t, state, walk, feet, p, unit, last_plan, allow_timing=False)
+                plan.timing_adapted = True
+                return plan
+        # Commit the solution to the walk (it is the plan in force), then the plan.
+        if rows is None:
+            out_base, out_map = hz.outputs
+            rows = np.empty(out_base.shape)
+            affine_rows(out_base, out_map, sol.a, rows)
+        n_targets = len(hz.entries) + 1
+        targets, footholds = rows[:n_targets], rows[n_targets:]   # free, then the tail's
+        hz.use().rows = footholds
+        if hz.prep_free:
+            first = hz.entries[0]
+            first.foot = first.foot.moved(position=targets[1])
+        return make_plan(t, state[0], state[1], feet, bool(walk.entries), sol, equality, qp.lb,
+                         qp.ub, targets, hz.times, unit, hz, footholds, swings, tables)
+
+    def _held(self, t: float, state: StateRows, hz: Horizon,
+              unit: UnitTransition) -> tuple | None:
+        """The solve from the held limits fused with the plan's arithmetic (one compiled
+        call); None when it does not apply (then the exact solver)."""
+        if hz.layout is None:
+            layout = scratch_layout(hz.times.shape[0], hz.qp.n, unit.d > 0.0)
+            arrays = (hz.times, unit.consts, *hz.outputs)
+            hz.layout = (layout, arrays, arrays[2].shape, (2, 4, layout[4] - layout[3] + 1))
+        layout, arrays, rows_shape, sources_shape = hz.layout
+        rows = np.empty(rows_shape)
+        sources = np.empty(sources_shape)
+        done = hz.qp.replan_held(t, state, arrays, layout, rows, sources)
+        if done is None:
+            return None
+        self.stats.fast_solves += 1
+        sol, scratch, tables_ok = done
+        o_e, o_out, o_breaks, o_starts, n = layout[1], layout[2], layout[3], layout[4], hz.qp.n
+        tables = ((sources, scratch[o_breaks:o_starts], scratch[o_starts:], unit.pieces)
+                  if tables_ok else False)
+
+        def equality() -> tuple[np.ndarray, np.ndarray]:
+            return scratch[o_e:o_out].reshape(2, n), scratch[o_out:o_out + 2]
+
+        return sol, equality, rows, tables
+
+    def _solve_standing(self, t: float, state: StateRows, feet: dict[str, Footstep],
+                        params: PlannerParams, unit: UnitTransition) -> Plan:
+        """Standing balance (:mod:`.standing`)."""
+        s = self._standing.solve(t, state[2], params, feet, unit)
+        if s.fast:
+            self.stats.fast_solves += 1
+        else:
+            self.stats.exact_solves += 1
+        return make_plan(t, state[0], state[1], feet, False, s.result, given(s.e_mat, s.beta),
+                         s.qp.lb, s.qp.ub, s.targets, s.times, unit)

@@ -1,0 +1,86 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+r"""Timing adaptation: the next touchdown earlier when no footholds within the limits can
+keep the CoM bounded — eq. (13) of the paper, generalised to the limits.
+
+Moving the next touchdown (and every later one) earlier by ``d`` scales the boundedness
+weights of the targets that move by ``1/s``, :math:`s = e^{-\omega d}`: with
+:math:`E_{moving}` their part of :math:`E`, the limits allow the equality when
+:math:`s\beta` lies in the zonotope of :math:`E_{moving} + s(E - E_{moving})`. When only
+moving targets have free variables that is an exact interval of ``s``; otherwise (the free
+first ZMP move of a walk from standing does not move) the latest touchdown that works is
+bisected.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+import numpy as np
+
+from ..core.qp import zonotope_scale_interval
+
+TIMING_BISECTIONS = 30   # bisection steps of the touchdown time when it is not exact
+EDGE = 1e-6              # relative slack kept from the edge of the limits
+
+
+def timing_shift(room: float, omega: float, e_mat: np.ndarray, beta: np.ndarray,
+                 lb: np.ndarray, ub: np.ndarray, e_moving: np.ndarray) -> float:
+    """How much earlier [s] the next touchdown must be for the CoM to stay bounded, at
+    most ``room`` (module docstring); ``room`` when even that does not suffice (not
+    capturable: the earliest touchdown helps most)."""
+    if room <= 0.0:
+        return 0.0
+    s_min = math.exp(-omega * room)
+    still = e_mat - e_moving
+    zero = np.zeros(2)
+    if np.abs(still).max() <= 1e-12 * np.abs(e_mat).max():
+        lo, hi = zonotope_scale_interval(e_mat, lb, ub, beta, zero)
+        if hi < lo or hi < s_min:
+            s = s_min
+        else:
+            s = min(1.0, hi * (1.0 - EDGE))
+            if s < lo:
+                s = 0.5 * (lo + hi)
+        return -math.log(s) / omega if s < 1.0 else 0.0
+
+    def works(s: float) -> bool:
+        lo, hi = zonotope_scale_interval(e_moving + s * still, lb, ub, beta, zero)
+        return lo <= s <= hi
+
+    if works(1.0):
+        return 0.0
+    if not works(s_min):
+        return room
+    good = bisect_boundary(works, s_min, 1.0, TIMING_BISECTIONS)
+    # Keep the slack the exact interval keeps: a plan on the very edge of the limits is a
+    # degenerate QP.
+    inner = good * (1.0 - EDGE)
+    return -math.log(inner if inner >= s_min and works(inner) else good) / omega
+
+
+def bisect_boundary(holds: Callable[[float], bool], good: float, bad: float,
+                    iterations: int) -> float:
+    """The end of the interval where ``holds`` is true, between ``good`` (where it holds)
+    and ``bad`` (where it does not), to ``|bad - good| / 2^iterations``; returns a point
+    where it holds."""
+    for _ in range(iterations):
+        mid = 0.5 * (good + bad)
+        if holds(mid):
+            good = mid
+        else:
+            bad = mid
+    return good
+
+
+def timing_room(t: float, times: np.ndarray, first_free: int, min_step_duration: float,
+                window: float) -> float:
+    """[s] How much earlier the touchdown of transition ``first_free`` (at ``times``) can
+    come: not before ``min_step_duration`` after the previous one, nor before its weight
+    shift ends, nor before now."""
+    prev_time = float(times[first_free - 1]) if first_free > 0 else t
+    earliest = max(prev_time + min_step_duration, t)
+    if window > 0.0 and first_free > 0:
+        earliest = max(earliest, prev_time + window)
+    return float(times[first_free]) - earliest
