@@ -1,0 +1,142 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""``/diagnostics``: the planner's status and the ``diagnostic_msgs/DiagnosticArray`` of it.
+
+:class:`PlannerStatus` keeps what ``planner_node`` reports (message counts, a window of
+solve times and their percentiles, the last refused input or internal error) and decides
+the level: ERROR "not capturable" over a recent refusal (WARN, or ERROR for a bug) over
+STALE (no fresh state) over OK. :func:`diagnostic_array` builds the message (at most ten a
+second, so through rclpy rather than as bytes).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..core.constants import NS_PER_S
+from .checks import set_stamp
+
+__all__ = ['LEVELS', 'PERCENTILE_PERIOD', 'PlannerStatus', 'SOLVE_WINDOW', 'WARN_HOLD',
+           'diagnostic_array']
+
+#: Diagnostic levels by name (``diagnostic_msgs/DiagnosticStatus`` bytes).
+LEVELS = {'OK': b'\x00', 'WARN': b'\x01', 'ERROR': b'\x02', 'STALE': b'\x03'}
+#: A rejected input keeps the status at WARN for this long [s].
+WARN_HOLD = 1.0
+#: Solve times kept for the percentiles on /diagnostics.
+SOLVE_WINDOW = 10000
+#: The percentiles are recomputed at most this often [s], and whenever the solves doubled:
+#: over a full window they cost enough to delay the state arriving behind them.
+PERCENTILE_PERIOD = 5.0
+
+
+def diagnostic_array(stamp_ns: int, name: str, level: str, message: str,
+                     values: dict[str, str], hardware_id: str = 'bipedplan') -> Any:
+    """A ``diagnostic_msgs/DiagnosticArray`` holding one status.
+
+    Args:
+        stamp_ns: Header stamp [ns].
+        name: Status name, e.g. ``'planner_node: planner'``.
+        level: ``'OK'``, ``'WARN'``, ``'ERROR'`` or ``'STALE'``.
+        message: Short summary.
+        values: Key/value pairs (already formatted as strings).
+        hardware_id: Hardware id of the status.
+    """
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+
+    array = DiagnosticArray()
+    set_stamp(array.header.stamp, stamp_ns)
+    status = DiagnosticStatus(level=LEVELS[level], name=name, message=message,
+                              hardware_id=hardware_id)
+    status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
+    array.status = [status]
+    return array
+
+
+class PlannerStatus:
+    """What ``planner_node`` reports on /diagnostics, and when it changed.
+
+    The node passes the inputs of every decision (``plan``: the latest plan or None,
+    ``state_ns``: the latest accepted state's stamp [ns] or None, ``timeout``:
+    ``state_timeout`` [s]), so this holds only its own bookkeeping.
+    """
+
+    def __init__(self) -> None:
+        self.counts = {'states_received': 0, 'states_rejected': 0, 'plans_published': 0}
+        self.last_error = ''
+        self.published_ns = 0               # when the last status went out [ns]
+        self._last_error_level = 'WARN'
+        self._last_error_ns: int | None = None
+        self._published: tuple[str, str] | None = None
+        self._solve_times = np.zeros(SOLVE_WINDOW)
+        self._solves = 0
+        self._percentiles = (0, 0, 0.0, 0.0)   # (when [ns], of how many solves, p50, p99)
+
+    def record_solve(self, seconds: float) -> None:
+        """Count a replan that took ``seconds`` [s]."""
+        self._solve_times[self._solves % SOLVE_WINDOW] = seconds
+        self._solves += 1
+
+    def record_error(self, reason: str, level: str, now_ns: int) -> None:
+        """Remember why an input was refused (``level`` WARN) or a bug hit (ERROR)."""
+        self.last_error = reason
+        self._last_error_level = level
+        self._last_error_ns = now_ns
+
+    def level(self, now_ns: int, plan: Any, state_ns: int | None,
+              timeout: float) -> tuple[str, str]:
+        """(level, message) of the planner now."""
+        stale = state_ns is None or (now_ns - state_ns) / 1e9 > timeout
+        recent = (self._last_error_ns is not None
+                  and (now_ns - self._last_error_ns) / 1e9 <= WARN_HOLD)
+        if plan is not None and not stale and not plan.capturable:
+            return 'ERROR', 'not capturable'
+        if recent:
+            return self._last_error_level, self.last_error
+        if stale:
+            return 'STALE', 'stale state'
+        return 'OK', 'ok'
+
+    def changed(self, now_ns: int, plan: Any, state_ns: int | None, timeout: float,
+                min_interval: float) -> bool:
+        """Whether the level differs from the one last published, which is older than
+        ``min_interval`` [s]."""
+        return (self.level(now_ns, plan, state_ns, timeout) != self._published
+                and now_ns - self.published_ns >= min_interval * 1e9)
+
+    def report(self, now_ns: int, name: str, plan: Any, state_ns: int | None,
+               timeout: float) -> Any:
+        """The DiagnosticArray of the status now (and it counts as published)."""
+        level, message = self.level(now_ns, plan, state_ns, timeout)
+        p50, p99, worst = self._solve_percentiles(now_ns)
+        values = {
+            'solve_time_ms': f'{plan.solve_time * 1e3:.3f}' if plan is not None else '',
+            'capturability_margin_m': f'{plan.margin:.4f}' if plan is not None else '',
+            'capturable': str(bool(plan.capturable)).lower() if plan is not None else '',
+            'state_age_s': (f'{(now_ns - state_ns) / NS_PER_S:.3f}'
+                            if state_ns is not None else ''),
+            'last_error': self.last_error,
+            **{key: str(value) for key, value in self.counts.items()},
+            'solve_time_p50_ms': f'{p50:.3f}',
+            'solve_time_p99_ms': f'{p99:.3f}',
+            'solve_time_max_ms': f'{worst:.3f}',
+            'plan': str(plan.message) if plan is not None else '',
+        }
+        self._published = (level, message)
+        self.published_ns = now_ns
+        return diagnostic_array(now_ns, name, level, message, values)
+
+    def _solve_percentiles(self, now_ns: int) -> tuple[float, float, float]:
+        """p50, p99 and max of the last SOLVE_WINDOW solve times [ms]; the percentiles as
+        of at most PERCENTILE_PERIOD ago (or half as many solves)."""
+        count = min(self._solves, SOLVE_WINDOW)
+        if not count:
+            return 0.0, 0.0, 0.0
+        solves = self._solve_times[:count]
+        done_ns, done_count, p50, p99 = self._percentiles
+        if now_ns - done_ns >= PERCENTILE_PERIOD * 1e9 or self._solves >= 2 * done_count:
+            p50, p99 = (float(v) for v in np.percentile(solves, [50, 99]) * 1e3)
+            self._percentiles = (now_ns, self._solves, p50, p99)
+        return p50, p99, float(solves.max()) * 1e3
