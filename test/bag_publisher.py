@@ -38,26 +38,26 @@ STEP_LENGTH = 0.15   # [m]
 STEP_WIDTH = 0.2     # [m]
 
 
-def stamp(t):
+def stamp(t) -> Time:
     """Return a builtin_interfaces/Time of ``t`` [s]."""
     sec = math.floor(t)
     return Time(sec=int(sec), nanosec=int(round((t - sec) * 1e9)) % 1_000_000_000)
 
 
-def com_at(t, t0):
+def com_at(t, t0) -> tuple[float, float]:
     """Return a smooth walking-like CoM position (x, y) [m] at time ``t`` [s]."""
     s = t - t0
     return (STEP_LENGTH / STEP_DURATION * s,
             0.04 * math.sin(math.pi * s / STEP_DURATION))
 
 
-def zmp_at(t, t0):
+def zmp_at(t, t0) -> tuple[float, float]:
     """Return a stepping ZMP (x, y) [m] at ``t`` [s]: on the stance foot of each step."""
     k = math.floor((t - t0) / STEP_DURATION)
     return (STEP_LENGTH * k, STEP_WIDTH / 2 * (1 if k % 2 == 0 else -1))
 
 
-def path(frame, poses_xy, times, z, header_t):
+def path(frame, poses_xy, times, z, header_t) -> Path:
     """Return a nav_msgs/Path with one stamped pose per (x, y) at ``times``."""
     msg = Path()
     msg.header.frame_id = frame
@@ -74,7 +74,7 @@ def path(frame, poses_xy, times, z, header_t):
     return msg
 
 
-def plan_messages(t, t0, horizon=1.5, sample=0.02):
+def plan_messages(t, t0, horizon=1.5, sample=0.02) -> dict:
     """Return the reference Paths and footsteps planned at time ``t`` [s]."""
     times = [t + i * sample for i in range(int(horizon / sample))]
     com = [com_at(s, t0) for s in times]
@@ -92,7 +92,7 @@ def plan_messages(t, t0, horizon=1.5, sample=0.02):
     }
 
 
-def markers(t, t0):
+def markers(t, t0) -> MarkerArray:
     """Return a MarkerArray with two footprints and a CoM line strip."""
     msg = MarkerArray()
     k = math.floor((t - t0) / STEP_DURATION)
@@ -123,7 +123,7 @@ def markers(t, t0):
     return msg
 
 
-def odometry(t, t0):
+def odometry(t, t0) -> Odometry:
     """Return the measured CoM state at ``t`` [s] as nav_msgs/Odometry."""
     msg = Odometry()
     msg.header.frame_id = 'world'
@@ -137,7 +137,7 @@ def odometry(t, t0):
     return msg
 
 
-def diagnostics(t, capturable):
+def diagnostics(t, capturable) -> DiagnosticArray:
     """Return a bipedplan-like DiagnosticArray."""
     msg = DiagnosticArray()
     msg.header.stamp = stamp(t)
@@ -156,7 +156,7 @@ def diagnostics(t, capturable):
     return msg
 
 
-def main():
+def main() -> int:
     """Publish as described in the module docstring."""
     parser = argparse.ArgumentParser()
     parser.add_argument('--log', required=True)
@@ -180,7 +180,7 @@ def main():
     publishers['/diagnostics'] = node.create_publisher(DiagnosticArray, '/diagnostics', 10)
     log = open(args.log, 'w', encoding='utf-8')
 
-    def publish(topic, msg):
+    def publish(topic, msg) -> None:
         """Serialise ``msg``, publish the bytes and log them."""
         # Publish the very bytes that are logged (CDR padding bytes are not defined, so
         # serialising twice need not give equal bytes): a test can compare bytes.

@@ -174,7 +174,7 @@ class Latest:
         probe.node.create_subscription(msg_type, topic, self._on_message, qos, raw=raw)
 
     def _on_message(self, data: Any) -> None:
-        from bipedplan_ros.ros.conversions import header_stamp_ns, stamp_to_ns
+        from bipedplan_ros.ros.checks import header_stamp_ns, stamp_to_ns
 
         self.data = data
         self.count += 1
@@ -186,7 +186,7 @@ class Latest:
 
     def path(self, stamp: int | None = None) -> Any:
         """The latest message (or the one stamped ``stamp``) as ``PathArrays``."""
-        from bipedplan_ros.ros.conversions import read_path
+        from bipedplan_ros.ros.paths import read_path
 
         data = self.data if stamp is None else self.by_stamp.get(stamp)
         return read_path(data) if data is not None else None
@@ -206,7 +206,7 @@ def odometry(stamp_ns: int, position: tuple = (0.0, 0.0), velocity: tuple = (0.0
     """A ``nav_msgs/Odometry`` com_state."""
     from nav_msgs.msg import Odometry
 
-    from bipedplan_ros.ros.conversions import set_stamp
+    from bipedplan_ros.ros.checks import set_stamp
 
     msg = Odometry()
     msg.header.frame_id = frame

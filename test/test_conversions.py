@@ -1,6 +1,6 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""conversions: message checks and conversions, serialized paths, markers (no rclpy.init)."""
+"""The message code: checks, serialized paths, markers, diagnostics (no rclpy.init)."""
 
 from __future__ import annotations
 
@@ -15,21 +15,28 @@ import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from visualization_msgs.msg import Marker
 
-from bipedplan_ros.ros import conversions as cv
+from bipedplan_ros.core.constants import FOOT_LENGTH, FOOT_THICKNESS, FOOT_WIDTH
 from bipedplan_ros.online.params import PlannerParams
 from bipedplan_ros.online.planner import Planner
+from bipedplan_ros.ros.checks import (footholds_from_path, footholds_problem, goal_from_pose,
+                                      goal_problem, header_stamp_ns, odometry_problem,
+                                      set_stamp, stamp_problem, stamp_to_ns,
+                                      state_from_odometry)
+from bipedplan_ros.ros.diagnostics import diagnostic_array
+from bipedplan_ros.ros.markers import MarkerBuilder
+from bipedplan_ros.ros.paths import CdrPath, read_path, ReferenceMessages, sample_plan
 
 STAMP = 1_797_000_000_123_456_789
 
 
-def _path(frame, stamps, xyz, yaws=None, pose_frames=None):
+def _path(frame, stamps, xyz, yaws=None, pose_frames=None) -> Path:
     msg = Path()
     msg.header.frame_id = frame
-    cv.set_stamp(msg.header.stamp, STAMP)
+    set_stamp(msg.header.stamp, STAMP)
     for i, (t, p) in enumerate(zip(stamps, xyz)):
         pose = PoseStamped()
         pose.header.frame_id = pose_frames[i] if pose_frames else frame
-        cv.set_stamp(pose.header.stamp, int(t))
+        set_stamp(pose.header.stamp, int(t))
         pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = (float(v) for v in p)
         q = yaw_quaternion(yaws[i]) if yaws is not None else (0.0, 0.0, 0.0, 1.0)
         o = pose.pose.orientation
@@ -40,7 +47,7 @@ def _path(frame, stamps, xyz, yaws=None, pose_frames=None):
 
 @pytest.mark.parametrize('frame', ['world', 'w', 'odom', 'a_longer_frame'])
 @pytest.mark.parametrize('count', [0, 1, 2, 3, 7, 130])
-def test_cdr_path_is_the_serialized_path_message(frame, count):
+def test_cdr_path_is_the_serialized_path_message(frame, count) -> None:
     """The in-place CDR buffer deserializes to exactly the Path built field by field, with
     the same length as serialize_message, for any frame length and pose count (including
     growth past the initial capacity)."""
@@ -48,7 +55,7 @@ def test_cdr_path_is_the_serialized_path_message(frame, count):
     stamps = STAMP + np.sort(rng.integers(0, 5 * 10**9, count))
     xyz = rng.normal(size=(count, 3))
     yaws = rng.uniform(-3, 3, count)
-    buffer = cv.CdrPath(frame, capacity=4)
+    buffer = CdrPath(frame, capacity=4)
     for with_yaw in (False, True):
         buffer.write(STAMP, stamps, xyz, yaw=yaws if with_yaw else None)
         expected = _path(frame, stamps, xyz, yaws if with_yaw else None)
@@ -57,7 +64,7 @@ def test_cdr_path_is_the_serialized_path_message(frame, count):
         assert deserialize_message(data, Path) == expected
 
 
-def test_read_path_reads_what_serialize_message_writes():
+def test_read_path_reads_what_serialize_message_writes() -> None:
     """read_path returns the stamps, positions and orientations of any serialized Path,
     including poses with different frame lengths and an empty path."""
     rng = np.random.default_rng(1)
@@ -67,12 +74,12 @@ def test_read_path_reads_what_serialize_message_writes():
         xyz = rng.normal(size=(count, 3))
         yaws = rng.uniform(-3, 3, count)
         msg = _path('world', stamps, xyz, yaws, frames)
-        arrays = cv.read_path(serialize_message(msg))
+        arrays = read_path(serialize_message(msg))
         assert arrays.stamp_ns == STAMP and arrays.frame_id == 'world'
         assert np.array_equal(arrays.times_ns, stamps)
         assert np.array_equal(arrays.positions, xyz.reshape(-1, 3))
         assert np.allclose(arrays.yaws, yaws)
-        assert cv.header_stamp_ns(serialize_message(msg)) == STAMP
+        assert header_stamp_ns(serialize_message(msg)) == STAMP
 
 
 @pytest.mark.parametrize('kwargs, reason', [
@@ -87,60 +94,60 @@ def test_read_path_reads_what_serialize_message_writes():
     ({'orientation': (1.0, 1.0, 0.0, 1.0)}, 'norm 1.73'),
     ({'orientation': (0.0, 0.0, math.nan, 1.0)}, 'non-finite orientation'),
 ])
-def test_odometry_problem_names_what_is_wrong(kwargs, reason):
+def test_odometry_problem_names_what_is_wrong(kwargs, reason) -> None:
     """odometry_problem returns None for a good state and a reason naming the fault for
     non-finite, absurd, wrong-frame and non-rotation states."""
-    problem = cv.odometry_problem(odometry(STAMP, **kwargs), 'world')
+    problem = odometry_problem(odometry(STAMP, **kwargs), 'world')
     if reason is None:
         assert problem is None
     else:
         assert reason in problem
 
 
-def test_state_velocity_is_rotated_from_the_child_frame_into_the_world():
+def test_state_velocity_is_rotated_from_the_child_frame_into_the_world() -> None:
     """The twist is expressed in child_frame_id: a robot facing +y (yaw 90 degrees) moving
     forward at 1 m/s moves along +y in the world; the stamp and position are kept."""
     msg = odometry(STAMP, (0.3, -0.2), (1.0, 0.0), orientation=yaw_quaternion(math.pi / 2))
-    state = cv.state_from_odometry(msg)
+    state = state_from_odometry(msg)
     assert state.stamp_ns == STAMP and state.t == STAMP / 1e9
     assert np.allclose(state.position, [0.3, -0.2])
     assert np.allclose(state.velocity, [0.0, 1.0])
     tilted = odometry(STAMP, velocity=(0.0, 1.0), orientation=(0.0, 0.0, 0.0, 1.02))
-    assert np.allclose(cv.state_from_odometry(tilted).velocity, [0.0, 1.0])
+    assert np.allclose(state_from_odometry(tilted).velocity, [0.0, 1.0])
 
 
-def test_stamp_problem_refuses_older_stale_and_future_stamps():
+def test_stamp_problem_refuses_older_stale_and_future_stamps() -> None:
     """A stamp older than the last state, older than state_timeout, or ahead of the clock is
     refused with a reason; a fresh, newer one is accepted."""
     now = STAMP
-    assert cv.stamp_problem(now - 10**6, now - 2 * 10**6, now, 0.5) is None
-    assert 'older than the last' in cv.stamp_problem(now - 3 * 10**6, now - 10**6, now, 0.5)
-    assert 'stale state' in cv.stamp_problem(now - 6 * 10**8, None, now, 0.5)
-    assert 'future' in cv.stamp_problem(now + 2 * 10**9, None, now, 0.5)
+    assert stamp_problem(now - 10**6, now - 2 * 10**6, now, 0.5) is None
+    assert 'older than the last' in stamp_problem(now - 3 * 10**6, now - 10**6, now, 0.5)
+    assert 'stale state' in stamp_problem(now - 6 * 10**8, None, now, 0.5)
+    assert 'future' in stamp_problem(now + 2 * 10**9, None, now, 0.5)
 
 
-def test_goal_and_footholds_are_read_with_their_headings():
+def test_goal_and_footholds_are_read_with_their_headings() -> None:
     """A goal pose gives (x, y, yaw); a footstep Path gives (N, 2) positions and yaws; bad
     frames, empty lists and non-finite values are refused with reasons."""
     goal = PoseStamped()
     goal.header.frame_id = 'world'
     goal.pose.position.x, goal.pose.position.y = 1.5, -0.5
     goal.pose.orientation.z, goal.pose.orientation.w = yaw_quaternion(0.7)[2:]
-    assert cv.goal_problem(goal, 'world') is None
-    assert np.allclose(cv.goal_from_pose(goal), (1.5, -0.5, 0.7))
+    assert goal_problem(goal, 'world') is None
+    assert np.allclose(goal_from_pose(goal), (1.5, -0.5, 0.7))
     goal.header.frame_id = 'map'
-    assert 'frame' in cv.goal_problem(goal, 'world')
+    assert 'frame' in goal_problem(goal, 'world')
 
     steps = _path('world', [STAMP, STAMP], [(0.2, 0.1, 0.0), (0.4, -0.1, 0.0)], [0.0, 0.3])
-    assert cv.footholds_problem(steps, 'world') is None
-    positions, yaws = cv.footholds_from_path(steps)
+    assert footholds_problem(steps, 'world') is None
+    positions, yaws = footholds_from_path(steps)
     assert positions.shape == (2, 2) and np.allclose(yaws, [0.0, 0.3])
-    assert 'no poses' in cv.footholds_problem(_path('world', [], []), 'world')
+    assert 'no poses' in footholds_problem(_path('world', [], []), 'world')
     steps.poses[1].pose.position.x = math.nan
-    assert 'foothold 1' in cv.footholds_problem(steps, 'world')
+    assert 'foothold 1' in footholds_problem(steps, 'world')
 
 
-def _plans():
+def _plans() -> tuple:
     """A standing plan and a walking plan from the real planner."""
     planner = Planner(PlannerParams())
     t = STAMP / 1e9
@@ -150,14 +157,14 @@ def _plans():
     return standing, walking
 
 
-def test_a_nan_or_inf_anywhere_in_the_sampled_plan_is_found():
+def test_a_nan_or_inf_anywhere_in_the_sampled_plan_is_found() -> None:
     """is_finite is False for one NaN or inf in any reference or footstep array, or in the
     touchdown times (made integer nanoseconds, where a NaN would no longer show)."""
     _, walking = _plans()
-    assert cv.sample_plan(walking, 0.04).is_finite()
+    assert sample_plan(walking, 0.04).is_finite()
     for name in ('zmp', 'com', 'dcm', 'foot_xy', 'foot_yaw'):
         for bad in (math.nan, math.inf, -math.inf):
-            refs = cv.sample_plan(walking, 0.04)
+            refs = sample_plan(walking, 0.04)
             refs = dataclasses.replace(refs, **{name: getattr(refs, name).copy()})
             getattr(refs, name).reshape(-1)[-1] = bad     # (a copy: the plan's stays)
             assert not refs.is_finite(), (name, bad)
@@ -165,39 +172,39 @@ def test_a_nan_or_inf_anywhere_in_the_sampled_plan_is_found():
     bad_times = times.copy()
     bad_times[0] = math.nan
     lost = dataclasses.replace(walking, _feet=(xy, yaw, bad_times))
-    assert not cv.sample_plan(lost, 0.04).is_finite()
+    assert not sample_plan(lost, 0.04).is_finite()
 
 
-def test_sample_plan_spaces_poses_exactly_and_starts_at_the_state():
+def test_sample_plan_spaces_poses_exactly_and_starts_at_the_state() -> None:
     """Sampled references start at t0 with the measured CoM, are spaced by exactly
     sample_period in integer nanoseconds, and the written paths carry absolute stamps."""
     _, walking = _plans()
-    refs = cv.sample_plan(walking, 0.04)
+    refs = sample_plan(walking, 0.04)
     assert refs.is_finite()
     assert refs.offsets_ns[0] == 0 and np.all(np.diff(refs.offsets_ns) == 40_000_000)
     assert np.allclose(refs.com[0], walking.position)
     assert len(refs.foot_xy) == len(walking.footsteps) > 0
-    messages = cv.ReferenceMessages('world')
+    messages = ReferenceMessages('world')
     messages.write(STAMP, refs, 0.8)
-    com = cv.read_path(messages.com.data())
+    com = read_path(messages.com.data())
     assert com.stamp_ns == STAMP and com.times_ns[0] == STAMP
     assert np.all(com.positions[:, 2] == 0.8)
-    feet = cv.read_path(messages.footsteps.data())
+    feet = read_path(messages.footsteps.data())
     assert np.allclose(feet.yaws, refs.foot_yaw)
     assert np.array_equal(feet.times_ns, STAMP + refs.foot_offsets_ns)
 
 
-def test_markers_have_stable_ids_two_foot_colours_red_when_not_capturable_and_deleteall():
+def test_markers_have_stable_ids_two_foot_colours_red_when_not_capturable_and_deleteall() -> None:
     """Footprints are CUBEs coloured by side with ids 0..n-1, ZMP/CoM strips, a capture
     point sphere and a status text; a not-capturable plan turns sphere and text red; a
     plan with fewer markers than the last starts with DELETEALL."""
     from builtin_interfaces.msg import Time
 
     standing, walking = _plans()
-    builder = cv.MarkerBuilder('world')
+    builder = MarkerBuilder('world')
 
-    def markers(plan, stamp=Time()):
-        return read_markers(builder.build(plan, cv.sample_plan(plan, 0.04), stamp, 0.8))
+    def markers(plan, stamp=Time()) -> list:
+        return read_markers(builder.build(plan, sample_plan(plan, 0.04), stamp, 0.8))
 
     first = markers(walking, Time(sec=12, nanosec=345))
     assert first[0].action == Marker.ADD
@@ -209,7 +216,7 @@ def test_markers_have_stable_ids_two_foot_colours_red_when_not_capturable_and_de
     for m, foot in zip(feet, walking.stance + walking.footsteps):
         assert (m.pose.position.x, m.pose.position.y) == tuple(foot.position[:2])
         assert m.pose.orientation.z == pytest.approx(math.sin(foot.yaw / 2), abs=1e-15)
-        assert (m.scale.x, m.scale.y, m.scale.z) == cv.FOOT_SIZE
+        assert (m.scale.x, m.scale.y, m.scale.z) == (FOOT_LENGTH, FOOT_WIDTH, FOOT_THICKNESS)
         assert (m.color.b > 0.5) == (foot.side == 'left')
     assert [m.color.a for m in feet[:len(walking.stance)]] == [1.0] * len(walking.stance)
     colours = {m.color.b > 0.5 for m in feet}
@@ -245,34 +252,36 @@ def read_markers(data: bytes) -> list:
     return array.markers
 
 
-def test_markers_serialise_like_rclpy_for_any_text_and_frame():
+def test_markers_serialise_like_rclpy_for_any_text_and_frame() -> None:
     """The hand-written CDR equals rclpy's serialisation whatever the string lengths
     (alignment) and the number of footprints."""
     from builtin_interfaces.msg import Time
 
     standing, walking = _plans()
     for frame in ('w', 'world', 'odom_frame_x'):
-        builder = cv.MarkerBuilder(frame)
+        builder = MarkerBuilder(frame)
         for plan in (walking, standing, walking):
             for message in ('', 'a', 'abc', 'abcdefg'):
                 copy = dataclasses.replace(plan, message=message)
-                read_markers(builder.build(copy, cv.sample_plan(copy, 0.04), Time(sec=3), 0.8))
+                read_markers(builder.build(copy, sample_plan(copy, 0.04), Time(sec=3), 0.8))
 
 
-def test_diagnostic_array_holds_one_status_with_its_level_and_values():
+def test_diagnostic_array_holds_one_status_with_its_level_and_values() -> None:
     """diagnostic_array builds one DiagnosticStatus with the level byte, name, hardware id,
     message and key/values given."""
-    array = cv.diagnostic_array(STAMP, 'planner_node: planner', 'ERROR', 'not capturable',
+    array = diagnostic_array(STAMP, 'planner_node: planner', 'ERROR', 'not capturable',
                                 {'capturable': 'false'})
     status = array.status[0]
     assert status.level == b'\x02' and status.hardware_id == 'bipedplan'
     assert status.name == 'planner_node: planner' and status.message == 'not capturable'
     assert [(kv.key, kv.value) for kv in status.values] == [('capturable', 'false')]
-    assert cv.stamp_to_ns(array.header.stamp) == STAMP
+    assert stamp_to_ns(array.header.stamp) == STAMP
 
 
 @pytest.mark.parametrize('height', [0.8, np.float32(0.8), np.array(0.8), np.full(5, 0.8)])
-def test_path_height_may_be_any_scalar_or_one_per_pose(height):
-    buffer = cv.CdrPath('world')
+def test_path_height_may_be_any_scalar_or_one_per_pose(height) -> None:
+    """The height of the poses may be a float, a numpy scalar or 0-d array, or one per
+    pose."""
+    buffer = CdrPath('world')
     buffer.write(STAMP, STAMP + np.arange(5), np.zeros((5, 2)), height)
-    np.testing.assert_allclose(cv.read_path(buffer.data()).positions[:, 2], 0.8, rtol=1e-7)
+    np.testing.assert_allclose(read_path(buffer.data()).positions[:, 2], 0.8, rtol=1e-7)

@@ -10,6 +10,7 @@ are relative and remappable. The test process talks to it through a probe node.
 from __future__ import annotations
 
 import math
+from typing import Any, Iterator
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
@@ -20,7 +21,7 @@ import numpy as np
 import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-from bipedplan_ros.ros.conversions import set_stamp
+from bipedplan_ros.ros.checks import set_stamp
 from bipedplan_ros.online.params import PlannerParams
 
 NAMESPACE = '/node_test'
@@ -79,7 +80,7 @@ class Session:
         assert found, f'no references for the states; planner said:\n{self.planner.output()}'
         return next(s for s in reversed(stamps) if self.answered(s))
 
-    def parameters(self):
+    def parameters(self) -> Any:
         """An AsyncParameterClient for the planner."""
         from rclpy.parameter_client import AsyncParameterClient
 
@@ -95,7 +96,7 @@ class Session:
 
 
 @pytest.fixture(scope='module')
-def session(tmp_path_factory):
+def session(tmp_path_factory) -> Iterator[Any]:
     """A planner process and a probe for the whole module."""
     s = Session(tmp_path_factory.mktemp('node'))
     yield s
@@ -103,14 +104,14 @@ def session(tmp_path_factory):
 
 
 @pytest.fixture
-def fresh(session):
+def fresh(session) -> Any:
     """The session with the planner reset to standing at the origin."""
     session.probe.trigger('reset')
     session.position = np.array([0.0, 0.0])
     return session
 
 
-def test_state_yields_references_stamped_with_it_starting_at_the_measured_com(fresh):
+def test_state_yields_references_stamped_with_it_starting_at_the_measured_com(fresh) -> None:
     """A com_state from this process yields all four references in the planner's process,
     stamped with the state's stamp, whose first pose is the measured CoM (and its capture
     point), spaced by sample_period, with z = 0 for ZMP and capture point and com_height
@@ -134,7 +135,7 @@ def test_state_yields_references_stamped_with_it_starting_at_the_measured_com(fr
     assert np.all(zmp.positions[:, 2] == 0.0) and np.all(dcm.positions[:, 2] == 0.0)
 
 
-def test_replan_and_reset_services_answer(fresh):
+def test_replan_and_reset_services_answer(fresh) -> None:
     """`replan` answers with the plan's message from a fresh state and refuses with the
     reason when the state is stale; `reset` answers success."""
     fresh.plan_from_state()
@@ -147,7 +148,7 @@ def test_replan_and_reset_services_answer(fresh):
     assert fresh.probe.trigger('reset').success
 
 
-def test_parameter_changes_take_effect_and_bad_ones_are_refused_with_the_reason(fresh):
+def test_parameter_changes_take_effect_and_bad_ones_are_refused_with_the_reason(fresh) -> None:
     """Through the standard parameter services: a new sample_period changes the pose
     spacing of the next references; an inconsistent width, an out-of-range height and an
     unknown basis are refused with their reasons and change nothing."""
@@ -186,7 +187,7 @@ def test_parameter_changes_take_effect_and_bad_ones_are_refused_with_the_reason(
             [Parameter('sample_period', value=DEFAULTS.sample_period)]))
 
 
-def _walk_plan(session, timeout=10.0):
+def _walk_plan(session, timeout=10.0) -> Any:
     """States until the footsteps reference lists footholds; return them."""
     found = session.probe.spin_until(
         lambda: (session.refs['footsteps'].data is not None
@@ -197,7 +198,7 @@ def _walk_plan(session, timeout=10.0):
     return found
 
 
-def test_goal_pose_produces_walking_toward_it(fresh):
+def test_goal_pose_produces_walking_toward_it(fresh) -> None:
     """A goal on goal_pose makes the planner publish footholds that advance toward it, each
     stamped with a touchdown time after the state."""
     fresh.plan_from_state()
@@ -215,7 +216,7 @@ def test_goal_pose_produces_walking_toward_it(fresh):
     assert finite(footsteps.positions) and finite(footsteps.yaws)
 
 
-def test_footstep_plan_produces_walking_on_the_given_footholds(fresh):
+def test_footstep_plan_produces_walking_on_the_given_footholds(fresh) -> None:
     """A footstep list on footstep_plan makes the planner step on those footholds in order
     (with the headings given)."""
     fresh.plan_from_state()
@@ -240,7 +241,7 @@ def test_footstep_plan_produces_walking_on_the_given_footholds(fresh):
     assert np.all(np.diff(footsteps.times_ns) > 0)
 
 
-def test_bad_states_are_ignored_counted_and_reported_then_good_ones_plan_again(fresh):
+def test_bad_states_are_ignored_counted_and_reported_then_good_ones_plan_again(fresh) -> None:
     """A NaN state, a state in another frame and a garbage quaternion produce no
     references; /diagnostics reports WARN with the reason and counts them; a good state
     afterwards is planned from again."""
@@ -262,7 +263,7 @@ def test_bad_states_are_ignored_counted_and_reported_then_good_ones_plan_again(f
     fresh.plan_from_state()
 
 
-def test_diagnostics_carry_the_contract_fields(fresh):
+def test_diagnostics_carry_the_contract_fields(fresh) -> None:
     """/diagnostics has one status named '<node>: planner', hardware id 'bipedplan', with
     every key of the contract, and goes STALE when states stop."""
     fresh.plan_from_state()
@@ -278,7 +279,7 @@ def test_diagnostics_carry_the_contract_fields(fresh):
     assert stale is not None and stale.message == 'stale state'
 
 
-def test_names_are_relative_and_remappable(session):
+def test_names_are_relative_and_remappable(session) -> None:
     """Every topic and service of the contract lives in the node's namespace (com_state
     under its remapped name), only /diagnostics is absolute."""
     node = session.probe.node
@@ -301,7 +302,7 @@ def test_names_are_relative_and_remappable(session):
     assert f'{NAMESPACE}/{NODE}/set_parameters' in services
 
 
-def test_out_of_range_parameters_fail_at_start_up(tmp_path):
+def test_out_of_range_parameters_fail_at_start_up(tmp_path) -> None:
     """A parameter outside its declared range stops the node at start-up with the reason."""
     process = planner_process(tmp_path, '-p', 'com_height:=-1.0', '-r', '__node:=bad_planner',
                               name='bad')
@@ -313,7 +314,7 @@ def test_out_of_range_parameters_fail_at_start_up(tmp_path):
     assert 'com_height' in process.output()
 
 
-def test_replan_on_state_false_plans_only_when_asked(fresh):
+def test_replan_on_state_false_plans_only_when_asked(fresh) -> None:
     """With replan_on_state false, states no longer yield new references; the replan
     service does, stamped with the latest state."""
     from rclpy.parameter import Parameter
@@ -334,7 +335,7 @@ def test_replan_on_state_false_plans_only_when_asked(fresh):
         probe.request(lambda: client.set_parameters([Parameter('replan_on_state', value=True)]))
 
 
-def test_params_file_values_are_loaded(tmp_path):
+def test_params_file_values_are_loaded(tmp_path) -> None:
     """A --params-file section for the node's name sets its parameters at start-up, over
     the package defaults given before it."""
     from rclpy.parameter_client import AsyncParameterClient

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import signal
+from typing import Any, Iterator
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
@@ -26,7 +27,7 @@ import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import MarkerArray
 
-from bipedplan_ros.ros.conversions import read_path
+from bipedplan_ros.ros.paths import read_path
 from bipedplan_ros.online.params import PlannerParams
 
 NAMESPACE = '/robust'
@@ -133,9 +134,9 @@ class Session:
 
     def stance_feet(self, stamp: int, timeout: float = 3.0) -> np.ndarray | None:
         """(x, y) of the feet on the ground in the markers of a plan from ``stamp`` on."""
-        from bipedplan_ros.ros.conversions import stamp_to_ns
+        from bipedplan_ros.ros.checks import stamp_to_ns
 
-        def find():
+        def find() -> list | None:
             for array in reversed(self.markers):
                 feet = [m for m in array.markers if m.ns == 'footsteps'
                         and stamp_to_ns(m.header.stamp) >= stamp and m.color.a == 1.0]
@@ -159,12 +160,12 @@ class Session:
                 return
         raise AssertionError(f'cannot stand still at {self.position}')
 
-    def wait_status(self, predicate, timeout=5.0, since=0):
+    def wait_status(self, predicate, timeout=5.0, since=0) -> Any:
         """The first status (from index ``since``) satisfying ``predicate``, or None."""
         return self.probe.spin_until(
             lambda: next((s for s in self.statuses[since:] if predicate(s)), None), timeout)
 
-    def parameters(self):
+    def parameters(self) -> Any:
         """An AsyncParameterClient for the planner."""
         from rclpy.parameter_client import AsyncParameterClient
 
@@ -184,7 +185,7 @@ class Session:
 
 
 @pytest.fixture(scope='module')
-def session(tmp_path_factory):
+def session(tmp_path_factory) -> Iterator[Any]:
     """A planner process and a probe for the whole module."""
     s = Session(tmp_path_factory.mktemp('robust'))
     yield s
@@ -192,7 +193,7 @@ def session(tmp_path_factory):
 
 
 @pytest.fixture
-def fresh(session):
+def fresh(session) -> Iterator[Any]:
     """The session with the planner reset and planning from a standing state at the origin."""
     assert session.alive(), session.planner.output()
     session.settle()
@@ -238,7 +239,7 @@ BAD_STATES = {
 
 
 @pytest.mark.parametrize('case', sorted(BAD_STATES))
-def test_bad_state_is_ignored_counted_reported_and_the_last_plan_stays(fresh, case):
+def test_bad_state_is_ignored_counted_reported_and_the_last_plan_stays(fresh, case) -> None:
     """A bad com_state yields no reference at all, is counted in states_rejected and
     reported as WARN with its reason on /diagnostics; a good state afterwards plans."""
     kwargs, reason = BAD_STATES[case]
@@ -265,7 +266,7 @@ def test_bad_state_is_ignored_counted_reported_and_the_last_plan_stays(fresh, ca
     fresh.plan_from_state()
 
 
-def test_a_flood_of_bad_states_is_counted_and_good_states_plan_right_after(fresh):
+def test_a_flood_of_bad_states_is_counted_and_good_states_plan_right_after(fresh) -> None:
     """Two hundred NaN states at 200 Hz are all ignored — no reference — and counted in
     states_rejected (best effort may drop a few on the way); the next good state plans."""
     fresh.probe.spin_for(0.1)
@@ -287,7 +288,7 @@ def test_a_flood_of_bad_states_is_counted_and_good_states_plan_right_after(fresh
     fresh.plan_from_state()
 
 
-def test_stale_state_goes_stale_then_resumes_without_a_jump(fresh):
+def test_stale_state_goes_stale_then_resumes_without_a_jump(fresh) -> None:
     """While walking, states stopping for longer than state_timeout turn the status STALE;
     the first good state afterwards (the robot having kept to the plan) resumes planning,
     and the new ZMP and CoM references at that instant continue the old ones."""
@@ -396,7 +397,7 @@ BAD_FOOTSTEPS = {
 
 @pytest.mark.parametrize('kind, case', [('goal', c) for c in sorted(BAD_GOALS)]
                          + [('footsteps', c) for c in sorted(BAD_FOOTSTEPS)])
-def test_bad_goal_or_footstep_list_is_refused_with_the_reason(fresh, kind, case):
+def test_bad_goal_or_footstep_list_is_refused_with_the_reason(fresh, kind, case) -> None:
     """A bad goal or footstep list is refused with its reason on /diagnostics, the node
     keeps standing on its plan, and a good goal afterwards is walked to."""
     message, reasons = (BAD_GOALS if kind == 'goal' else BAD_FOOTSTEPS)[case]
@@ -434,7 +435,7 @@ def published_footholds(session, points) -> np.ndarray:
 
 
 @pytest.mark.parametrize('case', sorted(CLIPPED))
-def test_footsteps_beyond_the_limits_or_crossing_are_clipped_to_the_limits(fresh, case):
+def test_footsteps_beyond_the_limits_or_crossing_are_clipped_to_the_limits(fresh, case) -> None:
     """Footholds too far apart, too wide or crossing are moved within the step limits: every
     published increment is at most max_step_length long and between min_step_width and
     max_step_width wide, alternating sides (the feet never cross)."""
@@ -450,7 +451,7 @@ def test_footsteps_beyond_the_limits_or_crossing_are_clipped_to_the_limits(fresh
 
 
 @pytest.mark.parametrize('case', sorted(CLIPPED))
-def test_clipped_footsteps_come_with_a_reason(fresh, case):
+def test_clipped_footsteps_come_with_a_reason(fresh, case) -> None:
     """A footstep list the planner had to clip is reported (WARN) with the reason."""
     since = len(fresh.statuses)
     published_footholds(fresh, CLIPPED[case])
@@ -481,7 +482,7 @@ def parameter_values(session, client, names) -> list:
     return [parameter_value_to_python(v) for v in values]
 
 
-def test_bad_parameters_are_refused_with_the_reason_and_nothing_changes(fresh):
+def test_bad_parameters_are_refused_with_the_reason_and_nothing_changes(fresh) -> None:
     """Through SetParameters: each bad value is refused with a reason naming it (or its
     range), every parameter keeps its value, and the references still use the old ones."""
     from rclpy.parameter import Parameter
@@ -506,7 +507,7 @@ def test_bad_parameters_are_refused_with_the_reason_and_nothing_changes(fresh):
     [('min_step_width', 0.3), ('max_step_width', 0.25)],     # each in range, together inverted
     [('sample_period', 0.02), ('zmp_basis', 'quintic')],
 ], ids=['good_and_bad', 'inverted_together', 'good_and_unknown_basis'])
-def test_atomic_parameter_change_with_a_bad_value_is_not_half_applied(fresh, changes):
+def test_atomic_parameter_change_with_a_bad_value_is_not_half_applied(fresh, changes) -> None:
     """An atomic SetParameters with one bad value is refused as a whole with a reason:
     neither parameter changes and the next references use the old values."""
     from rclpy.parameter import Parameter
@@ -526,7 +527,7 @@ def test_atomic_parameter_change_with_a_bad_value_is_not_half_applied(fresh, cha
 
 
 # ---------------------------------------------------------------------- capturability
-def test_not_capturable_is_an_error_with_the_margin_then_recovers(fresh):
+def test_not_capturable_is_an_error_with_the_margin_then_recovers(fresh) -> None:
     """A push no step within the limits can absorb gives ERROR 'not capturable' with a
     negative margin and the best (finite) plan; states that are capturable again bring the
     status back to OK."""
@@ -549,7 +550,7 @@ def test_not_capturable_is_an_error_with_the_margin_then_recovers(fresh):
 
 
 # ---------------------------------------------------------------------------- faults
-def test_state_publisher_killed_and_restarted(fresh):
+def test_state_publisher_killed_and_restarted(fresh) -> None:
     """A sim_node publishing com_state is SIGKILLed: the planner goes STALE and stays up;
     a new sim_node is planned from again and the status returns to OK."""
     sims = []
@@ -579,7 +580,7 @@ def test_state_publisher_killed_and_restarted(fresh):
     fresh.plan_from_state()
 
 
-def test_planner_killed_and_restarted_late_subscriber_gets_the_latest_plan(session):
+def test_planner_killed_and_restarted_late_subscriber_gets_the_latest_plan(session) -> None:
     """The planner process is SIGKILLed and started again: it plans from the next states,
     and a subscriber created afterwards still receives that latest plan (transient-local)
     without any new state."""
@@ -598,7 +599,7 @@ def test_planner_killed_and_restarted_late_subscriber_gets_the_latest_plan(sessi
     session.plan_from_state()
 
 
-def test_recorder_killed_the_planner_keeps_going(fresh):
+def test_recorder_killed_the_planner_keeps_going(fresh) -> None:
     """A recorder of the planner's topics is SIGKILLed mid-run: the planner stays up and
     answers nearly every state of the next two seconds."""
     topics = [f'{NAMESPACE}/{name}' for name in REFERENCES + ('com_state',)]
@@ -625,23 +626,23 @@ def test_recorder_killed_the_planner_keeps_going(fresh):
     assert fresh.alive()
 
 
-def test_no_reference_was_ever_non_finite(session):
+def test_no_reference_was_ever_non_finite(session) -> None:
     """Of all the reference messages received during the module, none held a NaN or an
     infinite number."""
     assert session.references_seen > 0
     assert not session.non_finite, session.non_finite[:10]
 
 
-def test_throttled_warnings_log_once_per_period_and_key():
+def test_throttled_warnings_log_once_per_period_and_key() -> None:
     """A flood of bad input logs one warning per second per kind (rclpy's own throttle
     costs ~0.45 ms per call, logged or not)."""
     from bipedplan_ros.ros.spin import ThrottledWarnings
 
     class Collect:
-        def __init__(self):
+        def __init__(self) -> None:
             self.lines = []
 
-        def warning(self, text):
+        def warning(self, text) -> None:
             self.lines.append(text)
 
     logger = Collect()

@@ -5,6 +5,7 @@
 from __future__ import annotations
 
 import math
+from typing import Iterator
 
 from geometry_msgs.msg import Vector3Stamped
 import numpy as np
@@ -12,16 +13,16 @@ import pytest
 import rclpy
 from scipy.integrate import solve_ivp
 
-from bipedplan_ros.ros import conversions as cv
+from bipedplan_ros.ros.paths import CdrPath, PathArrays, read_path
 from bipedplan_ros.ros.sim_node import lip_step, SimNode, ZmpReference
 
 OMEGA = math.sqrt(9.81 / 0.8)
 T0 = 1_797_000_000_000_000_000
 
 
-def _integrate(position, velocity, zmp_of_t, duration):
+def _integrate(position, velocity, zmp_of_t, duration) -> tuple[np.ndarray, np.ndarray]:
     """solve_ivp of x'' = omega^2 (x - zmp(t)) in x and y, tight tolerances."""
-    def rhs(t, s):
+    def rhs(t, s) -> np.ndarray:
         return np.concatenate((s[2:], OMEGA**2 * (s[:2] - zmp_of_t(t))))
 
     sol = solve_ivp(rhs, (0.0, duration), np.concatenate((position, velocity)),
@@ -29,7 +30,7 @@ def _integrate(position, velocity, zmp_of_t, duration):
     return sol.y[:2, -1], sol.y[2:, -1]
 
 
-def test_lip_step_matches_an_independent_integrator_for_a_linear_zmp():
+def test_lip_step_matches_an_independent_integrator_for_a_linear_zmp() -> None:
     """For random states and linearly moving ZMPs the closed-form step equals solve_ivp of
     eq. (1) in both axes (residual below 1e-8)."""
     rng = np.random.default_rng(7)
@@ -43,7 +44,7 @@ def test_lip_step_matches_an_independent_integrator_for_a_linear_zmp():
         assert np.allclose(got[1], want[1], atol=1e-8)
 
 
-def test_lip_step_composes_exactly():
+def test_lip_step_composes_exactly() -> None:
     """Two half steps under the same linear ZMP give the one full step (no integration
     error accumulates with the rate)."""
     x, v = np.array([0.1, -0.05]), np.array([0.3, 0.2])
@@ -55,14 +56,14 @@ def test_lip_step_composes_exactly():
                                                                      atol=1e-13)
 
 
-def _reference(stamps_ns, points):
-    buffer = cv.CdrPath('world')
+def _reference(stamps_ns, points) -> PathArrays:
+    buffer = CdrPath('world')
     xyz = np.column_stack((points, np.zeros(len(points))))
     buffer.write(int(stamps_ns[0]), np.asarray(stamps_ns), xyz)
-    return cv.read_path(buffer.data())
+    return read_path(buffer.data())
 
 
-def test_zmp_reference_holds_then_interpolates_between_pose_stamps():
+def test_zmp_reference_holds_then_interpolates_between_pose_stamps() -> None:
     """Before any reference the ZMP is held at the initial CoM; afterwards it is linear
     between the poses and held at the ends; breakpoints are the pose stamps inside."""
     zmp = ZmpReference(np.array([0.3, 0.1]))
@@ -77,7 +78,7 @@ def test_zmp_reference_holds_then_interpolates_between_pose_stamps():
 
 
 @pytest.fixture
-def sim():
+def sim() -> Iterator[SimNode]:
     """A SimNode in a private context (not spun: the test drives it)."""
     context = rclpy.Context()
     rclpy.init(context=context)
@@ -87,7 +88,7 @@ def sim():
     context.try_shutdown()
 
 
-def test_sim_node_integrates_exactly_across_reference_poses_and_takes_pushes(sim):
+def test_sim_node_integrates_exactly_across_reference_poses_and_takes_pushes(sim) -> None:
     """Advancing the node over a long interval that crosses reference poses equals
     solve_ivp under the piecewise-linear ZMP; a push adds its velocity at once."""
     start = sim._t_ns
@@ -98,7 +99,7 @@ def test_sim_node_integrates_exactly_across_reference_poses_and_takes_pushes(sim
     sim.advance(start + 250 * 10**6)
     times = (stamps - start) / 1e9
 
-    def zmp_of_t(t):
+    def zmp_of_t(t) -> np.ndarray:
         return np.array([np.interp(t, times, points[:, 0]), np.interp(t, times, points[:, 1])])
 
     want_x, want_v = _integrate(np.zeros(2), np.array([0.1, 0.05]), zmp_of_t, 0.25)
@@ -116,7 +117,7 @@ def test_sim_node_integrates_exactly_across_reference_poses_and_takes_pushes(sim
     assert np.allclose(sim._velocity - before, [0.2, -0.3])
 
 
-def test_sim_node_parameters_and_state_message(sim):
+def test_sim_node_parameters_and_state_message(sim) -> None:
     """The node declares rate, com_height, gravity, initial_x, initial_y and world_frame
     (defaults 500 Hz, 0.8 m, 9.81, origin, 'world') and publishes Odometry in world with
     child frame base_link, identity orientation and z = com_height."""

@@ -22,14 +22,17 @@ from typing import Any
 import numpy as np
 from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry, Path
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from . import conversions
-from .spin import ThrottledWarnings, run_node
+from ..core.constants import NS_PER_S
+from .checks import set_stamp, vector_problem
+from .node_parameters import declare_sim_parameters
+from .paths import PathArrays, read_path
+from .qos import REFERENCE_QOS
+from .spin import run_node, ThrottledWarnings
+from .table_check import verify_tables
 
-_NS = 1_000_000_000
+__all__ = ['SimNode', 'ZmpReference', 'lip_step', 'main']
 
 
 def lip_step(position: np.ndarray, velocity: np.ndarray, zmp_start: np.ndarray,
@@ -74,16 +77,17 @@ class ZmpReference:
         self.points = np.asarray(hold, dtype=float).reshape(1, 2)
         self._t0_ns = 0
 
-    def set(self, path: conversions.PathArrays) -> None:
+    def set(self, path: PathArrays) -> None:
         """Use the poses of a (read) ``zmp_reference`` from now on; ignore empty ones."""
         if len(path.times_ns) == 0 or not np.isfinite(path.positions).all():
             return
         self._t0_ns = int(path.times_ns[0])
-        self.times = (path.times_ns - self._t0_ns) / _NS
+        self.times = (path.times_ns - self._t0_ns) / NS_PER_S
         self.points = path.positions[:, :2].copy()
 
     def _relative(self, t_ns: int) -> float:
-        return (t_ns - self._t0_ns) / _NS
+        """Seconds [s] from the reference's first pose to ``t_ns`` [ns]."""
+        return (t_ns - self._t0_ns) / NS_PER_S
 
     def at(self, t_ns: int) -> np.ndarray:
         """ZMP (2,) at absolute time ``t_ns`` [ns]."""
@@ -95,7 +99,7 @@ class ZmpReference:
         """Pose stamps strictly inside (start, end) [ns], in order."""
         lo, hi = self._relative(start_ns), self._relative(end_ns)
         inside = self.times[(self.times > lo) & (self.times < hi)]
-        return [self._t0_ns + int(round(t * _NS)) for t in inside]
+        return [self._t0_ns + int(round(t * NS_PER_S)) for t in inside]
 
 
 class SimNode(Node):
@@ -103,67 +107,40 @@ class SimNode(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('sim_node', **kwargs)
+        verify_tables()                  # a changed Path layout stops the node here
         self._warn = ThrottledWarnings(self.get_logger())
-        declared = {
-            'rate': (500.0, 'Integration and com_state publishing rate [Hz].', (1.0, 5000.0)),
-            'com_height': (0.8, 'Constant CoM height z_c of the pendulum [m].', (1e-3, 1e4)),
-            'gravity': (9.81, 'Gravity acceleration [m/s^2].', (1e-3, 1e4)),
-            'initial_x': (0.0, 'Initial CoM x in world_frame [m].', (-1e4, 1e4)),
-            'initial_y': (0.0, 'Initial CoM y in world_frame [m].', (-1e4, 1e4)),
-            'world_frame': ('world', 'Frame of com_state and of the ZMP reference.', None),
-        }
-        for name, (default, description, bounds) in declared.items():
-            # Numbers may be given as integers (-p rate:=1000): typed dynamically, checked here.
-            self.declare_parameter(name, default, ParameterDescriptor(
-                description=description, read_only=True, dynamic_typing=bounds is not None))
-            value = self.get_parameter(name).value
-            if bounds is None:
-                ok = isinstance(value, str) and bool(value)
-            else:
-                ok = (isinstance(value, (int, float)) and not isinstance(value, bool)
-                      and math.isfinite(value) and bounds[0] <= value <= bounds[1])
-            if not ok:
-                raise ValueError(f'parameter {name}={value!r} must be '
-                                 + (f'a number in [{bounds[0]:g}, {bounds[1]:g}]' if bounds
-                                    else 'a non-empty string'))
-        value = self._value
-        self._omega = math.sqrt(value('gravity') / value('com_height'))
-        self._period_ns = int(_NS / value('rate'))
-        self._frame = value('world_frame')
-        self._position = np.array([value('initial_x'), value('initial_y')], dtype=float)
+        value = declare_sim_parameters(self)
+        self._omega = math.sqrt(value['gravity'] / value['com_height'])
+        self._period_ns = int(NS_PER_S / value['rate'])
+        self._frame = value['world_frame']
+        self._position = np.array([value['initial_x'], value['initial_y']], dtype=float)
         self._velocity = np.zeros(2)
         self._zmp = ZmpReference(self._position)
         self._state = Odometry()
         self._state.header.frame_id = self._frame
         self._state.child_frame_id = 'base_link'
         self._state.pose.pose.orientation.w = 1.0
-        self._state.pose.pose.position.z = value('com_height')
+        self._state.pose.pose.position.z = value['com_height']
         self._pushes = 0
         self._ignored = 0
 
-        reference_qos = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
-                                   reliability=ReliabilityPolicy.RELIABLE,
-                                   durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self._state_pub = self.create_publisher(Odometry, 'com_state', 10)
-        self.create_subscription(Path, 'zmp_reference', self._on_zmp, reference_qos, raw=True)
+        self.create_subscription(Path, 'zmp_reference', self._on_zmp, REFERENCE_QOS, raw=True)
         self.create_subscription(Vector3Stamped, 'push', self._on_push, 10)
         self._t_ns = self._now_ns()
-        self.create_timer(self._period_ns / _NS, self._on_tick)
+        self.create_timer(self._period_ns / NS_PER_S, self._on_tick)
         self.get_logger().info(
             f'LIP at ({self._position[0]:.3f}, {self._position[1]:.3f}) m in '
-            f'{self._frame!r}, omega {self._omega:.3f} 1/s, {value("rate"):g} Hz')
-
-    def _value(self, name: str) -> Any:
-        value = self.get_parameter(name).value
-        return float(value) if isinstance(value, int) else value
+            f'{self._frame!r}, omega {self._omega:.3f} 1/s, {value["rate"]:g} Hz')
 
     def _now_ns(self) -> int:
+        """The node's clock [ns]."""
         return self.get_clock().now().nanoseconds
 
     def _on_zmp(self, data: bytes) -> None:
         """Follow the newest ZMP reference (read straight from its CDR bytes)."""
         try:
-            path = conversions.read_path(data)
+            path = read_path(data)
         except Exception as error:  # noqa: BLE001 - a malformed reference is ignored
             self._ignored += 1
             self._warn('bad reference', f'ignored zmp_reference: {error}')
@@ -176,7 +153,7 @@ class SimNode(Node):
 
     def _on_push(self, msg: Vector3Stamped) -> None:
         """Add the push velocity [m/s] to the CoM at once."""
-        problem = conversions.vector_problem(msg)
+        problem = vector_problem(msg)
         if problem:
             self.get_logger().warning(f'ignored push: {problem}')
             return
@@ -209,16 +186,17 @@ class SimNode(Node):
         zmp = self._zmp.at(t)
         for cut in sorted(set(cuts)) + [end_ns]:
             zmp_end = self._zmp.at(cut)
-            position, velocity = lip_step(position, velocity, zmp, zmp_end, (cut - t) / _NS,
-                                          self._omega)
+            position, velocity = lip_step(position, velocity, zmp, zmp_end,
+                                          (cut - t) / NS_PER_S, self._omega)
             t, zmp = cut, zmp_end
         if np.isfinite(position).all() and np.isfinite(velocity).all():
             self._position, self._velocity = position, velocity
         self._t_ns = end_ns
 
     def _publish(self, stamp_ns: int) -> None:
+        """Publish the CoM state stamped ``stamp_ns`` [ns]."""
         state = self._state
-        conversions.set_stamp(state.header.stamp, stamp_ns)
+        set_stamp(state.header.stamp, stamp_ns)
         state.pose.pose.position.x, state.pose.pose.position.y = self._position.tolist()
         state.twist.twist.linear.x, state.twist.twist.linear.y = self._velocity.tolist()
         self._state_pub.publish(state)

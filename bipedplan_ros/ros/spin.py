@@ -48,10 +48,9 @@ def run_node(name: str, factory: Callable[[], Any], argv: list[str] | None) -> i
         return 1
     executor = EventsExecutor(context=node.context)
     executor.add_node(node)
-    # What start-up made (rclpy, numpy, numba, the messages: ~156 000 objects) lives as
-    # long as the process: out of the garbage collector's sight, a full collection does
-    # not walk it (55 ms here, in the middle of a state's callback, where it now takes
-    # microseconds).
+    # What start-up made (rclpy, numpy, numba, the messages) lives as long as the process:
+    # frozen out of the garbage collector's sight, it is not walked by a full collection,
+    # which would otherwise stall whatever state callback it interrupts for many replans.
     gc.freeze()
     try:
         while not stop and node.context.ok():
@@ -67,8 +66,8 @@ class ThrottledWarnings:
     """``logger.warning`` at most once per ``period`` per key, checked before calling rclpy.
 
     rclpy's own ``throttle_duration_sec`` inspects the caller's frame and source file on
-    every call, logged or not: ~0.45 ms here, which a flood of bad input at 500 Hz would
-    pay on every message.
+    every call, logged or not: a cost that a flood of bad input at 500 Hz would pay on
+    every message.
     """
 
     def __init__(self, logger: Any, period: float = 1.0) -> None:
@@ -77,6 +76,7 @@ class ThrottledWarnings:
         self._last: dict[str, float] = {}
 
     def __call__(self, key: str, text: str) -> None:
+        """Log ``text`` unless a warning of ``key`` was logged less than a period ago."""
         import time
 
         now = time.monotonic()

@@ -1,0 +1,106 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""The ROS parameters of the nodes: their descriptors, declarations and checks.
+
+``planner_node`` declares every field of :class:`~bipedplan_ros.online.params.PlannerParams`
+with its description and range (``PARAMETER_INFO``), so that the standard parameter
+services refuse an out-of-range value themselves; a change as a whole is validated by
+``from_mapping``. ``sim_node`` declares a few read-only numbers, checked at start.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Callable, Iterable
+
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+from rclpy.parameter import Parameter
+
+from ..core.constants import GRAVITY, MAX_POSITION
+from ..exceptions import InvalidInput
+from ..online.params import PARAMETER_INFO, PlannerParams, ZMP_BASES, from_mapping
+
+__all__ = ['SIM_PARAMETERS', 'declare_planner_parameters', 'declare_sim_parameters',
+           'parameter_descriptor', 'planner_params_change']
+
+#: sim_node's parameters: name -> (default, description, (low, high) or None for a string).
+SIM_PARAMETERS = {
+    'rate': (500.0, 'Integration and com_state publishing rate [Hz].', (1.0, 5000.0)),
+    'com_height': (0.8, 'Constant CoM height z_c of the pendulum [m].', (1e-3, 1e4)),
+    'gravity': (GRAVITY, 'Gravity acceleration [m/s^2].', (1e-3, 1e4)),
+    'initial_x': (0.0, 'Initial CoM x in world_frame [m].', (-MAX_POSITION, MAX_POSITION)),
+    'initial_y': (0.0, 'Initial CoM y in world_frame [m].', (-MAX_POSITION, MAX_POSITION)),
+    'world_frame': ('world', 'Frame of com_state and of the ZMP reference.', None),
+}
+
+
+def parameter_descriptor(name: str) -> ParameterDescriptor:
+    """The descriptor (description and range) planner parameter ``name`` is declared with."""
+    info = PARAMETER_INFO[name]
+    descriptor = ParameterDescriptor(name=name, description=info['description'])
+    if name == 'zmp_basis':
+        descriptor.additional_constraints = f'one of {", ".join(ZMP_BASES)}'
+    elif name == 'world_frame':
+        descriptor.additional_constraints = 'not empty'
+    lo, hi = info.get('range', (None, None))
+    if isinstance(lo, int) and isinstance(hi, int):
+        descriptor.integer_range = [IntegerRange(from_value=lo, to_value=hi, step=1)]
+    elif lo is not None:
+        descriptor.floating_point_range = [
+            FloatingPointRange(from_value=float(lo), to_value=float(hi), step=0.0)]
+    return descriptor
+
+
+def declare_planner_parameters(node: Any) -> PlannerParams:
+    """Declare every planner parameter on ``node``; the parameters it was started with.
+
+    Raises:
+        InvalidInput: The values given at start are inconsistent as a whole.
+    """
+    defaults = PlannerParams()
+    for name in PARAMETER_INFO:
+        node.declare_parameter(name, getattr(defaults, name), parameter_descriptor(name))
+    return from_mapping({name: node.get_parameter(name).value for name in PARAMETER_INFO})
+
+
+def planner_params_change(parameters: Iterable[Parameter], base: PlannerParams,
+                          apply: Callable[[PlannerParams], Any]) -> SetParametersResult:
+    """Validate a parameter change as a whole and ``apply`` the new parameters (``base``
+    changed); the result answers the change: refused with the reason, or done."""
+    changes = {}
+    for parameter in parameters:
+        if parameter.type_ == Parameter.Type.NOT_SET:
+            return SetParametersResult(successful=False,
+                                       reason=f'{parameter.name} cannot be undeclared')
+        changes[parameter.name] = parameter.value
+    try:
+        apply(from_mapping(changes, base=base))
+    except InvalidInput as error:
+        return SetParametersResult(successful=False, reason=str(error))
+    return SetParametersResult(successful=True)
+
+
+def declare_sim_parameters(node: Any) -> dict[str, Any]:
+    """Declare sim_node's read-only parameters on ``node``; their values (numbers as float).
+
+    Raises:
+        ValueError: A value is not a finite number in its range (or an empty string).
+    """
+    values = {}
+    for name, (default, description, bounds) in SIM_PARAMETERS.items():
+        # Numbers may be given as integers (-p rate:=1000): typed dynamically, checked here.
+        node.declare_parameter(name, default, ParameterDescriptor(
+            description=description, read_only=True, dynamic_typing=bounds is not None))
+        value = node.get_parameter(name).value
+        if bounds is None:
+            ok = isinstance(value, str) and bool(value)
+        else:
+            ok = (isinstance(value, (int, float)) and not isinstance(value, bool)
+                  and math.isfinite(value) and bounds[0] <= value <= bounds[1])
+        if not ok:
+            raise ValueError(f'parameter {name}={value!r} must be '
+                             + (f'a number in [{bounds[0]:g}, {bounds[1]:g}]' if bounds
+                                else 'a non-empty string'))
+        values[name] = float(value) if isinstance(value, int) else value
+    return values
