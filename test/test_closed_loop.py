@@ -17,7 +17,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import Marker, MarkerArray
 
 from bipedplan_ros.tools.bringup import DEFAULT_GOAL, DEFAULT_PUSHES, GOAL_DELAY, parse_push
-from bipedplan_ros.ros.conversions import set_stamp
+from bipedplan_ros.ros.checks import set_stamp
 
 NAMESPACE = '/closed_loop'
 #: The robot must end this close to the goal [m] and this slow [m/s].

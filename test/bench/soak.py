@@ -132,7 +132,7 @@ class Listener:
     def push(self, vx: float, vy: float) -> None:
         from geometry_msgs.msg import Vector3Stamped
 
-        from bipedplan_ros.ros.conversions import set_stamp
+        from bipedplan_ros.ros.checks import set_stamp
 
         msg = Vector3Stamped()
         set_stamp(msg.header.stamp, self.node.get_clock().now().nanoseconds)

@@ -144,7 +144,7 @@ class Listener:
 
     def publish_state(self) -> None:
         """The replayed robot's state now (standing until the goal is sent), stamped now."""
-        from ...ros.conversions import set_stamp
+        from ...ros.checks import set_stamp
 
         now = self.node.get_clock().now().nanoseconds
         position = velocity = (0.0, 0.0)

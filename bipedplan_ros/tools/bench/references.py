@@ -23,7 +23,7 @@ class CompletePlans:
 
     def add(self, data: bytes) -> int | None:
         """Count one reference (its CDR bytes); its stamp [ns] if that completes the plan."""
-        from ...ros.conversions import header_stamp_ns
+        from ...ros.checks import header_stamp_ns
 
         stamp = header_stamp_ns(data)
         seen = self.pending.get(stamp, 0) + 1

@@ -17,7 +17,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import MarkerArray
 
-from ...ros import conversions
+from ...ros import checks, paths
 from .observations import Observations
 
 
@@ -46,15 +46,15 @@ class ScenarioNode(Node):
     def _on_state(self, msg: Odometry) -> None:
         """The robot's CoM position and velocity."""
         self.observed.see_state(
-            conversions.stamp_to_ns(msg.header.stamp),
+            checks.stamp_to_ns(msg.header.stamp),
             np.array([msg.pose.pose.position.x, msg.pose.pose.position.y]),
             np.array([msg.twist.twist.linear.x, msg.twist.twist.linear.y]))
 
     def _on_footsteps(self, data: bytes) -> None:
         """A plan, told by the CDR of its footsteps: its latency and its touchdown times."""
-        stamp = conversions.header_stamp_ns(data)
+        stamp = checks.header_stamp_ns(data)
         latency = self.now_ns() - stamp
-        self.observed.see_plan(stamp, latency, conversions.read_path(data).times_ns)
+        self.observed.see_plan(stamp, latency, paths.read_path(data).times_ns)
 
     def _on_markers(self, data: bytes) -> None:
         """Count a marker array."""
@@ -68,7 +68,7 @@ class ScenarioNode(Node):
         """Publish the goal (x, y) [m] in ``frame``, facing along x."""
         goal = PoseStamped()
         goal.header.frame_id = frame
-        conversions.set_stamp(goal.header.stamp, self.now_ns())
+        checks.set_stamp(goal.header.stamp, self.now_ns())
         goal.pose.position.x, goal.pose.position.y = x, y
         goal.pose.orientation.w = 1.0
         self.goal_pub.publish(goal)
@@ -77,7 +77,7 @@ class ScenarioNode(Node):
         """Publish a push: (vx, vy) [m/s] added to the robot's CoM velocity."""
         push = Vector3Stamped()
         push.header.frame_id = frame
-        conversions.set_stamp(push.header.stamp, self.now_ns())
+        checks.set_stamp(push.header.stamp, self.now_ns())
         push.vector.x, push.vector.y = vx, vy
         self.push_pub.publish(push)
 
