@@ -14,25 +14,25 @@ import pytest
 from rclpy.serialization import serialize_message
 from recording_helpers import record_session
 
-from bipedplan_ros.tools import plotting
+from bipedplan_ros.tools import bag_data, plotting
 from bipedplan_ros.ros.recorder import BagWriter
 
 
-def colours_in(png):
+def colours_in(png) -> tuple[np.ndarray, set]:
     """Return the image array of ``png`` and its distinct colours (quantised to 1/16)."""
     image = matplotlib.image.imread(png)
     rgb = np.round(image[..., :3] * 15).astype(int).reshape(-1, 3)
     return image, {tuple(c) for c in np.unique(rgb, axis=0)}
 
 
-def has_colour(image, hex_colour, min_pixels=50):
+def has_colour(image, hex_colour, min_pixels=50) -> bool:
     """Return whether at least ``min_pixels`` pixels are within 0.08 of ``hex_colour``."""
     target = np.array([int(hex_colour[i:i + 2], 16) / 255 for i in (1, 3, 5)])
     distance = np.abs(image[..., :3] - target).max(axis=-1)
     return int((distance < 0.08).sum()) >= min_pixels
 
 
-def assert_nontrivial(png):
+def assert_nontrivial(png) -> np.ndarray:
     """Check a PNG is a real figure: large, many colours, the plot's line colours present."""
     assert os.path.getsize(png) > 20_000
     image, colours = colours_in(png)
@@ -44,7 +44,7 @@ def assert_nontrivial(png):
 
 
 @pytest.fixture(scope='module')
-def recorded_bag(tmp_path_factory):
+def recorded_bag(tmp_path_factory) -> str:
     """A bag recorded by ``recorder`` from the planner-like publisher process."""
     session = record_session(str(tmp_path_factory.mktemp('plotbag')), stop='SIGINT',
                              rounds=30, rate=15.0)
@@ -52,7 +52,7 @@ def recorded_bag(tmp_path_factory):
     return session['bag']
 
 
-def test_plot_of_a_recorded_bag_is_a_nontrivial_png(recorded_bag, tmp_path):
+def test_plot_of_a_recorded_bag_is_a_nontrivial_png(recorded_bag, tmp_path) -> None:
     """``bipedplan plot BAG --out FILE`` writes a large, colourful PNG with feet and pushes."""
     out = str(tmp_path / 'bag.png')
     assert plotting.main(argparse.Namespace(input=recorded_bag, out=out)) == 0
@@ -62,12 +62,12 @@ def test_plot_of_a_recorded_bag_is_a_nontrivial_png(recorded_bag, tmp_path):
         assert has_colour(image, colour, min_pixels=20), colour
 
 
-def test_read_bag_stitches_one_plan_per_interval(recorded_bag):
+def test_read_bag_stitches_one_plan_per_interval(recorded_bag) -> None:
     """The stitched ZMP takes each plan's samples from its stamp to the next plan's stamp."""
-    data = plotting.read_bag(recorded_bag)
+    data = bag_data.read_bag(recorded_bag)
     plans = sorted(data['plans']['zmp'], key=lambda p: p[0])
     assert len(plans) >= 20
-    times, xy = plotting.stitch_plans(plans)
+    times, xy = bag_data.stitch_plans(plans)
     assert np.all(np.diff(times) >= 0)
     middle = plans[len(plans) // 2]
     following = plans[len(plans) // 2 + 1]
@@ -75,10 +75,10 @@ def test_read_bag_stitches_one_plan_per_interval(recorded_bag):
     expected = (middle[1] >= middle[0]) & (middle[1] < following[0])
     assert np.array_equal(xy[inside], middle[2][expected])
     assert len(data['pushes']) >= 2
-    assert plotting.not_capturable_spans(data['diagnostics'])
+    assert bag_data.not_capturable_spans(data['diagnostics'])
 
 
-def test_plot_of_a_plan_json_is_a_nontrivial_png(tmp_path):
+def test_plot_of_a_plan_json_is_a_nontrivial_png(tmp_path) -> None:
     """A ``bipedplan plan``-style JSON (sagittal arrays) plots to a large, colourful PNG."""
     omega = math.sqrt(9.81 / 0.8)
     step_times = [0.0, 0.6, 1.2, 1.8]
@@ -97,32 +97,32 @@ def test_plot_of_a_plan_json_is_a_nontrivial_png(tmp_path):
     assert has_colour(image, plotting.DCM_COLOR), 'the capture point is computed and drawn'
 
 
-def test_stitch_plans_takes_the_latest_plan_not_after_each_time():
+def test_stitch_plans_takes_the_latest_plan_not_after_each_time() -> None:
     """Each instant's value comes from the latest plan stamped at or before it."""
     times = np.arange(0.0, 3.0, 0.1)
     plans = [(stamp, times, np.column_stack((np.full_like(times, stamp), times)))
              for stamp in (1.0, 0.0, 2.0)]
-    stitched_t, stitched = plotting.stitch_plans(plans)
+    stitched_t, stitched = bag_data.stitch_plans(plans)
     assert np.allclose(stitched_t, times)
     assert np.allclose(stitched[:, 0], np.floor(times + 1e-9))
 
 
-def test_not_capturable_spans_close_at_the_next_good_report():
+def test_not_capturable_spans_close_at_the_next_good_report() -> None:
     """A span opens at the first "not capturable" report and closes at the next good one."""
     reports = [(0.0, False), (1.0, True), (1.5, True), (2.0, False), (3.0, True), (3.5, True)]
-    assert plotting.not_capturable_spans(reports) == [(1.0, 2.0), (3.0, 3.5)]
+    assert bag_data.not_capturable_spans(reports) == [(1.0, 2.0), (3.0, 3.5)]
 
 
-def test_foot_sides_from_the_com_and_from_markers():
+def test_foot_sides_from_the_com_and_from_markers() -> None:
     """Feet left of the CoM along their yaw are left; a footprint marker overrides."""
     com_t = np.array([0.0, 10.0])
     com_xy = np.array([[0.0, 0.0], [1.0, 0.0]])
     feet = [(1.0, 0.1, 0.1, 0.0), (2.0, 0.2, -0.1, 0.0), (3.0, 0.3, 0.1, math.pi)]
-    assert plotting.foot_sides(feet, com_t, com_xy) == [1, -1, -1]
-    assert plotting.foot_sides(feet, com_t, com_xy, [(0.3, 0.1, 1)]) == [1, -1, 1]
+    assert bag_data.foot_sides(feet, com_t, com_xy) == [1, -1, -1]
+    assert bag_data.foot_sides(feet, com_t, com_xy, [(0.3, 0.1, 1)]) == [1, -1, 1]
 
 
-def test_a_bag_with_only_the_measured_state_still_plots(tmp_path):
+def test_a_bag_with_only_the_measured_state_still_plots(tmp_path) -> None:
     """Without plans, footsteps or markers the measured CoM alone makes the figure."""
     bag = BagWriter(str(tmp_path / 'bag'), fsync=False)
     bag.add_topic('/com_state', 'nav_msgs/msg/Odometry')
@@ -140,7 +140,7 @@ def test_a_bag_with_only_the_measured_state_still_plots(tmp_path):
     assert len(colours) >= 10 and image.shape[1] >= 800
 
 
-def test_an_empty_bag_is_refused_with_a_reason(tmp_path):
+def test_an_empty_bag_is_refused_with_a_reason(tmp_path) -> None:
     """A bag without anything to plot raises ValueError naming the bag."""
     bag = BagWriter(str(tmp_path / 'empty'), fsync=False)
     bag.close()
@@ -148,12 +148,12 @@ def test_an_empty_bag_is_refused_with_a_reason(tmp_path):
         plotting.plot_bag(bag.bag_dir, str(tmp_path / 'empty.png'))
 
 
-def test_break_gaps_cuts_lines_only_where_no_plan_had_samples():
+def test_break_gaps_cuts_lines_only_where_no_plan_had_samples() -> None:
     """NaN rows go where samples are more than three sample periods apart, nowhere else."""
     times = np.array([0.0, 0.01, 0.02, 0.5, 0.51])
     values = np.arange(10.0).reshape(5, 2)
-    cut_t, cut_v = plotting.break_gaps(times, values, spacing=0.01)
+    cut_t, cut_v = bag_data.break_gaps(times, values, spacing=0.01)
     assert np.array_equal(np.isnan(cut_t), [False, False, False, True, False, False])
     assert np.isnan(cut_v[3]).all() and np.array_equal(cut_v[4], values[3])
-    same_t, _ = plotting.break_gaps(times[:3], values[:3], spacing=0.01)
+    same_t, _ = bag_data.break_gaps(times[:3], values[:3], spacing=0.01)
     assert np.array_equal(same_t, times[:3])

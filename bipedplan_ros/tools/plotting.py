@@ -2,26 +2,32 @@
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
 """Pictures of a recording or a plan: ``bipedplan plot BAG_DIR_OR_JSON --out FILE.png``.
 
-From a bag (``plot_bag``): ZMP, CoM and capture point (DCM) against time in x and y, and
-footprints with the CoM and ZMP paths in the plane. The planner publishes a new plan per
-cycle, each stamped with the state it was planned from; the executed trajectory is
-stitched from them (the plan in force at time t is the latest with stamp <= t) and drawn
-solid, the measured ``com_state`` thin black, the last plan whole dashed. Pushes
-(``push``) are marked as lines and arrows, spans where the planner reported "not
-capturable" on ``/diagnostics`` are shaded.
+From a bag (:func:`plot_bag`, the data read by :mod:`.bag_data`): ZMP, CoM and capture
+point (DCM) against time in x and y, and footprints with the CoM and ZMP paths in the
+plane. The executed trajectory stitched from the per-cycle plans is drawn solid, the
+measured ``com_state`` thin black, the last plan whole dashed. Pushes (``push``) are
+marked as lines and arrows, spans where the planner reported "not capturable" on
+``/diagnostics`` are shaded.
 
-From a ``bipedplan plan`` JSON file (``plot_plan_json``): the sagittal ZMP, CoM, DCM and
-CoM velocity against time with the step boundaries.
-
-Bags are read with ``rosbags`` (messages deserialised by its Jazzy typestore); a bag whose
-recorder was killed (MCAP without footer) is read record by record instead.
+From a ``bipedplan plan`` JSON file (:func:`plot_plan_json`): the sagittal ZMP, CoM, DCM
+and CoM velocity against time with the step boundaries.
 """
+
+from __future__ import annotations
 
 import json
 import math
 import os
+from typing import Any, Sequence
 
 import numpy as np
+
+from .bag_data import (break_gaps, foot_sides, not_capturable_spans, read_bag, sample_spacing,
+                       stitch_plans)
+
+__all__ = ['COM_COLOR', 'DCM_COLOR', 'LEFT_COLOR', 'MEASURED_COLOR', 'NOT_CAPTURABLE_COLOR',
+           'PUSH_ARROW_S', 'PUSH_COLOR', 'RIGHT_COLOR', 'ZMP_COLOR', 'main', 'plot_bag',
+           'plot_plan_json', 'view_limits']
 
 LEFT_COLOR = '#1f77b4'
 RIGHT_COLOR = '#ff7f0e'
@@ -31,251 +37,14 @@ DCM_COLOR = '#9467bd'
 MEASURED_COLOR = 'black'
 PUSH_COLOR = '#e377c2'
 NOT_CAPTURABLE_COLOR = '#d62728'
-FOOT_LENGTH = 0.22  # [m] footprint drawn when the markers give no size
-FOOT_WIDTH = 0.12   # [m]
-MARKER_PERIOD = 0.25  # [s] between the marker arrays read for the feet's sides
 PUSH_ARROW_S = 1.0  # [s] a push's arrow in the plane is this long a time of its velocity
 
-REFERENCE_TOPICS = {'zmp': 'zmp_reference', 'com': 'com_reference', 'dcm': 'dcm_reference'}
+_STYLES = {'zmp': ('ZMP', ZMP_COLOR), 'com': ('CoM', COM_COLOR),
+           'dcm': ('capture point (DCM)', DCM_COLOR)}
 
 
-def _stamp(stamp):
-    """Return a builtin_interfaces/Time as seconds [s]."""
-    return stamp.sec + stamp.nanosec * 1e-9
-
-
-def _yaw(q):
-    """Return the yaw [rad] of a quaternion."""
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-
-
-def iter_bag_messages(bag_dir, skip=None):
-    """Yield ``(topic, receive_time [s], message)`` of every message in a bag, time-ordered.
-
-    Messages are deserialised with rosbags' Jazzy typestore. A bag left by a killed
-    recorder (MCAP without summary and footer) is streamed up to its last complete chunk.
-
-    :param skip: optional ``skip(topic, receive_time) -> bool``, asked before a message
-        is deserialised; messages it returns True for are left out.
-    """
-    from rosbags.rosbag2 import Reader
-    from rosbags.typesys import get_typestore, Stores
-
-    from ..ros.recorder import iter_mcap_records, mcap_is_complete, read_metadata
-
-    typestore = get_typestore(Stores.ROS2_JAZZY)
-    info = read_metadata(bag_dir)
-    paths = [os.path.join(bag_dir, p) for p in info['relative_file_paths']]
-    if all(mcap_is_complete(p) for p in paths if p.endswith('.mcap')):
-        with Reader(bag_dir) as reader:
-            for connection, timestamp, raw in reader.messages():
-                if connection.msgtype not in typestore.fielddefs or (
-                        skip and skip(connection.topic, timestamp * 1e-9)):
-                    continue
-                yield (connection.topic, timestamp * 1e-9,
-                       typestore.deserialize_cdr(raw, connection.msgtype))
-        return
-    from mcap.records import Channel, Message, Schema
-    records = []
-    for path in paths:
-        channels, schemas = {}, {}
-        for record in iter_mcap_records(path):
-            if isinstance(record, Schema):
-                schemas[record.id] = record.name
-            elif isinstance(record, Channel):
-                channels[record.id] = (record.topic, schemas.get(record.schema_id, ''))
-            elif isinstance(record, Message):
-                topic, msgtype = channels[record.channel_id]
-                if msgtype in typestore.fielddefs:
-                    records.append((record.log_time, topic, msgtype, record.data))
-    records.sort(key=lambda r: r[0])
-    for log_time, topic, msgtype, data in records:
-        if skip and skip(topic, log_time * 1e-9):
-            continue
-        yield topic, log_time * 1e-9, typestore.deserialize_cdr(data, msgtype)
-
-
-def _path_arrays(msg):
-    """Return ``(times [s], xy [m] of shape (n, 2), yaw [rad])`` of a nav_msgs/Path."""
-    poses = msg.poses
-    times = np.array([_stamp(p.header.stamp) for p in poses])
-    xy = np.array([(p.pose.position.x, p.pose.position.y) for p in poses]).reshape(-1, 2)
-    yaw = np.array([_yaw(p.pose.orientation) for p in poses])
-    return times, xy, yaw
-
-
-def stitch_plans(plans):
-    """Stitch per-cycle plans into the executed trajectory.
-
-    The plan in force at time t is the latest one whose stamp is <= t, so each plan
-    contributes its samples from its own stamp until the next plan's stamp; the first
-    plan also contributes what it has before its stamp.
-
-    :param plans: ``(stamp [s], times [s] shape (n,), values shape (n, ...))`` tuples.
-    :returns: ``(times, values)`` of the stitched trajectory, time-ordered.
-    """
-    plans = sorted((p for p in plans if len(p[1])), key=lambda p: p[0])
-    pieces_t, pieces_v = [], []
-    for i, (stamp, times, values) in enumerate(plans):
-        times = np.asarray(times)
-        values = np.asarray(values)
-        lower = -np.inf if i == 0 else stamp
-        upper = plans[i + 1][0] if i + 1 < len(plans) else np.inf
-        keep = (times >= lower) & (times < upper)
-        pieces_t.append(times[keep])
-        pieces_v.append(values[keep])
-    if not pieces_t:
-        return np.zeros(0), np.zeros((0, 2))
-    times = np.concatenate(pieces_t)
-    values = np.concatenate(pieces_v)
-    order = np.argsort(times, kind='stable')
-    return times[order], values[order]
-
-
-def break_gaps(times, values, spacing):
-    """Insert NaN rows where consecutive samples are more than 3 ``spacing`` apart.
-
-    So a line is not drawn across time where no plan covered the trajectory.
-
-    :param spacing: the plans' sample period [s].
-    """
-    times = np.asarray(times, dtype=float)
-    values = np.asarray(values, dtype=float)
-    if len(times) < 2 or not spacing > 0:
-        return times, values
-    gaps = np.nonzero(np.diff(times) > 3.0 * spacing)[0]
-    if not len(gaps):
-        return times, values
-    times = np.insert(times, gaps + 1, np.nan)
-    values = np.insert(values, gaps + 1, np.nan, axis=0)
-    return times, values
-
-
-def sample_spacing(plans):
-    """Return the median sample period [s] of the plans' poses (0 if none has two)."""
-    steps = [np.median(np.diff(times)) for _, times, _ in plans if len(times) >= 2]
-    return float(np.median(steps)) if steps else 0.0
-
-
-def not_capturable_spans(diagnostics):
-    """Return ``[(start, end)]`` [s] where the planner reported ERROR "not capturable".
-
-    :param diagnostics: time-ordered ``(time [s], not_capturable: bool)``; a span ends
-        at the first report that is not "not capturable" (or at the last report).
-    """
-    spans, start = [], None
-    for t, bad in diagnostics:
-        if bad and start is None:
-            start = t
-        elif not bad and start is not None:
-            spans.append((start, t))
-            start = None
-    if start is not None:
-        spans.append((start, diagnostics[-1][0]))
-    return spans
-
-
-def foot_sides(footholds, com_times, com_xy, marker_feet=()):
-    """Return +1 (left) or -1 (right) per foothold.
-
-    The side of a footprint marker (``plan_markers``, namespace ``footsteps``, blue left,
-    orange right) within 2 cm decides; otherwise a foothold is left if it lies left of the
-    CoM at its touchdown time, seen along the foot's yaw; without a CoM trajectory the
-    sides alternate, starting from the side the second foothold's offset says.
-
-    :param footholds: ``(touchdown [s], x [m], y [m], yaw [rad])`` tuples.
-    :param marker_feet: ``(x [m], y [m], side)`` of footprint markers.
-    """
-    if not footholds:
-        return []
-    known = np.array([(x, y) for x, y, _ in marker_feet]).reshape(-1, 2)
-    known_side = [side for _, _, side in marker_feet]
-    if len(com_times) >= 2 or len(known):
-        sides = []
-        for t, x, y, yaw in footholds:
-            if len(known):
-                distance = np.hypot(known[:, 0] - x, known[:, 1] - y)
-                nearest = int(np.argmin(distance))
-                if distance[nearest] < 0.02:
-                    sides.append(known_side[nearest])
-                    continue
-            if len(com_times) < 2:
-                sides.append(-sides[-1] if sides else 1)
-                continue
-            cx = np.interp(t, com_times, com_xy[:, 0])
-            cy = np.interp(t, com_times, com_xy[:, 1])
-            lateral = -math.sin(yaw) * (x - cx) + math.cos(yaw) * (y - cy)
-            sides.append(1 if lateral >= 0 else -1)
-        return sides
-    first = 1
-    if len(footholds) >= 2:
-        _, x0, y0, yaw0 = footholds[0]
-        _, x1, y1, _ = footholds[1]
-        first = 1 if (-math.sin(yaw0) * (x1 - x0) + math.cos(yaw0) * (y1 - y0)) < 0 else -1
-    return [first * (1 if i % 2 == 0 else -1) for i in range(len(footholds))]
-
-
-def read_bag(bag_dir):
-    """Read what the plot needs from a bag; return a dictionary of arrays and lists.
-
-    Keys: ``plans`` (``{'zmp'|'com'|'dcm': [(stamp, times, xy)]}``), ``footsteps``
-    (``[(stamp, times, xy, yaw)]``), ``measured`` (``(times, xy)``), ``pushes``
-    (``[(t, vx, vy)]``), ``diagnostics`` (``[(t, not_capturable)]``), ``foot_size``
-    (length, width [m]) and ``marker_feet`` (``[(x, y, side)]`` of footprint markers).
-    """
-    topics = {os.path.basename(v): k for k, v in REFERENCE_TOPICS.items()}
-    plans = {k: [] for k in REFERENCE_TOPICS}
-    footsteps, measured_t, measured_xy, pushes, diagnostics = [], [], [], [], []
-    foot_size = None
-    marker_feet = {}
-    last_markers = [-math.inf]
-
-    def skip(topic, received):
-        """Return True for marker arrays closer than MARKER_PERIOD to the last one read."""
-        # Footprint markers only tell the feet's sides: a few per second are plenty.
-        if not topic.endswith('plan_markers'):
-            return False
-        if received - last_markers[0] < MARKER_PERIOD:
-            return True
-        last_markers[0] = received
-        return False
-
-    for topic, received, msg in iter_bag_messages(bag_dir, skip=skip):
-        name = topic.rsplit('/', 1)[-1]
-        if name in topics:
-            times, xy, _ = _path_arrays(msg)
-            plans[topics[name]].append((_stamp(msg.header.stamp), times, xy))
-        elif name == 'footsteps':
-            times, xy, yaw = _path_arrays(msg)
-            footsteps.append((_stamp(msg.header.stamp), times, xy, yaw))
-        elif name == 'com_state':
-            measured_t.append(_stamp(msg.header.stamp) or received)
-            measured_xy.append((msg.pose.pose.position.x, msg.pose.pose.position.y))
-        elif name == 'push':
-            pushes.append((_stamp(msg.header.stamp) or received, msg.vector.x, msg.vector.y))
-        elif name == 'diagnostics':
-            for status in msg.status:
-                if status.hardware_id not in ('bipedplan', ''):
-                    continue
-                bad = status.level >= 2 and 'not capturable' in status.message
-                diagnostics.append((_stamp(msg.header.stamp) or received, bad))
-        elif name == 'plan_markers':
-            for marker in msg.markers:
-                if marker.type == 1 and marker.ns == 'footsteps' and marker.scale.x > 0:
-                    foot_size = foot_size or (marker.scale.x, marker.scale.y)
-                    key = (round(marker.pose.position.x, 3), round(marker.pose.position.y, 3))
-                    marker_feet[key] = 1 if marker.color.b > marker.color.r else -1
-    diagnostics.sort(key=lambda d: d[0])
-    return {
-        'plans': plans, 'footsteps': footsteps,
-        'measured': (np.array(measured_t), np.array(measured_xy).reshape(-1, 2)),
-        'pushes': pushes, 'diagnostics': diagnostics,
-        'foot_size': foot_size or (FOOT_LENGTH, FOOT_WIDTH),
-        'marker_feet': [(x, y, side) for (x, y), side in marker_feet.items()],
-    }
-
-
-def view_limits(core, others, reach=1.0):
+def view_limits(core: Sequence[Any], others: Sequence[Any],
+                reach: float = 1.0) -> tuple[tuple[float, float] | None, bool]:
     """Return axis limits ``(low, high)`` [m] around ``core``, and whether anything is cut.
 
     ``core`` (the ZMP and the footholds, which the step limits keep bounded) is always
@@ -287,7 +56,7 @@ def view_limits(core, others, reach=1.0):
     :param others: arrays of values.
     :returns: ``(limits or None, clipped)``; limits are None when everything is empty.
     """
-    def finite(arrays):
+    def finite(arrays: Sequence[Any]) -> np.ndarray:
         """Return the finite values of ``arrays``, flattened into one array."""
         values = np.concatenate([np.ravel(np.asarray(a, dtype=float)) for a in arrays]
                                 or [np.zeros(0)])
@@ -311,7 +80,8 @@ def view_limits(core, others, reach=1.0):
     return (low - pad, high + pad), clipped
 
 
-def _fit_aspect(xlim, ylim, ratio):
+def _fit_aspect(xlim: tuple[float, float], ylim: tuple[float, float],
+                ratio: float) -> tuple[tuple[float, float], tuple[float, float]]:
     """Widen ``xlim`` or ``ylim`` so that width / height = ``ratio`` at equal scales."""
     (x0, x1), (y0, y1) = xlim, ylim
     width, height = x1 - x0, y1 - y0
@@ -324,7 +94,8 @@ def _fit_aspect(xlim, ylim, ratio):
     return (x0, x1), (y0, y1)
 
 
-def _draw_foot(axis, x, y, yaw, side, size, executed):
+def _draw_foot(axis: Any, x: float, y: float, yaw: float, side: int,
+               size: tuple[float, float], executed: bool) -> None:
     """Draw one footprint rectangle, filled if executed, dashed outline if planned."""
     from matplotlib.colors import to_rgba
     from matplotlib.patches import Rectangle
@@ -339,7 +110,8 @@ def _draw_foot(axis, x, y, yaw, side, size, executed):
     axis.add_patch(patch)
 
 
-def _mark_events(axis, pushes, spans, t0, label):
+def _mark_events(axis: Any, pushes: Sequence[tuple], spans: Sequence[tuple], t0: float,
+                 label: bool) -> None:
     """Shade not-capturable spans and draw push lines on a time axis."""
     for i, (start, end) in enumerate(spans):
         axis.axvspan(start - t0, max(end - t0, start - t0 + 0.01), color=NOT_CAPTURABLE_COLOR,
@@ -349,39 +121,15 @@ def _mark_events(axis, pushes, spans, t0, label):
                      label='push' if label and i == 0 else None)
 
 
-def plot_bag(bag_dir, out_png):
-    """Plot a recording of the planner (and robot) into ``out_png``; return the path.
-
-    :raises FileNotFoundError: if ``bag_dir`` has no metadata.yaml.
-    :raises ValueError: if the bag holds no reference, footstep or com_state message.
-    """
-    import matplotlib
-    matplotlib.use('Agg', force=False)
-    import matplotlib.pyplot as plt
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
-
-    data = read_bag(bag_dir)
+def _draw_time_axes(axes_t: list, data: dict, stitched: dict, spans: list, t0: float,
+                    stamps: list) -> bool:
+    """Draw x and y against time; return whether the measured CoM leaves the view."""
     plans, footsteps = data['plans'], data['footsteps']
     measured_t, measured_xy = data['measured']
-    if not any(plans.values()) and not footsteps and not len(measured_t):
-        raise ValueError(f'{bag_dir}: no reference, footstep or com_state messages to plot')
-    stamps = [p[0] for k in plans for p in plans[k]] + [f[0] for f in footsteps]
-    t0 = min(stamps + list(measured_t[:1]))
-    stitched = {k: break_gaps(*stitch_plans(v), sample_spacing(v)) for k, v in plans.items()}
-
-    figure = plt.figure(figsize=(15, 9.5), constrained_layout=True)
-    grid = figure.add_gridspec(2, 2, height_ratios=(1, 1.1))
-    axes_t = [figure.add_subplot(grid[0, 0])]
-    axes_t.append(figure.add_subplot(grid[0, 1], sharex=axes_t[0]))
-    plane = figure.add_subplot(grid[1, :])
-    spans = not_capturable_spans(data['diagnostics'])
-    styles = {'zmp': ('ZMP', ZMP_COLOR), 'com': ('CoM', COM_COLOR),
-              'dcm': ('capture point (DCM)', DCM_COLOR)}
     clipped = False
     for dim, axis in enumerate(axes_t):
         _mark_events(axis, data['pushes'], spans, t0, label=dim == 0)
-        for key, (name, color) in styles.items():
+        for key, (name, color) in _STYLES.items():
             times, xy = stitched[key]
             if len(times):
                 axis.plot(times - t0, xy[:, dim], color=color, lw=1.8,
@@ -396,7 +144,7 @@ def plot_bag(bag_dir, out_png):
         limits, clip = view_limits(
             [stitched['zmp'][1][:, dim]] + [f[2][:, dim] for f in footsteps],
             [stitched['com'][1][:, dim], stitched['dcm'][1][:, dim], measured_xy[:, dim]]
-            + [p[2][:, dim] for k in styles for p in plans[k][-1:]])
+            + [p[2][:, dim] for k in _STYLES for p in plans[k][-1:]])
         clipped = clipped or clip
         if limits:
             axis.set_ylim(*limits)
@@ -410,31 +158,42 @@ def plot_bag(bag_dir, out_png):
     axes_t[0].set_title('sagittal x against time')
     axes_t[1].set_title('lateral y against time')
     axes_t[0].legend(loc='lower right', fontsize=8, ncol=2)
+    return clipped
 
-    # The plane: executed footholds (each from the plan in force at its touchdown),
-    # the last plan's future footholds dashed, CoM and ZMP paths, pushes as arrows.
+
+def _draw_footprints(plane: Any, data: dict, com_t: np.ndarray, com_xy: np.ndarray) -> None:
+    """The executed footholds (each from the plan in force at its touchdown) filled, the
+    last plan's future footholds dashed."""
+    footsteps = data['footsteps']
+    if not footsteps:
+        return
+    last_stamp, last_times, last_xy, last_yaw = max(footsteps, key=lambda f: f[0])
+    hold_t, holds = stitch_plans([(stamp, times, np.column_stack((xy, yaw)))
+                                  for stamp, times, xy, yaw in footsteps])
+    executed = [(t, *h) for t, h in zip(hold_t, holds) if t < last_stamp]
+    planned = [(t, p[0], p[1], a) for t, p, a in zip(last_times, last_xy, last_yaw)
+               if t >= last_stamp]
+    for group, done in ((executed, True), (planned, False)):
+        sides = foot_sides(group, com_t, com_xy, data['marker_feet'])
+        for (t, x, y, yaw), side in zip(group, sides):
+            _draw_foot(plane, x, y, yaw, side, data['foot_size'], executed=done)
+
+
+def _draw_plane(plane: Any, data: dict, stitched: dict) -> bool:
+    """Footsteps, CoM and ZMP paths, pushes as arrows in the plane; return whether the
+    measured CoM leaves the view."""
+    measured_t, measured_xy = data['measured']
     com_t, com_xy = stitched['com']
     keep = np.isfinite(com_t)
     com_t, com_xy = com_t[keep], com_xy[keep]
     if not len(com_t) and len(measured_t):
         com_t, com_xy = measured_t, measured_xy
-    if footsteps:
-        last_stamp, last_times, last_xy, last_yaw = max(footsteps, key=lambda f: f[0])
-        hold_t, holds = stitch_plans([(stamp, times, np.column_stack((xy, yaw)))
-                                      for stamp, times, xy, yaw in footsteps])
-        executed = [(t, *h) for t, h in zip(hold_t, holds) if t < last_stamp]
-        planned = [(t, p[0], p[1], a) for t, p, a in zip(last_times, last_xy, last_yaw)
-                   if t >= last_stamp]
-        for group, done in ((executed, True), (planned, False)):
-            sides = foot_sides(group, com_t, com_xy, data['marker_feet'])
-            for (t, x, y, yaw), side in zip(group, sides):
-                _draw_foot(plane, x, y, yaw, side, data['foot_size'], executed=done)
+    _draw_footprints(plane, data, com_t, com_xy)
     for key in ('zmp', 'com', 'dcm'):
-        name, color = styles[key]
         times, xy = stitched[key]
         if len(times):
-            plane.plot(xy[:, 0], xy[:, 1], color=color, lw=1.6 if key != 'dcm' else 1.0,
-                       alpha=1.0 if key != 'dcm' else 0.7)
+            plane.plot(xy[:, 0], xy[:, 1], color=_STYLES[key][1],
+                       lw=1.6 if key != 'dcm' else 1.0, alpha=1.0 if key != 'dcm' else 0.7)
     if len(measured_t):
         plane.plot(measured_xy[:, 0], measured_xy[:, 1], color=MEASURED_COLOR, lw=0.8)
     for t, vx, vy in data['pushes']:
@@ -444,10 +203,10 @@ def plot_bag(bag_dir, out_png):
             tip = (x + PUSH_ARROW_S * vx, y + PUSH_ARROW_S * vy)
             plane.annotate('', xy=tip, xytext=(x, y),
                            arrowprops={'arrowstyle': '-|>', 'color': PUSH_COLOR, 'lw': 2})
-    plane_limits = []
+    clipped, plane_limits = False, []
     for dim in (0, 1):
         limits, clip = view_limits(
-            [stitched['zmp'][1][:, dim]] + [f[2][:, dim] for f in footsteps],
+            [stitched['zmp'][1][:, dim]] + [f[2][:, dim] for f in data['footsteps']],
             [stitched['com'][1][:, dim], stitched['dcm'][1][:, dim], measured_xy[:, dim]],
             reach=0.5)
         clipped = clipped or clip
@@ -456,6 +215,15 @@ def plot_bag(bag_dir, out_png):
         xlim, ylim = _fit_aspect(*plane_limits, ratio=3.4)
         plane.set_xlim(*xlim)
         plane.set_ylim(*ylim)
+    _finish_plane(plane)
+    return clipped
+
+
+def _finish_plane(plane: Any) -> None:
+    """Aspect, labels, grid, title and legend of the plane."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
     plane.set_aspect('equal', adjustable='box')
     plane.set_xlabel('x [m]')
     plane.set_ylabel('y [m]')
@@ -473,6 +241,35 @@ def plot_bag(bag_dir, out_png):
                label=f'push (arrow: {PUSH_ARROW_S:g} s of its velocity)'),
     ], loc='upper left', fontsize=8, ncol=4)
 
+
+def plot_bag(bag_dir: str, out_png: str) -> str:
+    """Plot a recording of the planner (and robot) into ``out_png``; return the path.
+
+    :raises FileNotFoundError: if ``bag_dir`` has no metadata.yaml.
+    :raises ValueError: if the bag holds no reference, footstep or com_state message.
+    """
+    import matplotlib
+    matplotlib.use('Agg', force=False)
+    import matplotlib.pyplot as plt
+
+    data = read_bag(bag_dir)
+    plans, footsteps = data['plans'], data['footsteps']
+    measured_t, _ = data['measured']
+    if not any(plans.values()) and not footsteps and not len(measured_t):
+        raise ValueError(f'{bag_dir}: no reference, footstep or com_state messages to plot')
+    stamps = [p[0] for k in plans for p in plans[k]] + [f[0] for f in footsteps]
+    t0 = min(stamps + list(measured_t[:1]))
+    stitched = {k: break_gaps(*stitch_plans(v), sample_spacing(v)) for k, v in plans.items()}
+
+    figure = plt.figure(figsize=(15, 9.5), constrained_layout=True)
+    grid = figure.add_gridspec(2, 2, height_ratios=(1, 1.1))
+    axes_t = [figure.add_subplot(grid[0, 0])]
+    axes_t.append(figure.add_subplot(grid[0, 1], sharex=axes_t[0]))
+    plane = figure.add_subplot(grid[1, :])
+    spans = not_capturable_spans(data['diagnostics'])
+    clipped = _draw_time_axes(axes_t, data, stitched, spans, t0, stamps)
+    clipped = _draw_plane(plane, data, stitched) or clipped
+
     n_plans = len(plans['zmp']) or len(footsteps)
     duration = max([t for _, ts, _ in plans['zmp'] for t in ts[-1:]] + list(measured_t[-1:])
                    + [t0]) - t0
@@ -486,14 +283,40 @@ def plot_bag(bag_dir, out_png):
     return out_png
 
 
-def _save(figure, out_png):
+def _save(figure: Any, out_png: str) -> None:
     """Save ``figure`` as PNG, creating the directory."""
     directory = os.path.dirname(os.path.abspath(out_png))
     os.makedirs(directory, exist_ok=True)
     figure.savefig(out_png, dpi=110)
 
 
-def plot_plan_json(json_path, out_png):
+def _column(values: np.ndarray, dim: int) -> np.ndarray:
+    """Return coordinate ``dim`` of 2-D ``values``, or 1-D ``values`` as they are."""
+    return values if values.ndim == 1 else values[:, dim]
+
+
+def _draw_plan_position(axis: Any, plan: dict, dim: int, dims: int, t: np.ndarray,
+                        arrays: dict) -> None:
+    """ZMP, CoM, DCM (and the swing-compensated ZMPs, footholds) of coordinate ``dim``."""
+    axis.plot(t, _column(arrays['zmp'], dim), color=ZMP_COLOR, lw=1.8, label='ZMP')
+    axis.plot(t, _column(arrays['com'], dim), color=COM_COLOR, lw=1.8, label='CoM')
+    if arrays['dcm'] is not None:
+        axis.plot(t, _column(arrays['dcm'], dim), color=DCM_COLOR, lw=1.3, ls='--',
+                  label=r'capture point $x_u = x_c + \dot{x}_c/\omega$')
+    for key, label, style in (('equivalent_zmp', 'equivalent ZMP (swing-compensated)', ':'),
+                              ('total_zmp_model', 'total ZMP, two-mass model', '-.')):
+        if key in plan and len(plan[key]) == len(t):
+            axis.plot(t, _column(np.asarray(plan[key], dtype=float), dim), color='#8c564b',
+                      lw=1.2, ls=style, label=label)
+    footholds = np.asarray(plan.get('footholds', []), dtype=float)
+    steps = np.asarray(plan.get('step_times', []), dtype=float)
+    if dims == 1 and footholds.ndim == 1 and 0 < len(footholds) == len(steps):
+        axis.plot(steps, footholds, ls='', marker='s', ms=6, color='black',
+                  label='footholds at their step times')
+    axis.set_ylabel(f'{"xy"[dim] if dims > 1 else "x (sagittal)"} [m]')
+
+
+def plot_plan_json(json_path: str, out_png: str) -> str:
     """Plot a ``bipedplan plan`` JSON (sagittal ZMP, CoM, DCM, CoM velocity); return the path.
 
     The file holds ``omega`` [1/s], ``alpha`` (per step), ``step_times`` [s], and sampled
@@ -510,52 +333,30 @@ def plot_plan_json(json_path, out_png):
     with open(json_path, encoding='utf-8') as stream:
         plan = json.load(stream)
     t = np.asarray(plan['t'], dtype=float)
-    zmp = np.asarray(plan['zmp'], dtype=float)
-    com = np.asarray(plan['com'], dtype=float)
-    velocity = np.asarray(plan.get('com_velocity', np.gradient(com, t, axis=0)), dtype=float)
+    arrays = {'zmp': np.asarray(plan['zmp'], dtype=float),
+              'com': np.asarray(plan['com'], dtype=float)}
+    velocity = np.asarray(plan.get('com_velocity', np.gradient(arrays['com'], t, axis=0)),
+                          dtype=float)
     omega = plan.get('omega')
     if 'dcm' in plan:
-        dcm = np.asarray(plan['dcm'], dtype=float)
-    elif omega:
-        dcm = com + velocity / float(omega)
+        arrays['dcm'] = np.asarray(plan['dcm'], dtype=float)
     else:
-        dcm = None
-    dims = 1 if zmp.ndim == 1 else zmp.shape[1]
-
-    def column(values, dim):
-        """Return coordinate ``dim`` of 2-D ``values``, or 1-D ``values`` as they are."""
-        return values if values.ndim == 1 else values[:, dim]
+        arrays['dcm'] = arrays['com'] + velocity / float(omega) if omega else None
+    dims = 1 if arrays['zmp'].ndim == 1 else arrays['zmp'].shape[1]
 
     figure, axes = plt.subplots(dims + 1, 1, figsize=(11, 3.2 * (dims + 1)), sharex=True,
                                 constrained_layout=True)
-    step_times = [float(s) for s in plan.get('step_times', [])]
     for dim in range(dims):
-        axis = axes[dim]
-        axis.plot(t, column(zmp, dim), color=ZMP_COLOR, lw=1.8, label='ZMP')
-        axis.plot(t, column(com, dim), color=COM_COLOR, lw=1.8, label='CoM')
-        if dcm is not None:
-            axis.plot(t, column(dcm, dim), color=DCM_COLOR, lw=1.3, ls='--',
-                      label=r'capture point $x_u = x_c + \dot{x}_c/\omega$')
-        for key, label, style in (('equivalent_zmp', 'equivalent ZMP (swing-compensated)', ':'),
-                                  ('total_zmp_model', 'total ZMP, two-mass model', '-.')):
-            if key in plan and len(plan[key]) == len(t):
-                axis.plot(t, column(np.asarray(plan[key], dtype=float), dim), color='#8c564b',
-                          lw=1.2, ls=style, label=label)
-        footholds = np.asarray(plan.get('footholds', []), dtype=float)
-        steps = np.asarray(plan.get('step_times', []), dtype=float)
-        if dims == 1 and footholds.ndim == 1 and 0 < len(footholds) == len(steps):
-            axis.plot(steps, footholds, ls='', marker='s', ms=6, color='black',
-                      label='footholds at their step times')
-        axis.set_ylabel(f'{"xy"[dim] if dims > 1 else "x (sagittal)"} [m]')
-    axes[-1].plot(t, column(velocity, 0), color=COM_COLOR, lw=1.6,
+        _draw_plan_position(axes[dim], plan, dim, dims, t, arrays)
+    axes[-1].plot(t, _column(velocity, 0), color=COM_COLOR, lw=1.6,
                   label=r'CoM velocity $\dot{x}_c$')
     if dims > 1:
-        axes[-1].plot(t, column(velocity, 1), color=COM_COLOR, lw=1.2, ls=':',
+        axes[-1].plot(t, _column(velocity, 1), color=COM_COLOR, lw=1.2, ls=':',
                       label=r'CoM velocity $\dot{y}_c$')
     axes[-1].set_ylabel('velocity [m/s]')
     axes[-1].set_xlabel('time [s]')
     for axis in axes:
-        for i, s in enumerate(step_times):
+        for i, s in enumerate(float(s) for s in plan.get('step_times', [])):
             axis.axvline(s, color='grey', lw=0.8, ls=':',
                          label='step times' if i == 0 else None)
         axis.grid(True, alpha=0.3)
@@ -573,7 +374,7 @@ def plot_plan_json(json_path, out_png):
     return out_png
 
 
-def main(args):
+def main(args: Any) -> int:
     """Run ``bipedplan plot``: ``args.input`` (bag directory or JSON file), ``args.out``.
 
     :returns: 0 on success (the exit status).
