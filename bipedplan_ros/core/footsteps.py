@@ -14,7 +14,7 @@ from ..exceptions import InvalidInput
 from .constants import FOOT_LENGTH as FOOT_LENGTH
 from .constants import FOOT_WIDTH as FOOT_WIDTH
 from .constants import MAX_GOAL_DISTANCE as MAX_GOAL_DISTANCE
-from .lip import require_finite
+from .checks import require_finite
 
 LEFT, RIGHT = 'left', 'right'
 MAX_TURN_PER_STEP = 0.3   # [rad] nominal heading change of one step

@@ -25,7 +25,11 @@ import numpy as np
 
 from ..exceptions import InvalidInput
 from .basis import ArrayLike, PiecewisePolynomial
-from .constants import GRAVITY as GRAVITY  # (defined in constants; importable here too)
+# The checks live in core.checks and the constant in core.constants; importable here too.
+from .checks import check_omega as check_omega
+from .checks import check_state as check_state
+from .checks import require_finite as require_finite
+from .constants import GRAVITY as GRAVITY
 
 
 def omega_from_height(com_height: float, gravity: float = GRAVITY) -> float:
@@ -40,13 +44,6 @@ def omega_from_height(com_height: float, gravity: float = GRAVITY) -> float:
     return math.sqrt(gravity / com_height)
 
 
-def check_omega(omega: float) -> float:
-    """Return ``omega`` as a float after checking it is positive and finite."""
-    if not (isinstance(omega, (int, float)) and math.isfinite(omega) and omega > 0.0):
-        raise InvalidInput(f'omega must be a positive finite number, got {omega!r}')
-    return float(omega)
-
-
 def unstable_coordinate(position: ArrayLike, velocity: ArrayLike, omega: float) -> np.ndarray:
     """Capture point / divergent component :math:`x_u = x_c + \\dot x_c/\\omega` (2) [m]."""
     return np.asarray(position, dtype=float) + np.asarray(velocity, dtype=float) / omega
@@ -55,30 +52,6 @@ def unstable_coordinate(position: ArrayLike, velocity: ArrayLike, omega: float) 
 def stable_coordinate(position: ArrayLike, velocity: ArrayLike, omega: float) -> np.ndarray:
     """Convergent component :math:`x_s = x_c - \\dot x_c/\\omega` (2) [m]."""
     return np.asarray(position, dtype=float) - np.asarray(velocity, dtype=float) / omega
-
-
-def require_finite(**values: object) -> tuple[float, ...]:
-    """The values as floats, or :class:`InvalidInput` naming the first that is not finite.
-
-    Keyword names are the names used in the message (underscores read as spaces).
-    """
-    out = []
-    for name, value in values.items():
-        try:
-            number = float(value)  # type: ignore[arg-type]
-            ok = math.isfinite(number)
-        except (TypeError, ValueError):
-            ok = False
-        if not ok:
-            raise InvalidInput(f"{name.replace('_', ' ')} must be a finite number, "
-                               f'got {value!r}')
-        out.append(number)
-    return tuple(out)
-
-
-def check_state(position: float, velocity: float) -> tuple[float, float]:
-    """Return a finite (position [m], velocity [m/s]) pair or raise naming the bad value."""
-    return require_finite(CoM_position=position, CoM_velocity=velocity)  # type: ignore
 
 
 class LipTrajectory:
