@@ -20,7 +20,7 @@ For a known swing motion the body obeys the LIP (22) driven by the *equivalent* 
 
 With :math:`x_{swg} = x_{swg,0} + \\sum_i \\alpha_i q_i` (24) and a height profile that does
 not depend on :math:`\\alpha`, :math:`x^{eq}_{zmp}` is affine in :math:`\\alpha`: this module
-builds it as a :class:`~bipedplan_ros.core.design.ZmpFamily`, so the design of
+builds it as a :class:`~bipedplan_ros.core.family.ZmpFamily`, so the design of
 :mod:`bipedplan_ros.core.design` stays linear. All positions are in one fixed frame; (21) only
 involves differences of positions, so it holds in any frame.
 """
@@ -37,7 +37,7 @@ from ..exceptions import InvalidInput
 from .basis import (ArrayLike, PiecewisePolynomial, bump_height, linear_height,
                     quintic_basis)
 from .constants import GRAVITY
-from .design import ZmpFamily
+from .family import ZmpFamily
 from .lip import LipTrajectory
 
 #: The terms of (23) a design can keep: the static swing-mass term
