@@ -247,3 +247,92 @@ def environment(**extra: str) -> dict[str, str]:
 def finite(array: Any) -> bool:
     """True when every number is finite."""
     return bool(np.isfinite(np.asarray(array, dtype=float)).all())
+
+
+#: The four references the planner publishes for every state it plans from.
+REFERENCES = ('zmp_reference', 'com_reference', 'dcm_reference', 'footsteps')
+
+
+class PlannerSession:
+    """A planner process under test and the probe that talks to it over DDS.
+
+    The probe publishes states (best effort, on ``state_topic``), goals and footstep lists,
+    keeps the latest message and the stamps of each reference, and every status of the
+    planner named ``node_name`` seen on /diagnostics.
+    """
+
+    def __init__(self, planner: NodeProcess, namespace: str, node_name: str,
+                 probe_name: str, state_topic: str = 'com_state') -> None:
+        from diagnostic_msgs.msg import DiagnosticArray
+        from geometry_msgs.msg import PoseStamped
+        from nav_msgs.msg import Path
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+        self.planner = planner
+        self.namespace, self.node_name = namespace, node_name
+        self._parameter_client: Any = None
+        self.probe = Probe(probe_name, namespace=namespace)
+        node = self.probe.node
+        best_effort = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+        self.state_pub = node.create_publisher(type(odometry(0)), state_topic, best_effort)
+        self.goal_pub = node.create_publisher(PoseStamped, 'goal_pose', 10)
+        self.footsteps_pub = node.create_publisher(Path, 'footstep_plan', 10)
+        self.refs = {name: Latest(self.probe, Path, name, reference_qos())
+                     for name in REFERENCES}
+        self.statuses: list = []
+        node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 50)
+        self.position = np.zeros(2)
+
+    def wait_connected(self, timeout: float = 30.0) -> None:
+        """Until the planner subscribes to the probe's state, goal and footstep topics."""
+        assert self.probe.spin_until(
+            lambda: self.state_pub.get_subscription_count() > 0
+            and self.goal_pub.get_subscription_count() > 0
+            and self.footsteps_pub.get_subscription_count() > 0, timeout), \
+            self.planner.output()
+
+    def _on_diagnostics(self, msg: Any) -> None:
+        for status in msg.status:
+            if status.name == f'{self.node_name}: planner':
+                self.statuses.append(status)
+
+    def publish_state(self, position: Any = None, velocity: tuple = (0.0, 0.0),
+                      stamp: int | None = None, **kwargs: Any) -> int:
+        """Publish a com_state (stamped now unless ``stamp``; at :attr:`position` unless
+        ``position``); return its stamp."""
+        stamp = self.probe.now_ns() if stamp is None else stamp
+        position = self.position if position is None else position
+        self.state_pub.publish(odometry(stamp, position, velocity, **kwargs))
+        return stamp
+
+    def answered(self, stamp: int) -> bool:
+        """True once every reference stamped ``stamp`` has arrived."""
+        return all(stamp in self.refs[name].stamps for name in REFERENCES)
+
+    def plan_from_state(self, position: Any = None, velocity: tuple = (0.0, 0.0),
+                        timeout: float = 15.0) -> int:
+        """Publish states until one is answered by all four references; return its stamp."""
+        stamps: list[int] = []
+
+        def publish() -> None:
+            stamps.append(self.publish_state(position, velocity))
+
+        found = self.probe.spin_until(lambda: any(self.answered(s) for s in stamps),
+                                      timeout, every=publish, period=0.05)
+        assert found, f'no references for good states; planner said:\n{self.planner.output()}'
+        return next(s for s in reversed(stamps) if self.answered(s))
+
+    def parameters(self) -> Any:
+        """An AsyncParameterClient for the planner."""
+        from rclpy.parameter_client import AsyncParameterClient
+
+        if self._parameter_client is None:  # one client: a new one can lose its first answer
+            self._parameter_client = AsyncParameterClient(
+                self.probe.node, f'{self.namespace}/{self.node_name}')
+        assert self._parameter_client.wait_for_services(timeout_sec=10.0)
+        return self._parameter_client
+
+    def close(self) -> int:
+        """Close the probe and stop the planner; its exit status."""
+        self.probe.close()
+        return self.planner.stop()

@@ -12,14 +12,12 @@ from __future__ import annotations
 import math
 from typing import Any, Iterator
 
-from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
-from node_helpers import (diagnostics_values, finite, level_name, Latest, odometry,
-                          planner_process, Probe, reference_qos, yaw_quaternion)
+from node_helpers import (diagnostics_values, finite, level_name, planner_process,
+                          PlannerSession, Probe, REFERENCES, yaw_quaternion)
 import numpy as np
 import pytest
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from bipedplan_ros.ros.checks import set_stamp
 from bipedplan_ros.online.params import PlannerParams
@@ -27,72 +25,16 @@ from bipedplan_ros.online.params import PlannerParams
 NAMESPACE = '/node_test'
 NODE = 'planner_nt'
 DEFAULTS = PlannerParams()
-REFERENCES = ('zmp_reference', 'com_reference', 'dcm_reference', 'footsteps')
 
 
-class Session:
-    """The planner process and the probe's publishers and subscriptions."""
+class Session(PlannerSession):
+    """The planner process (its state topic remapped) and the probe."""
 
     def __init__(self, tmp_path) -> None:
-        self.planner = planner_process(tmp_path, '-r', f'__ns:={NAMESPACE}', '-r',
-                                       f'__node:={NODE}', '-r', 'com_state:=odom')
-        self.probe = Probe('node_test_probe', namespace=NAMESPACE)
-        self._parameter_client = None
-        node = self.probe.node
-        best_effort = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
-        self.state_pub = node.create_publisher(type(odometry(0)), 'odom', best_effort)
-        self.goal_pub = node.create_publisher(PoseStamped, 'goal_pose', 10)
-        self.footsteps_pub = node.create_publisher(Path, 'footstep_plan', 10)
-        self.refs = {name: Latest(self.probe, Path, name, reference_qos())
-                     for name in REFERENCES}
-        self.statuses: list = []
-        node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 50)
-        assert self.probe.spin_until(
-            lambda: self.state_pub.get_subscription_count() > 0
-            and self.goal_pub.get_subscription_count() > 0, 20.0), self.planner.output()
-        self.position = np.array([0.0, 0.0])
-
-    def _on_diagnostics(self, msg) -> None:
-        for status in msg.status:
-            if status.name == f'{NODE}: planner':
-                self.statuses.append(status)
-
-    def publish_state(self, position=None, velocity=(0.0, 0.0), **kwargs) -> int:
-        """Publish a com_state stamped now; return its stamp."""
-        stamp = self.probe.now_ns()
-        position = self.position if position is None else position
-        self.state_pub.publish(odometry(stamp, position, velocity, **kwargs))
-        return stamp
-
-    def answered(self, stamp: int) -> bool:
-        """True once every reference stamped ``stamp`` has arrived."""
-        return all(stamp in self.refs[name].stamps for name in REFERENCES)
-
-    def plan_from_state(self, position=None, velocity=(0.0, 0.0), timeout=10.0) -> int:
-        """Publish states until one is answered by all references; return its stamp."""
-        stamps: list[int] = []
-
-        def publish() -> None:
-            stamps.append(self.publish_state(position, velocity))
-
-        found = self.probe.spin_until(lambda: any(self.answered(s) for s in stamps),
-                                      timeout, every=publish, period=0.05)
-        assert found, f'no references for the states; planner said:\n{self.planner.output()}'
-        return next(s for s in reversed(stamps) if self.answered(s))
-
-    def parameters(self) -> Any:
-        """An AsyncParameterClient for the planner."""
-        from rclpy.parameter_client import AsyncParameterClient
-
-        if self._parameter_client is None:  # one client: a new one can lose its first answer
-            self._parameter_client = AsyncParameterClient(self.probe.node,
-                                                          f'{NAMESPACE}/{NODE}')
-        assert self._parameter_client.wait_for_services(timeout_sec=10.0)
-        return self._parameter_client
-
-    def close(self) -> int:
-        self.probe.close()
-        return self.planner.stop()
+        super().__init__(planner_process(tmp_path, '-r', f'__ns:={NAMESPACE}', '-r',
+                                         f'__node:={NODE}', '-r', 'com_state:=odom'),
+                         NAMESPACE, NODE, 'node_test_probe', state_topic='odom')
+        self.wait_connected(20.0)
 
 
 @pytest.fixture(scope='module')

@@ -16,15 +16,13 @@ import math
 import signal
 from typing import Any, Iterator
 
-from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
 from node_helpers import (diagnostics_values, level_name, Latest, module_command,
-                          NodeProcess, odometry, planner_process, Probe, reference_qos,
-                          sim_process)
+                          NodeProcess, odometry, planner_process, PlannerSession,
+                          reference_qos, REFERENCES, sim_process)
 import numpy as np
 import pytest
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import MarkerArray
 
 from bipedplan_ros.ros.paths import read_path
@@ -34,51 +32,32 @@ NAMESPACE = '/robust'
 NODE = 'planner_rb'
 DEFAULTS = PlannerParams()
 OMEGA = DEFAULTS.omega
-REFERENCES = ('zmp_reference', 'com_reference', 'dcm_reference', 'footsteps')
 QUIET = 0.3   # [s] listened to after a bad input: no reference may arrive for it
 
 
-class Session:
-    """The planner process, the probe's publishers and subscriptions, the statuses seen."""
+class Session(PlannerSession):
+    """The planner process (restartable), the probe, the statuses and markers seen, and
+    a check of every reference for non-finite numbers."""
 
     def __init__(self, tmp_path) -> None:
         self.tmp_path = tmp_path
         self.starts = 0
-        self._parameter_client = None
-        self.planner = self._start_planner()
-        self.probe = Probe('robustness_probe', namespace=NAMESPACE)
+        super().__init__(self._start_planner(), NAMESPACE, NODE, 'robustness_probe')
         node = self.probe.node
-        best_effort = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
-        self.state_pub = node.create_publisher(type(odometry(0)), 'com_state', best_effort)
-        self.goal_pub = node.create_publisher(PoseStamped, 'goal_pose', 10)
-        self.footsteps_pub = node.create_publisher(Path, 'footstep_plan', 10)
-        self.refs = {name: Latest(self.probe, Path, name, reference_qos())
-                     for name in REFERENCES}
         self.non_finite: list[str] = []
         self.references_seen = 0
         for name in REFERENCES:
             node.create_subscription(Path, name, self._check_finite, reference_qos(), raw=True)
-        self.statuses: list = []
-        node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 50)
         self.markers: list = []
         node.create_subscription(MarkerArray, 'plan_markers', self.markers.append,
                                  reference_qos())
         self.wait_connected()
         self.last_stamp = 0
-        self.position = np.zeros(2)
 
     def _start_planner(self) -> NodeProcess:
         self.starts += 1
         return planner_process(self.tmp_path, '-r', f'__ns:={NAMESPACE}', '-r',
                                f'__node:={NODE}', name=f'planner_{self.starts}')
-
-    def wait_connected(self, timeout: float = 30.0) -> None:
-        """Until the planner subscribes to the probe's state, goal and footstep topics."""
-        assert self.probe.spin_until(
-            lambda: self.state_pub.get_subscription_count() > 0
-            and self.goal_pub.get_subscription_count() > 0
-            and self.footsteps_pub.get_subscription_count() > 0, timeout), \
-            self.planner.output()
 
     def restart_planner(self, kill: bool = True) -> None:
         """SIGKILL (or stop) the planner process and start a new one with the same name."""
@@ -96,11 +75,6 @@ class Session:
         if not (np.isfinite(path.positions).all() and np.isfinite(path.orientations).all()):
             self.non_finite.append(f'stamp {path.stamp_ns}')
 
-    def _on_diagnostics(self, msg) -> None:
-        for status in msg.status:
-            if status.name == f'{NODE}: planner':
-                self.statuses.append(status)
-
     def reference_count(self) -> int:
         """Reference messages received so far, all four topics together."""
         return sum(self.refs[name].count for name in REFERENCES)
@@ -108,29 +82,11 @@ class Session:
     def publish_state(self, position=None, velocity=(0.0, 0.0), stamp=None,
                       **kwargs) -> int:
         """Publish a com_state (stamped now unless ``stamp``; at the standing position
-        unless ``position``); return its stamp."""
-        stamp = self.probe.now_ns() if stamp is None else stamp
-        position = self.position if position is None else position
-        self.state_pub.publish(odometry(stamp, position, velocity, **kwargs))
+        unless ``position``); return its stamp, the last good one kept."""
+        stamp = super().publish_state(position, velocity, stamp, **kwargs)
         if 'frame' not in kwargs and 'orientation' not in kwargs:
             self.last_stamp = max(self.last_stamp, stamp)
         return stamp
-
-    def answered(self, stamp: int) -> bool:
-        """True once every reference stamped ``stamp`` has arrived."""
-        return all(stamp in self.refs[name].stamps for name in REFERENCES)
-
-    def plan_from_state(self, position=None, velocity=(0.0, 0.0), timeout=15.0) -> int:
-        """Publish states until one is answered by all four references; return its stamp."""
-        stamps: list[int] = []
-
-        def publish() -> None:
-            stamps.append(self.publish_state(position, velocity))
-
-        found = self.probe.spin_until(lambda: any(self.answered(s) for s in stamps),
-                                      timeout, every=publish, period=0.05)
-        assert found, f'no references for good states; planner said:\n{self.planner.output()}'
-        return next(s for s in reversed(stamps) if self.answered(s))
 
     def stance_feet(self, stamp: int, timeout: float = 3.0) -> np.ndarray | None:
         """(x, y) of the feet on the ground in the markers of a plan from ``stamp`` on."""
@@ -165,23 +121,9 @@ class Session:
         return self.probe.spin_until(
             lambda: next((s for s in self.statuses[since:] if predicate(s)), None), timeout)
 
-    def parameters(self) -> Any:
-        """An AsyncParameterClient for the planner."""
-        from rclpy.parameter_client import AsyncParameterClient
-
-        if self._parameter_client is None:  # one client: a new one can lose its first answer
-            self._parameter_client = AsyncParameterClient(self.probe.node,
-                                                          f'{NAMESPACE}/{NODE}')
-        assert self._parameter_client.wait_for_services(timeout_sec=10.0)
-        return self._parameter_client
-
     def alive(self) -> bool:
         """The planner process is still running."""
         return self.planner.process.poll() is None
-
-    def close(self) -> int:
-        self.probe.close()
-        return self.planner.stop()
 
 
 @pytest.fixture(scope='module')
