@@ -13,7 +13,7 @@ all: test
 $(STAMP): setup.py setup.cfg package.xml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -e '.[ros,test]'
+	$(PY) -m pip install -q -e '.[ros,test,humanoid]'
 	touch $@
 
 install: $(STAMP)

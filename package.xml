@@ -25,11 +25,13 @@
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-mujoco-pip</exec_depend>  <!-- humanoid; mink (pip) has no rosdep key -->
   <!-- recorder and plots also need the Python packages mcap and rosbags (pip), which have
        no rosdep keys; the pip route installs them with the [ros] extra. -->
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-mujoco-pip</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -16,6 +16,7 @@ setup(
         ('share/' + package_name + '/config', glob('config/*.yaml')),
         ('share/' + package_name + '/config/scenarios',
          glob('config/scenarios/*.yaml') + ['config/scenarios/README.md']),
+        ('share/' + package_name + '/models', glob('models/*.xml')),
     ],
     python_requires='>=3.10',
     # Only the numerical core's needs; ROS comes from package.xml (rosdep) or the extra.
@@ -29,6 +30,7 @@ setup(
             'mcap-ros2-support',
         ],
         'test': ['pytest', 'hypothesis', 'colcon-common-extensions', 'setuptools<80'],
+        'humanoid': ['mujoco>=3.2', 'mink>=1.0', 'daqp'],
         'bench': ['placo', 'qpmpc', 'proxsuite', 'quadprog', 'daqp'],
     },
     zip_safe=True,
