@@ -98,9 +98,12 @@ def test_random_plans_match_the_reference_and_the_general_core(window, touching)
         d = rng.uniform(0.02, 0.5) if window == 'random' else window
         plan = random_plan(rng, d, int(rng.integers(0, 11)), touching=touching)
         t = sample_times(rng, plan)
-        new = plan.evaluate(t)
+        new = plan._closed_form(t)        # (samples before t0 too: the closed form extends)
         assert plan._pieces is not False, 'non-overlapping transitions take the fast path'
         assert_close(plan, t, new, plan._superposition(t), f'trial {trial} ref')
+        later = t[t >= plan.t0]
+        for key, value in plan.evaluate(later).items():
+            np.testing.assert_array_equal(value, new[key][t >= plan.t0])
         later = np.sort(t[t >= plan.t0])
         assert_close(plan, later, plan._closed_form(later), general(plan, later),
                      f'trial {trial} core')
@@ -206,3 +209,20 @@ def test_planner_plans_match_the_reference_and_the_core(basis):
         x, v = plan.propagate(t, x, v, t + 0.013)
         nudge = rng.normal(0, 1e-4, 2)
         x = x + nudge
+
+
+def test_evaluation_refuses_times_before_t0_and_nan_with_value_errors():
+    """evaluate() and sample_times() say what is wrong with a time or a period instead of
+    extrapolating, returning NaN or dividing by zero."""
+    plan = random_plan(np.random.default_rng(4), 0.1, 3)
+    for bad in ([plan.t0 - 0.5], [plan.t0, math.nan], np.array([[plan.t0 - 1.0]])):
+        with pytest.raises(ValueError, match='before the plan|not a number'):
+            plan.evaluate(np.asarray(bad, dtype=float))
+    with pytest.raises(ValueError, match='before the plan'):
+        plan.evaluate(plan.t0 - 1e-3)
+    assert plan.evaluate(np.array([plan.t0]))['zmp'].shape == (1, 2)
+    for period in (0, 0.0, -0.04, math.nan, math.inf, '0.04'):
+        with pytest.raises(ValueError, match='sample period'):
+            plan.sample_times(period)
+    with pytest.raises(ValueError, match='settle'):
+        plan.sample_times(0.04, settle=-1.0)

@@ -287,3 +287,32 @@ def test_swing_compensation_bounds_the_body_under_the_equivalent_zmp():
     assert run.plans_not_capturable == 0
     assert np.linalg.norm(run.final_position - [1.0, 0.0]) < 0.02
     assert at_rest(run)
+
+
+def test_states_out_of_time_order_are_refused_naming_both_times():
+    """replan(2.0) then replan(0.5) raises InvalidInput naming both times and changes
+    nothing; the same time again is fine."""
+    planner = Planner()
+    planner.replan(0.0, [0.0, 0.0], [0.0, 0.0])
+    planner.set_goal(1.0, 0.0, 0.0)
+    plan = planner.replan(2.0, [0.0, 0.0], [0.0, 0.0])
+    with pytest.raises(InvalidInput, match=r't=0\.5 s is older than the last one, t=2\.0'):
+        planner.replan(0.5, [0.0, 0.0], [0.0, 0.0])
+    assert planner.last_plan is plan
+    assert planner.replan(2.0, [0.0, 0.0], [0.0, 0.0]).t0 == 2.0
+
+
+@pytest.mark.parametrize('changes, match', [
+    ({'horizon_steps': 2.5}, 'horizon_steps must be an integer'),
+    ({'horizon_steps': True}, 'horizon_steps must be an integer'),
+    ({'step_duration': -1.0}, r'step_duration=-1\.0 is outside'),
+    ({'com_height': 'high'}, 'com_height must be a number'),
+    ({'min_step_duration': 0.9}, 'min_step_duration=0.9 exceeds step_duration'),
+])
+def test_parameters_are_checked_where_they_are_made(changes, match):
+    """PlannerParams(...) itself refuses a bad value with the parameter's name (not the
+    next replan or Planner())."""
+    with pytest.raises(ParameterError, match=match):
+        PlannerParams(**changes)
+    with pytest.raises(ParameterError, match=match):
+        PlannerParams().replace(**changes)

@@ -18,7 +18,7 @@ Result codes: :class:`~.status.Status`. How they compile: :mod:`._jit`.
 from ._jit import COMPILED
 from .horizon import HorizonInput, HorizonOutput, horizon_qp
 from .pieces import (EXP_CLIP, TABLE_EXPONENT, PieceMap, affine_rows, evaluate_pieces,
-                     piece_tables, superposition, tables_and_evaluate)
+                     first_bad_sample, piece_tables, superposition, tables_and_evaluate)
 from .qp import factor_limits, parametric_solve
 from .replan import replan_step, scratch_layout
 from .state import state_rows
@@ -27,10 +27,11 @@ from .unit import N_CONSTANTS, UnitTransition, boundedness_weights, unit_constan
 
 KERNELS = ('boundedness_weights', 'parametric_solve', 'factor_limits', 'horizon_qp',
            'affine_rows', 'piece_tables', 'evaluate_pieces', 'tables_and_evaluate',
-           'state_rows', 'scratch_layout', 'replan_step')
+           'first_bad_sample', 'state_rows', 'scratch_layout', 'replan_step')
 
 __all__ = ['COMPILED', 'EXP_CLIP', 'HorizonInput', 'HorizonOutput', 'KERNELS', 'N_CONSTANTS',
            'PieceMap', 'Status', 'TABLE_EXPONENT', 'UnitTransition', 'affine_rows',
-           'boundedness_weights', 'evaluate_pieces', 'factor_limits', 'horizon_qp',
+           'boundedness_weights', 'evaluate_pieces', 'factor_limits', 'first_bad_sample',
+           'horizon_qp',
            'parametric_solve', 'piece_tables', 'replan_step', 'scratch_layout',
            'state_rows', 'superposition', 'tables_and_evaluate', 'unit_constants']

@@ -228,6 +228,16 @@ def tables_and_evaluate(t: np.ndarray, times: np.ndarray, values: np.ndarray, t_
     return status
 
 
+@kernel(f'int64({V}, float64)')
+def first_bad_sample(t: np.ndarray, t_min: float) -> int:
+    """The index of the first sample of ``t`` that is not a number or lies before
+    ``t_min``, or -1 when there is none."""
+    for i in range(t.shape[0]):
+        if not t[i] >= t_min:                  # (NaN fails too)
+            return i
+    return -1
+
+
 def superposition(unit: UnitTransition, t: np.ndarray, times: np.ndarray, values: np.ndarray,
                   t0: float, position: np.ndarray,
                   velocity: np.ndarray) -> dict[str, np.ndarray]:

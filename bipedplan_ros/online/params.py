@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, Mapping
@@ -53,16 +54,17 @@ class PlannerParams:
         """Return a validated copy with some fields changed."""
         return from_mapping(changes, base=self)
 
+    def __post_init__(self) -> None:
+        self.validate()          # (checked where made: a bad value never reaches a replan)
+
     def validate(self) -> None:
         """Raise :class:`ParameterError` naming the first bad value."""
         for f in fields(self):
             info = PARAMETER_INFO[f.name]
             value = getattr(self, f.name)
-            if f.type in ('float', float):
-                if isinstance(value, bool) or not isinstance(value, (int, float)):
-                    raise ParameterError(f'{f.name} must be a number, got {value!r}')
-                if not math.isfinite(value):
-                    raise ParameterError(f'{f.name} must be finite, got {value!r}')
+            _check_type(f.name, f.type, value)
+            if f.type in ('float', float) and not math.isfinite(value):
+                raise ParameterError(f'{f.name} must be finite, got {value!r}')
             lo, hi = info.get('range', (None, None))
             if lo is not None and not lo <= value <= hi:
                 raise ParameterError(f'{f.name}={value!r} is outside [{lo}, {hi}]')
@@ -143,24 +145,29 @@ def from_mapping(values: Mapping[str, Any], base: PlannerParams | None = None) -
     for name, value in values.items():
         if name not in kinds:
             raise ParameterError(f'unknown parameter {name!r}')
-        kind = kinds[name]
-        if kind in ('float', float):
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ParameterError(f'{name} must be a number, got {value!r}')
+        _check_type(name, kinds[name], value)
+        if kinds[name] in ('float', float):
             value = float(value)
-        elif kind in ('int', int):
-            if isinstance(value, bool) or not isinstance(value, int):
-                raise ParameterError(f'{name} must be an integer, got {value!r}')
-        elif kind in ('bool', bool):
-            if not isinstance(value, bool):
-                raise ParameterError(f'{name} must be true or false, got {value!r}')
-        elif kind in ('str', str):
-            if not isinstance(value, str):
-                raise ParameterError(f'{name} must be a string, got {value!r}')
+        elif kinds[name] in ('int', int):
+            value = int(value)
         changes[name] = value
-    params = dataclasses.replace(base, **changes)
-    params.validate()
-    return params
+    return dataclasses.replace(base, **changes)       # (validated by __post_init__)
+
+
+def _check_type(name: str, kind: Any, value: Any) -> None:
+    """:class:`ParameterError` unless ``value`` is of the parameter's type (an integer is a
+    number; a bool is neither)."""
+    if kind in ('float', float):
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
+            raise ParameterError(f'{name} must be a number, got {value!r}')
+    elif kind in ('int', int):
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+            raise ParameterError(f'{name} must be an integer, got {value!r}')
+    elif kind in ('bool', bool):
+        if not isinstance(value, bool):
+            raise ParameterError(f'{name} must be true or false, got {value!r}')
+    elif kind in ('str', str) and not isinstance(value, str):
+        raise ParameterError(f'{name} must be a string, got {value!r}')
 
 
 def params_file_values(path: Any) -> dict[str, Any]:

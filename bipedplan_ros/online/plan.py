@@ -5,6 +5,7 @@ r"""A planned CoM/ZMP trajectory in both horizontal axes, evaluated in closed fo
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import InitVar, dataclass, field
 from typing import Any, Callable
 
@@ -14,7 +15,8 @@ from ..core.basis import (ArrayLike, PiecewisePolynomial, cubic_basis, cubic_coe
                           step_basis)
 from ..core.footsteps import Footstep
 from ..core.lip import LipTrajectory
-from ..fast.pieces import evaluate_pieces, piece_tables, superposition, tables_and_evaluate
+from ..fast.pieces import (evaluate_pieces, first_bad_sample, piece_tables, superposition,
+                           tables_and_evaluate)
 from ..fast.status import Status
 from ..fast.unit import UnitTransition
 
@@ -251,17 +253,24 @@ class Plan(_ClosedForm):
 
         Returns:
             dict with keys ``zmp``, ``com``, ``com_velocity``, ``dcm``, each (N, 2).
+
+        Raises:
+            ValueError: a time that is not a number or lies before ``t0`` (a plan says
+                nothing about the past of its state).
         """
         cache = self._cache
         if cache is not None and cache[0] is t:
             return cache[1]
         tables = self._pieces
-        if tables and type(t) is np.ndarray and t.ndim == 1 and self.equivalent_zmp_x is None:
-            # (The usual case, tables made with the plan: straight to the kernel.)
+        if (tables and type(t) is np.ndarray and t.ndim == 1 and t.dtype == np.float64
+                and t.flags.c_contiguous and self.equivalent_zmp_x is None):
+            # (The usual case, tables made with the plan: straight to the kernels.)
+            self._check_times(t)
             out = self._on_pieces(t, tables)
             self._cache = (t, out)
             return out
         arr = np.asarray(t, dtype=float)
+        self._check_times(np.ascontiguousarray(arr.reshape(-1)))
         if not self._fast:
             out = {'zmp': self._general('zmp', arr), 'com': self._general('com', arr),
                    'com_velocity': self._general('com_velocity', arr),
@@ -270,6 +279,13 @@ class Plan(_ClosedForm):
             out = self._closed_form(arr)
         self._cache = (t, out)
         return out
+
+    def _check_times(self, t: np.ndarray) -> None:
+        """ValueError unless every time of ``t`` (1-D float64) is a number >= t0."""
+        bad = first_bad_sample(t, self.t0 - 1e-12)
+        if bad >= 0:
+            what = 'not a number' if math.isnan(t[bad]) else f'before the plan\'s t0={self.t0!r}'
+            raise ValueError(f'evaluation time t[{bad}]={t[bad]!r} is {what}')
 
     @property
     def _fast(self) -> bool:
@@ -338,11 +354,19 @@ class Plan(_ClosedForm):
         return np.array([tx.boundedness_error, ty.boundedness_error])
 
     def sample_times(self, period: float, settle: float = 0.5) -> np.ndarray:
-        """Times from t0 to ``settle`` s after the last ZMP change, ``period`` apart [s]."""
+        """Times from t0 to ``settle`` s after the last ZMP change, ``period`` apart [s].
+
+        Raises:
+            ValueError: ``period`` not a positive number, ``settle`` negative.
+        """
         return self.t0 + period * np.arange(self.sample_count(period, settle))
 
     def sample_count(self, period: float, settle: float = 0.5) -> int:
-        """How many :meth:`sample_times` there are."""
+        """How many :meth:`sample_times` there are (ValueError as there)."""
+        if not (isinstance(period, numbers.Real) and 0.0 < period < math.inf):
+            raise ValueError(f'sample period must be a positive number [s], got {period!r}')
+        if not (isinstance(settle, numbers.Real) and 0.0 <= settle < math.inf):
+            raise ValueError(f'settle must be a number >= 0 [s], got {settle!r}')
         end = max(self.horizon_end + settle, self.t0 + period)
         return int(math.floor((end - self.t0) / period + 1e-9)) + 1
 

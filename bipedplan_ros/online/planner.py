@@ -18,6 +18,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..core.footsteps import LEFT, RIGHT, Footstep, in_place_footsteps
+from ..exceptions import InvalidInput
 from ..fast.unit import MIN_WINDOW, UnitTransition
 from .params import PlannerParams, from_mapping
 from .plan import Plan
@@ -150,11 +151,16 @@ class Planner:
             com_velocity: Measured CoM velocity (x, y) [m/s].
 
         Raises:
-            InvalidInput: non-finite or malformed input; the planner's state is unchanged.
+            InvalidInput: non-finite or malformed input, or a state older than the last
+                one (states come in time order); the planner's state is unchanged.
         """
         start = time.perf_counter()
         unit = self.unit()
         t, pos, vel, x_u = checked_state(t, com_position, com_velocity, unit.w)
+        last = self._last_plan
+        if last is not None and t < last.t0:
+            raise InvalidInput(f'state at t={t!r} s is older than the last one, t={last.t0!r} '
+                               f's: states must come in time order')
         state = (pos, vel, x_u)
         if self._feet is None:
             self._feet = initial_feet(pos, self._params.nominal_step_width)
