@@ -34,6 +34,7 @@ __all__ = ['CdrPath', 'MAX_POSES', 'PathArrays', 'ReferenceArrays', 'ReferenceMe
 MAX_POSES = 20000
 
 _STAMP = struct.Struct(packed_format(TIME))          # sec, nanosec
+_COUNT = struct.Struct('<I')                         # a sequence's length
 _POSE = struct.Struct(packed_format(POSE))           # position x y z, orientation x y z w
 _SEC, _NANOSEC = (field.dtype for _, field in TIME.fields)
 _COORDINATES = {field.dtype for _, field in leaves(POSE)}
@@ -58,7 +59,7 @@ def _path_layout(frame_id: str, count: int) -> tuple[bytearray, dict[str, Any]]:
         raise RuntimeError('nav_msgs/Path: the poses after the first differ in layout')
     buf = writer.buf + last * (count - 3)
     count_offset = spans['poses'][0]
-    struct.pack_into('<I', buf, count_offset, count)
+    _COUNT.pack_into(buf, count_offset, count)
     return buf, {'count': count_offset, 'stamps': stamps, 'poses': poses}
 
 
@@ -117,7 +118,7 @@ class CdrPath:
             self._allocate(max(count, 2 * self.capacity))
         buf = self._buf
         _STAMP.pack_into(buf, HEAD, *divmod(int(stamp_ns), NS_PER_S))
-        struct.pack_into('<I', buf, self._count_offset, count)
+        _COUNT.pack_into(buf, self._count_offset, count)
         self.count = count
         if count == 0:
             return
