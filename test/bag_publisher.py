@@ -31,8 +31,10 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from visualization_msgs.msg import Marker, MarkerArray
 
+from bipedplan_ros.core.constants import FOOT_LENGTH, FOOT_WIDTH, GRAVITY, NS_PER_S
+
 COM_HEIGHT = 0.8    # [m]
-OMEGA = math.sqrt(9.81 / COM_HEIGHT)   # [1/s]
+OMEGA = math.sqrt(GRAVITY / COM_HEIGHT)   # [1/s]
 STEP_DURATION = 0.5  # [s]
 STEP_LENGTH = 0.15   # [m]
 STEP_WIDTH = 0.2     # [m]
@@ -41,7 +43,7 @@ STEP_WIDTH = 0.2     # [m]
 def stamp(t) -> Time:
     """Return a builtin_interfaces/Time of ``t`` [s]."""
     sec = math.floor(t)
-    return Time(sec=int(sec), nanosec=int(round((t - sec) * 1e9)) % 1_000_000_000)
+    return Time(sec=int(sec), nanosec=int(round((t - sec) * NS_PER_S)) % NS_PER_S)
 
 
 def com_at(t, t0) -> tuple[float, float]:
@@ -106,7 +108,7 @@ def markers(t, t0) -> MarkerArray:
         marker.pose.position.x = STEP_LENGTH * j
         marker.pose.position.y = STEP_WIDTH / 2 * (1 if j % 2 == 0 else -1)
         marker.pose.orientation.w = 1.0
-        marker.scale.x, marker.scale.y, marker.scale.z = 0.2, 0.1, 0.01
+        marker.scale.x, marker.scale.y, marker.scale.z = FOOT_LENGTH, FOOT_WIDTH, 0.01
         left = j % 2 == 0
         marker.color.r, marker.color.g, marker.color.b = (0.2, 0.45, 1.0) if left else (
             1.0, 0.55, 0.1)

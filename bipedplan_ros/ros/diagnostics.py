@@ -88,9 +88,9 @@ class PlannerStatus:
     def level(self, now_ns: int, plan: Any, state_ns: int | None,
               timeout: float) -> tuple[str, str]:
         """(level, message) of the planner now."""
-        stale = state_ns is None or (now_ns - state_ns) / 1e9 > timeout
+        stale = state_ns is None or (now_ns - state_ns) / NS_PER_S > timeout
         recent = (self._last_error_ns is not None
-                  and (now_ns - self._last_error_ns) / 1e9 <= WARN_HOLD)
+                  and (now_ns - self._last_error_ns) / NS_PER_S <= WARN_HOLD)
         if plan is not None and not stale and not plan.capturable:
             return 'ERROR', 'not capturable'
         if recent:
@@ -104,7 +104,7 @@ class PlannerStatus:
         """Whether the level differs from the one last published, which is older than
         ``min_interval`` [s]."""
         return (self.level(now_ns, plan, state_ns, timeout) != self._published
-                and now_ns - self.published_ns >= min_interval * 1e9)
+                and now_ns - self.published_ns >= min_interval * NS_PER_S)
 
     def report(self, now_ns: int, name: str, plan: Any, state_ns: int | None,
                timeout: float) -> Any:
@@ -136,7 +136,7 @@ class PlannerStatus:
             return 0.0, 0.0, 0.0
         solves = self._solve_times[:count]
         done_ns, done_count, p50, p99 = self._percentiles
-        if now_ns - done_ns >= PERCENTILE_PERIOD * 1e9 or self._solves >= 2 * done_count:
+        if now_ns - done_ns >= PERCENTILE_PERIOD * NS_PER_S or self._solves >= 2 * done_count:
             p50, p99 = (float(v) for v in np.percentile(solves, [50, 99]) * 1e3)
             self._percentiles = (now_ns, self._solves, p50, p99)
         return p50, p99, float(solves.max()) * 1e3

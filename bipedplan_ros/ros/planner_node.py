@@ -34,6 +34,7 @@ from rclpy.parameter import Parameter
 from std_srvs.srv import Trigger
 
 from . import checks
+from ..core.constants import NS_PER_S
 from ..exceptions import InvalidInput
 from ..online.planner import Planner
 from .diagnostics import PlannerStatus
@@ -184,7 +185,7 @@ class PlannerNode(Node):
     def _on_diagnostics_timer(self) -> None:
         """Publish the status when it changed (e.g. went stale) at once; once a second
         after the next state's references (or at the next tick if no state came)."""
-        if self._now_ns() - self._status.published_ns >= DIAGNOSTICS_PERIOD * 1e9:
+        if self._now_ns() - self._status.published_ns >= DIAGNOSTICS_PERIOD * NS_PER_S:
             if self._diagnostics_due:
                 self._publish_diagnostics()
             else:
@@ -207,7 +208,7 @@ class PlannerNode(Node):
         """Replan from the latest accepted state; return (capturable, message or reason)."""
         if self._state is None:
             return False, 'no com_state received yet'
-        age = (self._now_ns() - self._state.stamp_ns) / 1e9
+        age = (self._now_ns() - self._state.stamp_ns) / NS_PER_S
         if age > self._planner.params.state_timeout:
             return False, f'stale state: the latest com_state is {age:.3f} s old'
         plan = self._plan_and_publish()
