@@ -312,7 +312,7 @@ def test_kernels_are_compiled_with_fixed_signatures():
     from bipedplan_ros import fast
 
     assert fast.COMPILED
-    assert len(fast.KERNELS) == 12
+    assert len(fast.KERNELS) == 13
     for name in fast.KERNELS:
         function = getattr(fast, name)
         assert isinstance(function, numba.core.registry.CPUDispatcher), name
@@ -391,3 +391,34 @@ def test_one_call_replan_equals_its_steps():
         np.testing.assert_array_equal(sources, want_sources)
         checked += 1
     assert checked > 50
+
+
+def test_compiled_tail_projection_equals_numpy():
+    """fast.tail.project_tail equals the step-by-step numpy projection, keeps reachable
+    footholds where they are and puts every step within the limits."""
+    from bipedplan_ros.fast.tail import project_tail, project_tail_reference
+
+    rng = np.random.default_rng(29)
+    limits = np.array([0.4, 0.1, 0.4])
+    for trial in range(200):
+        n = int(rng.integers(1, 30))
+        nominal = np.cumsum(rng.normal(0.0, 0.4 if trial % 2 else 0.05, (n, 2)), axis=0)
+        yaws = rng.uniform(-1.0, 1.0, n)
+        signs = np.where(np.arange(n) % 2 == 0, 1.0, -1.0) * rng.choice([-1.0, 1.0])
+        prev = rng.normal(0.0, 0.3, 2)
+        out = np.empty((n, 2))
+        project_tail(prev, nominal, yaws, signs, limits, out)
+        np.testing.assert_allclose(out, project_tail_reference(prev, nominal, yaws, signs,
+                                                               limits), atol=1e-12)
+        last = prev
+        for j in range(n):
+            c, s = math.cos(yaws[j]), math.sin(yaws[j])
+            d = out[j] - last
+            assert abs(c * d[0] + s * d[1]) <= limits[0] + 1e-12
+            assert limits[1] - 1e-12 <= (c * d[1] - s * d[0]) * signs[j] <= limits[2] + 1e-12
+            last = out[j]
+    walk = np.array([[0.2, 0.1], [0.4, -0.1], [0.6, 0.1]])
+    out = np.empty((3, 2))
+    project_tail(np.array([0.0, -0.1]), walk, np.zeros(3), np.array([1.0, -1.0, 1.0]),
+                 limits, out)
+    np.testing.assert_allclose(out, walk, atol=1e-15)

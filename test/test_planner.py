@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from bipedplan_ros import InvalidInput, ParameterError, Planner, PlannerParams
 from lip_robot import propagate, run_closed_loop
@@ -316,3 +318,87 @@ def test_parameters_are_checked_where_they_are_made(changes, match):
         PlannerParams(**changes)
     with pytest.raises(ParameterError, match=match):
         PlannerParams().replace(**changes)
+
+
+def _footstep_problems(planner, plan):
+    """What is wrong with a plan's footstep list: an increment outside the step limits (in
+    its step frame, from the foot of the other side) or a foothold the ZMP does not move
+    onto at its touchdown."""
+    p = planner.params
+    problems = []
+    steps = plan.footsteps
+    if not steps:
+        return problems
+    prev = planner.feet['left' if steps[0].side == 'right' else 'right'].position
+    for k, step in enumerate(steps):
+        c, s = math.cos(step.yaw), math.sin(step.yaw)
+        d = step.position - prev
+        along, lateral = c * d[0] + s * d[1], -s * d[0] + c * d[1]
+        lateral *= 1.0 if step.side == 'left' else -1.0
+        if abs(along) > p.max_step_length + 1e-6:
+            problems.append(f'step {k} is {along:.3f} m long')
+        if not p.min_step_width - 1e-6 <= lateral <= p.max_step_width + 1e-6:
+            problems.append(f'step {k} is {lateral:.3f} m wide')
+        prev = step.position
+    times = plan.transition_times
+    for step in steps[:-1]:
+        hit = np.flatnonzero(np.abs(times[:-1] - step.touchdown_time) < 1e-9)
+        for k in hit:
+            if np.abs(plan.zmp_values[k + 1] - step.position).max() > 1e-9:
+                problems.append(f'the ZMP moves to {plan.zmp_values[k + 1]} at the touchdown '
+                                f'on {step.position}')
+    return problems
+
+
+@settings(max_examples=12, deadline=None)
+@given(goal_x=st.floats(0.5, 4.0), goal_y=st.floats(-1.0, 1.0),
+       push_time=st.floats(0.3, 2.5), push_x=st.floats(-0.35, 0.35),
+       push_y=st.floats(-0.25, 0.25), basis=st.sampled_from(['cubic', 'step']))
+def test_footstep_list_is_within_the_limits_and_on_the_zmp_at_every_replan(
+        goal_x, goal_y, push_time, push_x, push_y, basis):
+    """After any push, every footstep the plan lists is a step within the length and width
+    limits of the one before it (beyond the horizon too), and the ZMP moves onto each at
+    its touchdown."""
+    planner = Planner(PlannerParams(zmp_basis=basis))
+    x, v, t = np.zeros(2), np.zeros(2), 0.0
+    planner.replan(t, x, v)
+    planner.set_goal(goal_x, goal_y, 0.0)
+    pushed = False
+    for _ in range(int(4.0 / 0.01)):
+        if not pushed and t >= push_time:
+            v, pushed = v + [push_x, push_y], True
+        plan = planner.replan(t, x, v)
+        problems = _footstep_problems(planner, plan)
+        assert not problems, (t, problems)
+        x, v = plan.propagate(t, x, v, t + 0.01)
+        t += 0.01
+
+
+@pytest.mark.parametrize('basis', ['cubic', 'step'])
+def test_requested_footholds_are_kept_on_an_undisturbed_walk(basis):
+    """From rest, reachable explicit footholds (straight, turning, uneven) are kept within
+    1 mm by every plan: the walk starts with the ZMP's first move inside the support."""
+    rng = np.random.default_rng(1)
+    for trial in range(3):
+        planner = Planner(PlannerParams(zmp_basis=basis))
+        planner.replan(0.0, [0.0, 0.0], [0.0, 0.0])
+        turn = 0.15 * trial
+        centre, requested = np.zeros(2), []
+        for k in range(8):
+            side = 1.0 if k % 2 == 0 else -1.0
+            rot = np.array([[math.cos(turn * k), -math.sin(turn * k)],
+                            [math.sin(turn * k), math.cos(turn * k)]])
+            centre = centre + rot @ [rng.uniform(0.05, 0.3) if trial else 0.2, 0.0]
+            requested.append(centre + rot @ [0.0, side * rng.uniform(0.06, 0.15)])
+        requested = np.array(requested)
+        assert planner.set_footsteps(requested, turn * np.arange(8)) == []
+        x, v, t = np.zeros(2), np.zeros(2), 0.0
+        worst = 0.0
+        for _ in range(int(6.0 / 0.01)):
+            plan = planner.replan(t, x, v)
+            for foothold in plan.footstep_arrays()[0]:
+                worst = max(worst, float(np.min(np.linalg.norm(requested - foothold, axis=1))))
+            x, v = plan.propagate(t, x, v, t + 0.01)
+            t += 0.01
+        assert worst < 1e-3, f'trial {trial}: a foothold moved {worst * 1e3:.2f} mm'
+        assert 'moved from the request' not in plan.message

@@ -10,6 +10,7 @@ plain numpy formula it implements.
 | :mod:`.qp` | ``factor_limits``, ``parametric_solve`` | ``*_reference`` (numpy inverse) |
 | :mod:`.horizon` | ``horizon_qp`` | ``horizon_qp_reference`` |
 | :mod:`.state` | ``state_rows`` | ``state_rows_reference`` |
+| :mod:`.tail` | ``project_tail`` | ``project_tail_reference`` |
 | :mod:`.replan` | ``replan_step`` (one call of the above) | the steps one by one |
 
 Result codes: :class:`~.status.Status`. How they compile: :mod:`._jit`.
@@ -23,15 +24,16 @@ from .qp import factor_limits, parametric_solve
 from .replan import replan_step, scratch_layout
 from .state import state_rows
 from .status import Status
+from .tail import project_tail
 from .unit import N_CONSTANTS, UnitTransition, boundedness_weights, unit_constants
 
 KERNELS = ('boundedness_weights', 'parametric_solve', 'factor_limits', 'horizon_qp',
            'affine_rows', 'piece_tables', 'evaluate_pieces', 'tables_and_evaluate',
-           'first_bad_sample', 'state_rows', 'scratch_layout', 'replan_step')
+           'first_bad_sample', 'project_tail', 'state_rows', 'scratch_layout', 'replan_step')
 
 __all__ = ['COMPILED', 'EXP_CLIP', 'HorizonInput', 'HorizonOutput', 'KERNELS', 'N_CONSTANTS',
            'PieceMap', 'Status', 'TABLE_EXPONENT', 'UnitTransition', 'affine_rows',
            'boundedness_weights', 'evaluate_pieces', 'factor_limits', 'first_bad_sample',
            'horizon_qp',
-           'parametric_solve', 'piece_tables', 'replan_step', 'scratch_layout',
+           'parametric_solve', 'piece_tables', 'project_tail', 'replan_step', 'scratch_layout',
            'state_rows', 'superposition', 'tables_and_evaluate', 'unit_constants']

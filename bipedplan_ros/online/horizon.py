@@ -25,13 +25,17 @@ import numpy as np
 from ..core.constants import FOOT_LENGTH, FOOT_WIDTH
 from ..core.footsteps import LEFT, RIGHT, Footstep, other_side, rotation, side_sign
 from ..fast.horizon import HorizonInput, HorizonOutput, horizon_qp
+from ..fast.tail import project_tail
 from .parametric import ParametricBoxQP
 from .params import PlannerParams
 from .walk import Entry, Placement, Walk, mid_point
 
 FINAL_WEIGHT = 1000.0    # cost weight of the walk's last foothold (reach the goal)
 ANKLE_WEIGHT = 1e5       # cost weight of the ZMP offset inside the final support
-PREP_WEIGHT = 30.0       # cost weight of the first ZMP move of a walk from standing
+# The first ZMP move of a walk from standing (inside the double support) is nearly free: a
+# walk starts by moving the ZMP and keeps the footholds asked for, which move only when
+# that move cannot keep the CoM bounded.
+PREP_WEIGHT = 1e-3       # cost weight of the first ZMP move of a walk from standing
 
 Tail = tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]
 
@@ -52,6 +56,7 @@ class Horizon:
     qp: ParametricBoxQP
     tail: Tail                # footholds of the walk beyond the horizon (:class:`TailArrays`)
     timing: tuple             # horizon end, swing lift-off and side (:func:`horizon_timing`)
+    step_limits: np.ndarray | None = None  # (max step length, min and max width) [m]
     layout: tuple | None = None     # the replan kernel's scratch layout, made by the first
     placement: Placement | None = None   # its solves' footholds, once in use (:meth:`use`)
 
@@ -75,6 +80,26 @@ class Horizon:
                 np.concatenate([np.array([s.touchdown_time for s in free], dtype=float),
                                 touchdowns]),
                 tuple(s.side for s in free) + sides)
+
+    @functools.cached_property
+    def tail_signs(self) -> np.ndarray:
+        """Side signs (+1 left) of the tail's footholds."""
+        return np.array([side_sign(side) for side in self.tail[3]], dtype=float)
+
+    def keep_tail_reachable(self, footholds: np.ndarray) -> None:
+        """Move the tail's rows of ``footholds`` (the free ones, then the tail's) within the
+        step limits of the footholds before them (:mod:`bipedplan_ros.fast.tail`)."""
+        n_free = len(self.free_idx)
+        if footholds.shape[0] > n_free:
+            prev = footholds[n_free - 1] if n_free else self.last_fixed
+            project_tail(np.ascontiguousarray(prev), self.tail[0], self.tail[1],
+                         self.tail_signs, self.step_limits, footholds[n_free:])
+
+    @functools.cached_property
+    def nominal_free(self) -> np.ndarray:
+        """[m] The footholds asked for at the free entries (n, 2)."""
+        return np.array([self.entries[i].nominal for i in self.free_idx],
+                        dtype=float).reshape(-1, 2)
 
     def use(self) -> Placement:
         """Make this the horizon whose solves place its free entries (before its first
@@ -201,7 +226,8 @@ def build_horizon(key: tuple, walk: Walk, feet: dict[str, Footstep], params: Pla
                          qp_out.start)
     return Horizon(key, entries, free_idx, first_free, prep_free, times, qp_out.z_map,
                    last_fixed, {i: j for j, i in enumerate(free_idx)}, qp,
-                   tail(walk, len(entries), p), horizon_timing(entries, free_idx, times, window))
+                   tail(walk, len(entries), p), horizon_timing(entries, free_idx, times, window),
+                   np.array([p.max_step_length, p.min_step_width, p.max_step_width]))
 
 
 def horizon_timing(entries: list[Entry], free_idx: list[int], times: np.ndarray,

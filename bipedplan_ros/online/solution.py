@@ -48,8 +48,23 @@ def margin(e_mat: np.ndarray, lb: np.ndarray, ub: np.ndarray, beta: np.ndarray,
     return max(support - (d0 * b0 + d1 * b1), 0.0)
 
 
+MOVED_TOLERANCE = 1e-3   # [m] a foothold farther than this from the one asked for is "moved"
+
+
+def moved_footholds(hz: Horizon | None, footholds: np.ndarray | None) -> str:
+    """``'; moved from the request: foothold k by X mm, ...'`` for the free footholds the
+    solve put away from the ones asked for ('' when none)."""
+    if hz is None or footholds is None or not hz.free_idx:
+        return ''
+    moved = np.linalg.norm(footholds[:len(hz.free_idx)] - hz.nominal_free, axis=1)
+    far = [f'foothold {k} by {1e3 * d:.0f} mm' for k, d in enumerate(moved.tolist())
+           if d > MOVED_TOLERANCE]
+    return '; moved from the request: ' + ', '.join(far) if far else ''
+
+
 def _summary(sol: BoxQPResult, equality: Equality, lb: np.ndarray, ub: np.ndarray,
-             lengths: np.ndarray, walking: bool) -> Callable[[], tuple[float, str]]:
+             lengths: np.ndarray, walking: bool, hz: Horizon | None,
+             footholds: np.ndarray | None) -> Callable[[], tuple[float, str]]:
     """``() -> (margin, message)`` of a solve (what diagnostics and the replan service
     read, not every state)."""
     def summary() -> tuple[float, str]:
@@ -59,8 +74,9 @@ def _summary(sol: BoxQPResult, equality: Equality, lb: np.ndarray, ub: np.ndarra
             return spare, (f'not capturable: capture point {np.linalg.norm(sol.residual):.4f}'
                            f' m beyond what the step limits can absorb')
         if len(lengths):
-            return spare, 'step lengths ' + ', '.join(f'({x:+.3f}, {y:+.3f})'
-                                                      for x, y in lengths.tolist())
+            return spare, ('step lengths ' + ', '.join(f'({x:+.3f}, {y:+.3f})'
+                                                       for x, y in lengths.tolist())
+                           + moved_footholds(hz, footholds))
         return spare, 'final transition' if walking else 'standing'
     return summary
 
@@ -94,7 +110,7 @@ def make_plan(t: float, pos: np.ndarray, vel: np.ndarray, feet: dict[str, Footst
                 footsteps=footsteps, stance=stance, capturable=sol.feasible,
                 step_lengths=lengths, horizon_end=t if horizon_end is None else horizon_end,
                 transition_times=times, zmp_values=targets, unit=unit,
-                _summary=_summary(sol, equality, lb, ub, lengths, walking),
+                _summary=_summary(sol, equality, lb, ub, lengths, walking, hz, footholds),
                 _feet=feet_arrays, _sides=sides, _pieces=tables)
     if swings:
         plan.equivalent_zmp_x, plan.equivalent_zmp_y = equivalent_zmp(

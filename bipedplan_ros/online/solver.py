@@ -156,6 +156,7 @@ class Solver:
             affine_rows(out_base, out_map, sol.a, rows)
         n_targets = len(hz.entries) + 1
         targets, footholds = rows[:n_targets], rows[n_targets:]   # free, then the tail's
+        hz.keep_tail_reachable(footholds)
         hz.use().rows = footholds
         if hz.prep_free:
             first = hz.entries[0]
