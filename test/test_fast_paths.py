@@ -312,7 +312,7 @@ def test_kernels_are_compiled_with_fixed_signatures():
     from bipedplan_ros import fast
 
     assert fast.COMPILED
-    assert len(fast.KERNELS) == 13
+    assert len(fast.KERNELS) == 14
     for name in fast.KERNELS:
         function = getattr(fast, name)
         assert isinstance(function, numba.core.registry.CPUDispatcher), name
@@ -422,3 +422,21 @@ def test_compiled_tail_projection_equals_numpy():
     project_tail(np.array([0.0, -0.1]), walk, np.zeros(3), np.array([1.0, -1.0, 1.0]),
                  limits, out)
     np.testing.assert_allclose(out, walk, atol=1e-15)
+
+
+def test_compiled_foot_poses_equal_numpy():
+    """fast.feet.foot_poses equals its numpy reference on random schedules and times."""
+    from bipedplan_ros.fast.feet import BUMP, QUINTIC, foot_poses, foot_poses_reference
+
+    rng = np.random.default_rng(31)
+    for _ in range(100):
+        k = int(rng.integers(0, 5))
+        land = np.cumsum(rng.uniform(0.3, 0.8, k))
+        lift = land - rng.uniform(0.05, 0.3, k)
+        start, end = rng.normal(size=3), rng.normal(size=(k, 3))
+        t = np.concatenate([rng.uniform(-0.5, 4.0, 60), lift, land])
+        out, support = np.empty((len(t), 4)), np.empty(len(t))
+        foot_poses(t, start, lift, land, end, QUINTIC, 0.07, BUMP, support, out, np.empty(3))
+        want, want_support = foot_poses_reference(t, start, lift, land, end, 0.07)
+        np.testing.assert_allclose(out, want, atol=1e-12)
+        np.testing.assert_array_equal(support > 0.5, want_support)

@@ -372,6 +372,8 @@ def test_footstep_list_is_within_the_limits_and_on_the_zmp_at_every_replan(
         assert not problems, (t, problems)
         x, v = plan.propagate(t, x, v, t + 0.01)
         t += 0.01
+        if np.abs(v).max() > 3.0:
+            break            # (fallen: a push beyond what the limits absorb ends the walk)
 
 
 @pytest.mark.parametrize('basis', ['cubic', 'step'])
@@ -402,3 +404,39 @@ def test_requested_footholds_are_kept_on_an_undisturbed_walk(basis):
             t += 0.01
         assert worst < 1e-3, f'trial {trial}: a foothold moved {worst * 1e3:.2f} mm'
         assert 'moved from the request' not in plan.message
+
+
+@pytest.mark.parametrize('basis', ['cubic', 'step'])
+def test_soles_are_on_their_footholds_in_support_and_swing_between_them(basis):
+    """Plan.evaluate's soles: on the ground where the plan says they stand, at most one in
+    the air, lifting off after the ZMP left it and landing on the adapted foothold at its
+    touchdown with the swing apex at mid-swing; through a push."""
+    params = PlannerParams(zmp_basis=basis, swing_height=0.06)
+    planner = Planner(params)
+    x, v, t = np.zeros(2), np.zeros(2), 0.0
+    planner.replan(t, x, v)
+    planner.set_goal(2.0, 0.4, 0.5)
+    apexes = []
+    for step in range(400):
+        if step == 150:
+            v = v + [0.2, -0.15]
+        plan = planner.replan(t, x, v)
+        times = np.sort(np.concatenate([plan.sample_times(0.01),
+                                        [f.touchdown_time for f in plan.footsteps]]))
+        out = plan.evaluate(times)
+        assert not np.any(~out['left_support'] & ~out['right_support']), 'both feet up'
+        for foot in plan.stance:                              # on the ground at t0
+            np.testing.assert_allclose(out[f'{foot.side}_foot'][0], [*foot.position, 0.0])
+            assert out[f'{foot.side}_support'][0]
+        for f in plan.footsteps:                               # landing on the foothold
+            i = int(np.searchsorted(times, f.touchdown_time))
+            np.testing.assert_allclose(out[f'{f.side}_foot'][i], [*f.position, 0.0],
+                                       atol=1e-9)
+        for side in ('left', 'right'):
+            grounded = out[f'{side}_support']
+            assert np.all(out[f'{side}_foot'][grounded, 2] == 0.0)
+            if np.any(~grounded):
+                apexes.append(out[f'{side}_foot'][~grounded, 2].max())
+        x, v = plan.propagate(t, x, v, t + 0.01)
+        t += 0.01
+    assert max(apexes) == pytest.approx(0.06, abs=2e-3)

@@ -11,12 +11,14 @@ plain numpy formula it implements.
 | :mod:`.horizon` | ``horizon_qp`` | ``horizon_qp_reference`` |
 | :mod:`.state` | ``state_rows`` | ``state_rows_reference`` |
 | :mod:`.tail` | ``project_tail`` | ``project_tail_reference`` |
+| :mod:`.feet` | ``foot_poses`` | ``foot_poses_reference`` |
 | :mod:`.replan` | ``replan_step`` (one call of the above) | the steps one by one |
 
 Result codes: :class:`~.status.Status`. How they compile: :mod:`._jit`.
 """
 
 from ._jit import COMPILED
+from .feet import foot_poses
 from .horizon import HorizonInput, HorizonOutput, horizon_qp
 from .pieces import (EXP_CLIP, TABLE_EXPONENT, PieceMap, affine_rows, evaluate_pieces,
                      first_bad_sample, piece_tables, superposition, tables_and_evaluate)
@@ -29,11 +31,13 @@ from .unit import N_CONSTANTS, UnitTransition, boundedness_weights, unit_constan
 
 KERNELS = ('boundedness_weights', 'parametric_solve', 'factor_limits', 'horizon_qp',
            'affine_rows', 'piece_tables', 'evaluate_pieces', 'tables_and_evaluate',
-           'first_bad_sample', 'project_tail', 'state_rows', 'scratch_layout', 'replan_step')
+           'first_bad_sample', 'project_tail', 'foot_poses', 'state_rows', 'scratch_layout',
+           'replan_step')
 
 __all__ = ['COMPILED', 'EXP_CLIP', 'HorizonInput', 'HorizonOutput', 'KERNELS', 'N_CONSTANTS',
            'PieceMap', 'Status', 'TABLE_EXPONENT', 'UnitTransition', 'affine_rows',
            'boundedness_weights', 'evaluate_pieces', 'factor_limits', 'first_bad_sample',
+           'foot_poses',
            'horizon_qp',
            'parametric_solve', 'piece_tables', 'project_tail', 'replan_step', 'scratch_layout',
            'state_rows', 'superposition', 'tables_and_evaluate', 'unit_constants']

@@ -19,6 +19,7 @@ from ..fast.pieces import (evaluate_pieces, first_bad_sample, piece_tables, supe
                            tables_and_evaluate)
 from ..fast.status import Status
 from ..fast.unit import UnitTransition
+from .feet import References, foot_references, schedules
 
 
 def zmp_polynomial(start: float, times: np.ndarray, targets: np.ndarray,
@@ -215,6 +216,12 @@ class Plan(_ClosedForm):
     _feet: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(default=None, repr=False,
                                                                      compare=False)
     _sides: tuple[str, ...] | None = field(default=None, repr=False, compare=False)
+    _schedules: dict | None = field(default=None, repr=False, init=False, compare=False)
+    # The feet on the ground at t0 by side, when the first swing lifts off [s], the swing
+    # apex [m]: the soles' schedule (:meth:`feet`).
+    ground: dict[str, Footstep] | None = field(default=None, repr=False, compare=False)
+    first_lift: float = math.inf
+    swing_height: float = 0.0
     margin: InitVar[float | None] = None   # [m] spare capture-point capacity (< 0: shortfall)
     message: InitVar[str | None] = None    # the step lengths, or why not capturable
 
@@ -266,7 +273,7 @@ class Plan(_ClosedForm):
                 and t.flags.c_contiguous and self.equivalent_zmp_x is None):
             # (The usual case, tables made with the plan: straight to the kernels.)
             self._check_times(t)
-            out = self._on_pieces(t, tables)
+            out = References(self._on_pieces(t, tables), lambda: self.feet(t))
             self._cache = (t, out)
             return out
         arr = np.asarray(t, dtype=float)
@@ -277,8 +284,26 @@ class Plan(_ClosedForm):
                    'dcm': self._general('dcm', arr)}
         else:
             out = self._closed_form(arr)
+        out = References(out, lambda: self.feet(arr))
         self._cache = (t, out)
         return out
+
+    def feet(self, t: ArrayLike) -> dict[str, np.ndarray]:
+        """The soles' planned poses at times ``t`` >= t0: ``left_foot``, ``right_foot`` (N, 3)
+        [m], ``left_foot_yaw``, ``right_foot_yaw`` (N,) [rad] and ``left_support``,
+        ``right_support`` (N,) bool — on the foothold in support, else swinging from
+        lift-off to the adapted touchdown (:mod:`bipedplan_ros.online.feet`). Also in
+        :meth:`evaluate`'s result, made when first read."""
+        arr = np.asarray(t, dtype=float)
+        flat = np.ascontiguousarray(arr.reshape(-1))
+        self._check_times(flat)
+        if self._schedules is None:
+            ground = self.ground or {s.side: s for s in self.stance}
+            xy, yaws, touchdowns = self.footstep_arrays()
+            self._schedules = schedules(ground, xy, yaws, touchdowns, self.footstep_sides(),
+                                        self.first_lift, self.unit.d if self.unit else 0.0)
+        out = foot_references(self._schedules, flat, self.swing_height)
+        return {k: v.reshape(arr.shape + v.shape[1:]) for k, v in out.items()}
 
     def _check_times(self, t: np.ndarray) -> None:
         """ValueError unless every time of ``t`` (1-D float64) is a number >= t0."""

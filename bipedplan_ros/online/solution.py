@@ -85,7 +85,8 @@ def make_plan(t: float, pos: np.ndarray, vel: np.ndarray, feet: dict[str, Footst
               walking: bool, sol: BoxQPResult, equality: Equality, lb: np.ndarray,
               ub: np.ndarray, targets: np.ndarray, times: np.ndarray, unit: UnitTransition,
               hz: Horizon | None = None, footholds: np.ndarray | None = None,
-              swings: list[list[SwingTerm]] = (), tables: object = None) -> Plan:
+              swings: list[list[SwingTerm]] = (), tables: object = None,
+              swing_height: float = 0.0) -> Plan:
     """The plan of solution ``sol``: ZMP ``targets`` (K + 1, 2) at transition ``times``;
     the footholds still to touch down from the horizon ``hz`` (``footholds``: its free
     ones then its tail), none when standing (``hz`` None); ``tables``: the plan's piece
@@ -111,7 +112,8 @@ def make_plan(t: float, pos: np.ndarray, vel: np.ndarray, feet: dict[str, Footst
                 step_lengths=lengths, horizon_end=t if horizon_end is None else horizon_end,
                 transition_times=times, zmp_values=targets, unit=unit,
                 _summary=_summary(sol, equality, lb, ub, lengths, walking, hz, footholds),
-                _feet=feet_arrays, _sides=sides, _pieces=tables)
+                _feet=feet_arrays, _sides=sides, _pieces=tables, ground=dict(feet),
+                first_lift=lift_off, swing_height=swing_height)
     if swings:
         plan.equivalent_zmp_x, plan.equivalent_zmp_y = equivalent_zmp(
             plan.zmp_polynomials(), swings, sol.a)

@@ -162,7 +162,8 @@ class Solver:
             first = hz.entries[0]
             first.foot = first.foot.moved(position=targets[1])
         return make_plan(t, state[0], state[1], feet, bool(walk.entries), sol, equality, qp.lb,
-                         qp.ub, targets, hz.times, unit, hz, footholds, swings, tables)
+                         qp.ub, targets, hz.times, unit, hz, footholds, swings, tables,
+                         p.swing_height)
 
     def _held(self, t: float, state: StateRows, hz: Horizon,
               unit: UnitTransition) -> tuple | None:
@@ -198,4 +199,5 @@ class Solver:
         else:
             self.stats.exact_solves += 1
         return make_plan(t, state[0], state[1], feet, False, s.result, given(s.e_mat, s.beta),
-                         s.qp.lb, s.qp.ub, s.targets, s.times, unit)
+                         s.qp.lb, s.qp.ub, s.targets, s.times, unit,
+                         swing_height=params.swing_height)

@@ -269,15 +269,21 @@ class ReferenceArrays:
     foot_offsets_ns: np.ndarray  # (K,) touchdown times minus t0 [ns]
     foot_xy: np.ndarray        # (K, 2) [m]
     foot_yaw: np.ndarray       # (K,) [rad]
+    left: np.ndarray | None = None       # (N, 3) [m] left sole, as the ZMP's samples
+    left_yaw: np.ndarray | None = None   # (N,) [rad]
+    right: np.ndarray | None = None
+    right_yaw: np.ndarray | None = None
 
     foot_times_finite: bool = True  # the touchdown times were (before the conversion)
 
     def is_finite(self) -> bool:
         """True when no number of the sampled plan is NaN or infinite (one sum per array:
         it is finite if and only if they all are, as these numbers are far below 1e300)."""
+        soles = (0.0 if self.left is None else
+                 self.left.sum() + self.right.sum() + self.left_yaw.sum() + self.right_yaw.sum())
         return self.foot_times_finite and math.isfinite(
             self.zmp.sum() + self.com.sum() + self.dcm.sum() + self.foot_xy.sum()
-            + self.foot_yaw.sum())
+            + self.foot_yaw.sum() + soles)
 
 
 @functools.lru_cache(maxsize=8)
@@ -304,6 +310,7 @@ def sample_plan(plan: Any, sample_period: float) -> ReferenceArrays:
     out = plan.evaluate(times)
     foot_offsets = (foot_times - plan.t0) * NS_PER_S
     finite = math.isfinite(foot_offsets.sum())
+    soles = plan.feet(times)
     return ReferenceArrays(
         offsets_ns=offsets_ns,
         zmp=np.asarray(out['zmp'], dtype=float).reshape(-1, 2),
@@ -313,29 +320,37 @@ def sample_plan(plan: Any, sample_period: float) -> ReferenceArrays:
                          else np.zeros(len(foot_offsets), np.int64)),
         foot_xy=foot_xy,
         foot_yaw=foot_yaw,
+        left=soles['left_foot'], left_yaw=soles['left_foot_yaw'],
+        right=soles['right_foot'], right_yaw=soles['right_foot_yaw'],
         foot_times_finite=finite,
     )
 
 
 class ReferenceMessages:
-    """The four reference paths of ``planner_node`` as reusable serialized buffers."""
+    """The reference paths of ``planner_node`` as reusable serialized buffers."""
 
     def __init__(self, frame_id: str) -> None:
         self.frame_id = frame_id
         self.zmp = CdrPath(frame_id)
         self.com = CdrPath(frame_id)
         self.dcm = CdrPath(frame_id)
+        self.left_foot = CdrPath(frame_id)
+        self.right_foot = CdrPath(frame_id)
         self.footsteps = CdrPath(frame_id, capacity=16)
 
     def write(self, stamp_ns: int, refs: ReferenceArrays, com_height: float) -> None:
         """Stamp every message with ``stamp_ns`` and each pose with its absolute time.
 
-        ZMP and capture point lie on the ground (z = 0), the CoM at ``com_height``;
+        ZMP and capture point lie on the ground (z = 0), the CoM at ``com_height``, the
+        soles where they are planned (z the swing height, oriented by their yaw);
         footholds are stamped with their touchdown time and oriented by their yaw.
         """
         times = refs.offsets_ns + stamp_ns
         self.zmp.write(stamp_ns, times, refs.zmp, 0.0)
         self.com.write(stamp_ns, times, refs.com, com_height)
         self.dcm.write(stamp_ns, times, refs.dcm, 0.0)
+        if refs.left is not None:
+            self.left_foot.write(stamp_ns, times, refs.left, 0.0, refs.left_yaw)
+            self.right_foot.write(stamp_ns, times, refs.right, 0.0, refs.right_yaw)
         self.footsteps.write(stamp_ns, refs.foot_offsets_ns + stamp_ns, refs.foot_xy, 0.0,
                              refs.foot_yaw)

@@ -1,6 +1,6 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""What ``planner_node`` publishes of a plan: four reference Paths and the markers, as bytes.
+"""What ``planner_node`` publishes of a plan: the reference Paths and the markers, as bytes.
 
 The serialized buffers (:class:`~.paths.ReferenceMessages`, :class:`~.markers.MarkerBuilder`)
 are kept between plans and rebuilt only when ``world_frame`` changes.
@@ -32,6 +32,8 @@ class PlanOutput:
         self._zmp = node.create_publisher(Path, 'zmp_reference', REFERENCE_QOS)
         self._com = node.create_publisher(Path, 'com_reference', REFERENCE_QOS)
         self._dcm = node.create_publisher(Path, 'dcm_reference', REFERENCE_QOS)
+        self._left = node.create_publisher(Path, 'left_foot_reference', REFERENCE_QOS)
+        self._right = node.create_publisher(Path, 'right_foot_reference', REFERENCE_QOS)
         self._footsteps = node.create_publisher(Path, 'footsteps', REFERENCE_QOS)
         self._plan_markers = node.create_publisher(MarkerArray, 'plan_markers', REFERENCE_QOS)
 
@@ -44,13 +46,15 @@ class PlanOutput:
 
     def publish_references(self, stamp_ns: int, refs: ReferenceArrays,
                            com_height: float) -> None:
-        """Stamp the four references with ``stamp_ns`` [ns] and publish them, footsteps
-        last (a consumer that needs them all waits for that one)."""
+        """Stamp the references with ``stamp_ns`` [ns] and publish them, footsteps last (a
+        consumer that needs them all waits for that one)."""
         messages = self.messages
         messages.write(stamp_ns, refs, com_height)
         self._zmp.publish(messages.zmp.data())
         self._com.publish(messages.com.data())
         self._dcm.publish(messages.dcm.data())
+        self._left.publish(messages.left_foot.data())
+        self._right.publish(messages.right_foot.data())
         self._footsteps.publish(messages.footsteps.data())
 
     def build_markers(self, plan: Any, refs: ReferenceArrays, stamp_ns: int,

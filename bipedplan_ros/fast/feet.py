@@ -1,0 +1,89 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""The soles' planned poses: on a foothold in support, a swing between footholds.
+
+One foot's schedule is a start pose and its swings in time order: swing k lifts off at
+``lift[k]``, lands at ``land[k]`` on ``end[k]``, starting from the foothold before it (the
+start pose for the first). During a swing, with :math:`s` the swing's phase, the sole moves
+horizontally along the rest-to-rest quintic of Fig. 5 (24) and its yaw with it, at the
+height of the smooth bump (apex at mid-swing) — the profiles of
+:mod:`bipedplan_ros.core.basis` that the swing compensation (21)–(24) uses.
+:func:`foot_poses` is compiled (it runs at every replan for the foot references);
+:func:`foot_poses_reference` is the same with numpy.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..core.basis import bump_coefficients, quintic_coefficients
+from ._jit import M, V, kernel
+
+QUINTIC = np.ascontiguousarray(quintic_coefficients(1.0), dtype=float)   # q(s), s in [0, 1]
+BUMP = np.ascontiguousarray(bump_coefficients(1.0, 1.0), dtype=float)    # z(s) / apex
+
+
+@kernel(f'void({V}, {V}, {V}, {V}, {M}, {V}, float64, {V}, {V}, {M}, {V})')
+def foot_poses(t: np.ndarray, start: np.ndarray, lift: np.ndarray, land: np.ndarray,
+               end: np.ndarray, quintic: np.ndarray, apex: float, bump: np.ndarray,
+               support: np.ndarray, out: np.ndarray, scratch: np.ndarray) -> None:
+    """Poses (x, y, z, yaw) at times ``t`` (N,) into ``out`` (N, 4) and 1.0 / 0.0 for in
+    support / swinging into ``support`` (N,), of a foot starting at ``start`` (x, y, yaw)
+    whose swing k (``lift``, ``land`` (K,)) ends at ``end[k]`` (x, y, yaw); ``quintic`` and
+    ``bump`` the ascending coefficients of the profiles on [0, 1]; ``scratch`` (3,)."""
+    for i in range(t.shape[0]):
+        ti = t[i]
+        scratch[0] = start[0]
+        scratch[1] = start[1]
+        scratch[2] = start[2]
+        moving = -1
+        for k in range(lift.shape[0]):
+            if ti >= land[k]:
+                scratch[0] = end[k, 0]
+                scratch[1] = end[k, 1]
+                scratch[2] = end[k, 2]
+            elif ti > lift[k]:
+                moving = k
+                break
+            else:
+                break
+        if moving < 0:
+            out[i, 0] = scratch[0]
+            out[i, 1] = scratch[1]
+            out[i, 2] = 0.0
+            out[i, 3] = scratch[2]
+            support[i] = 1.0
+            continue
+        s = (ti - lift[moving]) / (land[moving] - lift[moving])
+        q = 0.0
+        for j in range(quintic.shape[0] - 1, -1, -1):
+            q = q * s + quintic[j]
+        z = 0.0
+        for j in range(bump.shape[0] - 1, -1, -1):
+            z = z * s + bump[j]
+        out[i, 0] = scratch[0] + (end[moving, 0] - scratch[0]) * q
+        out[i, 1] = scratch[1] + (end[moving, 1] - scratch[1]) * q
+        out[i, 2] = apex * z
+        out[i, 3] = scratch[2] + (end[moving, 2] - scratch[2]) * q
+        support[i] = 0.0
+
+
+def foot_poses_reference(t: np.ndarray, start: np.ndarray, lift: np.ndarray, land: np.ndarray,
+                         end: np.ndarray, apex: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`foot_poses` with numpy: ``(poses (N, 4), in support (N,) bool)``."""
+    poses = np.tile(np.append(start[:2], [0.0, start[2]]), (len(t), 1))
+    support = np.ones(len(t), dtype=bool)
+    before = np.asarray(start, dtype=float)
+    for k in range(len(lift)):
+        after = end[k]
+        swinging = (t > lift[k]) & (t < land[k])
+        s = (t[swinging] - lift[k]) / (land[k] - lift[k])
+        q = np.polynomial.polynomial.polyval(s, QUINTIC)
+        poses[swinging, :2] = before[:2] + np.outer(q, after[:2] - before[:2])
+        poses[swinging, 2] = apex * np.polynomial.polynomial.polyval(s, BUMP)
+        poses[swinging, 3] = before[2] + q * (after[2] - before[2])
+        support[swinging] = False
+        landed = t >= land[k]
+        poses[landed] = np.append(after[:2], [0.0, after[2]])
+        before = after
+    return poses, support

@@ -1,0 +1,99 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""Where each sole is planned to be: the schedule of a plan's swings, and its poses.
+
+A plan's footsteps (free then later ones) alternate sides; step k's swing lifts off when
+the ZMP transition before it has ended (the previous touchdown plus the double-support
+window, as in the swing compensation) and lands at its touchdown, starting from the
+foothold of its side before it (the foot on the ground, for the first of each side).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..core.footsteps import LEFT, RIGHT, Footstep, wrap_angle
+from ..fast.feet import BUMP, QUINTIC, foot_poses
+
+SIDES = (LEFT, RIGHT)
+
+
+@dataclass(frozen=True)
+class FootSchedule:
+    """One sole's start pose (x, y, yaw) and its swings (lift-off, landing, end pose)."""
+
+    start: np.ndarray       # (3,)
+    lift: np.ndarray        # (K,) [s]
+    land: np.ndarray        # (K,) [s]
+    end: np.ndarray         # (K, 3)
+
+    def poses(self, t: np.ndarray, apex: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(poses (N, 4): x, y, z, yaw, in support (N,) bool)`` at times ``t``."""
+        out = np.empty((t.shape[0], 4))
+        support = np.empty(t.shape[0])
+        foot_poses(t, self.start, self.lift, self.land, self.end, QUINTIC, float(apex), BUMP,
+                   support, out, np.empty(3))
+        return out, support > 0.5
+
+
+def schedules(feet: dict[str, Footstep], positions: np.ndarray, yaws: np.ndarray,
+              touchdowns: np.ndarray, sides: tuple[str, ...], first_lift: float,
+              window: float) -> dict[str, FootSchedule]:
+    """The schedule of each side for the footsteps (positions (K, 2), yaws, touchdowns,
+    sides) after the feet on the ground ``feet``; the first swing lifts off at
+    ``first_lift`` (inf: not before its touchdown's window)."""
+    lifts: dict[str, list[float]] = {LEFT: [], RIGHT: []}
+    lands: dict[str, list[float]] = {LEFT: [], RIGHT: []}
+    ends: dict[str, list[list[float]]] = {LEFT: [], RIGHT: []}
+    heading = {side: float(feet[side].yaw) for side in SIDES}
+    previous = None
+    for k, side in enumerate(sides):
+        land = float(touchdowns[k])
+        lift = first_lift if previous is None else previous + window
+        lift = min(lift, land) if math.isfinite(lift) else land
+        lifts[side].append(lift)
+        lands[side].append(land)
+        heading[side] += wrap_angle(float(yaws[k]) - heading[side])   # (the shorter turn)
+        ends[side].append([float(positions[k, 0]), float(positions[k, 1]), heading[side]])
+        previous = land
+    return {side: FootSchedule(np.array([*feet[side].position, feet[side].yaw], dtype=float),
+                               np.array(lifts[side]), np.array(lands[side]),
+                               np.array(ends[side], dtype=float).reshape(-1, 3))
+            for side in SIDES}
+
+
+FOOT_KEYS = ('left_foot', 'right_foot', 'left_foot_yaw', 'right_foot_yaw', 'left_support',
+             'right_support')
+
+
+def foot_references(plan_schedules: dict[str, FootSchedule], t: np.ndarray,
+                    apex: float) -> dict[str, np.ndarray]:
+    """The soles at times ``t``: ``'<side>_foot'`` (N, 3) [m], ``'<side>_foot_yaw'`` (N,)
+    [rad], ``'<side>_support'`` (N,) bool, for both sides."""
+    out = {}
+    for side in SIDES:
+        poses, support = plan_schedules[side].poses(t, apex)
+        out[f'{side}_foot'] = poses[:, :3]
+        out[f'{side}_foot_yaw'] = poses[:, 3]
+        out[f'{side}_support'] = support
+    return out
+
+
+class References(dict):
+    """What :meth:`Plan.evaluate` returns: ``zmp``, ``com``, ``com_velocity``, ``dcm``, and,
+    made when first read, the soles (:data:`FOOT_KEYS`)."""
+
+    __slots__ = ('_feet',)
+
+    def __init__(self, values: dict, feet: object = None) -> None:
+        super().__init__(values)
+        self._feet = feet           # () -> the foot references, or None
+
+    def __missing__(self, key: str) -> np.ndarray:
+        if key not in FOOT_KEYS or self._feet is None:
+            raise KeyError(key)
+        self.update(self._feet())
+        return dict.__getitem__(self, key)

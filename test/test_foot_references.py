@@ -1,0 +1,77 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""planner_node publishes each sole's planned pose (left/right_foot_reference) beside the
+ZMP, with its timing and stamps, and they agree with the plan in the Python API."""
+
+from __future__ import annotations
+
+from typing import Any, Iterator
+
+from nav_msgs.msg import Path
+from node_helpers import Latest, planner_process, PlannerSession, reference_qos
+import numpy as np
+import pytest
+
+from bipedplan_ros.online.params import PlannerParams
+
+NAMESPACE = '/feet_test'
+NODE = 'planner_ft'
+DEFAULTS = PlannerParams()
+
+
+@pytest.fixture(scope='module')
+def session(tmp_path_factory) -> Iterator[Any]:
+    """A planner process, a probe, and the two foot references' subscriptions."""
+    s = PlannerSession(planner_process(tmp_path_factory.mktemp('feet'), '-r',
+                                       f'__ns:={NAMESPACE}', '-r', f'__node:={NODE}'),
+                       NAMESPACE, NODE, 'feet_test_probe')
+    s.wait_connected(20.0)
+    s.feet = {side: Latest(s.probe, Path, f'{side}_foot_reference', reference_qos())
+              for side in ('left', 'right')}
+    yield s
+    assert s.close() == 0, s.planner.output()
+
+
+def test_foot_references_have_the_zmp_timing_and_stand_on_the_feet(session) -> None:
+    """Both soles are published stamped with the state, one pose per ZMP pose at the same
+    times; standing, each is on the ground around the CoM at the nominal width."""
+    stamp = session.plan_from_state((0.0, 0.0))
+    assert session.probe.spin_until(
+        lambda: all(stamp in session.feet[s].stamps for s in ('left', 'right')), 10.0)
+    zmp = session.refs['zmp_reference'].path(stamp)
+    for side, sign in (('left', 1.0), ('right', -1.0)):
+        path = session.feet[side].path(stamp)
+        assert path.stamp_ns == stamp and path.frame_id == 'world'
+        np.testing.assert_array_equal(path.times_ns, zmp.times_ns)
+        np.testing.assert_allclose(path.positions[:, 1], sign * DEFAULTS.nominal_step_width / 2,
+                                   atol=1e-9)
+        assert np.all(path.positions[:, 2] == 0.0)
+
+
+def test_walking_lifts_one_sole_at_a_time_to_the_swing_height(session) -> None:
+    """After a goal, the references show one sole at a time in the air, no higher than
+    swing_height, and each sole moves forward towards the goal."""
+    from geometry_msgs.msg import PoseStamped
+
+    goal = PoseStamped()
+    goal.header.frame_id = 'world'
+    goal.pose.position.x = 1.0
+    goal.pose.orientation.w = 1.0
+    session.goal_pub.publish(goal)
+    walking = []
+
+    def planned_walk() -> bool:          # (the goal arrives asynchronously: until a plan walks)
+        stamp = session.plan_from_state((0.0, 0.0))
+        if len(session.refs['footsteps'].path(stamp).times_ns) > 0:
+            walking.append(stamp)
+        return bool(walking)
+
+    assert session.probe.spin_until(planned_walk, 15.0)
+    stamp = walking[0]
+    assert session.probe.spin_until(
+        lambda: all(stamp in session.feet[s].stamps for s in ('left', 'right')), 10.0)
+    left, right = (session.feet[s].path(stamp).positions for s in ('left', 'right'))
+    assert not np.any((left[:, 2] > 0.0) & (right[:, 2] > 0.0))
+    assert max(left[:, 2].max(), right[:, 2].max()) <= DEFAULTS.swing_height + 1e-12
+    assert max(left[:, 2].max(), right[:, 2].max()) > 0.5 * DEFAULTS.swing_height
+    assert left[-1, 0] > 0.5 and right[-1, 0] > 0.5
