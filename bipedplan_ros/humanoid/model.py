@@ -34,7 +34,7 @@ def model_path(name: str = MODEL_FILE) -> Path:
     try:
         from ament_index_python.packages import get_package_share_directory
         candidates.append(Path(get_package_share_directory('bipedplan')) / 'models' / name)
-    except (ImportError, LookupError, ValueError):   # (no ament index, or not in it)
+    except (ImportError, LookupError, OSError, ValueError):   # (no ament index)
         candidates = []
     candidates.append(Path(sys.prefix) / 'share' / 'bipedplan' / 'models' / name)
     candidates.append(Path(__file__).resolve().parents[2] / 'models' / name)

@@ -1,0 +1,282 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+r"""Whole-body controller: CoM and sole references to joint targets and torques.
+
+One class, :class:`WholeBodyController`, with one call per control period,
+``step(measured, references) -> JointCommand``; a user can swap in their own with the
+same call. Each period it
+
+1. takes the ZMP to realise, :math:`p_d`: the planned ZMP plus a capture-point feedback
+   :math:`k_\xi (\xi - \xi_{ref})` (zero by default: the planner replans from every
+   measured state, so its capture point is the measured one), kept where the support
+   soles can put it (:func:`~.wrench.foot_shares`);
+2. asks for the LIP acceleration of the *measured* CoM about it,
+   :math:`\ddot x_c = \omega^2 (x_c - p_d)` (eq. (1)), and integrates a commanded CoM from
+   it, pulled towards the measured CoM and velocity so that the two never drift apart;
+3. solves a differential IK (mink) from the measured floating base and its own last
+   joint command, for the commanded CoM at ``com_height``, both soles (a supporting one
+   where it touched down, a swinging one on its reference), the torso upright along the
+   feet's heading, and a posture close to the standing one;
+4. sends the IK joint positions and velocities as servo targets, with the feed-forward
+   torques of the IK's joint accelerations and of the soles pushing the LIP's ground
+   reaction at :math:`p_d`, on the measured configuration (:class:`~.wrench.FeedForward`).
+
+Why each part is there (measured on the biped): open-loop IK falls, the servos' lag
+making the body lag the IK and the ZMP run off the foot. Without the ground-reaction
+feed-forward the servos sag under the load; without the inertial one the swing foot lags
+its reference and lands late, the CoP stays on the rear foot through the double support
+and every step speeds the robot up; an IK on its own floating base instead of the
+measured one lets yaw and pitch errors accumulate in where the feet land.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mink
+import numpy as np
+
+from ..core.basis import quintic_coefficients
+from ..core.constants import GRAVITY
+from .feet import SIDES, SoleReference
+from .wrench import FeedForward, foot_shares
+
+LIFT_BLEND = 0.15    # [s] time a swing takes to go from where the foot is to its reference
+_LIFT_QUINTIC = quintic_coefficients(LIFT_BLEND)
+
+
+@dataclass(frozen=True)
+class ControllerGains:
+    """Gains of :class:`WholeBodyController`; units in brackets."""
+
+    dcm_feedback: float = 0.0       # [-] k_xi: ZMP shift per metre of capture-point error
+    com_position_pull: float = 2.0  # [1/s] commanded CoM towards the measured one
+    com_velocity_pull: float = 20.0  # [1/s] commanded CoM velocity towards the measured one
+    com_cost: float = 10.0          # IK weights
+    sole_position_cost: float = 20.0
+    sole_orientation_cost: float = 5.0
+    torso_cost: float = 2.0
+    posture_cost: float = 0.02
+    ik_damping: float = 1e-4
+    sole_margin: float = 0.01       # [m] the realised ZMP stays this far inside the soles
+    inertia_feedforward: float = 1.0  # [-] share of M qdd of the IK's motion fed forward
+    acceleration_filter: float = 0.5  # [-] low-pass of the IK's joint accelerations
+
+
+@dataclass(frozen=True)
+class Measured:
+    """What the controller reads from the robot at one instant.
+
+    Attributes:
+        time: [s].
+        qpos: Full configuration (free joint first) (nq,).
+        qvel: Full velocity (nv,).
+        com: Whole-body CoM [m] (3,).
+        com_velocity: Its velocity [m/s] (3,).
+    """
+
+    time: float
+    qpos: np.ndarray
+    qvel: np.ndarray
+    com: np.ndarray
+    com_velocity: np.ndarray
+
+
+@dataclass(frozen=True)
+class References:
+    """The plan at one instant, as the controller tracks it.
+
+    Attributes:
+        zmp: Planned ZMP [m] (2,).
+        dcm: Planned capture point [m] (2,).
+        soles: Sole references by side (:class:`~.feet.SoleReference`).
+    """
+
+    zmp: np.ndarray
+    dcm: np.ndarray
+    soles: dict[str, SoleReference]
+
+
+@dataclass(frozen=True)
+class JointCommand:
+    """Servo targets for the 12 actuated joints, in actuator order.
+
+    Attributes:
+        position: [rad] (12,).
+        velocity: [rad/s] (12,).
+        torque: Feed-forward [Nm] (12,).
+        zmp: The ZMP the controller asked the feet for [m] (2,).
+    """
+
+    position: np.ndarray
+    velocity: np.ndarray
+    torque: np.ndarray
+    zmp: np.ndarray
+
+    def actuator_controls(self, kp: np.ndarray, kv: np.ndarray) -> np.ndarray:
+        """``ctrl`` of position actuators (force ``kp (ctrl - q) - kv qdot``) that apply
+        ``torque + kp (position - q) + kv (velocity - qdot)``."""
+        return self.position + (self.torque + kv * self.velocity) / kp
+
+
+def _yaw_rotation(yaw: float) -> mink.SO3:
+    return mink.SO3.from_rpy_radians(0.0, 0.0, yaw)
+
+
+class WholeBodyController:
+    """CoM/sole tracking by differential IK with LIP feed-forward (module docstring).
+
+    Args:
+        biped: The :class:`~bipedplan_ros.humanoid.model.Biped`.
+        com_height: LIP height z_c [m].
+        period: Control period [s].
+        gravity: [m/s^2].
+        gains: :class:`ControllerGains`.
+    """
+
+    def __init__(self, biped, com_height: float, period: float, gravity: float = GRAVITY,
+                 gains: ControllerGains | None = None) -> None:
+        self.biped = biped
+        self.com_height = float(com_height)
+        self.period = float(period)
+        self.gravity = float(gravity)
+        self.omega = math.sqrt(gravity / com_height)
+        self.gains = gains or ControllerGains()
+        self.mass = biped.total_mass
+        self.feedforward = FeedForward(biped)
+        self._build_ik()
+        self._com = np.zeros(3)
+        self._com_velocity = np.zeros(3)
+        self._anchors: dict[str, tuple[np.ndarray, float]] = {}
+        self._lifts: dict[str, tuple[float, np.ndarray, float]] = {}
+        self._previous_velocity: np.ndarray | None = None
+        self._acceleration = np.zeros(biped.model.nu)
+
+    def _build_ik(self) -> None:
+        g, model = self.gains, self.biped.model
+        self.configuration = mink.Configuration(model, self.biped.stand_posture())
+        self.com_task = mink.ComTask(cost=g.com_cost)
+        self.sole_tasks = {side: mink.FrameTask(f'{side}_sole', 'site',
+                                                position_cost=g.sole_position_cost,
+                                                orientation_cost=g.sole_orientation_cost)
+                           for side in SIDES}
+        self.torso_task = mink.FrameTask('torso', 'body', position_cost=0.0,
+                                         orientation_cost=g.torso_cost)
+        self.posture_task = mink.PostureTask(model, cost=g.posture_cost)
+        self.posture_task.set_target(self.biped.stand_posture())
+        self.tasks = [self.com_task, *self.sole_tasks.values(), self.torso_task,
+                      self.posture_task]
+        self.limits = [mink.ConfigurationLimit(model)]
+
+    def reset(self, measured: Measured) -> None:
+        """Start from the measured state: the IK at the measured configuration, the
+        commanded CoM at the measured one."""
+        self.configuration.update(np.array(measured.qpos, dtype=float))
+        self._com = np.array(measured.com, dtype=float)
+        self._com_velocity = np.array(measured.com_velocity, dtype=float)
+        self._anchors.clear()
+        self._lifts.clear()
+        self._previous_velocity = None
+        self._acceleration[:] = 0.0
+
+    def step(self, measured: Measured, references: References) -> JointCommand:
+        """Joint targets and torques for the next control period."""
+        self.feedforward.update(measured.qpos, measured.qvel)
+        targets = {side: self._sole_target(side, ref, measured.time)
+                   for side, ref in references.soles.items()}
+        soles = {side: (targets[side][0][:2], targets[side][1])
+                 for side, ref in references.soles.items() if ref.support}
+        zmp = self._desired_zmp(measured, references)
+        shares = foot_shares(zmp, soles, self.gains.sole_margin)
+        realised = sum(share * cop for share, cop in shares.values())
+        acceleration = np.zeros(3)
+        acceleration[:2] = self.omega**2 * (measured.com[:2] - realised)
+        self._advance_com(measured, acceleration)
+        velocity = self._solve_ik(measured, targets)
+        force = self.mass * np.array([acceleration[0], acceleration[1], self.gravity])
+        wrenches = {s: (share * force, np.array([cop[0], cop[1], 0.0]))
+                    for s, (share, cop) in shares.items()}
+        joint_velocity = self.biped.joint_velocities(velocity).copy()
+        torque = self.feedforward.torques(wrenches, self._joint_acceleration(joint_velocity))
+        q = self.configuration.q
+        return JointCommand(self.biped.joint_positions(q).copy(), joint_velocity, torque,
+                            realised)
+
+    def _joint_acceleration(self, joint_velocity: np.ndarray) -> np.ndarray | None:
+        """The IK's joint accelerations, low-passed (None at the first step)."""
+        previous, self._previous_velocity = self._previous_velocity, joint_velocity
+        if previous is None or self.gains.inertia_feedforward <= 0.0:
+            return None
+        raw = (joint_velocity - previous) / self.period
+        keep = self.gains.acceleration_filter
+        self._acceleration = keep * self._acceleration + (1.0 - keep) * raw
+        return self.gains.inertia_feedforward * self._acceleration
+
+    def _sole_target(self, side: str, reference: SoleReference,
+                     t: float) -> tuple[np.ndarray, float]:
+        """Where the IK holds a sole: a supporting one where it touched down (measured
+        then), so a landing a little off the foothold is not dragged over the floor; a
+        swinging one on its reference, plus what the landing was off by, faded out over
+        the first :data:`LIFT_BLEND` seconds of the swing."""
+        if reference.support:
+            if side not in self._anchors:
+                self._anchors[side] = self._measured_sole(side)
+                self._lifts.pop(side, None)
+            return self._anchors[side]
+        if side in self._anchors:
+            position, yaw = self._anchors.pop(side)
+            self._lifts[side] = (t, position - reference.position,
+                                 yaw - reference.yaw)
+        if side not in self._lifts:
+            return reference.position, reference.yaw
+        start, offset, yaw_offset = self._lifts[side]
+        s = min(t - start, LIFT_BLEND)
+        fade = 1.0 - float(np.polyval(_LIFT_QUINTIC[::-1], s))
+        return reference.position + fade * offset, reference.yaw + fade * yaw_offset
+
+    def _measured_sole(self, side: str) -> tuple[np.ndarray, float]:
+        """The sole's measured pose on the floor: position (3,) with z = 0, yaw."""
+        data = self.feedforward.data
+        site = self.biped.sole_sites[side]
+        rotation = data.site_xmat[site].reshape(3, 3)
+        position = np.array([*data.site_xpos[site][:2], 0.0])
+        return position, math.atan2(rotation[1, 0], rotation[0, 0])
+
+    def _desired_zmp(self, measured: Measured, references: References) -> np.ndarray:
+        dcm = measured.com[:2] + measured.com_velocity[:2] / self.omega
+        return references.zmp + self.gains.dcm_feedback * (dcm - references.dcm)
+
+    def _advance_com(self, measured: Measured, acceleration: np.ndarray) -> None:
+        """Integrate the commanded CoM one period under ``acceleration``, pulled towards
+        the measured CoM; its height is held at ``com_height``."""
+        g, dt = self.gains, self.period
+        self._com_velocity += dt * (acceleration + g.com_velocity_pull
+                                    * (measured.com_velocity - self._com_velocity))
+        self._com += dt * (self._com_velocity + g.com_position_pull
+                           * (measured.com - self._com))
+        self._com[2] = self.com_height
+        self._com_velocity[2] = 0.0
+
+    def _solve_ik(self, measured: Measured,
+                  soles: dict[str, tuple[np.ndarray, float]]) -> np.ndarray:
+        """One IK step from the measured floating base and the commanded joints towards the
+        commanded CoM and the sole targets (position (3,), yaw by side); returns the
+        configuration velocity."""
+        q = self.configuration.q.copy()
+        q[:7] = measured.qpos[:7]
+        self.configuration.update(q)
+        self.com_task.set_target(self._com)
+        yaws = []
+        for side, task in self.sole_tasks.items():
+            position, yaw = soles[side]
+            task.set_target(mink.SE3.from_rotation_and_translation(_yaw_rotation(yaw),
+                                                                   position))
+            yaws.append(yaw)
+        heading = math.atan2(sum(math.sin(y) for y in yaws), sum(math.cos(y) for y in yaws))
+        self.torso_task.set_target(mink.SE3.from_rotation_and_translation(
+            _yaw_rotation(heading), np.zeros(3)))
+        velocity = mink.solve_ik(self.configuration, self.tasks, self.period, solver='daqp',
+                                 damping=self.gains.ik_damping, limits=self.limits)
+        self.configuration.integrate_inplace(velocity, self.period)
+        return velocity
