@@ -1,8 +1,8 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""Section III design: constraint rows, the paper's closed forms, and the C alpha = b solver."""
+"""Section III design: constraint rows, the paper's closed forms, designs that keep the CoM
+bounded (the solver of C alpha = b itself: test_solve.py)."""
 
-import itertools
 import math
 from pathlib import Path
 
@@ -13,16 +13,15 @@ from scipy.integrate import solve_ivp
 
 from bipedplan_ros.core.basis import cubic_basis, step_basis
 from bipedplan_ros.core.design import (ZmpFamily, boundedness_row, capture_point_step, design,
-                                  final_position_row, final_velocity_row, fixed_step_row,
-                                  solve_design, stack, total_distance_row,
-                                  variable_step_length, variable_step_time)
-from bipedplan_ros.exceptions import DesignError, InvalidInput
+                                       final_position_row, final_velocity_row, fixed_step_row,
+                                       solve_design, stack, total_distance_row,
+                                       variable_step_length, variable_step_time)
 from bipedplan_ros.tools.scenario import load_scenario, plan_scenario
 
 SCENARIOS = Path(__file__).resolve().parents[1] / 'config' / 'scenarios'
 
 
-def family(kind, times, double_support=0.1, offset=0.0):
+def family(kind, times, double_support=0.1, offset=0.0) -> ZmpFamily:
     """Unit bases for steps ending at ``times`` (cubic windows centred in each interval)."""
     bases, previous = [], 0.0
     for t in times:
@@ -35,7 +34,7 @@ def family(kind, times, double_support=0.1, offset=0.0):
     return ZmpFamily.from_bases(bases, offset)
 
 
-def simulate(omega, zmp, x0, v0, t_end):
+def simulate(omega, zmp, x0, v0, t_end) -> np.ndarray:
     """CoM at ``t_end`` integrated by solve_ivp (DOP853), restarted at the ZMP's breaks."""
     cuts = sorted({0.0, *[b for b in zmp.breaks if 0.0 < b < t_end], t_end})
     y = np.array([x0, v0], float)
@@ -45,7 +44,7 @@ def simulate(omega, zmp, x0, v0, t_end):
         k = int(np.searchsorted(piece.breaks, mid, side='right') - 1)
         coeffs, origin = (piece.coeffs[k], piece.breaks[k]) if k >= 0 else ([piece.before], 0)
 
-        def rhs(t, s, coeffs=coeffs, origin=origin):
+        def rhs(t, s, coeffs=coeffs, origin=origin) -> list[float]:
             return [s[1], omega**2 * (s[0] - np.polynomial.polynomial.polyval(t - origin,
                                                                               coeffs))]
 
@@ -54,7 +53,7 @@ def simulate(omega, zmp, x0, v0, t_end):
 
 
 @st.composite
-def designs(draw):
+def designs(draw) -> tuple:
     """A random well-posed design: bases, state, and 1..4 rows for >= as many free steps."""
     kind = draw(st.sampled_from(['step', 'cubic']))
     n = draw(st.integers(1, 5))
@@ -66,7 +65,7 @@ def designs(draw):
     return kind, times, omega, x0, v0, extra, draw(st.floats(-1.0, 1.0))
 
 
-def build_rows(fam, omega, x0, v0, extra, target):
+def build_rows(fam, omega, x0, v0, extra, target) -> list:
     """The boundedness row plus the requested extra rows, with final time T = last break."""
     T = float(max(u.breaks[-1] for u in fam.bases))
     rows = [boundedness_row(fam, omega, 0.0, x0, v0)]
@@ -82,7 +81,7 @@ def build_rows(fam, omega, x0, v0, extra, target):
 
 @settings(max_examples=60, deadline=None)
 @given(designs())
-def test_every_design_satisfies_its_constraints(case):
+def test_every_design_satisfies_its_constraints(case) -> None:
     """For random bases, states and row sets, the solved alpha has |C alpha - b| < 1e-9."""
     kind, times, omega, x0, v0, extra, target = case
     fam = family(kind, times)
@@ -97,7 +96,7 @@ def test_every_design_satisfies_its_constraints(case):
 
 @settings(max_examples=20, deadline=None)
 @given(designs())
-def test_designed_com_converges_while_unmatched_state_diverges(case):
+def test_designed_com_converges_while_unmatched_state_diverges(case) -> None:
     """Integrated independently, the designed CoM meets its rows and converges; 2 cm/s off not.
 
     The same ZMP from an unmatched state grows like e^{omega t}, as Section III says.
@@ -123,7 +122,7 @@ def test_designed_com_converges_while_unmatched_state_diverges(case):
     assert abs(off[0] - final) > 0.5 * 0.01 / omega * math.exp(omega * t_end) * 0.9
 
 
-def test_cosh_row_is_half_the_scaled_velocity_row_plus_the_boundedness_row():
+def test_cosh_row_is_half_the_scaled_velocity_row_plus_the_boundedness_row() -> None:
     """The paper's III-B cosh row is (velocity row * (2/w) e^{wT} + boundedness row) / 2.
 
     For step bases, t0 = 0 and offset 0: sum alpha_i cosh(w t_i) = x_c(0) + v_T e^{wT}/w.
@@ -140,7 +139,7 @@ def test_cosh_row_is_half_the_scaled_velocity_row_plus_the_boundedness_row():
     assert value == pytest.approx(x0 + v_T * math.exp(omega * T) / omega, rel=1e-13)
 
 
-def test_three_step_design_of_iiib_matches_the_paper_matrix():
+def test_three_step_design_of_iiib_matches_the_paper_matrix() -> None:
     """With step bases the 3x3 system of III-B (cosh row) gives the same alpha as ours."""
     omega, T, x0, v0, v_T, L = 3.5, 1.2, 0.0, 0.0, 0.0, 0.6
     times = np.array([0.4, 0.8, 1.2])
@@ -155,7 +154,7 @@ def test_three_step_design_of_iiib_matches_the_paper_matrix():
 
 @pytest.mark.parametrize('kind', ['step', 'cubic'])
 @pytest.mark.parametrize('times', [(0.4, 0.8, 1.2), (0.3, 0.5, 0.9), (0.5, 1.0, 1.5)])
-def test_first_step_from_rest_is_backward(kind, times):
+def test_first_step_from_rest_is_backward(kind, times) -> None:
     """Starting at rest, walking L > 0 and stopping at T (III-B), the first step is negative."""
     omega = 5.7184
     fam = family(kind, times, double_support=0.2)
@@ -168,7 +167,7 @@ def test_first_step_from_rest_is_backward(kind, times):
 
 
 @given(t1=st.floats(0.0, 1.5), omega=st.floats(0.5, 8.0))
-def test_eq_11_step_boundedness_integral(t1, omega):
+def test_eq_11_step_boundedness_integral(t1, omega) -> None:
     """(11): x_u*(0; u_step(t - t1)) = e^{-omega t1}."""
     assert float(step_basis(t1).x_u_star(0.0, omega)) == pytest.approx(math.exp(-omega * t1),
                                                                        rel=1e-13)
@@ -176,7 +175,7 @@ def test_eq_11_step_boundedness_integral(t1, omega):
 
 @given(t1=st.floats(0.0, 1.0), omega=st.floats(1.0, 8.0), x0=st.floats(-0.2, 0.2),
        v0=st.floats(-1.0, 1.0))
-def test_eq_12_and_14_step_length(t1, omega, x0, v0):
+def test_eq_12_and_14_step_length(t1, omega, x0, v0) -> None:
     """(12): alpha = e^{w t1}(x0 + v0/w); at t1 = 0 it is the capture point (14)."""
     alpha = variable_step_length(step_basis(t1), omega, x0, v0)
     assert alpha == pytest.approx(math.exp(omega * t1) * (x0 + v0 / omega), rel=1e-12,
@@ -188,7 +187,7 @@ def test_eq_12_and_14_step_length(t1, omega, x0, v0):
 
 @given(alpha=st.floats(0.05, 0.6), omega=st.floats(1.0, 8.0), x0=st.floats(-0.1, 0.2),
        v0=st.floats(-0.5, 1.5), t_nominal=st.floats(0.0, 0.8))
-def test_eq_13_and_15_step_time(alpha, omega, x0, v0, t_nominal):
+def test_eq_13_and_15_step_time(alpha, omega, x0, v0, t_nominal) -> None:
     """(13): t1 = -ln[(x0 + v0/w)/alpha]/w, existing exactly when 0 < rho <= 1 (15)."""
     rho = (x0 + v0 / omega) / alpha
     timing = variable_step_time(step_basis(t_nominal), alpha, omega, x0, v0)
@@ -203,7 +202,7 @@ def test_eq_13_and_15_step_time(alpha, omega, x0, v0, t_nominal):
         assert timing.step_time is None and timing.reason
 
 
-def test_eq_15_reports_each_case_clearly():
+def test_eq_15_reports_each_case_clearly() -> None:
     """(15) gives a result, not a math-domain error: at rest, backward, too short, exact."""
     omega = 3.5
     rest = variable_step_time(step_basis(0.4), 0.3, omega, 0.0, 0.0)
@@ -220,7 +219,7 @@ def test_eq_15_reports_each_case_clearly():
 
 @given(omega=st.floats(2.0, 6.0), x0=st.floats(0.0, 0.1), v0=st.floats(0.0, 1.0),
        lengths=st.lists(st.floats(0.05, 0.4), min_size=1, max_size=3))
-def test_first_step_only_design_of_iiia2(omega, x0, v0, lengths):
+def test_first_step_only_design_of_iiia2(omega, x0, v0, lengths) -> None:
     """III-A.2: only the first step varies, in length or in time, with the paper's closed forms.
 
     alpha_1 = e^{w t1}[x_u(0) - sum_{i>=2} alpha_i e^{-w t_i}], t1 = -ln(...)/w.
@@ -241,7 +240,7 @@ def test_first_step_only_design_of_iiia2(omega, x0, v0, lengths):
 @given(omega=st.floats(2.0, 8.0), t1=st.floats(0.0, 0.5), delta=st.floats(0.05, 0.5),
        x0=st.floats(-0.1, 0.1), v0=st.floats(-1.0, 1.0), k=st.floats(-1.0, 1.0),
        kind=st.sampled_from(['step', 'cubic']))
-def test_two_step_family_of_ivb(omega, t1, delta, x0, v0, k, kind):
+def test_two_step_family_of_ivb(omega, t1, delta, x0, v0, k, kind) -> None:
     """IV-B: alpha = {b[1, e] + k[e, -1]}/(1 + e^2), e = e^{-w D21}, b the one-step (10)."""
     if kind == 'step':
         u1 = step_basis(t1)
@@ -258,129 +257,7 @@ def test_two_step_family_of_ivb(omega, t1, delta, x0, v0, k, kind):
     assert result.nullspace_dim == 1 and result.residual < 1e-12
 
 
-def test_general_solution_20_with_given_v():
-    """(20): alpha = C^+ b + (I - C^+ C) v solves C alpha = b for any v."""
-    rng = np.random.default_rng(1)
-    C, b, v = rng.normal(size=(2, 5)), rng.normal(size=2), rng.normal(size=5)
-    pinv = np.linalg.pinv(C)
-    result = solve_design(C, b, v=v)
-    np.testing.assert_allclose(result.alpha, pinv @ b + (np.eye(5) - pinv @ C) @ v,
-                               atol=1e-12)
-    assert result.residual < 1e-12 and result.method == 'nullspace'
-    assert np.linalg.norm(solve_design(C, b).alpha - pinv @ b) < 1e-12
-
-
-def kkt_equality_qp(H, g, C, b):
-    """Solve min 1/2 x'Hx + g'x s.t. C x = b through its KKT matrix."""
-    p, q = C.shape
-    K = np.block([[H, C.T], [C, np.zeros((p, p))]])
-    return np.linalg.lstsq(K, np.concatenate([-g, b]), rcond=None)[0][:q]
-
-
-def test_cost_closed_form_is_the_constrained_minimiser():
-    """The closed-form v minimising ||W(alpha - ref)||^2 equals the KKT solution."""
-    rng = np.random.default_rng(2)
-    for _ in range(20):
-        q = rng.integers(2, 6)
-        p = rng.integers(1, q)
-        C, b = rng.normal(size=(p, q)), rng.normal(size=p)
-        w, ref = rng.uniform(0.2, 3.0, q), rng.normal(size=q)
-        result = solve_design(C, b, weights=w, reference=ref)
-        H = np.diag(w**2)
-        np.testing.assert_allclose(result.alpha, kkt_equality_qp(H, -H @ ref, C, b),
-                                   atol=1e-10)
-        assert result.method == 'cost'
-
-
-def brute_force_bounded(H, g, C, b, lo, hi):
-    """Global minimiser by enumerating every active set (free / at lower / at upper)."""
-    q = H.shape[0]
-    best, best_value = None, math.inf
-    for pattern in itertools.product((0, 1, 2), repeat=q):
-        fixed = np.array([p != 0 for p in pattern])
-        x = np.where(np.array(pattern) == 1, lo, np.where(np.array(pattern) == 2, hi, 0.0))
-        free = ~fixed
-        if free.any():
-            Cf = C[:, free]
-            rhs_b = b - C[:, fixed] @ x[fixed]
-            rhs_g = g[free] + H[np.ix_(free, fixed)] @ x[fixed]
-            m = Cf.shape[0]
-            K = np.block([[H[np.ix_(free, free)], Cf.T], [Cf, np.zeros((m, m))]])
-            sol = np.linalg.lstsq(K, np.concatenate([-rhs_g, rhs_b]), rcond=None)[0]
-            x[free] = sol[:free.sum()]
-        if np.linalg.norm(C @ x - b) > 1e-9 or np.any(x < lo - 1e-12) or np.any(x > hi + 1e-12):
-            continue
-        value = 0.5 * x @ H @ x + g @ x
-        if value < best_value - 1e-14:
-            best, best_value = x, value
-    return best
-
-
-def test_bounded_design_is_exact_against_brute_force():
-    """With step-length bounds the active-set QP finds the global optimum (all active sets)."""
-    rng = np.random.default_rng(3)
-    checked = 0
-    for _ in range(60):
-        q = int(rng.integers(2, 6))
-        p = int(rng.integers(1, q))
-        C, b = rng.normal(size=(p, q)), 0.3 * rng.normal(size=p)
-        lo, hi = -rng.uniform(0.05, 0.4, q), rng.uniform(0.05, 0.4, q)
-        w, ref = rng.uniform(0.5, 2.0, q), 0.5 * rng.normal(size=q)
-        H = np.diag(w**2)
-        truth = brute_force_bounded(H, -H @ ref, C, b, lo, hi)
-        if truth is None:
-            with pytest.raises(DesignError) as info:
-                solve_design(C, b, weights=w, reference=ref, lower=lo, upper=hi)
-            assert info.value.residual > 1e-9
-            continue
-        result = solve_design(C, b, weights=w, reference=ref, lower=lo, upper=hi)
-        np.testing.assert_allclose(result.alpha, truth, atol=1e-8)
-        assert result.residual < 1e-9
-        assert np.all(result.alpha >= lo - 1e-12) and np.all(result.alpha <= hi + 1e-12)
-        checked += 1
-    assert checked > 20
-
-
-def test_bounds_inactive_give_the_pseudoinverse_and_active_ones_are_reported():
-    """Loose bounds reproduce C^+ b; a tight upper bound is held and listed as active."""
-    C, b = np.array([[1.0, 2.0, 3.0]]), np.array([1.0])
-    free = solve_design(C, b, lower=-1.0, upper=1.0)
-    np.testing.assert_allclose(free.alpha, np.linalg.pinv(C) @ b, atol=1e-12)
-    held = solve_design(C, b, lower=0.0, upper=0.2)
-    np.testing.assert_allclose(held.alpha, [0.08, 0.16, 0.2], atol=1e-12)
-    assert held.active_upper == (2,) and held.method == 'bounded'
-
-
-def test_infeasible_bounds_report_the_best_residual():
-    """Bounds no alpha can meet raise DesignError with the bounded least-squares residual."""
-    C, b = np.array([[1.0, 1.0]]), np.array([1.0])
-    with pytest.raises(DesignError, match='within the bounds') as info:
-        solve_design(C, b, lower=0.0, upper=0.3)
-    assert info.value.residual == pytest.approx(0.4, abs=1e-9)
-    np.testing.assert_allclose(info.value.alpha, [0.3, 0.3], atol=1e-9)
-
-
-def test_singular_and_inconsistent_systems_report_the_residual():
-    """Singular and inconsistent systems raise DesignError with the residual and lstsq alpha."""
-    C = np.array([[1.0, 2.0], [2.0, 4.0]])
-    with pytest.raises(DesignError, match='singular') as info:
-        solve_design(C, [1.0, 2.0])
-    assert info.value.residual < 1e-12 and info.value.details['rank'] == 1
-    with pytest.raises(DesignError, match='singular') as info:
-        solve_design(C, [1.0, 0.0])
-    assert info.value.residual == pytest.approx(np.linalg.norm(
-        C @ np.linalg.lstsq(C, [1.0, 0.0], rcond=None)[0] - [1.0, 0.0]))
-    tall = np.array([[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
-    with pytest.raises(DesignError, match='inconsistent') as info:
-        solve_design(tall, [1.0, 1.0, 3.0])
-    lsq = np.linalg.lstsq(tall, [1.0, 1.0, 3.0], rcond=None)[0]
-    np.testing.assert_allclose(info.value.alpha, lsq, atol=1e-12)
-    assert info.value.residual == pytest.approx(np.linalg.norm(tall @ lsq - [1, 1, 3]))
-    with pytest.raises(InvalidInput, match='no spare'):
-        solve_design(np.eye(2), [1.0, 1.0], k=0.5)
-
-
-def test_fixed_step_row_and_total_distance_row():
+def test_fixed_step_row_and_total_distance_row() -> None:
     """A fixed-length row pins alpha_j; the distance row sums the final values of the bases."""
     fam = family('cubic', [0.4, 0.8, 1.2], offset=0.1)
     rows = [boundedness_row(fam, 4.0, 0.0, 0.1, 0.2), fixed_step_row(3, 1, 0.25),
@@ -390,7 +267,7 @@ def test_fixed_step_row_and_total_distance_row():
     assert fam.zmp(alpha).final_value == pytest.approx(0.8, abs=1e-12)
 
 
-def test_fig3_scenario_needs_the_papers_initial_velocity():
+def test_fig3_scenario_needs_the_papers_initial_velocity() -> None:
     """With the chosen omega the Fig. 3 nominal ZMP asks for x_c'(0) = 0.28 m/s from 0.05 m."""
     plan = plan_scenario(load_scenario(SCENARIOS / 'fig3_nominal.yaml'))
     assert plan.com.omega == pytest.approx(math.sqrt(9.81 / 0.30))
@@ -399,7 +276,7 @@ def test_fig3_scenario_needs_the_papers_initial_velocity():
     assert not mismatched.capturable and abs(mismatched.com.boundedness_error) > 0.01
 
 
-def test_fig3_designs_make_the_actual_state_bounded():
+def test_fig3_designs_make_the_actual_state_bounded() -> None:
     """Fig. 3's variable length and variable time both satisfy (4) from (0.05, 0.1)."""
     length = plan_scenario(load_scenario(SCENARIOS / 'fig3_variable_length.yaml'))
     timing = plan_scenario(load_scenario(SCENARIOS / 'fig3_variable_duration.yaml'))

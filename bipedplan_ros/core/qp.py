@@ -206,14 +206,17 @@ def active_set_qp(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray,
             step, mu = _newton_step(h, f, e, beta, x, free)
         else:
             step, mu = np.zeros_like(x), np.zeros(0)
-        block = _ratio_test(x, step, free, lb, ub)
+        # A step at rounding level only restores the equality: taking it whole (clipped)
+        # keeps a degenerate vertex from collecting bounds that depend on the equality rows.
+        tiny = np.abs(step).max(initial=0.0) <= 1e-9 * (1.0 + np.abs(x).max())
+        block = None if tiny else _ratio_test(x, step, free, lb, ub)
         if block is not None:
             j, length, side = block
             x = np.clip(x + length * step, lb, ub)
             x[j] = lb[j] if side > 0 else ub[j]
             work[j] = side
             continue
-        x = x + step
+        x = np.clip(x + step, lb, ub) if tiny else x + step
         lag = h @ x + f
         if mu.size:
             lag = lag + e.T @ mu
