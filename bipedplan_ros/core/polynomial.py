@@ -164,7 +164,9 @@ class PiecewisePolynomial:
             return self.coeffs
         return np.hstack([self.coeffs, np.zeros((self.coeffs.shape[0], extra))])
 
-    def _aligned(self, other: 'PiecewisePolynomial'):
+    def _aligned(self, other: 'PiecewisePolynomial'
+                 ) -> tuple['PiecewisePolynomial', 'PiecewisePolynomial']:
+        """Both functions on the union of their breaks (for piecewise algebra)."""
         a = self.refine(other.breaks)
         b = other.refine(self.breaks)
         return a, b

@@ -163,22 +163,10 @@ def solve_design(C: ArrayLike, b: ArrayLike, *, v: ArrayLike | None = None,
         raise InvalidInput('give at most one of v, k, or a cost (weights/reference)')
     q = C.shape[1]
     dim = q - rank
-    alpha, method = alpha_ls, 'solve' if dim == 0 else 'pseudoinverse'
-    if v is not None:
-        alpha = alpha_ls + (np.eye(q) - pinv @ C) @ _vector('v', v, q, 0.0)
-        method = 'nullspace'
-    elif k is not None:
-        if dim == 0:
-            raise InvalidInput('k given but the constraints leave no spare degree of freedom')
-        alpha = alpha_ls + paper_nullspace_vectors(C) @ _vector('k', k, dim, 0.0)
-        method = 'nullspace'
     W = _weight_matrix(weights, q)
     ref = _vector('reference', reference, q, 0.0)
     cost = weights is not None or reference is not None
-    if cost and dim > 0:
-        wn = W @ null
-        alpha = alpha_ls - null @ (np.linalg.pinv(wn) @ (W @ (alpha_ls - ref)))
-        method = 'cost'
+    alpha, method = _spare_choice(C, pinv, alpha_ls, null, v, k, W, ref if cost else None)
     if lower is None and upper is None:
         return DesignResult(alpha, float(np.linalg.norm(C @ alpha - b)), rank, dim, method)
     # Bounded: the cost, or else the distance to the unbounded choice (pseudoinverse, v, k).
@@ -186,6 +174,29 @@ def solve_design(C: ArrayLike, b: ArrayLike, *, v: ArrayLike | None = None,
     return DesignResult(x, float(np.linalg.norm(C @ x - b)), rank, dim, 'bounded',
                         tuple(int(i) for i in np.flatnonzero(held == 1)),
                         tuple(int(i) for i in np.flatnonzero(held == -1)))
+
+
+def _spare_choice(C: np.ndarray, pinv: np.ndarray, alpha_ls: np.ndarray, null: np.ndarray,
+                  v: ArrayLike | None, k: ArrayLike | None, W: np.ndarray,
+                  ref: np.ndarray | None) -> tuple[np.ndarray, str]:
+    """The solution (20) the spare degrees of freedom pick, and the method's name.
+
+    ``v`` or the kernel coordinates ``k`` given, or the cost's minimiser when ``ref`` is
+    given (:math:`\\alpha = C^+ b - N (WN)^+ W (C^+ b - \\alpha_{ref})`), else
+    :math:`C^+ b`.
+    """
+    q = C.shape[1]
+    dim = null.shape[1]
+    if v is not None:
+        return alpha_ls + (np.eye(q) - pinv @ C) @ _vector('v', v, q, 0.0), 'nullspace'
+    if k is not None:
+        if dim == 0:
+            raise InvalidInput('k given but the constraints leave no spare degree of freedom')
+        return alpha_ls + paper_nullspace_vectors(C) @ _vector('k', k, dim, 0.0), 'nullspace'
+    if ref is not None and dim > 0:
+        wn = W @ null
+        return alpha_ls - null @ (np.linalg.pinv(wn) @ (W @ (alpha_ls - ref))), 'cost'
+    return alpha_ls, 'solve' if dim == 0 else 'pseudoinverse'
 
 
 def _require_consistent(C: np.ndarray, b: np.ndarray, rank: int, alpha_ls: np.ndarray,

@@ -180,10 +180,12 @@ def _window(f: PiecewisePolynomial, start: float, end: float = math.inf) -> Piec
 
 
 def _constant_on(value: float, start: float, end: float = math.inf) -> PiecewisePolynomial:
+    """``value`` on ``[start, end)`` and 0 elsewhere."""
     return _window(PiecewisePolynomial.constant(value, start), start, end)
 
 
 def _zero() -> PiecewisePolynomial:
+    """The zero function."""
     return PiecewisePolynomial.constant(0.0)
 
 
@@ -243,9 +245,18 @@ def walking_swing(step_times: Sequence[float], start_time: float, end_time: floa
     if height_profile not in HEIGHT_PROFILES:
         raise InvalidInput(f'height_profile must be one of {list(HEIGHT_PROFILES)}, got '
                            f'{height_profile!r}')
-    n = len(times)
-    # Horizontal: coefficient of alpha_i on phase k (1..n+1) is 1 if i <= k-2, the quintic
-    # Q_k if k-2 < i <= k, else 0; after the last phase 1.
+    x = ZmpFamily.from_bases(_swing_bases(phases), initial_foothold)
+    z = _swing_height(phases, apex, height_profile)
+    return SwingMotion(x, z, tuple(phases))
+
+
+def _swing_bases(phases: list[float]) -> list[PiecewisePolynomial]:
+    """The horizontal bases :math:`q_i` of (24), one per step, over the swing phases.
+
+    The coefficient of :math:`\\alpha_i` on phase k (1..n+1) is 1 if i <= k-2, the quintic
+    of that phase if k-2 < i <= k, else 0; after the last phase 1.
+    """
+    n = len(phases) - 2
     bases = []
     for i in range(1, n + 1):
         q = _zero()
@@ -257,9 +268,14 @@ def walking_swing(step_times: Sequence[float], start_time: float, end_time: floa
                 q = q + _window(quintic_basis(a, b), a, b)
         q = q + _constant_on(1.0, phases[-1])
         bases.append(q)
-    x = ZmpFamily.from_bases(bases, initial_foothold)
+    return bases
 
-    # Vertical: apex before, down in phase 1, up and down in the middle, up at the end.
+
+def _swing_height(phases: list[float], apex: float, height_profile: str
+                  ) -> PiecewisePolynomial:
+    """The swing height: apex before, down in phase 1, up and down in the middle phases,
+    up at the end; piecewise linear or made of bumps."""
+    n = len(phases) - 2
     z = PiecewisePolynomial([phases[0]], np.zeros((1, 1)), before=apex)
     z = z + _constant_on(apex, phases[-1])
     for k in range(1, n + 2):
@@ -281,4 +297,4 @@ def walking_swing(step_times: Sequence[float], start_time: float, end_time: floa
             else:
                 piece = _window(bump_height(a, b, apex), a, b)
         z = z + piece
-    return SwingMotion(x, z, tuple(phases))
+    return z

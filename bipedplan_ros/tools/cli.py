@@ -15,7 +15,8 @@ import importlib
 import json
 import math
 import sys
-from typing import Sequence
+from types import ModuleType
+from typing import Callable, Sequence
 
 from ..exceptions import BipedplanError
 
@@ -35,7 +36,8 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _json_safe(value):
+def _json_safe(value: object) -> object:
+    """``value`` with non-finite floats as None (JSON has no NaN or infinity)."""
     if isinstance(value, float) and not math.isfinite(value):
         return None
     if isinstance(value, dict):
@@ -45,7 +47,8 @@ def _json_safe(value):
     return value
 
 
-def _plan(args) -> int:
+def _plan(args: argparse.Namespace) -> int:
+    """``bipedplan plan``: solve, summarise, write the JSON and the figure."""
     from .scenario import load_scenario, plan_scenario
 
     scenario = load_scenario(args.scenario)
@@ -76,7 +79,8 @@ def _plan(args) -> int:
     return 0
 
 
-def _delegate(module: str, call):
+def _delegate(module: str, call: Callable[[ModuleType], object]) -> object:
+    """``call`` on ``bipedplan_ros.<module>``, or BipedplanError if it cannot import."""
     try:
         target = importlib.import_module(f'bipedplan_ros.{module}')
     except ImportError as exc:

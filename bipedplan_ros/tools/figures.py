@@ -13,10 +13,15 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .scenario import ScenarioPlan, plan_scenario
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
 ZMP_COLOR = '#d62728'
 COM_COLOR = '#1f77b4'
@@ -32,7 +37,8 @@ FIG6_PANELS = (
 )
 
 
-def _figure(rows: int):
+def _figure(rows: int) -> tuple[Figure, np.ndarray]:
+    """A figure of ``rows`` panels sharing the time axis, on an Agg canvas."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -41,18 +47,14 @@ def _figure(rows: int):
     return figure, figure.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]
 
 
-def _times(plan: ScenarioPlan) -> np.ndarray:
-    s = plan.scenario
-    count = int(round(s.duration / s.sample_period)) + 1
-    return s.t0 + np.arange(count) * s.sample_period
-
-
-def _steps(axis, plan: ScenarioPlan) -> None:
+def _steps(axis: Axes, plan: ScenarioPlan) -> None:
+    """Grey vertical lines at the step times."""
     for t in plan.step_times:
         axis.axvline(t, color='0.75', lw=0.8, zorder=0)
 
 
-def _lip_panel(axis, plan: ScenarioPlan, t: np.ndarray) -> None:
+def _lip_panel(axis: Axes, plan: ScenarioPlan, t: np.ndarray) -> None:
+    """ZMP, CoM and capture point against time, as in Figs. 3 and 4."""
     axis.plot(t, plan.zmp(t), color=ZMP_COLOR, lw=1.8, label='ZMP')
     axis.plot(t, plan.com.com(t), color=COM_COLOR, lw=1.6, ls='-.', label='CoM')
     axis.plot(t, plan.com.x_u(t), color=DCM_COLOR, lw=1.0, ls=':', label='capture point x_u')
@@ -64,7 +66,7 @@ def _lip_panel(axis, plan: ScenarioPlan, t: np.ndarray) -> None:
 def plot_plan(plan: ScenarioPlan, path: str | Path) -> Path:
     """Draw a solved scenario as the paper does and write it as PNG; return the path."""
     s = plan.scenario
-    t = _times(plan)
+    t = plan.sample_times()
     if s.swing is None:
         figure, axes = _figure(1)
         axis = axes[0]

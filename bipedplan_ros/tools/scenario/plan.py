@@ -68,11 +68,16 @@ class ScenarioPlan:
             return self.result.residual
         return abs(self.com.boundedness_error)
 
+    def sample_times(self) -> np.ndarray:
+        """The scenario's output times: ``duration`` after ``t0`` every ``sample_period`` [s]."""
+        s = self.scenario
+        count = int(round(s.duration / s.sample_period)) + 1
+        return s.t0 + np.arange(count) * s.sample_period
+
     def sample(self) -> dict[str, Any]:
         """Sampled trajectories and the design figures, as plain lists (JSON-ready)."""
         s = self.scenario
-        count = int(round(s.duration / s.sample_period)) + 1
-        t = s.t0 + np.arange(count) * s.sample_period
+        t = self.sample_times()
         out: dict[str, Any] = {
             'name': s.name,
             'description': s.description,
