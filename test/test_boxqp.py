@@ -10,7 +10,7 @@ from bipedplan_ros.core.qp import solve_box_qp
 from bipedplan_ros.online.parametric import ParametricBoxQP
 
 
-def random_problem(rng, k=7, n=10):
+def random_problem(rng, k=7, n=10) -> tuple:
     a = rng.normal(size=(n, n))
     h = a @ a.T + 0.1 * np.eye(n)
     f = rng.normal(size=n)
@@ -22,7 +22,7 @@ def random_problem(rng, k=7, n=10):
 
 
 @pytest.mark.parametrize('seed', range(20))
-def test_parametric_solutions_equal_the_exact_solver(seed):
+def test_parametric_solutions_equal_the_exact_solver(seed) -> None:
     rng = np.random.default_rng(seed)
     h, f, bmat, base, lb, ub = random_problem(rng)
     qp = ParametricBoxQP(h, f, bmat, base, lb, ub, np.zeros(h.shape[0]))
@@ -49,7 +49,7 @@ def test_parametric_solutions_equal_the_exact_solver(seed):
     assert feasible >= 5 and qp.fast_solves >= feasible // 2
 
 
-def test_unreachable_capture_points_fall_back_to_the_closest_plan():
+def test_unreachable_capture_points_fall_back_to_the_closest_plan() -> None:
     rng = np.random.default_rng(7)
     h, f, bmat, base, lb, ub = random_problem(rng)
     qp = ParametricBoxQP(h, f, bmat, base, lb, ub)

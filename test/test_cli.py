@@ -13,8 +13,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from bipedplan_ros.tools.cli import main
 from bipedplan_ros.exceptions import ScenarioError
+from bipedplan_ros.tools.cli import main
 from bipedplan_ros.tools.scenario import load_scenario, parse_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -26,14 +26,14 @@ KEYS = ('name', 'omega', 'alpha', 'step_times', 't', 'zmp', 'com', 'com_velocity
         'capturable', 'residual')
 
 
-def run(*args, timeout=120):
+def run(*args, timeout=120) -> subprocess.CompletedProcess:
     """Run the installed console script; return the completed process."""
     env = dict(os.environ, MPLBACKEND='Agg')
     return subprocess.run([str(SCRIPT), *map(str, args)], capture_output=True, text=True,
                           timeout=timeout, env=env)
 
 
-def test_the_scenarios_of_section_iv_are_all_there():
+def test_the_scenarios_of_section_iv_are_all_there() -> None:
     """config/scenarios holds every figure of Section IV and the III-B design."""
     names = {p.stem for p in SCENARIOS}
     assert {'fig3_variable_length', 'fig3_variable_duration', 'fig3_nominal', 'fig4_one_step',
@@ -42,7 +42,7 @@ def test_the_scenarios_of_section_iv_are_all_there():
 
 
 @pytest.mark.parametrize('path', SCENARIOS, ids=[p.stem for p in SCENARIOS])
-def test_every_scenario_runs_through_the_console_script(path, tmp_path):
+def test_every_scenario_runs_through_the_console_script(path, tmp_path) -> None:
     """Each scenario file gives a JSON with the contract keys and a PNG figure."""
     out, png = tmp_path / 'plan.json', tmp_path / 'plan.png'
     proc = run('plan', path, '--json', out, '--plot', png)
@@ -63,7 +63,7 @@ def test_every_scenario_runs_through_the_console_script(path, tmp_path):
     assert png.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
 
 
-def test_json_to_stdout():
+def test_json_to_stdout() -> None:
     """``--json -`` writes only the JSON to stdout."""
     proc = run('plan', ROOT / 'config' / 'scenarios' / 'fig4_two_steps_k05.yaml', '--json', '-')
     assert proc.returncode == 0, proc.stderr
@@ -96,7 +96,7 @@ BAD = [
 ]
 
 
-def scenario(changes):
+def scenario(changes) -> dict:
     """BASE with top-level keys replaced by ``changes``."""
     data = json.loads(json.dumps(BASE))
     data.update(changes)
@@ -104,7 +104,8 @@ def scenario(changes):
 
 
 @pytest.mark.parametrize('label,changes,where,value', BAD, ids=[b[0] for b in BAD])
-def test_bad_scenarios_raise_scenario_error_naming_key_and_value(label, changes, where, value):
+def test_bad_scenarios_raise_scenario_error_naming_key_and_value(label, changes, where,
+                                                                value) -> None:
     """Validation raises ScenarioError whose message names the bad key and value."""
     with pytest.raises(ScenarioError) as info:
         parse_scenario(scenario(changes))
@@ -112,7 +113,8 @@ def test_bad_scenarios_raise_scenario_error_naming_key_and_value(label, changes,
 
 
 @pytest.mark.parametrize('label,changes,where,value', BAD[:5], ids=[b[0] for b in BAD[:5]])
-def test_bad_scenario_exits_non_zero_with_a_message(label, changes, where, value, tmp_path):
+def test_bad_scenario_exits_non_zero_with_a_message(label, changes, where, value,
+                                                    tmp_path) -> None:
     """The console script reports a bad file on stderr, exit status 2, no traceback."""
     path = tmp_path / 'bad.yaml'
     path.write_text(yaml.safe_dump(scenario(changes)).replace('nan', '.nan'))
@@ -123,7 +125,7 @@ def test_bad_scenario_exits_non_zero_with_a_message(label, changes, where, value
     assert 'Traceback' not in proc.stderr
 
 
-def test_uncapturable_and_missing_files_are_clean_errors(tmp_path, capsys):
+def test_uncapturable_and_missing_files_are_clean_errors(tmp_path, capsys) -> None:
     """A state a free step time cannot absorb, a missing file and bad YAML exit 2 cleanly."""
     data = scenario({'basis': {'kind': 'step'},
                      'initial_state': {'position': 0.05, 'velocity': 2.0},
@@ -140,7 +142,7 @@ def test_uncapturable_and_missing_files_are_clean_errors(tmp_path, capsys):
     assert 'invalid YAML' in capsys.readouterr().err
 
 
-def test_plot_and_bench_subcommands_delegate(tmp_path, capsys):
+def test_plot_and_bench_subcommands_delegate(tmp_path, capsys) -> None:
     """``plot`` hands a plan JSON to the plotting module and ``bench`` its arguments to the
     benchmark, whose usage errors keep their exit status."""
     out = tmp_path / 'plan.json'
@@ -155,7 +157,7 @@ def test_plot_and_bench_subcommands_delegate(tmp_path, capsys):
     assert status == 2 and 'unrecognized arguments: --help-me' in err
 
 
-def test_loaded_scenarios_state_their_model():
+def test_loaded_scenarios_state_their_model() -> None:
     """Every shipped scenario states com_height (omega chosen) and validates."""
     for path in SCENARIOS:
         s = load_scenario(path)

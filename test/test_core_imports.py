@@ -46,7 +46,7 @@ def allowed(name: str) -> bool:
             or any(name == own or name.startswith(own + '.') for own in OWN))
 
 
-def test_core_sources_import_only_numpy_scipy_and_the_core():
+def test_core_sources_import_only_numpy_scipy_and_the_core() -> None:
     """No core module (at top level or inside a function) imports numba, ROS, messages or
     the fast/online/ros/tools layers: only the standard library, numpy, scipy, the core."""
     assert len(CORE_FILES) >= 10
@@ -54,7 +54,7 @@ def test_core_sources_import_only_numpy_scipy_and_the_core():
     assert {k: v for k, v in bad.items() if v} == {}
 
 
-def test_the_scan_sees_what_a_bad_import_looks_like(tmp_path):
+def test_the_scan_sees_what_a_bad_import_looks_like(tmp_path) -> None:
     """The scan flags numba, rclpy and relative imports of the layers above the core."""
     sample = tmp_path / 'sample.py'
     sample.write_text('import numba\nfrom ..online import planner\nfrom .. import ros\n'
@@ -73,7 +73,7 @@ def _fresh_modules(code: str) -> list[str]:
     return ast.literal_eval(proc.stdout.strip())
 
 
-def test_core_modules_load_neither_numba_nor_rclpy_nor_the_upper_layers():
+def test_core_modules_load_neither_numba_nor_rclpy_nor_the_upper_layers() -> None:
     """Imported on its own (the package's namespace without its __init__, which imports the
     planner), the core loads no numba, no ROS module and no module of the layers above."""
     code = ('import importlib, sys, types\n'
@@ -88,7 +88,7 @@ def test_core_modules_load_neither_numba_nor_rclpy_nor_the_upper_layers():
     assert _fresh_modules(code) == []
 
 
-def test_core_modules_do_not_import_rclpy_or_messages():
+def test_core_modules_do_not_import_rclpy_or_messages() -> None:
     """The package and its core modules import in a fresh interpreter without rclpy or msgs."""
     code = ('import importlib, sys\n'
             f'for name in {ROS_FREE!r}: importlib.import_module(name)\n'

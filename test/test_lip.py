@@ -9,16 +9,16 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from scipy.integrate import quad, solve_ivp
 
-from bipedplan_ros.core.basis import (bump_coefficients, bump_height, cubic_basis,
-                                      cubic_coefficients, linear_height, quintic_basis,
-                                      quintic_coefficients, step_basis)
-from bipedplan_ros.exceptions import InvalidInput
+from bipedplan_ros.core.basis import (PiecewisePolynomial, bump_coefficients, bump_height,
+                                      cubic_basis, cubic_coefficients, linear_height,
+                                      quintic_basis, quintic_coefficients, step_basis)
 from bipedplan_ros.core.lip import LipTrajectory
+from bipedplan_ros.exceptions import InvalidInput
 
 KINDS = ('step', 'cubic', 'quintic')
 
 
-def unit_basis(kind, start, end):
+def unit_basis(kind, start, end) -> PiecewisePolynomial:
     """A unit ZMP basis of the given kind moving over [start, end]."""
     if kind == 'step':
         return step_basis(end)
@@ -28,7 +28,7 @@ def unit_basis(kind, start, end):
 
 
 @st.composite
-def zmp_sequences(draw, max_steps=4):
+def zmp_sequences(draw, max_steps=4) -> PiecewisePolynomial:
     """A random ZMP: a foothold plus 1..max_steps scaled unit bases of one kind.
 
     Transitions last at least 0.1 s: with omega >= 2 the exact antiderivatives of
@@ -47,7 +47,7 @@ def zmp_sequences(draw, max_steps=4):
     return zmp + draw(st.floats(-0.2, 0.2))
 
 
-def integrate_lip(omega, zmp, t0, x0, v0, t_eval):
+def integrate_lip(omega, zmp, t0, x0, v0, t_eval) -> np.ndarray:
     """CoM and velocity from scipy's DOP853, restarted at every break of the ZMP."""
     cuts = sorted({t0, *[b for b in zmp.breaks if t0 < b < t_eval[-1]], t_eval[-1]})
     state = np.array([x0, v0], float)
@@ -59,7 +59,7 @@ def integrate_lip(omega, zmp, t0, x0, v0, t_eval):
         coeffs = piece.coeffs[k] if k >= 0 else np.array([piece.before])
         origin = piece.breaks[k] if k >= 0 else 0.0
 
-        def rhs(t, y, coeffs=coeffs, origin=origin):
+        def rhs(t, y, coeffs=coeffs, origin=origin) -> list[float]:
             p = np.polynomial.polynomial.polyval(t - origin, coeffs)
             return [y[1], omega**2 * (y[0] - p)]
 
@@ -77,7 +77,7 @@ def integrate_lip(omega, zmp, t0, x0, v0, t_eval):
 @settings(max_examples=40, deadline=None)
 @given(zmp=zmp_sequences(), omega=st.floats(2.0, 6.0), x0=st.floats(-0.2, 0.2),
        v0=st.floats(-1.0, 1.0), t0=st.floats(0.0, 0.2))
-def test_closed_form_com_solves_the_lip_equation(zmp, omega, x0, v0, t0):
+def test_closed_form_com_solves_the_lip_equation(zmp, omega, x0, v0, t0) -> None:
     """The closed-form CoM and velocity equal solve_ivp's solution of (1) within 1e-7."""
     t_end = max(float(zmp.breaks[-1]), t0) + 0.2
     t = np.linspace(t0, t_end, 60)
@@ -90,7 +90,7 @@ def test_closed_form_com_solves_the_lip_equation(zmp, omega, x0, v0, t0):
 @settings(max_examples=40, deadline=None)
 @given(zmp=zmp_sequences(), omega=st.floats(2.0, 8.0), x0=st.floats(-0.5, 0.5),
        v0=st.floats(-1.0, 1.0))
-def test_com_and_velocity_continuous_at_every_break(zmp, omega, x0, v0):
+def test_com_and_velocity_continuous_at_every_break(zmp, omega, x0, v0) -> None:
     """CoM position and velocity have no jump at any basis boundary, only the ZMP may."""
     lip = LipTrajectory(omega, zmp, -0.01, x0, v0)
     eps = 1e-9
@@ -114,7 +114,7 @@ ALL_BASES = {
 
 @pytest.mark.parametrize('name', sorted(ALL_BASES))
 @pytest.mark.parametrize('omega', [0.7, 3.5, 9.0])
-def test_x_u_star_and_stable_convolution_match_quad(name, omega):
+def test_x_u_star_and_stable_convolution_match_quad(name, omega) -> None:
     """x_u*(t; f) of (5) and S(t; t0, f) equal scipy quad of their defining integrals."""
     f = ALL_BASES[name]()
     tail = float(f.breaks[-1])
@@ -139,7 +139,7 @@ def test_x_u_star_and_stable_convolution_match_quad(name, omega):
 @settings(max_examples=60, deadline=None)
 @given(kind=st.sampled_from(KINDS), start=st.floats(0.0, 0.5), width=st.floats(0.1, 0.5),
        delay=st.floats(0.0, 2.0), omega=st.floats(2.0, 8.0))
-def test_shifting_property_of_footnote_2(kind, start, width, delay, omega):
+def test_shifting_property_of_footnote_2(kind, start, width, delay, omega) -> None:
     """x_u*(0; g(t - T)) = e^{-omega T} x_u*(0; g) for a basis g that is 0 before 0."""
     # 1e-9: the exact antiderivatives lose digits like eps / (omega * width)**degree.
     g = unit_basis(kind, start, start + width)
@@ -148,7 +148,7 @@ def test_shifting_property_of_footnote_2(kind, start, width, delay, omega):
                                     rel=1e-9, abs=1e-15)
 
 
-def test_bounded_state_converges_and_unmatched_diverges():
+def test_bounded_state_converges_and_unmatched_diverges() -> None:
     """A state meeting (4) converges to the final ZMP; 1 cm/s off it grows like e^{omega t}."""
     omega = 3.5
     zmp = cubic_basis(0.1, 0.3) * 0.3 + cubic_basis(0.5, 0.7) * 0.25
@@ -166,7 +166,7 @@ def test_bounded_state_converges_and_unmatched_diverges():
 
 @settings(max_examples=40, deadline=None)
 @given(d=st.floats(0.01, 3.0), apex=st.floats(-0.2, 0.2))
-def test_transition_polynomials_meet_their_end_conditions(d, apex):
+def test_transition_polynomials_meet_their_end_conditions(d, apex) -> None:
     """Cubic (Fig. 1), quintic (24) and bump rise as the paper says, and are the bases' pieces."""
     poly = np.polynomial.polynomial
     cubic, quintic, bump = (cubic_coefficients(d), quintic_coefficients(d),
@@ -189,7 +189,7 @@ def test_transition_polynomials_meet_their_end_conditions(d, apex):
 @pytest.mark.parametrize('make', [cubic_coefficients, quintic_coefficients,
                                   lambda d: bump_coefficients(d, 0.05)])
 @pytest.mark.parametrize('duration', [0.0, -0.1, math.inf, math.nan])
-def test_transition_polynomials_refuse_empty_or_bad_durations(make, duration):
+def test_transition_polynomials_refuse_empty_or_bad_durations(make, duration) -> None:
     """A transition over no time (or a non-finite one) has no polynomial: InvalidInput."""
     with pytest.raises(InvalidInput, match='must be'):
         make(duration)

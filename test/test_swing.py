@@ -10,9 +10,9 @@ from hypothesis import given, settings, strategies as st
 
 from bipedplan_ros.core.basis import step_basis
 from bipedplan_ros.core.design import ZmpFamily, boundedness_row, design, total_distance_row
+from bipedplan_ros.core.swing import (SWING_TERMS, TwoMassModel, equivalent_zmp_family,
+                                      total_zmp, total_zmp_along, walking_swing)
 from bipedplan_ros.exceptions import InvalidInput
-from bipedplan_ros.core.swing import (SWING_TERMS, TwoMassModel, equivalent_zmp_family, total_zmp,
-                                 total_zmp_along, walking_swing)
 
 OMEGA_HEIGHT = 0.30
 GRAVITY = 9.81
@@ -20,7 +20,7 @@ OMEGA = math.sqrt(GRAVITY / OMEGA_HEIGHT)
 
 
 def plan(times, end, profile, model, terms=SWING_TERMS, distance=0.4, x0=0.0, v0=0.0,
-         apex=0.05):
+         apex=0.05) -> tuple:
     """Design the 2-mass walk of IV-C: boundedness from (x0, v0) and total distance."""
     total = ZmpFamily.from_bases([step_basis(t) for t in times])
     motion = walking_swing(times, 0.0, end, apex, 0.0, profile)
@@ -31,7 +31,7 @@ def plan(times, end, profile, model, terms=SWING_TERMS, distance=0.4, x0=0.0, v0
     return total, motion, d
 
 
-def sample_times(breaks, end, count=400):
+def sample_times(breaks, end, count=400) -> np.ndarray:
     """Times in [0, end] kept 1e-4 s away from every break (where accelerations jump)."""
     t = np.linspace(0.0, end, count)
     for b in breaks:
@@ -39,7 +39,7 @@ def sample_times(breaks, end, count=400):
     return t
 
 
-def finite_difference_acceleration(com, t, h=1e-5):
+def finite_difference_acceleration(com, t, h=1e-5) -> np.ndarray:
     """Body acceleration by central differences of the closed-form velocity."""
     return (com.com_velocity(t + h) - com.com_velocity(t - h)) / (2.0 * h)
 
@@ -49,7 +49,7 @@ def finite_difference_acceleration(com, t, h=1e-5):
        body_mass=st.floats(20.0, 80.0), apex=st.floats(0.0, 0.15),
        steps=st.integers(2, 4), duration=st.floats(0.3, 0.6), v0=st.floats(-0.3, 0.3))
 def test_compensated_body_reproduces_desired_total_zmp(profile, swing_mass, body_mass, apex,
-                                                       steps, duration, v0):
+                                                       steps, duration, v0) -> None:
     """(21) with the planned body and swing gives the desired total ZMP within 1e-6 m.
 
     For piecewise-linear and smooth (z'' != 0) swing heights and random masses.
@@ -69,7 +69,7 @@ def test_compensated_body_reproduces_desired_total_zmp(profile, swing_mass, body
     assert np.max(np.abs(achieved - total.zmp(alpha)(t))) < 1e-6
 
 
-def test_equivalent_zmp_family_is_eq_23_pointwise():
+def test_equivalent_zmp_family_is_eq_23_pointwise() -> None:
     """The affine family evaluated at any alpha equals (23) computed from the trajectories."""
     rng = np.random.default_rng(5)
     times = [0.4, 0.8, 1.2]
@@ -87,7 +87,7 @@ def test_equivalent_zmp_family_is_eq_23_pointwise():
         np.testing.assert_allclose(eq.zmp(alpha)(t), direct, atol=1e-12)
 
 
-def test_walking_swing_lands_on_the_footholds():
+def test_walking_swing_lands_on_the_footholds() -> None:
     """The swing foot of (24) lands at rest on each new foothold and ends at the apex above it."""
     times, end, apex = [0.4, 0.8, 1.2], 1.4, 0.05
     motion = walking_swing(times, 0.0, end, apex, 0.1)
@@ -105,7 +105,7 @@ def test_walking_swing_lands_on_the_footholds():
     assert np.all(motion.z.derivative(2)(np.linspace(0, 2, 101)) == 0.0)
 
 
-def test_without_compensation_the_error_is_reported_with_figure_6_sign():
+def test_without_compensation_the_error_is_reported_with_figure_6_sign() -> None:
     """Without compensation (21) misses the desired ZMP, pulled forward by the swing foot (Fig. 6).
 
     Where the forward-moving swing foot is ahead of the stance foot (mid-swing, x''_swg = 0)
@@ -135,7 +135,7 @@ def test_without_compensation_the_error_is_reported_with_figure_6_sign():
     assert float(x_only.zmp(alpha)(mid)[0]) < float(total.zmp(alpha)(mid)[0]) - 1e-3
 
 
-def test_compensation_terms_reduce_the_error_in_turn():
+def test_compensation_terms_reduce_the_error_in_turn() -> None:
     """Keeping more terms of (23) lowers the worst total-ZMP error of (21) to zero."""
     times, end = [0.4, 0.8], 1.0
     model = TwoMassModel(54.0, 6.0)
@@ -149,7 +149,7 @@ def test_compensation_terms_reduce_the_error_in_turn():
     assert worst[0] > worst[1] > 1e-3 and worst[2] < 1e-9
 
 
-def test_bad_swing_input_is_refused():
+def test_bad_swing_input_is_refused() -> None:
     """Unknown terms, negative masses and non-increasing phases raise InvalidInput."""
     total = ZmpFamily.from_bases([step_basis(0.4)])
     motion = walking_swing([0.4], 0.0, 0.6, 0.05)
