@@ -111,11 +111,8 @@ def final_velocity_row(family: ZmpFamily, omega: float, t0: float, position: flo
     :math:`(2/\\omega) e^{\\omega T}` and the boundedness row is the paper's cosh row of III-B.
 
     Args:
-        family: The ZMP family (for swing compensation, the equivalent-ZMP family).
-        omega: LIP natural frequency [1/s].
-        t0: Time of the initial state [s].
-        position: Actual CoM position :math:`x_c(t_0)` [m].
-        velocity: Actual CoM velocity :math:`\\dot x_c(t_0)` [m/s].
+        family, omega, t0, position, velocity: The family and the actual state, as for
+            :func:`boundedness_row`.
         final_time: :math:`T` [s], ``>= t0``.
         final_velocity: :math:`v_T` [m/s].
     """
@@ -136,14 +133,8 @@ def final_position_row(family: ZmpFamily, omega: float, t0: float, position: flo
         x_c(T) = \\frac12\\left(x_u^*(T; p) + e^{-\\omega(T - t_0)} x_s(t_0)
         + S(T; t_0, p)\\right)
 
-    Args:
-        family: The ZMP family (for swing compensation, the equivalent-ZMP family).
-        omega: LIP natural frequency [1/s].
-        t0: Time of the initial state [s].
-        position: Actual CoM position :math:`x_c(t_0)` [m].
-        velocity: Actual CoM velocity :math:`\\dot x_c(t_0)` [m/s].
-        final_time: :math:`T` [s], ``>= t0``.
-        final_position: :math:`x_T` [m].
+    The arguments are those of :func:`final_velocity_row`, with ``final_position``
+    :math:`x_T` [m] for ``final_velocity``.
     """
     at = _final_coordinates(family, omega, t0, position, velocity, final_time,
                             'final_position', final_position)
