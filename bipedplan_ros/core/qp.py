@@ -312,7 +312,7 @@ def solve_box_qp(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray,
         lb, ub: Bounds, shape (n,), ``lb <= ub``.
         start: Initial guess for the relaxed problem (clipped into the box).
         warm: Limits active in a previous, similar solution (int array: +1 lower, -1 upper,
-            0 free), the usual case when replanning a few milliseconds later.
+            0 free), the usual case at the next replan.
     """
     feasible_set = True
     if e.shape[0] == 2:
