@@ -5,7 +5,8 @@
 ``planner_node`` declares every field of :class:`~bipedplan_ros.online.params.PlannerParams`
 with its description and range (``PARAMETER_INFO``), so that the standard parameter
 services refuse an out-of-range value themselves; a change as a whole is validated by
-``from_mapping``. ``sim_node`` declares a few read-only numbers, checked at start.
+``from_mapping``. ``sim_node`` declares a few numbers and switches, checked at start and
+read-only but for ``paused``.
 """
 
 from __future__ import annotations
@@ -21,10 +22,11 @@ from ..core.constants import GRAVITY, MAX_POSITION
 from ..exceptions import InvalidInput
 from ..online.params import PARAMETER_INFO, PlannerParams, ZMP_BASES, from_mapping
 
-__all__ = ['SIM_PARAMETERS', 'declare_planner_parameters', 'declare_sim_parameters',
-           'parameter_descriptor', 'planner_params_change']
+__all__ = ['SIM_PARAMETERS', 'SIM_RUNTIME_PARAMETERS', 'declare_planner_parameters',
+           'declare_sim_parameters', 'parameter_descriptor', 'planner_params_change']
 
-#: sim_node's parameters: name -> (default, description, (low, high) or None for a string).
+#: sim_node's parameters: name -> (default, description, (low, high), or None for a string
+#: or a bool).
 SIM_PARAMETERS = {
     'rate': (500.0, 'Integration and com_state publishing rate [Hz].', (1.0, 5000.0)),
     'com_height': (0.8, 'Constant CoM height z_c of the pendulum [m].', (1e-3, 1e4)),
@@ -32,7 +34,21 @@ SIM_PARAMETERS = {
     'initial_x': (0.0, 'Initial CoM x in world_frame [m].', (-MAX_POSITION, MAX_POSITION)),
     'initial_y': (0.0, 'Initial CoM y in world_frame [m].', (-MAX_POSITION, MAX_POSITION)),
     'world_frame': ('world', 'Frame of com_state and of the ZMP reference.', None),
+    'publish_clock': (False, 'Publish the simulated time on /clock (rosgraph_msgs/Clock) '
+                      'with every com_state.', None),
+    'lockstep': (False, 'Advance one period only when the zmp_reference stamped with the '
+                 'last com_state has arrived (or after lockstep_timeout), on its own time.',
+                 None),
+    'lockstep_timeout': (1.0, 'In lockstep, advance anyway after waiting this long for the '
+                         'reference [s, wall clock]; reported on /diagnostics.',
+                         (1e-3, 3600.0)),
+    'initial_time': (0.0, 'In lockstep, the simulated time at start [s]; 0: the node clock '
+                     'at start.', (0.0, 4e9)),
+    'paused': (False, 'In lockstep, hold the time (the state still goes out); settable at '
+               'run time.', None),
 }
+#: The sim_node parameters that may be set at run time (the others are read-only).
+SIM_RUNTIME_PARAMETERS = frozenset({'paused'})
 
 
 def parameter_descriptor(name: str) -> ParameterDescriptor:
@@ -82,25 +98,37 @@ def planner_params_change(parameters: Iterable[Parameter], base: PlannerParams,
 
 
 def declare_sim_parameters(node: Any) -> dict[str, Any]:
-    """Declare sim_node's read-only parameters on ``node``; their values (numbers as float).
+    """Declare sim_node's parameters on ``node``; their values at start (numbers as float).
 
     Raises:
-        ValueError: A value is not a finite number in its range (or an empty string).
+        ValueError: A value is not a finite number in its range (or an empty string, or
+            not a bool where one is expected).
     """
     values = {}
     for name, (default, description, bounds) in SIM_PARAMETERS.items():
         # Numbers may be given as integers (-p rate:=1000): typed dynamically, checked here.
         node.declare_parameter(name, default, ParameterDescriptor(
-            description=description, read_only=True, dynamic_typing=bounds is not None))
+            description=description, read_only=name not in SIM_RUNTIME_PARAMETERS,
+            dynamic_typing=bounds is not None))
         value = node.get_parameter(name).value
-        if bounds is None:
+        if isinstance(default, bool):
+            ok = isinstance(value, bool)
+        elif bounds is None:
             ok = isinstance(value, str) and bool(value)
         else:
             ok = (isinstance(value, (int, float)) and not isinstance(value, bool)
                   and math.isfinite(value) and bounds[0] <= value <= bounds[1])
         if not ok:
-            raise ValueError(f'parameter {name}={value!r} must be '
-                             + (f'a number in [{bounds[0]:g}, {bounds[1]:g}]' if bounds
-                                else 'a non-empty string'))
-        values[name] = float(value) if isinstance(value, int) else value
+            raise ValueError(f'parameter {name}={value!r} must be ' + _expected(default, bounds))
+        numeric = isinstance(value, int) and not isinstance(value, bool)
+        values[name] = float(value) if numeric else value
     return values
+
+
+def _expected(default: Any, bounds: tuple[float, float] | None) -> str:
+    """What a sim_node parameter must be, for the message refusing it."""
+    if isinstance(default, bool):
+        return 'true or false'
+    if bounds is None:
+        return 'a non-empty string'
+    return f'a number in [{bounds[0]:g}, {bounds[1]:g}]'

@@ -35,6 +35,7 @@ from std_srvs.srv import Trigger
 
 from . import checks
 from ..core.constants import NS_PER_S
+from ..core.footsteps import LEFT, RIGHT
 from ..exceptions import InvalidInput
 from ..online.planner import Planner
 from .diagnostics import PlannerStatus
@@ -80,6 +81,7 @@ class PlannerNode(Node):
         self._last_plan_t = math.inf     # [s] state time of the last plan (-> its interval)
         self._markers_due = False        # periodic work waiting for the next state's callback
         self._diagnostics_due = False
+        self._time_switched = False      # use_sim_time is being switched (a set in progress)
         self._create_interfaces()
         self._publish_diagnostics()
         self.get_logger().info(f'planning in {self._output.frame_id!r}'
@@ -97,8 +99,7 @@ class PlannerNode(Node):
         self.create_timer(DIAGNOSTICS_CHECK_PERIOD, self._on_diagnostics_timer)
         self.create_timer(MARKER_PERIOD, self._on_markers_timer)
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        # A parameter change that went through: replan with the new parameters.
-        self.add_post_set_parameters_callback(lambda parameters: self._replan_latest())
+        self.add_post_set_parameters_callback(self._after_set_parameters)
 
     # ---------------------------------------------------------------- callbacks
 
@@ -117,7 +118,11 @@ class PlannerNode(Node):
             self._reject(problem)
             return
         self._state = state
-        if self._floor and self._refs is not None:
+        if state.stamp_ns == self._plan_stamp_ns and self._refs is not None:
+            # The same state again (a lockstep robot resends one that may have been lost):
+            # the same plan again, so that what follows does not depend on the repeat.
+            self._publish_references(state.stamp_ns)
+        elif self._floor and self._refs is not None:
             self._publish_references(state.stamp_ns)
         elif params.replan_on_state or self._refs is None:
             self._plan_and_publish()
@@ -175,12 +180,42 @@ class PlannerNode(Node):
         return response
 
     def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
-        """Validate a parameter change as a whole; refuse it with the reason, or apply it."""
-        result = planner_params_change(parameters, self._planner.params,
+        """Validate a parameter change as a whole; refuse it with the reason, or apply it.
+
+        ``use_sim_time`` is rclpy's (its time source switches the clock); a switch is
+        noted here and starts over after the change (:meth:`_after_set_parameters`).
+        """
+        planner_changes = [p for p in parameters if p.name != 'use_sim_time']
+        for parameter in parameters:
+            if parameter.name == 'use_sim_time':
+                if parameter.type_ != Parameter.Type.BOOL:
+                    return SetParametersResult(successful=False,
+                                               reason='use_sim_time must be true or false')
+                self._time_switched = (parameter.value
+                                       != self.get_parameter('use_sim_time').value)
+        result = planner_params_change(planner_changes, self._planner.params,
                                        self._planner.set_params)
         if result.successful:
             self._output.set_frame(self._planner.params.world_frame)
+        else:
+            self._time_switched = False
         return result
+
+    def _after_set_parameters(self, parameters: list[Parameter]) -> None:
+        """A parameter change went through: replan with the new parameters. After a
+        ``use_sim_time`` switch the state, plan and goal are in the other time base:
+        they are dropped and the next state starts afresh, standing on the same feet."""
+        if self._time_switched:
+            self._time_switched = False
+            feet = self._planner.feet
+            self._planner = Planner(self._planner.params,
+                                    *((feet[LEFT], feet[RIGHT]) if feet else ()))
+            self._state, self._plan, self._refs = None, None, None
+            self._last_plan_t = math.inf
+            self.get_logger().warning(
+                f'use_sim_time is now {self.get_parameter("use_sim_time").value}: state, '
+                'plan and goal dropped; planning again from the next com_state')
+        self._replan_latest()
 
     def _on_diagnostics_timer(self) -> None:
         """Publish the status when it changed (e.g. went stale) at once; once a second

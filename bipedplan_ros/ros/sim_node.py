@@ -11,6 +11,18 @@ interpolated linearly between its poses at their stamps (held at the initial CoM
 reference, at its ends outside it). It publishes the CoM as ``com_state``
 (``nav_msgs/Odometry``) and adds the velocity of each ``push`` message
 (``geometry_msgs/Vector3Stamped`` [m/s]) to the CoM at once.
+
+Time: by default the robot runs on the node's clock (``use_sim_time`` makes it follow
+``/clock``, e.g. a bag's; switched at run time, or when that clock jumps, the robot picks
+up from the new time without integrating the jump). With ``lockstep`` it runs on its own
+time instead, from ``initial_time``: it publishes the state and advances one period only
+when the ``zmp_reference`` stamped with that state has arrived (:mod:`.lockstep`), so a
+closed loop does the same on a loaded machine as on an idle one; a push acts at its
+stamp (at once if that has passed). Waiting longer than ``lockstep_timeout`` it advances
+anyway and says so on ``/diagnostics``. ``paused`` (settable at run time) holds its time:
+a scripted run starts paused, sends its goal and pushes, then resumes, and goes the same
+way every time. ``publish_clock`` publishes its time on ``/clock`` with each state, for
+nodes on ``use_sim_time``.
 """
 
 from __future__ import annotations
@@ -19,20 +31,36 @@ import math
 import sys
 from typing import Any
 
-import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry, Path
+import numpy as np
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMessage
 
 from ..core.constants import NS_PER_S
-from .checks import set_stamp, vector_problem
+from .checks import set_stamp, stamp_to_ns, vector_problem
+from .diagnostics import diagnostic_array
+from .lockstep import LockstepGate
 from .node_parameters import declare_sim_parameters
 from .paths import PathArrays, read_path
 from .qos import REFERENCE_QOS
 from .spin import run_node, ThrottledWarnings
 from .table_check import verify_tables
 
-__all__ = ['SimNode', 'ZmpReference', 'lip_step', 'main']
+__all__ = ['LOCKSTEP_CHECK', 'LOCKSTEP_RESEND', 'MAX_TICK_GAP', 'SimNode', 'ZmpReference',
+           'lip_step', 'main']
+
+#: A tick this far from the last one [s] (or before it) is a clock jump: not integrated.
+MAX_TICK_GAP = 5.0
+#: In lockstep: how often the wait is checked, and after how long the state goes out
+#: again (a best-effort state may be lost) [s, wall clock].
+LOCKSTEP_CHECK = 0.02
+LOCKSTEP_RESEND = 0.2
+#: In lockstep, a timeout keeps the status at WARN for this long [s, wall clock].
+TIMEOUT_HOLD = 1.0
 
 
 def lip_step(position: np.ndarray, velocity: np.ndarray, zmp_start: np.ndarray,
@@ -123,18 +151,79 @@ class SimNode(Node):
         self._state.pose.pose.position.z = value['com_height']
         self._pushes = 0
         self._ignored = 0
+        self._pending_pushes: list[tuple[int, np.ndarray]] = []   # lockstep: (stamp, dv)
+        self._gate: LockstepGate | None = None
 
         self._state_pub = self.create_publisher(Odometry, 'com_state', 10)
+        self._clock_pub = self._clock_publisher(value['publish_clock'], value['lockstep'])
         self.create_subscription(Path, 'zmp_reference', self._on_zmp, REFERENCE_QOS, raw=True)
         self.create_subscription(Vector3Stamped, 'push', self._on_push, 10)
         self._t_ns = self._now_ns()
-        self.create_timer(self._period_ns / NS_PER_S, self._on_tick)
+        if value['lockstep']:
+            self._start_lockstep(value['lockstep_timeout'], value['initial_time'])
+        elif value['paused']:
+            raise ValueError('paused needs lockstep')
+        else:
+            self.create_timer(self._period_ns / NS_PER_S, self._on_tick)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
         self.get_logger().info(
             f'LIP at ({self._position[0]:.3f}, {self._position[1]:.3f}) m in '
-            f'{self._frame!r}, omega {self._omega:.3f} 1/s, {value["rate"]:g} Hz')
+            f'{self._frame!r}, omega {self._omega:.3f} 1/s, {value["rate"]:g} Hz'
+            + (', lockstep' if value['lockstep'] else '')
+            + (', publishing /clock' if self._clock_pub else ''))
+
+    def _clock_publisher(self, publish_clock: bool, lockstep: bool) -> Any:
+        """The /clock publisher if asked for, else None.
+
+        Raises:
+            ValueError: Asked for on ``use_sim_time`` in real time (the robot would follow
+                its own clock).
+        """
+        if not publish_clock:
+            return None
+        if not lockstep and self.get_parameter('use_sim_time').value:
+            raise ValueError('publish_clock with use_sim_time needs lockstep: in real time '
+                             'the robot would follow the clock it publishes')
+        return self.create_publisher(ClockMessage, '/clock', 10)
+
+    def _on_set_parameters(self, parameters: list[Any]) -> SetParametersResult:
+        """Refuse ``paused`` in real time (only a lockstep robot holds its own time)."""
+        if self._gate is None and any(p.name == 'paused' for p in parameters):
+            return SetParametersResult(successful=False, reason='paused needs lockstep')
+        return SetParametersResult(successful=True)
+
+    def _after_set_parameters(self, parameters: list[Any]) -> None:
+        """Lockstep: ``paused`` set; resuming, take the step now if its references are in."""
+        for parameter in parameters:
+            if parameter.name == 'paused' and parameter.value != self._gate.held:
+                self._gate.held = parameter.value
+                self.get_logger().info(f'{"paused" if parameter.value else "resumed"} at '
+                                       f't={self._t_ns / NS_PER_S:.3f} s')
+                if not parameter.value:
+                    self._gate.restart(self._wall.now().nanoseconds)
+                    if self._gate.complete():
+                        self._gate.stepped()
+                        self._step()
+
+    def _start_lockstep(self, timeout: float, initial_time: float) -> None:
+        """Run on the robot's own time from ``initial_time`` [s] (0: now), in lockstep."""
+        if initial_time > 0.0:
+            self._t_ns = int(round(initial_time * NS_PER_S))
+        self._wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self._gate = LockstepGate(('zmp_reference',), int(timeout * NS_PER_S),
+                                  int(LOCKSTEP_RESEND * NS_PER_S),
+                                  held=self.get_parameter('paused').value)
+        self.add_post_set_parameters_callback(self._after_set_parameters)
+        self._timeout_wall_ns: int | None = None
+        self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.create_timer(LOCKSTEP_CHECK, self._on_lockstep_timer, clock=self._wall)
+        self.create_timer(1.0, self._publish_diagnostics, clock=self._wall)
+        self._send_state()
 
     def _now_ns(self) -> int:
-        """The node's clock [ns]."""
+        """The robot's time [ns]: its own in lockstep, else the node's clock."""
+        if self._gate is not None:
+            return self._t_ns
         return self.get_clock().now().nanoseconds
 
     def _on_zmp(self, data: bytes) -> None:
@@ -150,6 +239,10 @@ class SimNode(Node):
             self._warn('frame', f"ignored zmp_reference in frame '{path.frame_id}'")
             return
         self._zmp.set(path)
+        gate = self._gate
+        if gate is not None and gate.see('zmp_reference', path.stamp_ns) and not gate.held:
+            gate.stepped()
+            self._step()
 
     def _on_push(self, msg: Vector3Stamped) -> None:
         """Add the push velocity [m/s] to the CoM at once."""
@@ -157,16 +250,78 @@ class SimNode(Node):
         if problem:
             self.get_logger().warning(f'ignored push: {problem}')
             return
+        velocity = np.array([msg.vector.x, msg.vector.y])
+        stamp_ns = stamp_to_ns(msg.header.stamp)
+        if self._gate is not None and stamp_ns > self._t_ns:   # lockstep: at its stamp
+            self._pending_pushes.append((stamp_ns, velocity))
+            self._pending_pushes.sort(key=lambda push: push[0])
+            return
         self.advance(self._now_ns())  # the push acts now, not at the last tick
-        self._velocity = self._velocity + np.array([msg.vector.x, msg.vector.y])
+        self._add_push(velocity)
+
+    def _add_push(self, velocity: np.ndarray) -> None:
+        """Add ``velocity`` [m/s] to the CoM."""
+        self._velocity = self._velocity + velocity
         self._pushes += 1
-        self.get_logger().info(f'push {msg.vector.x:+.3f}, {msg.vector.y:+.3f} m/s')
+        self.get_logger().info(f'push {velocity[0]:+.3f}, {velocity[1]:+.3f} m/s at '
+                               f't={self._t_ns / NS_PER_S:.3f} s')
 
     def _on_tick(self) -> None:
-        """Integrate up to now and publish the CoM state."""
+        """Integrate up to now and publish the CoM state (a clock jump is not integrated)."""
         now_ns = self._now_ns()
+        if not 0 <= now_ns - self._t_ns <= MAX_TICK_GAP * NS_PER_S:
+            self._warn('clock jump', f'the clock jumped by {(now_ns - self._t_ns) / NS_PER_S:.3f}'
+                       ' s; going on from the new time')
+            self._t_ns = now_ns
         self.advance(now_ns)
         self._publish(now_ns)
+
+    # ---------------------------------------------------------------- lockstep
+
+    def _step(self) -> None:
+        """Lockstep: advance one period (through the pushes due in it) and send the state."""
+        end_ns = self._t_ns + self._period_ns
+        while self._pending_pushes and self._pending_pushes[0][0] <= end_ns:
+            stamp_ns, velocity = self._pending_pushes.pop(0)
+            self.advance(stamp_ns)
+            self._add_push(velocity)
+        self.advance(end_ns)
+        self._send_state()
+
+    def _send_state(self) -> None:
+        """Lockstep: publish the state (and the clock) and wait for its references."""
+        self._publish(self._t_ns)
+        self._gate.wait_for(self._t_ns, self._wall.now().nanoseconds)
+
+    def _on_lockstep_timer(self) -> None:
+        """Lockstep: send the state again if it may have been lost; after the timeout,
+        advance without its references and report it."""
+        wall_ns = self._wall.now().nanoseconds
+        due = self._gate.due(wall_ns)
+        if due == 'resend':
+            self._publish(self._t_ns)
+        elif due == 'timeout':
+            self._timeout_wall_ns = wall_ns
+            self._warn('lockstep timeout', f'lockstep: no zmp_reference for the state of '
+                       f't={self._t_ns / NS_PER_S:.3f} s; advancing without it')
+            self._publish_diagnostics()
+            self._step()
+
+    def _publish_diagnostics(self) -> None:
+        """Lockstep: the robot's status on /diagnostics (WARN just after a timeout)."""
+        gate = self._gate
+        recent = (self._timeout_wall_ns is not None and self._wall.now().nanoseconds
+                  - self._timeout_wall_ns <= TIMEOUT_HOLD * NS_PER_S)
+        message = (f'lockstep timeout: advanced without the zmp_reference of '
+                   f't={gate.last_timeout_stamp_ns / NS_PER_S:.3f} s' if recent else 'ok')
+        name = self.get_fully_qualified_name()
+        self._diagnostics_pub.publish(diagnostic_array(
+            self._t_ns, f'{name}: simulation', 'WARN' if recent else 'OK', message,
+            {'mode': 'lockstep', 'paused': str(gate.held).lower(),
+             'sim_time_s': f'{self._t_ns / NS_PER_S:.6f}',
+             'steps': str(gate.steps), 'lockstep_timeouts': str(gate.timeouts),
+             'pushes': str(self._pushes), 'references_ignored': str(self._ignored)},
+            hardware_id=name))
 
     def advance(self, end_ns: int) -> None:
         """Integrate exactly from the last tick to ``end_ns`` [ns].
@@ -194,7 +349,11 @@ class SimNode(Node):
         self._t_ns = end_ns
 
     def _publish(self, stamp_ns: int) -> None:
-        """Publish the CoM state stamped ``stamp_ns`` [ns]."""
+        """Publish the CoM state stamped ``stamp_ns`` [ns] (after the clock, if asked)."""
+        if self._clock_pub is not None:
+            clock = ClockMessage()
+            set_stamp(clock.clock, stamp_ns)
+            self._clock_pub.publish(clock)
         state = self._state
         set_stamp(state.header.stamp, stamp_ns)
         state.pose.pose.position.x, state.pose.pose.position.y = self._position.tolist()
