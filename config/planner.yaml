@@ -22,3 +22,4 @@
     total_mass: 60.0
     swing_leg_mass: 6.0
     swing_height: 0.05
+    control_delay: 0.0

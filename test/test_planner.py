@@ -330,6 +330,9 @@ def _footstep_problems(planner, plan):
     if not steps:
         return problems
     prev = planner.feet['left' if steps[0].side == 'right' else 'right'].position
+    first = np.flatnonzero(np.abs(plan.transition_times - steps[0].touchdown_time) < 1e-9)
+    if first.size and first[0] > 0:      # (the foothold the ZMP is on before it: a step
+        prev = plan.zmp_values[first[0]]  # timing adaptation may just have put down)
     for k, step in enumerate(steps):
         c, s = math.cos(step.yaw), math.sin(step.yaw)
         d = step.position - prev

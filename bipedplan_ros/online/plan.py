@@ -4,6 +4,7 @@ r"""A planned CoM/ZMP trajectory in both horizontal axes, evaluated in closed fo
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import numbers
 from dataclasses import InitVar, dataclass, field
@@ -286,6 +287,17 @@ class Plan(_ClosedForm):
             out = self._closed_form(arr)
         out = References(out, lambda: self.feet(arr))
         self._cache = (t, out)
+        return out
+
+    def from_state(self, t0: float, position: np.ndarray, velocity: np.ndarray) -> Plan:
+        """The same ZMP from another state: ``(position, velocity)`` at ``t0`` (a state the
+        planner predicted this plan's from, under the ZMP the plan keeps until its
+        ``t0``). Margin, message and footsteps are this plan's."""
+        out = dataclasses.replace(self, t0=float(t0), position=np.asarray(position, float),
+                                  velocity=np.asarray(velocity, float), _pieces=None,
+                                  margin=self.margin, message=self.message,
+                                  footsteps=self.footsteps)
+        out.solve_time = self.solve_time
         return out
 
     def feet(self, t: ArrayLike) -> dict[str, np.ndarray]:

@@ -161,6 +161,9 @@ class Planner:
         if last is not None and t < last.t0:
             raise InvalidInput(f'state at t={t!r} s is older than the last one, t={last.t0!r} '
                                f's: states must come in time order')
+        measured = (t, pos, vel)
+        if self._params.control_delay > 0.0 and last is not None:
+            t, pos, vel, x_u = self._predicted(last, t, pos, vel, unit.w)
         state = (pos, vel, x_u)
         if self._feet is None:
             self._feet = initial_feet(pos, self._params.nominal_step_width)
@@ -171,9 +174,20 @@ class Planner:
         plan = self._solve_extending(t, state, unit)
         if not self._walk.entries:
             plan = self._from_standing(t, state, plan, pending)
+        if measured[0] != t:
+            plan = plan.from_state(*measured)
         plan.solve_time = time.perf_counter() - start
         self._last_plan = plan
         return plan
+
+    def _predicted(self, last: Plan, t: float, pos: np.ndarray, vel: np.ndarray,
+                   omega: float) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+        """The state ``control_delay`` after ``t``: from the measured one under the ZMP
+        already committed (the last plan's; exact, closed form). The plan made from it
+        keeps that ZMP until then (the transitions begun by then are fixed)."""
+        t_act = t + self._params.control_delay
+        pos, vel = last.propagate(t, pos, vel, t_act)
+        return t_act, pos, vel, pos + vel / omega
 
     def prepare(self, within: float) -> bool:
         """Do now what the first replan after the next touchdown would have to: build the

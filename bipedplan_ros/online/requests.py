@@ -22,7 +22,7 @@ from .params import PlannerParams
 from .walk import Walk, mid_point, stance_for
 
 MAX_FOOTSTEPS = 200      # longest explicit footstep list accepted
-GOAL_TOLERANCE = 0.01    # [m] a walk that ends farther from its goal walks on to it
+GOAL_TOLERANCE = 0.03    # [m] a walk that ends farther from its goal walks on to it
 MAX_GOAL_RETRIES = 3     # times a walk is restarted towards the same goal
 
 Goal = tuple[float, float, float]
