@@ -16,10 +16,9 @@ from ..core.basis import (ArrayLike, PiecewisePolynomial, cubic_basis, cubic_coe
                           step_basis)
 from ..core.footsteps import Footstep
 from ..core.lip import LipTrajectory
-from ..fast.pieces import (evaluate_pieces, first_bad_sample, piece_tables, superposition,
-                           tables_and_evaluate)
-from ..fast.status import Status
+from ..fast.pieces import first_bad_sample
 from ..fast.unit import UnitTransition
+from .closed_form import ClosedForm
 from .feet import References, foot_references, schedules
 
 
@@ -82,99 +81,8 @@ class _Footsteps:
         plan.__dict__['_footsteps'] = steps
 
 
-class _ClosedForm:
-    """How a :class:`Plan` evaluates itself: per piece with the compiled kernels
-    (:mod:`bipedplan_ros.fast.pieces`) where they apply, else the superposition over all
-    transitions. Uses the plan's fields ``t0``, ``omega``, ``position``, ``velocity``,
-    ``unit``, ``transition_times``, ``zmp_values`` and its tables ``_pieces``."""
-
-    def _closed_form(self, t: np.ndarray, t0: float | None = None,
-                     position: np.ndarray | None = None,
-                     velocity: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        """ZMP, CoM, CoM velocity and capture point at ``t`` from the plan's state, or from
-        ``(position, velocity)`` at ``t0``: per piece (:mod:`bipedplan_ros.fast.pieces`)
-        when the transitions do not overlap, else by :meth:`_superposition`."""
-        if t.ndim != 1:
-            if t.ndim == 0:
-                return {k: v[0] for k, v in
-                        self._closed_form(t[None], t0, position, velocity).items()}
-            return self._superposition(t, t0, position, velocity)
-        tables = self._pieces
-        if tables is False:
-            return self._superposition(t, t0, position, velocity)
-        if t0 is not None:
-            tables = self._piece_tables(float(t0), position, velocity)
-            if tables is None:
-                return self._superposition(t, t0, position, velocity)
-        elif tables is None:
-            return self._first_evaluation(t)
-        return self._on_pieces(t, tables)
-
-    def _on_pieces(self, t: np.ndarray, tables: tuple) -> dict[str, np.ndarray]:
-        """The samples ``t`` (N,) on the piece tables ``tables``."""
-        sources, breaks, starts, pm = tables
-        out = np.empty((4, t.shape[0], 2))
-        try:
-            evaluate_pieces(t, breaks, starts, float(self.t0), pm.consts, sources, out)
-        except TypeError:                 # (not contiguous float64: converted first)
-            evaluate_pieces(np.ascontiguousarray(t, dtype=float), breaks, starts,
-                            float(self.t0), pm.consts, sources, out)
-        return {'zmp': out[0], 'com': out[1], 'com_velocity': out[2], 'dcm': out[3]}
-
-    def _table_arrays(self) -> tuple:
-        """(piece map, transition times, ZMP values, the tables' buffers) for the kernels."""
-        pm = self.unit.pieces
-        times = np.ascontiguousarray(self.transition_times, dtype=float)
-        return (pm, times, np.ascontiguousarray(self.zmp_values, dtype=float),
-                *pm.buffers(len(times)))
-
-    def _first_evaluation(self, t: np.ndarray) -> dict[str, np.ndarray]:
-        """The tables of the plan's own state and the samples ``t``, in one kernel call."""
-        if self.unit.w != self.omega:
-            self._pieces = False
-            return self._superposition(t)
-        pm, times, values, breaks, starts, sources = self._table_arrays()
-        out = np.empty((4, len(t), 2))
-        status = tables_and_evaluate(
-            np.ascontiguousarray(t), times, values, float(self.t0),
-            np.ascontiguousarray(self.position, dtype=float),
-            np.ascontiguousarray(self.velocity, dtype=float), pm.consts, breaks, starts,
-            sources, out)
-        if status != Status.OK:
-            self._pieces = False
-            return self._superposition(t)
-        self._pieces = (sources, breaks, starts, pm)
-        return {'zmp': out[0], 'com': out[1], 'com_velocity': out[2], 'dcm': out[3]}
-
-    def _piece_tables(self, t0: float, position: Any, velocity: Any) -> tuple | None:
-        """The piece tables of the solution through ``(position, velocity)`` at ``t0``
-        (those of the plan's own state come with the solve or the first evaluation), or
-        None where they do not apply (:func:`~bipedplan_ros.fast.pieces.piece_tables`)."""
-        if self.unit.w != self.omega:
-            return None
-        pm, times, values, breaks, starts, sources = self._table_arrays()
-        status = piece_tables(times, values, float(self.t0), float(t0),
-                              np.ascontiguousarray(position, dtype=float),
-                              np.ascontiguousarray(velocity, dtype=float), pm.consts, breaks,
-                              starts, sources)
-        return (sources, breaks, starts, pm) if status == Status.OK else None
-
-    def _superposition(self, t: np.ndarray, t0: float | None = None,
-                       position: np.ndarray | None = None,
-                       velocity: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        """The closed form summed over all transitions
-        (:func:`~bipedplan_ros.fast.pieces.superposition`): the reference of the per-piece
-        form and its fallback for overlapping transitions."""
-        scalar = t.ndim == 0
-        out = superposition(self.unit, np.atleast_1d(t), self.transition_times,
-                            self.zmp_values, self.t0 if t0 is None else t0,
-                            self.position if position is None else position,
-                            self.velocity if velocity is None else velocity)
-        return {k: v[0] for k, v in out.items()} if scalar else out
-
-
 @dataclass
-class Plan(_ClosedForm):
+class Plan(ClosedForm):
     """A plan from one measured state: ZMP, CoM and capture point on the horizon.
 
     ``zmp``, ``com``, ``com_velocity`` and ``dcm`` take an array of N absolute times [s]
