@@ -24,11 +24,15 @@ after it :math:`x_u^* = 1`, :math:`F = 1 + e^{-\omega(s-d)}(F(d) - 1)`.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..core.basis import cubic_coefficients
 from ._jit import V, kernel
+
+if TYPE_CHECKING:                       # (pieces builds on this module)
+    from .pieces import PieceMap
 
 # Layout of the constants array: omega, d, kappa = x_u*(0), tail = (1 - q_u(d)) e^{-w d},
 # settle = (F(d) - 1) e^{w d}, qs0 = q_s(0), the ascending coefficients of u, q_u and q_s
@@ -130,7 +134,7 @@ class UnitTransition:
         return psi
 
     @property
-    def pieces(self) -> 'PieceMap':
+    def pieces(self) -> PieceMap:
         """The per-piece evaluation's buffers maker (:class:`~.pieces.PieceMap`)."""
         if self._pieces is None:
             from .pieces import PieceMap     # (built on this module)

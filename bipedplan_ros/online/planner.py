@@ -163,7 +163,8 @@ class Planner:
                                f's: states must come in time order')
         measured = (t, pos, vel)
         if self._params.control_delay > 0.0 and last is not None:
-            t, pos, vel, x_u = self._predicted(last, t, pos, vel, unit.w)
+            t, pos, vel, x_u = predicted_state(last, t, pos, vel,
+                                               self._params.control_delay, unit.w)
         state = (pos, vel, x_u)
         if self._feet is None:
             self._feet = initial_feet(pos, self._params.nominal_step_width)
@@ -179,15 +180,6 @@ class Planner:
         plan.solve_time = time.perf_counter() - start
         self._last_plan = plan
         return plan
-
-    def _predicted(self, last: Plan, t: float, pos: np.ndarray, vel: np.ndarray,
-                   omega: float) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
-        """The state ``control_delay`` after ``t``: from the measured one under the ZMP
-        already committed (the last plan's; exact, closed form). The plan made from it
-        keeps that ZMP until then (the transitions begun by then are fixed)."""
-        t_act = t + self._params.control_delay
-        pos, vel = last.propagate(t, pos, vel, t_act)
-        return t_act, pos, vel, pos + vel / omega
 
     def prepare(self, within: float) -> bool:
         """Do now what the first replan after the next touchdown would have to: build the
@@ -303,3 +295,13 @@ class Planner:
         p = self._params
         self._walk.begin(t, stance, swing, steps, p.step_duration, p.min_step_duration,
                          prep_time)
+
+
+def predicted_state(last: Plan, t: float, pos: np.ndarray, vel: np.ndarray, delay: float,
+                    omega: float) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+    """``(t + delay, position, velocity, capture point)``: the state ``delay`` [s] after the
+    measured one under the ZMP already committed (``last``'s; exact, closed form). The
+    plan made from it keeps that ZMP until then (the transitions begun by then are fixed)."""
+    t_act = t + delay
+    pos, vel = last.propagate(t, pos, vel, t_act)
+    return t_act, pos, vel, pos + vel / omega

@@ -32,7 +32,7 @@ from ..core.qp import solve_box_qp
 from .horizon import Horizon, TailArrays, build_horizon, carried_limits, horizon_key
 from .params import PlannerParams
 from .plan import Plan
-from .solution import Equality, given, make_plan
+from .solution import given, make_plan
 from .standing import StandingBalance
 from .swing_terms import add_to_equality, swing_terms
 from .timing import timing_room, timing_shift
