@@ -2,7 +2,7 @@
 <?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
 <package format="3">
   <name>bipedplan</name>
-  <version>0.1.3</version>
+  <version>0.2.0</version>
   <description>
     Centre-of-mass and zero-moment-point trajectory planning for bipeds with the
     boundedness constraint of the linear inverted pendulum: online footstep adaptation

@@ -8,7 +8,7 @@ package_name = 'bipedplan'
 
 setup(
     name=package_name,
-    version='0.1.3',
+    version='0.2.0',
     packages=find_packages(include=['bipedplan_ros', 'bipedplan_ros.*']),
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
