@@ -7,16 +7,18 @@
   (swing_leg_mass: everything below the pelvis), sole 0.2 m x 0.1 m (FOOT_LENGTH x
   FOOT_WIDTH) centred under the ankle, hips 0.2 m apart (nominal_step_width), and a
   whole-body CoM 0.80 m above the soles (com_height) in the "stand" keyframe, where the
-  knees are bent by 0.8 rad (hip pitch -0.4, knee 0.8, ankle pitch -0.4 keeps the sole flat
-  and the pelvis upright). The bent knees leave about 0.25 m of horizontal reach per leg at
-  constant CoM height.
+  knees are bent by 1.2 rad (hip pitch -0.6, knee 1.2, ankle pitch -0.6 keeps the sole flat
+  and the pelvis upright). The bent knees leave about 0.38 m of horizontal reach per leg at
+  constant CoM height: the planner's longest step (max_step_length 0.4 m) plus what a push
+  carries the CoM past the stance foot (with 0.25 m of reach a 0.3 m/s push while walking
+  stretched the stance leg straight and lifted it).
 
   Frames: x forward, y left, z up (REP 103). A negative hip pitch swings the thigh forward,
   a positive knee angle folds the shank back.
 
   The torso carries pelvis, trunk, head and arms as one rigid body of 48 kg (the arms are
-  fixed mass). Each leg: hip yaw (0.6 kg), hip roll (0.8 kg), thigh (2.4 kg, 0.32 m),
-  shank (1.4 kg, 0.32 m), ankle pitch link (0.2 kg), foot (0.6 kg) with the ankle roll.
+  fixed mass). Each leg: hip yaw (0.6 kg), hip roll (0.8 kg), thigh (2.4 kg, 0.34 m),
+  shank (1.4 kg, 0.34 m), ankle pitch link (0.2 kg), foot (0.6 kg) with the ankle roll.
 -->
 <mujoco model="bipedplan_biped">
   <compiler angle="radian" autolimits="true"/>
@@ -93,11 +95,11 @@
     <geom name="floor" type="plane" size="0 0 0.05" material="grid" contype="1"
           conaffinity="0"/>
 
-    <body name="torso" pos="0 0 0.70948">
+    <body name="torso" pos="0 0 0.68123">
       <freejoint name="root"/>
       <!-- Pelvis, trunk, head and both arms; the CoM height puts the whole-body CoM at
            0.80 m in the stand keyframe. -->
-      <inertial pos="-0.0096 0 0.1814" mass="48" diaginertia="2.0 1.7 0.9"/>
+      <inertial pos="-0.0148 0 0.2144" mass="48" diaginertia="2.0 1.7 0.9"/>
       <geom name="pelvis" type="box" size="0.09 0.15 0.06" pos="0 0 0.02"/>
       <geom name="trunk" type="box" size="0.11 0.16 0.2" pos="0 0 0.3"/>
       <geom name="head" type="sphere" size="0.1" pos="0 0 0.62"/>
@@ -113,14 +115,14 @@
           <inertial pos="0 0 0" mass="0.8" diaginertia="0.0015 0.0015 0.0012"/>
           <body name="left_thigh">
             <joint name="left_hip_pitch" class="hip_pitch"/>
-            <inertial pos="0 0 -0.13" mass="2.4" diaginertia="0.025 0.025 0.004"/>
-            <geom name="left_thigh" type="capsule" size="0.05" fromto="0 0 -0.04 0 0 -0.28"/>
-            <body name="left_shank" pos="0 0 -0.32">
+            <inertial pos="0 0 -0.14" mass="2.4" diaginertia="0.028 0.028 0.004"/>
+            <geom name="left_thigh" type="capsule" size="0.05" fromto="0 0 -0.04 0 0 -0.30"/>
+            <body name="left_shank" pos="0 0 -0.34">
               <joint name="left_knee" class="knee"/>
-              <inertial pos="0 0 -0.12" mass="1.4" diaginertia="0.014 0.014 0.002"/>
+              <inertial pos="0 0 -0.13" mass="1.4" diaginertia="0.016 0.016 0.002"/>
               <geom name="left_shank" type="capsule" size="0.04"
-                    fromto="0 0 -0.03 0 0 -0.28"/>
-              <body name="left_ankle_link" pos="0 0 -0.32">
+                    fromto="0 0 -0.03 0 0 -0.30"/>
+              <body name="left_ankle_link" pos="0 0 -0.34">
                 <joint name="left_ankle_pitch" class="ankle_pitch"/>
                 <inertial pos="0 0 0" mass="0.2" diaginertia="0.0002 0.0002 0.0002"/>
                 <body name="left_foot">
@@ -143,14 +145,14 @@
           <inertial pos="0 0 0" mass="0.8" diaginertia="0.0015 0.0015 0.0012"/>
           <body name="right_thigh">
             <joint name="right_hip_pitch" class="hip_pitch"/>
-            <inertial pos="0 0 -0.13" mass="2.4" diaginertia="0.025 0.025 0.004"/>
-            <geom name="right_thigh" type="capsule" size="0.05" fromto="0 0 -0.04 0 0 -0.28"/>
-            <body name="right_shank" pos="0 0 -0.32">
+            <inertial pos="0 0 -0.14" mass="2.4" diaginertia="0.028 0.028 0.004"/>
+            <geom name="right_thigh" type="capsule" size="0.05" fromto="0 0 -0.04 0 0 -0.30"/>
+            <body name="right_shank" pos="0 0 -0.34">
               <joint name="right_knee" class="knee"/>
-              <inertial pos="0 0 -0.12" mass="1.4" diaginertia="0.014 0.014 0.002"/>
+              <inertial pos="0 0 -0.13" mass="1.4" diaginertia="0.016 0.016 0.002"/>
               <geom name="right_shank" type="capsule" size="0.04"
-                    fromto="0 0 -0.03 0 0 -0.28"/>
-              <body name="right_ankle_link" pos="0 0 -0.32">
+                    fromto="0 0 -0.03 0 0 -0.30"/>
+              <body name="right_ankle_link" pos="0 0 -0.34">
                 <joint name="right_ankle_pitch" class="ankle_pitch"/>
                 <inertial pos="0 0 0" mass="0.2" diaginertia="0.0002 0.0002 0.0002"/>
                 <body name="right_foot">
@@ -190,9 +192,9 @@
   <keyframe>
     <!-- Standing on both soles at x = 0, feet 0.2 m apart, knees bent. -->
     <key name="stand"
-         qpos="0 0 0.70948 1 0 0 0
-               0 0 -0.4 0.8 -0.4 0
-               0 0 -0.4 0.8 -0.4 0"
-         ctrl="0 0 -0.4 0.8 -0.4 0 0 0 -0.4 0.8 -0.4 0"/>
+         qpos="0 0 0.68123 1 0 0 0
+               0 0 -0.6 1.2 -0.6 0
+               0 0 -0.6 1.2 -0.6 0"
+         ctrl="0 0 -0.6 1.2 -0.6 0 0 0 -0.6 1.2 -0.6 0"/>
   </keyframe>
 </mujoco>

@@ -35,6 +35,7 @@ import math
 from dataclasses import dataclass
 
 import mink
+import mujoco
 import numpy as np
 
 from ..core.basis import quintic_coefficients
@@ -61,7 +62,9 @@ class ControllerGains:
     ik_damping: float = 1e-4
     sole_margin: float = 0.01       # [m] the realised ZMP stays this far inside the soles
     inertia_feedforward: float = 1.0  # [-] share of M qdd of the IK's motion fed forward
-    acceleration_filter: float = 0.5  # [-] low-pass of the IK's joint accelerations
+    acceleration_filter: float = 0.5  # [-] low-pass of the IK's accelerations
+    momentum_feedforward: float = 0.3  # [-] share of the IK's angular momentum rate
+    momentum_source: str = 'ik'
 
 
 @dataclass(frozen=True)
@@ -152,6 +155,10 @@ class WholeBodyController:
         self._lifts: dict[str, tuple[float, np.ndarray, float]] = {}
         self._previous_velocity: np.ndarray | None = None
         self._acceleration = np.zeros(biped.model.nu)
+        self._momentum: np.ndarray | None = None
+        self._momentum_rate = np.zeros(3)
+        self._leg_joints = {side: np.array([i for i, name in enumerate(biped.joint_names)
+                                            if name.startswith(side)]) for side in SIDES}
 
     def _build_ik(self) -> None:
         g, model = self.gains, self.biped.model
@@ -179,6 +186,8 @@ class WholeBodyController:
         self._lifts.clear()
         self._previous_velocity = None
         self._acceleration[:] = 0.0
+        self._momentum = None
+        self._momentum_rate[:] = 0.0
 
     def step(self, measured: Measured, references: References) -> JointCommand:
         """Joint targets and torques for the next control period."""
@@ -192,13 +201,21 @@ class WholeBodyController:
         realised = sum(share * cop for share, cop in shares.values())
         acceleration = np.zeros(3)
         acceleration[:2] = self.omega**2 * (measured.com[:2] - realised)
+        # The CoM acceleration that, with the IK's own angular momentum rate, keeps the
+        # centre of pressure at the realised ZMP (the moment balance of measure.py).
+        rate = self.gains.momentum_feedforward * self._momentum_rate
+        acceleration[:2] += np.array([-rate[1], rate[0]]) / (self.mass * self.com_height)
         self._advance_com(measured, acceleration)
         velocity = self._solve_ik(measured, targets)
         force = self.mass * np.array([acceleration[0], acceleration[1], self.gravity])
         wrenches = {s: (share * force, np.array([cop[0], cop[1], 0.0]))
                     for s, (share, cop) in shares.items()}
         joint_velocity = self.biped.joint_velocities(velocity).copy()
-        torque = self.feedforward.torques(wrenches, self._joint_acceleration(joint_velocity))
+        acceleration = self._joint_acceleration(joint_velocity)
+        if acceleration is not None:
+            for side in soles:         # (a supporting leg's joints move with the body)
+                acceleration[self._leg_joints[side]] = 0.0
+        torque = self.feedforward.torques(wrenches, acceleration)
         q = self.configuration.q
         return JointCommand(self.biped.joint_positions(q).copy(), joint_velocity, torque,
                             realised)
@@ -211,7 +228,7 @@ class WholeBodyController:
         raw = (joint_velocity - previous) / self.period
         keep = self.gains.acceleration_filter
         self._acceleration = keep * self._acceleration + (1.0 - keep) * raw
-        return self.gains.inertia_feedforward * self._acceleration
+        return self.gains.inertia_feedforward * self._acceleration.copy()
 
     def _sole_target(self, side: str, reference: SoleReference,
                      t: float) -> tuple[np.ndarray, float]:
@@ -278,5 +295,22 @@ class WholeBodyController:
             _yaw_rotation(heading), np.zeros(3)))
         velocity = mink.solve_ik(self.configuration, self.tasks, self.period, solver='daqp',
                                  damping=self.gains.ik_damping, limits=self.limits)
+        self._track_momentum(velocity)
         self.configuration.integrate_inplace(velocity, self.period)
         return velocity
+
+    def _track_momentum(self, velocity: np.ndarray) -> None:
+        """The centroidal angular momentum of the IK's motion and its rate, low-passed."""
+        model, data = self.biped.model, self.configuration.data
+        if self.gains.momentum_source == 'ik':
+            data.qvel[:] = velocity
+            mujoco.mj_comVel(model, data)
+        else:
+            data = self.feedforward.data
+        mujoco.mj_subtreeVel(model, data)
+        momentum = data.subtree_angmom[self.biped.root_body].copy()
+        if self._momentum is not None:
+            keep = self.gains.acceleration_filter
+            raw = (momentum - self._momentum) / self.period
+            self._momentum_rate = keep * self._momentum_rate + (1.0 - keep) * raw
+        self._momentum = momentum
