@@ -23,7 +23,8 @@ from ..exceptions import InvalidInput
 from ..online.params import PARAMETER_INFO, PlannerParams, ZMP_BASES, from_mapping
 
 __all__ = ['SIM_PARAMETERS', 'SIM_RUNTIME_PARAMETERS', 'declare_planner_parameters',
-           'declare_sim_parameters', 'parameter_descriptor', 'planner_params_change']
+           'declare_sim_parameters', 'node_parameter_change', 'parameter_descriptor',
+           'planner_params_change']
 
 #: sim_node's parameters: name -> (default, description, (low, high), or None for a string
 #: or a bool).
@@ -95,6 +96,15 @@ def planner_params_change(parameters: Iterable[Parameter], base: PlannerParams,
     except InvalidInput as error:
         return SetParametersResult(successful=False, reason=str(error))
     return SetParametersResult(successful=True)
+
+
+def node_parameter_change(parameters: Iterable[Parameter],
+                          use_sim_time: bool) -> tuple[list[Parameter], bool]:
+    """The planner parameters of a change, and whether it switches ``use_sim_time`` (from
+    ``use_sim_time``, its value now). rclpy checks that one's type and applies it."""
+    changes = [p for p in parameters if p.name != 'use_sim_time']
+    switched = any(p.name == 'use_sim_time' and p.value != use_sim_time for p in parameters)
+    return changes, switched
 
 
 def declare_sim_parameters(node: Any) -> dict[str, Any]:

@@ -73,3 +73,15 @@ class PlanOutput:
     def publish_markers(self, data: bytes) -> None:
         """Publish markers built by :meth:`build_markers`."""
         self._plan_markers.publish(data)
+
+    def publish_delete_all(self, stamp_ns: int) -> None:
+        """Clear the viewers: one DELETEALL marker stamped ``stamp_ns`` [ns]; the next
+        plan's markers start afresh."""
+        from visualization_msgs.msg import Marker
+
+        marker = Marker(action=Marker.DELETEALL)
+        marker.header.frame_id = self.frame_id
+        set_stamp(marker.header.stamp, stamp_ns)
+        self._plan_markers.publish(MarkerArray(markers=[marker]))
+        self.markers = MarkerBuilder(self.frame_id)
+        self._markers_stamp_ns = -1

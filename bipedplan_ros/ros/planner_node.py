@@ -11,7 +11,8 @@ Run it with the package defaults::
 
     planner_node --ros-args --params-file config/planner.yaml
 
-``--floor`` (a benchmark aid, not for robots) answers every state by re-stamping and
+``--managed`` runs it as a lifecycle node (:mod:`.managed_planner`). ``--floor`` (a
+benchmark aid, not for robots) answers every state by re-stamping and
 republishing the last plan without calling the planner: the bare cost of building,
 serialising and publishing the same messages. Goals, footstep lists, the services and
 parameter changes still plan (so the floor republishes a walking plan of realistic size).
@@ -39,7 +40,8 @@ from ..core.footsteps import LEFT, RIGHT
 from ..exceptions import InvalidInput
 from ..online.planner import Planner
 from .diagnostics import PlannerStatus
-from .node_parameters import declare_planner_parameters, planner_params_change
+from .node_parameters import (declare_planner_parameters, node_parameter_change,
+                              planner_params_change)
 from .paths import ReferenceArrays, sample_plan
 from .plan_output import PlanOutput
 from .qos import REFERENCE_QOS, STATE_QOS
@@ -67,8 +69,15 @@ class PlannerNode(Node):
 
     def __init__(self, *, floor: bool = False, **kwargs: Any) -> None:
         super().__init__('planner_node', **kwargs)
+        self._configure(floor)
+        self._activate()
+
+    def _configure(self, floor: bool) -> None:
+        """Declare and check the parameters, make the planner and the interfaces; nothing
+        is published yet (a managed node's configure, :mod:`.managed_planner`)."""
         verify_tables()                  # a changed message layout stops the node here
         self._floor = floor
+        self._active = False
         self._planner = Planner(declare_planner_parameters(self))
         self._warn = ThrottledWarnings(self.get_logger())
         self._status = PlannerStatus()
@@ -83,12 +92,25 @@ class PlannerNode(Node):
         self._diagnostics_due = False
         self._time_switched = False      # use_sim_time is being switched (a set in progress)
         self._create_interfaces()
+
+    def _activate(self) -> None:
+        """Start planning and publishing: the timers, then the first status."""
+        self._active = True
+        self._timers = [self.create_timer(DIAGNOSTICS_CHECK_PERIOD, self._on_diagnostics_timer),
+                        self.create_timer(MARKER_PERIOD, self._on_markers_timer)]
         self._publish_diagnostics()
         self.get_logger().info(f'planning in {self._output.frame_id!r}'
-                               f'{" (floor mode: no planning)" if floor else ""}')
+                               f'{" (floor mode: no planning)" if self._floor else ""}')
+
+    def _deactivate(self) -> None:
+        """Stop planning and publishing (the timers go; states are ignored from now on)."""
+        self._active = False
+        for timer in self._timers:
+            self.destroy_timer(timer)
+        self._timers = []
 
     def _create_interfaces(self) -> None:
-        """The topics, services, timers and parameter callbacks of contract section 2."""
+        """The topics, services and parameter callbacks of contract section 2."""
         self._output = PlanOutput(self, self._planner.params.world_frame)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.create_subscription(Odometry, 'com_state', self._on_state, STATE_QOS)
@@ -96,8 +118,6 @@ class PlannerNode(Node):
         self.create_subscription(Path, 'footstep_plan', self._on_footsteps, 10)
         self.create_service(Trigger, 'replan', self._on_replan)
         self.create_service(Trigger, 'reset', self._on_reset)
-        self.create_timer(DIAGNOSTICS_CHECK_PERIOD, self._on_diagnostics_timer)
-        self.create_timer(MARKER_PERIOD, self._on_markers_timer)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         self.add_post_set_parameters_callback(self._after_set_parameters)
 
@@ -105,6 +125,8 @@ class PlannerNode(Node):
 
     def _on_state(self, msg: Odometry) -> None:
         """Check the state, replan from it (push recovery) and publish the references."""
+        if not self._active:
+            return
         self._status.counts['states_received'] += 1
         params = self._planner.params
         problem = checks.odometry_problem(msg, params.world_frame)
@@ -185,20 +207,12 @@ class PlannerNode(Node):
         ``use_sim_time`` is rclpy's (its time source switches the clock); a switch is
         noted here and starts over after the change (:meth:`_after_set_parameters`).
         """
-        planner_changes = [p for p in parameters if p.name != 'use_sim_time']
-        for parameter in parameters:
-            if parameter.name == 'use_sim_time':
-                if parameter.type_ != Parameter.Type.BOOL:
-                    return SetParametersResult(successful=False,
-                                               reason='use_sim_time must be true or false')
-                self._time_switched = (parameter.value
-                                       != self.get_parameter('use_sim_time').value)
-        result = planner_params_change(planner_changes, self._planner.params,
-                                       self._planner.set_params)
+        changes, switched = node_parameter_change(parameters,
+                                                  self.get_parameter('use_sim_time').value)
+        result = planner_params_change(changes, self._planner.params, self._planner.set_params)
         if result.successful:
             self._output.set_frame(self._planner.params.world_frame)
-        else:
-            self._time_switched = False
+        self._time_switched = switched and result.successful
         return result
 
     def _after_set_parameters(self, parameters: list[Parameter]) -> None:
@@ -241,6 +255,8 @@ class PlannerNode(Node):
 
     def _replan_latest(self) -> tuple[bool, str]:
         """Replan from the latest accepted state; return (capturable, message or reason)."""
+        if not self._active:
+            return False, 'inactive (a managed node not activated)'
         if self._state is None:
             return False, 'no com_state received yet'
         age = (self._now_ns() - self._state.stamp_ns) / NS_PER_S
@@ -331,6 +347,8 @@ class PlannerNode(Node):
 
     def _check_diagnostics(self, min_interval: float = DIAGNOSTICS_MIN_INTERVAL) -> None:
         """Publish the status at once if it changed (rate-limited by ``min_interval``)."""
+        if not self._active:
+            return
         now_ns = self._now_ns()
         if self._status.changed(now_ns, *self._status_inputs(), min_interval):
             self._publish_diagnostics(now_ns)
@@ -352,15 +370,22 @@ def _parse_args(argv: list[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog='planner_node', description=__doc__.split('\n')[0])
     parser.add_argument('--floor', action='store_true',
                         help='benchmark floor: republish the last plan, do not plan')
+    parser.add_argument('--managed', action='store_true',
+                        help='a lifecycle node: configure and activate it through the '
+                        'lifecycle services')
     return parser.parse_args(argv)
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run ``planner_node [--floor] [--ros-args ...]`` until SIGINT/SIGTERM; exit status."""
+    """Run ``planner_node [--floor] [--managed] [--ros-args ...]`` until SIGINT/SIGTERM;
+    return the exit status."""
     from rclpy.utilities import remove_ros_args
 
     args = sys.argv[1:] if argv is None else list(argv)
     options = _parse_args(remove_ros_args(['planner_node', *args])[1:])
+    if options.managed:
+        from .managed_planner import ManagedPlannerNode
+        return run_node('planner_node', lambda: ManagedPlannerNode(floor=options.floor), args)
     return run_node('planner_node', lambda: PlannerNode(floor=options.floor), args)
 
 
