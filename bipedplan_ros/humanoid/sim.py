@@ -76,6 +76,7 @@ class Summary:
         fall_time: When [s] (NaN if it did not).
         final_com: [m] (2,).
         final_com_velocity: [m/s] (2,).
+        final_yaw: Heading of the torso [rad].
         zmp_tracking_rms: RMS of the measured CoP against the planned ZMP over the run [m].
         zmp_tracking_rms_walking: The same over the periods whose plan was walking [m]
             (NaN if none was).
@@ -87,6 +88,7 @@ class Summary:
     fall_time: float
     final_com: np.ndarray
     final_com_velocity: np.ndarray
+    final_yaw: float
     zmp_tracking_rms: float
     zmp_tracking_rms_walking: float
     real_time_factor: float
@@ -155,6 +157,11 @@ class HumanoidSimulation:
                                   math.atan2(rotation[1, 0], rotation[0, 0]), side, -math.inf)
         return feet
 
+    def torso_yaw(self) -> float:
+        """The torso's heading [rad]."""
+        rotation = self.data.xmat[self.biped.root_body].reshape(3, 3)
+        return math.atan2(rotation[1, 0], rotation[0, 0])
+
     def set_goal(self, x: float, y: float, yaw: float = 0.0) -> None:
         """Walk to the pose ``(x, y, yaw)`` of the feet's mid-point [m, m, rad]."""
         self.planner.set_goal(x, y, yaw)
@@ -178,7 +185,8 @@ class HumanoidSimulation:
         return References(sample['zmp'][0], sample['dcm'][0],
                           self.soles.at(t + self.control_period))
 
-    def _push_force(self, t: float) -> np.ndarray:
+    def push_force(self, t: float) -> np.ndarray:
+        """The horizontal force on the torso at ``t`` [N] (2,): M Δv / T during each push."""
         force = np.zeros(2)
         for push in self.pushes:
             if push.time <= t < push.time + push.duration:
@@ -193,11 +201,11 @@ class HumanoidSimulation:
         references = self._replan(measured)
         command = self.controller.step(measured, references)
         self.data.ctrl[:] = command.actuator_controls(self.biped.kp, self.biped.kv)
-        self.data.xfrc_applied[self.biped.root_body, :2] = self._push_force(measured.time)
+        self.data.xfrc_applied[self.biped.root_body, :2] = self.push_force(measured.time)
         mujoco.mj_step2(self.model, self.data)
         cop, _ = self.contacts.centre_of_pressure(self.data)
         for _ in range(self.substeps - 1):
-            self.data.xfrc_applied[self.biped.root_body, :2] = self._push_force(self.time)
+            self.data.xfrc_applied[self.biped.root_body, :2] = self.push_force(self.time)
             mujoco.mj_step(self.model, self.data)
         self._wall += time.perf_counter() - start
         self._record(measured, references, command.zmp, cop)
@@ -233,6 +241,7 @@ class HumanoidSimulation:
         return Summary(
             fell=self.fallen, fall_time=self.fall_time, final_com=measured.com[:2],
             final_com_velocity=measured.com_velocity[:2],
+            final_yaw=self.torso_yaw(),
             zmp_tracking_rms=_rms(errors),
             zmp_tracking_rms_walking=_rms(errors[walking]) if walking.any() else math.nan,
             real_time_factor=simulated / self._wall if self._wall > 0 else math.nan,
