@@ -293,7 +293,7 @@ class PlannerSession:
 
     def _on_diagnostics(self, msg: Any) -> None:
         for status in msg.status:
-            if status.name == f'{self.node_name}: planner':
+            if status.name == f'{self.namespace.rstrip("/")}/{self.node_name}: planner':
                 self.statuses.append(status)
 
     def publish_state(self, position: Any = None, velocity: tuple = (0.0, 0.0),

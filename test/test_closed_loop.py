@@ -57,7 +57,7 @@ def walk(tmp_path_factory) -> Iterator[Walk]:
         seen.velocity = np.array([msg.twist.twist.linear.x, msg.twist.twist.linear.y])
 
     def on_diagnostics(msg: DiagnosticArray) -> None:
-        seen.statuses += [s for s in msg.status if s.name == 'planner_cl: planner']
+        seen.statuses += [s for s in msg.status if s.name == f'{NAMESPACE}/planner_cl: planner']
 
     node.create_subscription(Odometry, 'com_state', on_state,
                              QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT))

@@ -206,12 +206,12 @@ def test_bad_states_are_ignored_counted_and_reported_then_good_ones_plan_again(f
 
 
 def test_diagnostics_carry_the_contract_fields(fresh) -> None:
-    """/diagnostics has one status named '<node>: planner', hardware id 'bipedplan', with
-    every key of the contract, and goes STALE when states stop."""
+    """/diagnostics has one status named '<fully qualified node name>: planner', with that
+    name as hardware id, every key of the contract, and goes STALE when states stop."""
     fresh.plan_from_state()
     fresh.statuses.clear()
     status = fresh.probe.spin_until(lambda: fresh.statuses and fresh.statuses[-1], 3.0)
-    assert status.hardware_id == 'bipedplan'
+    assert status.hardware_id == f'{fresh.namespace}/{fresh.node_name}'
     keys = diagnostics_values(status)
     for key in ('solve_time_ms', 'capturability_margin_m', 'capturable', 'state_age_s',
                 'last_error', 'states_received', 'states_rejected', 'plans_published'):

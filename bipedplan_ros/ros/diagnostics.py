@@ -38,7 +38,7 @@ def diagnostic_array(stamp_ns: int, name: str, level: str, message: str,
 
     Args:
         stamp_ns: Header stamp [ns].
-        name: Status name, e.g. ``'planner_node: planner'``.
+        name: Status name, e.g. ``'/robot1/planner_node: planner'``.
         level: ``'OK'``, ``'WARN'``, ``'ERROR'`` or ``'STALE'``.
         message: Short summary.
         values: Key/value pairs (already formatted as strings).
@@ -107,8 +107,9 @@ class PlannerStatus:
                 and now_ns - self.published_ns >= min_interval * NS_PER_S)
 
     def report(self, now_ns: int, name: str, plan: Any, state_ns: int | None,
-               timeout: float) -> Any:
-        """The DiagnosticArray of the status now (and it counts as published)."""
+               timeout: float, hardware_id: str = 'bipedplan') -> Any:
+        """The DiagnosticArray of the status now (and it counts as published), named
+        ``name`` with ``hardware_id``."""
         level, message = self.level(now_ns, plan, state_ns, timeout)
         p50, p99, worst = self._solve_percentiles(now_ns)
         values = {
@@ -126,7 +127,7 @@ class PlannerStatus:
         }
         self._published = (level, message)
         self.published_ns = now_ns
-        return diagnostic_array(now_ns, name, level, message, values)
+        return diagnostic_array(now_ns, name, level, message, values, hardware_id)
 
     def _solve_percentiles(self, now_ns: int) -> tuple[float, float, float]:
         """p50, p99 and max of the last SOLVE_WINDOW solve times [ms]; the percentiles as

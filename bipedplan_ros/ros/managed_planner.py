@@ -106,6 +106,6 @@ class ManagedPlannerNode(PlannerNode, LifecycleNode):
                 remove(callback)
             except ValueError:
                 pass                      # configure failed before adding it
-        for name in PARAMETER_INFO:
+        for name in PARAMETER_INFO:       # (hardware_id is read-only: it stays)
             if self.has_parameter(name):
                 self.undeclare_parameter(name)

@@ -22,10 +22,13 @@ from ..core.constants import GRAVITY, MAX_POSITION
 from ..exceptions import InvalidInput
 from ..online.params import PARAMETER_INFO, PlannerParams, ZMP_BASES, from_mapping
 
-__all__ = ['SIM_PARAMETERS', 'SIM_RUNTIME_PARAMETERS', 'declare_planner_parameters',
+__all__ = ['NODE_PARAMETERS', 'SIM_PARAMETERS', 'SIM_RUNTIME_PARAMETERS',
+           'declare_hardware_id', 'declare_planner_parameters',
            'declare_sim_parameters', 'node_parameter_change', 'parameter_descriptor',
            'planner_params_change']
 
+#: planner_node's parameters that are the node's, not the planner's.
+NODE_PARAMETERS = ('use_sim_time', 'hardware_id')
 #: sim_node's parameters: name -> (default, description, (low, high), or None for a string
 #: or a bool).
 SIM_PARAMETERS = {
@@ -98,11 +101,22 @@ def planner_params_change(parameters: Iterable[Parameter], base: PlannerParams,
     return SetParametersResult(successful=True)
 
 
+def declare_hardware_id(node: Any) -> str:
+    """Declare the read-only ``hardware_id`` of ``node``'s diagnostics; its value, or the
+    node's fully qualified name if it is empty (the default). Declared once: a managed
+    node configured again keeps it."""
+    if not node.has_parameter('hardware_id'):
+        node.declare_parameter('hardware_id', '', ParameterDescriptor(
+            description="hardware_id of the node's /diagnostics status (default: the "
+            "node's fully qualified name)", read_only=True))
+    return node.get_parameter('hardware_id').value or node.get_fully_qualified_name()
+
+
 def node_parameter_change(parameters: Iterable[Parameter],
                           use_sim_time: bool) -> tuple[list[Parameter], bool]:
     """The planner parameters of a change, and whether it switches ``use_sim_time`` (from
     ``use_sim_time``, its value now). rclpy checks that one's type and applies it."""
-    changes = [p for p in parameters if p.name != 'use_sim_time']
+    changes = [p for p in parameters if p.name not in NODE_PARAMETERS]
     switched = any(p.name == 'use_sim_time' and p.value != use_sim_time for p in parameters)
     return changes, switched
 

@@ -40,8 +40,8 @@ from ..core.footsteps import LEFT, RIGHT
 from ..exceptions import InvalidInput
 from ..online.planner import Planner
 from .diagnostics import PlannerStatus
-from .node_parameters import (declare_planner_parameters, node_parameter_change,
-                              planner_params_change)
+from .node_parameters import (declare_hardware_id, declare_planner_parameters,
+                              node_parameter_change, planner_params_change)
 from .paths import ReferenceArrays, sample_plan
 from .plan_output import PlanOutput
 from .qos import REFERENCE_QOS, STATE_QOS
@@ -79,6 +79,7 @@ class PlannerNode(Node):
         self._floor = floor
         self._active = False
         self._planner = Planner(declare_planner_parameters(self))
+        self._hardware_id = declare_hardware_id(self)
         self._warn = ThrottledWarnings(self.get_logger())
         self._status = PlannerStatus()
         self._logged_errors: set[str] = set()
@@ -357,7 +358,8 @@ class PlannerNode(Node):
         """Publish the planner's status on /diagnostics."""
         now_ns = self._now_ns() if now_ns is None else now_ns
         self._diagnostics_pub.publish(self._status.report(
-            now_ns, f'{self.get_name()}: planner', *self._status_inputs()))
+            now_ns, f'{self.get_fully_qualified_name()}: planner', *self._status_inputs(),
+            self._hardware_id))
         self._diagnostics_due = False
 
     def _now_ns(self) -> int:

@@ -247,7 +247,7 @@ class _BagReading:
             self.pushes.append((stamp or received, msg.vector.x, msg.vector.y))
         elif name == 'diagnostics':
             for status in msg.status:
-                if status.hardware_id in ('bipedplan', ''):
+                if status.name.endswith(': planner') or status.hardware_id in ('bipedplan', ''):
                     bad = status.level >= 2 and 'not capturable' in status.message
                     self.diagnostics.append((stamp or received, bad))
         elif name == 'plan_markers':

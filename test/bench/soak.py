@@ -122,7 +122,7 @@ class Listener:
 
     def _on_diagnostics(self, msg) -> None:
         for status in msg.status:
-            if status.name.startswith('planner_node'):
+            if status.name.endswith('planner_node: planner'):
                 level = status.level[0] if isinstance(status.level, bytes) else status.level
                 self.levels[LEVELS[int(level)]] += 1
                 for kv in status.values:

@@ -16,8 +16,9 @@ from typing import Any
 
 import numpy as np
 
-#: The status the planner started here publishes on /diagnostics ('<node name>: planner').
-PLANNER_STATUS = 'planner_node: planner'
+#: The status the planner started here publishes on /diagnostics ('<fully qualified node
+#: name>: planner'), in the root namespace.
+PLANNER_STATUS = '/planner_node: planner'
 
 
 @dataclass
@@ -36,6 +37,7 @@ class Observations:
     markers: int = 0
     status: Any = None
     values: dict[str, str] = field(default_factory=dict)
+    planner_status: str = PLANNER_STATUS     # the name of the planner's status
 
     def see_state(self, stamp_ns: int, com: np.ndarray, velocity: np.ndarray) -> None:
         """Keep the robot's CoM position [m] and velocity [m/s] stamped ``stamp_ns``."""
@@ -60,6 +62,6 @@ class Observations:
     def see_diagnostics(self, statuses: Iterable[Any]) -> None:
         """Keep the planner's status and its key-value pairs from one DiagnosticArray."""
         for status in statuses:
-            if status.name == PLANNER_STATUS:
+            if status.name == self.planner_status:
                 self.status = status
                 self.values = {kv.key: kv.value for kv in status.values}
