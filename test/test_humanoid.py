@@ -41,7 +41,7 @@ def _assert_at(summary: Summary, goal_xy) -> None:
 
 @pytest.fixture(scope='module')
 def walk_ahead():
-    return _run(9.0, goal=(2.0, 0.0, 0.0))
+    return _run(8.0, goal=(2.0, 0.0, 0.0))
 
 
 def test_stands_five_seconds() -> None:
@@ -74,7 +74,7 @@ def test_walks_one_metre_aside() -> None:
 
 def test_turns_ninety_degrees() -> None:
     """Turning on the spot by 90 degrees it ends facing +y, where it started, at rest."""
-    _, summary = _run(7.0, goal=(0.0, 0.0, math.pi / 2))
+    _, summary = _run(6.0, goal=(0.0, 0.0, math.pi / 2))
     _assert_at(summary, (0.0, 0.0))
     assert abs(summary.final_yaw - math.pi / 2) < 0.1
 
@@ -82,7 +82,7 @@ def test_turns_ninety_degrees() -> None:
 @pytest.mark.parametrize('velocity', [(0.3, 0.0), (0.0, 0.2)], ids=['forward', 'lateral'])
 def test_recovers_push_while_walking(velocity) -> None:
     """A push (0.3 m/s forward, 0.2 m/s sideways) mid-walk is absorbed: it still arrives."""
-    _, summary = _run(10.0, goal=(2.0, 0.0, 0.0), pushes=[Push(2.0, velocity)])
+    _, summary = _run(8.0, goal=(2.0, 0.0, 0.0), pushes=[Push(2.0, velocity)])
     _assert_at(summary, (2.0, 0.0))
 
 
