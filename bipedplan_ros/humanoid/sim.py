@@ -1,13 +1,11 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""The humanoid's closed loop without ROS: MuJoCo, the planner and the controller.
+"""The humanoid's closed loop without ROS: the planner driving :class:`~.robot.HumanoidRobot`.
 
 Physics runs at the model's 1 ms step, the controller every ``control_period`` (2 ms,
 500 Hz). Each control period the planner replans from the measured whole-body CoM state
-(push recovery), the sole references follow the new plan, and the controller turns both
-into servo targets held over the period. A push is a horizontal force on the torso for
-``duration`` seconds that changes the CoM velocity by the push's Δv (the force is
-:math:`M \\Delta v / T`: an external impulse changes the total momentum by exactly that).
+(push recovery), the sole references follow the new plan (:mod:`.feet`), and the robot
+takes one period on the plan's ZMP and soles.
 
 Everything is deterministic: the same inputs give the same run.
 """
@@ -18,34 +16,16 @@ import math
 import time
 from dataclasses import dataclass, field
 
-import mujoco
 import numpy as np
 
-from ..core.footsteps import Footstep
 from ..online.params import PlannerParams
 from ..online.planner import Planner
-from .controller import ControllerGains, Measured, References, WholeBodyController
-from .feet import SIDES, SoleReferences
-from .measure import ContactReader, com_state, momentum_velocity
-from .model import Biped, load_biped
+from .controller import ControllerGains, References
+from .feet import SoleReferences
+from .model import Biped
+from .robot import CONTROL_PERIOD, PUSH_DURATION, HumanoidRobot, Push
 
-PUSH_DURATION = 0.1      # [s] default duration of a push
-CONTROL_PERIOD = 0.002   # [s] 500 Hz
-
-
-@dataclass(frozen=True)
-class Push:
-    """A push on the torso: the CoM velocity changes by ``velocity`` over ``duration``.
-
-    Attributes:
-        time: Start [s].
-        velocity: Δv of the CoM [m/s] (2,).
-        duration: [s].
-    """
-
-    time: float
-    velocity: tuple[float, float]
-    duration: float = PUSH_DURATION
+__all__ = ['CONTROL_PERIOD', 'PUSH_DURATION', 'HumanoidSimulation', 'Log', 'Push', 'Summary']
 
 
 @dataclass
@@ -108,59 +88,52 @@ class HumanoidSimulation:
         biped: The model; loaded from the package by default.
         control_period: [s], a whole number of physics steps.
         gains: Controller gains.
+        momentum_correction: Plan from the CoM velocity plus what the centroidal angular
+            momentum lends it (:meth:`~.robot.HumanoidRobot.planner_velocity`), not from
+            the bare CoM velocity.
     """
 
     def __init__(self, params: PlannerParams | None = None, biped: Biped | None = None,
                  control_period: float = CONTROL_PERIOD,
                  gains: ControllerGains | None = None,
                  momentum_correction: bool = True) -> None:
-        self.momentum_correction = momentum_correction
         self.params = params or PlannerParams()
-        self.biped = biped or load_biped()
-        self.model = self.biped.model
-        self.data = mujoco.MjData(self.model)
-        self.substeps = round(control_period / self.model.opt.timestep)
-        self.control_period = self.substeps * self.model.opt.timestep
-        self.biped.stand(self.data)
-        self.contacts = ContactReader(self.biped)
-        feet = self._feet_on_floor()
+        self.momentum_correction = momentum_correction
+        self.robot = HumanoidRobot(self.params.com_height, self.params.gravity, biped,
+                                   control_period, gains)
+        self.biped, self.model, self.data = self.robot.biped, self.robot.model, self.robot.data
+        self.control_period = self.robot.control_period
+        feet = self.robot.feet_on_floor()
         self.planner = Planner(self.params, left=feet['left'], right=feet['right'])
         self.soles = SoleReferences(self.params.swing_height)
-        self.controller = WholeBodyController(self.biped, self.params.com_height,
-                                              self.control_period, self.params.gravity,
-                                              gains)
-        self.pushes: list[Push] = []
         self.log = Log()
-        self.fall_time = math.nan
         self.plan = None
         self._wall = 0.0
-        measured = self._measure()
-        self.controller.reset(measured)
-        self._replan(measured)
+        self._replan()
+
+    @property
+    def controller(self):
+        """The robot's whole-body controller."""
+        return self.robot.controller
 
     @property
     def time(self) -> float:
         """Simulated time [s]."""
-        return float(self.data.time)
+        return self.robot.time
 
     @property
     def fallen(self) -> bool:
         """The fall detector has fired."""
-        return not math.isnan(self.fall_time)
+        return self.robot.fallen
 
-    def _feet_on_floor(self) -> dict[str, Footstep]:
-        feet = {}
-        for side in SIDES:
-            site = self.biped.sole_sites[side]
-            rotation = self.data.site_xmat[site].reshape(3, 3)
-            feet[side] = Footstep(self.data.site_xpos[site][:2].copy(),
-                                  math.atan2(rotation[1, 0], rotation[0, 0]), side, -math.inf)
-        return feet
+    @property
+    def fall_time(self) -> float:
+        """When the fall detector fired [s] (NaN if it has not)."""
+        return self.robot.fall_time
 
     def torso_yaw(self) -> float:
         """The torso's heading [rad]."""
-        rotation = self.data.xmat[self.biped.root_body].reshape(3, 3)
-        return math.atan2(rotation[1, 0], rotation[0, 0])
+        return self.robot.torso_yaw()
 
     def set_goal(self, x: float, y: float, yaw: float = 0.0) -> None:
         """Walk to the pose ``(x, y, yaw)`` of the feet's mid-point [m, m, rad]."""
@@ -168,51 +141,33 @@ class HumanoidSimulation:
 
     def add_push(self, push: Push) -> None:
         """Schedule a push."""
-        self.pushes.append(push)
+        self.robot.add_push(push)
 
-    def _measure(self) -> Measured:
-        com, velocity = com_state(self.biped, self.data)
-        return Measured(self.time, self.data.qpos.copy(), self.data.qvel.copy(), com, velocity)
+    def push_force(self, t: float) -> np.ndarray:
+        """The horizontal force on the torso at ``t`` [N] (2,): M Δv / T during each push."""
+        return self.robot.push_force(t)
 
-    def _replan(self, measured: Measured) -> References:
+    def _replan(self) -> References:
+        measured = self.robot.measured
         t = measured.time
-        velocity = measured.com_velocity[:2]
-        if self.momentum_correction:
-            velocity = velocity + momentum_velocity(self.biped, self.data, measured.com[2])
+        velocity = (self.robot.planner_velocity() if self.momentum_correction
+                    else measured.com_velocity[:2])
         self.plan = self.planner.replan(t, measured.com[:2], velocity)
         self.soles.update(self.plan, t)
         sample = self.plan.evaluate(np.array([t]))
         return References(sample['zmp'][0], sample['dcm'][0],
                           self.soles.at(t + self.control_period))
 
-    def push_force(self, t: float) -> np.ndarray:
-        """The horizontal force on the torso at ``t`` [N] (2,): M Δv / T during each push."""
-        force = np.zeros(2)
-        for push in self.pushes:
-            if push.time <= t < push.time + push.duration:
-                force += self.biped.total_mass * np.asarray(push.velocity) / push.duration
-        return force
-
     def step(self) -> None:
-        """Advance one control period: measure, replan, control, physics."""
+        """Advance one control period: replan from the measured state, control, physics."""
         start = time.perf_counter()
-        mujoco.mj_step1(self.model, self.data)
-        measured = self._measure()
-        references = self._replan(measured)
-        command = self.controller.step(measured, references)
-        self.data.ctrl[:] = command.actuator_controls(self.biped.kp, self.biped.kv)
-        self.data.xfrc_applied[self.biped.root_body, :2] = self.push_force(measured.time)
-        mujoco.mj_step2(self.model, self.data)
-        cop, _ = self.contacts.centre_of_pressure(self.data)
-        for _ in range(self.substeps - 1):
-            self.data.xfrc_applied[self.biped.root_body, :2] = self.push_force(self.time)
-            mujoco.mj_step(self.model, self.data)
+        measured = self.robot.measured
+        references = self._replan()
+        command = self.robot.step(references)
         self._wall += time.perf_counter() - start
-        self._record(measured, references, command.zmp, cop)
-        if not self.fallen and self.contacts.fallen(self.data):
-            self.fall_time = self.time
+        self._record(measured, references, command.zmp, self.robot.cop)
 
-    def _record(self, measured: Measured, references: References, commanded: np.ndarray,
+    def _record(self, measured, references: References, commanded: np.ndarray,
                 cop: np.ndarray | None) -> None:
         log = self.log
         log.time.append(measured.time)
@@ -235,13 +190,11 @@ class HumanoidSimulation:
         arrays = self.log.arrays()
         errors = arrays['cop'] - arrays['planned_zmp']
         walking = arrays['walking'].astype(bool)
-        mujoco.mj_forward(self.model, self.data)      # (the CoM of the present state)
-        measured = self._measure()
+        measured = self.robot.measured
         simulated = arrays['time'][-1] - arrays['time'][0] + self.control_period
         return Summary(
             fell=self.fallen, fall_time=self.fall_time, final_com=measured.com[:2],
-            final_com_velocity=measured.com_velocity[:2],
-            final_yaw=self.torso_yaw(),
+            final_com_velocity=measured.com_velocity[:2], final_yaw=self.torso_yaw(),
             zmp_tracking_rms=_rms(errors),
             zmp_tracking_rms_walking=_rms(errors[walking]) if walking.any() else math.nan,
             real_time_factor=simulated / self._wall if self._wall > 0 else math.nan,
