@@ -5,6 +5,7 @@
 ::
 
     bringup [--duration S] [--push VX,VY@T ...] [--goal X,Y] [--bag DIR] [--plot FILE]
+            [--namespace NS] [--no-sim] [--ros-args ...]
 
 starts ``planner_node`` (with ``--ros-args --params-file`` the package's
 ``config/planner.yaml``), ``sim_node`` and, with ``--bag``, ``recorder -o DIR``, each as its
@@ -13,7 +14,8 @@ in-process node; prints a progress line per second; stops everything on Ctrl-C o
 end (SIGINT, then SIGTERM and SIGKILL after timeouts); prints a summary (steps taken,
 pushes recovered, final CoM error, solve-time and state -> reference latency percentiles)
 and, with ``--plot``, plots the bag. If a process dies on the way, bringup says which and
-how, stops the others and exits with status 1.
+how, stops the others and exits with status 1. ``--namespace`` and ``--ros-args ...`` apply
+to every node it starts; ``--no-sim`` leaves out the simulated robot, for a real one.
 
 The parts, in the order a run uses them:
 

@@ -4,14 +4,20 @@
 
 The default scenario walks 2 m forward and is pushed sideways and forward on the way; the
 planner's parameters come from the package's ``config/planner.yaml`` unless
-``--params-file`` names another file.
+``--params-file`` names another file. Everything after ``--ros-args`` goes to every node
+bringup starts (and its own), as ``ros2 launch`` passes ``ros_arguments``; ``--namespace``
+puts them all in one namespace. ``--no-sim`` starts no simulated robot: the planner (and
+recorder) run beside a real robot's ``com_state``, with no push, no goal unless ``--goal``
+asks for one, until Ctrl-C unless ``--duration`` says otherwise.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import re
 import shutil
+import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path as FilePath
 
@@ -19,6 +25,8 @@ from pathlib import Path as FilePath
 DEFAULT_GOAL = (2.0, 0.0)
 DEFAULT_PUSHES = ('0.2,0.1@3.0',)
 DEFAULT_DURATION = 16.0
+#: A ROS namespace: absolute, names of letters, digits and underscores.
+_NAMESPACE = re.compile(r'(/[A-Za-z_][A-Za-z0-9_]*)+')
 
 
 def package_config(name: str = 'planner.yaml') -> FilePath:
@@ -80,16 +88,20 @@ def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='bringup', description='Run planner_node, sim_node (and the recorder) through '
         'a walk-and-push scenario and print a summary.')
-    parser.add_argument('--duration', type=float, default=DEFAULT_DURATION, metavar='S',
-                        help=f'scenario length in seconds (default {DEFAULT_DURATION:g})')
+    parser.add_argument('--duration', type=float, metavar='S', help='scenario length in '
+                        f'seconds (default {DEFAULT_DURATION:g}; with --no-sim: until Ctrl-C)')
     parser.add_argument('--push', type=parse_push, action='append', metavar='VX,VY@T',
                         help='add VX,VY [m/s] to the CoM T seconds after the start; repeatable; '
                         'write --push=-0.2,0.1@5 when VX is negative '
                         f'(default {" ".join(DEFAULT_PUSHES)})')
     parser.add_argument('--no-push', action='store_true', help='no push at all')
-    parser.add_argument('--goal', type=_pair, default=DEFAULT_GOAL, metavar='X,Y',
-                        help='goal in the world frame [m] (default %g,%g; --goal=-1,0 for a '
-                        'negative X)' % DEFAULT_GOAL)
+    parser.add_argument('--goal', type=_pair, metavar='X,Y',
+                        help='goal in the world frame [m] (default %g,%g, none with --no-sim; '
+                        '--goal=-1,0 for a negative X)' % DEFAULT_GOAL)
+    parser.add_argument('--namespace', metavar='NS', help='start every node in this namespace '
+                        '(as --ros-args -r __ns:=NS)')
+    parser.add_argument('--no-sim', action='store_true', help='no simulated robot: planner '
+                        "(and recorder) beside a real robot's com_state")
     parser.add_argument('--bag', metavar='DIR', help='record the run into this bag directory '
                         '(an existing bag there is replaced)')
     parser.add_argument('--plot', metavar='FILE', help='plot the bag into this PNG')
@@ -99,16 +111,41 @@ def _parser() -> argparse.ArgumentParser:
                         '(default: a new temporary directory)')
     parser.add_argument('--summary-json', metavar='FILE', help='also write the summary as JSON')
     parser.add_argument('--quiet', action='store_true', help='no progress lines')
+    parser.epilog = ('--ros-args ... (last): ROS arguments for every node started, e.g. '
+                     '--ros-args -r com_state:=/robot/com -p use_sim_time:=true')
     return parser
 
 
+def split_ros_args(argv: Sequence[str]) -> tuple[list[str], list[str]]:
+    """bringup's own arguments, and the ROS arguments after ``--ros-args`` (without it)."""
+    argv = list(argv)
+    if '--ros-args' not in argv:
+        return argv, []
+    at = argv.index('--ros-args')
+    return argv[:at], argv[at + 1:]
+
+
 def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
-    """The command line of ``bringup``; ``push`` is the list of (vx, vy, t) to send."""
+    """The command line of ``bringup``; ``push`` is the list of (vx, vy, t) to send,
+    ``ros_args`` the ROS arguments for every node (``--namespace`` first, as a remap)."""
     parser = _parser()
-    args = parser.parse_args(argv)
-    if args.duration <= 0 or not math.isfinite(args.duration):
+    own, ros_args = split_ros_args(sys.argv[1:] if argv is None else argv)
+    args = parser.parse_args(own)
+    if args.namespace is not None:
+        args.namespace = '/' + args.namespace.strip('/')
+        if not _NAMESPACE.fullmatch(args.namespace):
+            parser.error(f'--namespace {args.namespace!r} is not a ROS namespace')
+        ros_args = ['-r', f'__ns:={args.namespace}', *ros_args]
+    args.ros_args = ros_args
+    if args.duration is None:
+        args.duration = math.inf if args.no_sim else DEFAULT_DURATION
+    elif args.duration <= 0 or not math.isfinite(args.duration):
         parser.error('--duration must be positive')
-    if args.no_push:
+    if args.goal is None and not args.no_sim:
+        args.goal = DEFAULT_GOAL
+    if args.no_sim and args.push:
+        parser.error('--push needs the simulated robot (not with --no-sim)')
+    if args.no_push or args.no_sim:
         args.push = []
     elif args.push is None:
         args.push = [parse_push(p) for p in DEFAULT_PUSHES]

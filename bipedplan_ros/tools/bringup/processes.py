@@ -13,7 +13,7 @@ import signal
 import subprocess
 import sys
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path as FilePath
 from typing import Any
@@ -48,7 +48,8 @@ def _module_command(module: str, *args: str) -> list[str]:
 
 
 def child_commands(params_file: FilePath, ros_params: Mapping[str, Any], frame: str,
-                   sim_rate: float, bag: str | None) -> list[tuple[str, list[str]]]:
+                   sim_rate: float, bag: str | None, ros_args: Sequence[str] = (),
+                   sim: bool = True) -> list[tuple[str, list[str]]]:
     """The ``(name, command)`` of each process to start.
 
     :param ros_params: the planner's parameters from ``params_file``; the robot takes the
@@ -56,19 +57,21 @@ def child_commands(params_file: FilePath, ros_params: Mapping[str, Any], frame: 
     :param frame: the world frame of planner and robot.
     :param sim_rate: rate of the robot's ``com_state`` [Hz].
     :param bag: bag directory for the recorder; None for no recorder.
+    :param ros_args: ROS arguments for every node (after theirs, so they take precedence).
+    :param sim: start the simulated robot (False: a real robot publishes ``com_state``).
     """
     sim_args = ['--ros-args', '-p', f'rate:={sim_rate}']
     for name in ('com_height', 'gravity'):
         if name in ros_params:
             sim_args += ['-p', f'{name}:={float(ros_params[name])!r}']
     sim_args += ['-p', f'world_frame:={frame}']
-    commands = [
-        ('planner_node', _module_command('ros.planner_node', '--ros-args', '--params-file',
-                                         str(params_file))),
-        ('sim_node', _module_command('ros.sim_node', *sim_args)),
-    ]
+    commands = [('planner_node', _module_command('ros.planner_node', '--ros-args',
+                                                 '--params-file', str(params_file), *ros_args))]
+    if sim:
+        commands.append(('sim_node', _module_command('ros.sim_node', *sim_args, *ros_args)))
     if bag:
-        commands.append(('recorder', _module_command('ros.recorder', '-o', bag)))
+        commands.append(('recorder', _module_command(
+            'ros.recorder', '-o', bag, *(['--ros-args', *ros_args] if ros_args else []))))
     return commands
 
 

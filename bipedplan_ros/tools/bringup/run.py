@@ -61,7 +61,8 @@ class Bringup:
         ros_params = params_file_values(params_file)
         self.frame = str(ros_params.get('world_frame', 'world'))
         for name, command in child_commands(params_file, ros_params, self.frame,
-                                            self.sim_rate, self.args.bag):
+                                            self.sim_rate, self.args.bag, self.args.ros_args,
+                                            sim=not self.args.no_sim):
             self.children.append(start_child(name, command, log_dir))
         self.log('started ' + ', '.join(f'{c.name} (pid {c.process.pid})'
                                         for c in self.children) + f'; output in {log_dir}')
@@ -87,8 +88,11 @@ class Bringup:
 
         params_file, self.log_dir = self._prepare_files()
         self._catch_signals()
-        rclpy.init(args=['bringup'], signal_handler_options=SignalHandlerOptions.NO)
+        # The scenario node gets the same ROS arguments (namespace, remaps) as the others.
+        ros_args = ['--ros-args', *self.args.ros_args] if self.args.ros_args else []
+        rclpy.init(args=['bringup', *ros_args], signal_handler_options=SignalHandlerOptions.NO)
         node = ScenarioNode(self.observed)
+        self.observed.planner_status = f'{node.get_namespace().rstrip("/")}/planner_node: planner'
         executor = EventsExecutor(context=node.context)
         executor.add_node(node)
         self.node = node
@@ -165,7 +169,7 @@ class Bringup:
                 return False
             if (observed.com is not None and observed.references > 0
                     and node.goal_pub.get_subscription_count() > 0
-                    and node.push_pub.get_subscription_count() > 0):
+                    and (self.args.no_sim or node.push_pub.get_subscription_count() > 0)):
                 return True
             self._spin(0.05)
         self.log(f'ERROR: not up after {STARTUP_TIMEOUT:g} s (com_state: '
@@ -177,7 +181,7 @@ class Bringup:
     def _scenario(self) -> None:
         """Send the goal and the pushes on time, print progress, check recoveries."""
         args = self.args
-        events = [(GOAL_DELAY, 'goal', args.goal)]
+        events = [(GOAL_DELAY, 'goal', args.goal)] if args.goal is not None else []
         events += [(t, 'push', (vx, vy)) for vx, vy, t in args.push]
         events.sort(key=lambda e: e[0])
         start = time.monotonic()
@@ -229,7 +233,8 @@ class Bringup:
     def summary(self, ended: dict[str, str]) -> dict[str, Any]:
         """The results of the run as plain data (``summary.make_summary``)."""
         return make_summary(self.observed, RunOutcome(
-            goal=self.args.goal, sim_rate=self.sim_rate, pushes=self.push_checks,
+            goal=self.args.goal, sim_rate=None if self.args.no_sim else self.sim_rate,
+            pushes=self.push_checks,
             pushes_planned=len(self.args.push), crashed=self.crashed, stopped=ended,
             interrupted=self.stop_signal is not None, log_dir=str(self.log_dir)))
 

@@ -29,8 +29,9 @@ _LEVELS = {0: 'OK', 1: 'WARN', 2: 'ERROR', 3: 'STALE'}
 class RunOutcome:
     """What bringup itself knows at the end of a run; the node's view is ``Observations``."""
 
-    goal: tuple[float, float]          # [m]
-    sim_rate: float                    # the robot's com_state rate [Hz]
+    goal: tuple[float, float] | None   # [m]; None: no goal was sent
+    sim_rate: float | None             # the simulated robot's com_state rate [Hz]; None: a
+                                       # real robot's (its rate unknown)
     pushes: list[dict[str, Any]]       # ``judge_push`` of each push sent, in that order
     pushes_planned: int
     crashed: list[str]                 # names of the processes that ended by themselves
@@ -72,8 +73,9 @@ def percentiles(values: list[float] | np.ndarray) -> dict[str, float]:
 def make_summary(observed: Observations, run: RunOutcome) -> dict[str, Any]:
     """The results of the run as plain data."""
     o = observed
-    goal = np.asarray(run.goal, dtype=float)
-    error = float(np.linalg.norm(o.com - goal)) if o.com is not None else None
+    goal = np.asarray(run.goal, dtype=float) if run.goal is not None else None
+    error = (float(np.linalg.norm(o.com - goal)) if o.com is not None and goal is not None
+             else None)
 
     def number(key: str) -> float | None:
         """The planner's diagnostics value ``key`` as a number, if it reported one."""
@@ -84,9 +86,9 @@ def make_summary(observed: Observations, run: RunOutcome) -> dict[str, Any]:
 
     # The robot publishes at sim_rate on a fixed timer: count the states by their stamps.
     states = (round((o.last_state_ns - o.first_state_ns) / NS_PER_S * run.sim_rate) + 1
-              if o.first_state_ns is not None else 0)
+              if o.first_state_ns is not None and run.sim_rate else 0)
     return {
-        'goal': goal.tolist(),
+        'goal': goal.tolist() if goal is not None else None,
         'final_com': o.com.tolist() if o.com is not None else None,
         'final_com_error_m': error,
         'steps_taken': o.steps,
@@ -148,9 +150,9 @@ def format_summary(s: dict[str, Any], sim_rate: float) -> str:
     """The summary ``s`` (``make_summary``) as the lines bringup prints."""
     lines = ['summary']
     if s['final_com'] is not None:
-        lines.append(f'  final CoM ({s["final_com"][0]:.3f}, {s["final_com"][1]:.3f}) m, '
-                     f'goal ({s["goal"][0]:.2f}, {s["goal"][1]:.2f}) m: error '
-                     f'{s["final_com_error_m"]:.3f} m')
+        lines.append(f'  final CoM ({s["final_com"][0]:.3f}, {s["final_com"][1]:.3f}) m'
+                     + (f', goal ({s["goal"][0]:.2f}, {s["goal"][1]:.2f}) m: error '
+                        f'{s["final_com_error_m"]:.3f} m' if s['goal'] is not None else ''))
     lines.append(f'  steps taken {s["steps_taken"]}')
     lines.append(_pushes_line(s))
     lines += _timing_lines(s, sim_rate)
