@@ -1,0 +1,110 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""The humanoid's parts on their own: swing references, wrench sharing, sampled paths."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip('mujoco')
+pytest.importorskip('mink')
+
+from lip_robot import run_closed_loop
+
+from bipedplan_ros.core.basis import quintic_coefficients
+from bipedplan_ros.humanoid.feet import SoleReferences, quintic_from_state
+from bipedplan_ros.humanoid.path_references import PathReferences, SampledPath
+from bipedplan_ros.humanoid.wrench import foot_shares
+
+
+def test_quintic_from_rest_is_the_swing_quintic() -> None:
+    """From rest, the retargeting quintic is the rest-to-rest swing of eq. (24)."""
+    coeffs = quintic_from_state(np.zeros((3, 1)), np.array([1.0]), 0.4)
+    assert coeffs[:, 0] == pytest.approx(quintic_coefficients(0.4))
+
+
+def test_quintic_from_state_meets_both_ends() -> None:
+    """A retarget starts at the present position, velocity, acceleration, ends at rest."""
+    rng = np.random.default_rng(3)
+    start = rng.normal(size=(3, 2))
+    end = rng.normal(size=2)
+    d = 0.3
+    c = quintic_from_state(start, end, d)
+    poly = [np.polynomial.Polynomial(c[:, k]) for k in range(2)]
+    for k in range(2):
+        assert [poly[k](0.0), poly[k].deriv()(0.0), poly[k].deriv(2)(0.0)] == pytest.approx(
+            start[:, k])
+        assert [poly[k](d), poly[k].deriv()(d), poly[k].deriv(2)(d)] == pytest.approx(
+            [end[k], 0.0, 0.0], abs=1e-9)
+
+
+def test_sole_references_follow_a_walk() -> None:
+    """Over a LIP walk, each swing lifts off its foothold, peaks at swing_height, lands on
+    the planned foothold; a supporting sole stays on the floor."""
+    run = run_closed_loop(goal=(1.0, 0.0, 0.0), duration=4.0, period=0.01, keep_plans=True)
+    soles = SoleReferences(0.05)
+    heights = {'left': [], 'right': []}
+    for plan in run.plans:
+        soles.update(plan, plan.t0)
+        for side, ref in soles.at(plan.t0).items():
+            heights[side].append(ref.position[2])
+            if ref.support:
+                assert ref.position[2] == 0.0
+                assert np.all(ref.velocity == 0.0)
+    for values in heights.values():
+        assert max(values) == pytest.approx(0.05, abs=2e-3)
+    final = soles.at(run.times[-1])
+    feet = run.planner.feet
+    for side, ref in final.items():
+        assert ref.support
+        assert ref.position[:2] == pytest.approx(feet[side].position, abs=1e-3)
+
+
+def test_foot_shares_put_the_zmp_where_asked() -> None:
+    """Shared between two soles, the force-weighted CoPs sum to a ZMP inside the support."""
+    soles = {'left': (np.array([0.0, 0.1]), 0.0), 'right': (np.array([0.2, -0.1]), 0.3)}
+    for zmp in (np.array([0.1, 0.0]), np.array([0.05, 0.04]), np.array([0.18, -0.09])):
+        shares = foot_shares(zmp, soles, margin=0.0)
+        assert sum(share for share, _ in shares.values()) == pytest.approx(1.0)
+        assert sum(share * cop for share, cop in shares.values()) == pytest.approx(zmp)
+
+
+def test_foot_shares_keep_the_cop_on_the_sole() -> None:
+    """A ZMP off a single support sole is moved onto it (minus the margin)."""
+    shares = foot_shares(np.array([0.5, 0.3]), {'left': (np.zeros(2), 0.0)}, margin=0.01)
+    share, cop = shares['left']
+    assert share == 1.0
+    assert cop == pytest.approx([0.09, 0.04])
+
+
+def test_sampled_path_is_c1_and_exact_at_samples() -> None:
+    """The Hermite path passes through its samples; its rate is the slope of its values."""
+    times = np.linspace(0.0, 1.0, 11)
+    values = np.column_stack([np.sin(3 * times), times**2])
+    path = SampledPath(times, values)
+    for t, v in zip(times, values):
+        assert path.at(t)[0] == pytest.approx(v)
+    for t in (0.13, 0.5, 0.77):
+        h = 1e-6
+        slope = (path.at(t + h)[0] - path.at(t - h)[0]) / (2 * h)
+        assert path.at(t)[1] == pytest.approx(slope, rel=1e-4, abs=1e-6)
+    left, right = path.at(0.3 - 1e-9)[1], path.at(0.3 + 1e-9)[1]
+    assert left == pytest.approx(right, rel=1e-5)
+
+
+def test_path_references_support_from_the_floor() -> None:
+    """A sole on z = 0 is in support; one above the floor between samples is swinging."""
+    refs = PathReferences(3.5, np.zeros(2), {'left': (np.array([0, 0.1, 0.0]), 0.0),
+                                              'right': (np.array([0, -0.1, 0.0]), 0.0)})
+    times = np.array([0.0, 0.04, 0.08, 0.12])
+    positions = np.array([[0, 0.1, 0], [0, 0.1, 0], [0.05, 0.1, 0.03], [0.1, 0.1, 0.0]])
+    refs.set_sole('left', times, positions, np.zeros(4))
+    assert refs.at(0.02).soles['left'].support
+    assert not refs.at(0.05).soles['left'].support
+    assert refs.at(0.2).soles['left'].support
+    assert refs.at(0.2).soles['left'].position == pytest.approx([0.1, 0.1, 0.0])
+    assert refs.at(0.05).soles['right'].support
+    assert math.isclose(refs.at(0.05).soles['left'].yaw, 0.0)
