@@ -13,7 +13,8 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/config',
+         glob('config/*.yaml') + ['config/bipedplan.rviz', 'config/bipedplan_foxglove.json']),
         ('share/' + package_name + '/config/scenarios',
          glob('config/scenarios/*.yaml') + ['config/scenarios/README.md']),
         ('share/' + package_name + '/models', glob('models/*.xml')),
@@ -42,6 +43,7 @@ setup(
         'console_scripts': [
             'planner_node = bipedplan_ros.ros.planner_node:main',
             'sim_node = bipedplan_ros.ros.sim_node:main',
+            'humanoid_sim = bipedplan_ros.ros.humanoid_sim:main',
             'recorder = bipedplan_ros.ros.recorder:main',
             'bringup = bipedplan_ros.tools.bringup:main',
             'bipedplan = bipedplan_ros.tools.cli:main',

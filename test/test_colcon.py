@@ -56,7 +56,8 @@ def workspace(tmp_path_factory) -> FilePath:
 
 def test_colcon_build_installs_the_executables_index_marker_and_share_files(workspace) -> None:
     """colcon build installs lib/bipedplan/planner_node (what `ros2 run` resolves) and the
-    other executables, the ament index marker, package.xml and config/planner.yaml."""
+    other executables, the ament index marker, package.xml, config/planner.yaml and the
+    viewer files."""
     install = workspace / 'install' / 'bipedplan'
     for exe in ('planner_node', 'sim_node', 'recorder', 'bringup'):
         path = install / 'lib' / 'bipedplan' / exe
@@ -65,6 +66,8 @@ def test_colcon_build_installs_the_executables_index_marker_and_share_files(work
             / 'bipedplan').is_file()
     assert (install / 'share' / 'bipedplan' / 'package.xml').is_file()
     assert (install / 'share' / 'bipedplan' / 'config' / 'planner.yaml').is_file()
+    for viewer in ('bipedplan.rviz', 'bipedplan_foxglove.json'):
+        assert (install / 'share' / 'bipedplan' / 'config' / viewer).is_file(), viewer
 
 
 def test_installed_planner_node_starts_with_the_installed_config_and_answers(workspace,
