@@ -5,10 +5,11 @@
 Usage::
 
     bipedplan bench [--quick] [--json OUT] [--node-seconds S] [--memory-minutes M]
+                    [--robustness] [--tail] [--robustness-plot PNG]
 
 Same model everywhere (:mod:`.settings`: LIP, z_c = 0.8 m, step 0.5 s), same footholds,
 same horizon. Five measures, each a module, printed as one table (progress goes to
-stderr):
+stderr), then two sections with tables of their own:
 
 1. :mod:`.timing`: CPU time per replan (``time.process_time_ns``, medians and p99) of
    ``Planner.replan`` + ``Plan.evaluate`` (2 s at 100 samples, 6-step horizon) and of each
@@ -23,6 +24,13 @@ stderr):
 4. :mod:`.node_latency`: node latency / throughput at 200/500/1000 Hz, run as its own
    process (``python -m bipedplan_ros.tools.bench.node_latency``).
 5. :mod:`.memory`: peak RSS (VmHWM) of ``planner_node`` fed 500 Hz states for some minutes.
+
+- :mod:`.robustness` (``--robustness`` runs it alone): the largest ω error, ZMP delay, lag
+  and state noise at which a pushed walk still ends at rest on its goal, per method, on
+  the imperfect robot of :mod:`..robot` (:mod:`.closed_loops`); ``--robustness-plot``
+  draws the frontier.
+- :mod:`.tail` (``--tail`` alone): p50 / p90 / p99 / max CPU time per control cycle on
+  realistic 500 Hz closed loops (noise, ω error, delay, a push, a stuck robot).
 
 :mod:`.report` makes the table, :mod:`.machine` names what was measured. The baselines
 (:mod:`bipedplan_ros.tools.bench.baselines`) need the ``bench`` extra; a missing one is
@@ -43,7 +51,9 @@ from .memory import measure_memory
 from .node_latency import measure_node_latency
 from .push import bisect, measure_pushes, scan_then_bisect
 from .report import render, summary, table_rows
+from .robustness import frontier_table, measure_robustness, plot_frontier
 from .settings import log
+from .tail import measure_tail, tail_summary, tail_table
 from .timing import measure_timing, profile_bipedplan
 from .tracking import measure_tracking
 
@@ -52,11 +62,24 @@ __all__ = ['bisect', 'main', 'run', 'scan_then_bisect']
 
 
 def run(args: argparse.Namespace) -> dict[str, Any]:
-    """All measures; the raw figures."""
-    quick = args.quick
-    res: dict[str, Any] = {'quick': quick, 'machine': machine(), 'revision': revision(),
+    """All measures (or only the sections asked for); the raw figures."""
+    res: dict[str, Any] = {'quick': args.quick, 'machine': machine(), 'revision': revision(),
                            'openblas_env': {k: os.environ.get(k) for k in
-                                            ('OPENBLAS_CORETYPE', 'OPENBLAS_L2_SIZE')}}
+                                            ('OPENBLAS_CORETYPE', 'OPENBLAS_L2_SIZE')},
+                           'load_average': os.getloadavg()}
+    only = args.robustness or args.tail
+    if not only:
+        _run_measures(args, res)
+    if args.robustness or not only:
+        res['robustness'] = measure_robustness(args.quick)
+    if args.tail or not only:
+        res['tail'] = measure_tail(args.quick)
+    return res
+
+
+def _run_measures(args: argparse.Namespace, res: dict[str, Any]) -> None:
+    """Measures 1-5 into ``res``."""
+    quick = args.quick
     res['timing'] = measure_timing(quick, res)
     log('profile of bipedplan')
     res['profile'] = profile_bipedplan(150 if quick else 800)
@@ -73,7 +96,6 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
         res['memory'] = measure_memory(minutes)
     else:
         res['memory'] = {'error': 'skipped (--memory-minutes 0)'}
-    return res
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -88,7 +110,33 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--memory-minutes', type=float, default=None,
                         help='minutes of 500 Hz states for the RSS figure (default 10, '
                              '--quick 0.15; 0 skips)')
+    parser.add_argument('--robustness', action='store_true',
+                        help='only the robustness section (with --tail: both sections)')
+    parser.add_argument('--tail', action='store_true',
+                        help='only the tail section (CPU per cycle on realistic loops)')
+    parser.add_argument('--robustness-plot', metavar='PNG',
+                        help='draw the robustness frontier into this PNG file')
     return parser
+
+
+def print_sections(res: dict[str, Any], plot: str | None) -> None:
+    """The robustness and tail sections' tables, when they ran."""
+    if 'robustness' in res:
+        rob = res['robustness']
+        print(f'\nRobustness ({rob["scenario"]}; {rob["search"]}; {rob["wall_s"]:.0f} s):\n')
+        print(frontier_table(rob))
+        if plot:
+            plot_frontier(rob, plot)
+            print(f'\n- frontier figure: {plot}')
+    if 'tail' in res:
+        tail = res['tail']
+        print(f'\nCPU per control cycle on {tail["rate_hz"]:g} Hz closed loops '
+              f'({tail["duration_s"]:g} s each, time.process_time_ns; '
+              f'{tail["wall_s"]:.0f} s):\n')
+        print(tail_table(tail))
+        print()
+        for line in tail_summary(tail):
+            print('- ' + line)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -97,17 +145,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     begin = time.monotonic()
     res = run(args)
     res['wall_s'] = time.monotonic() - begin
-    rows = table_rows(res)
+    load = ', '.join(f'{v:.1f}' for v in res['load_average'])
     print(f'bipedplan bench{" --quick" if args.quick else ""} at {res["revision"]} on '
           f'{res["machine"]}; '
           f'OPENBLAS_CORETYPE/L2_SIZE: {res["openblas_env"]}; CPU times from '
-          'time.process_time_ns')
-    print(render(rows))
-    print()
-    for line in summary(res):
-        print('- ' + line)
-    print('- bipedplan hot spots (cProfile, own time): ' + '; '.join(
-        f'{r["function"]} {r["share"]:.0%}' for r in res['profile'][:6]))
+          f'time.process_time_ns; load average at the start {load}')
+    if 'timing' in res:
+        print(render(table_rows(res)))
+        print()
+        for line in summary(res):
+            print('- ' + line)
+        print('- bipedplan hot spots (cProfile, own time): ' + '; '.join(
+            f'{r["function"]} {r["share"]:.0%}' for r in res['profile'][:6]))
+    print_sections(res, args.robustness_plot)
     print(f'- wall time {res["wall_s"]:.0f} s')
     if args.json:
         with open(args.json, 'w', encoding='utf-8') as stream:

@@ -1,0 +1,182 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""The tail section: CPU time per control cycle on realistic closed loops (issue 14).
+
+Each method drives the :class:`~..robot.LipRobot` of :mod:`.closed_loops` at 500 Hz to the
+goal 2 m ahead for 8 s, in five loops (:data:`SCENARIOS`): the ideal robot; seeded state
+noise 2 mm / 2 cm/s; ω 5 % above the planner's; noise + ω 5 % + a 10 ms delay (compensated:
+``control_delay`` 10 ms, the baselines predicting over it) + the push of the robustness
+walk; and a stuck robot (its measured state held still at the start while the goal is
+set). The figure is ``time.process_time_ns`` around each cycle's work, reduced to p50, p90,
+p99 and max:
+
+- bipedplan: ``Planner.replan`` + ``Plan.evaluate`` at the node's references (every
+  0.04 s from the state to 0.5 s past the plan's last ZMP change);
+- the LIPM MPC (quadprog, updated in place; x and y) and preview control: their command
+  from the measured state (the MPC's figure is qpmpc's update plus the solve, as in
+  measure 1);
+- placo: open loop (its replans start from its own trajectory, never from a measured
+  state, so the robot's imperfections cannot change its cost; measured once, on its own
+  walk): per cycle the trajectory's CoM and ZMP now, and ``replan_supports`` + ``replan``
+  every 0.1 s.
+
+Every method first runs 1.5 s of every loop, not counted: its caches (and numba's kernels,
+loaded from disk at their first call) warm up.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+
+from ..robot import Imperfections
+from .closed_loops import PUSH, ROBOT_DT, BipedplanMethod, MpcMethod, PreviewMethod, drive
+from .settings import (COM_HEIGHT, HORIZON_STEPS, MAX_STEP, PREVIEW, STEP_DURATION,
+                       STEP_LENGTH, STEP_WIDTH, log)
+
+TAIL_DURATION = 8.0       # [s] per loop: the walk (6.25 s) and standing on the goal
+NOISE = {'position_noise': 0.002, 'velocity_noise': 0.02, 'seed': 1}
+
+#: (label, robot, pushes, stuck, delay compensated)
+SCENARIOS = (
+    ('ideal', Imperfections(), (), False),
+    ('noise 2 mm / 2 cm/s', Imperfections(**NOISE), (), False),
+    ('ω 5 % off', Imperfections(omega_ratio=1.05), (), False),
+    ('noise + ω 5 % + 10 ms delay + push', Imperfections(omega_ratio=1.05, delay=0.01,
+                                                         **NOISE), (PUSH,), False),
+    ('stuck (state held, goal set)', Imperfections(), (), True),
+)
+
+
+def distribution(samples_ns: list[int]) -> dict[str, float]:
+    """p50, p90, p99, max [ms] and the count of CPU times given in ns."""
+    arr = np.asarray(samples_ns, dtype=float) / 1e6
+    if arr.size == 0:
+        return {'n': 0}
+    p50, p90, p99 = np.percentile(arr, (50, 90, 99))
+    return {'p50_ms': float(p50), 'p90_ms': float(p90), 'p99_ms': float(p99),
+            'max_ms': float(arr.max()), 'n': int(arr.size)}
+
+
+def _method(name: str, delay: float) -> Any:
+    """A fresh method, compensating ``delay`` [s] (bipedplan: ``control_delay``)."""
+    if name == 'bipedplan':
+        return BipedplanMethod(delay, references=True)
+    if name == 'preview control':
+        return PreviewMethod(delay, compensate=True)
+    return MpcMethod(delay, compensate=True)
+
+
+def time_loop(name: str, scenario: tuple, duration: float = TAIL_DURATION) -> dict[str, Any]:
+    """One method's cycle times in one loop, and how its walk ended."""
+    label, robot, pushes, stuck = scenario
+    outcome = drive(_method(name, robot.delay), robot, duration, pushes, stuck=stuck,
+                    timed=True)
+    row = distribution(outcome.cycle_ns)
+    if stuck or duration < TAIL_DURATION:
+        row['walk'] = 'stuck' if stuck else f'not judged ({duration:g} s loop)'
+    else:
+        row['walk'] = 'at rest on the goal' if outcome.success else outcome.failure
+    if outcome.diverged:
+        row['walk'] += f' (timed {row["n"]} cycles)'
+    return row
+
+
+def time_placo(duration: float = TAIL_DURATION) -> dict[str, Any]:
+    """placo open loop at 500 Hz: sample now every cycle, replan every 0.1 s."""
+    from .baselines.placo_wpg import PlacoWalk
+
+    walk = PlacoWalk(STEP_DURATION, COM_HEIGHT, STEP_LENGTH, STEP_WIDTH, HORIZON_STEPS, 10,
+                     PREVIEW, MAX_STEP)
+    walk.plan()
+    clock = time.process_time_ns
+    samples: list[int] = []
+    t, last, due = 0.6, 0.0, 0.6
+    for _ in range(int(round(duration / ROBOT_DT))):
+        if t > walk.trajectory.t_end - 1.0:     # its walk ends: the next one (not timed)
+            walk.plan()
+            t, last, due = 0.6, 0.0, 0.6
+        begin = clock()
+        if t >= due - 1e-9:
+            due += 0.1
+            if walk.can_replan(t):
+                walk.replan(t, last)
+                last = t
+        walk.trajectory.get_p_world_CoM(t)
+        walk.trajectory.get_p_world_ZMP(t, walk.omega)
+        samples.append(clock() - begin)
+        t += ROBOT_DT
+    row = distribution(samples)
+    row['walk'] = 'open loop, its own walk'
+    return row
+
+
+def measure_tail(quick: bool) -> dict[str, Any]:
+    """Every method in every loop, same run: the ``tail`` section."""
+    begin = time.monotonic()
+    duration = 3.0 if quick else TAIL_DURATION
+    res: dict[str, Any] = {'duration_s': duration, 'rate_hz': 1.0 / ROBOT_DT, 'loops': {}}
+    names = ('bipedplan', 'LIPM MPC', 'preview control')
+    log('tail: warm-up (every method in every loop for 1.5 s, not counted)')
+    for name in names:
+        for scenario in SCENARIOS:
+            try:
+                time_loop(name, scenario, 1.5)
+            except ImportError:
+                break
+    for scenario in SCENARIOS:
+        rows: dict[str, Any] = {}
+        for name in names:
+            log(f'tail: {name}, {scenario[0]}')
+            try:
+                rows[name] = time_loop(name, scenario, duration)
+            except ImportError as exc:
+                rows[name] = {'error': str(exc)}
+        res['loops'][scenario[0]] = rows
+    log('tail: placo (open loop)')
+    try:
+        res['placo'] = time_placo(duration)
+    except Exception as exc:       # a missing package, or placo refusing a replan
+        res['placo'] = {'error': f'{type(exc).__name__}: {exc}'[:80]}
+    res['wall_s'] = time.monotonic() - begin
+    return res
+
+
+def _cells(row: dict[str, Any]) -> str:
+    if 'error' in row:
+        return 'not measured | | | | | ' + row['error'][:50]
+    return (f'{row["p50_ms"]:.3f} | {row["p90_ms"]:.3f} | {row["p99_ms"]:.3f} | '
+            f'{row["max_ms"]:.2f} | {row["n"]} | {row["walk"]}')
+
+
+def tail_table(res: dict[str, Any]) -> str:
+    """Markdown: per loop, each method's p50, p90, p99, max [ms] side by side."""
+    lines = ['| loop | method | p50 [ms] | p90 | p99 | max | cycles | how the walk ended |',
+             '|---|---|---|---|---|---|---|---|']
+    for loop, rows in res['loops'].items():
+        for name, row in rows.items():
+            lines.append(f'| {loop} | {name} | {_cells(row)} |')
+    if 'placo' in res:
+        lines.append(f'| any (open loop) | placo | {_cells(res["placo"])} |')
+    return '\n'.join(lines)
+
+
+def tail_summary(res: dict[str, Any]) -> list[str]:
+    """Issue 14's in-process targets, met or not, per loop."""
+    lines = []
+    for loop, rows in res['loops'].items():
+        ours, mpc = rows.get('bipedplan', {}), rows.get('LIPM MPC', {})
+        if 'p99_ms' not in ours:
+            continue
+        checks = [f'p99 {ours["p99_ms"]:.3f} ms (<= 0.1: '
+                  f'{"met" if ours["p99_ms"] <= 0.1 else "MISSED"})',
+                  f'max {ours["max_ms"]:.2f} ms (<= 0.5: '
+                  f'{"met" if ours["max_ms"] <= 0.5 else "MISSED"})']
+        if 'p50_ms' in mpc:
+            ratio = mpc['p50_ms'] / ours['p99_ms']
+            checks.append(f'MPC p50 / bipedplan p99 = {ratio:.1f}x (>= 3: '
+                          f'{"met" if ratio >= 3 else "MISSED"})')
+        lines.append(f'tail, {loop}: bipedplan ' + ', '.join(checks))
+    return lines
