@@ -1,0 +1,183 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""The robustness and tail sections of the benchmark on tiny cases (no timing asserts)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bipedplan_ros.tools.bench import closed_loops, robustness, tail
+from bipedplan_ros.tools.bench.closed_loops import (GOAL, OMEGA, ROBOT_DT, InFlight, Outcome,
+                                                    PreviewMethod, ZmpCommand, drive)
+from bipedplan_ros.tools.bench.robustness import AXES, frontier
+from bipedplan_ros.tools.robot import Imperfections, LipRobot
+
+
+def test_frontier_scans_the_grid_then_bisects_at_the_first_failure() -> None:
+    """A threshold at 0.37 is found between the last passing and the first failing value."""
+    seen = []
+
+    def passes(value: float) -> bool:
+        seen.append(value)
+        return value <= 0.37
+
+    found = frontier(passes, np.linspace(0.0, 1.0, 11), 3)
+    assert 0.3 <= found['value'] <= 0.37 < found['failure'] <= 0.4
+    assert found['failure'] - found['value'] == pytest.approx(0.1 / 8)
+    assert not found['beyond'] and max(seen) == pytest.approx(0.4)   # stops at the failure
+
+
+def test_frontier_of_a_whole_range_and_of_a_failing_ideal() -> None:
+    """Everything passing gives the range's end (beyond); an ideal failure gives None."""
+    assert frontier(lambda v: True, (1.0, 0.9, 0.8), 2) == {'value': 0.8, 'failure': None,
+                                                            'beyond': True}
+    assert frontier(lambda v: False, (0.0, 0.5), 2)['value'] is None
+
+
+def test_axes_start_at_the_ideal_robot_and_reach_the_issue_ranges() -> None:
+    """Every axis' grid starts at the ideal robot; delays are on the robot's period; noise
+    has 10x its position sigma in m/s; the combined axis ends at every range's end."""
+    by_key = {axis.key: axis for axis in AXES}
+    for axis in AXES:
+        for grid in (axis.full, axis.quick):
+            ideal = axis.imperfections(grid[0], 1)
+            assert ideal.describe() == 'ideal'
+    assert by_key['delay'].imperfections(0.0131, 0).delay == pytest.approx(0.014)
+    noisy = by_key['noise'].imperfections(0.005, 2)
+    assert (noisy.position_noise, noisy.velocity_noise, noisy.seed) == (0.005, 0.05, 2)
+    worst = by_key['combined'].imperfections(1.0, 3)
+    assert (worst.omega_ratio, worst.delay, worst.lag, worst.position_noise) == pytest.approx(
+        (1.2, 0.1, 0.1, 0.005))
+    assert by_key['omega_low'].full[-1] == pytest.approx(0.8)
+    assert by_key['omega_high'].full[-1] == pytest.approx(1.2)
+
+
+def test_sweep_shares_the_ideal_walk_and_needs_every_seed(monkeypatch) -> None:
+    """One method's sweep runs the ideal walk once; a noise level passes only if every
+    seed's walk does; the push axis scales the push; the failure's reason is reported."""
+    calls = []
+
+    def fake_drive(method, imperfections, duration, pushes) -> Outcome:
+        calls.append((imperfections, pushes))
+        fails = imperfections.lag > 0.03 or (imperfections.position_noise > 0.002
+                                             and imperfections.seed == 3)
+        fails = fails or pushes[0][1][0] > 0.45
+        return Outcome(not fails, False, 'fake failure' if fails else '', 0.0, 0.0)
+
+    monkeypatch.setattr(robustness, 'drive', fake_drive)
+    monkeypatch.setitem(robustness.METHODS, 'fake', lambda delay, compensate: None)
+    out = robustness.sweep_method('fake', quick=False)
+    assert out['lag']['value'] == pytest.approx(0.03, abs=0.0025)
+    assert out['lag']['why'] == 'fake failure'
+    assert out['noise']['value'] == pytest.approx(0.002, abs=1.3e-4)
+    assert out['delay']['beyond'] and out['omega_low']['beyond']
+    assert out['push']['value'] == pytest.approx(0.45) and out['push']['failure'] > 0.45
+    assert sum(1 for imp, pushes in calls if imp.describe() == 'ideal'
+               and pushes == (closed_loops.PUSH,)) == 1
+    assert len(calls) == out['walks']
+    assert 'fake' in robustness.frontier_table({'methods': {'fake': out}})
+
+
+def test_in_flight_prediction_is_where_the_delayed_robot_acts_from() -> None:
+    """Predicting over the commands in flight gives the state a delayed LIP robot has when
+    the command sent now starts to act."""
+    steps = 5
+    robot = LipRobot(OMEGA, ROBOT_DT, Imperfections(delay=steps * ROBOT_DT))
+    robot.position, robot.velocity = np.array([0.01, -0.02]), np.array([0.1, 0.05])
+    in_flight = InFlight(steps, ROBOT_DT, np.zeros(2))
+    support = lambda t: (np.full(2, -1.0), np.full(2, 1.0))  # noqa: E731
+    commands = [np.array([0.01 * k, -0.005 * k]) for k in range(1, 12)]
+    for zmp in commands[:steps + 1]:
+        robot.step(ZmpCommand(zmp, support))
+        in_flight.add(zmp)
+    # The robot applied the first command so far; the next five are in flight.
+    predicted = in_flight.predict(robot.position.copy(), robot.velocity.copy())
+    for zmp in commands[steps + 1:2 * steps + 1]:
+        robot.step(ZmpCommand(zmp, support))
+    np.testing.assert_allclose(robot.position, predicted[0], atol=1e-12)
+    np.testing.assert_allclose(robot.velocity, predicted[1], atol=1e-12)
+
+
+def test_a_baseline_command_is_clipped_into_the_support_when_applied() -> None:
+    """A ZMP command outside the support is applied at the support's edge of that time."""
+    command = ZmpCommand(np.array([0.5, -0.3]), lambda t: (np.array([t - 0.1, -0.05]),
+                                                           np.array([t + 0.1, 0.05])))
+    np.testing.assert_allclose(command.evaluate(np.array([0.0, 0.45]))['zmp'],
+                               [[0.1, -0.05], [0.5, -0.05]])
+
+
+def test_preview_control_walks_to_the_goal_and_compensating_the_delay_helps() -> None:
+    """Preview control on the measured state ends on the goal with an ideal robot; a 30 ms
+    ZMP delay makes it diverge unless it predicts over the delay."""
+    assert drive(PreviewMethod(), Imperfections()).success
+    late = Imperfections(delay=0.03)
+    assert drive(PreviewMethod(0.03), late).diverged
+    assert drive(PreviewMethod(0.03, compensate=True), late).success
+
+
+def test_the_mpc_loop_keeps_its_zmp_in_the_support_of_the_fixed_gait() -> None:
+    """The MPC, fed the measured (noisy) state, commands ZMPs inside its gait's support."""
+    pytest.importorskip('qpmpc')
+    pytest.importorskip('quadprog')
+    method = closed_loops.MpcMethod()
+    sent = []
+    original = method.send
+
+    def record(zmp: np.ndarray, t: float) -> ZmpCommand:
+        command = original(zmp, t)
+        sent.append((t, command.zmp))
+        return command
+
+    method.send = record
+    noisy = Imperfections(position_noise=0.002, velocity_noise=0.02, seed=4)
+    outcome = drive(method, noisy, duration=0.6, timed=True)
+    assert not outcome.diverged and len(outcome.cycle_ns) == len(sent) == 300
+    for t, zmp in sent:
+        lower, upper = method.gait.support(np.array([t]))[1:]
+        assert np.all(zmp >= lower[0] - 1e-9) and np.all(zmp <= upper[0] + 1e-9)
+
+
+def test_drive_judges_the_end_and_holds_a_stuck_robot() -> None:
+    """A method that never walks ends off the goal; a stuck robot is never judged and
+    every cycle is timed."""
+    class Standing:
+        def start(self, t, position, velocity) -> None:
+            pass
+
+        def command(self, t, position, velocity) -> ZmpCommand:
+            return ZmpCommand(np.zeros(2), lambda t: (np.full(2, -1.0), np.full(2, 1.0)))
+
+    off = drive(Standing(), duration=1.0, pushes=())
+    assert not off.success and 'off the goal' in off.failure
+    assert off.final_error == pytest.approx(np.linalg.norm(GOAL[:2]))
+    stuck = drive(Standing(), duration=0.1, stuck=True, timed=True)
+    assert stuck.success and len(stuck.cycle_ns) == 50
+
+
+def test_tail_distribution_table_and_targets() -> None:
+    """The tail's percentiles, its side-by-side table and the issue 14 verdicts."""
+    row = tail.distribution(list(range(1, 101)))
+    assert row['n'] == 100 and row['max_ms'] == pytest.approx(1e-4)
+    assert row['p50_ms'] == pytest.approx(50.5e-6)
+    fast = {'p50_ms': 0.03, 'p90_ms': 0.04, 'p99_ms': 0.05, 'max_ms': 0.3, 'n': 10,
+            'walk': 'at rest on the goal'}
+    mpc = dict(fast, p50_ms=0.4)
+    res = {'loops': {'ideal': {'bipedplan': fast, 'LIPM MPC': mpc}},
+           'placo': {'error': 'no placo'}}
+    text = tail.tail_table(res)
+    assert '| ideal | bipedplan | 0.030 | 0.040 | 0.050 | 0.30 | 10 |' in text
+    assert 'placo | not measured' in text
+    verdict = tail.tail_summary(res)[0]
+    assert verdict.count('met') == 3 and 'MISSED' not in verdict
+
+
+def test_frontier_figure_is_written(tmp_path) -> None:
+    """plot_frontier draws every axis for every method into a PNG."""
+    found = {axis.key: {'value': axis.full[2], 'failure': axis.full[3], 'beyond': False}
+             for axis in AXES}
+    found['lag'] = {'value': None, 'failure': 0.0, 'beyond': False}
+    path = tmp_path / 'frontier.png'
+    robustness.plot_frontier({'methods': {'bipedplan': found, 'preview control': found}},
+                             str(path))
+    assert path.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
