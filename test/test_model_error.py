@@ -99,3 +99,17 @@ def test_the_robot_is_an_exact_lip_and_its_imperfections_do_what_they_say():
     for value in ([1.0, 0.0], [2.0, 0.0], [3.0, 0.0]):
         late.step(Constant(value))
     np.testing.assert_array_equal(late.applied_zmp, [1.0, 0.0])
+
+
+@pytest.mark.parametrize('push', [(0.2, 0.1), (0.3, 0.0), (-0.2, 0.0), (0.0, 0.2)])
+def test_a_push_that_needs_the_whole_step_range_still_stops_at_the_goal(push):
+    """After a push that puts the next step at its length or width limit the walk slows
+    down (earlier touchdowns keep a reserve of the step range) instead of running on at the
+    limit past its goal: it ends at rest within 3 cm of it, never farther than 5 cm ahead."""
+    params = PlannerParams()
+    robot = LipRobot(params.omega, 0.002, Imperfections())
+    result = walk(Planner(params), robot, GOAL, 8.0, pushes=[(1.3, push)])
+    assert not result.diverged
+    assert np.linalg.norm(result.final_position - GOAL[:2]) < 0.03
+    assert result.final_speed < 0.01
+    assert result.positions[:, 0].max() < GOAL[0] + 0.05

@@ -35,7 +35,7 @@ from .plan import Plan
 from .solution import given, make_plan
 from .standing import StandingBalance
 from .swing_terms import add_to_equality, swing_terms
-from .timing import timing_room, timing_shift
+from .timing import MIN_SHIFT, timing_bounds, timing_room, timing_shift
 from .walk import Walk
 
 StateRows = tuple[np.ndarray, np.ndarray, np.ndarray]     # position, velocity, capture point
@@ -115,7 +115,8 @@ class Solver:
     def solve(self, t: float, state: StateRows, walk: Walk, feet: dict[str, Footstep],
               params: PlannerParams, unit: UnitTransition, last_plan: Plan | None,
               allow_timing: bool = True) -> Plan:
-        """The plan from ``state`` at ``t`` for the walk (standing when it is empty)."""
+        """The plan from ``state`` at ``t`` for the walk (standing when it is empty); the
+        next touchdown may come earlier (:mod:`.timing`)."""
         p = params
         hz = self._horizon_at(t, walk, feet, p, unit.d, last_plan)
         if hz is None:
@@ -140,11 +141,18 @@ class Solver:
                 sol, e_mat, beta = qp.exact(psi, state[2])
                 equality = given(e_mat, beta)
                 self.stats.exact_solves += 1
-        if allow_timing and not sol.feasible and hz.free_idx:
+        bounds = (timing_bounds(sol, qp.lb, qp.ub, len(hz.free_idx))
+                  if allow_timing and hz.free_idx else None)
+        if bounds is not None:
+            if psi is None:
+                psi = unit.boundedness_weights(t, hz.times)
+                e_mat, beta = equality()
             moving = np.tensordot(psi[hz.first_free + 1:], qp.bmat[hz.first_free + 1:], axes=1)
             room = timing_room(t, hz.times, hz.first_free, p.min_step_duration, unit.d)
-            shift = timing_shift(room, p.omega, e_mat, beta, qp.lb, qp.ub, moving)
-            if shift > 0.0:
+            shift = timing_shift(room, p.omega, e_mat, beta, *bounds, moving)
+            # (Keeping a reserve is worth a new timing only where it gets one: at the very
+            # edge the solvers' verdicts would depend on their start.)
+            if shift > 0.0 if not sol.feasible else MIN_SHIFT < shift < room:
                 walk.shift_times(hz.first_free, shift)
                 plan = self.solve(t, state, walk, feet, p, unit, last_plan, allow_timing=False)
                 plan.timing_adapted = True

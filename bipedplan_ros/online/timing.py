@@ -22,7 +22,32 @@ import numpy as np
 from ..core.qp import zonotope_scale_interval
 
 TIMING_BISECTIONS = 30   # bisection steps of the touchdown time when it is not exact
-EDGE = 1e-6              # relative slack kept from the edge of the limits
+EDGE = 1e-3              # relative slack kept from the edge of the limits (~0.3 ms earlier)
+# A walk whose next step needs the whole range of a step limit is at the edge of what its
+# steps can catch: at that pace it can never slow down (the capture point runs as far per
+# step as the step reaches), so it would run on past its goal, or drift sideways. An earlier
+# touchdown lets it slow down: the next touchdown comes as much earlier as steps within
+# LIMIT_MARGIN of each range (shrunk about its centre) need.
+LIMIT_MARGIN = 0.9       # [-] share of each step range a walk keeps in reserve
+MIN_SHIFT = 2e-3         # [s] smaller touchdown shifts for the reserve are not worth a replan
+AT_LIMIT = 1e-7          # [m] a step this close to a limit needs the edge of its range
+
+
+def timing_bounds(sol: object, lb: np.ndarray, ub: np.ndarray,
+                  n_free: int) -> tuple[np.ndarray, np.ndarray] | None:
+    """The bounds the next touchdown's timing is chosen for: the QP's when the solve is not
+    feasible; the step ranges shrunk to LIMIT_MARGIN when the first step needs the edge of
+    its length or width range; None when the timing stays."""
+    if not sol.feasible:
+        return lb, ub
+    a = sol.a[:2]                        # (to well above rounding: the same decision
+    if np.all((a < ub[:2] - AT_LIMIT) & (a > lb[:2] + AT_LIMIT)):   # whichever solver)
+        return None
+    lb, ub = lb.copy(), ub.copy()
+    steps = slice(0, 2 * n_free)
+    centre, half = 0.5 * (lb[steps] + ub[steps]), 0.5 * (ub[steps] - lb[steps])
+    lb[steps], ub[steps] = centre - LIMIT_MARGIN * half, centre + LIMIT_MARGIN * half
+    return lb, ub
 
 
 def timing_shift(room: float, omega: float, e_mat: np.ndarray, beta: np.ndarray,
