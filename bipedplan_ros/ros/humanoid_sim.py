@@ -25,7 +25,8 @@ velocity by that amount over ``push_duration``. ``footsteps`` is counted, not tr
 sole references carry the footholds).
 
 Time as in ``sim_node``: in real time the robot follows the node's clock, catching up by
-several periods per tick when late (the real-time factor says how it keeps up); with
+several periods per tick when late, and slipping forward when further behind than the
+planner's patience allows (the real-time factor and the slips say how it keeps up); with
 ``lockstep`` it runs on its own time from ``initial_time`` and advances a control period only
 when the ZMP and both sole references stamped with its last state have arrived
 (:class:`~bipedplan_ros.ros.lockstep.LockstepGate`), or after ``lockstep_timeout``.
@@ -84,6 +85,7 @@ HUMANOID_PARAMETERS = {
 SOLE_TOPICS = {'left_foot_reference': 'left', 'right_foot_reference': 'right'}
 GATE_TOPICS = ('zmp_reference', *SOLE_TOPICS)
 MAX_CATCH_UP = 10        # control periods one real-time tick may take when late
+MAX_LAG = 0.1            # [s] a real-time robot further behind its clock slips forward
 
 
 def declare_humanoid_parameters(node: Any) -> dict[str, Any]:
@@ -133,7 +135,7 @@ class HumanoidSimNode(Node):
         self._refs = PathReferences(omega, self._robot.measured.com[:2], {
             side: (np.array([*foot.position, 0.0]), foot.yaw) for side, foot in feet.items()})
         self._joint_every = max(1, round(value['rate'] / value['joint_state_rate']))
-        self._counts = {'steps': 0, 'pushes': 0, 'ignored': 0, 'footsteps': 0}
+        self._counts = {'steps': 0, 'pushes': 0, 'ignored': 0, 'footsteps': 0, 'slips': 0}
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._busy_s = 0.0
         self._make_topics(value)
@@ -217,6 +219,9 @@ class HumanoidSimNode(Node):
             path = read_path(data)
             if path.frame_id != self._frame:
                 raise ValueError(f"frame '{path.frame_id}' is not '{self._frame}'")
+            if topic == 'footsteps':            # (counted only; empty when standing)
+                self._counts['footsteps'] += 1
+                return
             if len(path.times_ns) == 0 or not np.isfinite(path.positions).all():
                 raise ValueError('empty or not finite')
             self._use_path(topic, path)
@@ -235,10 +240,8 @@ class HumanoidSimNode(Node):
             self._refs.set_zmp(times, path.positions)
         elif topic == 'com_reference':
             self._refs.set_com(times, path.positions)
-        elif topic in SOLE_TOPICS:
-            self._refs.set_sole(SOLE_TOPICS[topic], times, path.positions, path.yaws)
         else:
-            self._counts['footsteps'] += 1
+            self._refs.set_sole(SOLE_TOPICS[topic], times, path.positions, path.yaws)
 
     def _on_push(self, msg: Vector3Stamped) -> None:
         """An impulse on the torso: at its stamp in lockstep (now if that has passed)."""
@@ -259,8 +262,16 @@ class HumanoidSimNode(Node):
 
     # ------------------------------------------------------------------ stepping
     def _on_tick(self) -> None:
-        """Real time: advance to the node's clock, at most MAX_CATCH_UP periods at once."""
+        """Real time: advance to the node's clock, at most MAX_CATCH_UP periods at once;
+        more than MAX_LAG behind, the robot's time slips forward to the clock (counted on
+        /diagnostics) rather than stamping states the planner would refuse as stale."""
         behind_ns = self.get_clock().now().nanoseconds - self._now_ns()
+        if behind_ns > MAX_LAG * NS_PER_S:
+            self._t0_ns += behind_ns
+            self._counts['slips'] += 1
+            self._warn('slip', f'{behind_ns / NS_PER_S:.3f} s behind the clock: slipped '
+                       'forward (lockstep keeps a loaded machine on time)')
+            behind_ns = 0
         for _ in range(min(MAX_CATCH_UP, behind_ns // self._period_ns)):
             self._step()
 
