@@ -11,7 +11,13 @@
   <maintainer email="maintainers@bipedplan.invalid">bipedplan maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- The project's addresses are not published yet: .invalid, like the maintainer's. -->
+  <url type="website">https://bipedplan.invalid/</url>
+  <url type="repository">https://bipedplan.invalid/bipedplan.git</url>
+  <url type="bugtracker">https://bipedplan.invalid/issues</url>
+
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
@@ -20,15 +26,22 @@
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>lifecycle_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-mujoco-pip</exec_depend>  <!-- humanoid; mink (pip) has no rosdep key -->
-  <!-- recorder and plots also need the Python packages mcap and rosbags (pip), which have
-       no rosdep keys; the pip route installs them with the [ros] extra. -->
+  <!-- recorder, bag reading and plots: rosbags, and mcap through mcap-ros2-support -->
+  <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>mcap-ros2-support</exec_depend>
+  <!-- humanoid; mink and daqp (pip, the [humanoid] extra) have no rosdep keys -->
+  <exec_depend>python3-mujoco-pip</exec_depend>
 
+  <test_depend>ament_flake8</test_depend>
+  <test_depend>ament_pep257</test_depend>
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-mujoco-pip</test_depend>
