@@ -11,8 +11,11 @@ same call. Each period it
    measured state, so its capture point is the measured one), kept where the support
    soles can put it (:func:`~.wrench.foot_shares`);
 2. asks for the LIP acceleration of the *measured* CoM about it,
-   :math:`\ddot x_c = \omega^2 (x_c - p_d)` (eq. (1)), and integrates a commanded CoM from
-   it, pulled towards the measured CoM and velocity so that the two never drift apart;
+   :math:`\ddot x_c = \omega^2 (x_c - p_d)` (eq. (1)), less (a share of) what the IK
+   motion's centroidal angular momentum rate :math:`\dot L` takes, :math:`\dot L_y /
+   (m z_c)` in x (the moment balance of :func:`~.measure.momentum_velocity`), so that the
+   centre of pressure stays at :math:`p_d` while a leg swings; and integrates a commanded
+   CoM from it, pulled towards the measured CoM and velocity so the two never drift apart;
 3. solves a differential IK (mink) from the measured floating base and its own last
    joint command, for the commanded CoM at ``com_height``, both soles (a supporting one
    where it touched down, a swinging one on its reference), the torso upright along the
@@ -26,7 +29,8 @@ making the body lag the IK and the ZMP run off the foot. Without the ground-reac
 feed-forward the servos sag under the load; without the inertial one the swing foot lags
 its reference and lands late, the CoP stays on the rear foot through the double support
 and every step speeds the robot up; an IK on its own floating base instead of the
-measured one lets yaw and pitch errors accumulate in where the feet land.
+measured one lets yaw and pitch errors accumulate in where the feet land; without the
+angular momentum term the swing leg moves the CoP by +-5 cm within every step.
 """
 
 from __future__ import annotations
@@ -63,8 +67,10 @@ class ControllerGains:
     sole_margin: float = 0.01       # [m] the realised ZMP stays this far inside the soles
     inertia_feedforward: float = 1.0  # [-] share of M qdd of the IK's motion fed forward
     acceleration_filter: float = 0.5  # [-] low-pass of the IK's accelerations
-    momentum_feedforward: float = 0.3  # [-] share of the IK's angular momentum rate
-    momentum_source: str = 'ik'
+    # [-] share of the IK motion's angular momentum rate fed into the CoM acceleration
+    # (0.3-0.5 walk best; the whole of it destabilises: the IK's rate also holds its
+    # response to the measured base, which this would feed back)
+    momentum_feedforward: float = 0.3
 
 
 @dataclass(frozen=True)
@@ -302,11 +308,8 @@ class WholeBodyController:
     def _track_momentum(self, velocity: np.ndarray) -> None:
         """The centroidal angular momentum of the IK's motion and its rate, low-passed."""
         model, data = self.biped.model, self.configuration.data
-        if self.gains.momentum_source == 'ik':
-            data.qvel[:] = velocity
-            mujoco.mj_comVel(model, data)
-        else:
-            data = self.feedforward.data
+        data.qvel[:] = velocity
+        mujoco.mj_comVel(model, data)
         mujoco.mj_subtreeVel(model, data)
         momentum = data.subtree_angmom[self.biped.root_body].copy()
         if self._momentum is not None:
