@@ -312,7 +312,7 @@ def test_kernels_are_compiled_with_fixed_signatures():
     from bipedplan_ros import fast
 
     assert fast.COMPILED
-    assert len(fast.KERNELS) == 14
+    assert len(fast.KERNELS) == 15
     for name in fast.KERNELS:
         function = getattr(fast, name)
         assert isinstance(function, numba.core.registry.CPUDispatcher), name
@@ -440,3 +440,39 @@ def test_compiled_foot_poses_equal_numpy():
         want, want_support = foot_poses_reference(t, start, lift, land, end, 0.07)
         np.testing.assert_allclose(out, want, atol=1e-12)
         np.testing.assert_array_equal(support > 0.5, want_support)
+
+
+def test_active_set_steps_on_compiled_factorisations_find_the_minimisers_limits():
+    """ParametricBoxQP.settle, from the limits held for one state, finds those the exact
+    solver's minimiser holds for a nearby state (a noisy one) when it returns any, and
+    most of the time it does."""
+    from bipedplan_ros.core.qp import solve_box_qp
+    from bipedplan_ros.online.parametric import ParametricBoxQP
+
+    rng = np.random.default_rng(37)
+    found = tried = 0
+    for _ in range(300):
+        n, k = int(rng.integers(4, 12)), int(rng.integers(2, 8))
+        a = rng.normal(size=(n + 3, n))
+        h, f = a.T @ a + 0.1 * np.eye(n), rng.normal(size=n)
+        bmat, base = rng.normal(size=(k, 2, n)), rng.normal(size=(k, 2))
+        qp = ParametricBoxQP(h, f, bmat, base, -rng.uniform(0.2, 1, n), rng.uniform(0.2, 1, n))
+        psi, x_u = rng.dirichlet(np.ones(k)), rng.normal(size=2)
+        first, _, _ = qp.exact(psi, x_u)
+        if not first.feasible:
+            continue
+        x_near = x_u + rng.normal(0.0, 0.05, 2)
+        e_mat, beta = qp.matrices(psi, x_near)
+        want = solve_box_qp(h, f, e_mat, beta, qp.lb, qp.ub)
+        if not want.feasible:
+            continue
+        tried += 1
+        got = qp.settle(psi, x_near)
+        if got is None:
+            continue
+        found += 1
+        fac = qp.factor(got)
+        sol = qp.held_solution(fac, psi, x_near)
+        assert sol is not None, 'the limits it settles on give the minimiser'
+        np.testing.assert_allclose(sol[0].a, want.a, rtol=1e-6, atol=1e-8)
+    assert tried > 100 and found > 0.8 * tried, (found, tried)

@@ -7,7 +7,7 @@ plain numpy formula it implements.
 |---|---|---|
 | :mod:`.unit` | ``boundedness_weights`` | :class:`UnitTransition` (x_u*, F of a transition) |
 | :mod:`.pieces` | ``piece_tables``, ``evaluate_pieces``, ``affine_rows`` | ``superposition`` |
-| :mod:`.qp` | ``factor_limits``, ``parametric_solve`` | ``*_reference`` (numpy inverse) |
+| :mod:`.qp` | ``factor_limits``, ``parametric_solve``, ``parametric_candidate`` | ``*_reference`` (numpy inverse) |
 | :mod:`.horizon` | ``horizon_qp`` | ``horizon_qp_reference`` |
 | :mod:`.state` | ``state_rows`` | ``state_rows_reference`` |
 | :mod:`.tail` | ``project_tail`` | ``project_tail_reference`` |
@@ -22,14 +22,15 @@ from .feet import foot_poses
 from .horizon import HorizonInput, HorizonOutput, horizon_qp
 from .pieces import (EXP_CLIP, TABLE_EXPONENT, PieceMap, affine_rows, evaluate_pieces,
                      first_bad_sample, piece_tables, superposition, tables_and_evaluate)
-from .qp import factor_limits, parametric_solve
+from .qp import factor_limits, parametric_candidate, parametric_solve
 from .replan import replan_step, scratch_layout
 from .state import state_rows
 from .status import Status
 from .tail import project_tail
 from .unit import N_CONSTANTS, UnitTransition, boundedness_weights, unit_constants
 
-KERNELS = ('boundedness_weights', 'parametric_solve', 'factor_limits', 'horizon_qp',
+KERNELS = ('boundedness_weights', 'parametric_solve', 'parametric_candidate', 'factor_limits',
+           'horizon_qp',
            'affine_rows', 'piece_tables', 'evaluate_pieces', 'tables_and_evaluate',
            'first_bad_sample', 'project_tail', 'foot_poses', 'state_rows', 'scratch_layout',
            'replan_step')
@@ -39,5 +40,5 @@ __all__ = ['COMPILED', 'EXP_CLIP', 'HorizonInput', 'HorizonOutput', 'KERNELS', '
            'boundedness_weights', 'evaluate_pieces', 'factor_limits', 'first_bad_sample',
            'foot_poses',
            'horizon_qp',
-           'parametric_solve', 'piece_tables', 'project_tail', 'replan_step', 'scratch_layout',
+           'parametric_candidate', 'parametric_solve', 'piece_tables', 'project_tail', 'replan_step', 'scratch_layout',
            'state_rows', 'superposition', 'tables_and_evaluate', 'unit_constants']

@@ -214,6 +214,42 @@ def parametric_solve(psi: np.ndarray, q: np.ndarray, fac: np.ndarray, n: int,
     return OK
 
 
+@kernel(f'int64({V}, {M}, {V}, int64, {V}, {V}, {V})')
+def parametric_candidate(psi: np.ndarray, q: np.ndarray, fac: np.ndarray, n: int,
+                         x_u: np.ndarray, a: np.ndarray, g: np.ndarray) -> int:
+    """The KKT point of the held limits of ``fac`` without the checks of
+    :func:`parametric_solve`: the unclipped minimiser ``a`` (n,) on the face and the held
+    limits' gradients ``g`` (held,), from which an active-set step is taken. Returns OK,
+    or SINGULAR when the 2x2 system is."""
+    cols = q.shape[1]
+    product = np.zeros(cols)
+    for k in range(psi.shape[0]):
+        pk = psi[k]
+        if pk != 0.0:
+            for j in range(cols):
+                product[j] += pk * q[k, j]
+    rhs0 = x_u[0] - product[4 * n + 2]
+    rhs1 = x_u[1] - product[4 * n + 3]
+    s00 = s01 = s10 = s11 = 0.0
+    for j in range(n):
+        s00 += product[j] * product[2 * n + j]
+        s01 += product[j] * product[3 * n + j]
+        s10 += product[n + j] * product[2 * n + j]
+        s11 += product[n + j] * product[3 * n + j]
+    det = s00 * s11 - s01 * s10
+    if not abs(det) > 1e-300:
+        return SINGULAR
+    l0 = (s11 * rhs0 - s01 * rhs1) / det
+    l1 = (s00 * rhs1 - s10 * rhs0) / det
+    for j in range(n):
+        a[j] = fac[j] + l0 * product[2 * n + j] + l1 * product[3 * n + j]
+    held = (fac.shape[0] - n) // 2
+    base = 4 * n + 4
+    for i in range(held):
+        g[i] = fac[n + i] + l0 * product[base + i] + l1 * product[base + held + i]
+    return OK
+
+
 def factor_limits_reference(h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarray,
                             lb: np.ndarray, ub: np.ndarray,
                             active: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:

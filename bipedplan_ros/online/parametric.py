@@ -13,10 +13,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..fast.qp import factor_limits, parametric_solve
+from ..fast.qp import factor_limits, parametric_candidate, parametric_solve
 from ..fast.replan import replan_step
 from ..fast.status import BAD_SCRATCH, NOT_MINIMISER, OK, Status
 from ..core.qp import FEASIBILITY_TOL, BoxQPResult, solve_box_qp
+
+
+SETTLE_STEPS = 4         # active-set steps tried on the compiled factorisations
 
 
 class ParametricBoxQP:
@@ -138,6 +141,43 @@ class ParametricBoxQP:
         if status != Status.OK:
             return None
         return BoxQPResult(a, out[2:], True, active, 1), e.reshape(2, n), out[:2]
+
+    def settle(self, psi: np.ndarray, x_u: np.ndarray,
+               max_steps: int = SETTLE_STEPS) -> np.ndarray | None:
+        """The limits the minimiser holds, found from the last held ones by primal-dual
+        active-set steps on the compiled factorisations (:func:`~bipedplan_ros.fast.qp.
+        parametric_candidate`): limits crossed join, held ones whose multiplier has the
+        wrong sign leave. A noisy state usually changes one or two limits, which this finds
+        in a step or two instead of a solve from scratch. None when it does not settle in
+        ``max_steps`` (or leaves fewer than two variables free): then :meth:`exact`."""
+        active = self.active
+        if active is None:
+            return None
+        psi = np.ascontiguousarray(psi, dtype=float)
+        x_u = np.ascontiguousarray(x_u, dtype=float)
+        lo, hi, lb, ub = self.limits
+        a = np.empty(self.n)
+        for _ in range(max_steps):
+            fac = self.factor(active)
+            if fac is None:
+                return None
+            q, vec, held_set, _ = fac
+            held = np.flatnonzero(held_set)
+            g = np.empty(held.size)
+            if parametric_candidate(psi, q, vec, self.n, x_u, a, g) != Status.OK:
+                return None
+            sign = held_set[held].astype(float)
+            wrong = sign * g < -1e-9 * (1.0 + np.abs(g).max(initial=0.0))
+            below, above = a < lo, a > hi
+            free = held_set == 0
+            if not (wrong.any() or (free & (below | above)).any()):
+                return held_set
+            step = held_set.copy()
+            step[held[wrong]] = 0
+            step[free & below] = 1
+            step[free & above] = -1
+            active = step
+        return None
 
     def replan_held(self, t: float, state: tuple, horizon: tuple, layout: tuple,
                     rows: np.ndarray, sources: np.ndarray) -> tuple | None:

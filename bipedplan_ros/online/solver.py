@@ -184,7 +184,13 @@ class Solver:
         layout, arrays, rows_shape, sources_shape = hz.layout
         rows = np.empty(rows_shape)
         sources = np.empty(sources_shape)
-        done = hz.qp.replan_held(t, state, arrays, layout, rows, sources)
+        qp = hz.qp
+        done = qp.replan_held(t, state, arrays, layout, rows, sources)
+        if done is None and qp.active is not None:
+            settled = qp.settle(unit.boundedness_weights(t, hz.times), state[2])
+            if settled is not None:        # (the limits changed: one more compiled call)
+                qp.active = settled
+                done = qp.replan_held(t, state, arrays, layout, rows, sources)
         if done is None:
             return None
         self.stats.fast_solves += 1
