@@ -11,15 +11,15 @@ bring-up, benchmark).
 """
 
 from . import _legacy
-from .core.basis import (PiecewisePolynomial, bump_height, cubic_basis, linear_height,
+from .core.basis import (bump_height, cubic_basis, linear_height, PiecewisePolynomial,
                          quintic_basis, step_basis, zmp_basis)
-from .core.design import (Constraint, Design, DesignResult, StepTiming, ZmpFamily,
-                          boundedness_row, capture_point_step, design, final_position_row,
-                          final_velocity_row, fixed_step_row, solve_design, stack,
-                          total_distance_row, variable_step_length, variable_step_time)
+from .core.design import (boundedness_row, capture_point_step, Constraint, Design, design,
+                          DesignResult, final_position_row, final_velocity_row, fixed_step_row,
+                          solve_design, stack, StepTiming, total_distance_row,
+                          variable_step_length, variable_step_time, ZmpFamily)
 from .core.footsteps import Footstep
 from .core.lip import LipTrajectory, omega_from_height, stable_coordinate, unstable_coordinate
-from .core.swing import TwoMassModel, equivalent_zmp_family, total_zmp, walking_swing
+from .core.swing import equivalent_zmp_family, total_zmp, TwoMassModel, walking_swing
 from .exceptions import (BipedplanError, DesignError, InvalidInput, ParameterError,
                          ScenarioError)
 from .online.params import PlannerParams

@@ -15,8 +15,8 @@ import importlib
 import importlib.abc
 import importlib.util
 import sys
-import warnings
 from types import ModuleType
+import warnings
 
 MOVED = {
     'basis': 'core.basis', 'lip': 'core.lip', 'design': 'core.design',

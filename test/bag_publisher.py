@@ -26,9 +26,9 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped, Vector3Stamped
 from nav_msgs.msg import Odometry, Path
 import rclpy
-import rclpy.utilities
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
+import rclpy.utilities
 from visualization_msgs.msg import Marker, MarkerArray
 
 from bipedplan_ros.core.constants import FOOT_LENGTH, FOOT_WIDTH, GRAVITY, NS_PER_S

@@ -11,11 +11,11 @@ from __future__ import annotations
 
 import math
 import os
+from pathlib import Path as FilePath
 import signal
 import subprocess
 import sys
 import time
-from pathlib import Path as FilePath
 from typing import Any, Callable
 
 import numpy as np

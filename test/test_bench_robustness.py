@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from bipedplan_ros.tools.bench import closed_loops, robustness, tail
-from bipedplan_ros.tools.bench.closed_loops import (GOAL, OMEGA, ROBOT_DT, InFlight, Outcome,
-                                                    PreviewMethod, ZmpCommand, drive)
+from bipedplan_ros.tools.bench.closed_loops import (drive, GOAL, InFlight, OMEGA, Outcome,
+                                                    PreviewMethod, ROBOT_DT, ZmpCommand)
 from bipedplan_ros.tools.bench.robustness import AXES, frontier
 from bipedplan_ros.tools.robot import Imperfections, LipRobot
 

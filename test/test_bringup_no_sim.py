@@ -12,10 +12,9 @@ import json
 import subprocess
 import sys
 
-import pytest
-
 from nav_msgs.msg import Odometry
 from node_helpers import odometry, Probe
+import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
 from bipedplan_ros.ros.bag import read_metadata

@@ -5,10 +5,10 @@
 import json
 import math
 import os
+from pathlib import Path
 import shutil
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 import yaml

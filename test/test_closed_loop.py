@@ -16,8 +16,8 @@ import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import Marker, MarkerArray
 
-from bipedplan_ros.tools.bringup import DEFAULT_GOAL, DEFAULT_PUSHES, GOAL_DELAY, parse_push
 from bipedplan_ros.ros.checks import set_stamp
+from bipedplan_ros.tools.bringup import DEFAULT_GOAL, DEFAULT_PUSHES, GOAL_DELAY, parse_push
 
 NAMESPACE = '/closed_loop'
 #: The robot must end this close to the goal [m] and this slow [m/s].

@@ -10,10 +10,10 @@ executable with the workspace's environment and talks to it over DDS.
 from __future__ import annotations
 
 import os
+from pathlib import Path as FilePath
 import shutil
 import subprocess
 import sys
-from pathlib import Path as FilePath
 
 from node_helpers import NodeProcess, Probe, REPO
 import pytest

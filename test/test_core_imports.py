@@ -3,9 +3,9 @@
 """The numerical core imports without ROS and without numba, and never the layers above it."""
 
 import ast
+from pathlib import Path
 import subprocess
 import sys
-from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / 'bipedplan_ros'
 CORE_FILES = sorted((PACKAGE / 'core').glob('*.py'))

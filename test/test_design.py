@@ -6,16 +6,16 @@ bounded (the solver of C alpha = b itself: test_solve.py)."""
 import math
 from pathlib import Path
 
+from hypothesis import assume, given, settings, strategies as st
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings, strategies as st
 from scipy.integrate import solve_ivp
 
 from bipedplan_ros.core.basis import cubic_basis, step_basis
-from bipedplan_ros.core.design import (ZmpFamily, boundedness_row, capture_point_step, design,
+from bipedplan_ros.core.design import (boundedness_row, capture_point_step, design,
                                        final_position_row, final_velocity_row, fixed_step_row,
                                        solve_design, stack, total_distance_row,
-                                       variable_step_length, variable_step_time)
+                                       variable_step_length, variable_step_time, ZmpFamily)
 from bipedplan_ros.tools.scenario import load_scenario, plan_scenario
 
 SCENARIOS = Path(__file__).resolve().parents[1] / 'config' / 'scenarios'

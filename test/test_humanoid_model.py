@@ -11,7 +11,7 @@ mujoco = pytest.importorskip('mujoco')
 
 from bipedplan_ros import PlannerParams
 from bipedplan_ros.core.constants import FOOT_LENGTH, FOOT_WIDTH
-from bipedplan_ros.humanoid.model import SIDES, load_biped, model_path
+from bipedplan_ros.humanoid.model import load_biped, model_path, SIDES
 
 
 @pytest.fixture(scope='module')

@@ -13,8 +13,8 @@ from collections.abc import Iterator
 from diagnostic_msgs.msg import DiagnosticArray
 from lifecycle_msgs.msg import State, Transition
 from lifecycle_msgs.srv import ChangeState, GetState
-from node_helpers import (CONFIG, module_command, NodeProcess, PlannerSession, REFERENCES,
-                          reference_qos)
+from node_helpers import (CONFIG, module_command, NodeProcess, PlannerSession, reference_qos,
+                          REFERENCES)
 import pytest
 from visualization_msgs.msg import Marker, MarkerArray
 

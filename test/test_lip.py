@@ -4,13 +4,13 @@
 
 import math
 
+from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
 from scipy.integrate import quad, solve_ivp
 
-from bipedplan_ros.core.basis import (PiecewisePolynomial, bump_coefficients, bump_height,
-                                      cubic_basis, cubic_coefficients, linear_height,
+from bipedplan_ros.core.basis import (bump_coefficients, bump_height, cubic_basis,
+                                      cubic_coefficients, linear_height, PiecewisePolynomial,
                                       quintic_basis, quintic_coefficients, step_basis)
 from bipedplan_ros.core.lip import LipTrajectory
 from bipedplan_ros.exceptions import InvalidInput

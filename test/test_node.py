@@ -19,8 +19,8 @@ from node_helpers import (diagnostics_values, finite, level_name, planner_proces
 import numpy as np
 import pytest
 
-from bipedplan_ros.ros.checks import set_stamp
 from bipedplan_ros.online.params import PlannerParams
+from bipedplan_ros.ros.checks import set_stamp
 
 NAMESPACE = '/node_test'
 NODE = 'planner_nt'

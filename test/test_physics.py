@@ -12,7 +12,7 @@ import numpy as np
 import physics
 import pytest
 
-from bipedplan_ros import Footstep, Planner, PlannerParams, TwoMassModel, total_zmp
+from bipedplan_ros import Footstep, Planner, PlannerParams, total_zmp, TwoMassModel
 
 G = 9.81
 

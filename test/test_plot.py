@@ -14,8 +14,8 @@ import pytest
 from rclpy.serialization import serialize_message
 from recording_helpers import record_session
 
-from bipedplan_ros.tools import bag_data, plotting
 from bipedplan_ros.ros.recorder import BagWriter
+from bipedplan_ros.tools import bag_data, plotting
 
 
 def colours_in(png) -> tuple[np.ndarray, set]:

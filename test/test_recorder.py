@@ -21,9 +21,9 @@ from rosbags.rosbag2.errors import ReaderError
 from std_msgs.msg import String
 import yaml
 
-from bipedplan_ros.tools.plotting import plot_bag
 from bipedplan_ros.ros.recorder import (BagWriter, iter_mcap_records, mcap_is_complete,
                                          read_metadata)
+from bipedplan_ros.tools.plotting import plot_bag
 
 TOPIC_TYPES = {
     '/zmp_reference': 'nav_msgs/msg/Path',

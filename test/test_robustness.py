@@ -18,15 +18,15 @@ from typing import Any, Iterator
 
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
-from node_helpers import (diagnostics_values, level_name, Latest, module_command,
-                          NodeProcess, odometry, planner_process, PlannerSession,
-                          reference_qos, REFERENCES, sim_process)
+from node_helpers import (diagnostics_values, Latest, level_name, module_command, NodeProcess,
+                          odometry, planner_process, PlannerSession, reference_qos, REFERENCES,
+                          sim_process)
 import numpy as np
 import pytest
 from visualization_msgs.msg import MarkerArray
 
-from bipedplan_ros.ros.paths import read_path
 from bipedplan_ros.online.params import PlannerParams
+from bipedplan_ros.ros.paths import read_path
 
 NAMESPACE = '/robust'
 NODE = 'planner_rb'

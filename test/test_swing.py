@@ -4,14 +4,14 @@
 
 import math
 
+from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
 
 from bipedplan_ros.core.basis import step_basis
-from bipedplan_ros.core.design import ZmpFamily, boundedness_row, design, total_distance_row
-from bipedplan_ros.core.swing import (SWING_TERMS, TwoMassModel, equivalent_zmp_family,
-                                      total_zmp, total_zmp_along, walking_swing)
+from bipedplan_ros.core.design import boundedness_row, design, total_distance_row, ZmpFamily
+from bipedplan_ros.core.swing import (equivalent_zmp_family, SWING_TERMS, total_zmp,
+                                      total_zmp_along, TwoMassModel, walking_swing)
 from bipedplan_ros.exceptions import InvalidInput
 
 OMEGA_HEIGHT = 0.30

@@ -27,25 +27,25 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..exceptions import InvalidInput
 from .basis import PiecewisePolynomial
 from .family import ZmpFamily as ZmpFamily
 from .lip import LipTrajectory
-from .one_step import StepTiming as StepTiming
 from .one_step import capture_point_step as capture_point_step
+from .one_step import StepTiming as StepTiming
 from .one_step import variable_step_length as variable_step_length
 from .one_step import variable_step_time as variable_step_time
-from .rows import Constraint as Constraint
 from .rows import boundedness_row as boundedness_row
+from .rows import Constraint as Constraint
 from .rows import final_position_row as final_position_row
 from .rows import final_velocity_row as final_velocity_row
 from .rows import fixed_step_row as fixed_step_row
 from .rows import stack as stack
 from .rows import total_distance_row as total_distance_row
-from .solve import RESIDUAL_TOL as RESIDUAL_TOL
 from .solve import DesignResult as DesignResult
 from .solve import paper_nullspace_vectors as paper_nullspace_vectors
+from .solve import RESIDUAL_TOL as RESIDUAL_TOL
 from .solve import solve_design as solve_design
+from ..exceptions import InvalidInput
 
 
 @dataclass(frozen=True)

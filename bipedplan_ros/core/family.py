@@ -16,9 +16,9 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from ..exceptions import InvalidInput
 from .basis import ArrayLike, PiecewisePolynomial
 from .checks import check_finite
+from ..exceptions import InvalidInput
 
 
 @dataclass(frozen=True)

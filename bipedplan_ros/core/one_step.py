@@ -10,12 +10,12 @@ may be fixed around it (the first-step-only design of III-A.2).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
+import math
 
-from ..exceptions import DesignError, InvalidInput
 from .basis import PiecewisePolynomial
 from .checks import check_finite, check_initial_state, check_omega, check_state
+from ..exceptions import DesignError, InvalidInput
 
 
 def capture_point_step(position: float, velocity: float, omega: float) -> float:

@@ -26,8 +26,8 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
-from ..exceptions import InvalidInput
 from .checks import check_finite
+from ..exceptions import InvalidInput
 
 ArrayLike = float | Sequence[float] | np.ndarray
 

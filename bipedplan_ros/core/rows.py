@@ -17,16 +17,16 @@ integrals of :mod:`bipedplan_ros.core.basis` for any basis:
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Sequence
 
 import numpy as np
 
-from ..exceptions import InvalidInput
 from .basis import PiecewisePolynomial
 from .checks import check_finite, check_initial_state
 from .family import ZmpFamily
+from ..exceptions import InvalidInput
 
 
 @dataclass(frozen=True)

@@ -17,9 +17,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import lsq_linear
 
-from ..exceptions import DesignError, InvalidInput
 from .basis import ArrayLike
 from .qp import active_set_qp, feasible_point
+from ..exceptions import DesignError, InvalidInput
 
 #: Default absolute tolerance on :math:`\|C\alpha - b\|` for an exact solution [m].
 RESIDUAL_TOL = 1e-9

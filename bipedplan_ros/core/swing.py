@@ -27,18 +27,17 @@ involves differences of positions, so it holds in any frame.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Sequence
 
 import numpy as np
 
-from ..exceptions import InvalidInput
-from .basis import (ArrayLike, PiecewisePolynomial, bump_height, linear_height,
-                    quintic_basis)
+from .basis import ArrayLike, bump_height, linear_height, PiecewisePolynomial, quintic_basis
 from .constants import GRAVITY
 from .family import ZmpFamily
 from .lip import LipTrajectory
+from ..exceptions import InvalidInput
 
 #: The terms of (23) a design can keep: the static swing-mass term
 #: :math:`\frac{m}{M}(x^{tot} - x_{swg})`, the horizontal acceleration term

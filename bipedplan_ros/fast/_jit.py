@@ -12,8 +12,8 @@ Python, which runs when numba is missing (the same results, much slower) or unde
 from __future__ import annotations
 
 import os
-import warnings
 from typing import Any, Callable
+import warnings
 
 try:
     import numba

@@ -16,8 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._jit import kernel, M, V
 from ..core.basis import bump_coefficients, quintic_coefficients
-from ._jit import M, V, kernel
 
 QUINTIC = np.ascontiguousarray(quintic_coefficients(1.0), dtype=float)   # q(s), s in [0, 1]
 BUMP = np.ascontiguousarray(bump_coefficients(1.0, 1.0), dtype=float)    # z(s) / apex

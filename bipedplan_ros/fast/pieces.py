@@ -29,9 +29,9 @@ import math
 
 import numpy as np
 
-from ._jit import M, T, V, inline_helper, kernel
+from ._jit import inline_helper, kernel, M, T, V
 from .status import OK, OVERLAP, TOO_FAR
-from .unit import D, KAPPA, Q_S, Q_U, QS0, SETTLE, TAIL, U_C, W, UnitTransition
+from .unit import D, KAPPA, Q_S, Q_U, QS0, SETTLE, TAIL, U_C, UnitTransition, W
 
 TABLE_EXPONENT = 600.0  # largest omega |tau_k - t_ref| of the tables (e^600 ~ 1e260: exact)
 EXP_CLIP = 700.0        # omega |t - t_ref| at which the growing exponential is capped

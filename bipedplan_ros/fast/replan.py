@@ -27,7 +27,7 @@ from ._jit import kernel, numba
 from .pieces import affine_rows, piece_tables
 from .qp import parametric_solve
 from .status import BAD_SCRATCH, OK
-from .unit import D, boundedness_weights
+from .unit import boundedness_weights, D
 
 
 @kernel('UniTuple(int64, 6)(int64, int64, boolean)')

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._jit import M, V, kernel
+from ._jit import kernel, M, V
 
 
 @kernel(f'boolean({V}, {V}, float64, float64, float64, {M})')

@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from ._jit import M, V, kernel
+from ._jit import kernel, M, V
 
 
 @kernel(f'void({V}, {M}, {V}, {V}, {V}, {M})')

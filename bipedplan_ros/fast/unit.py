@@ -28,8 +28,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ._jit import kernel, V
 from ..core.basis import cubic_coefficients
-from ._jit import V, kernel
 
 if TYPE_CHECKING:                       # (pieces builds on this module)
     from .pieces import PieceMap

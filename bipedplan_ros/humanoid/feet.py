@@ -20,8 +20,8 @@ the target is frozen (the foot lands where it was going).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 import numpy as np
 

@@ -9,9 +9,9 @@ looked up once by name, so nothing else indexes MuJoCo arrays by hand.
 
 from __future__ import annotations
 
-import sys
 from dataclasses import dataclass
 from pathlib import Path
+import sys
 
 import mujoco
 import numpy as np

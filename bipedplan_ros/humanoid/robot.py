@@ -15,17 +15,17 @@ impulse changes the total momentum by exactly that.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 import mujoco
 import numpy as np
 
-from ..core.footsteps import Footstep
 from .controller import ControllerGains, JointCommand, Measured, References, WholeBodyController
 from .feet import SIDES
-from .measure import ContactReader, com_state, momentum_velocity
+from .measure import com_state, ContactReader, momentum_velocity
 from .model import Biped, load_biped
+from ..core.footsteps import Footstep
 
 PUSH_DURATION = 0.1      # [s] default duration of a push
 CONTROL_PERIOD = 0.002   # [s] 500 Hz

@@ -6,8 +6,8 @@ The exact solver lives in :mod:`bipedplan_ros.core.qp` (shared with the design),
 footstep QP of a horizon in :mod:`bipedplan_ros.online.parametric`.
 """
 
-from ..core.qp import FEASIBILITY_TOL, PENALTY, BoxQPResult, solve_box_qp, zonotope_scale_interval
 from .parametric import ParametricBoxQP
+from ..core.qp import BoxQPResult, FEASIBILITY_TOL, PENALTY, solve_box_qp, zonotope_scale_interval
 
 __all__ = ['FEASIBILITY_TOL', 'PENALTY', 'BoxQPResult', 'ParametricBoxQP', 'solve_box_qp',
            'zonotope_scale_interval']

@@ -10,13 +10,13 @@ foothold of its side before it (the foot on the ground, for the first of each si
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
-from ..core.footsteps import LEFT, RIGHT, Footstep, wrap_angle
-from ..fast.feet import BUMP, QUINTIC, foot_poses
+from ..core.footsteps import Footstep, LEFT, RIGHT, wrap_angle
+from ..fast.feet import BUMP, foot_poses, QUINTIC
 
 SIDES = (LEFT, RIGHT)
 

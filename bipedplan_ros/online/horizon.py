@@ -16,19 +16,19 @@ so a horizon is built once per touchdown and re-solved parametrically
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import functools
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.constants import FOOT_LENGTH, FOOT_WIDTH
-from ..core.footsteps import LEFT, RIGHT, Footstep, other_side, rotation, side_sign
-from ..fast.horizon import HorizonInput, HorizonOutput, horizon_qp
-from ..fast.tail import project_tail
 from .parametric import ParametricBoxQP
 from .params import PlannerParams
-from .walk import Entry, Placement, Walk, mid_point
+from .walk import Entry, mid_point, Placement, Walk
+from ..core.constants import FOOT_LENGTH, FOOT_WIDTH
+from ..core.footsteps import Footstep, LEFT, other_side, RIGHT, rotation, side_sign
+from ..fast.horizon import horizon_qp, HorizonInput, HorizonOutput
+from ..fast.tail import project_tail
 
 FINAL_WEIGHT = 1000.0    # cost weight of the walk's last foothold (reach the goal)
 ANKLE_WEIGHT = 1e5       # cost weight of the ZMP offset inside the final support

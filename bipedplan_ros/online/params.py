@@ -9,9 +9,9 @@ Every field is a ROS parameter of ``planner_node`` with the same name (contract 
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass, fields
 import math
 import numbers
-from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any, Mapping
 

@@ -5,21 +5,21 @@ r"""A planned CoM/ZMP trajectory in both horizontal axes, evaluated in closed fo
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass, field, InitVar
 import math
 import numbers
-from dataclasses import InitVar, dataclass, field
 from typing import Any, Callable
 
 import numpy as np
 
-from ..core.basis import (ArrayLike, PiecewisePolynomial, cubic_basis, cubic_coefficients,
+from .closed_form import ClosedForm
+from .feet import foot_references, References, schedules
+from ..core.basis import (ArrayLike, cubic_basis, cubic_coefficients, PiecewisePolynomial,
                           step_basis)
 from ..core.footsteps import Footstep
 from ..core.lip import LipTrajectory
 from ..fast.pieces import first_bad_sample
 from ..fast.unit import UnitTransition
-from .closed_form import ClosedForm
-from .feet import References, foot_references, schedules
 
 
 def zmp_polynomial(start: float, times: np.ndarray, targets: np.ndarray,

@@ -17,15 +17,15 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from ..core.footsteps import LEFT, RIGHT, Footstep, in_place_footsteps
+from .params import from_mapping, PlannerParams
+from .plan import Plan
+from .requests import requested_steps, Requests
+from .solver import Solver, SolveStats, StateRows
+from .state import checked_state
+from .walk import initial_feet, mid_point, stance_for, Walk
+from ..core.footsteps import Footstep, in_place_footsteps, LEFT, RIGHT
 from ..exceptions import InvalidInput
 from ..fast.unit import MIN_WINDOW, UnitTransition
-from .params import PlannerParams, from_mapping
-from .plan import Plan
-from .requests import Requests, requested_steps
-from .solver import SolveStats, Solver, StateRows
-from .state import checked_state
-from .walk import Walk, initial_feet, mid_point, stance_for
 
 RECOVERY_STEPS = 4       # steps in place taken to recover from a push while standing
 RECOVERY_PREP = 0.1      # [step durations] shortest first ZMP move of a recovery

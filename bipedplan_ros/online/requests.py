@@ -14,12 +14,12 @@ from typing import Any
 
 import numpy as np
 
-from ..core.constants import MAX_GOAL_DISTANCE
-from ..core.footsteps import (LEFT, Footstep, check_pose, nominal_footsteps, other_side,
-                              rotation, side_sign)
-from ..exceptions import InvalidInput
 from .params import PlannerParams
-from .walk import Walk, mid_point, stance_for
+from .walk import mid_point, stance_for, Walk
+from ..core.constants import MAX_GOAL_DISTANCE
+from ..core.footsteps import (check_pose, Footstep, LEFT, nominal_footsteps, other_side, rotation,
+                              side_sign)
+from ..exceptions import InvalidInput
 
 MAX_FOOTSTEPS = 200      # longest explicit footstep list accepted
 GOAL_TOLERANCE = 0.03    # [m] a walk that ends farther from its goal walks on to it

@@ -11,12 +11,12 @@ from typing import Callable
 
 import numpy as np
 
-from ..core.footsteps import LEFT, RIGHT, Footstep
-from ..fast.unit import UnitTransition
-from ..core.qp import BoxQPResult
 from .horizon import Horizon, horizon_timing
 from .plan import Plan
-from .swing_terms import SwingTerm, equivalent_zmp
+from .swing_terms import equivalent_zmp, SwingTerm
+from ..core.footsteps import Footstep, LEFT, RIGHT
+from ..core.qp import BoxQPResult
+from ..fast.unit import UnitTransition
 
 Equality = Callable[[], tuple[np.ndarray, np.ndarray]]
 

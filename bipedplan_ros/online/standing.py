@@ -16,12 +16,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..core.footsteps import LEFT, RIGHT, Footstep
-from ..fast.unit import UnitTransition
-from ..core.qp import BoxQPResult
 from .horizon import double_support
-from .params import PlannerParams
 from .parametric import ParametricBoxQP
+from .params import PlannerParams
+from ..core.footsteps import Footstep, LEFT, RIGHT
+from ..core.qp import BoxQPResult
+from ..fast.unit import UnitTransition
 
 REST_WEIGHT = 100.0      # cost of the later ZMP offset b against the present one a
 

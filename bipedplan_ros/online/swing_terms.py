@@ -19,10 +19,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..core.basis import PiecewisePolynomial, bump_coefficients, quintic_coefficients
-from ..core.footsteps import Footstep
 from .horizon import Horizon
 from .params import PlannerParams
+from ..core.basis import bump_coefficients, PiecewisePolynomial, quintic_coefficients
+from ..core.footsteps import Footstep
 
 P = np.polynomial.polynomial
 COEFFICIENTS = 10        # length of the terms' coefficient rows (degree 9 at most)

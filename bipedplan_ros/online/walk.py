@@ -13,14 +13,14 @@ footholds) is an output, not an input of those computations, and does not.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 import itertools
 import math
-from dataclasses import dataclass, field
 from typing import Iterator
 
 import numpy as np
 
-from ..core.footsteps import LEFT, RIGHT, Footstep, other_side, rotation
+from ..core.footsteps import Footstep, LEFT, other_side, RIGHT, rotation
 
 _SERIALS = itertools.count()
 _REVISIONS = itertools.count(1)   # one sequence for every walk and copy: never a reused key

@@ -22,9 +22,9 @@ summary or footer; ``bag_recovery`` reads such a file and completes it.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 import dataclasses
 import os
-from collections.abc import Iterable
 from typing import Any, IO
 
 from mcap.writer import CompressionType, Writer

@@ -12,9 +12,9 @@ rewrites it as a complete MCAP with summary and footer so that seeking readers
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 import dataclasses
 import os
-from collections.abc import Iterator
 from typing import Any
 
 from mcap.records import Channel, Message, Schema

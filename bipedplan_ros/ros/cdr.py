@@ -24,8 +24,8 @@ of the 4-byte encapsulation header; structures add no alignment of their own.
 
 from __future__ import annotations
 
-import struct
 from dataclasses import dataclass
+import struct
 from typing import Any, Iterable, Mapping, Union
 
 import numpy as np

@@ -13,9 +13,9 @@ The functions read attributes only, so they take rclpy messages and rosbags' ali
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import math
 import struct
-from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np

@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from ..core.constants import NS_PER_S
 from .checks import set_stamp
+from ..core.constants import NS_PER_S
 
 __all__ = ['LEVELS', 'PERCENTILE_PERIOD', 'PlannerStatus', 'SOLVE_WINDOW', 'WARN_HOLD',
            'diagnostic_array']

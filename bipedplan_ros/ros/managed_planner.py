@@ -27,9 +27,9 @@ from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackRet
 from rclpy.publisher import Publisher
 from rclpy.subscription import Subscription
 
+from .planner_node import PlannerNode
 from ..exceptions import InvalidInput
 from ..online.params import PARAMETER_INFO
-from .planner_node import PlannerNode
 
 __all__ = ['ManagedPlannerNode']
 

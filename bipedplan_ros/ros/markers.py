@@ -16,10 +16,10 @@ from typing import Any
 
 import numpy as np
 
-from ..core.constants import FOOT_LENGTH, FOOT_THICKNESS, FOOT_WIDTH
 from .cdr import ENCAPSULATION, Template
 from .paths import ReferenceArrays
 from .tables import MARKER
+from ..core.constants import FOOT_LENGTH, FOOT_THICKNESS, FOOT_WIDTH
 
 __all__ = ['COM_COLOUR', 'CUBE', 'DELETEALL', 'ERROR_COLOUR', 'FOOT_SIZE', 'LEFT_COLOUR',
            'LINE_STRIP', 'MARKER_POINTS', 'MarkerBuilder', 'OK_COLOUR', 'RIGHT_COLOUR',

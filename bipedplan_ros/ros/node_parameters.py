@@ -20,7 +20,7 @@ from rclpy.parameter import Parameter
 
 from ..core.constants import GRAVITY, MAX_POSITION
 from ..exceptions import InvalidInput
-from ..online.params import PARAMETER_INFO, PlannerParams, ZMP_BASES, from_mapping
+from ..online.params import from_mapping, PARAMETER_INFO, PlannerParams, ZMP_BASES
 
 __all__ = ['NODE_PARAMETERS', 'SIM_PARAMETERS', 'SIM_RUNTIME_PARAMETERS',
            'declare_hardware_id', 'declare_planner_parameters',

@@ -13,18 +13,18 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 import functools
 import math
 import struct
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from ..core.constants import NS_PER_S
 from .cdr import CdrWriter, ENCAPSULATION, HEAD, leaves, packed_format, read_u32, Template
 from .checks import stamp_to_ns
 from .tables import HEADER, PATH, POSE, POSE_STAMPED, TIME
+from ..core.constants import NS_PER_S
 
 __all__ = ['CdrPath', 'MAX_POSES', 'PathArrays', 'ReferenceArrays', 'ReferenceMessages',
            'path_arrays', 'read_path', 'sample_plan']

@@ -35,10 +35,6 @@ from rclpy.parameter import Parameter
 from std_srvs.srv import Trigger
 
 from . import checks
-from ..core.constants import NS_PER_S
-from ..core.footsteps import LEFT, RIGHT
-from ..exceptions import InvalidInput
-from ..online.planner import Planner
 from .diagnostics import PlannerStatus
 from .node_parameters import (declare_hardware_id, declare_planner_parameters,
                               node_parameter_change, planner_params_change)
@@ -47,6 +43,10 @@ from .plan_output import PlanOutput
 from .qos import REFERENCE_QOS, STATE_QOS
 from .spin import run_node, ThrottledWarnings
 from .table_check import verify_tables
+from ..core.constants import NS_PER_S
+from ..core.footsteps import LEFT, RIGHT
+from ..exceptions import InvalidInput
+from ..online.planner import Planner
 
 __all__ = ['PlannerNode', 'REFERENCE_QOS', 'STATE_QOS', 'main']
 

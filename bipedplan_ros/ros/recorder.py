@@ -29,13 +29,13 @@ How messages get in:
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable, Iterable, Sequence
 import datetime
 import importlib
 import os
 import signal
 import sys
 import time
-from collections.abc import Callable, Iterable, Sequence
 from typing import Any, TYPE_CHECKING
 
 from .bag import (BagWriter, make_metadata, qos_to_dict, read_metadata, ROS_DISTRO,

@@ -40,7 +40,6 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMessage
 
-from ..core.constants import NS_PER_S
 from .checks import set_stamp, stamp_to_ns, vector_problem
 from .diagnostics import diagnostic_array
 from .lockstep import LockstepGate
@@ -49,6 +48,7 @@ from .paths import PathArrays, read_path
 from .qos import REFERENCE_QOS
 from .spin import run_node, ThrottledWarnings
 from .table_check import verify_tables
+from ..core.constants import NS_PER_S
 
 __all__ = ['LOCKSTEP_CHECK', 'LOCKSTEP_RESEND', 'MAX_TICK_GAP', 'SimNode', 'ZmpReference',
            'lip_step', 'main']

@@ -18,9 +18,9 @@ import importlib
 import itertools
 from typing import Any, Iterator
 
-from ..core.constants import NS_PER_S
 from .cdr import CdrWriter, Kind, SequenceOf, String, Table
 from .tables import PATH, TABLES
+from ..core.constants import NS_PER_S
 
 __all__ = ['check_bytes', 'check_fields', 'check_table', 'message_class', 'sample_value',
            'to_message', 'verify_tables']

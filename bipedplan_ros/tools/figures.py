@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .scenario import ScenarioPlan, plan_scenario
+from .scenario import plan_scenario, ScenarioPlan
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

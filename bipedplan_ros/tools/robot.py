@@ -14,9 +14,9 @@ rate does), with any mix of those imperfections, seeded.
 
 from __future__ import annotations
 
-import math
 from collections import deque
 from dataclasses import dataclass, field
+import math
 from typing import Callable
 
 import numpy as np

@@ -26,15 +26,15 @@ from __future__ import annotations
 
 import argparse
 import os
+from pathlib import Path as FilePath
 import signal
 import subprocess
 import sys
 import tempfile
 import time
-from pathlib import Path as FilePath
 
 import numpy as np
-from references import REFERENCES, CompletePlans
+from references import CompletePlans, REFERENCES
 
 REPO = FilePath(__file__).resolve().parents[2]
 CONFIG = REPO / 'config' / 'planner.yaml'

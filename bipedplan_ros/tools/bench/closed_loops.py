@@ -22,17 +22,17 @@ schedules for it (0.2 m steps, touchdowns 0.75 s + 0.5 s k, 0.1 s transitions), 
 
 from __future__ import annotations
 
-import time
 from collections import deque
 from dataclasses import dataclass, field
+import time
 from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from .settings import (COM_HEIGHT, MPC_PERIOD, MPC_STEPS, OMEGA, planner_params, PREVIEW,
+                       STEP_DURATION, STEP_LENGTH, STEP_WIDTH)
 from ..robot import Imperfections, LipRobot
 from ...core.constants import GRAVITY
-from .settings import (COM_HEIGHT, MPC_PERIOD, MPC_STEPS, OMEGA, PREVIEW, STEP_DURATION,
-                       STEP_LENGTH, STEP_WIDTH, planner_params)
 
 ROBOT_DT = 0.002                 # [s] the robot's control period (500 Hz)
 GOAL = (2.0, 0.0, 0.0)           # [m, m, rad] 2 m ahead

@@ -5,9 +5,9 @@
 from __future__ import annotations
 
 import os
+from pathlib import Path
 import platform
 import subprocess
-from pathlib import Path
 
 import numpy as np
 

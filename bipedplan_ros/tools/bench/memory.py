@@ -10,11 +10,11 @@ alone. The kernel's ``/proc/PID/status`` gives VmRSS and VmHWM.
 from __future__ import annotations
 
 import os
+from pathlib import Path
 import subprocess
 import sys
 import tempfile
 import time
-from pathlib import Path
 from typing import Any
 
 PUBLISHER = 'bipedplan_ros.tools.bench.state_publisher'

@@ -32,17 +32,17 @@ from __future__ import annotations
 import argparse
 import math
 import os
+from pathlib import Path as FilePath
 import signal
 import subprocess
 import sys
 import tempfile
 import time
-from pathlib import Path as FilePath
 from typing import Any, Sequence
 
 import numpy as np
 
-from .references import REFERENCES, CompletePlans
+from .references import CompletePlans, REFERENCES
 from .settings import log
 
 GOAL_X = 20.0   # [m] far enough to keep walking through every measurement

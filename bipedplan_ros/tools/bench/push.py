@@ -16,11 +16,11 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ...core.constants import FOOT_LENGTH, GRAVITY
 from .loop import LipLoop
-from .settings import (COM_HEIGHT, CONTROL_DT, MAX_STEP, MIN_STEP_DURATION, MPC_PERIOD,
-                       MPC_STEPS, OMEGA, PREVIEW, PUSH_PHASES, REST_SPEED, STEP_DURATION,
-                       STEP_WIDTH, log, planner_params)
+from .settings import (COM_HEIGHT, CONTROL_DT, log, MAX_STEP, MIN_STEP_DURATION, MPC_PERIOD,
+                       MPC_STEPS, OMEGA, planner_params, PREVIEW, PUSH_PHASES, REST_SPEED,
+                       STEP_DURATION, STEP_WIDTH)
+from ...core.constants import FOOT_LENGTH, GRAVITY
 
 
 def push_bounds(phase: float) -> dict[str, float]:

@@ -12,8 +12,9 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ...core.constants import FOOT_LENGTH
+from .node_loop import loop_rows
 from .settings import MAX_STEP, MIN_STEP_DURATION, REST_SPEED, STEP_DURATION
+from ...core.constants import FOOT_LENGTH
 
 Row = tuple[str, str, str, str, str]
 
@@ -157,7 +158,8 @@ def table_rows(res: dict[str, Any]) -> list[Row]:
     """(measure, method, settings, figure, ratio) rows of the one table."""
     return (_timing_rows(res.get('timing', {})) + _push_rows(res.get('push', {}))
             + _tracking_rows(res.get('tracking', {}))
-            + _node_and_memory_rows(res.get('node', {}), res.get('memory', {})))
+            + _node_and_memory_rows(res.get('node', {}), res.get('memory', {}))
+            + (loop_rows(res['node_loop']) if 'node_loop' in res else []))
 
 
 def render(rows: list[Row]) -> str:

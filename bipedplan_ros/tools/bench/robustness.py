@@ -20,16 +20,16 @@ goal and slower than 0.05 m/s.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, replace
+import time
 from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from ..robot import Imperfections
-from .closed_loops import (DURATION, GOAL, GOAL_TOLERANCE, METHODS, PUSH, REST_SPEED,
-                           REST_WINDOW, ROBOT_DT, drive)
+from .closed_loops import (drive, DURATION, GOAL, GOAL_TOLERANCE, METHODS, PUSH, REST_SPEED,
+                           REST_WINDOW, ROBOT_DT)
 from .settings import log
+from ..robot import Imperfections
 
 #: The combined axis at s = 1: every single axis at the end of its range.
 COMBINED = {'omega_ratio': 0.2, 'delay': 0.1, 'lag': 0.1, 'noise': 0.005}

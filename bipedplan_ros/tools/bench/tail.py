@@ -31,10 +31,10 @@ from typing import Any
 
 import numpy as np
 
+from .closed_loops import BipedplanMethod, drive, MpcMethod, PreviewMethod, PUSH, ROBOT_DT
+from .settings import (COM_HEIGHT, HORIZON_STEPS, log, MAX_STEP, PREVIEW, STEP_DURATION,
+                       STEP_LENGTH, STEP_WIDTH)
 from ..robot import Imperfections
-from .closed_loops import PUSH, ROBOT_DT, BipedplanMethod, MpcMethod, PreviewMethod, drive
-from .settings import (COM_HEIGHT, HORIZON_STEPS, MAX_STEP, PREVIEW, STEP_DURATION,
-                       STEP_LENGTH, STEP_WIDTH, log)
 
 TAIL_DURATION = 8.0       # [s] per loop: the walk (6.25 s) and standing on the goal
 NOISE = {'position_noise': 0.002, 'velocity_noise': 0.02, 'seed': 1}

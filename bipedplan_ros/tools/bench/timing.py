@@ -9,17 +9,17 @@ process on the machine does not count), reduced to median and p99 by :func:`stat
 from __future__ import annotations
 
 import math
-import time
 from pathlib import Path
+import time
 from typing import Any, Sequence
 
 import numpy as np
 
-from ...core.constants import GRAVITY
 from .loop import LipLoop
-from .settings import (COM_HEIGHT, CONTROL_DT, EVAL_HORIZON, EVAL_SAMPLES, HORIZON_STEPS,
-                       MAX_STEP, MPC_PERIOD, MPC_STEPS, OMEGA, PREVIEW, STEP_DURATION,
-                       STEP_LENGTH, STEP_WIDTH, log, planner_params)
+from .settings import (COM_HEIGHT, CONTROL_DT, EVAL_HORIZON, EVAL_SAMPLES, HORIZON_STEPS, log,
+                       MAX_STEP, MPC_PERIOD, MPC_STEPS, OMEGA, planner_params, PREVIEW,
+                       STEP_DURATION, STEP_LENGTH, STEP_WIDTH)
+from ...core.constants import GRAVITY
 
 
 def stats_ms(samples_ns: Sequence[int]) -> dict[str, float]:

@@ -10,16 +10,16 @@ the CoM comes to rest, and how far the CoM is from the bounded LIP solution of i
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Any
 
 import numpy as np
 
-from ...core.constants import GRAVITY
 from .loop import LipLoop
-from .settings import (COM_HEIGHT, CONTROL_DT, MAX_STEP, MPC_PERIOD, MPC_STEPS, OMEGA, PREVIEW,
-                       STEP_DURATION, STEP_LENGTH, STEP_WIDTH, log, planner_params)
+from .settings import (COM_HEIGHT, CONTROL_DT, log, MAX_STEP, MPC_PERIOD, MPC_STEPS, OMEGA,
+                       planner_params, PREVIEW, STEP_DURATION, STEP_LENGTH, STEP_WIDTH)
+from ...core.constants import GRAVITY
 
 
 def bounded_com(zmp: np.ndarray, dt: float) -> np.ndarray:

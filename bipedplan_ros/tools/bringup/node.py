@@ -17,8 +17,8 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import MarkerArray
 
-from ...ros import checks, paths
 from .observations import Observations
+from ...ros import checks, paths
 
 
 class ScenarioNode(Node):

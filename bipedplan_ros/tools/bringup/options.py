@@ -14,12 +14,12 @@ asks for one, until Ctrl-C unless ``--duration`` says otherwise.
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable, Sequence
 import math
+from pathlib import Path as FilePath
 import re
 import shutil
 import sys
-from collections.abc import Callable, Sequence
-from pathlib import Path as FilePath
 
 #: Default scenario: walk 2 m forward, pushed sideways and forward mid-walk.
 DEFAULT_GOAL = (2.0, 0.0)

@@ -9,13 +9,13 @@ SIGKILL, each after a timeout.
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path as FilePath
 import signal
 import subprocess
 import sys
 import time
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
-from pathlib import Path as FilePath
 from typing import Any
 
 #: How long processes get to stop after SIGINT, after SIGTERM and after SIGKILL [s].

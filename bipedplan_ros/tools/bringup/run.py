@@ -13,18 +13,18 @@ from __future__ import annotations
 import argparse
 import json
 import os
+from pathlib import Path as FilePath
 import signal
 import sys
 import tempfile
 import time
-from pathlib import Path as FilePath
 from typing import Any
 
-from ...online.params import params_file_values
 from .observations import Observations
 from .options import package_config, parse_args, prepare_bag_dir
 from .processes import Child, child_commands, ended_by_itself, start_child, stop_children
 from .summary import format_summary, judge_push, level_name, make_summary, RunOutcome
+from ...online.params import params_file_values
 
 #: The goal is sent this long after everything is up [s].
 GOAL_DELAY = 0.5

@@ -9,14 +9,14 @@ times and the state -> references latency percentiles, and how each process ende
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Any
 
 import numpy as np
 
-from ...core.constants import NS_PER_S
 from .observations import Observations
+from ...core.constants import NS_PER_S
 
 #: A push counts as recovered if, when it is judged, the planner reports a capturable plan
 #: and the CoM moves slower than this [m/s].

@@ -12,7 +12,7 @@
 """
 
 from .parse import load_scenario, parse_scenario
-from .plan import ScenarioPlan, plan_scenario, swing_report
+from .plan import plan_scenario, ScenarioPlan, swing_report
 from .spec import Scenario, StepSpec, SwingSpec
 
 __all__ = ['Scenario', 'ScenarioPlan', 'StepSpec', 'SwingSpec', 'load_scenario',

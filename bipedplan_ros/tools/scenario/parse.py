@@ -13,11 +13,11 @@ import math
 from pathlib import Path
 from typing import Any, Mapping
 
+from .spec import Scenario, StepSpec, SwingSpec
 from ...core.basis import cubic_basis
 from ...core.constants import GRAVITY
 from ...core.swing import HEIGHT_PROFILES, SWING_TERMS
 from ...exceptions import InvalidInput, ScenarioError
-from .spec import Scenario, StepSpec, SwingSpec
 
 _TOP_KEYS = ('name', 'description', 'model', 'basis', 'initial_state', 'initial_zmp', 'steps',
              'constraints', 'nullspace', 'swing', 'output')

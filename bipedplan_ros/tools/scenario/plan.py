@@ -10,21 +10,21 @@ ZMP, the CoM from the actual initial state, and samples of both for JSON and fig
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 from typing import Any
 
 import numpy as np
 
-from ...core.basis import PiecewisePolynomial, cubic_basis, step_basis
-from ...core.design import (Constraint, DesignResult, StepTiming, ZmpFamily, boundedness_row,
-                            final_position_row, final_velocity_row, solve_design, stack,
-                            total_distance_row, variable_step_time)
+from .spec import Scenario
+from ...core.basis import cubic_basis, PiecewisePolynomial, step_basis
+from ...core.design import (boundedness_row, Constraint, DesignResult, final_position_row,
+                            final_velocity_row, solve_design, stack, StepTiming,
+                            total_distance_row, variable_step_time, ZmpFamily)
 from ...core.lip import LipTrajectory
-from ...core.swing import (SwingMotion, TwoMassModel, equivalent_zmp_family, total_zmp_along,
+from ...core.swing import (equivalent_zmp_family, SwingMotion, total_zmp_along, TwoMassModel,
                            walking_swing)
 from ...exceptions import BipedplanError, DesignError, InvalidInput, ScenarioError
-from .spec import Scenario
 
 _Swing = tuple[SwingMotion, TwoMassModel] | None   # the swing leg's motion and masses
 

@@ -58,8 +58,8 @@ raises :class:`~bipedplan_ros.exceptions.ScenarioError` naming the bad key and v
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
+import math
 
 
 @dataclass(frozen=True)
