@@ -85,6 +85,8 @@
   </default>
 
   <asset>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.55 0.7 0.85" rgb2="0.95 0.95 1"
+             width="256" height="1536"/>
     <texture name="grid" type="2d" builtin="checker" width="512" height="512"
              rgb1="0.82 0.84 0.86" rgb2="0.72 0.74 0.77"/>
     <material name="grid" texture="grid" texrepeat="1 1" texuniform="true"/>

@@ -15,7 +15,7 @@ pytest.importorskip('mink')
 from lip_robot import run_closed_loop
 
 from bipedplan_ros.core.basis import quintic_coefficients
-from bipedplan_ros.humanoid.feet import SoleReferences, quintic_from_state
+from bipedplan_ros.humanoid.feet import quintic_from_state, SoleReferences
 from bipedplan_ros.humanoid.path_references import PathReferences, SampledPath
 from bipedplan_ros.humanoid.wrench import foot_shares
 
@@ -108,3 +108,46 @@ def test_path_references_support_from_the_floor() -> None:
     assert refs.at(0.2).soles['left'].position == pytest.approx([0.1, 0.1, 0.0])
     assert refs.at(0.05).soles['right'].support
     assert math.isclose(refs.at(0.05).soles['left'].yaw, 0.0)
+
+
+def test_gif_is_written_from_frames(tmp_path) -> None:
+    """Frames become an animated GIF with one image per frame."""
+    from PIL import Image
+
+    from bipedplan_ros.humanoid.video import write_video
+
+    frames = [np.full((24, 32, 3), 40 * k, dtype=np.uint8) for k in range(4)]
+    path = write_video(frames, tmp_path / 'clip.gif', fps=10)
+    with Image.open(path) as gif:
+        assert gif.n_frames == 4 and gif.size == (32, 24)
+    with pytest.raises(ValueError, match='.gif or .mp4'):
+        write_video(frames, tmp_path / 'clip.avi')
+
+
+def test_video_of_a_short_stand(tmp_path) -> None:
+    """Filmed offscreen (EGL) in its own process, 0.4 s of standing gives a 10-frame GIF;
+    skipped where this machine has no offscreen OpenGL."""
+    import os
+    import subprocess
+    import sys
+
+    from PIL import Image
+
+    code = ('import sys\n'
+            'from bipedplan_ros.humanoid.sim import HumanoidSimulation\n'
+            'from bipedplan_ros.humanoid.video import VideoRecorder, rendering_problem\n'
+            'sim = HumanoidSimulation()\n'
+            'problem = rendering_problem(sim.model)\n'
+            'if problem:\n'
+            '    print(problem); sys.exit(3)\n'
+            'sim.recorder = VideoRecorder(sim.biped, width=96, height=72)\n'
+            'sim.run(0.4)\n'
+            'sim.recorder.save(sys.argv[1])\n')
+    env = dict(os.environ, MUJOCO_GL='egl')
+    done = subprocess.run([sys.executable, '-c', code, str(tmp_path / 'stand.gif')], env=env,
+                          capture_output=True, text=True, timeout=120)
+    if done.returncode == 3:
+        pytest.skip(done.stdout.strip())
+    assert done.returncode == 0, done.stderr
+    with Image.open(tmp_path / 'stand.gif') as gif:
+        assert gif.n_frames == 10 and gif.size == (96, 72)

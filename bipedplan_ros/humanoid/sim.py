@@ -12,18 +12,18 @@ Everything is deterministic: the same inputs give the same run.
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 import math
 import time
-from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..online.params import PlannerParams
-from ..online.planner import Planner
 from .controller import ControllerGains, References
 from .feet import SoleReferences
 from .model import Biped
-from .robot import CONTROL_PERIOD, PUSH_DURATION, HumanoidRobot, Push
+from .robot import CONTROL_PERIOD, HumanoidRobot, Push, PUSH_DURATION
+from ..online.params import PlannerParams
+from ..online.planner import Planner
 
 __all__ = ['CONTROL_PERIOD', 'PUSH_DURATION', 'HumanoidSimulation', 'Log', 'Push', 'Summary']
 
@@ -108,6 +108,7 @@ class HumanoidSimulation:
         self.soles = SoleReferences(self.params.swing_height)
         self.log = Log()
         self.plan = None
+        self.recorder = None      # a VideoRecorder (humanoid.video) to film the run
         self._wall = 0.0
         self._replan()
 
@@ -166,6 +167,8 @@ class HumanoidSimulation:
         command = self.robot.step(references)
         self._wall += time.perf_counter() - start
         self._record(measured, references, command.zmp, self.robot.cop)
+        if self.recorder is not None:
+            self.recorder.capture(self.data)
 
     def _record(self, measured, references: References, commanded: np.ndarray,
                 cop: np.ndarray | None) -> None:

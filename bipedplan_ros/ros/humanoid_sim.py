@@ -49,7 +49,6 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMessage
 from sensor_msgs.msg import JointState
 
-from ..core.constants import GRAVITY, NS_PER_S
 from .checks import set_stamp, stamp_to_ns, vector_problem
 from .diagnostics import diagnostic_array
 from .lockstep import LockstepGate
@@ -58,6 +57,7 @@ from .qos import REFERENCE_QOS
 from .sim_node import LOCKSTEP_CHECK, LOCKSTEP_RESEND
 from .spin import run_node, ThrottledWarnings
 from .table_check import verify_tables
+from ..core.constants import GRAVITY, NS_PER_S
 
 __all__ = ['HUMANOID_PARAMETERS', 'HumanoidSimNode', 'main']
 
@@ -79,6 +79,8 @@ HUMANOID_PARAMETERS = {
                'run time.', None),
     'push_duration': (0.1, 'Duration of the torso impulse of a push [s].', (1e-3, 10.0)),
     'joint_state_rate': (50.0, 'joint_states rate [Hz].', (1.0, 1000.0)),
+    'video': ('', 'Film the run offscreen to this .gif or .mp4 file, written at shutdown '
+              '(MUJOCO_GL=egl; without OpenGL it says so and runs on); empty: none.', None),
     'momentum_correction': (True, 'com_state velocity plus L/(m z_c) of the centroidal '
                             'angular momentum (the velocity that obeys the LIP).', None),
 }
@@ -104,7 +106,7 @@ def declare_humanoid_parameters(node: Any) -> dict[str, Any]:
         if isinstance(default, bool):
             ok = isinstance(value, bool)
         elif bounds is None:
-            ok = isinstance(value, str) and bool(value)
+            ok = isinstance(value, str) and (bool(value) or name == 'video')
         else:
             ok = (isinstance(value, (int, float)) and not isinstance(value, bool)
                   and math.isfinite(value) and bounds[0] <= value <= bounds[1])
@@ -139,6 +141,7 @@ class HumanoidSimNode(Node):
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._busy_s = 0.0
         self._make_topics(value)
+        self._recorder = self._video_recorder(value['video'])
         self._t0_ns = self.get_clock().now().nanoseconds
         self._gate: LockstepGate | None = None
         if value['lockstep']:
@@ -160,6 +163,27 @@ class HumanoidSimNode(Node):
             f'humanoid ({self._robot.biped.total_mass:.0f} kg) in {self._frame!r}, control '
             f'{value["rate"]:g} Hz' + (', lockstep' if self._gate else '')
             + (', publishing /clock' if self._clock_pub else ''))
+
+    def _video_recorder(self, path: str) -> Any:
+        """A recorder for the ``video`` file, or None (none asked, or no OpenGL: said)."""
+        if not path:
+            return None
+        from ..humanoid.video import rendering_problem, VideoRecorder
+
+        problem = rendering_problem(self._robot.model)
+        if problem:
+            self.get_logger().warning(f'no video: {problem}')
+            return None
+        return VideoRecorder(self._robot.biped)
+
+    def destroy_node(self) -> None:
+        """Write the video, if filming, then destroy the node."""
+        if self._recorder is not None and self._recorder.frames:
+            path = self._recorder.save(self._value['video'])
+            self.get_logger().info(f'video: {path} ({len(self._recorder.frames)} frames)')
+            self._recorder.close()
+            self._recorder = None
+        super().destroy_node()
 
     def _make_topics(self, value: dict[str, Any]) -> None:
         """Publishers and subscriptions of contract section 3."""
@@ -282,6 +306,8 @@ class HumanoidSimNode(Node):
         self._robot.step(self._refs.at(t, t + self._robot.control_period))
         self._counts['steps'] += 1
         self._busy_s += time.perf_counter() - start
+        if self._recorder is not None:
+            self._recorder.capture(self._robot.data)
         if self._gate is not None:
             self._send_state()
         else:
