@@ -35,9 +35,9 @@ def _duration(name: str, value: float) -> float:
 
 
 def cubic_coefficients(window: float) -> np.ndarray:
-    """Ascending coefficients of the cubic ZMP transition of Fig. 1 in local time.
+    r"""Ascending coefficients of the cubic ZMP transition of Fig. 1 in local time.
 
-    .. math:: u(s) = \\frac{3 s^2}{d^2} - \\frac{2 s^3}{d^3}, \\qquad 0 \\le s \\le d
+    .. math:: u(s) = \frac{3 s^2}{d^2} - \frac{2 s^3}{d^3}, \qquad 0 \le s \le d
 
     rises from 0 to 1 over the double-support window with zero slope at both ends.
 
@@ -55,10 +55,10 @@ def cubic_coefficients(window: float) -> np.ndarray:
 
 
 def quintic_coefficients(duration: float) -> np.ndarray:
-    """Ascending coefficients of the rest-to-rest swing quintic of Fig. 5 and eq. (24).
+    r"""Ascending coefficients of the rest-to-rest swing quintic of Fig. 5 and eq. (24).
 
-    .. math:: q(s) = 10 \\frac{s^3}{d^3} - 15 \\frac{s^4}{d^4} + 6 \\frac{s^5}{d^5},
-              \\qquad 0 \\le s \\le d
+    .. math:: q(s) = 10 \frac{s^3}{d^3} - 15 \frac{s^4}{d^4} + 6 \frac{s^5}{d^5},
+              \qquad 0 \le s \le d
 
     goes from 0 to 1 with zero velocity and acceleration at both ends.
 
@@ -76,10 +76,10 @@ def quintic_coefficients(duration: float) -> np.ndarray:
 
 
 def bump_coefficients(duration: float, apex: float) -> np.ndarray:
-    """Ascending coefficients of the smooth swing height in local time.
+    r"""Ascending coefficients of the smooth swing height in local time.
 
-    .. math:: z(s) = 16 h \\frac{s^2}{d^2}\\left(1 - \\frac{s}{d}\\right)^2,
-              \\qquad 0 \\le s \\le d
+    .. math:: z(s) = 16 h \frac{s^2}{d^2}\left(1 - \frac{s}{d}\right)^2,
+              \qquad 0 \le s \le d
 
     is 0 with zero velocity at both ends and :math:`h` midway.
 

@@ -1,12 +1,12 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""Simultaneous CoM/ZMP design: Section III of the paper as a library.
+r"""Simultaneous CoM/ZMP design: Section III of the paper as a library.
 
-The desired ZMP is an affine family in the design parameters :math:`\\alpha` (eq. (16)),
+The desired ZMP is an affine family in the design parameters :math:`\alpha` (eq. (16)),
 
-.. math:: p(t) = p_0(t) + \\sum_i \\alpha_i u_i(t),
+.. math:: p(t) = p_0(t) + \sum_i \alpha_i u_i(t),
 
-every specification the paper uses is one row of :math:`C\\alpha = b`, and the CoM follows
+every specification the paper uses is one row of :math:`C\alpha = b`, and the CoM follows
 in closed form from the actual initial state. The parts, each in its module:
 
 - :mod:`~bipedplan_ros.core.family`: the family (16), :class:`ZmpFamily`;
@@ -50,13 +50,13 @@ from ..exceptions import InvalidInput
 
 @dataclass(frozen=True)
 class Design:
-    """A solved design: the ZMP, the bounded CoM from the actual initial state.
+    r"""A solved design: the ZMP, the bounded CoM from the actual initial state.
 
     Attributes:
         omega: LIP natural frequency [1/s].
         family: The family the LIP is driven by (the equivalent ZMP with a swing leg).
         alpha: The design parameters.
-        zmp: The ZMP driving the CoM, :math:`p_0 + \\sum_i \\alpha_i u_i` [m].
+        zmp: The ZMP driving the CoM, :math:`p_0 + \sum_i \alpha_i u_i` [m].
         com: The CoM motion from the initial state.
         result: The :class:`DesignResult` (residual, rank, null-space dimension).
         C, b: The system that was solved.

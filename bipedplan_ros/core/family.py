@@ -1,8 +1,8 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""The affine ZMP family of eq. (16): what the design's parameters :math:`\\alpha` move.
+r"""The affine ZMP family of eq. (16): what the design's parameters :math:`\alpha` move.
 
-.. math:: p(t) = p_0(t) + \\sum_i \\alpha_i u_i(t)
+.. math:: p(t) = p_0(t) + \sum_i \alpha_i u_i(t)
 
 :math:`p_0` collects everything that is fixed (the foothold before the first step, the
 steps whose length is given) and :math:`u_i` are unit bases (step, cubic, or the
@@ -23,10 +23,10 @@ from ..exceptions import InvalidInput
 
 @dataclass(frozen=True)
 class ZmpFamily:
-    """An affine family of trajectories :math:`p(t) = p_0(t) + \\sum_i \\alpha_i u_i(t)` (16).
+    r"""An affine family of trajectories :math:`p(t) = p_0(t) + \sum_i \alpha_i u_i(t)` (16).
 
     Used for the desired ZMP, for the swing foot's horizontal motion (24) and for the
-    equivalent ZMP (23); each is linear in the same :math:`\\alpha`.
+    equivalent ZMP (23); each is linear in the same :math:`\alpha`.
 
     Attributes:
         offset: The fixed part :math:`p_0` [m].
@@ -59,7 +59,7 @@ class ZmpFamily:
         return alpha
 
     def zmp(self, alpha: ArrayLike) -> PiecewisePolynomial:
-        """The trajectory :math:`p_0 + \\sum_i \\alpha_i u_i` for parameters ``alpha``."""
+        r"""The trajectory :math:`p_0 + \sum_i \alpha_i u_i` for parameters ``alpha``."""
         out = self.offset
         for a, u in zip(self._alpha(alpha), self.bases):
             if a != 0.0:

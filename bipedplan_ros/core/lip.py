@@ -1,17 +1,17 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""The linear inverted pendulum (LIP): eq. (1) and (2) of the paper.
+r"""The linear inverted pendulum (LIP): eq. (1) and (2) of the paper.
 
-.. math:: \\ddot x_c - \\omega^2 x_c + \\omega^2 x_{zmp} = 0,\\qquad
-          x_s = x_c - \\dot x_c/\\omega,\\quad x_u = x_c + \\dot x_c/\\omega
+.. math:: \ddot x_c - \omega^2 x_c + \omega^2 x_{zmp} = 0,\qquad
+          x_s = x_c - \dot x_c/\omega,\quad x_u = x_c + \dot x_c/\omega
 
-Under a piecewise-polynomial ZMP :math:`p` the motion from :math:`(x_c, \\dot x_c)(t_0)` is
+Under a piecewise-polynomial ZMP :math:`p` the motion from :math:`(x_c, \dot x_c)(t_0)` is
 closed-form in the two coordinates:
 
 .. math::
 
-    x_u(t) = x_u^*(t; p) + e^{\\omega (t - t_0)} (x_u(t_0) - x_u^*(t_0; p)),\\qquad
-    x_s(t) = e^{-\\omega (t - t_0)} x_s(t_0) + S(t; t_0, p)
+    x_u(t) = x_u^*(t; p) + e^{\omega (t - t_0)} (x_u(t_0) - x_u^*(t_0; p)),\qquad
+    x_s(t) = e^{-\omega (t - t_0)} x_s(t_0) + S(t; t_0, p)
 
 and the CoM stays bounded exactly when the boundedness constraint (4)/(6),
 :math:`x_u(t_0) = x_u^*(t_0; p)`, holds.
@@ -33,7 +33,7 @@ from .constants import GRAVITY as GRAVITY
 
 
 def omega_from_height(com_height: float, gravity: float = GRAVITY) -> float:
-    """Natural frequency :math:`\\omega = \\sqrt{g / z_c}` [1/s] of eq. (1).
+    r"""Natural frequency :math:`\omega = \sqrt{g / z_c}` [1/s] of eq. (1).
 
     Raises:
         InvalidInput: a non-positive or non-finite height or gravity.
@@ -45,12 +45,12 @@ def omega_from_height(com_height: float, gravity: float = GRAVITY) -> float:
 
 
 def unstable_coordinate(position: ArrayLike, velocity: ArrayLike, omega: float) -> np.ndarray:
-    """Capture point / divergent component :math:`x_u = x_c + \\dot x_c/\\omega` (2) [m]."""
+    r"""Capture point / divergent component :math:`x_u = x_c + \dot x_c/\omega` (2) [m]."""
     return np.asarray(position, dtype=float) + np.asarray(velocity, dtype=float) / omega
 
 
 def stable_coordinate(position: ArrayLike, velocity: ArrayLike, omega: float) -> np.ndarray:
-    """Convergent component :math:`x_s = x_c - \\dot x_c/\\omega` (2) [m]."""
+    r"""Convergent component :math:`x_s = x_c - \dot x_c/\omega` (2) [m]."""
     return np.asarray(position, dtype=float) - np.asarray(velocity, dtype=float) / omega
 
 

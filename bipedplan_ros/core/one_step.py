@@ -19,9 +19,9 @@ from ..exceptions import DesignError, InvalidInput
 
 
 def capture_point_step(position: float, velocity: float, omega: float) -> float:
-    """Instantaneous capture point, eq. (14): the step length at :math:`t_1 = 0` [m].
+    r"""Instantaneous capture point, eq. (14): the step length at :math:`t_1 = 0` [m].
 
-    .. math:: \\alpha = x_c(0) + \\dot x_c(0)/\\omega
+    .. math:: \alpha = x_c(0) + \dot x_c(0)/\omega
     """
     omega = check_omega(omega)
     position, velocity = check_state(position, velocity)
@@ -40,15 +40,15 @@ def _remaining_dcm(omega: float, t0: float, position: float, velocity: float,
 def variable_step_length(basis: PiecewisePolynomial, omega: float, position: float,
                          velocity: float, t0: float = 0.0,
                          others: PiecewisePolynomial | None = None) -> float:
-    """Length of the one free step that makes the CoM bounded, eq. (10)/(12).
+    r"""Length of the one free step that makes the CoM bounded, eq. (10)/(12).
 
     .. math::
 
-        \\alpha = \\frac{x_c(t_0) + \\dot x_c(t_0)/\\omega - x_u^*(t_0; p_{others})}
+        \alpha = \frac{x_c(t_0) + \dot x_c(t_0)/\omega - x_u^*(t_0; p_{others})}
         {x_u^*(t_0; u_b)}
 
     For the point-foot step at :math:`t_1` and :math:`t_0 = 0`, :math:`x_u^*(0; u_b) =
-    e^{-\\omega t_1}` (11) and this is (12); with fixed later steps ``others`` it is the
+    e^{-\omega t_1}` (11) and this is (12); with fixed later steps ``others`` it is the
     first-step-only design of III-A.2.
 
     Args:
@@ -73,13 +73,13 @@ def variable_step_length(basis: PiecewisePolynomial, omega: float, position: flo
 
 @dataclass(frozen=True)
 class StepTiming:
-    """Result of the variable-duration design (13) and the capturability test (15).
+    r"""Result of the variable-duration design (13) and the capturability test (15).
 
     Attributes:
         capturable: Whether a step of the given length exists at some time ``>= t0``.
-        ratio: :math:`\\rho`, the paper's :math:`\\frac1\\alpha(x_c(0) + \\dot x_c(0)/\\omega)`
+        ratio: :math:`\rho`, the paper's :math:`\frac1\alpha(x_c(0) + \dot x_c(0)/\omega)`
             generalised to any basis and to fixed other steps; capturable iff
-            :math:`0 < \\rho \\le 1` (and the step does not land after ``latest``).
+            :math:`0 < \rho \le 1` (and the step does not land after ``latest``).
         reason: Human-readable explanation (empty when capturable).
         step_time: New start of the basis (the touchdown of a point foot) [s], or None.
         delay: Shift of the basis from its nominal place [s], or None.
@@ -95,7 +95,7 @@ class StepTiming:
 
 
 def _not_capturable(ratio: float, rest: float, length: float) -> str:
-    """Why :math:`\\rho` fails the one-step test (15) at any time, or '' if it passes."""
+    r"""Why :math:`\rho` fails the one-step test (15) at any time, or '' if it passes."""
     if ratio <= 0.0:
         if rest == 0.0:
             return 'the CoM is already bounded without this step (rho = 0): never step'
@@ -111,24 +111,24 @@ def variable_step_time(basis: PiecewisePolynomial, length: float, omega: float,
                        position: float, velocity: float, t0: float = 0.0,
                        others: PiecewisePolynomial | None = None,
                        latest: float | None = None) -> StepTiming:
-    """Time of one step of fixed length that makes the CoM bounded, eq. (13) and (15).
+    r"""Time of one step of fixed length that makes the CoM bounded, eq. (13) and (15).
 
     The basis is moved as a whole (start :math:`s`); with :math:`g` the same basis starting
     at :math:`t_0`, the shifting property of footnote 2 gives
-    :math:`x_u^*(t_0; g(t - (s - t_0))) = e^{-\\omega (s - t_0)} x_u^*(t_0; g)`, so
+    :math:`x_u^*(t_0; g(t - (s - t_0))) = e^{-\omega (s - t_0)} x_u^*(t_0; g)`, so
 
     .. math::
 
-        \\rho = \\frac{x_c(t_0) + \\dot x_c(t_0)/\\omega - x_u^*(t_0; p_{others})}
-        {\\alpha\\, x_u^*(t_0; g)}, \\qquad s = t_0 - \\frac{1}{\\omega}\\ln\\rho,
+        \rho = \frac{x_c(t_0) + \dot x_c(t_0)/\omega - x_u^*(t_0; p_{others})}
+        {\alpha\, x_u^*(t_0; g)}, \qquad s = t_0 - \frac{1}{\omega}\ln\rho,
 
-    which for a point foot at :math:`t_0 = 0` is (13); a solution with :math:`s \\ge t_0`
-    exists iff :math:`0 < \\rho \\le 1` (15).
+    which for a point foot at :math:`t_0 = 0` is (13); a solution with :math:`s \ge t_0`
+    exists iff :math:`0 < \rho \le 1` (15).
 
     Args:
         basis: Unit basis of the step at its nominal time; it must be 0 before its first
             break.
-        length: Fixed step length :math:`\\alpha` [m].
+        length: Fixed step length :math:`\alpha` [m].
         omega: LIP natural frequency [1/s].
         position: Actual CoM position at ``t0`` [m].
         velocity: Actual CoM velocity at ``t0`` [m/s].

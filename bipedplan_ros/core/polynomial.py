@@ -1,6 +1,6 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""Piecewise polynomials in time, with their exact exponential integrals.
+r"""Piecewise polynomials in time, with their exact exponential integrals.
 
 Every basis of the paper (:mod:`bipedplan_ros.core.basis`) is a piecewise polynomial in
 time. This module represents them by :class:`PiecewisePolynomial` and integrates them
@@ -8,14 +8,14 @@ against the LIP's two exponentials in closed form:
 
 .. math::
 
-    x_u^*(t; f) = \\omega \\int_t^\\infty e^{-\\omega(\\tau - t)} f(\\tau)\\, d\\tau
-    \\qquad \\text{(eq. (5) of the paper, at any } t\\text{)}
+    x_u^*(t; f) = \omega \int_t^\infty e^{-\omega(\tau - t)} f(\tau)\, d\tau
+    \qquad \text{(eq. (5) of the paper, at any } t\text{)}
 
-    S(t; t_0, f) = \\omega \\int_{t_0}^t e^{-\\omega(t - \\tau)} f(\\tau)\\, d\\tau
+    S(t; t_0, f) = \omega \int_{t_0}^t e^{-\omega(t - \tau)} f(\tau)\, d\tau
 
 For one polynomial piece :math:`q` the antiderivatives are exact:
-:math:`\\omega\\int e^{-\\omega\\tau} q = -e^{-\\omega\\tau}\\sum_j q^{(j)}/\\omega^j` and
-:math:`\\omega\\int e^{\\omega\\tau} q = e^{\\omega\\tau}\\sum_j (-1)^j q^{(j)}/\\omega^j`.
+:math:`\omega\int e^{-\omega\tau} q = -e^{-\omega\tau}\sum_j q^{(j)}/\omega^j` and
+:math:`\omega\int e^{\omega\tau} q = e^{\omega\tau}\sum_j (-1)^j q^{(j)}/\omega^j`.
 No quadrature and no time stepping happen here.
 """
 
@@ -207,9 +207,9 @@ class PiecewisePolynomial:
 
     # ------------------------------------------------------------ exponential integrals
     def x_u_star(self, t: ArrayLike, omega: float) -> np.ndarray:
-        """Boundedness integral :math:`x_u^*(t; f)` of eq. (5), exact, at times ``t``.
+        r"""Boundedness integral :math:`x_u^*(t; f)` of eq. (5), exact, at times ``t``.
 
-        .. math:: x_u^*(t; f) = \\omega \\int_t^\\infty e^{-\\omega(\\tau - t)} f(\\tau) d\\tau
+        .. math:: x_u^*(t; f) = \omega \int_t^\infty e^{-\omega(\tau - t)} f(\tau) d\tau
 
         Args:
             t: Times [s], any shape.
@@ -243,12 +243,12 @@ class PiecewisePolynomial:
         return np.where(k < 0, first, inside)
 
     def stable_convolution(self, t0: float, t: ArrayLike, omega: float) -> np.ndarray:
-        """Stable-side integral :math:`S(t; t_0, f)`, exact, at times ``t >= t0``.
+        r"""Stable-side integral :math:`S(t; t_0, f)`, exact, at times ``t >= t0``.
 
-        .. math:: S(t; t_0, f) = \\omega \\int_{t_0}^t e^{-\\omega(t - \\tau)} f(\\tau) d\\tau
+        .. math:: S(t; t_0, f) = \omega \int_{t_0}^t e^{-\omega(t - \tau)} f(\tau) d\tau
 
         so that the stable coordinate of eq. (2) is
-        :math:`x_s(t) = e^{-\\omega(t - t_0)} x_s(t_0) + S(t; t_0, f)`.
+        :math:`x_s(t) = e^{-\omega(t - t_0)} x_s(t_0) + S(t; t_0, f)`.
         """
         t = np.asarray(t, dtype=float)
         t0 = check_finite('t0', t0)

@@ -1,15 +1,15 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""Convex quadratic programs with linear equalities and bounds, solved exactly.
+r"""Convex quadratic programs with linear equalities and bounds, solved exactly.
 
 .. math::
 
-    \\min_x \\tfrac12 x^T H x + f^T x \\quad \\text{s.t.}\\quad E x = \\beta,
-    \\quad l \\le x \\le u
+    \min_x \tfrac12 x^T H x + f^T x \quad \text{s.t.}\quad E x = \beta,
+    \quad l \le x \le u
 
 with :math:`H` positive definite. :func:`active_set_qp` is the one primal active-set method
 of the package (Nocedal & Wright, Algorithm 16.3): the bounded design of
-:mod:`bipedplan_ros.core.design` (:math:`C\\alpha = b`, bounds possibly infinite) and the
+:mod:`bipedplan_ros.core.design` (:math:`C\alpha = b`, bounds possibly infinite) and the
 footstep-adaptation QP of the planner both use it, from a feasible start that
 :func:`feasible_point` takes from an LP vertex.
 
@@ -76,7 +76,7 @@ def _kkt_system(h: np.ndarray, e: np.ndarray, free: np.ndarray) -> tuple[np.ndar
 def _kkt_solve(h: np.ndarray, e: np.ndarray, free: np.ndarray, top: np.ndarray,
                bottom: np.ndarray, least_squares: bool = False
                ) -> tuple[np.ndarray, np.ndarray]:
-    """Solve :math:`H_{FF} y + E_F^T \\mu = top,\\ E_F y = bottom` for the free variables.
+    r"""Solve :math:`H_{FF} y + E_F^T \mu = top,\ E_F y = bottom` for the free variables.
 
     Returns ``(y, mu)``; raises ``LinAlgError`` on a singular KKT matrix unless
     ``least_squares`` (then the least-squares solution).
@@ -172,16 +172,16 @@ def _settled(h: np.ndarray, f: np.ndarray, e: np.ndarray, x: np.ndarray,
 def active_set_qp(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray,
                   lb: np.ndarray, ub: np.ndarray, x: np.ndarray,
                   work: np.ndarray | None = None, max_iter: int = 60) -> ActiveSetResult:
-    """Primal active-set method for the equality- and bound-constrained QP.
+    r"""Primal active-set method for the equality- and bound-constrained QP.
 
     Each iteration minimises over the face of the bounds in the working set; a bound met on
     the way to that minimiser joins the working set, and at the minimiser the held bound
-    with the most negative multiplier :math:`\\nu` of
+    with the most negative multiplier :math:`\nu` of
 
-    .. math:: H x + f + E^T \\mu = \\sum_{j\\ \\text{held}} \\nu_j s_j e_j, \\quad
-              s_j = +1 \\text{ (lower)}, -1 \\text{ (upper)}
+    .. math:: H x + f + E^T \mu = \sum_{j\ \text{held}} \nu_j s_j e_j, \quad
+              s_j = +1 \text{ (lower)}, -1 \text{ (upper)}
 
-    leaves it, until every :math:`\\nu_j \\ge 0` (a bound with ``lb == ub`` never leaves).
+    leaves it, until every :math:`\nu_j \ge 0` (a bound with ``lb == ub`` never leaves).
 
     Args:
         h: Hessian (n, n), positive definite.

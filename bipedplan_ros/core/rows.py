@@ -1,18 +1,18 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""The rows of the design system :math:`C\\alpha = b` (Section III of the paper).
+r"""The rows of the design system :math:`C\alpha = b` (Section III of the paper).
 
-Every specification the paper uses is linear in the parameters :math:`\\alpha` of a
+Every specification the paper uses is linear in the parameters :math:`\alpha` of a
 :class:`~bipedplan_ros.core.family.ZmpFamily`, so it becomes one row, built from the exact
 integrals of :mod:`bipedplan_ros.core.basis` for any basis:
 
-- boundedness (4)/(17) from the actual initial state :math:`(x_0, \\dot x_0)` at
-  :math:`t_0`: :math:`\\sum_i \\alpha_i x_u^*(t_0; u_i) = x_0 + \\dot x_0/\\omega -
+- boundedness (4)/(17) from the actual initial state :math:`(x_0, \dot x_0)` at
+  :math:`t_0`: :math:`\sum_i \alpha_i x_u^*(t_0; u_i) = x_0 + \dot x_0/\omega -
   x_u^*(t_0; p_0)`;
 - CoM velocity or position at a final time :math:`T` (for the bounded solution
   :math:`x_u(T) = x_u^*(T; p)` and
-  :math:`x_s(T) = e^{-\\omega(T - t_0)} x_s(t_0) + S(T; t_0, p)`);
-- total distance :math:`p(\\infty) = L` and fixed step lengths :math:`\\alpha_j = a`.
+  :math:`x_s(T) = e^{-\omega(T - t_0)} x_s(t_0) + S(T; t_0, p)`);
+- total distance :math:`p(\infty) = L` and fixed step lengths :math:`\alpha_j = a`.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from ..exceptions import InvalidInput
 
 @dataclass(frozen=True)
 class Constraint:
-    """One row of :math:`C\\alpha = b`.
+    r"""One row of :math:`C\alpha = b`.
 
     Attributes:
         row: The coefficients, shape (q,).
@@ -46,11 +46,11 @@ class Constraint:
 
 def boundedness_row(family: ZmpFamily, omega: float, t0: float, position: float,
                     velocity: float) -> Constraint:
-    """Boundedness constraint (4)/(17) from the actual initial CoM state.
+    r"""Boundedness constraint (4)/(17) from the actual initial CoM state.
 
     .. math::
 
-        \\sum_i \\alpha_i\\, x_u^*(t_0; u_i) = x_c(t_0) + \\frac{\\dot x_c(t_0)}{\\omega}
+        \sum_i \alpha_i\, x_u^*(t_0; u_i) = x_c(t_0) + \frac{\dot x_c(t_0)}{\omega}
         - x_u^*(t_0; p_0)
 
     Args:
@@ -58,7 +58,7 @@ def boundedness_row(family: ZmpFamily, omega: float, t0: float, position: float,
         omega: LIP natural frequency [1/s].
         t0: Time of the initial state [s].
         position: Actual CoM position :math:`x_c(t_0)` [m].
-        velocity: Actual CoM velocity :math:`\\dot x_c(t_0)` [m/s].
+        velocity: Actual CoM velocity :math:`\dot x_c(t_0)` [m/s].
     """
     omega, t0, position, velocity = check_initial_state(omega, t0, position, velocity)
     row = np.array([float(u.x_u_star(t0, omega)) for u in family.bases])
@@ -100,15 +100,15 @@ def _final_coordinates(family: ZmpFamily, omega: float, t0: float, position: flo
 
 def final_velocity_row(family: ZmpFamily, omega: float, t0: float, position: float,
                        velocity: float, final_time: float, final_velocity: float) -> Constraint:
-    """CoM velocity :math:`\\dot x_c(T) = v_T` of the bounded solution from the actual state.
+    r"""CoM velocity :math:`\dot x_c(T) = v_T` of the bounded solution from the actual state.
 
     .. math::
 
-        \\dot x_c(T) = \\frac{\\omega}{2}\\left(x_u^*(T; p) - e^{-\\omega(T - t_0)} x_s(t_0)
-        - S(T; t_0, p)\\right)
+        \dot x_c(T) = \frac{\omega}{2}\left(x_u^*(T; p) - e^{-\omega(T - t_0)} x_s(t_0)
+        - S(T; t_0, p)\right)
 
     For step bases, :math:`t_0 = 0` and :math:`p_0 = 0`, half the sum of this row scaled by
-    :math:`(2/\\omega) e^{\\omega T}` and the boundedness row is the paper's cosh row of III-B.
+    :math:`(2/\omega) e^{\omega T}` and the boundedness row is the paper's cosh row of III-B.
 
     Args:
         family, omega, t0, position, velocity: The family and the actual state, as for
@@ -126,12 +126,12 @@ def final_velocity_row(family: ZmpFamily, omega: float, t0: float, position: flo
 
 def final_position_row(family: ZmpFamily, omega: float, t0: float, position: float,
                        velocity: float, final_time: float, final_position: float) -> Constraint:
-    """CoM position :math:`x_c(T) = x_T` of the bounded solution from the actual state.
+    r"""CoM position :math:`x_c(T) = x_T` of the bounded solution from the actual state.
 
     .. math::
 
-        x_c(T) = \\frac12\\left(x_u^*(T; p) + e^{-\\omega(T - t_0)} x_s(t_0)
-        + S(T; t_0, p)\\right)
+        x_c(T) = \frac12\left(x_u^*(T; p) + e^{-\omega(T - t_0)} x_s(t_0)
+        + S(T; t_0, p)\right)
 
     The arguments are those of :func:`final_velocity_row`, with ``final_position``
     :math:`x_T` [m] for ``final_velocity``.
@@ -145,9 +145,9 @@ def final_position_row(family: ZmpFamily, omega: float, t0: float, position: flo
 
 
 def total_distance_row(family: ZmpFamily, distance: float) -> Constraint:
-    """Total distance walked, :math:`p(\\infty) = L`.
+    r"""Total distance walked, :math:`p(\infty) = L`.
 
-    .. math:: p_0(\\infty) + \\sum_i \\alpha_i u_i(\\infty) = L
+    .. math:: p_0(\infty) + \sum_i \alpha_i u_i(\infty) = L
 
     Args:
         family: The desired (total) ZMP family; its last pieces must be constant.
@@ -160,7 +160,7 @@ def total_distance_row(family: ZmpFamily, distance: float) -> Constraint:
 
 
 def fixed_step_row(size: int, index: int, value: float) -> Constraint:
-    """A fixed step length :math:`\\alpha_j = a` [m] among ``size`` parameters."""
+    r"""A fixed step length :math:`\alpha_j = a` [m] among ``size`` parameters."""
     if not 0 <= index < size:
         raise InvalidInput(f'step index {index} is outside 0..{size - 1}')
     row = np.zeros(size)

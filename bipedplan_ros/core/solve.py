@@ -1,11 +1,11 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""Solving the design system :math:`C\\alpha = b` (Section III-B/C and IV-B of the paper).
+r"""Solving the design system :math:`C\alpha = b` (Section III-B/C and IV-B of the paper).
 
 Square systems have one solution; underdetermined ones (19) the family (20),
-:math:`\\alpha = C^+ b + (I - C^+ C) v`, whose spare degrees of freedom
+:math:`\alpha = C^+ b + (I - C^+ C) v`, whose spare degrees of freedom
 :func:`solve_design` fixes by a given ``v``, by the paper's kernel coordinates ``k``
-(:func:`paper_nullspace_vectors`) or by a weighted cost. Bounds on :math:`\\alpha` make it
+(:func:`paper_nullspace_vectors`) or by a weighted cost. Bounds on :math:`\alpha` make it
 a quadratic program, solved exactly by the active-set method of :mod:`bipedplan_ros.core.qp`
 (the one the footstep QP uses too).
 """
@@ -27,13 +27,13 @@ RESIDUAL_TOL = 1e-9
 
 @dataclass(frozen=True)
 class DesignResult:
-    """Solution of :math:`C\\alpha = b`.
+    r"""Solution of :math:`C\alpha = b`.
 
     Attributes:
         alpha: The design parameters, shape (q,).
-        residual: :math:`\\|C\\alpha - b\\|_2`.
+        residual: :math:`\|C\alpha - b\|_2`.
         rank: Numerical rank of :math:`C`.
-        nullspace_dim: :math:`q - \\mathrm{rank}(C)`, the spare degrees of freedom.
+        nullspace_dim: :math:`q - \mathrm{rank}(C)`, the spare degrees of freedom.
         method: ``'solve'``, ``'pseudoinverse'``, ``'nullspace'``, ``'cost'`` or ``'bounded'``.
         active_lower, active_upper: Indices of parameters held at a bound.
     """
@@ -57,12 +57,12 @@ def _rank_and_null(C: np.ndarray) -> tuple[int, np.ndarray]:
 
 
 def paper_nullspace_vectors(C: np.ndarray) -> np.ndarray:
-    """Null-space directions in the normalisation of Section IV-B, shape (q, q - r).
+    r"""Null-space directions in the normalisation of Section IV-B, shape (q, q - r).
 
     For a one-dimensional null space the vector :math:`n` with last entry :math:`-1`,
-    divided by :math:`\\|n\\|^2`, so that :math:`\\alpha = C^+ b + k\\, n/\\|n\\|^2` is the
-    paper's two-step family: with :math:`C \\propto [1,\\ e^{-\\omega\\Delta_{21}}]`,
-    :math:`n/\\|n\\|^2 = [e^{-\\omega\\Delta_{21}},\\ -1]/(1 + e^{-2\\omega\\Delta_{21}})`.
+    divided by :math:`\|n\|^2`, so that :math:`\alpha = C^+ b + k\, n/\|n\|^2` is the
+    paper's two-step family: with :math:`C \propto [1,\ e^{-\omega\Delta_{21}}]`,
+    :math:`n/\|n\|^2 = [e^{-\omega\Delta_{21}},\ -1]/(1 + e^{-2\omega\Delta_{21}})`.
     For a larger null space (or a null vector ending in 0) the orthonormal SVD basis.
     """
     C = np.atleast_2d(np.asarray(C, dtype=float))
@@ -118,17 +118,17 @@ def solve_design(C: ArrayLike, b: ArrayLike, *, v: ArrayLike | None = None,
                  k: ArrayLike | None = None, weights: ArrayLike | None = None,
                  reference: ArrayLike | None = None, lower: ArrayLike | None = None,
                  upper: ArrayLike | None = None, tol: float = RESIDUAL_TOL) -> DesignResult:
-    """Solve :math:`C\\alpha = b` exactly, using spare degrees of freedom as asked.
+    r"""Solve :math:`C\alpha = b` exactly, using spare degrees of freedom as asked.
 
     - Full column rank: the unique solution (``'solve'``).
     - Underdetermined (19): the general solution (20)
 
-      .. math:: \\alpha = C^+ b + (I - C^+ C) v
+      .. math:: \alpha = C^+ b + (I - C^+ C) v
 
       with ``v`` given (``'nullspace'``), or with the kernel coordinates ``k`` of IV-B
       (:func:`paper_nullspace_vectors`), or with ``v`` chosen to minimise
-      :math:`\\|W(\\alpha - \\alpha_{ref})\\|^2` in closed form (``'cost'``):
-      :math:`\\alpha = C^+ b - N (WN)^+ W (C^+ b - \\alpha_{ref})`, :math:`N` an orthonormal
+      :math:`\|W(\alpha - \alpha_{ref})\|^2` in closed form (``'cost'``):
+      :math:`\alpha = C^+ b - N (WN)^+ W (C^+ b - \alpha_{ref})`, :math:`N` an orthonormal
       null-space basis; with none of these the minimum-norm :math:`C^+ b`
       (``'pseudoinverse'``).
     - With ``lower``/``upper`` bounds: the same cost (or the distance to the unbounded
@@ -141,16 +141,16 @@ def solve_design(C: ArrayLike, b: ArrayLike, *, v: ArrayLike | None = None,
         v: Null-space vector of (20), shape (q,).
         k: Kernel coordinates, shape (q - r,) (a scalar for one spare dof).
         weights: Positive diagonal (q,) or nonsingular matrix (q, q) :math:`W`.
-        reference: :math:`\\alpha_{ref}`, shape (q,) (default 0).
-        lower: Lower bounds on :math:`\\alpha` [m] (scalar or (q,); None for none).
-        upper: Upper bounds on :math:`\\alpha` [m] (scalar or (q,); None for none).
-        tol: Largest accepted :math:`\\|C\\alpha - b\\|` [m], relative to
-            :math:`\\max(1, \\|b\\|)`.
+        reference: :math:`\alpha_{ref}`, shape (q,) (default 0).
+        lower: Lower bounds on :math:`\alpha` [m] (scalar or (q,); None for none).
+        upper: Upper bounds on :math:`\alpha` [m] (scalar or (q,); None for none).
+        tol: Largest accepted :math:`\|C\alpha - b\|` [m], relative to
+            :math:`\max(1, \|b\|)`.
 
     Raises:
         DesignError: a square singular system, an inconsistent one (least-squares residual
             above ``tol``) or infeasible bounds; it carries the residual and the
-            least-squares (or best bounded) :math:`\\alpha`.
+            least-squares (or best bounded) :math:`\alpha`.
         InvalidInput: malformed arrays, or ``v``/``k`` together with a cost.
     """
     C, b = _check_system(C, b)
@@ -179,10 +179,10 @@ def solve_design(C: ArrayLike, b: ArrayLike, *, v: ArrayLike | None = None,
 def _spare_choice(C: np.ndarray, pinv: np.ndarray, alpha_ls: np.ndarray, null: np.ndarray,
                   v: ArrayLike | None, k: ArrayLike | None, W: np.ndarray,
                   ref: np.ndarray | None) -> tuple[np.ndarray, str]:
-    """The solution (20) the spare degrees of freedom pick, and the method's name.
+    r"""The solution (20) the spare degrees of freedom pick, and the method's name.
 
     ``v`` or the kernel coordinates ``k`` given, or the cost's minimiser when ``ref`` is
-    given (:math:`\\alpha = C^+ b - N (WN)^+ W (C^+ b - \\alpha_{ref})`), else
+    given (:math:`\alpha = C^+ b - N (WN)^+ W (C^+ b - \alpha_{ref})`), else
     :math:`C^+ b`.
     """
     q = C.shape[1]
@@ -218,10 +218,10 @@ def _require_consistent(C: np.ndarray, b: np.ndarray, rank: int, alpha_ls: np.nd
 
 def _independent_rows(C: np.ndarray, b: np.ndarray,
                       rank: int) -> tuple[np.ndarray, np.ndarray]:
-    """Rows spanning the same equality as the consistent ``C alpha = b``, ``rank`` of them.
+    r"""Rows spanning the same equality as the consistent ``C alpha = b``, ``rank`` of them.
 
     The active-set method needs independent equality rows (its KKT matrix is singular
-    otherwise); :math:`U_r^T C\\alpha = U_r^T b` from the SVD :math:`C = U S V^T`.
+    otherwise); :math:`U_r^T C\alpha = U_r^T b` from the SVD :math:`C = U S V^T`.
     """
     if rank == C.shape[0]:
         return C, b
@@ -232,7 +232,7 @@ def _independent_rows(C: np.ndarray, b: np.ndarray,
 def _bounded(C: np.ndarray, b: np.ndarray, rank: int, W: np.ndarray, ref: np.ndarray,
              lower: ArrayLike | None, upper: ArrayLike | None,
              tol: float) -> tuple[np.ndarray, np.ndarray]:
-    """Minimise :math:`\\|W(\\alpha - ref)\\|^2` on :math:`C\\alpha = b` within the bounds.
+    r"""Minimise :math:`\|W(\alpha - ref)\|^2` on :math:`C\alpha = b` within the bounds.
 
     Returns ``(alpha, held)`` (+1 at the lower bound, -1 at the upper, 0 free); raises
     DesignError when no alpha within the bounds meets the constraints (with the bounded

@@ -1,25 +1,25 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""Swing-leg compensation: eq. (21)-(24) of the paper.
+r"""Swing-leg compensation: eq. (21)-(24) of the paper.
 
 Two masses, the body :math:`M` at :math:`(x_c, z_c)` and the swing leg :math:`m` at
 :math:`(x_{swg}, z_{swg})`, share the total ZMP through the moment balance (21),
 
 .. math::
 
-    -M z_c \\ddot x_c = m z_{swg} \\ddot x_{swg} - Mg(x_c - x^{tot}_{zmp})
-    - mg(x_{swg} - x^{tot}_{zmp}) + m(x^{tot}_{zmp} - x_{swg}) \\ddot z_{swg}.
+    -M z_c \ddot x_c = m z_{swg} \ddot x_{swg} - Mg(x_c - x^{tot}_{zmp})
+    - mg(x_{swg} - x^{tot}_{zmp}) + m(x^{tot}_{zmp} - x_{swg}) \ddot z_{swg}.
 
 For a known swing motion the body obeys the LIP (22) driven by the *equivalent* ZMP (23),
 
 .. math::
 
-    x^{eq}_{zmp} = \\frac{m+M}{M} x^{tot,des}_{zmp} + \\frac{m}{M}\\left(
-    \\ddot x_{swg}\\frac{z_{swg}}{g} + \\ddot z_{swg}\\frac{x^{tot,des}_{zmp} - x_{swg}}{g}
-    - x_{swg}\\right).
+    x^{eq}_{zmp} = \frac{m+M}{M} x^{tot,des}_{zmp} + \frac{m}{M}\left(
+    \ddot x_{swg}\frac{z_{swg}}{g} + \ddot z_{swg}\frac{x^{tot,des}_{zmp} - x_{swg}}{g}
+    - x_{swg}\right).
 
-With :math:`x_{swg} = x_{swg,0} + \\sum_i \\alpha_i q_i` (24) and a height profile that does
-not depend on :math:`\\alpha`, :math:`x^{eq}_{zmp}` is affine in :math:`\\alpha`: this module
+With :math:`x_{swg} = x_{swg,0} + \sum_i \alpha_i q_i` (24) and a height profile that does
+not depend on :math:`\alpha`, :math:`x^{eq}_{zmp}` is affine in :math:`\alpha`: this module
 builds it as a :class:`~bipedplan_ros.core.family.ZmpFamily`, so the design of
 :mod:`bipedplan_ros.core.design` stays linear. All positions are in one fixed frame; (21) only
 involves differences of positions, so it holds in any frame.
@@ -79,13 +79,13 @@ class TwoMassModel:
 def equivalent_zmp_family(total: ZmpFamily, swing_x: ZmpFamily, swing_z: PiecewisePolynomial,
                           model: TwoMassModel,
                           terms: Sequence[str] = SWING_TERMS) -> ZmpFamily:
-    """The equivalent ZMP (23) as an affine family in the same :math:`\\alpha`.
+    r"""The equivalent ZMP (23) as an affine family in the same :math:`\alpha`.
 
     .. math::
 
-        x^{eq} = x^{tot} + \\frac{m}{M}\\Big[\\underbrace{(x^{tot} - x_{swg})}_{x\\_swing}
-        + \\underbrace{\\ddot x_{swg} z_{swg}/g}_{x\\_swing\\_acceleration}
-        + \\underbrace{\\ddot z_{swg}(x^{tot} - x_{swg})/g}_{z\\_swing\\_acceleration}\\Big]
+        x^{eq} = x^{tot} + \frac{m}{M}\Big[\underbrace{(x^{tot} - x_{swg})}_{x\_swing}
+        + \underbrace{\ddot x_{swg} z_{swg}/g}_{x\_swing\_acceleration}
+        + \underbrace{\ddot z_{swg}(x^{tot} - x_{swg})/g}_{z\_swing\_acceleration}\Big]
 
     With all three terms this is exactly (23); with none it is the plain LIP (no
     compensation); the middle panel of Fig. 6 keeps ``x_swing`` only.
@@ -93,7 +93,7 @@ def equivalent_zmp_family(total: ZmpFamily, swing_x: ZmpFamily, swing_z: Piecewi
     Args:
         total: Desired total ZMP family :math:`x^{tot,des}` [m].
         swing_x: Swing-foot horizontal family (24) [m], same parameters.
-        swing_z: Swing-foot height :math:`z_{swg}(t)` [m], independent of :math:`\\alpha`.
+        swing_z: Swing-foot height :math:`z_{swg}(t)` [m], independent of :math:`\alpha`.
         model: Masses and gravity.
         terms: Which terms of (23) to keep, a subset of :data:`SWING_TERMS`.
 
@@ -128,21 +128,21 @@ def total_zmp(body_position: ArrayLike, body_acceleration: ArrayLike,
               swing_position: ArrayLike, swing_acceleration: ArrayLike,
               swing_height: ArrayLike, swing_height_acceleration: ArrayLike,
               model: TwoMassModel, com_height: float) -> np.ndarray:
-    """Total ZMP of the two-mass model from the moment balance (21) [m].
+    r"""Total ZMP of the two-mass model from the moment balance (21) [m].
 
     .. math::
 
-        x^{tot}_{zmp} = \\frac{M(g x_c - z_c \\ddot x_c)
-        + m(g x_{swg} - z_{swg}\\ddot x_{swg} + x_{swg}\\ddot z_{swg})}
-        {Mg + mg + m\\ddot z_{swg}}
+        x^{tot}_{zmp} = \frac{M(g x_c - z_c \ddot x_c)
+        + m(g x_{swg} - z_{swg}\ddot x_{swg} + x_{swg}\ddot z_{swg})}
+        {Mg + mg + m\ddot z_{swg}}
 
     Args:
         body_position: :math:`x_c` [m].
-        body_acceleration: :math:`\\ddot x_c` [m/s^2].
+        body_acceleration: :math:`\ddot x_c` [m/s^2].
         swing_position: :math:`x_{swg}` [m].
-        swing_acceleration: :math:`\\ddot x_{swg}` [m/s^2].
+        swing_acceleration: :math:`\ddot x_{swg}` [m/s^2].
         swing_height: :math:`z_{swg}` [m].
-        swing_height_acceleration: :math:`\\ddot z_{swg}` [m/s^2].
+        swing_height_acceleration: :math:`\ddot z_{swg}` [m/s^2].
         model: Masses and gravity.
         com_height: Constant body CoM height :math:`z_c` [m].
     """
@@ -156,12 +156,12 @@ def total_zmp(body_position: ArrayLike, body_acceleration: ArrayLike,
 
 def total_zmp_along(t: ArrayLike, body: LipTrajectory, swing_x: PiecewisePolynomial,
                     swing_z: PiecewisePolynomial, model: TwoMassModel) -> np.ndarray:
-    """Total ZMP (21) [m] at times ``t`` [s] for a body motion and a swing-foot motion.
+    r"""Total ZMP (21) [m] at times ``t`` [s] for a body motion and a swing-foot motion.
 
-    The body acceleration is the LIP's, :math:`\\ddot x_c = \\omega^2 (x_c - p)` with the ZMP
+    The body acceleration is the LIP's, :math:`\ddot x_c = \omega^2 (x_c - p)` with the ZMP
     ``body`` is driven by; the swing accelerations are the exact second derivatives of the
     piecewise polynomials (between their breaks). The body CoM height is
-    :math:`z_c = g / \\omega^2`.
+    :math:`z_c = g / \omega^2`.
     """
     t = np.asarray(t, dtype=float)
     return total_zmp(body.com(t), body.com_acceleration(t), swing_x(t),
@@ -190,10 +190,10 @@ def _zero() -> PiecewisePolynomial:
 
 @dataclass(frozen=True)
 class SwingMotion:
-    """A swing-foot motion linear in the step lengths.
+    r"""A swing-foot motion linear in the step lengths.
 
     Attributes:
-        x: Horizontal family :math:`x_{swg} = x_{swg,0} + \\sum_i \\alpha_i q_i` (24) [m].
+        x: Horizontal family :math:`x_{swg} = x_{swg,0} + \sum_i \alpha_i q_i` (24) [m].
         z: Height :math:`z_{swg}(t)` [m], the same for every step length.
         phases: Boundaries of the swing phases [s].
     """
@@ -206,21 +206,21 @@ class SwingMotion:
 def walking_swing(step_times: Sequence[float], start_time: float, end_time: float,
                   apex: float, initial_foothold: float = 0.0,
                   height_profile: str = 'linear') -> SwingMotion:
-    """The swing foot of a point-foot walk, as in Section IV-C.
+    r"""The swing foot of a point-foot walk, as in Section IV-C.
 
-    Footholds are :math:`f_0` (``initial_foothold``) and :math:`f_j = f_0 + \\sum_{i \\le j}
-    \\alpha_i`. Phase 1, ``[start_time, t_1]``, starts still at height ``apex`` right above
+    Footholds are :math:`f_0` (``initial_foothold``) and :math:`f_j = f_0 + \sum_{i \le j}
+    \alpha_i`. Phase 1, ``[start_time, t_1]``, starts still at height ``apex`` right above
     the stance foot and lands on :math:`f_1`; phase :math:`j` (``[t_{j-1}, t_j]``) lifts the
     foot from :math:`f_{j-2}` and lands it on :math:`f_j`; the last phase,
     ``[t_N, end_time]``, brings the foot from :math:`f_{N-1}` to rest at ``apex`` above the
     new stance foot :math:`f_N`. Horizontally each phase is the rest-to-rest quintic of
-    Fig. 5, so :math:`x_{swg}` is linear in :math:`\\alpha` (24); vertically the height is
-    either piecewise linear (``'linear'``, :math:`\\ddot z_{swg} = 0` as in IV-C) or the
+    Fig. 5, so :math:`x_{swg}` is linear in :math:`\alpha` (24); vertically the height is
+    either piecewise linear (``'linear'``, :math:`\ddot z_{swg} = 0` as in IV-C) or the
     smooth quartic bump of :func:`~bipedplan_ros.core.basis.bump_height` (``'bump'``,
-    :math:`\\ddot z_{swg} \\ne 0`).
+    :math:`\ddot z_{swg} \ne 0`).
 
     Args:
-        step_times: Touchdown times :math:`t_1 < \\dots < t_N` [s].
+        step_times: Touchdown times :math:`t_1 < \dots < t_N` [s].
         start_time: Start of the first phase [s], before :math:`t_1`.
         end_time: End of the last phase [s], after :math:`t_N`.
         apex: Swing height [m], >= 0.
@@ -250,9 +250,9 @@ def walking_swing(step_times: Sequence[float], start_time: float, end_time: floa
 
 
 def _swing_bases(phases: list[float]) -> list[PiecewisePolynomial]:
-    """The horizontal bases :math:`q_i` of (24), one per step, over the swing phases.
+    r"""The horizontal bases :math:`q_i` of (24), one per step, over the swing phases.
 
-    The coefficient of :math:`\\alpha_i` on phase k (1..n+1) is 1 if i <= k-2, the quintic
+    The coefficient of :math:`\alpha_i` on phase k (1..n+1) is 1 if i <= k-2, the quintic
     of that phase if k-2 < i <= k, else 0; after the last phase 1.
     """
     n = len(phases) - 2

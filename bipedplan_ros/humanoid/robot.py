@@ -1,6 +1,6 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""The simulated biped: MuJoCo physics, the whole-body controller, what it measures.
+r"""The simulated biped: MuJoCo physics, the whole-body controller, what it measures.
 
 :class:`HumanoidRobot` is the robot side of a closed loop, with no planner: each control
 period it is given the references (ZMP and soles at that time, :class:`~.controller.
@@ -9,7 +9,7 @@ physics runs ``substeps`` steps of the model's 1 ms. The planner side is either 
 in-process loop (:mod:`.sim`) or the ``humanoid_sim`` node's topics.
 
 A push is a horizontal force on the torso for ``duration`` seconds that changes the CoM
-velocity by the push's Δv: the force is :math:`M \\Delta v / T`, since an external
+velocity by the push's Δv: the force is :math:`M \Delta v / T`, since an external
 impulse changes the total momentum by exactly that.
 """
 

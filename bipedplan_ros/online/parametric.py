@@ -23,14 +23,14 @@ SETTLE_STEPS = 4         # active-set steps tried on the compiled factorisations
 
 
 class ParametricBoxQP:
-    """The footstep QP of one horizon, re-solved for every measured state.
+    r"""The footstep QP of one horizon, re-solved for every measured state.
 
     Between two touchdowns the planner's QP keeps its cost, its limits and the affine map
     from the variables to the ZMP targets, ``v_k = base_k + B_k a``; only the weights of the
     boundedness row change with time and state:
 
-    .. math:: E(\\psi) = \\sum_k \\psi_k B_k, \\qquad
-              \\beta(\\psi, x_u) = x_u - \\sum_k \\psi_k\\, base_k .
+    .. math:: E(\psi) = \sum_k \psi_k B_k, \qquad
+              \beta(\psi, x_u) = x_u - \sum_k \psi_k\, base_k .
 
     With the limits held as in the previous solution (the usual case a few milliseconds
     later) the minimiser is affine in the two equality multipliers ``lam``:

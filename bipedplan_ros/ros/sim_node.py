@@ -1,10 +1,10 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""``sim_node``: a 2-D linear-inverted-pendulum robot that follows the ZMP reference.
+r"""``sim_node``: a 2-D linear-inverted-pendulum robot that follows the ZMP reference.
 
 Contract section 3. Each tick (``rate`` Hz) integrates, in x and y,
 
-.. math:: \\ddot x = \\omega^2 (x - p(t)),\\qquad \\omega = \\sqrt{g / z_c}
+.. math:: \ddot x = \omega^2 (x - p(t)),\qquad \omega = \sqrt{g / z_c}
 
 exactly over the elapsed time, where the ZMP :math:`p` is the latest ``zmp_reference``
 interpolated linearly between its poses at their stamps (held at the initial CoM before any
@@ -65,17 +65,17 @@ TIMEOUT_HOLD = 1.0
 
 def lip_step(position: np.ndarray, velocity: np.ndarray, zmp_start: np.ndarray,
              zmp_end: np.ndarray, duration: float, omega: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact LIP motion over ``duration`` [s] under a ZMP moving linearly.
+    r"""Exact LIP motion over ``duration`` [s] under a ZMP moving linearly.
 
-    With :math:`p(s) = p_0 + \\dot p s` the CoM relative to the ZMP, :math:`e = x - p`,
-    obeys :math:`\\ddot e = \\omega^2 e`, so
+    With :math:`p(s) = p_0 + \dot p s` the CoM relative to the ZMP, :math:`e = x - p`,
+    obeys :math:`\ddot e = \omega^2 e`, so
 
     .. math::
 
-        e(T) = e_0 \\cosh \\omega T + \\frac{\\dot e_0}{\\omega} \\sinh \\omega T,\\qquad
-        \\dot e(T) = e_0 \\omega \\sinh \\omega T + \\dot e_0 \\cosh \\omega T
+        e(T) = e_0 \cosh \omega T + \frac{\dot e_0}{\omega} \sinh \omega T,\qquad
+        \dot e(T) = e_0 \omega \sinh \omega T + \dot e_0 \cosh \omega T
 
-    with :math:`\\dot e = \\dot x - \\dot p`.
+    with :math:`\dot e = \dot x - \dot p`.
 
     Args:
         position: CoM position at the start [m], any shape.

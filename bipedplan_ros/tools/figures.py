@@ -1,10 +1,10 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""The paper's figures for a solved scenario (``bipedplan plan --plot FILE.png``).
+r"""The paper's figures for a solved scenario (``bipedplan plan --plot FILE.png``).
 
 ZMP (continuous line) and CoM (dash-dot) against time as in Figs. 3 and 4, with the step
 times marked; for a swing-leg scenario the three equivalent-ZMP panels of Fig. 6 (no
-compensation, only the :math:`x_{swg}` term, with the :math:`\\ddot x_{swg} z_{swg}` term),
+compensation, only the :math:`x_{swg}` term, with the :math:`\ddot x_{swg} z_{swg}` term),
 each re-designed for its own equivalent ZMP. Drawn with matplotlib's Agg canvas: no window,
 no global pyplot state.
 """

@@ -1,6 +1,6 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""Every method in closed loop with the imperfect :class:`~..robot.LipRobot`, the same way.
+r"""Every method in closed loop with the imperfect :class:`~..robot.LipRobot`, the same way.
 
 The robustness and tail sections drive bipedplan and the fixed-foothold baselines through
 one loop (:func:`drive`): every control period the method gets the state the robot
@@ -14,7 +14,7 @@ schedules for it (0.2 m steps, touchdowns 0.75 s + 0.5 s k, 0.1 s transitions), 
   plan) when timing it;
 - :class:`PreviewMethod`, :class:`MpcMethod`: Kajita's preview servo and the qpmpc LIPM
   MPC on the fixed :func:`scenario_gait`, their cart-table state made from the measured CoM
-  and velocity and the ZMP they last commanded (:math:`\\ddot c = \\omega^2 (c - p)`); the
+  and velocity and the ZMP they last commanded (:math:`\ddot c = \omega^2 (c - p)`); the
   ZMP they command is clipped into the gait's support when the robot applies it. With
   ``compensate`` they predict the measured state over the robot's delay under the ZMP
   already sent (:class:`InFlight`), as ``control_delay`` does for bipedplan.

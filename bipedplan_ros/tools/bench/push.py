@@ -24,15 +24,15 @@ from ...core.constants import FOOT_LENGTH, GRAVITY
 
 
 def push_bounds(phase: float) -> dict[str, float]:
-    """Analytic largest forward impulse [m/s] at an elapsed share ``phase`` of the step.
+    r"""Analytic largest forward impulse [m/s] at an elapsed share ``phase`` of the step.
 
     Point feet stepping in place, step limit l_max, step time T: the capture point offset
-    x_u - p may reach :math:`l_{max} e^{-\\omega t_1} / (1 - e^{-\\omega T})`, with t_1 the
-    time to the next touchdown (fixed timing, the impulse is :math:`\\omega` times it).
+    x_u - p may reach :math:`l_{max} e^{-\omega t_1} / (1 - e^{-\omega T})`, with t_1 the
+    time to the next touchdown (fixed timing, the impulse is :math:`\omega` times it).
     When every touchdown may come earlier, down to ``min_step_duration`` T_min after the
     previous one (bipedplan's timing adaptation), the bound is
-    :math:`l_{max} e^{-\\omega t_1'} / (1 - e^{-\\omega T_{min}})` with
-    :math:`t_1' = \\max(T_{min} - \\text{elapsed}, 0)`. A fixed-foothold controller with
+    :math:`l_{max} e^{-\omega t_1'} / (1 - e^{-\omega T_{min}})` with
+    :math:`t_1' = \max(T_{min} - \text{elapsed}, 0)`. A fixed-foothold controller with
     feet of half-length a can hold x_u - p <= a (``ankle``).
     """
     t_1 = (1.0 - phase) * STEP_DURATION

@@ -23,10 +23,10 @@ from ...core.constants import GRAVITY
 
 
 def bounded_com(zmp: np.ndarray, dt: float) -> np.ndarray:
-    """CoM of the bounded LIP solution for a sampled ZMP (held before and after) [m].
+    r"""CoM of the bounded LIP solution for a sampled ZMP (held before and after) [m].
 
-    :math:`x_u(t) = \\omega\\int_t^\\infty e^{-\\omega(s-t)}p(s)ds`,
-    :math:`x_s(t) = \\omega\\int_{-\\infty}^t e^{-\\omega(t-s)}p(s)ds`, c = (x_u + x_s)/2,
+    :math:`x_u(t) = \omega\int_t^\infty e^{-\omega(s-t)}p(s)ds`,
+    :math:`x_s(t) = \omega\int_{-\infty}^t e^{-\omega(t-s)}p(s)ds`, c = (x_u + x_s)/2,
     with p linear between samples (exact recursions).
     """
     n = zmp.shape[0]

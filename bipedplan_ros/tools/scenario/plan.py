@@ -1,6 +1,6 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""Solving a scenario: the one-step timing (13), or :math:`C\\alpha = b` over free lengths.
+r"""Solving a scenario: the one-step timing (13), or :math:`C\alpha = b` over free lengths.
 
 :func:`plan_scenario` builds the ZMP family of the scenario's steps (the fixed ones in the
 offset; with a swing leg, the equivalent ZMP (23)), its rows, solves them with
@@ -31,7 +31,7 @@ _Swing = tuple[SwingMotion, TwoMassModel] | None   # the swing leg's motion and 
 
 @dataclass(frozen=True)
 class ScenarioPlan:
-    """A solved scenario.
+    r"""A solved scenario.
 
     Attributes:
         scenario: The input.
@@ -41,7 +41,7 @@ class ScenarioPlan:
         driving_zmp: The ZMP the CoM is planned for: ``zmp``, or the equivalent ZMP (23).
         com: The CoM motion from the actual initial state.
         capturable: Whether the design absorbed the initial state.
-        ratio: :math:`\\rho` of (15) for a free time, else None.
+        ratio: :math:`\rho` of (15) for a free time, else None.
         result: The :class:`~bipedplan_ros.core.design.DesignResult` (None without free lengths).
         C, b, constraint_names: The solved system (None without free lengths).
         swing: The swing motion and its mass model, or None.
@@ -63,7 +63,7 @@ class ScenarioPlan:
 
     @property
     def residual(self) -> float:
-        """:math:`\\|C\\alpha - b\\|`, or the boundedness error for a fixed/timed ZMP [m]."""
+        r""":math:`\|C\alpha - b\|`, or the boundedness error for a fixed/timed ZMP [m]."""
         if self.result is not None:
             return self.result.residual
         return abs(self.com.boundedness_error)
@@ -166,11 +166,11 @@ def _step_bases(s: Scenario) -> list[PiecewisePolynomial]:
 
 
 def plan_scenario(s: Scenario) -> ScenarioPlan:
-    """Solve a scenario: the one-step timing (13), or :math:`C\\alpha = b` over free lengths.
+    r"""Solve a scenario: the one-step timing (13), or :math:`C\alpha = b` over free lengths.
 
     Raises:
         DesignError: singular/inconsistent constraints, infeasible bounds, or a state that a
-            free step time cannot absorb (the message carries the reason and :math:`\\rho`).
+            free step time cannot absorb (the message carries the reason and :math:`\rho`).
     """
     try:
         return _plan(s)
@@ -255,7 +255,7 @@ def _plan_fixed(s: Scenario, times: np.ndarray, lengths: list[float], total: Zmp
 
 
 def _rows(s: Scenario, total: ZmpFamily, driving: ZmpFamily) -> list[Constraint]:
-    """The scenario's constraints as rows of :math:`C\\alpha = b`."""
+    r"""The scenario's constraints as rows of :math:`C\alpha = b`."""
     omega, velocity = s.omega, _velocity_or_nan(s)
     rows: list[Constraint] = []
     for kind, spec in s.constraints:
@@ -290,7 +290,7 @@ def _solve_options(s: Scenario) -> dict[str, Any]:
 
 def _plan_free_lengths(s: Scenario, times: np.ndarray, lengths: list[float],
                        total: ZmpFamily, driving: ZmpFamily, swing: _Swing) -> ScenarioPlan:
-    """:math:`C\\alpha = b` over the free lengths, solved; the CoM from the actual state."""
+    r""":math:`C\alpha = b` over the free lengths, solved; the CoM from the actual state."""
     rows = _rows(s, total, driving)
     C, b = stack(rows)
     try:

@@ -1,6 +1,6 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""The scenario file format: the paper's design problem as YAML, and its validated form.
+r"""The scenario file format: the paper's design problem as YAML, and its validated form.
 
 A scenario is a mapping with these keys (units in brackets; ``config/scenarios/README.md``
 has the same text with examples)::
@@ -52,7 +52,7 @@ has the same text with examples)::
 With a free *time* only that one step is free and the only constraint is boundedness
 ((13), (15) and III-A.2). A free time moves the whole basis of its step (footnote 2).
 With free lengths the fixed steps go into the offset :math:`p_0` and the design is
-:math:`C\\alpha = b` over the free lengths. :func:`~bipedplan_ros.tools.scenario.load_scenario`
+:math:`C\alpha = b` over the free lengths. :func:`~bipedplan_ros.tools.scenario.load_scenario`
 raises :class:`~bipedplan_ros.exceptions.ScenarioError` naming the bad key and value.
 """
 
@@ -64,11 +64,11 @@ import math
 
 @dataclass(frozen=True)
 class StepSpec:
-    """One step of a scenario.
+    r"""One step of a scenario.
 
     Attributes:
         time: End :math:`t_i` of the step interval [s].
-        length: :math:`\\alpha_i` [m] (None for a free length).
+        length: :math:`\alpha_i` [m] (None for a free length).
         free: ``'length'``, ``'time'`` or None.
         window: The cubic double-support window [s], or None.
         bounds: (lower, upper) on a free length [m].

@@ -97,7 +97,7 @@ def walk_gait(steps: int, length: float, width: float, step_duration: float,
 
 def lip_step(omega: float, x: np.ndarray, v: np.ndarray, zmp: np.ndarray,
              dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact LIP :math:`\\ddot x = \\omega^2 (x - p)` over ``dt`` [s] with constant ZMP ``p``."""
+    r"""Exact LIP :math:`\ddot x = \omega^2 (x - p)` over ``dt`` [s] with constant ZMP ``p``."""
     c, s = math.cosh(omega * dt), math.sinh(omega * dt)
     d = x - zmp
     return zmp + c * d + s * v / omega, omega * s * d + c * v
