@@ -181,3 +181,26 @@ def test_frontier_figure_is_written(tmp_path) -> None:
     robustness.plot_frontier({'methods': {'bipedplan': found, 'preview control': found}},
                              str(path))
     assert path.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+
+
+def test_node_loop_rows_survive_their_printed_table() -> None:
+    """node_loop's table is read back by the bench; the replay skips repeated states and
+    the ZMP reference is interpolated at the robot's time (no ROS needed)."""
+    from bipedplan_ros.tools.bench import node_loop
+
+    row = {'states': 2500, 'answered': 0.998, 'p50': 1.01, 'p90': 1.2, 'p99': 1.6,
+           'max': 3.4, 'over_3ms': 2, 'robot': 'walked to x = 2.10 m'}
+    res = {'planner': row, 'floor': dict(row, p50=0.9, robot=None), 'log_dir': '/tmp',
+           'rate_hz': 500.0, 'seconds': 5.0}
+    rows = node_loop.parse_rows(node_loop.table(res))
+    assert [r['node'] for r in rows] == ['planner', 'floor']
+    assert rows[0]['over_3ms'] == 2 and rows[0]['robot'] == 'walked to x = 2.10 m'
+    bench_rows = node_loop.loop_rows({'rows': rows, 'rate_hz': 500.0, 'arguments': ''})
+    assert '1.12x' in bench_rows[0][4] and 'waited > 3 ms' in bench_rows[1][3]
+    replay = node_loop.Replayed([(0, np.zeros(2), np.zeros(2)),
+                                 (2_000_000, np.ones(2), np.ones(2))], 10)
+    assert replay(10)[0] == 10 and replay(1_000_010) is None and replay(2_000_010)[0] == \
+        2_000_010
+    zmp = node_loop.PathZmp(np.array([0.0, 0.04]), np.array([[0.0, 0.0], [0.04, -0.02]]))
+    np.testing.assert_allclose(zmp.evaluate(np.array([0.01, 1.0]))['zmp'],
+                               [[0.01, -0.005], [0.04, -0.02]])

@@ -22,7 +22,9 @@ stderr), then two sections with tables of their own:
 3. :mod:`.tracking`: over a 10-step walk, ZMP deviation from the promised footholds, CoM
    at rest after the walk, and the preview controller's CoM lag.
 4. :mod:`.node_latency`: node latency / throughput at 200/500/1000 Hz, run as its own
-   process (``python -m bipedplan_ros.tools.bench.node_latency``).
+   process (``python -m bipedplan_ros.tools.bench.node_latency``); :mod:`.node_loop`: the
+   same at 500 Hz in a realistic closed loop (a noisy robot, ω 5 % off, pushed) in wall
+   time, against the no-planning floor on the same states.
 5. :mod:`.memory`: peak RSS (VmHWM) of ``planner_node`` fed 500 Hz states for some minutes.
 
 - :mod:`.robustness` (``--robustness`` runs it alone): the largest ω error, ZMP delay, lag
@@ -49,6 +51,7 @@ from typing import Any, Sequence
 from .machine import machine, revision
 from .memory import measure_memory
 from .node_latency import measure_node_latency
+from .node_loop import measure_node_loop
 from .push import bisect, measure_pushes, scan_then_bisect
 from .report import render, summary, table_rows
 from .robustness import frontier_table, measure_robustness, plot_frontier
@@ -89,6 +92,7 @@ def _run_measures(args: argparse.Namespace, res: dict[str, Any]) -> None:
         res['node'] = {'error': 'skipped in --quick (give --node-seconds S to run it)'}
     else:
         res['node'] = measure_node_latency(args.node_seconds or 5.0, (200.0, 500.0, 1000.0))
+        res['node_loop'] = measure_node_loop(args.node_seconds or 5.0)
     minutes = args.memory_minutes if args.memory_minutes is not None else (
         0.15 if quick else 10.0)
     if minutes > 0:

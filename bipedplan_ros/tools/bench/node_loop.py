@@ -1,0 +1,330 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""The node in a realistic closed loop, in wall time (issue 14's node benchmark).
+
+Usage::
+
+    python -m bipedplan_ros.tools.bench.node_loop [--seconds 5] [--rate 500]
+
+This process is the robot: a :class:`~..robot.LipRobot` with ω 5 % above the planner's and
+seeded state noise 2 mm / 2 cm/s, stepped in wall time at RATE on the latest
+``zmp_reference`` it has received (the poses interpolated at its own time), pushed by
+(0.1, 0.05) m/s every 2 s, walking to a goal 20 m ahead. Every period it publishes the
+measured state on ``com_state`` (stamped with the time it was measured) to
+``planner_node`` (the package's ``config/planner.yaml``), which re-plans from each one.
+The same stamped states, recorded, are then replayed at the same rate to
+``planner_node --floor`` (republishing its last walking plan without planning): the
+floor of receiving a state and publishing the four references.
+
+Per state, the latency is the time from its stamp to the arrival here of the last of the
+four references stamped with it; a state never answered counts as missed. Figures: the
+share answered, p50 / p90 / p99 / max, and how many states waited more than 3 ms.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+from pathlib import Path as FilePath
+import sys
+import tempfile
+import time
+from typing import Any
+
+import numpy as np
+
+from .node_latency import config, Listener, start, stop
+from .settings import OMEGA
+from ..robot import Imperfections, LipRobot
+
+GOAL_X = 20.0          # [m]
+WARM_UP = 2.0          # [s] walking before the measurement starts
+PUSH_EVERY = 2.0       # [s]
+PUSH = (0.1, 0.05)     # [m/s]
+WAIT_LIMIT = 3.0       # [ms] issue 14: no state waits longer
+ROBOT = Imperfections(omega_ratio=1.05, position_noise=0.002, velocity_noise=0.02, seed=1)
+
+
+class PathZmp:
+    """The latest ``zmp_reference`` as a plan for :class:`LipRobot`: its poses linearly
+    interpolated at the robot's times (held before the first and after the last)."""
+
+    def __init__(self, times: np.ndarray, xy: np.ndarray) -> None:
+        self.times = times
+        self.xy = xy
+
+    def evaluate(self, times: np.ndarray) -> dict[str, np.ndarray]:
+        """``{'zmp': (N, 2)}`` [m] at ``times`` [s, the robot's clock]."""
+        return {'zmp': np.stack([np.interp(times, self.times, self.xy[:, a])
+                                 for a in range(2)], axis=1)}
+
+
+class LoopListener(Listener):
+    """node_latency's listener, whose states come from a source called per period."""
+
+    def __init__(self, node: Any, namespace: str) -> None:
+        from nav_msgs.msg import Path
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+        super().__init__(node, namespace, None)
+        qos = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.zmp_bytes: bytes | None = None
+        node.create_subscription(Path, f'{namespace}/zmp_reference', self._on_zmp, qos,
+                                 raw=True)
+        self.source: Any = None
+
+    def _on_zmp(self, data: bytes) -> None:
+        self.zmp_bytes = data
+
+    def publish_state(self) -> None:
+        """The source's state now (standing at the origin before it has one; nothing when
+        it has no new state since the last)."""
+        from ...ros.checks import set_stamp
+
+        now = self.node.get_clock().now().nanoseconds
+        state = (now, np.zeros(2), np.zeros(2)) if self.source is None else self.source(now)
+        if state is None:
+            return
+        stamp, position, velocity = state
+        p = self.msg.pose.pose.position
+        p.x, p.y = float(position[0]), float(position[1])
+        t = self.msg.twist.twist.linear
+        t.x, t.y = float(velocity[0]), float(velocity[1])
+        set_stamp(self.msg.header.stamp, stamp)
+        self.state_pub.publish(self.msg)
+        self.last_stamp = stamp
+        if self.measuring:
+            self.states.append(stamp)
+
+
+class RobotSource:
+    """The robot, stepped to the wall time on the latest ZMP reference; records its
+    measured states (offset from the walk's start [ns], position, velocity)."""
+
+    def __init__(self, listener: LoopListener, start_ns: int, rate: float) -> None:
+        self.listener, self.start_ns = listener, start_ns
+        self.robot = LipRobot(OMEGA, 1.0 / rate, ROBOT)
+        self.record: list[tuple[int, np.ndarray, np.ndarray]] = []
+        self.next_push = PUSH_EVERY
+        self.diverged = False
+
+    def _reference(self) -> PathZmp | None:
+        from ...ros.paths import read_path
+
+        data = self.listener.zmp_bytes
+        if data is None:
+            return None
+        path = read_path(data)
+        return PathZmp((path.times_ns - self.start_ns) / 1e9, path.positions[:, :2])
+
+    def __call__(self, now: int) -> tuple[int, np.ndarray, np.ndarray] | None:
+        """Step to ``now`` [ns]; the measured state and its stamp (None: no period since
+        the last state)."""
+        robot, dt = self.robot, self.robot.dt
+        due = int((now - self.start_ns) / 1e9 / dt)
+        reference = self._reference()
+        if reference is None or robot.t / dt > due - 0.5:
+            return None
+        while robot.t / dt < due - 0.5:
+            if robot.t >= self.next_push - 1e-9:
+                robot.push(np.array(PUSH))
+                self.next_push += PUSH_EVERY
+            robot.step(reference)
+        self.diverged |= bool(np.linalg.norm(robot.velocity) > 5.0)
+        t, position, velocity = robot.measure()
+        stamp = self.start_ns + int(round(t * 1e9))
+        self.record.append((stamp - self.start_ns, position, velocity))
+        return stamp, position, velocity
+
+
+class Replayed:
+    """A recording replayed: at each period the latest state recorded by then."""
+
+    def __init__(self, record: list[tuple[int, np.ndarray, np.ndarray]], start_ns: int) -> None:
+        self.record, self.start_ns = record, start_ns
+        self.offsets = np.array([r[0] for r in record])
+        self.last = -1
+
+    def __call__(self, now: int) -> tuple[int, np.ndarray, np.ndarray] | None:
+        """The recorded state due at ``now`` [ns] and its stamp on this run's clock (None:
+        the same as the last)."""
+        k = int(np.searchsorted(self.offsets, now - self.start_ns, 'right')) - 1
+        k = min(k, len(self.record) - 1)
+        if k <= self.last:
+            return None
+        self.last = k
+        offset, position, velocity = self.record[k]
+        return self.start_ns + int(offset), position, velocity
+
+
+def tick(executor: Any, listener: LoopListener, rate: float, seconds: float,
+         measure: bool) -> None:
+    """Publish a state every period for ``seconds`` while spinning."""
+    listener.measuring = measure
+    period = 1.0 / rate
+    begin = next_t = time.perf_counter()
+    while (now := time.perf_counter()) - begin < seconds:
+        if now >= next_t:
+            listener.publish_state()
+            next_t = max(next_t + period, now - period)
+        executor.spin_once(timeout_sec=max(0.0, min(next_t - time.perf_counter(), 0.01)))
+    listener.measuring = False
+    end = time.perf_counter() + 0.3
+    while time.perf_counter() < end:
+        executor.spin_once(timeout_sec=0.01)
+
+
+def run_node(node: Any, executor: Any, kind: str, rate: float, seconds: float,
+             log_dir: FilePath, record: list | None) -> tuple[dict[str, Any], list]:
+    """One node's row; the planner's robot recording (``record`` replayed to the floor)."""
+    namespace = f'/loop_{kind}_{int(rate)}'
+    params = ['--ros-args', '--params-file', str(config()), '-r', f'__ns:={namespace}']
+    extra = ['--floor'] if kind == 'floor' else []
+    processes = [start('ros.planner_node', [*extra, *params], log_dir / f'{namespace[1:]}.log')]
+    listener = LoopListener(node, namespace)
+    source = None
+    try:
+        listener.wait_matched(executor)
+        tick(executor, listener, 20.0, 0.5, measure=False)       # standing
+        listener.send_goal()
+        end = time.monotonic() + 0.1
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.01)
+        start_ns = node.get_clock().now().nanoseconds
+        source = RobotSource(listener, start_ns, rate) if record is None else \
+            Replayed(record, start_ns)
+        listener.source = source
+        tick(executor, listener, rate, WARM_UP, measure=False)
+        tick(executor, listener, rate, seconds, measure=True)
+    finally:
+        stop(processes)
+    return summarise(listener, source), getattr(source, 'record', [])
+
+
+def summarise(listener: LoopListener, source: Any) -> dict[str, Any]:
+    """Answered share, latency percentiles [ms] and states waiting over 3 ms."""
+    states = listener.states
+    lat = np.array([listener.latencies[s] for s in states if s in listener.latencies]) / 1e6
+    p50, p90, p99 = np.percentile(lat, [50, 90, 99]) if len(lat) else (math.nan,) * 3
+    row = {'states': len(states), 'answered': len(lat) / len(states) if states else 0.0,
+           'p50': float(p50), 'p90': float(p90), 'p99': float(p99),
+           'max': float(lat.max()) if len(lat) else math.nan,
+           'over_3ms': int(np.sum(lat > WAIT_LIMIT))}
+    if isinstance(source, RobotSource):
+        row['robot'] = 'diverged' if source.diverged else \
+            f'walked to x = {source.robot.position[0]:.2f} m'
+    return row
+
+
+def measure_loop(seconds: float, rate: float) -> dict[str, Any]:
+    """The planner in closed loop with the robot, then the floor on its recorded states."""
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 101))
+
+    import rclpy
+    from rclpy.experimental import EventsExecutor
+
+    log_dir = FilePath(tempfile.mkdtemp(prefix='bipedplan_loop_'))
+    rclpy.init()
+    node = rclpy.create_node('bench_robot')
+    executor = EventsExecutor()
+    executor.add_node(node)
+    try:
+        planner, record = run_node(node, executor, 'planner', rate, seconds, log_dir, None)
+        floor, _ = run_node(node, executor, 'floor', rate, seconds, log_dir, record)
+    finally:
+        executor.shutdown(timeout_sec=1.0)
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return {'planner': planner, 'floor': floor, 'log_dir': str(log_dir), 'rate_hz': rate,
+            'seconds': seconds}
+
+
+def table(res: dict[str, Any]) -> str:
+    """The printed rows: planner and floor, then their ratios."""
+    lines = [f'realistic closed loop at {res["rate_hz"]:g} Hz in wall time ({ROBOT.describe()}, '
+             f'a push every {PUSH_EVERY:g} s), {res["seconds"]:g} s; logs in {res["log_dir"]}',
+             f'{"node":<8} {"states":>7} {"answered":>9} {"p50 ms":>7} {"p90 ms":>7} '
+             f'{"p99 ms":>7} {"max ms":>7} {">3 ms":>6}']
+    for kind in ('planner', 'floor'):
+        r = res[kind]
+        lines.append(f'{kind:<8} {r["states"]:7d} {r["answered"]:9.1%} {r["p50"]:7.2f} '
+                     f'{r["p90"]:7.2f} {r["p99"]:7.2f} {r["max"]:7.2f} {r["over_3ms"]:6d}')
+    p, f = res['planner'], res['floor']
+    lines.append(f'planner / floor: p50 {p["p50"] / f["p50"]:.2f}x, p99 '
+                 f'{p["p99"] / f["p99"]:.2f}x; robot {p.get("robot", "?")}')
+    return '\n'.join(lines)
+
+
+def parse_rows(text: str) -> list[dict[str, Any]]:
+    """The planner and floor rows of :func:`table`'s text (and the robot's fate)."""
+    rows = []
+    for line in text.splitlines():
+        parts = line.split()
+        if len(parts) == 8 and parts[0] in ('planner', 'floor'):
+            try:
+                rows.append({'node': parts[0], 'states': int(parts[1]),
+                             'answered': float(parts[2].rstrip('%')) / 100.0,
+                             'p50_ms': float(parts[3]), 'p90_ms': float(parts[4]),
+                             'p99_ms': float(parts[5]), 'max_ms': float(parts[6]),
+                             'over_3ms': int(parts[7])})
+            except ValueError:
+                continue
+        elif line.startswith('planner / floor') and rows:
+            rows[0]['robot'] = line.split('; robot ', 1)[-1]
+    return rows
+
+
+def measure_node_loop(seconds: float, rate: float = 500.0) -> dict[str, Any]:
+    """Run this module as a process (its own DDS participants) and read its rows back."""
+    import subprocess
+
+    from .settings import log
+
+    cmd = [sys.executable, '-m', 'bipedplan_ros.tools.bench.node_loop', '--seconds',
+           f'{seconds:g}', '--rate', f'{rate:g}']
+    log('node closed loop: ' + ' '.join(cmd[1:]))
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120 + 4 * seconds)
+    except subprocess.TimeoutExpired:
+        return {'error': 'node_loop timed out: not measured'}
+    rows = parse_rows(proc.stdout)
+    result: dict[str, Any] = {'arguments': ' '.join(cmd[3:]), 'rows': rows, 'rate_hz': rate}
+    if len(rows) != 2:
+        result['error'] = 'node_loop printed no rows: not measured; ' + proc.stderr[-200:]
+    return result
+
+
+def loop_rows(res: dict[str, Any]) -> list[tuple[str, str, str, str, str]]:
+    """The bench table's rows of the node closed loop (measure 4b)."""
+    if 'error' in res or not res.get('rows'):
+        return [('4b node loop', 'realistic closed loop', '', res.get('error', 'not run'), '')]
+    settings = (f'node_loop, {res["rate_hz"]:g} Hz wall time, {ROBOT.describe()}, push every '
+                f'{PUSH_EVERY:g} s, {res["arguments"]}')
+    planner, floor = res['rows']
+    out = []
+    for r in (planner, floor):
+        ratio = '' if r is floor else (f'{r["p50_ms"] / floor["p50_ms"]:.2f}x / '
+                                       f'{r["p99_ms"] / floor["p99_ms"]:.2f}x floor p50 / p99')
+        out.append(('4b node loop', f'{r["node"]} {res["rate_hz"]:g} Hz', settings,
+                    f'{r["answered"]:.1%} answered, p50 {r["p50_ms"]:.2f} ms, p90 '
+                    f'{r["p90_ms"]:.2f}, p99 {r["p99_ms"]:.2f}, max {r["max_ms"]:.2f}; '
+                    f'{r["over_3ms"]} states waited > 3 ms'
+                    + (f'; robot {r["robot"]}' if 'robot' in r else ''), ratio))
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the loop and print its rows."""
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--seconds', type=float, default=5.0, help='measured per node')
+    parser.add_argument('--rate', type=float, default=500.0, help='states per second')
+    args = parser.parse_args(argv)
+    print(table(measure_loop(args.seconds, args.rate)))
+    return 0
+
+
+if __name__ == '__main__':  # pragma: no cover
+    sys.exit(main())
