@@ -36,8 +36,11 @@ def test_frontier_of_a_whole_range_and_of_a_failing_ideal() -> None:
 
 
 def test_axes_start_at_the_ideal_robot_and_reach_the_issue_ranges() -> None:
-    """Every axis' grid starts at the ideal robot; delays are on the robot's period; noise
-    has 10x its position sigma in m/s; the combined axis ends at every range's end."""
+    """Every axis' grid starts at the ideal robot and ends at the issue's range.
+
+    Delays are on the robot's period; noise has 10x its position sigma in m/s; the
+    combined axis ends at every range's end.
+    """
     by_key = {axis.key: axis for axis in AXES}
     for axis in AXES:
         for grid in (axis.full, axis.quick):
@@ -54,8 +57,11 @@ def test_axes_start_at_the_ideal_robot_and_reach_the_issue_ranges() -> None:
 
 
 def test_sweep_shares_the_ideal_walk_and_needs_every_seed(monkeypatch) -> None:
-    """One method's sweep runs the ideal walk once; a noise level passes only if every
-    seed's walk does; the push axis scales the push; the failure's reason is reported."""
+    """One method's sweep runs the ideal walk once and needs every seed.
+
+    A noise level passes only if every seed's walk does; the push axis scales the push;
+    the failure's reason is reported.
+    """
     calls = []
 
     def fake_drive(method, imperfections, duration, pushes) -> Outcome:
@@ -80,8 +86,10 @@ def test_sweep_shares_the_ideal_walk_and_needs_every_seed(monkeypatch) -> None:
 
 
 def test_in_flight_prediction_is_where_the_delayed_robot_acts_from() -> None:
-    """Predicting over the commands in flight gives the state a delayed LIP robot has when
-    the command sent now starts to act."""
+    """Predicting over the commands in flight gives where a delayed robot will act from.
+
+    That is the state the delayed LIP robot has when the command sent now starts to act.
+    """
     steps = 5
     robot = LipRobot(OMEGA, ROBOT_DT, Imperfections(delay=steps * ROBOT_DT))
     robot.position, robot.velocity = np.array([0.01, -0.02]), np.array([0.1, 0.05])
@@ -108,8 +116,11 @@ def test_a_baseline_command_is_clipped_into_the_support_when_applied() -> None:
 
 
 def test_preview_control_walks_to_the_goal_and_compensating_the_delay_helps() -> None:
-    """Preview control on the measured state ends on the goal with an ideal robot; a 30 ms
-    ZMP delay makes it diverge unless it predicts over the delay."""
+    """Preview control on the measured state ends on the goal; predicting the delay helps.
+
+    With an ideal robot it ends on the goal; a 30 ms ZMP delay makes it diverge unless it
+    predicts over the delay.
+    """
     assert drive(PreviewMethod(), Imperfections()).success
     late = Imperfections(delay=0.03)
     assert drive(PreviewMethod(0.03), late).diverged
@@ -139,8 +150,10 @@ def test_the_mpc_loop_keeps_its_zmp_in_the_support_of_the_fixed_gait() -> None:
 
 
 def test_drive_judges_the_end_and_holds_a_stuck_robot() -> None:
-    """A method that never walks ends off the goal; a stuck robot is never judged and
-    every cycle is timed."""
+    """A method that never walks ends off the goal; a stuck robot is not judged.
+
+    Every cycle of the stuck robot is timed.
+    """
     class Standing:
         def start(self, t, position, velocity) -> None:
             pass
@@ -184,8 +197,11 @@ def test_frontier_figure_is_written(tmp_path) -> None:
 
 
 def test_node_loop_rows_survive_their_printed_table() -> None:
-    """node_loop's table is read back by the bench; the replay skips repeated states and
-    the ZMP reference is interpolated at the robot's time (no ROS needed)."""
+    """The node loop's printed table is read back by the bench.
+
+    The replay skips repeated states and the ZMP reference is interpolated at the robot's
+    time (no ROS needed).
+    """
     from bipedplan_ros.tools.bench import node_loop
 
     row = {'states': 2500, 'answered': 0.998, 'p50': 1.01, 'p90': 1.2, 'p99': 1.6,

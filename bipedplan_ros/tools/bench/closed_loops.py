@@ -55,9 +55,11 @@ def scenario_gait() -> Any:
 
 
 class ZmpCommand:
-    """A baseline's ZMP command as a plan the robot can apply: the same ZMP at any time,
-    clipped into the support of the moment it is applied (a robot cannot push outside
-    its feet)."""
+    """A baseline's ZMP command as a plan the robot can apply.
+
+    The same ZMP at any time, clipped into the support of the moment it is applied (a
+    robot cannot push outside its feet).
+    """
 
     __slots__ = ('zmp', 'support')
 
@@ -75,8 +77,9 @@ class ZmpCommand:
 
 
 class InFlight:
-    """The ZMP commands a delayed robot has yet to apply, to predict the state it will act
-    from: exact LIP steps on the model's ω under each, oldest first.
+    """The ZMP commands a delayed robot has yet to apply, to predict where it will act from.
+
+    Exact LIP steps on the model's ω under each, oldest first.
 
     Args:
         steps: Control periods of delay (0: nothing to predict).
@@ -137,8 +140,11 @@ class BipedplanMethod:
 
 
 class _CartTableMethod:
-    """What the preview servo and the MPC share: the gait, the support clip, the command
-    last sent, the cart-table state from a measurement and the delay prediction."""
+    """What the preview servo and the MPC share.
+
+    The gait, the support clip, the command last sent, the cart-table state from a
+    measurement and the delay prediction.
+    """
 
     def __init__(self, delay: float, compensate: bool, dt: float) -> None:
         self.gait = scenario_gait()
@@ -155,16 +161,21 @@ class _CartTableMethod:
         return self.lower[k], self.upper[k]
 
     def states(self, position: np.ndarray, velocity: np.ndarray) -> list[np.ndarray]:
-        """Per axis (c, dc, ddc) at the time the command will act (predicted over the delay
-        when compensating), the acceleration that of the ZMP last commanded."""
+        """Per axis (c, dc, ddc) at the time the command will act.
+
+        Predicted over the delay when compensating; the acceleration is that of the ZMP
+        last commanded.
+        """
         position, velocity = self.in_flight.predict(position, velocity)
         return [np.array([position[a], velocity[a], OMEGA ** 2 * (position[a] - self.last[a])])
                 for a in range(2)]
 
     def send(self, zmp: np.ndarray, t: float) -> ZmpCommand:
-        """``zmp`` clipped into the support at ``t`` [s] (when it will act), remembered as
-        sent (the cart-table state of the next cycle is that of the clipped ZMP); the
-        command for the robot."""
+        """The command for the robot: ``zmp`` clipped into the support when it will act.
+
+        ``t`` [s] is now; the clipped ZMP is remembered as sent (the cart-table state of
+        the next cycle is that of the clipped ZMP).
+        """
         lower, upper = self.support(t + self.ahead * self.dt)
         zmp = np.minimum(np.maximum(zmp, lower), upper)
         self.last = zmp

@@ -47,8 +47,11 @@ ROBOT = Imperfections(omega_ratio=1.05, position_noise=0.002, velocity_noise=0.0
 
 
 class PathZmp:
-    """The latest ``zmp_reference`` as a plan for :class:`LipRobot`: its poses linearly
-    interpolated at the robot's times (held before the first and after the last)."""
+    """The latest ``zmp_reference`` as a plan for :class:`LipRobot`.
+
+    Its poses are interpolated linearly at the robot's times (held before the first and
+    after the last).
+    """
 
     def __init__(self, times: np.ndarray, xy: np.ndarray) -> None:
         self.times = times
@@ -79,8 +82,11 @@ class LoopListener(Listener):
         self.zmp_bytes = data
 
     def publish_state(self) -> None:
-        """The source's state now (standing at the origin before it has one; nothing when
-        it has no new state since the last)."""
+        """Publish the source's state now.
+
+        Standing at the origin before there is a source; nothing when it has no new state
+        since the last.
+        """
         from ...ros.checks import set_stamp
 
         now = self.node.get_clock().now().nanoseconds
@@ -100,8 +106,11 @@ class LoopListener(Listener):
 
 
 class RobotSource:
-    """The robot, stepped to the wall time on the latest ZMP reference; records its
-    measured states (offset from the walk's start [ns], position, velocity)."""
+    """The robot, stepped to the wall time on the latest ZMP reference.
+
+    It records its measured states (offset from the walk's start [ns], position,
+    velocity).
+    """
 
     def __init__(self, listener: LoopListener, start_ns: int, rate: float) -> None:
         self.listener, self.start_ns = listener, start_ns
@@ -120,8 +129,10 @@ class RobotSource:
         return PathZmp((path.times_ns - self.start_ns) / 1e9, path.positions[:, :2])
 
     def __call__(self, now: int) -> tuple[int, np.ndarray, np.ndarray] | None:
-        """Step to ``now`` [ns]; the measured state and its stamp (None: no period since
-        the last state)."""
+        """Step to ``now`` [ns]; the measured state and its stamp.
+
+        None when no period has passed since the last state.
+        """
         robot, dt = self.robot, self.robot.dt
         due = int((now - self.start_ns) / 1e9 / dt)
         reference = self._reference()
@@ -148,8 +159,10 @@ class Replayed:
         self.last = -1
 
     def __call__(self, now: int) -> tuple[int, np.ndarray, np.ndarray] | None:
-        """The recorded state due at ``now`` [ns] and its stamp on this run's clock (None:
-        the same as the last)."""
+        """The recorded state due at ``now`` [ns] and its stamp on this run's clock.
+
+        None when it is the same as the last.
+        """
         k = int(np.searchsorted(self.offsets, now - self.start_ns, 'right')) - 1
         k = min(k, len(self.record) - 1)
         if k <= self.last:

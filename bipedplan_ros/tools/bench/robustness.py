@@ -150,8 +150,10 @@ def frontier(passes: Callable[[float], bool], grid: Sequence[float],
 
 
 class Trials:
-    """The walks of one method, each run once (the ideal one is shared by every axis),
-    their outcomes kept for the report."""
+    """The walks of one method, each run once, their outcomes kept for the report.
+
+    The ideal walk is shared by every axis.
+    """
 
     def __init__(self, method: str, seeds: Sequence[int], duration: float = DURATION) -> None:
         self.factory = METHODS[method]
@@ -173,7 +175,7 @@ class Trials:
         return self.cache[key]
 
     def passes(self, axis: Axis) -> Callable[[float], bool]:
-        """``passes(value)`` on ``axis``: every seed's walk succeeds (one without noise)."""
+        """The test of ``axis``: every seed's walk at a value succeeds (one without noise)."""
         def passes(value: float) -> bool:
             for seed in self.seeds if axis.seeded and value > 0.0 else self.seeds[:1]:
                 result = self.outcome(axis.imperfections(value, seed), axis.compensate,
@@ -265,9 +267,12 @@ TARGETS = {'omega_high': 1.15, 'omega_low': 0.85, 'delay': 0.02, 'delay_compensa
 
 
 def plot_frontier(res: dict[str, Any], path: str) -> None:
-    """The frontier as a PNG: per axis a bar per method from the ideal robot to its
-    frontier, its value written under it (``≥``: the whole range passed; a cross: even
-    the ideal walk failed), issue 13's target dashed."""
+    """Draw the frontier into the PNG file ``path``.
+
+    Per axis a bar per method from the ideal robot to its frontier, its value under the
+    method's name (``≥``: the whole range passed; a cross: even the ideal walk failed),
+    issue 13's target dashed.
+    """
     import matplotlib
 
     matplotlib.use('Agg')

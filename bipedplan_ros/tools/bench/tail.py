@@ -85,7 +85,7 @@ def time_loop(name: str, scenario: tuple, duration: float = TAIL_DURATION) -> di
 
 
 def time_placo(duration: float = TAIL_DURATION) -> dict[str, Any]:
-    """placo open loop at 500 Hz: sample now every cycle, replan every 0.1 s."""
+    """Time placo open loop at 500 Hz: sampled every cycle, replanned every 0.1 s."""
     from .baselines.placo_wpg import PlacoWalk
 
     walk = PlacoWalk(STEP_DURATION, COM_HEIGHT, STEP_LENGTH, STEP_WIDTH, HORIZON_STEPS, 10,
