@@ -37,8 +37,10 @@ class Run:
 
 def propagate(plan, t: float, position: np.ndarray, velocity: np.ndarray,
               t_next: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact LIP state at ``t_next`` from ``(position, velocity)`` at ``t`` under ``plan``,
-    through the general core (piecewise polynomials), independent of Plan's closed form."""
+    """Exact LIP state at ``t_next`` from ``(position, velocity)`` at ``t`` under ``plan``.
+
+    Through the general core (piecewise polynomials), independent of Plan's closed form.
+    """
     zx, zy = plan.zmp_polynomials()
     if plan.equivalent_zmp_x is not None:
         zx, zy = plan.equivalent_zmp_x, plan.equivalent_zmp_y

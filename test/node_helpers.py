@@ -121,9 +121,10 @@ class Probe:
 
     def request(self, send: Callable[[], Any], timeout: float = 10.0,
                 resend_after: float = 2.0) -> Any:
-        """The answer to a service request: ``send()`` makes the call and returns its
-        future; unanswered after ``resend_after`` seconds, it is sent again (until
-        ``timeout``), and the first answer to any of the calls is returned.
+        """The answer to a service request: ``send()`` makes the call and returns its future.
+
+        Unanswered after ``resend_after`` seconds, it is sent again (until ``timeout``), and the
+        first answer to any of the calls is returned.
 
         A client that has just matched a service can lose its first answer: the server's
         response writer may not have matched the client's response reader yet (Fast DDS
@@ -146,8 +147,7 @@ class Probe:
         return done.result()
 
     def trigger(self, service: str, timeout: float = 10.0) -> Any:
-        """Call a std_srvs/Trigger service (one client per service, kept); return the
-        response."""
+        """Call a std_srvs/Trigger service (one client per service, kept); return the response."""
         from std_srvs.srv import Trigger
 
         client = self._trigger_clients.get(service)

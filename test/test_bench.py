@@ -121,8 +121,10 @@ def test_bounded_com_solves_the_lip_equation() -> None:
 
 
 def test_push_bounds_follow_the_capture_point_closed_form() -> None:
-    """push_bounds: omega l_max e^(-omega t1) / (1 - e^(-omega T)), larger with early
-    touchdowns, and the ankle bound omega times half the planner's foot."""
+    """push_bounds: omega l_max e^(-omega t1) / (1 - e^(-omega T)), larger with early touchdowns.
+
+    Also the ankle bound omega times half the planner's foot.
+    """
     from bipedplan_ros.core.constants import FOOT_LENGTH
     from bipedplan_ros.tools.bench.push import push_bounds
     from bipedplan_ros.tools.bench.settings import MAX_STEP, OMEGA, STEP_DURATION

@@ -1,7 +1,9 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""The parametric footstep QP equals the from-scratch exact solution, and reuses its
-factorisations while the held limits stay the same."""
+"""The parametric footstep QP equals the from-scratch exact solution.
+
+Also reuses its factorisations while the held limits stay the same.
+"""
 
 import numpy as np
 import pytest

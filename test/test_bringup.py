@@ -23,8 +23,10 @@ DURATION = 15.0
 
 
 def test_bringup_runs_the_scenario_and_reports_a_summary(tmp_path) -> None:
-    """`bringup` starts planner and robot as processes, walks to the goal through the push,
-    stops them cleanly and writes a summary with steps, pushes, error and latencies."""
+    """`bringup` starts planner and robot as processes, walks to the goal through the push.
+
+    Stops them cleanly and writes a summary with steps, pushes, error and latencies.
+    """
     summary_path = tmp_path / 'summary.json'
     run = subprocess.run(
         [sys.executable, '-m', 'bipedplan_ros.tools.bringup', '--duration', str(DURATION),
@@ -44,8 +46,10 @@ def test_bringup_runs_the_scenario_and_reports_a_summary(tmp_path) -> None:
 
 
 def test_bringup_reports_a_process_that_dies_and_stops_the_rest(tmp_path) -> None:
-    """With parameters the planner refuses, bringup names the dead process, shows its
-    output, stops the robot and exits with status 1."""
+    """With parameters the planner refuses, bringup names the dead process, shows its output.
+
+    Stops the robot and exits with status 1.
+    """
     bad = tmp_path / 'bad.yaml'
     bad.write_text(CONFIG.read_text().replace('min_step_width: 0.1', 'min_step_width: 0.9'))
     run = subprocess.run(
@@ -59,8 +63,10 @@ def test_bringup_reports_a_process_that_dies_and_stops_the_rest(tmp_path) -> Non
 
 
 def test_bringup_stops_everything_cleanly_on_ctrl_c(tmp_path) -> None:
-    """SIGINT to bringup (Ctrl-C) stops planner and robot with SIGINT, prints the summary
-    of the run so far and exits with status 130."""
+    """SIGINT to bringup (Ctrl-C) stops planner and robot with SIGINT.
+
+    Prints the summary of the run so far and exits with status 130.
+    """
     process = subprocess.Popen(
         [sys.executable, '-m', 'bipedplan_ros.tools.bringup', '--duration', '60',
          '--log-dir', str(tmp_path / 'logs')],

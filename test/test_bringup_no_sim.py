@@ -28,10 +28,12 @@ DURATION = 6.0
 
 
 def test_bringup_without_sim_plans_for_an_external_robot_in_a_namespace(tmp_path) -> None:
-    """bringup --no-sim --namespace starts planner and recorder only, in the namespace, with
-    the ROS arguments it was given (a remap of com_state): the planner answers the external
-    robot's states, bringup sees its status, sends the goal asked for and no push, and the
-    bag holds the namespaced topics."""
+    """bringup --no-sim --namespace starts planner and recorder only, in the namespace.
+
+    With the ROS arguments it was given (a remap of com_state): the planner answers the external
+    robot's states, bringup sees its status, sends the goal asked for and no push, and the bag
+    holds the namespaced topics.
+    """
     summary_path, bag = tmp_path / 'summary.json', tmp_path / 'bag'
     command = [sys.executable, '-m', 'bipedplan_ros.tools.bringup', '--no-sim',
                '--namespace', NAMESPACE.strip('/'), '--duration', str(DURATION),
@@ -68,9 +70,11 @@ def test_bringup_without_sim_plans_for_an_external_robot_in_a_namespace(tmp_path
 
 
 def test_ros_args_namespace_and_no_sim_on_the_command_line(capsys) -> None:
-    """What follows --ros-args goes to every node after --namespace's remap; --no-sim
-    means no push, no goal unless asked and no end unless --duration; a push with
-    --no-sim and a bad namespace are refused."""
+    """What follows --ros-args goes to every node after --namespace's remap.
+
+    --no-sim means no push, no goal unless asked and no end unless --duration; a push with --no-sim
+    and a bad namespace are refused.
+    """
     args = parse_args(['--no-sim', '--namespace', 'r1', '--ros-args', '-r', 'a:=b'])
     assert args.ros_args == ['-r', '__ns:=/r1', '-r', 'a:=b']
     assert args.push == [] and args.goal is None and args.duration == float('inf')
@@ -84,8 +88,10 @@ def test_ros_args_namespace_and_no_sim_on_the_command_line(capsys) -> None:
 
 
 def test_child_commands_pass_the_ros_args_to_every_node_and_skip_the_robot() -> None:
-    """Each child command ends with the ROS arguments; without the robot only the planner
-    and the recorder are started."""
+    """Each child command ends with the ROS arguments.
+
+    Without the robot only the planner and the recorder are started.
+    """
     ros_args = ['-r', '__ns:=/r1']
     commands = dict(child_commands('planner.yaml', {}, 'world', 500.0, 'bag', ros_args))
     assert set(commands) == {'planner_node', 'sim_node', 'recorder'}

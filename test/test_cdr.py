@@ -45,8 +45,10 @@ def test_the_installed_messages_match_every_table() -> None:
 ])
 def test_a_table_that_differs_from_rosidl_is_refused_naming_type_and_field(wrong, type_name,
                                                                             field) -> None:
-    """A wrong type, a missing, extra or reordered field, anywhere inside a table, is a
-    RuntimeError naming the message type and the field."""
+    """A wrong type, a missing, extra or reordered field, anywhere inside a table.
+
+    Is a RuntimeError naming the message type and the field.
+    """
     with pytest.raises(RuntimeError, match=f"{type_name}: field '{field}'"):
         table_check.check_table(wrong)
 
@@ -65,8 +67,10 @@ def test_a_table_whose_bytes_differ_from_rclpy_is_refused_naming_the_field() -> 
 
 
 def test_a_node_with_a_wrong_table_does_not_start(monkeypatch) -> None:
-    """planner_node checks the tables before anything else: a layout change is a
-    RuntimeError at construction, not bad bytes later."""
+    """planner_node checks the tables before anything else.
+
+    A layout change is a RuntimeError at construction, not bad bytes later.
+    """
     from bipedplan_ros.ros import planner_node
 
     wrong = _replace_field(tables.MARKER, 'id', cdr.UINT32)
@@ -143,9 +147,11 @@ def test_rclpy_reads_a_template_marker_array() -> None:
 
 
 def test_templates_refuse_unknown_fields_and_mixed_sequences() -> None:
-    """A slot or constant that is not a field is a KeyError; a sequence slot whose
-    elements are not one primitive type (PoseStamped) is a TypeError; a template with a
-    fixed string cannot read."""
+    """A slot or constant that is not a field is a KeyError.
+
+    A sequence slot whose elements are not one primitive type (PoseStamped) is a TypeError; a
+    template with a fixed string cannot read.
+    """
     with pytest.raises(KeyError, match="no field 'colour'"):
         Template(tables.MARKER, ('colour',))
     with pytest.raises(KeyError, match="no field 'header.frame'"):
@@ -157,8 +163,10 @@ def test_templates_refuse_unknown_fields_and_mixed_sequences() -> None:
 
 
 def test_the_0_1_module_path_gives_the_public_names_of_the_split_modules() -> None:
-    """``bipedplan_ros.conversions`` still imports, with a DeprecationWarning, as one
-    module holding the public names of checks, cdr, paths, markers and diagnostics."""
+    """``bipedplan_ros.conversions`` still imports, with a DeprecationWarning.
+
+    As one module holding the public names of checks, cdr, paths, markers and diagnostics.
+    """
     from bipedplan_ros.ros import checks, diagnostics, markers, paths
 
     sys.modules.pop('bipedplan_ros.conversions', None)

@@ -100,8 +100,11 @@ def test_robot_reaches_the_goal_and_stands(walk) -> None:
 
 
 def test_default_push_is_recovered(walk) -> None:
-    """After the default push the CoM stays bounded, the planner's last status is OK and
-    capturable, and the push did change the motion (it was felt)."""
+    """After the default push the CoM stays bounded.
+
+    The planner's last status is OK and capturable, and the push did change the motion (it was
+    felt).
+    """
     com = np.array(walk.com)
     assert np.all(np.isfinite(com))
     assert np.max(np.abs(com[:, 1])) < 1.0, walk.warnings()
@@ -111,8 +114,10 @@ def test_default_push_is_recovered(walk) -> None:
 
 
 def test_markers_for_rviz_are_published(walk) -> None:
-    """plan_markers carries footprints in two colours (CUBE), ZMP and CoM strips, a capture
-    point sphere and a status text, in the world frame, with stable ids."""
+    """plan_markers carries footprints in two colours (CUBE), ZMP and CoM strips.
+
+    A capture point sphere and a status text, in the world frame, with stable ids.
+    """
     assert walk.markers
     latest = walk.markers[-1].markers
     kinds = {m.ns: m.type for m in latest if m.action == Marker.ADD}

@@ -72,8 +72,11 @@ def test_colcon_build_installs_the_executables_index_marker_and_share_files(work
 
 def test_installed_planner_node_starts_with_the_installed_config_and_answers(workspace,
                                                                              tmp_path) -> None:
-    """The installed planner_node, run with the workspace environment, finds its config
-    through the ament index, loads it with --params-file and answers the replan service."""
+    """The installed planner_node, run with the workspace environment.
+
+    Finds its config through the ament index, loads it with --params-file and answers the replan
+    service.
+    """
     env = _workspace_environment(workspace / 'install')
     lookup = subprocess.run(
         [sys.executable, '-c', 'import bipedplan_ros, bipedplan_ros.tools.bringup as b; '

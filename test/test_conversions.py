@@ -48,9 +48,11 @@ def _path(frame, stamps, xyz, yaws=None, pose_frames=None) -> Path:
 @pytest.mark.parametrize('frame', ['world', 'w', 'odom', 'a_longer_frame'])
 @pytest.mark.parametrize('count', [0, 1, 2, 3, 7, 130])
 def test_cdr_path_is_the_serialized_path_message(frame, count) -> None:
-    """The in-place CDR buffer deserializes to exactly the Path built field by field, with
-    the same length as serialize_message, for any frame length and pose count (including
-    growth past the initial capacity)."""
+    """The in-place CDR buffer deserializes to exactly the Path built field by field.
+
+    With the same length as serialize_message, for any frame length and pose count (including
+    growth past the initial capacity).
+    """
     rng = np.random.default_rng(count)
     stamps = STAMP + np.sort(rng.integers(0, 5 * 10**9, count))
     xyz = rng.normal(size=(count, 3))
@@ -65,8 +67,10 @@ def test_cdr_path_is_the_serialized_path_message(frame, count) -> None:
 
 
 def test_read_path_reads_what_serialize_message_writes() -> None:
-    """read_path returns the stamps, positions and orientations of any serialized Path,
-    including poses with different frame lengths and an empty path."""
+    """read_path returns the stamps, positions and orientations of any serialized Path.
+
+    Including poses with different frame lengths and an empty path.
+    """
     rng = np.random.default_rng(1)
     for count, frames in [(0, None), (1, None), (2, None), (40, None),
                           (5, ['a', 'bb', 'world', 'c', 'longer_one'])]:
@@ -105,8 +109,11 @@ def test_odometry_problem_names_what_is_wrong(kwargs, reason) -> None:
 
 
 def test_state_velocity_is_rotated_from_the_child_frame_into_the_world() -> None:
-    """The twist is expressed in child_frame_id: a robot facing +y (yaw 90 degrees) moving
-    forward at 1 m/s moves along +y in the world; the stamp and position are kept."""
+    """The twist is expressed in child_frame_id.
+
+    A robot facing +y (yaw 90 degrees) moving forward at 1 m/s moves along +y in the world; the
+    stamp and position are kept.
+    """
     msg = odometry(STAMP, (0.3, -0.2), (1.0, 0.0), orientation=yaw_quaternion(math.pi / 2))
     state = state_from_odometry(msg)
     assert state.stamp_ns == STAMP and state.t == STAMP / 1e9
@@ -117,8 +124,10 @@ def test_state_velocity_is_rotated_from_the_child_frame_into_the_world() -> None
 
 
 def test_stamp_problem_refuses_older_stale_and_future_stamps() -> None:
-    """A stamp older than the last state, older than state_timeout, or ahead of the clock is
-    refused with a reason; a fresh, newer one is accepted."""
+    """A stamp older than the last state, older than state_timeout.
+
+    Or ahead of the clock is refused with a reason; a fresh, newer one is accepted.
+    """
     now = STAMP
     assert stamp_problem(now - 10**6, now - 2 * 10**6, now, 0.5) is None
     assert 'older than the last' in stamp_problem(now - 3 * 10**6, now - 10**6, now, 0.5)
@@ -127,8 +136,10 @@ def test_stamp_problem_refuses_older_stale_and_future_stamps() -> None:
 
 
 def test_goal_and_footholds_are_read_with_their_headings() -> None:
-    """A goal pose gives (x, y, yaw); a footstep Path gives (N, 2) positions and yaws; bad
-    frames, empty lists and non-finite values are refused with reasons."""
+    """A goal pose gives (x, y, yaw); a footstep Path gives (N, 2) positions and yaws.
+
+    Bad frames, empty lists and non-finite values are refused with reasons.
+    """
     goal = PoseStamped()
     goal.header.frame_id = 'world'
     goal.pose.position.x, goal.pose.position.y = 1.5, -0.5
@@ -158,8 +169,10 @@ def _plans() -> tuple:
 
 
 def test_a_nan_or_inf_anywhere_in_the_sampled_plan_is_found() -> None:
-    """is_finite is False for one NaN or inf in any reference or footstep array, or in the
-    touchdown times (made integer nanoseconds, where a NaN would no longer show)."""
+    """is_finite is False for one NaN or inf in any reference or footstep array.
+
+    Or in the touchdown times (made integer nanoseconds, where a NaN would no longer show).
+    """
     _, walking = _plans()
     assert sample_plan(walking, 0.04).is_finite()
     for name in ('zmp', 'com', 'dcm', 'foot_xy', 'foot_yaw'):
@@ -176,8 +189,11 @@ def test_a_nan_or_inf_anywhere_in_the_sampled_plan_is_found() -> None:
 
 
 def test_sample_plan_spaces_poses_exactly_and_starts_at_the_state() -> None:
-    """Sampled references start at t0 with the measured CoM, are spaced by exactly
-    sample_period in integer nanoseconds, and the written paths carry absolute stamps."""
+    """Sampled references start at t0 with the measured CoM.
+
+    Are spaced by exactly sample_period in integer nanoseconds, and the written paths carry
+    absolute stamps.
+    """
     _, walking = _plans()
     refs = sample_plan(walking, 0.04)
     assert refs.is_finite()
@@ -195,9 +211,11 @@ def test_sample_plan_spaces_poses_exactly_and_starts_at_the_state() -> None:
 
 
 def test_markers_have_stable_ids_two_foot_colours_red_when_not_capturable_and_deleteall() -> None:
-    """Footprints are CUBEs coloured by side with ids 0..n-1, ZMP/CoM strips, a capture
-    point sphere and a status text; a not-capturable plan turns sphere and text red; a
-    plan with fewer markers than the last starts with DELETEALL."""
+    """Footprints are CUBEs coloured by side with ids 0..n-1, ZMP/CoM strips.
+
+    A capture point sphere and a status text; a not-capturable plan turns sphere and text red; a
+    plan with fewer markers than the last starts with DELETEALL.
+    """
     from builtin_interfaces.msg import Time
 
     standing, walking = _plans()
@@ -267,8 +285,10 @@ def test_markers_serialise_like_rclpy_for_any_text_and_frame() -> None:
 
 
 def test_diagnostic_array_holds_one_status_with_its_level_and_values() -> None:
-    """diagnostic_array builds one DiagnosticStatus with the level byte, name, hardware id,
-    message and key/values given."""
+    """diagnostic_array builds one DiagnosticStatus with the level byte, name, hardware id.
+
+    Message and key/values given.
+    """
     array = diagnostic_array(STAMP, 'planner_node: planner', 'ERROR', 'not capturable',
                                 {'capturable': 'false'})
     status = array.status[0]
@@ -280,8 +300,7 @@ def test_diagnostic_array_holds_one_status_with_its_level_and_values() -> None:
 
 @pytest.mark.parametrize('height', [0.8, np.float32(0.8), np.array(0.8), np.full(5, 0.8)])
 def test_path_height_may_be_any_scalar_or_one_per_pose(height) -> None:
-    """The height of the poses may be a float, a numpy scalar or 0-d array, or one per
-    pose."""
+    """The height of the poses may be a float, a numpy scalar or 0-d array, or one per pose."""
     buffer = CdrPath('world')
     buffer.write(STAMP, STAMP + np.arange(5), np.zeros((5, 2)), height)
     np.testing.assert_allclose(read_path(buffer.data()).positions[:, 2], 0.8, rtol=1e-7)

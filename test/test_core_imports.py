@@ -47,8 +47,11 @@ def allowed(name: str) -> bool:
 
 
 def test_core_sources_import_only_numpy_scipy_and_the_core() -> None:
-    """No core module (at top level or inside a function) imports numba, ROS, messages or
-    the fast/online/ros/tools layers: only the standard library, numpy, scipy, the core."""
+    """No core module (at top level or inside a function) imports numba, ROS.
+
+    Messages or the fast/online/ros/tools layers: only the standard library, numpy, scipy, the
+    core.
+    """
     assert len(CORE_FILES) >= 10
     bad = {f.name: [n for n in imported_names(f) if not allowed(n)] for f in CORE_FILES}
     assert {k: v for k, v in bad.items() if v} == {}

@@ -1,7 +1,9 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""Section III design: constraint rows, the paper's closed forms, designs that keep the CoM
-bounded (the solver of C alpha = b itself: test_solve.py)."""
+"""Section III design: constraint rows, the paper's closed forms.
+
+Designs that keep the CoM bounded (the solver of C alpha = b itself: test_solve.py).
+"""
 
 import math
 from pathlib import Path

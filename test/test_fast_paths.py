@@ -88,8 +88,10 @@ def test_prepared_touchdowns_plan_like_cold_plans(basis):
 
 
 def test_most_replans_take_the_parametric_path():
-    """Undisturbed, every replan after the walk's first solves from the held limits,
-    touchdowns included (the limits held before a touchdown carry over to its horizon)."""
+    """Undisturbed, every replan after the walk's first solves from the held limits.
+
+    Touchdowns included (the limits held before a touchdown carry over to its horizon).
+    """
     worst, hot = lockstep(PlannerParams(), (20.0, 0.0, 0.0), [], duration=2.0)
     assert worst < 1e-6
     assert hot.stats.horizons_built >= 5
@@ -135,8 +137,10 @@ def test_compiled_factorisation_equals_numpy():
 
 
 def test_held_limits_solve_is_the_kkt_minimiser():
-    """ParametricBoxQP.held_solution (compiled) equals the KKT system solved by numpy, and
-    where it accepts a solution the exact solver finds the same minimiser."""
+    """ParametricBoxQP.held_solution (compiled) equals the KKT system solved by numpy.
+
+    Also where it accepts a solution the exact solver finds the same minimiser.
+    """
     from bipedplan_ros.fast.qp import parametric_solve_reference
     from bipedplan_ros.core.qp import solve_box_qp
     from bipedplan_ros.online.parametric import ParametricBoxQP
@@ -172,8 +176,10 @@ def test_held_limits_solve_is_the_kkt_minimiser():
 
 
 def test_compiled_horizon_qp_equals_numpy():
-    """fast.horizon.horizon_qp (the QP of a new horizon) equals the numpy assembly, for
-    random horizons with and without the free prep move and the walk's end."""
+    """fast.horizon.horizon_qp (the QP of a new horizon) equals the numpy assembly.
+
+    For random horizons with and without the free prep move and the walk's end.
+    """
     from bipedplan_ros.fast.horizon import (HorizonInput, HorizonOutput, horizon_qp,
                                             horizon_qp_reference)
 
@@ -343,8 +349,10 @@ def test_plain_python_kernels_plan_the_same(basis):
 
 
 def test_one_call_replan_equals_its_steps():
-    """fast.replan.replan_step gives what its steps give one by one: the weights, the
-    held-limits solve, the affine rows and the piece tables."""
+    """fast.replan.replan_step gives what its steps give one by one.
+
+    The weights, the held-limits solve, the affine rows and the piece tables.
+    """
     from bipedplan_ros import fast
     from bipedplan_ros.fast.qp import parametric_solve
     from bipedplan_ros.core.qp import FEASIBILITY_TOL
@@ -394,8 +402,10 @@ def test_one_call_replan_equals_its_steps():
 
 
 def test_compiled_tail_projection_equals_numpy():
-    """fast.tail.project_tail equals the step-by-step numpy projection, keeps reachable
-    footholds where they are and puts every step within the limits."""
+    """fast.tail.project_tail equals the step-by-step numpy projection.
+
+    Keeps reachable footholds where they are and puts every step within the limits.
+    """
     from bipedplan_ros.fast.tail import project_tail, project_tail_reference
 
     rng = np.random.default_rng(29)
@@ -443,9 +453,11 @@ def test_compiled_foot_poses_equal_numpy():
 
 
 def test_active_set_steps_on_compiled_factorisations_find_the_minimisers_limits():
-    """ParametricBoxQP.settle, from the limits held for one state, finds those the exact
-    solver's minimiser holds for a nearby state (a noisy one) when it returns any, and
-    most of the time it does."""
+    """ParametricBoxQP.settle, from the limits held for one state.
+
+    Finds those the exact solver's minimiser holds for a nearby state (a noisy one) when it returns
+    any, and most of the time it does.
+    """
     from bipedplan_ros.core.qp import solve_box_qp
     from bipedplan_ros.online.parametric import ParametricBoxQP
 

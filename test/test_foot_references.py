@@ -1,7 +1,9 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""planner_node publishes each sole's planned pose (left/right_foot_reference) beside the
-ZMP, with its timing and stamps, and they agree with the plan in the Python API."""
+"""planner_node publishes each sole's planned pose (left/right_foot_reference) beside the ZMP.
+
+With its timing and stamps, and they agree with the plan in the Python API.
+"""
 
 from __future__ import annotations
 
@@ -33,8 +35,10 @@ def session(tmp_path_factory) -> Iterator[Any]:
 
 
 def test_foot_references_have_the_zmp_timing_and_stand_on_the_feet(session) -> None:
-    """Both soles are published stamped with the state, one pose per ZMP pose at the same
-    times; standing, each is on the ground around the CoM at the nominal width."""
+    """Both soles are published stamped with the state, one pose per ZMP pose at the same times.
+
+    Standing, each is on the ground around the CoM at the nominal width.
+    """
     stamp = session.plan_from_state((0.0, 0.0))
     assert session.probe.spin_until(
         lambda: all(stamp in session.feet[s].stamps for s in ('left', 'right')), 10.0)
@@ -49,8 +53,10 @@ def test_foot_references_have_the_zmp_timing_and_stand_on_the_feet(session) -> N
 
 
 def test_walking_lifts_one_sole_at_a_time_to_the_swing_height(session) -> None:
-    """After a goal, the references show one sole at a time in the air, no higher than
-    swing_height, and each sole moves forward towards the goal."""
+    """After a goal, the references show one sole at a time in the air.
+
+    No higher than swing_height, and each sole moves forward towards the goal.
+    """
     from geometry_msgs.msg import PoseStamped
 
     goal = PoseStamped()

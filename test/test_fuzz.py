@@ -231,8 +231,10 @@ start_times = st.sampled_from((0.0, 1.797e9))
 @fuzz_settings(0.85)
 @given(t0=start_times, ops=st.lists(operations, min_size=1, max_size=4))
 def test_random_operation_sequences_raise_only_own_errors_and_plan_finite(t0, ops):
-    """Any few operations raise nothing but BipedplanError, every sane replan is finite,
-    and a good replan afterwards returns a finite plan."""
+    """Any few operations raise nothing but BipedplanError, every sane replan is finite.
+
+    Also a good replan afterwards returns a finite plan.
+    """
     run_sequence(t0, ops)
 
 
@@ -297,8 +299,10 @@ def test_bug_e_swing_compensation_with_a_long_double_support_plans_a_walk():
 
 
 def test_bug_e_swing_compensation_with_timing_adaptation_plans():
-    """With swing compensation and a short min_step_duration (both valid), a sideways push
-    during a walk is planned from."""
+    """With swing compensation and a short min_step_duration (both valid).
+
+    A sideways push during a walk is planned from.
+    """
     planner = Planner()
     planner.set_goal(0.0, 0.0)
     planner.replan(0.0, (0.0, 0.0), (0.0, 1.0))

@@ -84,9 +84,11 @@ def managed(tmp_path) -> Iterator[Managed]:
 
 def test_managed_planner_goes_through_the_lifecycle_publishing_only_while_active(
         managed) -> None:
-    """Unconfigured and inactive the node publishes nothing; active it plans from states
-    with its status on /diagnostics; deactivated it clears the markers (DELETEALL) and is
-    quiet again; it activates again, cleans up, configures again and shuts down."""
+    """Unconfigured and inactive the node publishes nothing.
+
+    Active it plans from states with its status on /diagnostics; deactivated it clears the markers
+    (DELETEALL) and is quiet again; it activates again, cleans up, configures again and shuts down.
+    """
     assert managed.state() == State.PRIMARY_STATE_UNCONFIGURED
     managed.session.probe.spin_for(QUIET)
     assert managed.published() == 0 and managed.session.state_pub.get_subscription_count() == 0

@@ -1,7 +1,10 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""The planner on a LIP robot that is not its model: plans that act late (control_delay),
-a wrong natural frequency, the robot of bipedplan_ros.tools.robot itself."""
+"""The planner on a LIP robot that is not its model.
+
+Plans that act late (control_delay), a wrong natural frequency, the robot of
+bipedplan_ros.tools.robot itself.
+"""
 
 from __future__ import annotations
 
@@ -15,9 +18,11 @@ GOAL = (2.0, 0.0, 0.0)
 
 
 def test_control_delay_keeps_the_committed_zmp_and_starts_at_the_measured_state():
-    """With control_delay d, every plan starts at the measured state, its ZMP until t + d
-    is the one the previous plan committed, and it is bounded from the state predicted
-    at t + d."""
+    """With control_delay d, every plan starts at the measured state.
+
+    Its ZMP until t + d is the one the previous plan committed, and it is bounded from the state
+    predicted at t + d.
+    """
     delay = 0.05
     planner = Planner(PlannerParams(control_delay=delay))
     x, v, t = np.zeros(2), np.zeros(2), 0.0
@@ -48,8 +53,11 @@ def test_control_delay_keeps_the_committed_zmp_and_starts_at_the_measured_state(
 
 @pytest.mark.parametrize('delay', [0.02, 0.06, 0.1])
 def test_plans_acting_late_with_control_delay_walk_to_the_goal_through_a_push(delay):
-    """A robot on which every plan acts ``delay`` after its state, planned for with
-    control_delay = delay, is pushed and still ends at rest within 3 cm of its goal."""
+    """A robot on which every plan acts ``delay`` after its state.
+
+    Planned for with control_delay = delay, is pushed and still ends at rest within 3 cm of its
+    goal.
+    """
     params = PlannerParams(control_delay=delay)
     robot = LipRobot(params.omega, 0.002, Imperfections(delay=delay))
     result = walk(Planner(params), robot, GOAL, 8.0, pushes=[(1.3, (0.1, 0.05))])
@@ -73,8 +81,10 @@ def test_a_wrong_natural_frequency_still_ends_at_rest_on_the_goal(ratio):
 
 
 def test_the_robot_is_an_exact_lip_and_its_imperfections_do_what_they_say():
-    """LipRobot: with a constant ZMP it follows the closed form of the LIP with its own
-    omega; noise is seeded; a delayed robot applies the plan made that long before."""
+    """LipRobot: with a constant ZMP it follows the closed form of the LIP with its own omega.
+
+    Noise is seeded; a delayed robot applies the plan made that long before.
+    """
     omega = 3.5
 
     class Constant:

@@ -54,10 +54,11 @@ def fresh(session) -> Any:
 
 
 def test_state_yields_references_stamped_with_it_starting_at_the_measured_com(fresh) -> None:
-    """A com_state from this process yields all four references in the planner's process,
-    stamped with the state's stamp, whose first pose is the measured CoM (and its capture
-    point), spaced by sample_period, with z = 0 for ZMP and capture point and com_height
-    for the CoM."""
+    """A com_state from this process yields all four references in the planner's process.
+
+    Stamped with the state's stamp, whose first pose is the measured CoM (and its capture point),
+    spaced by sample_period, with z = 0 for ZMP and capture point and com_height for the CoM.
+    """
     position, velocity = (0.01, -0.015), (0.02, 0.01)
     stamp = fresh.plan_from_state(position, velocity)
     com = fresh.refs['com_reference'].path(stamp)
@@ -91,9 +92,11 @@ def test_replan_and_reset_services_answer(fresh) -> None:
 
 
 def test_parameter_changes_take_effect_and_bad_ones_are_refused_with_the_reason(fresh) -> None:
-    """Through the standard parameter services: a new sample_period changes the pose
-    spacing of the next references; an inconsistent width, an out-of-range height and an
-    unknown basis are refused with their reasons and change nothing."""
+    """Through the standard parameter services.
+
+    A new sample_period changes the pose spacing of the next references; an inconsistent width, an
+    out-of-range height and an unknown basis are refused with their reasons and change nothing.
+    """
     from rclpy.parameter import Parameter
 
     client = fresh.parameters()
@@ -141,8 +144,10 @@ def _walk_plan(session, timeout=10.0) -> Any:
 
 
 def test_goal_pose_produces_walking_toward_it(fresh) -> None:
-    """A goal on goal_pose makes the planner publish footholds that advance toward it, each
-    stamped with a touchdown time after the state."""
+    """A goal on goal_pose makes the planner publish footholds that advance toward it.
+
+    Each stamped with a touchdown time after the state.
+    """
     fresh.plan_from_state()
     goal = PoseStamped()
     goal.header.frame_id = 'world'
@@ -184,9 +189,11 @@ def test_footstep_plan_produces_walking_on_the_given_footholds(fresh) -> None:
 
 
 def test_bad_states_are_ignored_counted_and_reported_then_good_ones_plan_again(fresh) -> None:
-    """A NaN state, a state in another frame and a garbage quaternion produce no
-    references; /diagnostics reports WARN with the reason and counts them; a good state
-    afterwards is planned from again."""
+    """A NaN state, a state in another frame and a garbage quaternion produce no references.
+
+    /diagnostics reports WARN with the reason and counts them; a good state afterwards is planned
+    from again.
+    """
     fresh.plan_from_state()
     cases = [({'position': (math.nan, 0.0)}, 'non-finite'),
              ({'frame': 'map'}, "frame 'map'"),
@@ -206,8 +213,11 @@ def test_bad_states_are_ignored_counted_and_reported_then_good_ones_plan_again(f
 
 
 def test_diagnostics_carry_the_contract_fields(fresh) -> None:
-    """/diagnostics has one status named '<fully qualified node name>: planner', with that
-    name as hardware id, every key of the contract, and goes STALE when states stop."""
+    """/diagnostics has one status named '<fully qualified node name>.
+
+    Planner', with that name as hardware id, every key of the contract, and goes STALE when states
+    stop.
+    """
     fresh.plan_from_state()
     fresh.statuses.clear()
     status = fresh.probe.spin_until(lambda: fresh.statuses and fresh.statuses[-1], 3.0)
@@ -257,8 +267,10 @@ def test_out_of_range_parameters_fail_at_start_up(tmp_path) -> None:
 
 
 def test_replan_on_state_false_plans_only_when_asked(fresh) -> None:
-    """With replan_on_state false, states no longer yield new references; the replan
-    service does, stamped with the latest state."""
+    """With replan_on_state false, states no longer yield new references.
+
+    The replan service does, stamped with the latest state.
+    """
     from rclpy.parameter import Parameter
 
     client = fresh.parameters()
@@ -278,8 +290,10 @@ def test_replan_on_state_false_plans_only_when_asked(fresh) -> None:
 
 
 def test_params_file_values_are_loaded(tmp_path) -> None:
-    """A --params-file section for the node's name sets its parameters at start-up, over
-    the package defaults given before it."""
+    """A --params-file section for the node's name sets its parameters at start-up.
+
+    Over the package defaults given before it.
+    """
     from rclpy.parameter_client import AsyncParameterClient
 
     override = tmp_path / 'override.yaml'

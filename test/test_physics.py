@@ -1,7 +1,10 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""The physics checks of ``physics.py``: they hold where the physics holds and fail where it
-does not (checks of the checks, on hand-made data and on planner plans made wrong)."""
+"""The physics checks of ``physics.py``.
+
+They hold where the physics holds and fail where it does not (checks of the checks, on hand-made
+data and on planner plans made wrong).
+"""
 
 from __future__ import annotations
 
@@ -27,8 +30,11 @@ def rng_values(seed: int, n: int = 50) -> dict[str, np.ndarray]:
 
 @pytest.mark.parametrize('seed', range(3))
 def test_two_mass_zmp_satisfies_the_moment_balance_21(seed: int) -> None:
-    """The total ZMP p makes the residual of (21) vanish, with m = 0 it is the LIP's
-    x - z_c x''/g, and a body and foot at rest put it at their mass-weighted mean."""
+    """The total ZMP p makes the residual of (21) vanish.
+
+    With m = 0 it is the LIP's x - z_c x''/g, and a body and foot at rest put it at their
+    mass-weighted mean.
+    """
     v = rng_values(seed)
     big_m, m, zc = 54.0, 6.0, 0.8
     p = physics.two_mass_zmp(v['body'], v['body_acc'], v['foot'], v['foot_acc'], v['z'],
@@ -61,8 +67,10 @@ def test_two_mass_zmp_equals_the_cores_total_zmp() -> None:
 
 
 def test_a_body_driven_by_the_equivalent_zmp_23_has_the_desired_total_zmp() -> None:
-    """With x_c'' = w^2 (x_c - p_eq), p_eq from (23), the total ZMP (21) is the desired p
-    during swings; the body alone has it where no foot swings."""
+    """With x_c'' = w^2 (x_c - p_eq), p_eq from (23).
+
+    The total ZMP (21) is the desired p during swings; the body alone has it where no foot swings.
+    """
     v = rng_values(3)
     zc, big_m, m = 0.8, 54.0, 6.0
     p = np.random.default_rng(4).normal(0, 0.2, (50, 2))
@@ -77,8 +85,10 @@ def test_a_body_driven_by_the_equivalent_zmp_23_has_the_desired_total_zmp() -> N
 
 
 def test_support_hull_and_distances() -> None:
-    """A sole's corners, the hull of two staggered soles and signed distances to it: the
-    corner of their bounding rectangle is outside, a point between the soles inside."""
+    """A sole's corners, the hull of two staggered soles and signed distances to it.
+
+    The corner of their bounding rectangle is outside, a point between the soles inside.
+    """
     corners = physics.sole_corners(np.array([1.0, 2.0]), math.pi / 2)
     np.testing.assert_allclose(np.sort(corners[:, 0]), [0.95, 0.95, 1.05, 1.05], atol=1e-15)
     np.testing.assert_allclose(np.sort(corners[:, 1]), [1.9, 1.9, 2.1, 2.1], atol=1e-15)
@@ -106,9 +116,11 @@ def fake_plan(**fields: object) -> SimpleNamespace:
 
 
 def test_swings_follow_the_documented_schedule() -> None:
-    """A swing lifts off at the transition before its touchdown plus the double-support
-    window, lands at its touchdown, from where its foot was; steps beyond the horizon (not
-    ZMP transitions) do not swing; the foot in the air is off the support."""
+    """A swing lifts off at the transition before its touchdown plus the double-support window.
+
+    Lands at its touchdown, from where its foot was; steps beyond the horizon (not ZMP transitions)
+    do not swing; the foot in the air is off the support.
+    """
     params = PlannerParams()                       # window 0.1 s
     plan = fake_plan()
     right, left = physics.swings(plan, params)
@@ -126,8 +138,10 @@ def test_swings_follow_the_documented_schedule() -> None:
 
 
 def test_touchdown_and_step_limit_checks_name_what_is_wrong() -> None:
-    """Touchdowns too close or in the past, steps too long, crossing feet and two steps of
-    one side are each reported; a good list is not."""
+    """Touchdowns too close or in the past, steps too long.
+
+    Crossing feet and two steps of one side are each reported; a good list is not.
+    """
     params = PlannerParams()
     assert physics.touchdown_problems(fake_plan(), params) == []
     assert physics.step_limit_problems(fake_plan(), params) == []
@@ -197,8 +211,11 @@ class Changed:
 
 @pytest.mark.parametrize('basis', ['cubic', 'step'])
 def test_compensated_plans_pass_and_wrong_masses_fail(basis: str) -> None:
-    """A compensated walk passes every check; the same plans fail the two-mass check when
-    read with the swing mass tripled or without compensation, by millimetres or more."""
+    """A compensated walk passes every check.
+
+    The same plans fail the two-mass check when read with the swing mass tripled or without
+    compensation, by millimetres or more.
+    """
     params = PlannerParams(zmp_basis=basis, swing_compensation=True)
     plan = walk_plan(params).last_plan
     assert physics.plan_problems(plan, params) == []
@@ -226,8 +243,10 @@ def test_a_zmp_outside_the_feet_fails_the_support_check() -> None:
 
 
 def test_an_unbounded_plan_fails_the_convergence_check() -> None:
-    """A capturable plan converges under the independent integrator; started from a state
-    1 cm/s off its own, its capture point ends far from the final ZMP."""
+    """A capturable plan converges under the independent integrator.
+
+    Started from a state 1 cm/s off its own, its capture point ends far from the final ZMP.
+    """
     params = PlannerParams()
     plan = walk_plan(params).last_plan
     result = physics.convergence(plan, params)

@@ -31,8 +31,10 @@ def make_plan(t0, omega, position, velocity, times, values, window) -> Plan:
 
 
 def random_plan(rng, window, n, touching=False, overlap=False) -> Plan:
-    """``n`` transitions with gaps of at least the window (some exactly: touching), the first
-    before, at or after t0 (sometimes long before: transitions in the past)."""
+    """``n`` transitions with gaps of at least the window (some exactly: touching).
+
+    The first before, at or after t0 (sometimes long before: transitions in the past).
+    """
     omega = rng.uniform(2.0, 10.0)
     t0 = rng.uniform(-5.0, 1000.0)
     gaps = window + rng.uniform(0.0, 0.8, n)
@@ -51,8 +53,10 @@ def random_plan(rng, window, n, touching=False, overlap=False) -> Plan:
 
 
 def sample_times(rng, plan: Plan) -> np.ndarray:
-    """Before the first transition and t0, inside the windows, exactly at every break,
-    between, and long after the end."""
+    """Before the first transition and t0, inside the windows, exactly at every break, between.
+
+    Also long after the end.
+    """
     times = plan.transition_times
     d = plan.unit.d
     t0 = plan.t0
@@ -185,8 +189,11 @@ def test_propagate_from_other_states_matches_the_reference_and_the_core():
 
 @pytest.mark.parametrize('basis', ['cubic', 'step'])
 def test_planner_plans_match_the_reference_and_the_core(basis):
-    """Plans of a walk with a push, as the Planner makes them (the state not always on the
-    plan: the robot is pushed between replans)."""
+    """Plans of a walk with a push.
+
+    As the Planner makes them (the state not always on the plan: the robot is pushed between
+    replans).
+    """
     planner = Planner(PlannerParams(zmp_basis=basis))
     planner.replan(0.0, [0, 0], [0, 0])
     planner.set_goal(2.0, 0.3, 0.2)

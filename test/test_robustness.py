@@ -36,8 +36,10 @@ QUIET = 0.3   # [s] listened to after a bad input: no reference may arrive for i
 
 
 class Session(PlannerSession):
-    """The planner process (restartable), the probe, the statuses and markers seen, and
-    a check of every reference for non-finite numbers."""
+    """The planner process (restartable), the probe, the statuses and markers seen.
+
+    Also a check of every reference for non-finite numbers.
+    """
 
     def __init__(self, tmp_path) -> None:
         self.tmp_path = tmp_path
@@ -182,8 +184,11 @@ BAD_STATES = {
 
 @pytest.mark.parametrize('case', sorted(BAD_STATES))
 def test_bad_state_is_ignored_counted_reported_and_the_last_plan_stays(fresh, case) -> None:
-    """A bad com_state yields no reference at all, is counted in states_rejected and
-    reported as WARN with its reason on /diagnostics; a good state afterwards plans."""
+    """A bad com_state yields no reference at all.
+
+    Is counted in states_rejected and reported as WARN with its reason on /diagnostics; a good
+    state afterwards plans.
+    """
     kwargs, reason = BAD_STATES[case]
     kwargs = dict(kwargs)
     accepted = fresh.plan_from_state()
@@ -209,8 +214,11 @@ def test_bad_state_is_ignored_counted_reported_and_the_last_plan_stays(fresh, ca
 
 
 def test_a_flood_of_bad_states_is_counted_and_good_states_plan_right_after(fresh) -> None:
-    """Two hundred NaN states at 200 Hz are all ignored — no reference — and counted in
-    states_rejected (best effort may drop a few on the way); the next good state plans."""
+    """Two hundred NaN states at 200 Hz are all ignored — no reference.
+
+    Also counted in states_rejected (best effort may drop a few on the way); the next good state
+    plans.
+    """
     fresh.probe.spin_for(0.1)
     before_rejected = latest_rejected(fresh)
     before_refs = fresh.reference_count()
@@ -231,9 +239,11 @@ def test_a_flood_of_bad_states_is_counted_and_good_states_plan_right_after(fresh
 
 
 def test_stale_state_goes_stale_then_resumes_without_a_jump(fresh) -> None:
-    """While walking, states stopping for longer than state_timeout turn the status STALE;
-    the first good state afterwards (the robot having kept to the plan) resumes planning,
-    and the new ZMP and CoM references at that instant continue the old ones."""
+    """While walking, states stopping for longer than state_timeout turn the status STALE.
+
+    The first good state afterwards (the robot having kept to the plan) resumes planning, and the
+    new ZMP and CoM references at that instant continue the old ones.
+    """
     goal = PoseStamped()
     goal.header.frame_id = 'world'
     goal.pose.position.x = fresh.position[0] + 3.0
@@ -242,8 +252,10 @@ def test_stale_state_goes_stale_then_resumes_without_a_jump(fresh) -> None:
     fresh.goal_pub.publish(goal)
 
     def on_plan(now_ns: int, com=None, dcm=None) -> tuple[np.ndarray, np.ndarray]:
-        """CoM position and velocity at ``now_ns`` of a plan (default: the latest), as an
-        ideal robot following it has them."""
+        """CoM position and velocity at ``now_ns`` of a plan (default: the latest).
+
+        As an ideal robot following it has them.
+        """
         if com is None:
             # The latest plan whose CoM and capture point have both arrived (the four
             # references of one plan come as four messages).
@@ -340,8 +352,10 @@ BAD_FOOTSTEPS = {
 @pytest.mark.parametrize('kind, case', [('goal', c) for c in sorted(BAD_GOALS)]
                          + [('footsteps', c) for c in sorted(BAD_FOOTSTEPS)])
 def test_bad_goal_or_footstep_list_is_refused_with_the_reason(fresh, kind, case) -> None:
-    """A bad goal or footstep list is refused with its reason on /diagnostics, the node
-    keeps standing on its plan, and a good goal afterwards is walked to."""
+    """A bad goal or footstep list is refused with its reason on /diagnostics.
+
+    The node keeps standing on its plan, and a good goal afterwards is walked to.
+    """
     message, reasons = (BAD_GOALS if kind == 'goal' else BAD_FOOTSTEPS)[case]
     reasons = (reasons,) if isinstance(reasons, str) else reasons
     since = len(fresh.statuses)
@@ -366,8 +380,10 @@ CLIPPED = {
 
 
 def published_footholds(session, points) -> np.ndarray:
-    """Publish a footstep list (relative to the standing position); return the footholds
-    the planner then publishes."""
+    """Publish a footstep list (relative to the standing position).
+
+    Return the footholds the planner then publishes.
+    """
     session.footsteps_pub.publish(footstep_path(np.add(points, session.position)))
     found = session.probe.spin_until(
         lambda: len(session.refs['footsteps'].path().times_ns) >= len(points)
@@ -378,9 +394,11 @@ def published_footholds(session, points) -> np.ndarray:
 
 @pytest.mark.parametrize('case', sorted(CLIPPED))
 def test_footsteps_beyond_the_limits_or_crossing_are_clipped_to_the_limits(fresh, case) -> None:
-    """Footholds too far apart, too wide or crossing are moved within the step limits: every
-    published increment is at most max_step_length long and between min_step_width and
-    max_step_width wide, alternating sides (the feet never cross)."""
+    """Footholds too far apart, too wide or crossing are moved within the step limits.
+
+    Every published increment is at most max_step_length long and between min_step_width and
+    max_step_width wide, alternating sides (the feet never cross).
+    """
     steps = published_footholds(fresh, CLIPPED[case])
     increments = np.diff(steps, axis=0)
     tol = 1e-6
@@ -425,8 +443,10 @@ def parameter_values(session, client, names) -> list:
 
 
 def test_bad_parameters_are_refused_with_the_reason_and_nothing_changes(fresh) -> None:
-    """Through SetParameters: each bad value is refused with a reason naming it (or its
-    range), every parameter keeps its value, and the references still use the old ones."""
+    """Through SetParameters: each bad value is refused with a reason naming it (or its range).
+
+    Every parameter keeps its value, and the references still use the old ones.
+    """
     from rclpy.parameter import Parameter
 
     client = fresh.parameters()
@@ -450,8 +470,10 @@ def test_bad_parameters_are_refused_with_the_reason_and_nothing_changes(fresh) -
     [('sample_period', 0.02), ('zmp_basis', 'quintic')],
 ], ids=['good_and_bad', 'inverted_together', 'good_and_unknown_basis'])
 def test_atomic_parameter_change_with_a_bad_value_is_not_half_applied(fresh, changes) -> None:
-    """An atomic SetParameters with one bad value is refused as a whole with a reason:
-    neither parameter changes and the next references use the old values."""
+    """An atomic SetParameters with one bad value is refused as a whole with a reason.
+
+    Neither parameter changes and the next references use the old values.
+    """
     from rclpy.parameter import Parameter
 
     client = fresh.parameters()
@@ -493,8 +515,10 @@ def test_not_capturable_is_an_error_with_the_margin_then_recovers(fresh) -> None
 
 # ---------------------------------------------------------------------------- faults
 def test_state_publisher_killed_and_restarted(fresh) -> None:
-    """A sim_node publishing com_state is SIGKILLed: the planner goes STALE and stays up;
-    a new sim_node is planned from again and the status returns to OK."""
+    """A sim_node publishing com_state is SIGKILLed: the planner goes STALE and stays up.
+
+    A new sim_node is planned from again and the status returns to OK.
+    """
     sims = []
     try:
         for attempt in range(2):
@@ -523,9 +547,11 @@ def test_state_publisher_killed_and_restarted(fresh) -> None:
 
 
 def test_planner_killed_and_restarted_late_subscriber_gets_the_latest_plan(session) -> None:
-    """The planner process is SIGKILLed and started again: it plans from the next states,
-    and a subscriber created afterwards still receives that latest plan (transient-local)
-    without any new state."""
+    """The planner process is SIGKILLed and started again.
+
+    It plans from the next states, and a subscriber created afterwards still receives that latest
+    plan (transient-local) without any new state.
+    """
     session.restart_planner()
     session.position = np.zeros(2)
     stamp = session.plan_from_state(position=(0.01, 0.0), timeout=30.0)
@@ -542,8 +568,10 @@ def test_planner_killed_and_restarted_late_subscriber_gets_the_latest_plan(sessi
 
 
 def test_recorder_killed_the_planner_keeps_going(fresh) -> None:
-    """A recorder of the planner's topics is SIGKILLed mid-run: the planner stays up and
-    answers nearly every state of the next two seconds."""
+    """A recorder of the planner's topics is SIGKILLed mid-run.
+
+    The planner stays up and answers nearly every state of the next two seconds.
+    """
     topics = [f'{NAMESPACE}/{name}' for name in REFERENCES + ('com_state',)]
     recorder = NodeProcess(module_command('ros.recorder', '-o', str(fresh.tmp_path / 'bag'),
                                           *topics), fresh.tmp_path / 'recorder.log')
@@ -569,8 +597,10 @@ def test_recorder_killed_the_planner_keeps_going(fresh) -> None:
 
 
 def test_no_reference_was_ever_non_finite(session) -> None:
-    """Of all the reference messages received during the module, none held a NaN or an
-    infinite number."""
+    """Of all the reference messages received during the module.
+
+    None held a NaN or an infinite number.
+    """
     assert session.references_seen > 0
     assert not session.non_finite, session.non_finite[:10]
 

@@ -64,8 +64,11 @@ def _reference(stamps_ns, points) -> PathArrays:
 
 
 def test_zmp_reference_holds_then_interpolates_between_pose_stamps() -> None:
-    """Before any reference the ZMP is held at the initial CoM; afterwards it is linear
-    between the poses and held at the ends; breakpoints are the pose stamps inside."""
+    """Before any reference the ZMP is held at the initial CoM.
+
+    Afterwards it is linear between the poses and held at the ends; breakpoints are the pose stamps
+    inside.
+    """
     zmp = ZmpReference(np.array([0.3, 0.1]))
     assert np.allclose(zmp.at(T0), [0.3, 0.1])
     stamps = T0 + np.array([0, 100, 300]) * 10**6
@@ -118,9 +121,11 @@ def test_sim_node_integrates_exactly_across_reference_poses_and_takes_pushes(sim
 
 
 def test_sim_node_parameters_and_state_message(sim) -> None:
-    """The node declares rate, com_height, gravity, initial_x, initial_y and world_frame
-    (defaults 500 Hz, 0.8 m, 9.81, origin, 'world') and publishes Odometry in world with
-    child frame base_link, identity orientation and z = com_height."""
+    """The node declares rate, com_height, gravity, initial_x.
+
+    initial_y and world_frame (defaults 500 Hz, 0.8 m, 9.81, origin, 'world') and publishes
+    Odometry in world with child frame base_link, identity orientation and z = com_height.
+    """
     values = {name: sim.get_parameter(name).value for name in
               ('rate', 'com_height', 'gravity', 'initial_x', 'initial_y', 'world_frame')}
     assert values == {'rate': 500.0, 'com_height': 0.8, 'gravity': 9.81, 'initial_x': 0.0,

@@ -40,9 +40,11 @@ class LockstepRun:
 
 
 def _lockstep_run(tmp_path, namespace: str) -> LockstepRun:
-    """Planner on use_sim_time and robot in lockstep publishing /clock, as a scripted
-    run: the goal before the robot starts, the robot started paused, a push stamped ahead
-    on the robot's time, then resumed; RUN seconds of it."""
+    """Planner on use_sim_time and robot in lockstep publishing /clock, as a scripted run.
+
+    The goal before the robot starts, the robot started paused, a push stamped ahead on the robot's
+    time, then resumed; RUN seconds of it.
+    """
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PoseStamped, Vector3Stamped
     from rclpy.parameter_client import AsyncParameterClient
@@ -117,8 +119,10 @@ def _lockstep_run(tmp_path, namespace: str) -> LockstepRun:
 
 
 def test_lockstep_closed_loop_on_the_robot_clock_is_deterministic(tmp_path) -> None:
-    """Planner on use_sim_time and the lockstep robot's /clock walk, pushed, the same way
-    twice: the same state stamps, CoM states and footholds, with no lockstep timeout."""
+    """Planner on use_sim_time and the lockstep robot's /clock walk, pushed, the same way twice.
+
+    The same state stamps, CoM states and footholds, with no lockstep timeout.
+    """
     first = _lockstep_run(tmp_path, '/simtime_a')
     second = _lockstep_run(tmp_path, '/simtime_b')
     period = int(NS / SIM_RATE)

@@ -196,8 +196,10 @@ def test_active_set_meets_the_kkt_conditions_with_infinite_and_equal_bounds(seed
 
 
 def test_active_set_without_equality_rows_is_the_box_qp() -> None:
-    """With no equality rows and a warm working set it minimises over the box: it matches
-    the enumeration of every active set on small problems."""
+    """With no equality rows and a warm working set it minimises over the box.
+
+    It matches the enumeration of every active set on small problems.
+    """
     rng = np.random.default_rng(8)
     for _ in range(20):
         n = 4

@@ -18,10 +18,12 @@ HARDWARE_ID = 'biped_two'
 
 
 def test_two_namespaced_robots_keep_their_topics_and_diagnostics_apart(tmp_path) -> None:
-    """Two planners of the same node name in two namespaces, each beside its robot: each
-    status on the shared /diagnostics is named after its node's fully qualified name with
-    its own hardware_id and counts its own states, and a goal sent to one robot moves only
-    that one's footholds."""
+    """Two planners of the same node name in two namespaces, each beside its robot.
+
+    Each status on the shared /diagnostics is named after its node's fully qualified name with its
+    own hardware_id and counts its own states, and a goal sent to one robot moves only that one's
+    footholds.
+    """
     planners = [planner_process(tmp_path, '-r', f'__ns:={ROBOTS[0]}', name='planner_r1'),
                 planner_process(tmp_path, '-r', f'__ns:={ROBOTS[1]}', '-p',
                                 f'hardware_id:={HARDWARE_ID}', name='planner_r2')]

@@ -1,7 +1,10 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""The viewer files of ``config/``: the RViz config and the Foxglove layout name the topics
-(and types) the nodes really publish, and show everything a user looks at."""
+"""The viewer files of ``config/``.
+
+The RViz config and the Foxglove layout name the topics (and types) the nodes really publish, and
+show everything a user looks at.
+"""
 
 from __future__ import annotations
 
@@ -69,9 +72,11 @@ def foxglove_topics() -> dict[str, str | None]:
 
 
 def test_viewers_show_every_reference_the_footsteps_markers_and_state_in_world() -> None:
-    """Both files show every reference (the feet's included), the footsteps, the markers
-    and the CoM state in frame world with the types the nodes use and matching QoS; the
-    Foxglove layout also shows /diagnostics and both send goal_pose."""
+    """Both files show every reference (the feet's included), the footsteps.
+
+    The markers and the CoM state in frame world with the types the nodes use and matching QoS; the
+    Foxglove layout also shows /diagnostics and both send goal_pose.
+    """
     rviz = rviz_topics()
     assert {name: kind for name, (kind, _) in rviz.items()} == {**SHOWN, **SENT}
     assert _rviz()['Visualization Manager']['Global Options']['Fixed Frame'] == 'world'
@@ -95,8 +100,11 @@ def _resolved(name: str) -> str:
 
 def test_every_topic_the_viewers_name_is_one_the_nodes_publish_with_that_type(
         tmp_path) -> None:
-    """With planner and robot running, every topic either file names has a publisher among
-    them with the type the file says (for the one they send: a subscriber, the planner)."""
+    """With planner and robot running.
+
+    Every topic either file names has a publisher among them with the type the file says (for the
+    one they send: a subscriber, the planner).
+    """
     named = [(_resolved(name), kind) for name, (kind, _) in rviz_topics().items()]
     named += [(_resolved(name), kind) for name, kind in foxglove_topics().items()]
     wanted = {topic for topic, _ in named}

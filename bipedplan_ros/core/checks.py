@@ -1,7 +1,10 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""Input checks of the core: each returns the values as floats or raises
-:class:`~bipedplan_ros.exceptions.InvalidInput` naming the bad one."""
+"""Input checks of the core.
+
+Each returns the values as floats or raises :class:`~bipedplan_ros.exceptions.InvalidInput` naming
+the bad one.
+"""
 
 from __future__ import annotations
 

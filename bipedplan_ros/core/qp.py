@@ -93,8 +93,10 @@ def _kkt_solve(h: np.ndarray, e: np.ndarray, free: np.ndarray, top: np.ndarray,
 
 def _face_minimiser(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray,
                     x: np.ndarray, free: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Minimiser with ``E x = beta`` and the variables outside ``free`` held at ``x``, and
-    its equality multipliers; ``LinAlgError`` on a singular KKT matrix."""
+    """Minimiser with ``E x = beta`` and the variables outside ``free`` held at ``x``.
+
+    Also its equality multipliers; ``LinAlgError`` on a singular KKT matrix.
+    """
     held = ~free
     y, mu = _kkt_solve(h, e, free, -(f[free] + h[np.ix_(free, held)] @ x[held]),
                        beta - e[:, held] @ x[held])
@@ -105,8 +107,9 @@ def _face_minimiser(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarra
 
 def _newton_step(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray,
                  x: np.ndarray, free: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Step from ``x`` to the minimiser over the face of the bounds held outside ``free``,
-    and the equality multipliers there.
+    """Step from ``x`` to the minimiser over the face of the bounds held outside ``free``.
+
+    Also the equality multipliers there.
 
     Solving for the step rather than the point keeps the equality as exact as it already
     is: the KKT system's rounding scales with the step, which vanishes near the optimum.
@@ -277,8 +280,11 @@ def _polish(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray, lb: n
 def _exact_solution(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray,
                     lb: np.ndarray, ub: np.ndarray, start: np.ndarray | None,
                     warm: np.ndarray | None) -> BoxQPResult | None:
-    """The footstep QP with the equality exact: :func:`_polish` from ``warm`` (or from the
-    clipped unconstrained minimiser), then :func:`active_set_qp` from an LP vertex."""
+    """The footstep QP with the equality exact.
+
+    :func:`_polish` from ``warm`` (or from the clipped unconstrained minimiser), then
+    :func:`active_set_qp` from an LP vertex.
+    """
     if warm is not None and warm.shape == lb.shape:
         guess = np.where(warm > 0, lb, np.where(warm < 0, ub, 0.5 * (lb + ub)))
         at_lb0, at_ub0 = warm > 0, warm < 0

@@ -272,8 +272,10 @@ def _swing_bases(phases: list[float]) -> list[PiecewisePolynomial]:
 
 def _swing_height(phases: list[float], apex: float, height_profile: str
                   ) -> PiecewisePolynomial:
-    """The swing height: apex before, down in phase 1, up and down in the middle phases,
-    up at the end; piecewise linear or made of bumps."""
+    """The swing height: apex before, down in phase 1, up and down in the middle phases.
+
+    Up at the end; piecewise linear or made of bumps.
+    """
     n = len(phases) - 2
     z = PiecewisePolynomial([phases[0]], np.zeros((1, 1)), before=apex)
     z = z + _constant_on(apex, phases[-1])

@@ -43,8 +43,10 @@ class HorizonInput(NamedTuple):
 
 
 class HorizonOutput(NamedTuple):
-    """The QP: cost, target maps v_k = base_k + B_k a, bounds, the nominal point and the
-    free footholds' maps z_j = last_fixed + z_map_j a."""
+    """The QP: cost, target maps v_k = base_k + B_k a, bounds.
+
+    The nominal point and the free footholds' maps z_j = last_fixed + z_map_j a.
+    """
 
     h: np.ndarray             # (nv, nv)
     f: np.ndarray             # (nv,)
@@ -152,8 +154,10 @@ def _bounds(g: HorizonInput, o: HorizonOutput, nv: int) -> None:
 
 @inline_helper
 def _cost(g: HorizonInput, o: HorizonOutput, nv: int, rot: np.ndarray) -> None:
-    """sum_j W_j |z_j - n_j|^2 (+ ankle and prep weights on the offsets), and the nominal
-    increments in their step frames."""
+    """sum_j W_j |z_j - n_j|^2 (+ ankle and prep weights on the offsets).
+
+    Also the nominal increments in their step frames.
+    """
     n_free = g.yaws.shape[0]
     i_final = 2 * n_free
     for j in range(n_free):

@@ -53,8 +53,10 @@ class PieceMap:
 
 @kernel(f'void({M}, {T}, {V}, {M})')
 def affine_rows(base: np.ndarray, maps: np.ndarray, a: np.ndarray, out: np.ndarray) -> None:
-    """``out = base + maps @ a`` for ``base`` (R, 2) and ``maps`` (R', 2, n): the rows from
-    R' on do not depend on ``a`` and are copied from ``base``."""
+    """``out = base + maps @ a`` for ``base`` (R, 2) and ``maps`` (R', 2, n).
+
+    The rows from R' on do not depend on ``a`` and are copied from ``base``.
+    """
     dependent = maps.shape[0]
     for r in range(base.shape[0]):
         for c in range(2):
@@ -172,10 +174,11 @@ def piece_tables(times: np.ndarray, values: np.ndarray, t_ref: float, t0: float,
 @kernel(f'void({V}, {V}, {V}, float64, {V}, {T}, {T})')
 def evaluate_pieces(t: np.ndarray, breaks: np.ndarray, starts: np.ndarray, t_ref: float,
                     consts: np.ndarray, sources: np.ndarray, out: np.ndarray) -> None:
-    r"""ZMP, CoM, CoM velocity and capture point at times ``t`` (N,) into ``out`` (4, N,
-    2), each sample on its piece (module docstring); :math:`E`'s exponent is capped at
-    EXP_CLIP (beyond, the capture point has diverged anyway; zero factors must not meet
-    inf)."""
+    r"""ZMP, CoM, CoM velocity and capture point at times ``t`` (N,) into ``out`` (4, N, 2).
+
+    Each sample on its piece (module docstring); :math:`E`'s exponent is capped at EXP_CLIP
+    (beyond, the capture point has diverged anyway; zero factors must not meet inf).
+    """
     w = consts[W]
     u_c = consts[U_C:U_C + 4]
     q_u = consts[Q_U:Q_U + 4]
@@ -218,9 +221,11 @@ def tables_and_evaluate(t: np.ndarray, times: np.ndarray, values: np.ndarray, t_
                         position: np.ndarray, velocity: np.ndarray, consts: np.ndarray,
                         breaks: np.ndarray, starts: np.ndarray, sources: np.ndarray,
                         out: np.ndarray) -> int:
-    """:func:`piece_tables` of the plan's own state, then :func:`evaluate_pieces` (a plan's
-    first evaluation, one call); returns the status of the tables (``out`` is written
-    only when OK)."""
+    """:func:`piece_tables` of the plan's own state.
+
+    Then :func:`evaluate_pieces` (a plan's first evaluation, one call); returns the status of the
+    tables (``out`` is written only when OK).
+    """
     status = piece_tables(times, values, t_ref, t_ref, position, velocity, consts, breaks,
                           starts, sources)
     if status == OK:
@@ -230,8 +235,10 @@ def tables_and_evaluate(t: np.ndarray, times: np.ndarray, values: np.ndarray, t_
 
 @kernel(f'int64({V}, float64)')
 def first_bad_sample(t: np.ndarray, t_min: float) -> int:
-    """The index of the first sample of ``t`` that is not a number or lies before
-    ``t_min``, or -1 when there is none."""
+    """The index of the first sample of ``t`` that is not a number or lies before ``t_min``.
+
+    Or -1 when there is none.
+    """
     for i in range(t.shape[0]):
         if not t[i] >= t_min:                  # (NaN fails too)
             return i
@@ -241,9 +248,11 @@ def first_bad_sample(t: np.ndarray, t_min: float) -> int:
 def superposition(unit: UnitTransition, t: np.ndarray, times: np.ndarray, values: np.ndarray,
                   t0: float, position: np.ndarray,
                   velocity: np.ndarray) -> dict[str, np.ndarray]:
-    """The closed form summed over all transitions, (N, K) at once, with numpy: ZMP, CoM,
-    CoM velocity and capture point at ``t`` (N,) of the solution through ``(position,
-    velocity)`` at ``t0`` for a ZMP moving onto ``values[k + 1]`` at ``times[k]``."""
+    """The closed form summed over all transitions, (N, K) at once, with numpy.
+
+    ZMP, CoM, CoM velocity and capture point at ``t`` (N,) of the solution through ``(position,
+    velocity)`` at ``t0`` for a ZMP moving onto ``values[k + 1]`` at ``times[k]``.
+    """
     w = unit.w
     v0 = values[0]
     jumps = np.diff(values, axis=0)                     # (K, 2)

@@ -162,13 +162,15 @@ def _signs_hold(fac: np.ndarray, n: int, product: np.ndarray, l0: float, l1: flo
 def parametric_solve(psi: np.ndarray, q: np.ndarray, fac: np.ndarray, n: int,
                      limits: np.ndarray, x_u: np.ndarray, tol: float, a: np.ndarray,
                      e: np.ndarray, out: np.ndarray) -> int:
-    r"""The KKT solution for one set of held limits (module docstring): ``product = psi @
-    q`` gives E (2, n), E_F M scattered (2, n), the sums psi base and psi (base + B a0),
-    and the held limits' gradient map; then the 2x2 multiplier solve and the checks.
-    ``q``, ``fac`` from :func:`factor_limits`; ``limits`` = rows lo, hi, lb, ub (4, n).
-    Writes ``a`` (n,), ``e`` (E by rows, 2 n) and ``out`` = (beta0, beta1, r0, r1);
-    returns OK, or NOT_MINIMISER (a limit crossed beyond 1e-10 of its scale, a multiplier
-    of the wrong sign, the equality missed by more than ``tol``, a singular system)."""
+    r"""The KKT solution for one set of held limits (module docstring).
+
+    ``product = psi @ q`` gives E (2, n), E_F M scattered (2, n), the sums psi base and psi (base +
+    B a0), and the held limits' gradient map; then the 2x2 multiplier solve and the checks. ``q``,
+    ``fac`` from :func:`factor_limits`; ``limits`` = rows lo, hi, lb, ub (4, n). Writes ``a`` (n,),
+    ``e`` (E by rows, 2 n) and ``out`` = (beta0, beta1, r0, r1); returns OK, or NOT_MINIMISER (a
+    limit crossed beyond 1e-10 of its scale, a multiplier of the wrong sign, the equality missed by
+    more than ``tol``, a singular system).
+    """
     cols = q.shape[1]
     product = np.zeros(cols)
     for k in range(psi.shape[0]):
@@ -217,10 +219,11 @@ def parametric_solve(psi: np.ndarray, q: np.ndarray, fac: np.ndarray, n: int,
 @kernel(f'int64({V}, {M}, {V}, int64, {V}, {V}, {V})')
 def parametric_candidate(psi: np.ndarray, q: np.ndarray, fac: np.ndarray, n: int,
                          x_u: np.ndarray, a: np.ndarray, g: np.ndarray) -> int:
-    """The KKT point of the held limits of ``fac`` without the checks of
-    :func:`parametric_solve`: the unclipped minimiser ``a`` (n,) on the face and the held
-    limits' gradients ``g`` (held,), from which an active-set step is taken. Returns OK,
-    or SINGULAR when the 2x2 system is."""
+    """The KKT point of the held limits of ``fac`` without the checks of :func:`parametric_solve`.
+
+    The unclipped minimiser ``a`` (n,) on the face and the held limits' gradients ``g`` (held,),
+    from which an active-set step is taken. Returns OK, or SINGULAR when the 2x2 system is.
+    """
     cols = q.shape[1]
     product = np.zeros(cols)
     for k in range(psi.shape[0]):
@@ -253,8 +256,10 @@ def parametric_candidate(psi: np.ndarray, q: np.ndarray, fac: np.ndarray, n: int
 def factor_limits_reference(h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarray,
                             lb: np.ndarray, ub: np.ndarray,
                             active: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-    """:func:`factor_limits` with numpy's inverse: ``(q, fac)``, or None when fewer than
-    two variables are free."""
+    """:func:`factor_limits` with numpy's inverse.
+
+    ``(q, fac)``, or None when fewer than two variables are free.
+    """
     free, held = active == 0, active != 0
     if free.sum() < 2:
         return None
@@ -275,8 +280,10 @@ def parametric_solve_reference(h: np.ndarray, f: np.ndarray, bmat: np.ndarray,
                                base: np.ndarray, lb: np.ndarray, ub: np.ndarray,
                                active: np.ndarray, psi: np.ndarray,
                                x_u: np.ndarray) -> np.ndarray:
-    """The minimiser with ``active`` held, from the KKT system solved by numpy (no checks):
-    what :func:`parametric_solve` returns when it returns OK."""
+    """The minimiser with ``active`` held, from the KKT system solved by numpy (no checks).
+
+    What :func:`parametric_solve` returns when it returns OK.
+    """
     free = active == 0
     e = np.tensordot(psi, bmat, axes=1)
     beta = x_u - psi @ base

@@ -32,11 +32,13 @@ from .unit import boundedness_weights, D
 
 @kernel('UniTuple(int64, 6)(int64, int64, boolean)')
 def scratch_layout(k: int, n: int, cubic: bool) -> tuple[int, int, int, int, int, int]:
-    """Where the replan's ``scratch`` holds what, for K = ``k`` transitions and n
-    variables (the one statement of it, for the kernel and its caller): psi (K + 1) first,
-    then the offsets of a (n), E by rows (2 n), (beta0, beta1, r0, r1), the breaks (K, 2 K
-    for the cubic), the piece starts (2 K + 1 for the cubic, none for the step), and the
-    length."""
+    """Where the replan's ``scratch`` holds what.
+
+    For K = ``k`` transitions and n variables (the one statement of it, for the kernel and its
+    caller): psi (K + 1) first, then the offsets of a (n), E by rows (2 n), (beta0, beta1, r0, r1),
+    the breaks (K, 2 K for the cubic), the piece starts (2 K + 1 for the cubic, none for the step),
+    and the length.
+    """
     n_breaks = 2 * k if cubic else k
     o_a = k + 1
     o_e = o_a + n
@@ -58,10 +60,12 @@ def _signature() -> object:
 
 @kernel(_signature())
 def replan_step(t: float, state: tuple, horizon: tuple, factor: tuple, out: tuple) -> int:
-    """One replan (module docstring). Returns OK; NOT_MINIMISER when the held limits are
-    not the minimiser's (the rest unwritten: the exact solver decides); BAD_SCRATCH when
-    ``scratch`` is not of the layout's length; OVERLAP or TOO_FAR when only the tables
-    failed (the plan then evaluates by the reference form)."""
+    """One replan (module docstring).
+
+    Returns OK; NOT_MINIMISER when the held limits are not the minimiser's (the rest unwritten: the
+    exact solver decides); BAD_SCRATCH when ``scratch`` is not of the layout's length; OVERLAP or
+    TOO_FAR when only the tables failed (the plan then evaluates by the reference form).
+    """
     position, velocity, x_u = state
     times, consts, rows_base, rows_map = horizon
     q, fac, limits, n, tol = factor

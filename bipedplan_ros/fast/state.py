@@ -17,9 +17,10 @@ from ._jit import kernel, M, V
 @kernel(f'boolean({V}, {V}, float64, float64, float64, {M})')
 def state_rows(position: np.ndarray, velocity: np.ndarray, omega: float, max_position: float,
                max_speed: float, out: np.ndarray) -> bool:
-    """The usual CoM state (finite, (x, y), not absurd) as rows of ``out`` (3, 2):
-    position, velocity, capture point x + v / omega. False (``out`` undefined) for
-    anything else."""
+    """The usual CoM state (finite, (x, y), not absurd) as rows of ``out`` (3, 2).
+
+    Position, velocity, capture point x + v / omega. False (``out`` undefined) for anything else.
+    """
     if position.shape[0] != 2 or velocity.shape[0] != 2:
         return False
     for a in range(2):

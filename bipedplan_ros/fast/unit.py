@@ -125,10 +125,11 @@ class UnitTransition:
         return self.all(s)[2]
 
     def boundedness_weights(self, t: float, times: np.ndarray) -> np.ndarray:
-        r"""psi_k = X_k - X_{k+1} (X_0 = 1, X_{K+1} = 0) with X_k = ``x_u_star(t -
-        times[k])``: :math:`x_u^*(t) = \sum_k \psi_k v_k` for a ZMP moving onto the targets
-        v_1..v_K at ``times`` from v_0 (compiled: :func:`boundedness_weights`). ``times``
-        (K,) float64."""
+        r"""psi_k = X_k - X_{k+1} (X_0 = 1, X_{K+1} = 0) with X_k = ``x_u_star(t - times[k])``.
+
+        :math:`x_u^*(t) = \sum_k \psi_k v_k` for a ZMP moving onto the targets v_1..v_K at
+        ``times`` from v_0 (compiled: :func:`boundedness_weights`). ``times`` (K,) float64.
+        """
         psi = np.empty(times.shape[0] + 1)
         boundedness_weights(float(t), times, self.consts, psi)
         return psi
@@ -146,9 +147,12 @@ class UnitTransition:
 @kernel(f'void(float64, {V}, {V}, {V})')
 def boundedness_weights(t: float, times: np.ndarray, consts: np.ndarray,
                         psi: np.ndarray) -> None:
-    r"""psi_k = X_k - X_{k+1} (X_0 = 1, X_{K+1} = 0), X_k = :math:`x_u^*(t - \tau_k)` of
-    the unit transition ``consts`` (:meth:`UnitTransition.x_u_star`, one sample at a
-    time), for the K transitions at ``times``; written to ``psi`` (K + 1,)."""
+    r"""psi_k = X_k - X_{k+1} (X_0 = 1, X_{K+1} = 0).
+
+    X_k = :math:`x_u^*(t - \tau_k)` of the unit transition ``consts``
+    (:meth:`UnitTransition.x_u_star`, one sample at a time), for the K transitions at ``times``;
+    written to ``psi`` (K + 1,).
+    """
     w, d, kappa, gap = consts[W], consts[D], consts[KAPPA], consts[GAP]
     prev = 1.0
     for k in range(times.shape[0]):

@@ -13,17 +13,21 @@ from ..fast.status import Status
 
 
 class ClosedForm:
-    """How a :class:`Plan` evaluates itself: per piece with the compiled kernels
-    (:mod:`bipedplan_ros.fast.pieces`) where they apply, else the superposition over all
-    transitions. Uses the plan's fields ``t0``, ``omega``, ``position``, ``velocity``,
-    ``unit``, ``transition_times``, ``zmp_values`` and its tables ``_pieces``."""
+    """How a :class:`Plan` evaluates itself.
+
+    Per piece with the compiled kernels (:mod:`bipedplan_ros.fast.pieces`) where they apply, else
+    the superposition over all transitions. Uses the plan's fields ``t0``, ``omega``, ``position``,
+    ``velocity``, ``unit``, ``transition_times``, ``zmp_values`` and its tables ``_pieces``.
+    """
 
     def _closed_form(self, t: np.ndarray, t0: float | None = None,
                      position: np.ndarray | None = None,
                      velocity: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        """ZMP, CoM, CoM velocity and capture point at ``t`` from the plan's state, or from
-        ``(position, velocity)`` at ``t0``: per piece (:mod:`bipedplan_ros.fast.pieces`)
-        when the transitions do not overlap, else by :meth:`_superposition`."""
+        """ZMP, CoM, CoM velocity and capture point at ``t`` from the plan's state.
+
+        Or from ``(position, velocity)`` at ``t0``: per piece (:mod:`bipedplan_ros.fast.pieces`)
+        when the transitions do not overlap, else by :meth:`_superposition`.
+        """
         if t.ndim != 1:
             if t.ndim == 0:
                 return {k: v[0] for k, v in

@@ -71,8 +71,11 @@ FOOT_KEYS = ('left_foot', 'right_foot', 'left_foot_yaw', 'right_foot_yaw', 'left
 
 def foot_references(plan_schedules: dict[str, FootSchedule], t: np.ndarray,
                     apex: float) -> dict[str, np.ndarray]:
-    """The soles at times ``t``: ``'<side>_foot'`` (N, 3) [m], ``'<side>_foot_yaw'`` (N,)
-    [rad], ``'<side>_support'`` (N,) bool, for both sides."""
+    """The soles at times ``t``.
+
+    ``'<side>_foot'`` (N, 3) [m], ``'<side>_foot_yaw'`` (N,) [rad], ``'<side>_support'`` (N,) bool,
+    for both sides.
+    """
     out = {}
     for side in SIDES:
         poses, support = plan_schedules[side].poses(t, apex)
@@ -83,8 +86,11 @@ def foot_references(plan_schedules: dict[str, FootSchedule], t: np.ndarray,
 
 
 class References(dict):
-    """What :meth:`Plan.evaluate` returns: ``zmp``, ``com``, ``com_velocity``, ``dcm``, and,
-    made when first read, the soles (:data:`FOOT_KEYS`)."""
+    """What :meth:`Plan.evaluate` returns.
+
+    ``zmp``, ``com``, ``com_velocity``, ``dcm``, and, made when first read, the soles
+    (:data:`FOOT_KEYS`).
+    """
 
     __slots__ = ('_feet',)
 

@@ -62,9 +62,11 @@ class Horizon:
 
     @functools.cached_property
     def outputs(self) -> tuple[np.ndarray, np.ndarray]:
-        """ZMP targets, free footholds and the tail's footholds, stacked, as ``base + map @
-        a`` (rows of 2; the map stops before the tail's rows, which do not depend on ``a``:
-        :func:`~bipedplan_ros.fast.pieces.affine_rows`)."""
+        """ZMP targets, free footholds and the tail's footholds, stacked.
+
+        As ``base + map @ a`` (rows of 2; the map stops before the tail's rows, which do not depend
+        on ``a``: :func:`~bipedplan_ros.fast.pieces.affine_rows`).
+        """
         n_free = len(self.free_idx)
         base = np.vstack([self.qp.base, np.tile(self.last_fixed, (n_free, 1)), self.tail[0]])
         maps = np.concatenate([self.qp.bmat, self.z_map], axis=0)
@@ -102,8 +104,10 @@ class Horizon:
                         dtype=float).reshape(-1, 2)
 
     def use(self) -> Placement:
-        """Make this the horizon whose solves place its free entries (before its first
-        solve); returns the placement to put each solve's footholds in."""
+        """Make this the horizon whose solves place its free entries (before its first solve).
+
+        Returns the placement to put each solve's footholds in.
+        """
         if self.placement is None:
             self.placement = Placement()
             for j, i in enumerate(self.free_idx):
@@ -112,8 +116,11 @@ class Horizon:
 
 
 def horizon_key(params: PlannerParams, walk: Walk, t: float) -> tuple:
-    """Everything a horizon at ``t`` is built from: the parameters, the walk's revision and
-    first entry, the transitions begun, and whether the first ZMP move is still free."""
+    """Everything a horizon at ``t`` is built from.
+
+    The parameters, the walk's revision and first entry, the transitions begun, and whether the
+    first ZMP move is still free.
+    """
     return (params, *walk.key(t))
 
 
@@ -181,8 +188,10 @@ def final_support(entries: list[Entry], walk_end: bool, feet: dict[str, Footstep
 
 def build_horizon(key: tuple, walk: Walk, feet: dict[str, Footstep], params: PlannerParams,
                   window: float, tail: TailArrays) -> Horizon:
-    """The QP of the horizon ``key`` (:func:`horizon_key`) of ``walk`` (module docstring),
-    assembled by :func:`~bipedplan_ros.fast.horizon.horizon_qp`."""
+    """The QP of the horizon ``key`` (:func:`horizon_key`) of ``walk`` (module docstring).
+
+    Assembled by :func:`~bipedplan_ros.fast.horizon.horizon_qp`.
+    """
     p = params
     n_fixed, prep_free = key[3], key[4]
     entries = walk.entries[:n_fixed + p.horizon_steps]
@@ -242,9 +251,11 @@ def horizon_timing(entries: list[Entry], free_idx: list[int], times: np.ndarray,
 
 
 def carried_limits(old: Horizon, new: Horizon) -> np.ndarray | None:
-    """The limits held in ``old``'s last solution, for the same footholds in ``new``: the
-    first guess of the new horizon's solve after a touchdown (only a guess: the solve checks
-    it and starts from scratch if it is not the minimiser's)."""
+    """The limits held in ``old``'s last solution, for the same footholds in ``new``.
+
+    The first guess of the new horizon's solve after a touchdown (only a guess: the solve checks it
+    and starts from scratch if it is not the minimiser's).
+    """
     held = old.qp.active
     if held is None or old.prep_free or new.prep_free:
         return None

@@ -74,12 +74,14 @@ class ParametricBoxQP:
         return e, x_u - psi @ self.base
 
     def factor(self, active: np.ndarray) -> tuple | None:
-        """Everything of the KKT solution with limits ``active`` held that ``psi`` leaves:
-        ``(q, fac, active, group)`` for :func:`~bipedplan_ros.fast.qp.parametric_solve`
-        (``fac`` = a0, g0, sign; ``active`` a copy, what the solution reports as held;
-        ``group`` the replan kernel's ``factor`` argument), or None when
-        those limits leave fewer than two variables free or a singular system. Cached per
-        set of limits (the planner computes it ahead for a coming touchdown)."""
+        """Everything of the KKT solution with limits ``active`` held that ``psi`` leaves.
+
+        ``(q, fac, active, group)`` for :func:`~bipedplan_ros.fast.qp.parametric_solve` (``fac`` =
+        a0, g0, sign; ``active`` a copy, what the solution reports as held; ``group`` the replan
+        kernel's ``factor`` argument), or None when those limits leave fewer than two variables
+        free or a singular system. Cached per set of limits (the planner computes it ahead for a
+        coming touchdown).
+        """
         last = self._last_factor
         if last is not None and active is last[2]:     # (the limits it returned last time)
             return last
@@ -103,9 +105,11 @@ class ParametricBoxQP:
 
     def solve(self, psi: np.ndarray, x_u: np.ndarray,
               warm: np.ndarray | None = None) -> tuple[BoxQPResult, np.ndarray, np.ndarray]:
-        """Solve for weights ``psi`` (K,) and capture point ``x_u`` (2,): from the held
-        limits ``warm`` (default: those of the last exact solution) when they give the
-        minimiser, else exactly. Returns ``(result, E, beta)``."""
+        """Solve for weights ``psi`` (K,) and capture point ``x_u`` (2,).
+
+        From the held limits ``warm`` (default: those of the last exact solution) when they give
+        the minimiser, else exactly. Returns ``(result, E, beta)``.
+        """
         self.solves += 1
         if warm is None:
             warm = self.active
@@ -128,8 +132,10 @@ class ParametricBoxQP:
 
     def held_solution(self, fac: tuple, psi: np.ndarray,
                       x_u: np.ndarray) -> tuple[BoxQPResult, np.ndarray, np.ndarray] | None:
-        """The KKT solution for the held limits of ``fac`` (:meth:`factor`), or None if it is
-        not the minimiser (:func:`~bipedplan_ros.fast.qp.parametric_solve`)."""
+        """The KKT solution for the held limits of ``fac`` (:meth:`factor`).
+
+        Or None if it is not the minimiser (:func:`~bipedplan_ros.fast.qp.parametric_solve`).
+        """
         q, vec, active, _ = fac
         n = self.n
         a = np.empty(n)
@@ -144,12 +150,15 @@ class ParametricBoxQP:
 
     def settle(self, psi: np.ndarray, x_u: np.ndarray,
                max_steps: int = SETTLE_STEPS) -> np.ndarray | None:
-        """The limits the minimiser holds, found from the last held ones by primal-dual
-        active-set steps on the compiled factorisations (:func:`~bipedplan_ros.fast.qp.
-        parametric_candidate`): limits crossed join, held ones whose multiplier has the
-        wrong sign leave. A noisy state usually changes one or two limits, which this finds
-        in a step or two instead of a solve from scratch. None when it does not settle in
-        ``max_steps`` (or leaves fewer than two variables free): then :meth:`exact`."""
+        """The limits the minimiser holds.
+
+        Found from the last held ones by primal-dual active-set steps on the compiled
+        factorisations (:func:`~bipedplan_ros.fast.qp. parametric_candidate`): limits crossed join,
+        held ones whose multiplier has the wrong sign leave. A noisy state usually changes one or
+        two limits, which this finds in a step or two instead of a solve from scratch. None when it
+        does not settle in ``max_steps`` (or leaves fewer than two variables free): then
+        :meth:`exact`.
+        """
         active = self.active
         if active is None:
             return None

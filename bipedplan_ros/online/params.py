@@ -175,8 +175,10 @@ def _check_type(name: str, kind: Any, value: Any) -> None:
 
 
 def params_file_values(path: Any) -> dict[str, Any]:
-    """The parameters of a ``--ros-args --params-file`` YAML file, every node section's
-    ``ros__parameters`` merged in file order (``/**`` and named nodes alike)."""
+    """The parameters of a ``--ros-args --params-file`` YAML file.
+
+    Every node section's ``ros__parameters`` merged in file order (``/**`` and named nodes alike).
+    """
     import yaml
 
     data = yaml.safe_load(Path(path).read_text()) or {}

@@ -62,9 +62,11 @@ def _summed_transitions(start: float, times: np.ndarray, jumps: np.ndarray,
 
 
 class _Footsteps:
-    """The ``footsteps`` field of :class:`Plan`: a list of :class:`Footstep`, or None for
-    "made from the footstep arrays (``_feet``, ``_sides``) when first read" (a replan's
-    plan is mostly sampled, its records rarely read)."""
+    """The ``footsteps`` field of :class:`Plan`.
+
+    A list of :class:`Footstep`, or None for "made from the footstep arrays (``_feet``, ``_sides``)
+    when first read" (a replan's plan is mostly sampled, its records rarely read).
+    """
 
     def __get__(self, plan: Any, owner: Any = None) -> Any:
         if plan is None:
@@ -146,8 +148,10 @@ class Plan(ClosedForm):
             self._message_value = message
 
     def footstep_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The footholds still to touch down as arrays: positions (K, 2) [m], yaws (K,)
-        [rad], touchdown times (K,) [s]."""
+        """The footholds still to touch down as arrays.
+
+        Positions (K, 2) [m], yaws (K,) [rad], touchdown times (K,) [s].
+        """
         if self._feet is None:
             steps = self.footsteps
             self._feet = (np.array([s.position for s in steps], dtype=float).reshape(-1, 2),
@@ -198,9 +202,11 @@ class Plan(ClosedForm):
         return out
 
     def from_state(self, t0: float, position: np.ndarray, velocity: np.ndarray) -> Plan:
-        """The same ZMP from another state: ``(position, velocity)`` at ``t0`` (a state the
-        planner predicted this plan's from, under the ZMP the plan keeps until its
-        ``t0``). Margin, message and footsteps are this plan's."""
+        """The same ZMP from another state.
+
+        ``(position, velocity)`` at ``t0`` (a state the planner predicted this plan's from, under
+        the ZMP the plan keeps until its ``t0``). Margin, message and footsteps are this plan's.
+        """
         out = dataclasses.replace(self, t0=float(t0), position=np.asarray(position, float),
                                   velocity=np.asarray(velocity, float), _pieces=None,
                                   margin=self.margin, message=self.message,
@@ -209,11 +215,13 @@ class Plan(ClosedForm):
         return out
 
     def feet(self, t: ArrayLike) -> dict[str, np.ndarray]:
-        """The soles' planned poses at times ``t`` >= t0: ``left_foot``, ``right_foot`` (N, 3)
-        [m], ``left_foot_yaw``, ``right_foot_yaw`` (N,) [rad] and ``left_support``,
-        ``right_support`` (N,) bool — on the foothold in support, else swinging from
-        lift-off to the adapted touchdown (:mod:`bipedplan_ros.online.feet`). Also in
-        :meth:`evaluate`'s result, made when first read."""
+        """The soles' planned poses at times ``t`` >= t0.
+
+        ``left_foot``, ``right_foot`` (N, 3) [m], ``left_foot_yaw``, ``right_foot_yaw`` (N,) [rad]
+        and ``left_support``, ``right_support`` (N,) bool — on the foothold in support, else
+        swinging from lift-off to the adapted touchdown (:mod:`bipedplan_ros.online.feet`). Also in
+        :meth:`evaluate`'s result, made when first read.
+        """
         arr = np.asarray(t, dtype=float)
         flat = np.ascontiguousarray(arr.reshape(-1))
         self._check_times(flat)

@@ -182,8 +182,9 @@ class Planner:
         return plan
 
     def prepare(self, within: float) -> bool:
-        """Do now what the first replan after the next touchdown would have to: build the
-        QP of its horizon and factorise it for the limits it will start from — if that
+        """Do now what the first replan after the next touchdown would have to.
+
+        Build the QP of its horizon and factorise it for the limits it will start from — if that
         touchdown comes within ``within`` seconds of the last replan.
 
         For idle time: a node calls it after publishing a plan, so that the replan at the
@@ -209,8 +210,7 @@ class Planner:
 
     def _solve_extending(self, t: float, state: StateRows,
                          unit: UnitTransition | None = None) -> Plan:
-        """Solve; lengthen a walk that ends too soon to absorb the state (two steps at a
-        time)."""
+        """Solve; lengthen a walk that ends too soon to absorb the state (two steps at a time)."""
         plan = self._solver.solve(t, state, self._walk, self._feet, self._params,
                                   unit or self.unit(), self._last_plan)
         extensions = 0
@@ -245,8 +245,10 @@ class Planner:
 
     def _start_request(self, t: float, state: StateRows, backup: tuple,
                        goal_far: bool) -> Plan:
-        """The request as the walk from standing, with a longer first ZMP move if needed
-        (from an off-centre rest)."""
+        """The request as the walk from standing.
+
+        With a longer first ZMP move if needed (from an off-centre rest).
+        """
         for prep in PREP_TIMES:
             self._requests.put_back(backup)
             if goal_far:
@@ -259,8 +261,11 @@ class Planner:
         return plan
 
     def _recover(self, t: float, state: StateRows) -> Plan:
-        """Standing, and the ankles cannot hold the capture point: step, with the foot that
-        can catch it (the one on its side first); the best try when none can."""
+        """Standing, and the ankles cannot hold the capture point.
+
+        Step, with the foot that can catch it (the one on its side first); the best try when none
+        can.
+        """
         tried = []
         for toward in (True, False):
             self._walk.clear()
@@ -281,9 +286,11 @@ class Planner:
         self._begin(t, stance, swing, nominal, prep_time)
 
     def _start_recovery(self, t: float, x_u: np.ndarray, toward: bool = True) -> None:
-        """Step in place after a push while standing: the weight goes onto the stance foot
-        quickly, so the first touchdown can come early. ``toward``: the foot on the side of
-        the capture point swings first (else the other one)."""
+        """Step in place after a push while standing.
+
+        The weight goes onto the stance foot quickly, so the first touchdown can come early.
+        ``toward``: the foot on the side of the capture point swings first (else the other one).
+        """
         stance, swing = stance_for(self._feet, x_u - mid_point(self._feet))
         if not toward:
             stance, swing = swing, stance
@@ -299,9 +306,12 @@ class Planner:
 
 def predicted_state(last: Plan, t: float, pos: np.ndarray, vel: np.ndarray, delay: float,
                     omega: float) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
-    """``(t + delay, position, velocity, capture point)``: the state ``delay`` [s] after the
-    measured one under the ZMP already committed (``last``'s; exact, closed form). The
-    plan made from it keeps that ZMP until then (the transitions begun by then are fixed)."""
+    """``(t + delay, position, velocity, capture point)``.
+
+    The state ``delay`` [s] after the measured one under the ZMP already committed (``last``'s;
+    exact, closed form). The plan made from it keeps that ZMP until then (the transitions begun by
+    then are fixed).
+    """
     t_act = t + delay
     pos, vel = last.propagate(t, pos, vel, t_act)
     return t_act, pos, vel, pos + vel / omega

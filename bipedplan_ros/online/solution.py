@@ -1,7 +1,9 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""A solve's result as a :class:`~bipedplan_ros.online.plan.Plan`, with its capturability
-margin and the message a person reads (both made when first read)."""
+"""A solve's result as a :class:`~bipedplan_ros.online.plan.Plan`.
+
+With its capturability margin and the message a person reads (both made when first read).
+"""
 
 from __future__ import annotations
 
@@ -87,10 +89,12 @@ def make_plan(t: float, pos: np.ndarray, vel: np.ndarray, feet: dict[str, Footst
               hz: Horizon | None = None, footholds: np.ndarray | None = None,
               swings: list[list[SwingTerm]] = (), tables: object = None,
               swing_height: float = 0.0) -> Plan:
-    """The plan of solution ``sol``: ZMP ``targets`` (K + 1, 2) at transition ``times``;
-    the footholds still to touch down from the horizon ``hz`` (``footholds``: its free
-    ones then its tail), none when standing (``hz`` None); ``tables``: the plan's piece
-    tables when the solve made them."""
+    """The plan of solution ``sol``: ZMP ``targets`` (K + 1, 2) at transition ``times``.
+
+    The footholds still to touch down from the horizon ``hz`` (``footholds``: its free ones then
+    its tail), none when standing (``hz`` None); ``tables``: the plan's piece tables when the solve
+    made them.
+    """
     n_free = len(hz.free_idx) if hz is not None else 0
     lengths = sol.a[:2 * n_free].reshape(n_free, 2)
     if hz is not None:            # (the Footstep records are made from the arrays when read)

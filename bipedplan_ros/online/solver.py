@@ -70,8 +70,11 @@ class Solver:
     def _horizon_at(self, t: float, walk: Walk, feet: dict[str, Footstep],
                     params: PlannerParams, window: float,
                     last_plan: Plan | None) -> Horizon | None:
-        """The horizon at ``t``: the one in use while its key holds, else the prepared one
-        when it is for this key and nothing was planned since, else a new one."""
+        """The horizon at ``t``: the one in use while its key holds.
+
+        Else the prepared one when it is for this key and nothing was planned since, else a new
+        one.
+        """
         key = (params, *walk.key(t))              # (horizon_key, inlined: every replan)
         old = self._horizon
         if self.reuse and old is not None and old.key == key:
@@ -115,8 +118,10 @@ class Solver:
     def solve(self, t: float, state: StateRows, walk: Walk, feet: dict[str, Footstep],
               params: PlannerParams, unit: UnitTransition, last_plan: Plan | None,
               allow_timing: bool = True) -> Plan:
-        """The plan from ``state`` at ``t`` for the walk (standing when it is empty); the
-        next touchdown may come earlier (:mod:`.timing`)."""
+        """The plan from ``state`` at ``t`` for the walk (standing when it is empty).
+
+        The next touchdown may come earlier (:mod:`.timing`).
+        """
         p = params
         hz = self._horizon_at(t, walk, feet, p, unit.d, last_plan)
         if hz is None:
@@ -175,8 +180,10 @@ class Solver:
 
     def _held(self, t: float, state: StateRows, hz: Horizon,
               unit: UnitTransition) -> tuple | None:
-        """The solve from the held limits fused with the plan's arithmetic (one compiled
-        call); None when it does not apply (then the exact solver)."""
+        """The solve from the held limits fused with the plan's arithmetic (one compiled call).
+
+        None when it does not apply (then the exact solver).
+        """
         if hz.layout is None:
             layout = scratch_layout(hz.times.shape[0], hz.qp.n, unit.d > 0.0)
             arrays = (hz.times, unit.consts, *hz.outputs)

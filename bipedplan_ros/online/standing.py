@@ -1,7 +1,6 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""Standing balance: hold the capture point with the ankles, bring the CoM back between the
-feet.
+"""Standing balance: hold the capture point with the ankles, bring the CoM back between the feet.
 
 The ZMP rests at ``mid + R a`` now and moves (the ZMP basis) to ``mid + R b`` one step
 duration later, both inside the rectangle of the two footprints; ``b`` is weighted far more
@@ -39,8 +38,11 @@ class StandingSolve(NamedTuple):
 
 
 class StandingBalance:
-    """The standing QP of the feet on the ground, kept while they and the parameters do
-    (one memo keyed on exactly those); ``enabled=False`` builds it at every solve."""
+    """The standing QP of the feet on the ground.
+
+    Kept while they and the parameters do (one memo keyed on exactly those); ``enabled=False``
+    builds it at every solve.
+    """
 
     def __init__(self, enabled: bool = True) -> None:
         self.enabled = enabled

@@ -18,8 +18,11 @@ State = tuple[float, np.ndarray, np.ndarray, np.ndarray]
 
 
 def checked_state(t: Any, position: Any, velocity: Any, omega: float) -> State:
-    """``(t, position, velocity, capture point)`` checked: finite, (x, y) pairs, within
-    MAX_POSITION and MAX_SPEED (:class:`InvalidInput` naming what is wrong otherwise)."""
+    """``(t, position, velocity, capture point)`` checked.
+
+    Finite, (x, y) pairs, within MAX_POSITION and MAX_SPEED (:class:`InvalidInput` naming what is
+    wrong otherwise).
+    """
     # The usual case, 1-D float64 arrays of finite numbers, in one compiled check whose
     # output rows are the three arrays. The kernel refuses other types with a TypeError
     # (and, run as plain Python, fails on them somehow): the careful path converts and

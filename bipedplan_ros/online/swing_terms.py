@@ -39,8 +39,10 @@ class SwingTerm(NamedTuple):
 @functools.lru_cache(maxsize=64)
 def swing_coefficients(duration: float, apex: float, gravity: float,
                        mass_ratio: float) -> np.ndarray:
-    """Local-time polynomials (rows) multiplying the stance target, the previous and the
-    new foothold in the swing terms of (23), for a swing of ``duration`` [s]."""
+    """Local-time polynomials (rows) multiplying the stance target.
+
+    The previous and the new foothold in the swing terms of (23), for a swing of ``duration`` [s].
+    """
     q = quintic_coefficients(duration)                           # x: (24), 0 -> 1
     z = bump_coefficients(duration, apex)                        # z: 0 -> apex -> 0
     q2 = P.polyder(q, 2)
@@ -102,8 +104,10 @@ def add_to_equality(terms: list[list[SwingTerm]], e_mat: np.ndarray,
 def equivalent_zmp(zmp: tuple[PiecewisePolynomial, PiecewisePolynomial],
                    terms: list[list[SwingTerm]],
                    a: np.ndarray) -> tuple[PiecewisePolynomial, PiecewisePolynomial]:
-    """The equivalent ZMP (23) per axis for the solution ``a``: the ZMP plus every swing's
-    terms on its (disjoint) interval, as one polynomial per axis."""
+    """The equivalent ZMP (23) per axis for the solution ``a``.
+
+    The ZMP plus every swing's terms on its (disjoint) interval, as one polynomial per axis.
+    """
     breaks: list[float] = []
     cx: list[np.ndarray] = []
     cy: list[np.ndarray] = []

@@ -35,9 +35,11 @@ AT_LIMIT = 1e-7          # [m] a step this close to a limit needs the edge of it
 
 def timing_bounds(sol: object, lb: np.ndarray, ub: np.ndarray,
                   n_free: int) -> tuple[np.ndarray, np.ndarray] | None:
-    """The bounds the next touchdown's timing is chosen for: the QP's when the solve is not
-    feasible; the step ranges shrunk to LIMIT_MARGIN when the first step needs the edge of
-    its length or width range; None when the timing stays."""
+    """The bounds the next touchdown's timing is chosen for.
+
+    The QP's when the solve is not feasible; the step ranges shrunk to LIMIT_MARGIN when the first
+    step needs the edge of its length or width range; None when the timing stays.
+    """
     if not sol.feasible:
         return lb, ub
     a = sol.a[:2]                        # (to well above rounding: the same decision
@@ -52,9 +54,11 @@ def timing_bounds(sol: object, lb: np.ndarray, ub: np.ndarray,
 
 def timing_shift(room: float, omega: float, e_mat: np.ndarray, beta: np.ndarray,
                  lb: np.ndarray, ub: np.ndarray, e_moving: np.ndarray) -> float:
-    """How much earlier [s] the next touchdown must be for the CoM to stay bounded, at
-    most ``room`` (module docstring); ``room`` when even that does not suffice (not
-    capturable: the earliest touchdown helps most)."""
+    """How much earlier [s] the next touchdown must be for the CoM to stay bounded.
+
+    At most ``room`` (module docstring); ``room`` when even that does not suffice (not capturable:
+    the earliest touchdown helps most).
+    """
     if room <= 0.0:
         return 0.0
     s_min = math.exp(-omega * room)
@@ -87,9 +91,11 @@ def timing_shift(room: float, omega: float, e_mat: np.ndarray, beta: np.ndarray,
 
 def bisect_boundary(holds: Callable[[float], bool], good: float, bad: float,
                     iterations: int) -> float:
-    """The end of the interval where ``holds`` is true, between ``good`` (where it holds)
-    and ``bad`` (where it does not), to ``|bad - good| / 2^iterations``; returns a point
-    where it holds."""
+    """The end of the interval where ``holds`` is true.
+
+    Between ``good`` (where it holds) and ``bad`` (where it does not), to ``|bad - good| /
+    2^iterations``; returns a point where it holds.
+    """
     for _ in range(iterations):
         mid = 0.5 * (good + bad)
         if holds(mid):
@@ -101,9 +107,11 @@ def bisect_boundary(holds: Callable[[float], bool], good: float, bad: float,
 
 def timing_room(t: float, times: np.ndarray, first_free: int, min_step_duration: float,
                 window: float) -> float:
-    """[s] How much earlier the touchdown of transition ``first_free`` (at ``times``) can
-    come: not before ``min_step_duration`` after the previous one, nor before its weight
-    shift ends, nor before now."""
+    """[s] How much earlier the touchdown of transition ``first_free`` (at ``times``) can come.
+
+    Not before ``min_step_duration`` after the previous one, nor before its weight shift ends, nor
+    before now.
+    """
     prev_time = float(times[first_free - 1]) if first_free > 0 else t
     earliest = max(prev_time + min_step_duration, t)
     if window > 0.0 and first_free > 0:

@@ -85,8 +85,10 @@ def mid_point(feet: dict[str, Footstep]) -> np.ndarray:
 
 
 def stance_for(feet: dict[str, Footstep], toward: np.ndarray) -> tuple[Footstep, Footstep]:
-    """(stance, swing) to start stepping towards world offset ``toward``: the foot on the
-    side of the lateral motion swings first."""
+    """(stance, swing) to start stepping towards world offset ``toward``.
+
+    The foot on the side of the lateral motion swings first.
+    """
     lateral = float((rotation(feet[LEFT].yaw).T @ toward)[1])
     swing = LEFT if lateral >= 0.0 else RIGHT
     return feet[other_side(swing)], feet[swing]
@@ -165,9 +167,11 @@ class Walk:
         return n
 
     def key(self, t: float) -> tuple[int, int | None, int, bool]:
-        """What a horizon at ``t`` depends on in the walk: its revision, its first entry,
-        how many entries are fixed (:meth:`n_fixed`) and whether the first ZMP move is still
-        free (:meth:`prep_free`)."""
+        """What a horizon at ``t`` depends on in the walk.
+
+        Its revision, its first entry, how many entries are fixed (:meth:`n_fixed`) and whether the
+        first ZMP move is still free (:meth:`prep_free`).
+        """
         entries = self.entries
         if not entries:
             return self.revision, None, 0, False
@@ -192,8 +196,11 @@ class Walk:
         return sum(e.time > t and not e.shift for e in self.entries)
 
     def land(self, t: float, feet: dict[str, Footstep], window: float) -> None:
-        """Put into ``feet`` the footholds touched down by ``t``; end a finished walk and
-        drop transitions that are complete and no longer needed as a start value."""
+        """Put into ``feet`` the footholds touched down by ``t``.
+
+        End a finished walk and drop transitions that are complete and no longer needed as a start
+        value.
+        """
         for e in self.entries:       # (in time order: the landed ones come first)
             if e.shift:
                 continue

@@ -101,15 +101,19 @@ class PlannerStatus:
 
     def changed(self, now_ns: int, plan: Any, state_ns: int | None, timeout: float,
                 min_interval: float) -> bool:
-        """Whether the level differs from the one last published, which is older than
-        ``min_interval`` [s]."""
+        """Whether the level differs from the one last published.
+
+        Which is older than ``min_interval`` [s].
+        """
         return (self.level(now_ns, plan, state_ns, timeout) != self._published
                 and now_ns - self.published_ns >= min_interval * NS_PER_S)
 
     def report(self, now_ns: int, name: str, plan: Any, state_ns: int | None,
                timeout: float, hardware_id: str = 'bipedplan') -> Any:
-        """The DiagnosticArray of the status now (and it counts as published), named
-        ``name`` with ``hardware_id``."""
+        """The DiagnosticArray of the status now (and it counts as published).
+
+        Named ``name`` with ``hardware_id``.
+        """
         level, message = self.level(now_ns, plan, state_ns, timeout)
         p50, p99, worst = self._solve_percentiles(now_ns)
         values = {
@@ -130,8 +134,10 @@ class PlannerStatus:
         return diagnostic_array(now_ns, name, level, message, values, hardware_id)
 
     def _solve_percentiles(self, now_ns: int) -> tuple[float, float, float]:
-        """p50, p99 and max of the last SOLVE_WINDOW solve times [ms]; the percentiles as
-        of at most PERCENTILE_PERIOD ago (or half as many solves)."""
+        """p50, p99 and max of the last SOLVE_WINDOW solve times [ms].
+
+        The percentiles as of at most PERCENTILE_PERIOD ago (or half as many solves).
+        """
         count = min(self._solves, SOLVE_WINDOW)
         if not count:
             return 0.0, 0.0, 0.0

@@ -53,8 +53,11 @@ class LockstepGate:
         self._since_ns = self._sent_ns = wall_ns
 
     def see(self, topic: str, stamp_ns: int) -> bool:
-        """A reference of ``topic`` stamped ``stamp_ns`` arrived; True once every topic's
-        reference for the state waited for has (the robot may take its step)."""
+        """A reference of ``topic`` stamped ``stamp_ns`` arrived.
+
+        True once every topic's reference for the state waited for has (the robot may take its
+        step).
+        """
         self._planner_seen = True
         if stamp_ns == self.stamp_ns and topic in self.topics:
             self._arrived.add(topic)

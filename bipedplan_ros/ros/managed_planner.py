@@ -88,8 +88,10 @@ class ManagedPlannerNode(PlannerNode, LifecycleNode):
         return TransitionCallbackReturn.SUCCESS
 
     def _release(self) -> None:
-        """Destroy configure's publishers, subscriptions and services, remove its
-        parameter callbacks and undeclare the planner parameters."""
+        """Destroy configure's publishers, subscriptions and services.
+
+        Remove its parameter callbacks and undeclare the planner parameters.
+        """
         for entity in self._configured or ():
             if isinstance(entity, Publisher):
                 self.destroy_publisher(entity)

@@ -78,8 +78,11 @@ class MarkerBuilder:
                 pose: tuple = _NO_POSE, scale: tuple = _NO_SCALE,
                 colour: tuple = _NO_COLOUR, points: np.ndarray | None = None,
                 text: str = '', action: int = _ADD) -> None:
-        """Append one marker of id 0: ``pose`` (x, y, z, qx, qy, qz, qw), ``scale`` (x, y,
-        z), ``colour`` (r, g, b, a), ``points`` (N, 3)."""
+        """Append one marker of id 0.
+
+        ``pose`` (x, y, z, qx, qy, qz, qw), ``scale`` (x, y, z), ``colour`` (r, g, b, a),
+        ``points`` (N, 3).
+        """
         self._templates[ns].write(buf, stamp + (0, kind, action) + pose + scale + colour
                                   + (points, text))
 
@@ -92,8 +95,9 @@ class MarkerBuilder:
                                 math.cos(yaw / 2)) + FOOT_SIZE + colour)
 
     def build(self, plan: Any, refs: ReferenceArrays, stamp: Any, com_height: float) -> bytes:
-        """Return the serialized MarkerArray of ``plan``, sampled as ``refs`` (see
-        :func:`~.paths.sample_plan`).
+        """Return the serialized MarkerArray of ``plan``.
+
+        Sampled as ``refs`` (see :func:`~.paths.sample_plan`).
 
         ``stamp`` is a ``builtin_interfaces/Time``; the line strips reuse the samples of the
         published references (at most ``MARKER_POINTS`` points each), nothing is re-evaluated.

@@ -86,8 +86,10 @@ def declare_planner_parameters(node: Any) -> PlannerParams:
 
 def planner_params_change(parameters: Iterable[Parameter], base: PlannerParams,
                           apply: Callable[[PlannerParams], Any]) -> SetParametersResult:
-    """Validate a parameter change as a whole and ``apply`` the new parameters (``base``
-    changed); the result answers the change: refused with the reason, or done."""
+    """Validate a parameter change as a whole and ``apply`` the new parameters (``base`` changed).
+
+    The result answers the change: refused with the reason, or done.
+    """
     changes = {}
     for parameter in parameters:
         if parameter.type_ == Parameter.Type.NOT_SET:
@@ -102,9 +104,11 @@ def planner_params_change(parameters: Iterable[Parameter], base: PlannerParams,
 
 
 def declare_hardware_id(node: Any) -> str:
-    """Declare the read-only ``hardware_id`` of ``node``'s diagnostics; its value, or the
-    node's fully qualified name if it is empty (the default). Declared once: a managed
-    node configured again keeps it."""
+    """Declare the read-only ``hardware_id`` of ``node``'s diagnostics.
+
+    Its value, or the node's fully qualified name if it is empty (the default). Declared once: a
+    managed node configured again keeps it.
+    """
     if not node.has_parameter('hardware_id'):
         node.declare_parameter('hardware_id', '', ParameterDescriptor(
             description="hardware_id of the node's /diagnostics status (default: the "
@@ -114,8 +118,11 @@ def declare_hardware_id(node: Any) -> str:
 
 def node_parameter_change(parameters: Iterable[Parameter],
                           use_sim_time: bool) -> tuple[list[Parameter], bool]:
-    """The planner parameters of a change, and whether it switches ``use_sim_time`` (from
-    ``use_sim_time``, its value now). rclpy checks that one's type and applies it."""
+    """The planner parameters of a change.
+
+    Also whether it switches ``use_sim_time`` (from ``use_sim_time``, its value now). rclpy checks
+    that one's type and applies it.
+    """
     changes = [p for p in parameters if p.name not in NODE_PARAMETERS]
     switched = any(p.name == 'use_sim_time' and p.value != use_sim_time for p in parameters)
     return changes, switched

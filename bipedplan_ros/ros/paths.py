@@ -288,8 +288,10 @@ class ReferenceArrays:
 
 @functools.lru_cache(maxsize=8)
 def _sample_offsets(count: int, sample_period: float) -> tuple[np.ndarray, np.ndarray]:
-    """Pose times relative to t0 of ``count`` samples: integer [ns] and float [s] (read
-    only: shared by every plan with that count)."""
+    """Pose times relative to t0 of ``count`` samples.
+
+    Integer [ns] and float [s] (read only: shared by every plan with that count).
+    """
     offsets_ns = np.rint(np.arange(count) * (sample_period * NS_PER_S)).astype(np.int64)
     offsets = offsets_ns / NS_PER_S
     offsets_ns.setflags(write=False)

@@ -46,8 +46,10 @@ class PlanOutput:
 
     def publish_references(self, stamp_ns: int, refs: ReferenceArrays,
                            com_height: float) -> None:
-        """Stamp the references with ``stamp_ns`` [ns] and publish them, footsteps last (a
-        consumer that needs them all waits for that one)."""
+        """Stamp the references with ``stamp_ns`` [ns] and publish them.
+
+        Footsteps last (a consumer that needs them all waits for that one).
+        """
         messages = self.messages
         messages.write(stamp_ns, refs, com_height)
         self._zmp.publish(messages.zmp.data())
@@ -59,8 +61,10 @@ class PlanOutput:
 
     def build_markers(self, plan: Any, refs: ReferenceArrays, stamp_ns: int,
                       com_height: float) -> bytes | None:
-        """The serialized markers of ``plan`` stamped ``stamp_ns`` [ns]; None if those of
-        that stamp were built already (even if that failed)."""
+        """The serialized markers of ``plan`` stamped ``stamp_ns`` [ns].
+
+        None if those of that stamp were built already (even if that failed).
+        """
         from builtin_interfaces.msg import Time
 
         if stamp_ns == self._markers_stamp_ns:
@@ -75,8 +79,10 @@ class PlanOutput:
         self._plan_markers.publish(data)
 
     def publish_delete_all(self, stamp_ns: int) -> None:
-        """Clear the viewers: one DELETEALL marker stamped ``stamp_ns`` [ns]; the next
-        plan's markers start afresh."""
+        """Clear the viewers: one DELETEALL marker stamped ``stamp_ns`` [ns].
+
+        The next plan's markers start afresh.
+        """
         from visualization_msgs.msg import Marker
 
         marker = Marker(action=Marker.DELETEALL)

@@ -73,8 +73,10 @@ class PlannerNode(Node):
         self._activate()
 
     def _configure(self, floor: bool) -> None:
-        """Declare and check the parameters, make the planner and the interfaces; nothing
-        is published yet (a managed node's configure, :mod:`.managed_planner`)."""
+        """Declare and check the parameters, make the planner and the interfaces.
+
+        Nothing is published yet (a managed node's configure, :mod:`.managed_planner`).
+        """
         verify_tables()                  # a changed message layout stops the node here
         self._floor = floor
         self._active = False
@@ -169,8 +171,10 @@ class PlannerNode(Node):
 
     def _take(self, msg: Any, what: str, problem_of: Callable[[Any, str], str | None],
               convert: Callable[[Any], tuple], request: Callable[..., Any]) -> None:
-        """Check a request message, hand its numbers to the planner and replan, or record
-        why not (after ``what``) instead of raising; report clipped footholds."""
+        """Check a request message, hand its numbers to the planner and replan.
+
+        Or record why not (after ``what``) instead of raising; report clipped footholds.
+        """
         problem = problem_of(msg, self._planner.params.world_frame)
         if problem:
             self._reject(f'{what}: {problem}')
@@ -217,9 +221,11 @@ class PlannerNode(Node):
         return result
 
     def _after_set_parameters(self, parameters: list[Parameter]) -> None:
-        """A parameter change went through: replan with the new parameters. After a
-        ``use_sim_time`` switch the state, plan and goal are in the other time base:
-        they are dropped and the next state starts afresh, standing on the same feet."""
+        """A parameter change went through: replan with the new parameters.
+
+        After a ``use_sim_time`` switch the state, plan and goal are in the other time base: they
+        are dropped and the next state starts afresh, standing on the same feet.
+        """
         if self._time_switched:
             self._time_switched = False
             feet = self._planner.feet
@@ -233,8 +239,10 @@ class PlannerNode(Node):
         self._replan_latest()
 
     def _on_diagnostics_timer(self) -> None:
-        """Publish the status when it changed (e.g. went stale) at once; once a second
-        after the next state's references (or at the next tick if no state came)."""
+        """Publish the status when it changed (e.g. went stale) at once.
+
+        Once a second after the next state's references (or at the next tick if no state came).
+        """
         if self._now_ns() - self._status.published_ns >= DIAGNOSTICS_PERIOD * NS_PER_S:
             if self._diagnostics_due:
                 self._publish_diagnostics()
@@ -244,9 +252,11 @@ class PlannerNode(Node):
             self._check_diagnostics(min_interval=0.0)
 
     def _on_markers_timer(self) -> None:
-        """Markers at most 1 / MARKER_PERIOD per second: after the next state's references
-        (building them would delay a state arriving meanwhile), or at the next tick if no
-        state came."""
+        """Markers at most 1 / MARKER_PERIOD per second.
+
+        After the next state's references (building them would delay a state arriving meanwhile),
+        or at the next tick if no state came.
+        """
         if self._markers_due:
             self._publish_markers()
         else:
@@ -296,8 +306,11 @@ class PlannerNode(Node):
         return plan
 
     def _prepare(self, t: float) -> None:
-        """Use the idle time until the next state: if it comes after a touchdown, have that
-        replan's new horizon ready (building it then would delay the replan)."""
+        """Use the idle time until the next state.
+
+        If it comes after a touchdown, have that replan's new horizon ready (building it then would
+        delay the replan).
+        """
         interval = t - self._last_plan_t
         self._last_plan_t = t
         try:
@@ -379,8 +392,10 @@ def _parse_args(argv: list[str]) -> argparse.Namespace:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run ``planner_node [--floor] [--managed] [--ros-args ...]`` until SIGINT/SIGTERM;
-    return the exit status."""
+    """Run ``planner_node [--floor] [--managed] [--ros-args ...]`` until SIGINT/SIGTERM.
+
+    Return the exit status.
+    """
     from rclpy.utilities import remove_ros_args
 
     args = sys.argv[1:] if argv is None else list(argv)

@@ -294,8 +294,10 @@ class SimNode(Node):
         self._gate.wait_for(self._t_ns, self._wall.now().nanoseconds)
 
     def _on_lockstep_timer(self) -> None:
-        """Lockstep: send the state again if it may have been lost; after the timeout,
-        advance without its references and report it."""
+        """Lockstep: send the state again if it may have been lost.
+
+        After the timeout, advance without its references and report it.
+        """
         wall_ns = self._wall.now().nanoseconds
         due = self._gate.due(wall_ns)
         if due == 'resend':

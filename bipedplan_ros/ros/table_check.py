@@ -38,8 +38,10 @@ def message_class(type_name: str) -> type:
 
 
 def check_fields(table: Table) -> None:
-    """Raise RuntimeError unless ``table`` lists rosidl's fields, in order, with its types
-    (and so on for every table inside it)."""
+    """Raise RuntimeError unless ``table`` lists rosidl's fields, in order.
+
+    With its types (and so on for every table inside it).
+    """
     rosidl = list(message_class(table.name).get_fields_and_field_types().items())
     ours = [(name, kind.name) for name, kind in table.fields]
     for i in range(max(len(ours), len(rosidl))):
@@ -62,8 +64,11 @@ def _describe(field: tuple[str, str] | None) -> str:
 
 
 def sample_value(kind: Kind, counter: Iterator[int] | None = None) -> Any:
-    """A value tree of ``kind`` with a different value in every field, strings of varying
-    lengths and sequences of 1 to 3 elements (so that every alignment case occurs)."""
+    """A value tree of ``kind`` with a different value in every field.
+
+    Strings of varying lengths and sequences of 1 to 3 elements (so that every alignment case
+    occurs).
+    """
     counter = itertools.count(1) if counter is None else counter
     if isinstance(kind, Table):
         return {name: sample_value(field, counter) for name, field in kind.fields}
@@ -90,8 +95,10 @@ def to_message(kind: Kind, value: Any) -> Any:
 
 
 def check_bytes(table: Table) -> None:
-    """Raise RuntimeError unless the table's bytes of a sample equal rclpy's, field by field
-    (padding aside), and rclpy reads them back as the same message."""
+    """Raise RuntimeError unless the table's bytes of a sample equal rclpy's.
+
+    Field by field (padding aside), and rclpy reads them back as the same message.
+    """
     from rclpy.serialization import deserialize_message, serialize_message
 
     value = sample_value(table)

@@ -162,8 +162,10 @@ def _draw_time_axes(axes_t: list, data: dict, stitched: dict, spans: list, t0: f
 
 
 def _draw_footprints(plane: Any, data: dict, com_t: np.ndarray, com_xy: np.ndarray) -> None:
-    """The executed footholds (each from the plan in force at its touchdown) filled, the
-    last plan's future footholds dashed."""
+    """The executed footholds (each from the plan in force at its touchdown) filled.
+
+    The last plan's future footholds dashed.
+    """
     footsteps = data['footsteps']
     if not footsteps:
         return
@@ -180,8 +182,10 @@ def _draw_footprints(plane: Any, data: dict, com_t: np.ndarray, com_xy: np.ndarr
 
 
 def _draw_plane(plane: Any, data: dict, stitched: dict) -> bool:
-    """Footsteps, CoM and ZMP paths, pushes as arrows in the plane; return whether the
-    measured CoM leaves the view."""
+    """Footsteps, CoM and ZMP paths, pushes as arrows in the plane.
+
+    Return whether the measured CoM leaves the view.
+    """
     measured_t, measured_xy = data['measured']
     com_t, com_xy = stitched['com']
     keep = np.isfinite(com_t)

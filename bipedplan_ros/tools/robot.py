@@ -88,8 +88,11 @@ class LipRobot:
         self.velocity = self.velocity + np.asarray(delta_v, dtype=float)
 
     def step(self, plan: object) -> None:
-        """Advance one control period; ``plan`` is the one made from the state measured now
-        (it acts ``delay`` later: until then the older ones do)."""
+        """Advance one control period.
+
+        ``plan`` is the one made from the state measured now (it acts ``delay`` later: until then
+        the older ones do).
+        """
         imp = self.imperfections
         self._queue.append(plan)
         acting = self._queue[0] if len(self._queue) <= self._delay_steps else \
@@ -142,10 +145,12 @@ class WalkResult:
 def walk(planner: object, robot: LipRobot, goal: tuple[float, float, float],
          duration: float, pushes: tuple = (),
          on_replan: Callable[[float, object], None] | None = None) -> WalkResult:
-    """Drive ``robot`` with ``planner`` to ``goal`` for ``duration`` [s]: every control
-    period, replan from the measured state and apply the plan's ZMP now; ``pushes`` are
-    ``(time [s], (dvx, dvy) [m/s])``; ``on_replan(cpu_seconds, plan)`` sees each replan
-    (its CPU time includes no evaluation: the robot samples the plan)."""
+    """Drive ``robot`` with ``planner`` to ``goal`` for ``duration`` [s].
+
+    Every control period, replan from the measured state and apply the plan's ZMP now; ``pushes``
+    are ``(time [s], (dvx, dvy) [m/s])``; ``on_replan(cpu_seconds, plan)`` sees each replan (its
+    CPU time includes no evaluation: the robot samples the plan).
+    """
     import time
 
     t, pos, vel = robot.measure()

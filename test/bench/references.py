@@ -9,8 +9,9 @@ REFERENCES = ('zmp_reference', 'com_reference', 'dcm_reference', 'footsteps')
 
 
 class CompletePlans:
-    """Counts the references arriving per state stamp; a plan is complete when all four
-    have arrived.
+    """Counts the references arriving per state stamp.
+
+    A plan is complete when all four have arrived.
 
     Args:
         keep: Most stamps waiting for their other references (the oldest half is dropped

@@ -1,7 +1,9 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""The benchmark behind ``bipedplan bench``: bipedplan beside its baselines (preview
-control, LIPM MPC, placo) on the same walks, in the same run.
+"""The benchmark behind ``bipedplan bench``.
+
+Bipedplan beside its baselines (preview control, LIPM MPC, placo) on the same walks, in the same
+run.
 
 - :mod:`.cli`: the command (options, the run of every measure, the printed table);
 - :mod:`.settings`: the one scenario (model, walks, rates); :mod:`.loop`: bipedplan in

@@ -76,10 +76,12 @@ def stop(processes: list[subprocess.Popen]) -> None:
 
 
 class Replay:
-    """An ideal LIP robot walking to the goal under a Planner with the node's
-    configuration, computed before the run: standing at the origin, then (from the first
-    replan on) walking, following its plans exactly; :meth:`state` gives its CoM at any
-    time since the walk began (exact, from the plan in force then)."""
+    """An ideal LIP robot walking to the goal under a Planner with the node's configuration.
+
+    Computed before the run: standing at the origin, then (from the first replan on) walking,
+    following its plans exactly; :meth:`state` gives its CoM at any time since the walk began
+    (exact, from the plan in force then).
+    """
 
     def __init__(self, rate: float, seconds: float) -> None:
         from ...online.params import from_mapping, params_file_values
@@ -105,8 +107,7 @@ class Replay:
 
 
 class Listener:
-    """Publishes the replayed states and matches reference stamps to them, in one
-    namespace."""
+    """Publishes the replayed states and matches reference stamps to them, in one namespace."""
 
     def __init__(self, node: Any, namespace: str, replay: Replay) -> None:
         from geometry_msgs.msg import PoseStamped

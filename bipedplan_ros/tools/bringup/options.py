@@ -126,8 +126,11 @@ def split_ros_args(argv: Sequence[str]) -> tuple[list[str], list[str]]:
 
 
 def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
-    """The command line of ``bringup``; ``push`` is the list of (vx, vy, t) to send,
-    ``ros_args`` the ROS arguments for every node (``--namespace`` first, as a remap)."""
+    """The command line of ``bringup``.
+
+    ``push`` is the list of (vx, vy, t) to send, ``ros_args`` the ROS arguments for every node
+    (``--namespace`` first, as a remap).
+    """
     parser = _parser()
     own, ros_args = split_ros_args(sys.argv[1:] if argv is None else argv)
     args = parser.parse_args(own)

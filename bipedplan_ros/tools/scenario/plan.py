@@ -222,8 +222,10 @@ def _plan_free_time(s: Scenario, i_time: int, bases: list[PiecewisePolynomial],
 
 def _families(s: Scenario, bases: list[PiecewisePolynomial], times: np.ndarray,
               lengths: list[float]) -> tuple[ZmpFamily, ZmpFamily, _Swing]:
-    """The desired ZMP over the free lengths (fixed steps in the offset), the ZMP the CoM
-    is driven by (with a swing leg the equivalent ZMP (23)), and the swing leg."""
+    """The desired ZMP over the free lengths (fixed steps in the offset).
+
+    The ZMP the CoM is driven by (with a swing leg the equivalent ZMP (23)), and the swing leg.
+    """
     free = s.free_lengths
     offset = PiecewisePolynomial.constant(s.initial_zmp)
     for i in range(len(bases)):

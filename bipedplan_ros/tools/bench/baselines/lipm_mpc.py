@@ -105,8 +105,11 @@ class LipmMpc:
         return np.array([row[2], row[3], 0.0])
 
     def _targets(self, t: float) -> np.ndarray:
-        """Stage targets (c, dc, ddc) at the horizon samples: the support centre, the
-        nominal speed, no acceleration (CoM centring and velocity tracking, Herdt-style)."""
+        """Stage targets (c, dc, ddc) at the horizon samples.
+
+        The support centre, the nominal speed, no acceleration (CoM centring and velocity tracking,
+        Herdt-style).
+        """
         rows = self.support_rows(t + self.offsets)
         return np.stack([rows[:, 2], rows[:, 3], np.zeros(len(rows))], axis=1)
 
