@@ -39,6 +39,9 @@
   <exec_depend>mcap-ros2-support</exec_depend>
   <!-- humanoid; mink and daqp (pip, the [humanoid] extra) have no rosdep keys -->
   <exec_depend>python3-mujoco-pip</exec_depend>
+  <!-- humanoid videos: GIF through Pillow (a matplotlib dependency), MP4 through imageio -->
+  <exec_depend>python3-pil</exec_depend>
+  <exec_depend>python3-imageio</exec_depend>
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>

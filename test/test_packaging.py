@@ -18,7 +18,8 @@ PACKAGE = REPO / 'bipedplan_ros'
 ROSDEP_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'numba': 'python3-numba',
                'yaml': 'python3-yaml', 'matplotlib': 'python3-matplotlib',
                'rosbags': 'python3-rosbags-pip', 'mcap': 'mcap-ros2-support',
-               'mcap_ros2': 'mcap-ros2-support', 'mujoco': 'python3-mujoco-pip'}
+               'mcap_ros2': 'mcap-ros2-support', 'mujoco': 'python3-mujoco-pip',
+               'PIL': 'python3-pil', 'imageio': 'python3-imageio'}
 #: Imported but without a rosdep key (pip only, the humanoid extra).
 WITHOUT_KEY = {'mink', 'daqp'}
 #: The benchmark's baselines and tools: the [bench] extra, not dependencies.
