@@ -1,7 +1,9 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""The MuJoCo biped in closed loop with the planner (no ROS): stands, walks, turns, and
-recovers from pushes, its centre of pressure on the planned ZMP.
+"""The MuJoCo biped in closed loop with the planner (no ROS).
+
+It stands, walks, turns, and recovers from pushes, its centre of pressure on the planned
+ZMP.
 
 Each scenario runs once (module fixtures) and several tests read its summary. The loop has
 no random numbers: a run is the same on every machine and every time.
@@ -17,7 +19,7 @@ import pytest
 pytest.importorskip('mujoco')
 pytest.importorskip('mink')
 
-from bipedplan_ros.humanoid.sim import HumanoidSimulation, Push, Summary
+from bipedplan_ros.humanoid.sim import HumanoidSimulation, Push, Summary  # noqa: E402
 
 ARRIVAL = 0.05        # [m] final CoM from the goal
 AT_REST = 0.02        # [m/s] final CoM speed

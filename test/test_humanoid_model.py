@@ -9,9 +9,9 @@ import pytest
 
 mujoco = pytest.importorskip('mujoco')
 
-from bipedplan_ros import PlannerParams
-from bipedplan_ros.core.constants import FOOT_LENGTH, FOOT_WIDTH
-from bipedplan_ros.humanoid.model import load_biped, model_path, SIDES
+from bipedplan_ros import PlannerParams  # noqa: E402
+from bipedplan_ros.core.constants import FOOT_LENGTH, FOOT_WIDTH  # noqa: E402
+from bipedplan_ros.humanoid.model import load_biped, model_path, SIDES  # noqa: E402
 
 
 @pytest.fixture(scope='module')

@@ -1,18 +1,20 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""humanoid_sim and planner_node as two processes in lockstep: the biped walks to a goal
-over the real topics, publishing its state, CoP, joints, clock and status."""
+"""humanoid_sim and planner_node as two processes in lockstep.
+
+The biped walks to a goal over the real topics, publishing its state, CoP, joints, clock
+and status.
+"""
 
 from __future__ import annotations
 
+from node_helpers import (Latest, module_command, NodeProcess, planner_process, Probe,
+                          reference_qos)
 import pytest
 
 pytest.importorskip('mujoco')
 pytest.importorskip('mink')
 pytest.importorskip('rclpy')
-
-from node_helpers import (Latest, module_command, NodeProcess, planner_process, Probe,
-                          reference_qos)
 
 NAMESPACE = '/humanoid'
 START = 100.0        # [s] the robot's time at start
@@ -26,8 +28,11 @@ def _humanoid_process(tmp_path, *ros_args: str) -> NodeProcess:
 
 
 def test_humanoid_walks_to_a_goal_in_lockstep(tmp_path) -> None:
-    """Planner on the robot's /clock, the lockstep humanoid walks 0.6 m to its goal on the
-    references it receives, never falls, and publishes CoP, joints and diagnostics."""
+    """The lockstep humanoid walks 0.6 m to its goal on the topics and never falls.
+
+    The planner runs on the robot's /clock; the robot publishes CoP, joints and
+    diagnostics.
+    """
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PointStamped, PoseStamped
     from nav_msgs.msg import Odometry, Path

@@ -6,18 +6,18 @@ from __future__ import annotations
 
 import math
 
+from lip_robot import run_closed_loop
 import numpy as np
 import pytest
 
 pytest.importorskip('mujoco')
 pytest.importorskip('mink')
 
-from lip_robot import run_closed_loop
-
-from bipedplan_ros.core.basis import quintic_coefficients
-from bipedplan_ros.humanoid.feet import quintic_from_state, SoleReferences
-from bipedplan_ros.humanoid.path_references import PathReferences, SampledPath
-from bipedplan_ros.humanoid.wrench import foot_shares
+from bipedplan_ros.core.basis import quintic_coefficients  # noqa: E402
+from bipedplan_ros.humanoid.feet import quintic_from_state, SoleReferences  # noqa: E402
+from bipedplan_ros.humanoid.path_references import (  # noqa: E402
+    PathReferences, SampledPath)
+from bipedplan_ros.humanoid.wrench import foot_shares  # noqa: E402
 
 
 def test_quintic_from_rest_is_the_swing_quintic() -> None:
@@ -42,8 +42,10 @@ def test_quintic_from_state_meets_both_ends() -> None:
 
 
 def test_sole_references_follow_a_walk() -> None:
-    """Over a LIP walk, each swing lifts off its foothold, peaks at swing_height, lands on
-    the planned foothold; a supporting sole stays on the floor."""
+    """Over a LIP walk, swings peak at swing_height and land on the planned footholds.
+
+    A supporting sole stays on the floor, at rest.
+    """
     run = run_closed_loop(goal=(1.0, 0.0, 0.0), duration=4.0, period=0.01, keep_plans=True)
     soles = SoleReferences(0.05)
     heights = {'left': [], 'right': []}
@@ -97,8 +99,8 @@ def test_sampled_path_is_c1_and_exact_at_samples() -> None:
 
 def test_path_references_support_from_the_floor() -> None:
     """A sole on z = 0 is in support; one above the floor between samples is swinging."""
-    refs = PathReferences(3.5, np.zeros(2), {'left': (np.array([0, 0.1, 0.0]), 0.0),
-                                              'right': (np.array([0, -0.1, 0.0]), 0.0)})
+    soles = {'left': (np.array([0, 0.1, 0.0]), 0.0), 'right': (np.array([0, -0.1, 0.0]), 0.0)}
+    refs = PathReferences(3.5, np.zeros(2), soles)
     times = np.array([0.0, 0.04, 0.08, 0.12])
     positions = np.array([[0, 0.1, 0], [0, 0.1, 0], [0.05, 0.1, 0.03], [0.1, 0.1, 0.0]])
     refs.set_sole('left', times, positions, np.zeros(4))
@@ -125,8 +127,10 @@ def test_gif_is_written_from_frames(tmp_path) -> None:
 
 
 def test_video_of_a_short_stand(tmp_path) -> None:
-    """Filmed offscreen (EGL) in its own process, 0.4 s of standing gives a 10-frame GIF;
-    skipped where this machine has no offscreen OpenGL."""
+    """Filmed offscreen (EGL) in its own process, 0.4 s of standing is a 10-frame GIF.
+
+    Skipped where this machine has no offscreen OpenGL.
+    """
     import os
     import subprocess
     import sys

@@ -35,17 +35,17 @@ angular momentum term the swing leg moves the CoP by +-5 cm within every step.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 import mink
 import mujoco
 import numpy as np
 
-from ..core.basis import quintic_coefficients
-from ..core.constants import GRAVITY
 from .feet import SIDES, SoleReference
 from .wrench import FeedForward, foot_shares
+from ..core.basis import quintic_coefficients
+from ..core.constants import GRAVITY
 
 LIFT_BLEND = 0.15    # [s] time a swing takes to go from where the foot is to its reference
 _LIFT_QUINTIC = quintic_coefficients(LIFT_BLEND)
@@ -124,8 +124,11 @@ class JointCommand:
     zmp: np.ndarray
 
     def actuator_controls(self, kp: np.ndarray, kv: np.ndarray) -> np.ndarray:
-        """``ctrl`` of position actuators (force ``kp (ctrl - q) - kv qdot``) that apply
-        ``torque + kp (position - q) + kv (velocity - qdot)``."""
+        """The ``ctrl`` of position actuators that apply this command.
+
+        A position actuator's force is ``kp (ctrl - q) - kv qdot``; this ``ctrl`` makes it
+        ``torque + kp (position - q) + kv (velocity - qdot)``.
+        """
         return self.position + (self.torque + kv * self.velocity) / kp
 
 
@@ -183,8 +186,10 @@ class WholeBodyController:
         self.limits = [mink.ConfigurationLimit(model)]
 
     def reset(self, measured: Measured) -> None:
-        """Start from the measured state: the IK at the measured configuration, the
-        commanded CoM at the measured one."""
+        """Start from the measured state.
+
+        The IK at the measured configuration, the commanded CoM at the measured one.
+        """
         self.configuration.update(np.array(measured.qpos, dtype=float))
         self._com = np.array(measured.com, dtype=float)
         self._com_velocity = np.array(measured.com_velocity, dtype=float)
@@ -238,10 +243,13 @@ class WholeBodyController:
 
     def _sole_target(self, side: str, reference: SoleReference,
                      t: float) -> tuple[np.ndarray, float]:
-        """Where the IK holds a sole: a supporting one where it touched down (measured
-        then), so a landing a little off the foothold is not dragged over the floor; a
-        swinging one on its reference, plus what the landing was off by, faded out over
-        the first :data:`LIFT_BLEND` seconds of the swing."""
+        """Where the IK holds a sole: position (3,) [m] and yaw [rad].
+
+        A supporting sole stays where it touched down (measured then), so a landing a
+        little off the foothold is not dragged over the floor; a swinging one follows its
+        reference, plus what the landing was off by, faded out over the first
+        :data:`LIFT_BLEND` seconds of the swing.
+        """
         if reference.support:
             if side not in self._anchors:
                 self._anchors[side] = self._measured_sole(side)
@@ -271,8 +279,10 @@ class WholeBodyController:
         return references.zmp + self.gains.dcm_feedback * (dcm - references.dcm)
 
     def _advance_com(self, measured: Measured, acceleration: np.ndarray) -> None:
-        """Integrate the commanded CoM one period under ``acceleration``, pulled towards
-        the measured CoM; its height is held at ``com_height``."""
+        """Integrate the commanded CoM one period under ``acceleration``.
+
+        It is pulled towards the measured CoM; its height is held at ``com_height``.
+        """
         g, dt = self.gains, self.period
         self._com_velocity += dt * (acceleration + g.com_velocity_pull
                                     * (measured.com_velocity - self._com_velocity))
@@ -283,9 +293,11 @@ class WholeBodyController:
 
     def _solve_ik(self, measured: Measured,
                   soles: dict[str, tuple[np.ndarray, float]]) -> np.ndarray:
-        """One IK step from the measured floating base and the commanded joints towards the
-        commanded CoM and the sole targets (position (3,), yaw by side); returns the
-        configuration velocity."""
+        """One IK step; returns the configuration velocity.
+
+        From the measured floating base and the commanded joints towards the commanded CoM
+        and the sole targets (position (3,), yaw by side).
+        """
         q = self.configuration.q.copy()
         q[:7] = measured.qpos[:7]
         self.configuration.update(q)

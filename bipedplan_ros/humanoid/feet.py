@@ -86,8 +86,10 @@ def _evaluate(coeffs: np.ndarray, s: float, order: int) -> np.ndarray:
 
 
 class _Swing:
-    """One swing: horizontal quintics in (x, y, yaw) and a height profile, both in local
-    time from their own start."""
+    """One swing: horizontal quintics in (x, y, yaw) and a height profile.
+
+    Both are polynomials in local time from their own start.
+    """
 
     def __init__(self, t: float, start_xy: np.ndarray, start_yaw: float,
                  target_xy: np.ndarray, target_yaw: float, touchdown: float,

@@ -14,9 +14,11 @@ FALL_HEIGHT = 0.45   # [m] a torso origin (the pelvis) lower than this has falle
 
 
 def com_state(biped, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
-    """Whole-body CoM [m] (3,) and its velocity [m/s] (3,): MuJoCo's ``subtree_com`` and
-    ``subtree_linvel`` of the root body, for the positions and velocities in ``data``
-    (the position stage must have run, e.g. ``mj_step1``)."""
+    """Whole-body CoM [m] (3,) and its velocity [m/s] (3,).
+
+    MuJoCo's ``subtree_com`` and ``subtree_linvel`` of the root body, for the positions
+    and velocities in ``data`` (the position stage must have run, e.g. ``mj_step1``).
+    """
     mujoco.mj_subtreeVel(biped.model, data)
     root = biped.root_body
     return data.subtree_com[root].copy(), data.subtree_linvel[root].copy()
@@ -65,8 +67,9 @@ class ContactReader:
                 yield i, int(contact.geom1)
 
     def centre_of_pressure(self, data: mujoco.MjData) -> tuple[np.ndarray | None, float]:
-        """Centre of pressure of the floor's normal forces on the soles [m] (2,) and their
-        sum [N]; (None, 0) when no sole touches the floor.
+        """Centre of pressure [m] (2,) and sum [N] of the floor's normal forces on the soles.
+
+        (None, 0) when no sole touches the floor.
 
         On a flat floor at z = 0 the tangential forces act in the floor plane and add no
         moment about it, so the centre of pressure is the ZMP.
@@ -85,8 +88,11 @@ class ContactReader:
         return moment / total, total
 
     def fallen(self, data: mujoco.MjData) -> bool:
-        """The torso is below :data:`FALL_HEIGHT` or a body other than a sole touches the
-        floor."""
+        """Whether the robot has fallen.
+
+        The torso is below :data:`FALL_HEIGHT`, or a body other than a sole touches the
+        floor.
+        """
         if data.xpos[self.biped.root_body][2] < FALL_HEIGHT:
             return True
         return any(geom not in self.soles for _, geom in self.floor_contacts(data))

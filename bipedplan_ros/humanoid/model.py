@@ -24,8 +24,10 @@ STAND_KEY = 'stand'
 
 
 def model_path(name: str = MODEL_FILE) -> Path:
-    """The installed model file: the colcon share directory, the pip prefix's
-    ``share/bipedplan/models``, or the checkout's ``models/`` (in that order).
+    """The installed model file.
+
+    Looked for in the colcon share directory, the pip prefix's
+    ``share/bipedplan/models``, then the checkout's ``models/``.
 
     Raises:
         FileNotFoundError: it is in none of them.

@@ -66,8 +66,7 @@ class SampledPath:
 
 
 class PathReferences:
-    """The latest ZMP, CoM and sole paths, and the controller's :class:`References` from
-    them.
+    """The latest ZMP, CoM and sole paths, and the controller's references from them.
 
     Args:
         omega: LIP natural frequency [1/s] (for the capture point of the CoM path).

@@ -92,8 +92,11 @@ class HumanoidRobot:
         return Measured(self.time, self.data.qpos.copy(), self.data.qvel.copy(), com, velocity)
 
     def planner_velocity(self) -> np.ndarray:
-        """The CoM velocity to plan from [m/s] (2,): the measured one plus what the
-        centroidal angular momentum lends it (:func:`~.measure.momentum_velocity`)."""
+        """The CoM velocity to plan from [m/s] (2,).
+
+        The measured one plus what the centroidal angular momentum lends it
+        (:func:`~.measure.momentum_velocity`).
+        """
         return self.measured.com_velocity[:2] + momentum_velocity(
             self.biped, self.data, self.controller.com_height)
 

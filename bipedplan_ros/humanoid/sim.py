@@ -30,9 +30,12 @@ __all__ = ['CONTROL_PERIOD', 'PUSH_DURATION', 'HumanoidSimulation', 'Log', 'Push
 
 @dataclass
 class Log:
-    """Per control period: time [s], CoM [m] (3,) and velocity [m/s] (3,), the measured
-    centre of pressure [m] (2,) (NaN without contact), the planned ZMP [m] (2,), the ZMP
-    the controller asked for [m] (2,), and whether the plan was walking."""
+    """What happened in each control period.
+
+    Time [s], CoM [m] (3,) and velocity [m/s] (3,), the measured centre of pressure [m]
+    (2,) (NaN without contact), the planned ZMP [m] (2,), the ZMP the controller asked for
+    [m] (2,), and whether the plan was walking.
+    """
 
     time: list = field(default_factory=list)
     com: list = field(default_factory=list)

@@ -59,8 +59,7 @@ def write_video(frames: list[np.ndarray], path: str | Path, fps: float = FPS) ->
 
 
 class VideoRecorder:
-    """Frames of a simulation, ``fps`` per simulated second, from a camera following the
-    torso.
+    """Frames of a simulation from a camera following the torso, ``fps`` a second.
 
     Args:
         biped: The :class:`~bipedplan_ros.humanoid.model.Biped`.

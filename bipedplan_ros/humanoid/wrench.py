@@ -30,8 +30,10 @@ from ..core.constants import FOOT_LENGTH, FOOT_WIDTH
 
 def _sole_clamp(point: np.ndarray, centre: np.ndarray, yaw: float,
                 margin: float) -> np.ndarray:
-    """``point`` (2,) kept inside the sole at ``centre`` with heading ``yaw``, ``margin`` [m]
-    from its edges."""
+    """``point`` (2,) moved inside the sole at ``centre`` with heading ``yaw``.
+
+    It is kept ``margin`` [m] from the sole's edges.
+    """
     c, s = math.cos(yaw), math.sin(yaw)
     local = np.array([[c, s], [-s, c]]) @ (point - centre)
     half = np.array([FOOT_LENGTH / 2 - margin, FOOT_WIDTH / 2 - margin])
@@ -73,8 +75,10 @@ def foot_shares(zmp: np.ndarray, soles: dict[str, tuple[np.ndarray, float]],
 
 
 class FeedForward:
-    """Feed-forward joint torques for desired sole wrenches, on the controller's own copy
-    of the model (it never reads the simulation's data).
+    """Feed-forward joint torques for desired sole wrenches.
+
+    Computed on the controller's own copy of the model: it never reads the simulation's
+    data.
 
     Args:
         biped: The :class:`~bipedplan_ros.humanoid.model.Biped`.
@@ -104,8 +108,9 @@ class FeedForward:
 
     def torques(self, wrenches: dict[str, tuple[np.ndarray, np.ndarray]],
                 joint_acceleration: np.ndarray | None = None) -> np.ndarray:
-        r"""Actuated torques :math:`(M \ddot q + h - \sum_i J_i^\top w_i)_{act}` [Nm] (12,)
-        on the state of the last :meth:`update`.
+        r"""Actuated torques [Nm] (12,) on the state of the last :meth:`update`.
+
+        .. math:: \tau = (M \ddot q + h - \sum_i J_i^\top w_i)_{act}
 
         Args:
             wrenches: Per side, the ground's force on the sole (3,) [N] and where it acts

@@ -91,8 +91,9 @@ MAX_LAG = 0.1            # [s] a real-time robot further behind its clock slips 
 
 
 def declare_humanoid_parameters(node: Any) -> dict[str, Any]:
-    """Declare the node's parameters (all read-only but ``paused``); their values (numbers
-    as float).
+    """Declare the node's parameters and return their values (numbers as float).
+
+    All are read-only but ``paused``.
 
     Raises:
         ValueError: A value of the wrong type or outside its range.
@@ -286,9 +287,11 @@ class HumanoidSimNode(Node):
 
     # ------------------------------------------------------------------ stepping
     def _on_tick(self) -> None:
-        """Real time: advance to the node's clock, at most MAX_CATCH_UP periods at once;
-        more than MAX_LAG behind, the robot's time slips forward to the clock (counted on
-        /diagnostics) rather than stamping states the planner would refuse as stale."""
+        """Real time: advance to the node's clock, at most MAX_CATCH_UP periods at once.
+
+        More than MAX_LAG behind, the robot's time slips forward to the clock (counted on
+        /diagnostics) rather than stamping states the planner would refuse as stale.
+        """
         behind_ns = self.get_clock().now().nanoseconds - self._now_ns()
         if behind_ns > MAX_LAG * NS_PER_S:
             self._t0_ns += behind_ns
@@ -319,8 +322,10 @@ class HumanoidSimNode(Node):
         self._gate.wait_for(self._now_ns(), self._wall.now().nanoseconds)
 
     def _on_lockstep_timer(self) -> None:
-        """Lockstep: send the state again if it may have been lost; after the timeout,
-        advance without its references and report it."""
+        """Lockstep: resend a state that may have been lost; advance after the timeout.
+
+        A period taken without its references is reported.
+        """
         due = self._gate.due(self._wall.now().nanoseconds)
         if due == 'resend':
             self._publish(self._now_ns())
@@ -331,8 +336,10 @@ class HumanoidSimNode(Node):
 
     # ------------------------------------------------------------------ outputs
     def _publish(self, stamp_ns: int) -> None:
-        """Publish /clock (if asked), com_state, measured_zmp and, now and then,
-        joint_states, all stamped ``stamp_ns``."""
+        """Publish the robot's outputs stamped ``stamp_ns``.
+
+        /clock (if asked), com_state, measured_zmp and, now and then, joint_states.
+        """
         robot = self._robot
         if self._clock_pub is not None:
             clock = ClockMessage()
@@ -368,8 +375,10 @@ class HumanoidSimNode(Node):
         self._joint_pub.publish(joints)
 
     def real_time_factor(self) -> float:
-        """Simulated time over wall time since the start or the last resume (in lockstep
-        with the planner in the loop) [-]."""
+        """Simulated time over wall time since the start or the last resume [-].
+
+        In lockstep this includes the planner's time in the loop.
+        """
         wall_ns, sim = self._rtf_origin
         wall = (self._wall.now().nanoseconds - wall_ns) / NS_PER_S
         return (self._robot.time - sim) / wall if wall > 0 else math.nan
