@@ -1,0 +1,152 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""The humanoid's push frontier beside the ideal LIP robot's, on the same planner.
+
+Both robots step in place (eight footholds at x = 0, feet ``nominal_step_width`` apart,
+the planner's default parameters) and are pushed in the third step's single support, at
+an elapsed share ``phase`` of the step after its touchdown; the push is a CoM velocity
+change ``dv`` forward (+x), backward (-x) or sideways (+y). Recovered: no fall (the
+humanoid) or no divergence (the LIP: capture point 1.5 m from the ZMP), and the CoM at rest
+(< :data:`REST_SPEED`) with the walk over within :data:`SETTLE` seconds. The largest
+recovered push is found on a grid, then by bisection below the first failure (recovery
+need not be monotone).
+
+``python -m bipedplan_ros.humanoid.bench [--quick]`` prints the table; the rows are also
+:func:`push_frontier`'s, for the package benchmark.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from typing import Callable
+
+import numpy as np
+
+from .robot import Push
+from .sim import HumanoidSimulation
+from ..online.params import PlannerParams
+from ..online.planner import Planner
+
+DIRECTIONS = {'forward': (1.0, 0.0), 'backward': (-1.0, 0.0), 'lateral': (0.0, 1.0)}
+PHASES = (0.1, 0.5, 0.9)   # elapsed share of the step at the push
+SETTLE = 6.0               # [s] time after the push to come to rest
+REST_SPEED = 0.05          # [m/s]
+STEPS = 8                  # footholds stepped in place
+PUSH_STEP = 2              # the step whose single support is pushed
+
+
+def _in_place(params: PlannerParams) -> np.ndarray:
+    half = 0.5 * params.nominal_step_width
+    return np.array([[0.0, half if k % 2 == 0 else -half] for k in range(STEPS)])
+
+
+def humanoid_trial(direction: str, phase: float) -> Callable[[float], bool]:
+    """``recovers(dv)`` for the humanoid (each trial simulated from the start)."""
+    def recovers(dv: float) -> bool:
+        sim = HumanoidSimulation()
+        sim.planner.set_footsteps(_in_place(sim.params))
+        sim.step()
+        touchdowns = [f.touchdown_time for f in sim.plan.footsteps]
+        t_push = touchdowns[PUSH_STEP] + phase * sim.params.step_duration
+        sim.add_push(Push(t_push, tuple(dv * np.array(DIRECTIONS[direction]))))
+        end = t_push + SETTLE
+        while sim.time < end and not sim.fallen:
+            sim.step()
+            if (sim.time > t_push + 0.2 and not sim.plan.walking
+                    and np.linalg.norm(sim.robot.measured.com_velocity[:2]) < REST_SPEED):
+                return True
+        return False
+    return recovers
+
+
+def lip_trial(direction: str, phase: float, dt: float = 0.002) -> Callable[[float], bool]:
+    """``recovers(dv)`` for the ideal LIP robot (its CoM follows each plan exactly)."""
+    params = PlannerParams()
+
+    def recovers(dv: float) -> bool:
+        planner = Planner(params)
+        t, pos, vel = 0.0, np.zeros(2), np.zeros(2)
+        planner.replan(t, pos, vel)
+        planner.set_footsteps(_in_place(params))
+        plan = planner.replan(t, pos, vel)
+        t_push = plan.footsteps[PUSH_STEP].touchdown_time + phase * params.step_duration
+        pushed = False
+        while t < t_push + SETTLE:
+            if not pushed and t + 1e-9 >= t_push:
+                vel, pushed = vel + dv * np.array(DIRECTIONS[direction]), True
+            plan = planner.replan(t, pos, vel)
+            pos, vel = plan.propagate(t, pos, vel, t + dt)
+            t += dt
+            zmp = plan.evaluate(np.array([t]))['zmp'][0]
+            if np.linalg.norm(pos + vel / params.omega - zmp) > 1.5:
+                return False
+            if pushed and not plan.walking and np.linalg.norm(vel) < REST_SPEED:
+                return True
+        return False
+    return recovers
+
+
+def largest(recovers: Callable[[float], bool], high: float, points: int,
+            iterations: int) -> float:
+    """Largest push [m/s] below the first failure of a grid on (0, high], then bisected."""
+    previous = 0.0
+    for k in range(1, points + 1):
+        dv = high * k / points
+        if not recovers(dv):
+            low, bad = previous, dv
+            for _ in range(iterations):
+                middle = 0.5 * (low + bad)
+                low, bad = (middle, bad) if recovers(middle) else (low, middle)
+            return low
+        previous = dv
+    return high
+
+
+def push_frontier(quick: bool = False,
+                  on_row: Callable[[dict], None] | None = None) -> list[dict[str, float | str]]:
+    """Per direction and phase: the largest push the humanoid and the LIP robot recover.
+
+    Args:
+        quick: A coarser grid and bisection.
+        on_row: Called with each row as soon as it is measured.
+
+    Returns:
+        Rows with ``direction``, ``phase``, ``humanoid`` and ``lip`` [m/s], ``ratio``
+        (humanoid over LIP) and ``seconds`` (the humanoid's wall time).
+    """
+    points, iterations = (4, 2) if quick else (8, 4)
+    rows = []
+    for direction in DIRECTIONS:
+        for phase in PHASES:
+            lip = largest(lip_trial(direction, phase), 2.0, points, iterations + 2)
+            start = time.perf_counter()
+            humanoid = largest(humanoid_trial(direction, phase), min(lip, 1.2) or 0.1,
+                               points, iterations)
+            rows.append({'direction': direction, 'phase': phase, 'humanoid': humanoid,
+                         'lip': lip, 'ratio': humanoid / lip if lip > 0 else math.nan,
+                         'seconds': time.perf_counter() - start})
+            if on_row is not None:
+                on_row(rows[-1])
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Print the push frontier table."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--quick', action='store_true', help='coarser grid and bisection')
+    args = parser.parse_args(argv)
+    print('direction  phase  humanoid [m/s]  LIP [m/s]  ratio  wall [s]', flush=True)
+
+    def show(row: dict) -> None:
+        print(f"{row['direction']:9s}  {row['phase']:5.1f}  {row['humanoid']:14.3f}  "
+              f"{row['lip']:9.3f}  {row['ratio']:5.2f}  {row['seconds']:8.1f}", flush=True)
+
+    push_frontier(args.quick, show)
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
