@@ -1,7 +1,10 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""Exceptions of bipedplan: every error the library raises on purpose derives from
-:class:`BipedplanError`, so callers (the node, the command line) can catch them alone."""
+"""Exceptions of bipedplan, all derived from :class:`BipedplanError`.
+
+Every error the library raises on purpose derives from it, so callers (the node, the command line)
+can catch them alone.
+"""
 
 from __future__ import annotations
 

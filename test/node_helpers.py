@@ -298,8 +298,10 @@ class PlannerSession:
 
     def publish_state(self, position: Any = None, velocity: tuple = (0.0, 0.0),
                       stamp: int | None = None, **kwargs: Any) -> int:
-        """Publish a com_state (stamped now unless ``stamp``; at :attr:`position` unless
-        ``position``); return its stamp."""
+        """Publish a com_state; return its stamp.
+
+        Stamped now unless ``stamp``; at :attr:`position` unless ``position``.
+        """
         stamp = self.probe.now_ns() if stamp is None else stamp
         position = self.position if position is None else position
         self.state_pub.publish(odometry(stamp, position, velocity, **kwargs))

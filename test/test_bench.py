@@ -104,8 +104,10 @@ def test_placo_walks_on_the_box_biped() -> None:
 
 # ------------------------------------------------------------------ the bench package
 def test_bounded_com_solves_the_lip_equation() -> None:
-    """bounded_com's CoM satisfies c'' = omega^2 (c - p) (finite differences) and stays
-    bounded for a ZMP ramp held at both ends."""
+    """bounded_com's CoM satisfies the LIP equation and stays bounded.
+
+    c'' = omega^2 (c - p) by finite differences, for a ZMP ramp held at both ends.
+    """
     from bipedplan_ros.tools.bench.settings import OMEGA
     from bipedplan_ros.tools.bench.tracking import bounded_com
 
@@ -207,8 +209,10 @@ def test_state_publisher_sways_then_walks_on() -> None:
 
 
 def test_bench_programs_run_as_modules_of_the_package() -> None:
-    """The node benchmark and the state publisher are modules of the installed package
-    (``python -m``), and no bench module points at the source checkout."""
+    """The node benchmark and the state publisher are modules of the installed package.
+
+    They run as ``python -m``, and no bench module points at the source checkout.
+    """
     import subprocess
     import sys
 

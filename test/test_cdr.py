@@ -54,8 +54,11 @@ def test_a_table_that_differs_from_rosidl_is_refused_naming_type_and_field(wrong
 
 
 def test_a_table_whose_bytes_differ_from_rclpy_is_refused_naming_the_field() -> None:
-    """A table that has rosidl's names and types but encodes a field otherwise (here a
-    double written as 4 bytes) fails the serialize_message comparison, naming the field."""
+    """A table that encodes a field otherwise than rosidl fails, naming the field.
+
+    The table has rosidl's names and types, but a double written as 4 bytes: the serialize_message
+    comparison fails, naming it.
+    """
     wrong_double = Primitive('double', 'f')
     point = _replace_field(tables.POINT, 'y', wrong_double)
     pose = _replace_field(tables.POSE, 'position', point)
@@ -113,8 +116,10 @@ def _constants(template_slots: tuple, value: dict) -> dict:
 
 @pytest.mark.parametrize('phase', range(8))
 def test_a_template_writes_what_the_table_writer_writes_and_reads_it_back(phase) -> None:
-    """For every alignment phase a Marker template (fixed-size holes, a points array and a
-    text) gives the bytes of CdrWriter for the same sample, and reads its slots back."""
+    """A Marker template gives the bytes of CdrWriter at every alignment phase.
+
+    With fixed-size holes, a points array and a text, for the same sample; it reads its slots back.
+    """
     slots = ('header.stamp', 'id', 'type', 'pose', 'color', 'points', 'text')
     value = table_check.sample_value(tables.MARKER)
     template = Template(tables.MARKER, slots, _constants(slots, value))

@@ -143,8 +143,10 @@ def test_uncapturable_and_missing_files_are_clean_errors(tmp_path, capsys) -> No
 
 
 def test_plot_and_bench_subcommands_delegate(tmp_path, capsys) -> None:
-    """``plot`` hands a plan JSON to the plotting module and ``bench`` its arguments to the
-    benchmark, whose usage errors keep their exit status."""
+    """``plot`` hands a plan JSON to the plotting module, ``bench`` its arguments on.
+
+    ``bench`` hands its arguments to the benchmark, whose usage errors keep their exit status.
+    """
     out = tmp_path / 'plan.json'
     assert main(['plan', str(ROOT / 'config' / 'scenarios' / 'fig4_one_step.yaml'),
                  '--json', str(out)]) == 0

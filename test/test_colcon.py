@@ -55,9 +55,11 @@ def workspace(tmp_path_factory) -> FilePath:
 
 
 def test_colcon_build_installs_the_executables_index_marker_and_share_files(workspace) -> None:
-    """colcon build installs lib/bipedplan/planner_node (what `ros2 run` resolves) and the
-    other executables, the ament index marker, package.xml, config/planner.yaml and the
-    viewer files."""
+    """colcon build installs the executables, the index marker and the share files.
+
+    lib/bipedplan/planner_node (what `ros2 run` resolves) and the other executables, the ament
+    index marker, package.xml, config/planner.yaml and the viewer files.
+    """
     install = workspace / 'install' / 'bipedplan'
     for exe in ('planner_node', 'sim_node', 'recorder', 'bringup'):
         path = install / 'lib' / 'bipedplan' / exe

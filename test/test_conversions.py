@@ -99,8 +99,11 @@ def test_read_path_reads_what_serialize_message_writes() -> None:
     ({'orientation': (0.0, 0.0, math.nan, 1.0)}, 'non-finite orientation'),
 ])
 def test_odometry_problem_names_what_is_wrong(kwargs, reason) -> None:
-    """odometry_problem returns None for a good state and a reason naming the fault for
-    non-finite, absurd, wrong-frame and non-rotation states."""
+    """odometry_problem accepts a good state and names the fault of a bad one.
+
+    None for a good state; a reason naming the fault for non-finite, absurd, wrong-frame and
+    non-rotation states.
+    """
     problem = odometry_problem(odometry(STAMP, **kwargs), 'world')
     if reason is None:
         assert problem is None
@@ -257,9 +260,11 @@ def test_markers_have_stable_ids_two_foot_colours_red_when_not_capturable_and_de
 
 
 def read_markers(data: bytes) -> list:
-    """The markers of serialized MarkerArray bytes. rclpy must serialise what it read to
-    as many bytes, the same but for the padding (which Fast CDR leaves uninitialised), and
-    read that back equal."""
+    """The markers of serialized MarkerArray bytes, read back through rclpy.
+
+    rclpy must serialise what it read to as many bytes, the same but for the padding (which Fast
+    CDR leaves uninitialised), and read that back equal.
+    """
     from rclpy.serialization import deserialize_message, serialize_message
     from visualization_msgs.msg import MarkerArray
 
@@ -271,8 +276,10 @@ def read_markers(data: bytes) -> list:
 
 
 def test_markers_serialise_like_rclpy_for_any_text_and_frame() -> None:
-    """The hand-written CDR equals rclpy's serialisation whatever the string lengths
-    (alignment) and the number of footprints."""
+    """The hand-written CDR equals rclpy's serialisation.
+
+    Whatever the string lengths (alignment) and the number of footprints.
+    """
     from builtin_interfaces.msg import Time
 
     standing, walking = _plans()

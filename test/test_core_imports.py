@@ -23,8 +23,10 @@ OWN = ('bipedplan_ros.core', 'bipedplan_ros.exceptions')
 
 
 def imported_names(path: Path) -> list[str]:
-    """Absolute names of every module ``path`` imports (relative ones resolved, also the
-    imports inside functions)."""
+    """Absolute names of every module ``path`` imports.
+
+    Relative ones resolved, also the imports inside functions.
+    """
     package = 'bipedplan_ros.core'
     names = []
     for node in ast.walk(ast.parse(path.read_text(encoding='utf-8'))):

@@ -20,10 +20,12 @@ from bipedplan_ros.online.state import checked_state as _check_input
 
 
 def lockstep(params, goal, pushes, duration, period=0.005, prepare=None):
-    """Drive one robot with a planner that reuses what did not change and compare every
-    plan with one that reuses nothing (``reuse=False``: every horizon built and solved
-    from scratch); ``prepare``: the first prepares touchdowns that close after each
-    replan."""
+    """Drive one robot with a reusing planner and compare every plan with a fresh one.
+
+    The planner reuses what did not change; the other reuses nothing (``reuse=False``: every
+    horizon built and solved from scratch). ``prepare``: the first prepares touchdowns that close
+    after each replan.
+    """
     hot, cold = Planner(params), Planner(params, reuse=False)
     x, v, t = np.zeros(2), np.zeros(2), 0.0
     for planner in (hot, cold):
@@ -73,8 +75,11 @@ def test_cached_horizon_plans_equal_cold_plans(basis):
 
 @pytest.mark.parametrize('basis', ['cubic', 'step'])
 def test_prepared_touchdowns_plan_like_cold_plans(basis):
-    """Planner.prepare between replans (the touchdown's horizon built ahead, in idle time)
-    changes no plan, through pushes and timing adaptation, and is used at touchdowns."""
+    """Planner.prepare between replans changes no plan and is used at touchdowns.
+
+    The touchdown's horizon is built ahead, in idle time; no plan changes, through pushes and
+    timing adaptation.
+    """
     params = PlannerParams(zmp_basis=basis)
     worst, hot = lockstep(params, (1.5, 0.3, 0.3),
                           [(1.3, (0.3, 0.1)), (2.6, (-0.2, -0.25))], duration=6.0,
@@ -112,8 +117,10 @@ def test_compiled_boundedness_weights_equal_numpy():
 
 
 def test_compiled_factorisation_equals_numpy():
-    """fast.qp.factor_limits (what ParametricBoxQP.factor returns) equals the KKT algebra
-    written with numpy's inverse, for random problems and sets of held limits."""
+    """fast.qp.factor_limits equals the KKT algebra written with numpy's inverse.
+
+    What ParametricBoxQP.factor returns, for random problems and sets of held limits.
+    """
     from bipedplan_ros.fast.qp import factor_limits_reference
     from bipedplan_ros.online.parametric import ParametricBoxQP
 

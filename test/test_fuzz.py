@@ -244,8 +244,10 @@ def test_random_operation_sequences_raise_only_own_errors_and_plan_finite(t0, op
         st.floats(-SANE_SPEED, SANE_SPEED), st.floats(-SANE_SPEED, SANE_SPEED))),
     min_size=1, max_size=2))
 def test_extreme_but_finite_states_give_finite_plans(t0, states):
-    """States anywhere within 100 m and 20 m/s (pushes no step can absorb) always give a
-    finite plan, capturable or not, with a finite margin."""
+    """States anywhere within 100 m and 20 m/s always give a finite plan.
+
+    Even pushes no step can absorb: capturable or not, with a finite margin.
+    """
     ops = [('replan', dt, position, velocity) for dt, position, velocity in states]
     run_sequence(t0, ops)
 

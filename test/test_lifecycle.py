@@ -126,8 +126,10 @@ def test_managed_planner_goes_through_the_lifecycle_publishing_only_while_active
 
 def test_managed_planner_with_bad_parameters_fails_configure_and_stays_unconfigured(
         tmp_path) -> None:
-    """Parameters the planner refuses fail the configure transition (the node lives on,
-    unconfigured, and says why)."""
+    """Parameters the planner refuses fail the configure transition.
+
+    The node lives on, unconfigured, and says why.
+    """
     node = Managed(tmp_path, '-p', 'min_step_width:=0.9')
     try:
         assert not node.transition(Transition.TRANSITION_CONFIGURE)

@@ -68,8 +68,11 @@ def test_plans_acting_late_with_control_delay_walk_to_the_goal_through_a_push(de
 
 @pytest.mark.parametrize('ratio', [1.05, 1.1])
 def test_a_wrong_natural_frequency_still_ends_at_rest_on_the_goal(ratio):
-    """A robot whose omega is 5-10 % above the planner's (its CoM 10-20 % lower than modelled)
-    walks to the goal and ends at rest within 3 cm, without extra steps at the end."""
+    """A robot whose omega is 5-10 % above the planner's walks to the goal and rests.
+
+    Its CoM is 10-20 % lower than modelled; it ends at rest within 3 cm, without extra steps at the
+    end.
+    """
     params = PlannerParams()
     robot = LipRobot(params.omega, 0.002, Imperfections(omega_ratio=ratio))
     planner = Planner(params)
@@ -113,9 +116,12 @@ def test_the_robot_is_an_exact_lip_and_its_imperfections_do_what_they_say():
 
 @pytest.mark.parametrize('push', [(0.2, 0.1), (0.3, 0.0), (-0.2, 0.0), (0.0, 0.2)])
 def test_a_push_that_needs_the_whole_step_range_still_stops_at_the_goal(push):
-    """After a push that puts the next step at its length or width limit the walk slows
-    down (earlier touchdowns keep a reserve of the step range) instead of running on at the
-    limit past its goal: it ends at rest within 3 cm of it, never farther than 5 cm ahead."""
+    """After a push that puts the next step at its limit the walk slows down.
+
+    The push puts the next step at its length or width limit; earlier touchdowns keep a reserve of
+    the step range instead of running on at the limit past the goal: it ends at rest within 3 cm of
+    it, never farther than 5 cm ahead.
+    """
     params = PlannerParams()
     robot = LipRobot(params.omega, 0.002, Imperfections())
     result = walk(Planner(params), robot, GOAL, 8.0, pushes=[(1.3, push)])

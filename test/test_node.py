@@ -79,8 +79,10 @@ def test_state_yields_references_stamped_with_it_starting_at_the_measured_com(fr
 
 
 def test_replan_and_reset_services_answer(fresh) -> None:
-    """`replan` answers with the plan's message from a fresh state and refuses with the
-    reason when the state is stale; `reset` answers success."""
+    """`replan` answers with the plan's message from a fresh state and refuses with the reason.
+
+    When the state is stale; `reset` answers success.
+    """
     fresh.plan_from_state()
     response = fresh.probe.trigger('replan')
     assert response.success, response.message
@@ -164,8 +166,10 @@ def test_goal_pose_produces_walking_toward_it(fresh) -> None:
 
 
 def test_footstep_plan_produces_walking_on_the_given_footholds(fresh) -> None:
-    """A footstep list on footstep_plan makes the planner step on those footholds in order
-    (with the headings given)."""
+    """A footstep list on footstep_plan makes the planner step on those footholds in order.
+
+    With the headings given.
+    """
     fresh.plan_from_state()
     given = [(0.15, -0.1), (0.30, 0.1), (0.45, -0.1)]
     plan = Path()

@@ -1,7 +1,9 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""Packaging: every dependency the code imports is declared in package.xml with its rosdep
-key, the package has its addresses, and CHANGELOG.rst is what catkin tools read."""
+"""Packaging: every dependency the code imports is declared in package.xml with its rosdep key.
+
+The package has its addresses, and CHANGELOG.rst is what catkin tools read.
+"""
 
 from __future__ import annotations
 
@@ -46,8 +48,11 @@ def _package_xml() -> ElementTree.Element:
 
 
 def test_every_import_is_declared_in_package_xml_with_its_rosdep_key() -> None:
-    """Each ROS package the code imports is an exec_depend, each Python distribution an
-    exec_depend under its rosdep key (those without a key and the benchmark's aside)."""
+    """Each ROS package the code imports is an exec_depend.
+
+    Each Python distribution an exec_depend under its rosdep key (those without a key and the
+    benchmark's aside).
+    """
     root = _package_xml()
     declared = {e.text for e in root if e.tag in ('depend', 'exec_depend')}
     imports = _imports()

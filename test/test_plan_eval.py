@@ -1,8 +1,10 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-"""Plan.evaluate (per-piece closed form) against the superposition over all transitions
-(``Plan._superposition``) and the general core (``Plan._general``: piecewise
-polynomials and LipTrajectory), on random plans built directly and by the Planner.
+"""Plan.evaluate (per-piece closed form) against two other formulations.
+
+The superposition over all transitions (``Plan._superposition``) and the general core
+(``Plan._general``: piecewise polynomials and LipTrajectory), on random plans built directly and by
+the Planner.
 
 Tolerances are 1e-9 relative to the magnitudes involved, plus the one error no formulation
 avoids: a rounding of the capture point at t0 (~1e-16 of the values) grows as
@@ -219,8 +221,10 @@ def test_planner_plans_match_the_reference_and_the_core(basis):
 
 
 def test_evaluation_refuses_times_before_t0_and_nan_with_value_errors():
-    """evaluate() and sample_times() say what is wrong with a time or a period instead of
-    extrapolating, returning NaN or dividing by zero."""
+    """evaluate() and sample_times() say what is wrong with a time or a period.
+
+    Instead of extrapolating, returning NaN or dividing by zero.
+    """
     plan = random_plan(np.random.default_rng(4), 0.1, 3)
     for bad in ([plan.t0 - 0.5], [plan.t0, math.nan], np.array([[plan.t0 - 1.0]])):
         with pytest.raises(ValueError, match='before the plan|not a number'):

@@ -83,8 +83,10 @@ class Session(PlannerSession):
 
     def publish_state(self, position=None, velocity=(0.0, 0.0), stamp=None,
                       **kwargs) -> int:
-        """Publish a com_state (stamped now unless ``stamp``; at the standing position
-        unless ``position``); return its stamp, the last good one kept."""
+        """Publish a com_state; return its stamp, the last good one kept.
+
+        Stamped now unless ``stamp``; at the standing position unless ``position``.
+        """
         stamp = super().publish_state(position, velocity, stamp, **kwargs)
         if 'frame' not in kwargs and 'orientation' not in kwargs:
             self.last_stamp = max(self.last_stamp, stamp)
@@ -492,9 +494,11 @@ def test_atomic_parameter_change_with_a_bad_value_is_not_half_applied(fresh, cha
 
 # ---------------------------------------------------------------------- capturability
 def test_not_capturable_is_an_error_with_the_margin_then_recovers(fresh) -> None:
-    """A push no step within the limits can absorb gives ERROR 'not capturable' with a
-    negative margin and the best (finite) plan; states that are capturable again bring the
-    status back to OK."""
+    """A push no step within the limits can absorb gives ERROR 'not capturable'.
+
+    With a negative margin and the best (finite) plan; states that are capturable again bring the
+    status back to OK.
+    """
     since = len(fresh.statuses)
     stamp = fresh.publish_state(velocity=(6.0, 0.0))
     error = fresh.wait_status(lambda s: level_name(s) == 'ERROR', since=since)
@@ -606,8 +610,10 @@ def test_no_reference_was_ever_non_finite(session) -> None:
 
 
 def test_throttled_warnings_log_once_per_period_and_key() -> None:
-    """A flood of bad input logs one warning per second per kind (rclpy's own throttle
-    costs ~0.45 ms per call, logged or not)."""
+    """A flood of bad input logs one warning per second per kind.
+
+    rclpy's own throttle costs ~0.45 ms per call, logged or not.
+    """
     from bipedplan_ros.ros.spin import ThrottledWarnings
 
     class Collect:

@@ -31,8 +31,10 @@ def _integrate(position, velocity, zmp_of_t, duration) -> tuple[np.ndarray, np.n
 
 
 def test_lip_step_matches_an_independent_integrator_for_a_linear_zmp() -> None:
-    """For random states and linearly moving ZMPs the closed-form step equals solve_ivp of
-    eq. (1) in both axes (residual below 1e-8)."""
+    """The closed-form step equals solve_ivp of eq. (1) in both axes.
+
+    For random states and linearly moving ZMPs (residual below 1e-8).
+    """
     rng = np.random.default_rng(7)
     for _ in range(20):
         x, v = rng.normal(0, 0.2, 2), rng.normal(0, 0.5, 2)
@@ -45,8 +47,10 @@ def test_lip_step_matches_an_independent_integrator_for_a_linear_zmp() -> None:
 
 
 def test_lip_step_composes_exactly() -> None:
-    """Two half steps under the same linear ZMP give the one full step (no integration
-    error accumulates with the rate)."""
+    """Two half steps under the same linear ZMP give the one full step.
+
+    No integration error accumulates with the rate.
+    """
     x, v = np.array([0.1, -0.05]), np.array([0.3, 0.2])
     p0, p1 = np.array([0.0, 0.1]), np.array([0.2, -0.1])
     mid = (p0 + p1) / 2

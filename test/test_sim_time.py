@@ -155,9 +155,11 @@ def _publish_clock(publisher, t_ns: int) -> None:
 
 
 def test_use_sim_time_switched_at_run_time(tmp_path) -> None:
-    """use_sim_time set through the parameter service switches the planner's clock both
-    ways (states stamped on /clock are answered, then wall-clock ones again) and a
-    non-boolean value is refused with the reason."""
+    """use_sim_time set at run time switches the planner's clock both ways.
+
+    Set through the parameter service, states stamped on /clock are answered, then wall-clock ones
+    again; a non-boolean value is refused with the reason.
+    """
     namespace = '/simtime_switch'
     planner = planner_process(tmp_path, '-r', f'__ns:={namespace}', '-r', '/clock:=clock')
     session = PlannerSession(planner, namespace, 'planner_node', 'switch_probe')
@@ -194,8 +196,11 @@ def test_use_sim_time_switched_at_run_time(tmp_path) -> None:
 
 
 def test_sim_node_follows_use_sim_time_switched_at_run_time(tmp_path) -> None:
-    """The robot in real time switched to use_sim_time stamps its states on the /clock it
-    is given from then on (the jump is not integrated: it stays at rest)."""
+    """The robot switched to use_sim_time at run time stamps its states on /clock.
+
+    In real time, on the /clock it is given from then on (the jump is not integrated: it stays at
+    rest).
+    """
     from rclpy.parameter_client import AsyncParameterClient
 
     namespace = '/simtime_robot'
@@ -234,9 +239,11 @@ def test_sim_node_follows_use_sim_time_switched_at_run_time(tmp_path) -> None:
 
 
 def test_lockstep_gate_waits_resends_and_times_out_only_once_the_planner_is_up() -> None:
-    """The gate opens when every topic's reference of the state waited for has come
-    (others' stamps do not count), asks for resends meanwhile, times out only after a
-    reference was ever seen and never while held."""
+    """The gate opens when every topic's reference of the state waited for has come.
+
+    Others' stamps do not count; it asks for resends meanwhile, and times out only after a
+    reference was ever seen and never while held.
+    """
     from bipedplan_ros.ros.lockstep import LockstepGate
 
     gate = LockstepGate(('zmp_reference', 'left'), timeout_ns=100, resend_ns=30)

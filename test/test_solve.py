@@ -136,8 +136,11 @@ def test_singular_and_inconsistent_systems_report_the_residual() -> None:
 
 
 def test_dependent_rows_with_bounds_solve_like_the_independent_ones() -> None:
-    """A consistent C with a repeated (scaled) row gives the bounded design of its
-    independent rows: the active set works on an equivalent full-rank system."""
+    """A consistent C with a repeated (scaled) row gives the design of its other rows.
+
+    The bounded design of its independent rows: the active set works on an equivalent full-rank
+    system.
+    """
     rng = np.random.default_rng(5)
     for _ in range(20):
         C, b = rng.normal(size=(2, 5)), 0.2 * rng.normal(size=2)
@@ -156,8 +159,10 @@ def test_dependent_rows_with_bounds_solve_like_the_independent_ones() -> None:
 
 
 def kkt_residuals(h, f, e, beta, lb, ub, x, active) -> tuple[float, float, float]:
-    """Worst equality residual, bound violation and multiplier sign error of a solution
-    (a fixed variable, ``lb == ub``, has a multiplier of either sign)."""
+    """Worst equality residual, bound violation and multiplier sign error of a solution.
+
+    A fixed variable, ``lb == ub``, has a multiplier of either sign.
+    """
     free = active == 0
     grad = h @ x + f
     mu = np.linalg.lstsq(e[:, free].T, -grad[free], rcond=None)[0] if e.size else np.zeros(0)

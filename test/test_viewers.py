@@ -93,8 +93,10 @@ def test_viewers_show_every_reference_the_footsteps_markers_and_state_in_world()
 
 
 def _resolved(name: str) -> str:
-    """A viewer's topic name for a robot in NAMESPACE (RViz's are relative, Foxglove's
-    absolute for a robot in the root namespace); /diagnostics stays."""
+    """A viewer's topic name for a robot in NAMESPACE; /diagnostics stays.
+
+    RViz's names are relative, Foxglove's absolute for a robot in the root namespace.
+    """
     return name if name == '/diagnostics' else f'{NAMESPACE}/{name.lstrip("/")}'
 
 

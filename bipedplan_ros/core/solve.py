@@ -201,8 +201,10 @@ def _spare_choice(C: np.ndarray, pinv: np.ndarray, alpha_ls: np.ndarray, null: n
 
 def _require_consistent(C: np.ndarray, b: np.ndarray, rank: int, alpha_ls: np.ndarray,
                         tol: float) -> None:
-    """DesignError (with the least-squares residual and alpha) for a square singular or an
-    inconsistent system."""
+    """DesignError for a square singular or an inconsistent system.
+
+    It carries the least-squares residual and alpha.
+    """
     p, q = C.shape
     residual_ls = float(np.linalg.norm(C @ alpha_ls - b))
     details = {'rank': rank, 'shape': (p, q)}

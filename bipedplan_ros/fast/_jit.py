@@ -30,10 +30,12 @@ T = 'float64[:, :, ::1]'
 
 
 def kernel(signature: Any) -> Callable[[Callable], Callable]:
-    """Compile with the explicit ``signature`` when the module is imported (from the disk
-    cache after the first time): nothing compiles later, in a control loop, and an
-    argument of another type (a strided view, an int array) is refused with a TypeError
-    instead of compiling a second version."""
+    """Compile with the explicit ``signature``.
+
+    When the module is imported (from the disk cache after the first time): nothing compiles later,
+    in a control loop, and an argument of another type (a strided view, an int array) is refused
+    with a TypeError instead of compiling a second version.
+    """
     if numba is None:
         return lambda function: function
     return numba.njit(signature, cache=True, nogil=True)

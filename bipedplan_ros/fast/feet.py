@@ -27,10 +27,13 @@ BUMP = np.ascontiguousarray(bump_coefficients(1.0, 1.0), dtype=float)    # z(s) 
 def foot_poses(t: np.ndarray, start: np.ndarray, lift: np.ndarray, land: np.ndarray,
                end: np.ndarray, quintic: np.ndarray, apex: float, bump: np.ndarray,
                support: np.ndarray, out: np.ndarray, scratch: np.ndarray) -> None:
-    """Poses (x, y, z, yaw) at times ``t`` (N,) into ``out`` (N, 4) and 1.0 / 0.0 for in
-    support / swinging into ``support`` (N,), of a foot starting at ``start`` (x, y, yaw)
-    whose swing k (``lift``, ``land`` (K,)) ends at ``end[k]`` (x, y, yaw); ``quintic`` and
-    ``bump`` the ascending coefficients of the profiles on [0, 1]; ``scratch`` (3,)."""
+    """A foot's poses (x, y, z, yaw) and support at times ``t`` (N,).
+
+    The poses go into ``out`` (N, 4) and 1.0 / 0.0 for in support / swinging into ``support`` (N,),
+    for a foot starting at ``start`` (x, y, yaw) whose swing k (``lift``, ``land`` (K,)) ends at
+    ``end[k]`` (x, y, yaw); ``quintic`` and ``bump`` are the ascending coefficients of the profiles
+    on [0, 1]; ``scratch`` (3,).
+    """
     for i in range(t.shape[0]):
         ti = t[i]
         scratch[0] = start[0]

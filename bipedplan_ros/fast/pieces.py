@@ -102,8 +102,10 @@ def _fill_sources(times: np.ndarray, values: np.ndarray, t_ref: float, consts: n
 def _shift_to_state(times: np.ndarray, t_ref: float, t0: float, position: np.ndarray,
                     velocity: np.ndarray, consts: np.ndarray, steps: int,
                     sources: np.ndarray) -> None:
-    """Shift every piece's beta and alpha so that ``t0``'s piece has the state's (the
-    others keep their differences to it)."""
+    """Shift every piece's beta and alpha so that ``t0``'s piece has the state's.
+
+    The others keep their differences to it.
+    """
     w, d = consts[W], consts[D]
     n = times.shape[0]
     begun = 0                                   # transitions begun by t0 (bisect right)

@@ -84,13 +84,15 @@ def _held_minimiser(h: np.ndarray, f: np.ndarray, lb: np.ndarray, ub: np.ndarray
 def factor_limits(h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarray,
                   lb: np.ndarray, ub: np.ndarray, active: np.ndarray, q: np.ndarray,
                   fac: np.ndarray) -> int:
-    r"""What :func:`parametric_solve` needs for the limits ``active`` (+1 lower, -1 upper,
-    0 free; n,) of the QP with cost ``h``, ``f``, maps ``bmat`` (K, 2, n) and ``base``
-    (K, 2), bounds ``lb``, ``ub``: the rows of ``q`` (K, 4 n + 4 + 2 held) are B_k by rows,
-    :math:`(B_k)_F M` scattered by rows, base_k, base_k + B_k a_0 and
-    :math:`(B_k)_F M H_{FA} - (B_k)_A` by rows; ``fac`` (n + 2 held) = a_0, the gradient
-    on the held limits :math:`(H a_0 + f)_A` and their signs. Returns OK, or SINGULAR when
-    fewer than two variables are free or :math:`H_{FF}` is singular."""
+    r"""What :func:`parametric_solve` needs for the limits ``active`` of the QP.
+
+    ``active``: +1 lower, -1 upper, 0 free (n,); the QP has cost ``h``, ``f``, maps ``bmat`` (K, 2,
+    n) and ``base`` (K, 2), bounds ``lb``, ``ub``. The rows of ``q`` (K, 4 n + 4 + 2 held) are B_k
+    by rows, :math:`(B_k)_F M` scattered by rows, base_k, base_k + B_k a_0 and :math:`(B_k)_F M
+    H_{FA} - (B_k)_A` by rows; ``fac`` (n + 2 held) = a_0, the gradient on the held limits
+    :math:`(H a_0 + f)_A` and their signs. Returns OK, or SINGULAR when fewer than two variables
+    are free or :math:`H_{FF}` is singular.
+    """
     n = h.shape[0]
     free = np.empty(n, np.int64)
     held = np.empty(n, np.int64)

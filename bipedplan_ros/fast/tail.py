@@ -24,9 +24,11 @@ from ._jit import kernel, M, V
 @kernel(f'void({V}, {M}, {V}, {V}, {V}, {M})')
 def project_tail(prev: np.ndarray, nominal: np.ndarray, yaws: np.ndarray, signs: np.ndarray,
                  limits: np.ndarray, out: np.ndarray) -> None:
-    """``out[j]``: the foothold nearest to ``nominal[j]`` (heading ``yaws[j]``, side sign
-    ``signs[j]``: +1 left) within ``limits`` = (max step length, min width, max width) of
-    ``out[j - 1]`` (of ``prev`` for j = 0)."""
+    """``out[j]``: the foothold nearest to ``nominal[j]`` within the limits of the one before.
+
+    Heading ``yaws[j]``, side sign ``signs[j]`` (+1 left), within ``limits`` = (max step length,
+    min width, max width) of ``out[j - 1]`` (of ``prev`` for j = 0).
+    """
     px = prev[0]
     py = prev[1]
     length, w_min, w_max = limits[0], limits[1], limits[2]

@@ -43,8 +43,10 @@ MIN_WINDOW = 1e-6        # [s] shorter double-support windows are planned as ste
 
 
 def unit_constants(window: float, omega: float) -> np.ndarray:
-    """The constants array (layout above) of the unit transition over ``window`` [s]
-    (0: the step) for natural frequency ``omega`` [1/s]."""
+    """The constants array (layout above) of the unit transition.
+
+    The transition takes ``window`` [s] (0: the step), for natural frequency ``omega`` [1/s].
+    """
     w, d = float(omega), float(window)
     out = np.zeros(N_CONSTANTS)
     out[W], out[D] = w, d

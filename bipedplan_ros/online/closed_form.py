@@ -81,9 +81,11 @@ class ClosedForm:
         return {'zmp': out[0], 'com': out[1], 'com_velocity': out[2], 'dcm': out[3]}
 
     def _piece_tables(self, t0: float, position: Any, velocity: Any) -> tuple | None:
-        """The piece tables of the solution through ``(position, velocity)`` at ``t0``
-        (those of the plan's own state come with the solve or the first evaluation), or
-        None where they do not apply (:func:`~bipedplan_ros.fast.pieces.piece_tables`)."""
+        """The piece tables of the solution through ``(position, velocity)`` at ``t0``.
+
+        Those of the plan's own state come with the solve or the first evaluation; None where they
+        do not apply (:func:`~bipedplan_ros.fast.pieces.piece_tables`).
+        """
         if self.unit.w != self.omega:
             return None
         pm, times, values, breaks, starts, sources = self._table_arrays()
@@ -96,9 +98,11 @@ class ClosedForm:
     def _superposition(self, t: np.ndarray, t0: float | None = None,
                        position: np.ndarray | None = None,
                        velocity: np.ndarray | None = None) -> dict[str, np.ndarray]:
-        """The closed form summed over all transitions
-        (:func:`~bipedplan_ros.fast.pieces.superposition`): the reference of the per-piece
-        form and its fallback for overlapping transitions."""
+        """The closed form summed over all transitions.
+
+        That is :func:`~bipedplan_ros.fast.pieces.superposition`: the reference of the per-piece
+        form and its fallback for overlapping transitions.
+        """
         scalar = t.ndim == 0
         out = superposition(self.unit, np.atleast_1d(t), self.transition_times,
                             self.zmp_values, self.t0 if t0 is None else t0,

@@ -42,9 +42,11 @@ class FootSchedule:
 def schedules(feet: dict[str, Footstep], positions: np.ndarray, yaws: np.ndarray,
               touchdowns: np.ndarray, sides: tuple[str, ...], first_lift: float,
               window: float) -> dict[str, FootSchedule]:
-    """The schedule of each side for the footsteps (positions (K, 2), yaws, touchdowns,
-    sides) after the feet on the ground ``feet``; the first swing lifts off at
-    ``first_lift`` (inf: not before its touchdown's window)."""
+    """The schedule of each side for the footsteps after the feet on the ground.
+
+    The footsteps are positions (K, 2), yaws, touchdowns and sides, after the feet on the ground
+    ``feet``; the first swing lifts off at ``first_lift`` (inf: not before its touchdown's window).
+    """
     lifts: dict[str, list[float]] = {LEFT: [], RIGHT: []}
     lands: dict[str, list[float]] = {LEFT: [], RIGHT: []}
     ends: dict[str, list[list[float]]] = {LEFT: [], RIGHT: []}

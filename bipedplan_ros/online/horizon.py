@@ -74,8 +74,10 @@ class Horizon:
 
     @functools.cached_property
     def feet_meta(self) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
-        """Yaws, touchdown times and sides of the free footholds then the tail (what
-        :meth:`Plan.footstep_arrays` needs besides the solution)."""
+        """Yaws, touchdown times and sides of the free footholds then the tail.
+
+        What :meth:`Plan.footstep_arrays` needs besides the solution.
+        """
         free = [self.entries[i].foot for i in self.free_idx]
         _, yaws, touchdowns, sides = self.tail
         return (np.concatenate([np.array([s.yaw for s in free], dtype=float), yaws]),
@@ -136,8 +138,10 @@ class TailArrays:
         self._memo: tuple | None = None     # ((revision, params), serial -> row, arrays)
 
     def __call__(self, walk: Walk, start: int, params: PlannerParams) -> Tail:
-        """Positions (T, 2), yaws, touchdown times and sides from entry ``start`` on
-        (weight shifts skipped)."""
+        """Positions (T, 2), yaws, touchdown times and sides from entry ``start`` on.
+
+        Weight shifts skipped.
+        """
         rest = walk.entries[start:]
         first = next((e for e in rest if not e.shift), None)
         memo = self._memo

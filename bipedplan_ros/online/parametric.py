@@ -190,12 +190,14 @@ class ParametricBoxQP:
 
     def replan_held(self, t: float, state: tuple, horizon: tuple, layout: tuple,
                     rows: np.ndarray, sources: np.ndarray) -> tuple | None:
-        """:meth:`held_solution` at ``t`` fused with the plan's arithmetic in one compiled
-        call (:func:`~bipedplan_ros.fast.replan.replan_step`: the weights, this solve, the
-        ``rows`` of ZMP values and footholds, the piece ``sources``); ``layout`` is
+        """:meth:`held_solution` at ``t`` fused with the plan's arithmetic in one compiled call.
+
+        The call is :func:`~bipedplan_ros.fast.replan.replan_step`: the weights, this solve, the
+        ``rows`` of ZMP values and footholds, the piece ``sources``; ``layout`` is
         :func:`~bipedplan_ros.fast.replan.scratch_layout`'s. Returns ``(result, scratch,
-        tables_ok)``, or None when there are no held limits or they are not the
-        minimiser's (then :meth:`exact`)."""
+        tables_ok)``, or None when there are no held limits or they are not the minimiser's (then
+        :meth:`exact`).
+        """
         fac = self.factor(self.active) if self.active is not None else None
         if fac is None:
             return None

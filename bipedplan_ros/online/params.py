@@ -159,8 +159,10 @@ def from_mapping(values: Mapping[str, Any], base: PlannerParams | None = None) -
 
 
 def _check_type(name: str, kind: Any, value: Any) -> None:
-    """:class:`ParameterError` unless ``value`` is of the parameter's type (an integer is a
-    number; a bool is neither)."""
+    """:class:`ParameterError` unless ``value`` is of the parameter's type.
+
+    An integer is a number; a bool is neither.
+    """
     if kind in ('float', float):
         if isinstance(value, bool) or not isinstance(value, numbers.Real):
             raise ParameterError(f'{name} must be a number, got {value!r}')

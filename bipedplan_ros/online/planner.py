@@ -223,9 +223,12 @@ class Planner:
         return plan
 
     def _from_standing(self, t: float, state: StateRows, plan: Plan, pending: bool) -> Plan:
-        """Standing: start the requested walk (or walk on to a goal a push carried the feet
-        away from), or step when the ankles cannot hold the capture point; stand and start
-        later when starting now would not keep the CoM bounded."""
+        """Standing: start a walk or a step, or stand and start later.
+
+        Start the requested walk (or walk on to a goal a push carried the feet away from), or step
+        when the ankles cannot hold the capture point; stand and start later when starting now
+        would not keep the CoM bounded.
+        """
         requests = self._requests
         goal_far = not pending and requests.goal_far(self._feet)
         if not (pending or goal_far or not plan.capturable):

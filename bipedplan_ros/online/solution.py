@@ -54,8 +54,11 @@ MOVED_TOLERANCE = 1e-3   # [m] a foothold farther than this from the one asked f
 
 
 def moved_footholds(hz: Horizon | None, footholds: np.ndarray | None) -> str:
-    """``'; moved from the request: foothold k by X mm, ...'`` for the free footholds the
-    solve put away from the ones asked for ('' when none)."""
+    """What the solve moved of the footholds asked for.
+
+    ``'; moved from the request: foothold k by X mm, ...'`` for the free footholds the solve put
+    away from the ones asked for ('' when none).
+    """
     if hz is None or footholds is None or not hz.free_idx:
         return ''
     moved = np.linalg.norm(footholds[:len(hz.free_idx)] - hz.nominal_free, axis=1)
@@ -67,8 +70,10 @@ def moved_footholds(hz: Horizon | None, footholds: np.ndarray | None) -> str:
 def _summary(sol: BoxQPResult, equality: Equality, lb: np.ndarray, ub: np.ndarray,
              lengths: np.ndarray, walking: bool, hz: Horizon | None,
              footholds: np.ndarray | None) -> Callable[[], tuple[float, str]]:
-    """``() -> (margin, message)`` of a solve (what diagnostics and the replan service
-    read, not every state)."""
+    """``() -> (margin, message)`` of a solve.
+
+    What diagnostics and the replan service read, not every state.
+    """
     def summary() -> tuple[float, str]:
         e_mat, beta = equality()
         spare = margin(e_mat, lb, ub, beta, sol.feasible, sol.residual)

@@ -95,9 +95,12 @@ class Solver:
 
     def prepare(self, t_next: float, walk: Walk, feet: dict[str, Footstep],
                 params: PlannerParams, window: float, last_plan: Plan | None) -> bool:
-        """Build the horizon of the touchdown at ``t_next`` (``walk`` and ``feet`` as they
-        will be then) and factorise it for the limits it will start from; it is used by the
-        next solve if nothing was planned in between. Returns whether it prepared."""
+        """Build and factorise the horizon of the touchdown at ``t_next`` ahead.
+
+        With ``walk`` and ``feet`` as they will be then, factorised for the limits it will start
+        from; the next solve uses it if nothing was planned in between. Returns whether it
+        prepared.
+        """
         key = horizon_key(params, walk, t_next)
         old = self._horizon
         if not self.reuse or not walk.entries or (old is not None and old.key == key):

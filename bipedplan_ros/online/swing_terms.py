@@ -58,8 +58,10 @@ def swing_coefficients(duration: float, apex: float, gravity: float,
 
 def swing_terms(t: float, hz: Horizon, feet: dict[str, Footstep], params: PlannerParams,
                 window: float) -> list[list[SwingTerm]]:
-    """The terms of (23) of every swing of the horizon ``hz`` not yet landed at ``t``
-    (three per swing: stance target, previous foothold, new foothold)."""
+    """The terms of (23) of every swing of the horizon ``hz`` not yet landed at ``t``.
+
+    Three per swing: stance target, previous foothold, new foothold.
+    """
     p = params
     entries = hz.entries
     k_m = p.swing_leg_mass / (p.total_mass - p.swing_leg_mass)
@@ -92,8 +94,10 @@ def swing_terms(t: float, hz: Horizon, feet: dict[str, Footstep], params: Planne
 
 def add_to_equality(terms: list[list[SwingTerm]], e_mat: np.ndarray,
                     beta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The boundedness equality ``E a = beta`` with the swing terms' integrals added (the
-    body CoM follows the equivalent ZMP (23))."""
+    """The boundedness equality ``E a = beta`` with the swing terms' integrals added.
+
+    The body CoM follows the equivalent ZMP (23).
+    """
     for swing in terms:
         for chi, (b0, bm), _ in swing:
             e_mat = e_mat + chi * bm

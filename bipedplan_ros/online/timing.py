@@ -1,7 +1,9 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-r"""Timing adaptation: the next touchdown earlier when no footholds within the limits can
-keep the CoM bounded — eq. (13) of the paper, generalised to the limits.
+r"""Timing adaptation: the next touchdown earlier.
+
+When no footholds within the limits can keep the CoM bounded — eq. (13) of the paper, generalised
+to the limits.
 
 Moving the next touchdown (and every later one) earlier by ``d`` scales the boundedness
 weights of the targets that move by ``1/s``, :math:`s = e^{-\omega d}`: with

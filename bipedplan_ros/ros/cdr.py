@@ -174,8 +174,10 @@ class CdrWriter:
         return offset
 
     def write(self, kind: Kind, value: Any, path: str = '') -> int:
-        """Append ``value`` as ``kind`` (a table's value is a mapping, or None: missing
-        fields take their defaults); return where its first byte went."""
+        """Append ``value`` as ``kind``; return where its first byte went.
+
+        A table's value is a mapping, or None: missing fields take their defaults.
+        """
         if isinstance(kind, Table):
             start = None
             for name, field in kind.fields:

@@ -44,8 +44,11 @@ _IDENTITY = {'orientation': {'w': 1.0}}
 
 
 def _path_layout(frame_id: str, count: int) -> tuple[bytearray, dict[str, Any]]:
-    """An all-zero Path of ``count`` >= 3 poses (identity orientations, every frame
-    ``frame_id``) and the offsets of its count, pose stamps and poses."""
+    """An all-zero Path of ``count`` >= 3 poses, and the offsets of its parts.
+
+    Orientations are the identity and every frame is ``frame_id``; the offsets are those of its
+    count, pose stamps and poses.
+    """
     writer = CdrWriter(record=True)
     pose = {'header': {'frame_id': frame_id}, 'pose': _IDENTITY}
     writer.write(PATH, {'header': {'frame_id': frame_id}, 'poses': [pose] * 3})
@@ -219,8 +222,10 @@ def read_path(data: bytes) -> PathArrays:
 
 def _read_strided(data: bytes, count: int, second: list[int], times: np.ndarray,
                   poses: np.ndarray) -> bool:
-    """Fill poses 1.. from strided views if they all have the layout of the second
-    (``second``: its offsets, see :meth:`~.cdr.Template.read`)."""
+    """Fill poses 1.. from strided views if they all have the layout of the second.
+
+    ``second``: its offsets, see :meth:`~.cdr.Template.read`.
+    """
     stamp, frame, pose = second[_AT_SEC], second[_AT_FRAME], second[_AT_POSE]
     stride = pose + _POSE.size - stamp
     if stamp + (count - 1) * stride > len(data):
@@ -277,8 +282,11 @@ class ReferenceArrays:
     foot_times_finite: bool = True  # the touchdown times were (before the conversion)
 
     def is_finite(self) -> bool:
-        """True when no number of the sampled plan is NaN or infinite (one sum per array:
-        it is finite if and only if they all are, as these numbers are far below 1e300)."""
+        """True when no number of the sampled plan is NaN or infinite.
+
+        One sum per array: it is finite if and only if they all are, as these numbers are far below
+        1e300.
+        """
         soles = (0.0 if self.left is None else
                  self.left.sum() + self.right.sum() + self.left_yaw.sum() + self.right_yaw.sum())
         return self.foot_times_finite and math.isfinite(

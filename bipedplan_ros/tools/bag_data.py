@@ -64,8 +64,10 @@ def iter_bag_messages(bag_dir: str, skip: Callable[[str, float], bool] | None = 
 
 
 def _cut_bag_records(paths: Sequence[str], known: Any) -> list[tuple[int, str, str, bytes]]:
-    """``(log_time [ns], topic, type, CDR)`` of every message of known type in the MCAP
-    files ``paths`` (complete or not), time-ordered."""
+    """Every message of known type in the MCAP files ``paths``, time-ordered.
+
+    As ``(log_time [ns], topic, type, CDR)``, from complete files or not.
+    """
     from mcap.records import Channel, Message, Schema
 
     from ..ros.recorder import iter_mcap_records

@@ -71,8 +71,10 @@ class LipmMpc:
 
     # ---------------------------------------------------------------- problem data
     def _tabulate(self) -> None:
-        """Support bounds, centre and nominal speed on a 1 ms grid (the scenario lookup
-        stays out of the timed solve; touchdowns fall on the grid)."""
+        """Support bounds, centre and nominal speed on a 1 ms grid.
+
+        The scenario lookup stays out of the timed solve; touchdowns fall on the grid.
+        """
         gait = self.gait
         times = TABLE_DT * np.arange(int((gait.end_time + 5.0) / TABLE_DT) + 1)
         centre, lower, upper = gait.support(times)
