@@ -79,8 +79,11 @@ def _fresh_modules(code: str) -> list[str]:
 
 
 def test_core_modules_load_neither_numba_nor_rclpy_nor_the_upper_layers() -> None:
-    """Imported on its own (the package's namespace without its __init__, which imports the
-    planner), the core loads no numba, no ROS module and no module of the layers above."""
+    """Imported on its own, the core loads no numba, no ROS and no upper layer.
+
+    Imported as the package's namespace without its __init__ (which imports the planner), the core
+    loads no numba, no ROS module and no module of the layers above.
+    """
     code = ('import importlib, sys, types\n'
             "pkg = types.ModuleType('bipedplan_ros')\n"
             f'pkg.__path__ = [{str(PACKAGE)!r}]\n'

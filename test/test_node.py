@@ -236,8 +236,10 @@ def test_diagnostics_carry_the_contract_fields(fresh) -> None:
 
 
 def test_names_are_relative_and_remappable(session) -> None:
-    """Every topic and service of the contract lives in the node's namespace (com_state
-    under its remapped name), only /diagnostics is absolute."""
+    """Every topic and service of the contract lives in the node's namespace.
+
+    com_state under its remapped name; only /diagnostics is absolute.
+    """
     node = session.probe.node
     topics = dict(node.get_topic_names_and_types())
     for name, kind in [('zmp_reference', 'nav_msgs/msg/Path'),

@@ -75,8 +75,10 @@ def test_package_xml_has_urls_and_the_version_of_setup_py() -> None:
 
 
 def test_changelog_reads_as_catkin_tools_write_it() -> None:
-    """CHANGELOG.rst parses with catkin_pkg's changelog reader and has every version up to
-    package.xml's, and the README points to it."""
+    """CHANGELOG.rst parses with catkin_pkg's changelog reader, and the README points to it.
+
+    It has every version up to package.xml's.
+    """
     from catkin_pkg.changelog import get_changelog_from_path
 
     text = (REPO / 'CHANGELOG.rst').read_text()

@@ -96,8 +96,11 @@ def sim() -> Iterator[SimNode]:
 
 
 def test_sim_node_integrates_exactly_across_reference_poses_and_takes_pushes(sim) -> None:
-    """Advancing the node over a long interval that crosses reference poses equals
-    solve_ivp under the piecewise-linear ZMP; a push adds its velocity at once."""
+    """Advancing the node across reference poses equals solve_ivp; pushes act at once.
+
+    Over a long interval that crosses reference poses the node equals solve_ivp under the
+    piecewise-linear ZMP; a push adds its velocity at once.
+    """
     start = sim._t_ns
     stamps = start + np.array([0, 37, 101, 180, 260]) * 10**6
     points = np.array([[0.0, 0.0], [0.02, 0.05], [0.05, -0.04], [0.1, 0.0], [0.1, 0.0]])

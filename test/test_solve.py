@@ -177,8 +177,11 @@ def kkt_residuals(h, f, e, beta, lb, ub, x, active) -> tuple[float, float, float
 
 @pytest.mark.parametrize('seed', range(30))
 def test_active_set_meets_the_kkt_conditions_with_infinite_and_equal_bounds(seed) -> None:
-    """From an LP vertex, the active set ends at a KKT point (equality, bounds, multiplier
-    signs) with some bounds infinite and some variables fixed (lb == ub)."""
+    """From an LP vertex, the active set ends at a KKT point.
+
+    Equality, bounds and multiplier signs hold, with some bounds infinite and some variables fixed
+    (lb == ub).
+    """
     rng = np.random.default_rng(100 + seed)
     n, m = int(rng.integers(3, 9)), int(rng.integers(0, 3))
     a = rng.normal(size=(n, n))

@@ -136,9 +136,11 @@ def _shift_to_state(times: np.ndarray, t_ref: float, t0: float, position: np.nda
 def piece_tables(times: np.ndarray, values: np.ndarray, t_ref: float, t0: float,
                  position: np.ndarray, velocity: np.ndarray, consts: np.ndarray,
                  breaks: np.ndarray, starts: np.ndarray, sources: np.ndarray) -> int:
-    r"""The per-piece tables (module docstring) of a ZMP that moves onto ``values[k + 1]``
-    at ``times[k]`` (K,) from ``values[0]`` (rows beyond K are not read), for the solution
-    through ``(position, velocity)`` at ``t0``; exponentials relative to ``t_ref``.
+    r"""The per-piece tables (module docstring) of a ZMP moving onto ``values``.
+
+    The ZMP moves onto ``values[k + 1]`` at ``times[k]`` (K,) from ``values[0]`` (rows beyond K are
+    not read); the tables are those of the solution through ``(position, velocity)`` at ``t0``,
+    exponentials relative to ``t_ref``.
 
     Writes ``breaks`` (every :math:`\tau_k`, and :math:`\tau_k + d` for the cubic),
     ``starts`` (the cubic's piece starts; empty for the step) and ``sources`` (axis,

@@ -91,8 +91,11 @@ class Horizon:
         return np.array([side_sign(side) for side in self.tail[3]], dtype=float)
 
     def keep_tail_reachable(self, footholds: np.ndarray) -> None:
-        """Move the tail's rows of ``footholds`` (the free ones, then the tail's) within the
-        step limits of the footholds before them (:mod:`bipedplan_ros.fast.tail`)."""
+        """Move the tail's rows of ``footholds`` within the step limits.
+
+        The free ones, then the tail's, each within the limits of the footholds before them
+        (:mod:`bipedplan_ros.fast.tail`).
+        """
         n_free = len(self.free_idx)
         if footholds.shape[0] > n_free:
             prev = footholds[n_free - 1] if n_free else self.last_fixed
@@ -245,8 +248,11 @@ def build_horizon(key: tuple, walk: Walk, feet: dict[str, Footstep], params: Pla
 
 def horizon_timing(entries: list[Entry], free_idx: list[int], times: np.ndarray,
                    window: float) -> tuple[float | None, float, str | None]:
-    """(time after which the ZMP is constant (None: no transition), time from which the
-    next swing foot is off the ground (inf: none), that foot's side) of a horizon."""
+    """When the ZMP of a horizon stops and its next swing starts, and which foot.
+
+    (time after which the ZMP is constant (None: no transition), time from which the next swing
+    foot is off the ground (inf: none), that foot's side).
+    """
     horizon_end = float(times[-1] + window) if times.size else None
     first_free = free_idx[0] if free_idx else len(entries)
     if free_idx and first_free > 0:

@@ -308,8 +308,10 @@ def _sample_offsets(count: int, sample_period: float) -> tuple[np.ndarray, np.nd
 
 
 def sample_plan(plan: Any, sample_period: float) -> ReferenceArrays:
-    """Evaluate a :class:`~bipedplan_ros.online.plan.Plan` every ``sample_period`` [s] of
-    its horizon."""
+    """Evaluate a :class:`~bipedplan_ros.online.plan.Plan` over its horizon.
+
+    Every ``sample_period`` [s].
+    """
     # The horizon's length comes from the plan; the pose times are counted in integer
     # nanoseconds from t0 so that the stamps are spaced by exactly sample_period (absolute
     # float seconds carry rounding of a fraction of a microsecond).
