@@ -13,15 +13,19 @@ import math
 from pathlib import Path
 from typing import Any, Mapping
 
-from .spec import Scenario, StepSpec, SwingSpec
+from .spec import MAX_GRAVITY, MAX_MASS, MAX_OMEGA, MAX_TIME, Scenario, StepSpec, SwingSpec
 from ...core.basis import cubic_basis
-from ...core.constants import GRAVITY
+from ...core.constants import GRAVITY, MAX_POSITION, MAX_SPEED
 from ...core.swing import HEIGHT_PROFILES, SWING_TERMS
 from ...exceptions import InvalidInput, ScenarioError
 
 _TOP_KEYS = ('name', 'description', 'model', 'basis', 'initial_state', 'initial_zmp', 'steps',
              'constraints', 'nullspace', 'swing', 'output')
 _CONSTRAINTS = ('boundedness', 'final_velocity', 'final_position', 'total_distance')
+# The largest sensible magnitude of a value by its unit (beyond it the value is absurd).
+_LIMITS = {'m': MAX_POSITION, 'm/s': MAX_SPEED, 's': MAX_TIME, '1/s': MAX_OMEGA,
+           'm/s^2': MAX_GRAVITY, 'kg': MAX_MASS}
+
 
 def _fail(where: str, message: str) -> ScenarioError:
     """The error for the key at path ``where``."""
@@ -41,14 +45,26 @@ def _mapping(where: str, value: Any, allowed: tuple[str, ...]) -> Mapping[str, A
     return value
 
 
-def _number(where: str, value: Any, *, positive: bool = False,
+def _number(where: str, value: Any, unit: str | None = None, *, positive: bool = False,
             nonnegative: bool = False) -> float:
-    """``value`` as a finite float (a bool is not a number), optionally > 0 or >= 0."""
+    """``value`` as a finite float, optionally > 0 or >= 0, within the limit of its ``unit``.
+
+    A string that reads as a number is one (YAML 1.1 reads ``1e-3`` as a string); a bool
+    is not. ``unit`` (a key of ``_LIMITS``) bounds the magnitude; None: no bound.
+    """
+    if isinstance(value, str):
+        try:
+            value = float(value)
+        except ValueError:
+            raise _fail(where, f'must be a number, got {value!r}') from None
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise _fail(where, f'must be a number, got {value!r}')
     value = float(value)
     if not math.isfinite(value):
         raise _fail(where, f'must be finite, got {value!r}')
+    if unit is not None and abs(value) > _LIMITS[unit]:
+        raise _fail(where, f'{value:g} {unit} is an absurd magnitude (at most '
+                    f'{_LIMITS[unit]:g} {unit})')
     if positive and value <= 0.0:
         raise _fail(where, f'must be > 0, got {value!r}')
     if nonnegative and value < 0.0:
@@ -56,13 +72,14 @@ def _number(where: str, value: Any, *, positive: bool = False,
     return value
 
 
-def _numbers(where: str, value: Any, size: int | None = None) -> list[float]:
+def _numbers(where: str, value: Any, size: int | None = None,
+             unit: str | None = None) -> list[float]:
     """A number or a list of numbers as a list (of ``size`` entries when given)."""
-    if isinstance(value, (int, float)) and not isinstance(value, bool):
+    if isinstance(value, (int, float, str)) and not isinstance(value, bool):
         value = [value]
     if not isinstance(value, (list, tuple)):
         raise _fail(where, f'must be a number or a list of numbers, got {value!r}')
-    out = [_number(f'{where}[{i}]', x) for i, x in enumerate(value)]
+    out = [_number(f'{where}[{i}]', x, unit) for i, x in enumerate(value)]
     if size is not None and len(out) != size:
         raise _fail(where, f'must have {size} entries (one per free step), got {len(out)}')
     return out
@@ -81,40 +98,44 @@ def parse_scenario(data: Any, name: str = 'scenario') -> Scenario:
     description = str(top.get('description', ''))
 
     model = _mapping('model', top.get('model'), ('com_height', 'gravity', 'omega'))
-    gravity = _number('model.gravity', model.get('gravity', GRAVITY), positive=True)
+    gravity = _number('model.gravity', model.get('gravity', GRAVITY), 'm/s^2', positive=True)
     if ('com_height' in model) == ('omega' in model):
         raise _fail('model', 'give exactly one of com_height or omega')
     if 'omega' in model:
-        omega = _number('model.omega', model['omega'], positive=True)
+        omega = _number('model.omega', model['omega'], '1/s', positive=True)
         com_height = gravity / omega**2
     else:
-        com_height = _number('model.com_height', model['com_height'], positive=True)
+        com_height = _number('model.com_height', model['com_height'], 'm', positive=True)
         omega = math.sqrt(gravity / com_height)
+        if omega > MAX_OMEGA:
+            raise _fail('model.com_height', f'{com_height:g} m gives omega = {omega:g} 1/s, '
+                        f'an absurd magnitude (at most {MAX_OMEGA:g} 1/s)')
 
     basis = _mapping('basis', top.get('basis'), ('kind', 'double_support'))
     kind = basis.get('kind', 'step')
     if kind not in ('step', 'cubic'):
         raise _fail('basis.kind', f"must be 'step' or 'cubic', got {kind!r}")
-    double_support = _number('basis.double_support', basis.get('double_support', 0.0),
+    double_support = _number('basis.double_support', basis.get('double_support', 0.0), 's',
                              nonnegative=True)
 
     state = _mapping('initial_state', top.get('initial_state'),
                      ('time', 'position', 'velocity'))
-    t0 = _number('initial_state.time', state.get('time', 0.0))
+    t0 = _number('initial_state.time', state.get('time', 0.0), 's')
     if 'position' not in state:
         raise _fail('initial_state.position', 'is required')
-    position = _number('initial_state.position', state['position'])
+    position = _number('initial_state.position', state['position'], 'm')
     raw_velocity = state.get('velocity', 0.0)
-    velocity = None if raw_velocity == 'bounded' else _number('initial_state.velocity',
-                                                                raw_velocity)
-    initial_zmp = _number('initial_zmp', top.get('initial_zmp', 0.0))
+    velocity = (None if raw_velocity == 'bounded'
+                else _number('initial_state.velocity', raw_velocity, 'm/s'))
+    initial_zmp = _number('initial_zmp', top.get('initial_zmp', 0.0), 'm')
 
     steps = _parse_steps(top.get('steps'), t0, kind, double_support)
     constraints = _parse_constraints(top.get('constraints', ['boundedness']), t0)
     nullspace = _parse_nullspace(top.get('nullspace'))
     output = _mapping('output', top.get('output'), ('duration', 'sample_period'))
-    duration = _number('output.duration', output.get('duration', 2.0), positive=True)
-    period = _number('output.sample_period', output.get('sample_period', 0.01), positive=True)
+    duration = _number('output.duration', output.get('duration', 2.0), 's', positive=True)
+    period = _number('output.sample_period', output.get('sample_period', 0.01), 's',
+                     positive=True)
     if duration / period > 200000:
         raise _fail('output.sample_period', f'{period} gives more than 200000 samples')
 
@@ -139,7 +160,7 @@ def _parse_steps(raw: Any, t0: float, kind: str,
         item = _mapping(where, item, ('time', 'length', 'free', 'window', 'bounds'))
         if 'time' not in item:
             raise _fail(f'{where}.time', 'is required')
-        time = _number(f'{where}.time', item['time'])
+        time = _number(f'{where}.time', item['time'], 's')
         if time <= previous:
             raise _fail(f'{where}.time', f'{time} must be greater than the previous time '
                         f'{previous} (step times strictly increasing after the initial time)')
@@ -148,7 +169,7 @@ def _parse_steps(raw: Any, t0: float, kind: str,
             raise _fail(f'{where}.free', f"must be 'length' or 'time', got {free!r}")
         length = None
         if 'length' in item:
-            length = _number(f'{where}.length', item['length'])
+            length = _number(f'{where}.length', item['length'], 'm')
         elif free != 'length':
             raise _fail(f'{where}.length', 'is required for a step whose length is not free')
         window = _parse_window(i, item, kind, double_support, previous, time)
@@ -166,7 +187,7 @@ def _parse_window(i: int, item: Mapping[str, Any], kind: str, double_support: fl
     if 'window' in item:
         if kind != 'cubic':
             raise _fail(f'{where}.window', "only a 'cubic' basis has a window")
-        w = _numbers(f'{where}.window', item['window'], 2)
+        w = _numbers(f'{where}.window', item['window'], 2, 's')
         window = (w[0], w[1])
     elif kind == 'cubic':
         mid = 0.5 * (previous + time)
@@ -192,8 +213,8 @@ def _parse_bounds(where: str, item: Mapping[str, Any], free: str | None
     b = item['bounds']
     if not isinstance(b, (list, tuple)) or len(b) != 2:
         raise _fail(f'{where}.bounds', f'must be [lower, upper], got {b!r}')
-    lo = -math.inf if b[0] is None else _number(f'{where}.bounds[0]', b[0])
-    hi = math.inf if b[1] is None else _number(f'{where}.bounds[1]', b[1])
+    lo = -math.inf if b[0] is None else _number(f'{where}.bounds[0]', b[0], 'm')
+    hi = math.inf if b[1] is None else _number(f'{where}.bounds[1]', b[1], 'm')
     if lo > hi:
         raise _fail(f'{where}.bounds', f'lower {lo} exceeds upper {hi}')
     return (lo, hi)
@@ -216,17 +237,18 @@ def _parse_constraints(raw: Any, t0: float) -> tuple[tuple[str, dict], ...]:
             raise _fail(f'{where}.{key}',
                         f'unknown constraint (allowed: {", ".join(_CONSTRAINTS)})')
         if key == 'total_distance':
-            out.append((key, {'value': _number(f'{where}.{key}', value)}))
+            out.append((key, {'value': _number(f'{where}.{key}', value, 'm')}))
         elif key in ('final_velocity', 'final_position'):
             spec = _mapping(f'{where}.{key}', value, ('time', 'value'))
             for sub in ('time', 'value'):
                 if sub not in spec:
                     raise _fail(f'{where}.{key}.{sub}', 'is required')
-            time = _number(f'{where}.{key}.time', spec['time'])
+            time = _number(f'{where}.{key}.time', spec['time'], 's')
             if time < t0:
                 raise _fail(f'{where}.{key}.time', f'{time} lies before the initial time {t0}')
+            unit = 'm/s' if key == 'final_velocity' else 'm'
             out.append((key, {'time': time, 'value': _number(f'{where}.{key}.value',
-                                                             spec['value'])}))
+                                                             spec['value'], unit)}))
         else:
             out.append(('boundedness', {}))
     return tuple(out)
@@ -239,12 +261,14 @@ def _parse_nullspace(raw: Any) -> dict:
         raise _fail('nullspace', f'give at most one of k, v, cost; got {sorted(ns)}')
     out: dict = {}
     if 'k' in ns:
-        out['k'] = _numbers('nullspace.k', ns['k'])
+        out['k'] = _numbers('nullspace.k', ns['k'], unit='m')
     if 'v' in ns:
-        out['v'] = _numbers('nullspace.v', ns['v'])
+        out['v'] = _numbers('nullspace.v', ns['v'], unit='m')
     if 'cost' in ns:
         cost = _mapping('nullspace.cost', ns['cost'], ('weights', 'reference'))
-        out['cost'] = {key: _numbers(f'nullspace.cost.{key}', cost[key]) for key in cost}
+        out['cost'] = {key: _numbers(f'nullspace.cost.{key}', cost[key],
+                                     unit='m' if key == 'reference' else None)
+                       for key in cost}
         for i, w in enumerate(out['cost'].get('weights', [])):
             if w <= 0.0:
                 raise _fail(f'nullspace.cost.weights[{i}]', f'must be > 0, got {w}')
@@ -263,14 +287,14 @@ def _parse_swing(raw: Any, scenario: Scenario) -> SwingSpec | None:
     for key in ('body_mass', 'swing_mass', 'end_time'):
         if key not in sw:
             raise _fail(f'swing.{key}', 'is required')
-    body = _number('swing.body_mass', sw['body_mass'], positive=True)
-    leg = _number('swing.swing_mass', sw['swing_mass'], nonnegative=True)
-    apex = _number('swing.apex', sw.get('apex', 0.05), nonnegative=True)
+    body = _number('swing.body_mass', sw['body_mass'], 'kg', positive=True)
+    leg = _number('swing.swing_mass', sw['swing_mass'], 'kg', nonnegative=True)
+    apex = _number('swing.apex', sw.get('apex', 0.05), 'm', nonnegative=True)
     profile = sw.get('height_profile', 'linear')
     if profile not in HEIGHT_PROFILES:
         raise _fail('swing.height_profile', f'must be one of {list(HEIGHT_PROFILES)}, got '
                     f'{profile!r}')
-    end = _number('swing.end_time', sw['end_time'])
+    end = _number('swing.end_time', sw['end_time'], 's')
     if end <= scenario.steps[-1].time:
         raise _fail('swing.end_time', f'{end} must come after the last step time '
                     f'{scenario.steps[-1].time}')

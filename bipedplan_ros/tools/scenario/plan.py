@@ -75,7 +75,19 @@ class ScenarioPlan:
         return s.t0 + np.arange(count) * s.sample_period
 
     def sample(self) -> dict[str, Any]:
-        """Sampled trajectories and the design figures, as plain lists (JSON-ready)."""
+        """Sampled trajectories and the design figures, as plain lists (JSON-ready).
+
+        Raises:
+            ScenarioError: a value is not finite (a diverging CoM overflows when sampled
+                too long), naming ``output.duration`` and the time it overflows.
+        """
+        with np.errstate(over='ignore', invalid='ignore'):
+            out = self._sample()
+        _require_finite(out, self.scenario)
+        return out
+
+    def _sample(self) -> dict[str, Any]:
+        """:meth:`sample` without the check that every value is finite."""
         s = self.scenario
         t = self.sample_times()
         out: dict[str, Any] = {
@@ -110,6 +122,36 @@ class ScenarioPlan:
             out['swing_terms'] = list(s.swing.terms)
             out['mass_ratio'] = self.swing[1].ratio
         return out
+
+
+def _require_finite(out: dict[str, Any], s: Scenario) -> None:
+    r"""ScenarioError if a sampled or reported value of ``out`` is NaN or infinite.
+
+    JSON has no NaN or infinity; a CoM that diverges as :math:`e^{\omega t}` overflows
+    after about :math:`709/\omega` s, so the message says from which sample on.
+    """
+    times = np.asarray(out['t'])
+    for key, value in out.items():
+        if _finite(value):
+            continue
+        if isinstance(value, list) and len(value) == len(times):
+            first = float(times[[_finite(x) for x in value].index(False)])
+            raise ScenarioError(
+                f'output.duration: {s.duration:g} s is too long for this plan: {key} '
+                f'overflows from t = {first:.6g} s (the CoM diverges as exp(omega t)); '
+                f'sample at most {first - s.t0 - s.sample_period:.6g} s')
+        raise ScenarioError(f'the plan of {s.name!r} has a non-finite {key}: {value!r}')
+
+
+def _finite(value: Any) -> bool:
+    """Whether every float in ``value`` (a number, or nested lists and dicts) is finite."""
+    if isinstance(value, float):
+        return math.isfinite(value)
+    if isinstance(value, (list, tuple)):
+        return all(_finite(x) for x in value)
+    if isinstance(value, dict):
+        return all(_finite(x) for x in value.values())
+    return True
 
 
 def _velocity(s: Scenario, com: LipTrajectory) -> float:

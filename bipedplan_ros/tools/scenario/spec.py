@@ -49,6 +49,14 @@ has the same text with examples)::
       duration: 2.0                # [s] sampled span after t0, default 2
       sample_period: 0.01          # [s] default 0.01
 
+A number may also be written as a string that reads as one (YAML 1.1 reads ``1e-3`` as a
+string). Magnitudes beyond these limits are refused as absurd: positions, lengths and
+bounds [m] within :data:`~bipedplan_ros.core.constants.MAX_POSITION`, velocities [m/s]
+within :data:`~bipedplan_ros.core.constants.MAX_SPEED`, times and durations [s] within
+:data:`MAX_TIME`, ``omega`` up to :data:`MAX_OMEGA` (so ``com_height`` at least
+``gravity / MAX_OMEGA**2``), ``gravity`` up to :data:`MAX_GRAVITY`, masses up to
+:data:`MAX_MASS`.
+
 With a free *time* only that one step is free and the only constraint is boundedness
 ((13), (15) and III-A.2). A free time moves the whole basis of its step (footnote 2).
 With free lengths the fixed steps go into the offset :math:`p_0` and the design is
@@ -60,6 +68,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 import math
+
+# Limits of a sensible scenario (positions and speeds: core.constants.MAX_POSITION/MAX_SPEED).
+MAX_TIME = 1.0e4     # [s] |times| and durations (2.8 h: far beyond any walk a figure shows)
+MAX_OMEGA = 1.0e3    # [1/s] LIP natural frequency (a CoM 10 um above the ground on Earth)
+MAX_GRAVITY = 1.0e3  # [m/s^2] about 100 g
+MAX_MASS = 1.0e6     # [kg] body and swing-leg masses
 
 
 @dataclass(frozen=True)

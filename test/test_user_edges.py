@@ -1,0 +1,92 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""What a new user trips over in scenario files, ``bipedplan plan|plot`` and the one-step API.
+
+Regressions of issue 15, items 5-8, each through the command line or the public API.
+"""
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+import yaml
+
+from bipedplan_ros.tools.cli import main
+from bipedplan_ros.tools.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+
+STILL = {
+    'model': {'com_height': 0.3},
+    'basis': {'kind': 'step'},
+    'initial_state': {'position': 0.05, 'velocity': 0.1},
+    'steps': [{'time': 0.4, 'length': 0.3}],
+}
+
+
+def write(tmp_path: Path, changes: dict, text: str | None = None) -> Path:
+    """A scenario file: STILL with top-level keys replaced (or the given YAML text)."""
+    data = json.loads(json.dumps(STILL))
+    data.update(changes)
+    path = tmp_path / 'scenario.yaml'
+    path.write_text(text if text is not None else yaml.safe_dump(data))
+    return path
+
+
+def plan_error(capsys, path: Path) -> str:
+    """Run ``bipedplan plan path`` expecting exit 2; return its one-line stderr."""
+    assert main(['plan', str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith('bipedplan: error: ') and err.count('\n') == 1, err
+    assert 'Traceback' not in err
+    return err
+
+
+def test_numbers_yaml_reads_as_strings_are_numbers(tmp_path) -> None:
+    """``sample_period: 1e-3`` (a string in YAML 1.1) is the number 0.001 a person wrote."""
+    text = ('model: {com_height: 0.3}\ninitial_state: {position: 0.05, velocity: 1e-1}\n'
+            'steps:\n  - {time: 4e-1, length: 0.3}\n'
+            'output: {duration: 1.0, sample_period: 1e-3}\n')
+    assert yaml.safe_load(text)['output']['sample_period'] == '1e-3'
+    s = load_scenario(write(tmp_path, {}, text))
+    assert s.sample_period == 0.001 and s.velocity == 0.1 and s.steps[0].time == 0.4
+
+
+def test_a_string_that_is_no_number_is_named_by_its_key(tmp_path, capsys) -> None:
+    """A numeric key given text names the key and the text."""
+    path = write(tmp_path, {'output': {'sample_period': 'fast'}})
+    err = plan_error(capsys, path)
+    assert 'output.sample_period: must be a number' in err and "'fast'" in err
+
+
+@pytest.mark.parametrize('changes,key', [
+    ({'initial_state': {'position': 1.0e300, 'velocity': 0.1}}, 'initial_state.position'),
+    ({'initial_state': {'position': 0.0, 'velocity': -1.0e5}}, 'initial_state.velocity'),
+    ({'initial_zmp': 2.0e4}, 'initial_zmp'),
+    ({'steps': [{'time': 0.4, 'length': 1.0e6}]}, 'steps[0].length'),
+    ({'steps': [{'time': 1.0e9, 'length': 0.3}]}, 'steps[0].time'),
+    ({'output': {'duration': 1.0e7}}, 'output.duration'),
+    ({'model': {'com_height': 1e-12}}, 'model.com_height'),
+    ({'model': {'omega': 1e8}}, 'model.omega'),
+], ids=['position', 'velocity', 'zmp', 'length', 'time', 'duration', 'height', 'omega'])
+def test_absurd_magnitudes_are_refused_naming_the_key(tmp_path, capsys, changes, key) -> None:
+    """Values far beyond any robot (1e300 m, 1e9 s, ...) exit 2 naming the key and limit."""
+    err = plan_error(capsys, write(tmp_path, changes))
+    assert f'error: {key}: ' in err and 'absurd' in err
+
+
+def test_a_diverging_com_sampled_too_long_is_refused_not_null(tmp_path, capsys) -> None:
+    """A fixed ZMP sampled for 200 s overflows: exit 2 naming output.duration, no JSON."""
+    out = tmp_path / 'plan.json'
+    path = write(tmp_path, {'output': {'duration': 200.0, 'sample_period': 0.01}})
+    assert main(['plan', str(path), '--json', str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith('bipedplan: error: output.duration: ') and 'overflows' in err
+    assert not out.exists()
+    # The limit it names is one that works, and its samples are all finite.
+    limit = float(err.rsplit('at most ', 1)[1].split()[0])
+    path = write(tmp_path, {'output': {'duration': limit, 'sample_period': 0.01}})
+    assert main(['plan', str(path), '--json', str(out)]) == 0
+    data = json.loads(out.read_text())
+    assert all(math.isfinite(x) for x in data['com'] + data['dcm'] + data['com_velocity'])
