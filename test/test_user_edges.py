@@ -90,3 +90,25 @@ def test_a_diverging_com_sampled_too_long_is_refused_not_null(tmp_path, capsys) 
     assert main(['plan', str(path), '--json', str(out)]) == 0
     data = json.loads(out.read_text())
     assert all(math.isfinite(x) for x in data['com'] + data['dcm'] + data['com_velocity'])
+
+
+def test_plot_of_a_scenario_file_says_to_plan_it_first(tmp_path, capsys) -> None:
+    """``bipedplan plot SCENARIO.yaml`` says it is a scenario and what to run, not a JSON error."""
+    path = write(tmp_path, {})
+    assert main(['plot', str(path), '--out', str(tmp_path / 'x.png')]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith('bipedplan: error: ') and 'Expecting value' not in err
+    assert 'scenario file' in err and 'bipedplan plan' in err
+    (tmp_path / 'list.json').write_text('[1, 2]')
+    assert main(['plot', str(tmp_path / 'list.json'), '--out', str(tmp_path / 'x.png')]) == 2
+    assert 'has no t, zmp, com' in capsys.readouterr().err
+    assert not (tmp_path / 'x.png').exists()
+
+
+def test_json_and_plot_both_create_a_missing_folder(tmp_path) -> None:
+    """``--json`` into a missing folder creates it, as ``--plot`` does."""
+    out, png = tmp_path / 'a' / 'b' / 'plan.json', tmp_path / 'c' / 'd' / 'plan.png'
+    path = write(tmp_path, {'output': {'duration': 1.0}})
+    assert main(['plan', str(path), '--json', str(out), '--plot', str(png)]) == 0
+    assert json.loads(out.read_text())['t'][-1] == pytest.approx(1.0)
+    assert png.read_bytes()[:4] == b'\x89PNG'

@@ -6,11 +6,14 @@ The planner publishes a new plan per cycle, each stamped with the state it was p
 from; the executed trajectory is stitched from them (:func:`stitch_plans`: the plan in force
 at time t is the latest with stamp <= t). Bags are read with ``rosbags`` (messages
 deserialised by its Jazzy typestore); a bag whose recorder was killed (MCAP without footer)
-is read record by record instead. No drawing here (see :mod:`.plotting`).
+is read record by record instead. A ``bipedplan plan`` JSON is read by
+:func:`read_plan_json`, which says what a file is when it is not one. No drawing here (see
+:mod:`.plotting`).
 """
 
 from __future__ import annotations
 
+import json
 import math
 import os
 from typing import Any, Callable, Iterator, Sequence
@@ -21,8 +24,8 @@ from ..core.constants import FOOT_LENGTH, FOOT_WIDTH
 from ..ros.checks import stamp_to_seconds, yaw_from_quaternion
 
 __all__ = ['MARKER_PERIOD', 'REFERENCE_TOPICS', 'break_gaps', 'foot_sides',
-           'iter_bag_messages', 'not_capturable_spans', 'read_bag', 'sample_spacing',
-           'stitch_plans']
+           'iter_bag_messages', 'not_capturable_spans', 'read_bag', 'read_plan_json',
+           'sample_spacing', 'stitch_plans']
 
 MARKER_PERIOD = 0.25  # [s] between the marker arrays read for the feet's sides
 
@@ -281,3 +284,44 @@ def read_bag(bag_dir: str) -> dict[str, Any]:
         'foot_size': reading.foot_size or (FOOT_LENGTH, FOOT_WIDTH),
         'marker_feet': [(x, y, side) for (x, y), side in reading.marker_feet.items()],
     }
+
+
+def _what_it_is(json_path: str, text: str) -> str:
+    """What a file that is not JSON is, with what to do instead ('' when unknown)."""
+    import yaml
+
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError:
+        return ''
+    if not isinstance(data, dict):
+        return ''
+    if os.path.basename(json_path) == 'metadata.yaml':
+        return ('this is the metadata of a rosbag2, not a plan JSON: give the bag directory '
+                f'{os.path.dirname(json_path) or "."!r}')
+    if 'steps' in data or 'model' in data or 'initial_state' in data:
+        return ('this is a scenario file, not a plan JSON: plan it first with `bipedplan plan '
+                f'{json_path} --json plan.json`, then `bipedplan plot plan.json`')
+    return ''
+
+
+def read_plan_json(json_path: str) -> dict[str, Any]:
+    """The plan in a ``bipedplan plan --json`` file, with its ``t``, ``zmp`` and ``com``.
+
+    :raises ValueError: if it is not such a file, saying what it is instead where it can
+        (a scenario YAML, a bag's metadata.yaml).
+    :raises OSError: if it cannot be read.
+    """
+    with open(json_path, encoding='utf-8') as stream:
+        text = stream.read()
+    try:
+        plan = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ValueError(_what_it_is(json_path, text) or (
+            'not a `bipedplan plan` JSON file nor a rosbag2 directory (invalid JSON: '
+            f'{exc.msg} at line {exc.lineno} column {exc.colno})')) from None
+    missing = [key for key in ('t', 'zmp', 'com')
+               if not isinstance(plan, dict) or key not in plan]
+    if missing:
+        raise ValueError(f'not a `bipedplan plan` JSON file: it has no {", ".join(missing)}')
+    return plan

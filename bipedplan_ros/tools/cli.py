@@ -4,8 +4,9 @@
 
 ``bipedplan plan SCENARIO.yaml [--json OUT|-] [--plot FILE.png]`` solves a scenario file
 (:mod:`bipedplan_ros.tools.scenario`), prints a summary, and writes the sampled plan as JSON and
-the paper's figure. Errors of the project are printed as ``bipedplan: error: ...`` on
-stderr with exit status 2, never as a traceback.
+the paper's figure, creating the folder of either file when it is missing (as ``bipedplan
+plot --out`` does). Errors of the project are printed as ``bipedplan: error: ...`` on stderr
+with exit status 2, never as a traceback.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import argparse
 import importlib
 import json
 import math
+from pathlib import Path
 import sys
 from types import ModuleType
 from typing import Callable, Sequence
@@ -47,6 +49,19 @@ def _json_safe(value: object) -> object:
     return value
 
 
+def _write_text(path: str, text: str) -> None:
+    """Write ``text`` to ``path``, creating its folder as ``--plot`` does; else BipedplanError."""
+    folder = Path(path).parent
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        with open(path, 'w', encoding='utf-8') as stream:
+            stream.write(text)
+    except FileExistsError:
+        raise BipedplanError(f'cannot write {path!r}: {str(folder)!r} is not a folder') from None
+    except OSError as exc:
+        raise BipedplanError(f'cannot write {path!r}: {exc.strerror}') from None
+
+
 def _plan(args: argparse.Namespace) -> int:
     """``bipedplan plan``: solve, summarise, write the JSON and the figure."""
     from .scenario import load_scenario, plan_scenario
@@ -64,11 +79,7 @@ def _plan(args: argparse.Namespace) -> int:
               f'step times = [{times}] s, residual = {plan.residual:.3g}, '
               f'capturable = {plan.capturable}')
         if args.json:
-            try:
-                with open(args.json, 'w', encoding='utf-8') as stream:
-                    stream.write(text + '\n')
-            except OSError as exc:
-                raise BipedplanError(f'cannot write {args.json!r}: {exc.strerror}') from None
+            _write_text(args.json, text + '\n')
     if args.plot:
         from .figures import plot_plan
 

@@ -15,15 +15,14 @@ and CoM velocity against time with the step boundaries.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from typing import Any, Sequence
 
 import numpy as np
 
-from .bag_data import (break_gaps, foot_sides, not_capturable_spans, read_bag, sample_spacing,
-                       stitch_plans)
+from .bag_data import (break_gaps, foot_sides, not_capturable_spans, read_bag, read_plan_json,
+                       sample_spacing, stitch_plans)
 
 __all__ = ['COM_COLOR', 'DCM_COLOR', 'LEFT_COLOR', 'MEASURED_COLOR', 'NOT_CAPTURABLE_COLOR',
            'PUSH_ARROW_S', 'PUSH_COLOR', 'RIGHT_COLOR', 'ZMP_COLOR', 'main', 'plot_bag',
@@ -328,14 +327,15 @@ def plot_plan_json(json_path: str, out_png: str) -> str:
     ``dcm`` the capture point is x_u = x_c + ẋ_c / ω. Two-column arrays are taken as
     (x, y).
 
-    :raises KeyError: if ``t``, ``zmp`` or ``com`` is missing.
+    :raises ValueError: if the file is not such a JSON (invalid, or without ``t``, ``zmp``
+        or ``com``); for a scenario YAML it says to run ``bipedplan plan`` first.
+    :raises OSError: if the file cannot be read.
     """
     import matplotlib
     matplotlib.use('Agg', force=False)
     import matplotlib.pyplot as plt
 
-    with open(json_path, encoding='utf-8') as stream:
-        plan = json.load(stream)
+    plan = read_plan_json(json_path)
     t = np.asarray(plan['t'], dtype=float)
     arrays = {'zmp': np.asarray(plan['zmp'], dtype=float),
               'com': np.asarray(plan['com'], dtype=float)}
