@@ -57,10 +57,15 @@ def run_closed_loop(params: PlannerParams | None = None, goal=None, footsteps=No
     """Drive the ideal robot with the planner replanning every ``period`` seconds.
 
     Args:
+        params: Planner parameters (default: the defaults).
         goal: (x, y, yaw) set at t = 0, or None.
         footsteps: (positions (N, 2), yaws (N,)) set at t = 0, or None.
         pushes: (time [s], (dvx, dvy) [m/s]) impulsive velocity changes.
+        duration: Simulated time [s].
+        period: Replanning period [s].
         replan: False keeps the first plan (the robot is then open loop).
+        keep_plans: Keep every plan in the run (memory grows with the duration).
+        start: Initial CoM position (x, y) [m], at rest.
     """
     planner = Planner(params or PlannerParams())
     x = np.array(start, dtype=float)

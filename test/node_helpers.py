@@ -238,7 +238,7 @@ def level_name(status: Any) -> str:
 
 
 def environment(**extra: str) -> dict[str, str]:
-    """This process's environment (domain id, localhost discovery) plus ``extra``."""
+    """This process's environment, with its domain id and localhost discovery, and ``extra``."""
     env = dict(os.environ)
     env.update(extra)
     return env

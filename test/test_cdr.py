@@ -43,8 +43,8 @@ def test_the_installed_messages_match_every_table() -> None:
     (_replace_field(tables.MARKER, 'color', _replace_field(tables.COLOR_RGBA, 'a', cdr.DOUBLE)),
      'std_msgs/ColorRGBA', 'a'),
 ])
-def test_a_table_that_differs_from_rosidl_is_refused_naming_type_and_field(wrong, type_name,
-                                                                            field) -> None:
+def test_a_table_that_differs_from_rosidl_is_refused_naming_type_and_field(
+        wrong, type_name, field) -> None:
     """A wrong type, a missing, extra or reordered field, anywhere inside a table.
 
     Is a RuntimeError naming the message type and the field.

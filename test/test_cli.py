@@ -105,7 +105,7 @@ def scenario(changes) -> dict:
 
 @pytest.mark.parametrize('label,changes,where,value', BAD, ids=[b[0] for b in BAD])
 def test_bad_scenarios_raise_scenario_error_naming_key_and_value(label, changes, where,
-                                                                value) -> None:
+                                                                 value) -> None:
     """Validation raises ScenarioError whose message names the bad key and value."""
     with pytest.raises(ScenarioError) as info:
         parse_scenario(scenario(changes))

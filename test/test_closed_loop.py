@@ -38,7 +38,7 @@ class Walk:
         self.log = ''
 
     def warnings(self) -> str:
-        """The planner's warnings (slow replans, refused input), for failure messages."""
+        """The planner's warnings, slow replans and refused input, for failure messages."""
         return '\n'.join(line for line in self.log.splitlines() if '[WARN]' in line)
 
 
@@ -130,4 +130,3 @@ def test_markers_for_rviz_are_published(walk) -> None:
     assert sorted(m.id for m in feet) == list(range(len(feet)))
     assert all(m.header.frame_id == 'world' for m in latest)
     assert any(m.action == Marker.DELETEALL for array in walk.markers for m in array.markers)
-

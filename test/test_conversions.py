@@ -297,7 +297,7 @@ def test_diagnostic_array_holds_one_status_with_its_level_and_values() -> None:
     Message and key/values given.
     """
     array = diagnostic_array(STAMP, 'planner_node: planner', 'ERROR', 'not capturable',
-                                {'capturable': 'false'})
+                             {'capturable': 'false'})
     status = array.status[0]
     assert status.level == b'\x02' and status.hardware_id == 'bipedplan'
     assert status.name == 'planner_node: planner' and status.message == 'not capturable'

@@ -170,7 +170,7 @@ def test_held_limits_solve_is_the_kkt_minimiser():
         if fac is None:
             continue
         got = qp.held_solution(fac, psi, x_u)
-        assert got is not None, 'the exact minimiser\'s own limits are accepted'
+        assert got is not None, "the exact minimiser's own limits are accepted"
         accepted += 1
         want = parametric_solve_reference(h, f, bmat, base, lb, ub, exact.active, psi, x_u)
         np.testing.assert_allclose(got[0].a, want, rtol=1e-7, atol=1e-9)
@@ -296,7 +296,7 @@ def test_bisection_finds_the_boundary_from_either_side():
 
 
 # ------------------------------------------------------------------ compiled kernels
-_WALK = '''
+_WALK = """
 import json, sys
 import numpy as np
 from bipedplan_ros import Planner, PlannerParams, fast
@@ -315,7 +315,7 @@ for i in range(300):
     x, v = plan.propagate(t, x, v, t + 0.005)
     x, v, t = np.array(x), np.array(v), t + 0.005
 print(json.dumps({'compiled': fast.COMPILED, 'rows': rows}))
-'''
+"""
 
 
 def test_kernels_are_compiled_with_fixed_signatures():
@@ -332,7 +332,7 @@ def test_kernels_are_compiled_with_fixed_signatures():
         assert len(function.signatures) == 1, (name, function.signatures)
     with pytest.raises(TypeError):            # a strided view is refused, not compiled
         fast.affine_rows(np.zeros((3, 4))[:, ::2], np.zeros((3, 2, 1)), np.zeros(1),
-                            np.zeros((3, 2)))
+                         np.zeros((3, 2)))
 
 
 @pytest.mark.parametrize('basis', ['cubic', 'step'])

@@ -67,7 +67,7 @@ def integrate_lip(omega, zmp, t0, x0, v0, t_eval) -> np.ndarray:
         times = np.concatenate([t_eval[mask], [b]])
         sol = solve_ivp(rhs, (a, b), state, method='DOP853', rtol=1e-12, atol=1e-13,
                         t_eval=np.unique(times))
-        values = {tt: y for tt, y in zip(sol.t, sol.y.T)}
+        values = dict(zip(sol.t, sol.y.T))
         if mask.any():
             out[mask] = [values[tt] for tt in t_eval[mask]]
         state = sol.y[:, -1]

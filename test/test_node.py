@@ -104,8 +104,8 @@ def test_parameter_changes_take_effect_and_bad_ones_are_refused_with_the_reason(
     client = fresh.parameters()
     probe = fresh.probe
     try:
-        result = probe.request(lambda: client.set_parameters([Parameter('sample_period',
-                                                                    value=0.02)]))
+        result = probe.request(lambda: client.set_parameters(
+            [Parameter('sample_period', value=0.02)]))
         assert result.results[0].successful, result.results[0].reason
         fresh.plan_from_state()
         spacing = np.diff(fresh.refs['com_reference'].path().times_ns)
@@ -283,8 +283,8 @@ def test_replan_on_state_false_plans_only_when_asked(fresh) -> None:
     probe = fresh.probe
     fresh.plan_from_state()
     try:
-        result = probe.request(lambda: client.set_parameters([Parameter('replan_on_state',
-                                                                    value=False)]))
+        result = probe.request(lambda: client.set_parameters(
+            [Parameter('replan_on_state', value=False)]))
         assert result.results[0].successful
         stamp = fresh.publish_state()
         probe.spin_for(0.3)

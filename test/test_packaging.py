@@ -68,8 +68,8 @@ def test_every_import_is_declared_in_package_xml_with_its_rosdep_key() -> None:
 def test_package_xml_has_urls_and_the_version_of_setup_py() -> None:
     """package.xml names its website, repository and bug tracker, with setup.py's version."""
     root = _package_xml()
-    assert {e.get('type') for e in root.iter('url')} == {'website', 'repository',
-                                                          'bugtracker'}
+    types = {e.get('type') for e in root.iter('url')}
+    assert types == {'website', 'repository', 'bugtracker'}
     version = re.search(r"version='([^']+)'", (REPO / 'setup.py').read_text()).group(1)
     assert root.findtext('version') == version
 

@@ -22,7 +22,7 @@ from std_msgs.msg import String
 import yaml
 
 from bipedplan_ros.ros.recorder import (BagWriter, iter_mcap_records, mcap_is_complete,
-                                         read_metadata)
+                                        read_metadata)
 from bipedplan_ros.tools.plotting import plot_bag
 
 TOPIC_TYPES = {

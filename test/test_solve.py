@@ -167,8 +167,8 @@ def kkt_residuals(h, f, e, beta, lb, ub, x, active) -> tuple[float, float, float
     grad = h @ x + f
     mu = np.linalg.lstsq(e[:, free].T, -grad[free], rcond=None)[0] if e.size else np.zeros(0)
     lag = grad + e.T @ mu
-    sign = np.where(active > 0, np.maximum(-lag, 0.0), np.where(active < 0,
-                                                                 np.maximum(lag, 0.0), 0.0))
+    sign = np.where(active > 0, np.maximum(-lag, 0.0),
+                    np.where(active < 0, np.maximum(lag, 0.0), 0.0))
     sign[lb == ub] = 0.0
     bounds = np.maximum(np.maximum(lb - x, x - ub), 0.0)
     return (float(np.abs(e @ x - beta).max(initial=0.0)), float(bounds.max()),
@@ -220,4 +220,3 @@ def test_active_set_without_equality_rows_is_the_box_qp() -> None:
         truth = brute_force_bounded(h, f, np.zeros((0, n)), np.zeros(0), lb, ub)
         assert sol.converged
         np.testing.assert_allclose(sol.x, truth, atol=1e-10)
-

@@ -16,11 +16,11 @@ import math
 
 import numpy as np
 
-from ..exceptions import InvalidInput
 from .checks import check_finite
 # The polynomial type lives in core.polynomial; importable here too.
 from .polynomial import ArrayLike as ArrayLike
 from .polynomial import PiecewisePolynomial as PiecewisePolynomial
+from ..exceptions import InvalidInput
 
 
 # ---------------------------------------------------------- the transition polynomials

@@ -74,7 +74,7 @@ class ZmpFamily:
         bases = self.bases[:index] + self.bases[index + 1:]
         return ZmpFamily(self.offset + self.bases[index] * value, bases)
 
-    def map(self, transform: Callable[[PiecewisePolynomial], PiecewisePolynomial]
+    def map(self, transform: Callable[[PiecewisePolynomial], PiecewisePolynomial]  # noqa: A003
             ) -> 'ZmpFamily':
         """Apply a linear map of trajectories to the offset and every basis."""
         return ZmpFamily(transform(self.offset), tuple(transform(u) for u in self.bases))

@@ -4,17 +4,17 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
-from ..exceptions import InvalidInput
+from .checks import require_finite
 # The foot and the goal limit are defined in constants; importable here too.
 from .constants import FOOT_LENGTH as FOOT_LENGTH
 from .constants import FOOT_WIDTH as FOOT_WIDTH
 from .constants import MAX_GOAL_DISTANCE as MAX_GOAL_DISTANCE
-from .checks import require_finite
+from ..exceptions import InvalidInput
 
 LEFT, RIGHT = 'left', 'right'
 MAX_TURN_PER_STEP = 0.3   # [rad] nominal heading change of one step

@@ -23,13 +23,13 @@ import math
 
 import numpy as np
 
-from ..exceptions import InvalidInput
 from .basis import ArrayLike, PiecewisePolynomial
 # The checks live in core.checks and the constant in core.constants; importable here too.
 from .checks import check_omega as check_omega
 from .checks import check_state as check_state
 from .checks import require_finite as require_finite
 from .constants import GRAVITY as GRAVITY
+from ..exceptions import InvalidInput
 
 
 def omega_from_height(com_height: float, gravity: float = GRAVITY) -> float:

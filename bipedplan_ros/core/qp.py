@@ -191,7 +191,8 @@ def active_set_qp(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray,
         f: Linear term (n,).
         e: Equality rows (m, n), linearly independent; m may be 0.
         beta: Equality right-hand side (m,).
-        lb, ub: Bounds (n,), ``lb <= ub``, infinite where there is none.
+        lb: Lower bounds (n,), ``lb <= ub``, -inf where there is none.
+        ub: Upper bounds (n,), +inf where there is none.
         x: Start within the bounds, on the equality up to small errors (which the first
             full step removes).
         work: Bounds held at the start (+1 lower, -1 upper, 0 free), together with the
@@ -223,8 +224,8 @@ def active_set_qp(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray,
         lag = h @ x + f
         if mu.size:
             lag = lag + e.T @ mu
-        wrong = np.where((work > 0) & ~fixed, -lag, 0.0) + np.where((work < 0) & ~fixed, lag,
-                                                                     0.0)
+        wrong = (np.where((work > 0) & ~fixed, -lag, 0.0)
+                 + np.where((work < 0) & ~fixed, lag, 0.0))
         j = int(np.argmax(wrong))
         if wrong[j] <= 1e-12 * (1.0 + np.abs(lag).max()):
             return ActiveSetResult(x, work, it, _settled(h, f, e, x, work == 0))
@@ -315,7 +316,8 @@ def solve_box_qp(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray,
         f: Cost gradient at zero, shape (n,).
         e: Equality matrix, shape (m, n).
         beta: Equality right-hand side, shape (m,).
-        lb, ub: Bounds, shape (n,), ``lb <= ub``.
+        lb: Lower bounds, shape (n,), ``lb <= ub``.
+        ub: Upper bounds, shape (n,).
         start: Initial guess for the relaxed problem (clipped into the box).
         warm: Limits active in a previous, similar solution (int array: +1 lower, -1 upper,
             0 free), the usual case at the next replan.

@@ -111,8 +111,11 @@ def final_velocity_row(family: ZmpFamily, omega: float, t0: float, position: flo
     :math:`(2/\omega) e^{\omega T}` and the boundedness row is the paper's cosh row of III-B.
 
     Args:
-        family, omega, t0, position, velocity: The family and the actual state, as for
-            :func:`boundedness_row`.
+        family: The ZMP family, as for :func:`boundedness_row`.
+        omega: LIP natural frequency [1/s].
+        t0: Time of the actual state [s].
+        position: Actual CoM position :math:`x_c(t_0)` [m].
+        velocity: Actual CoM velocity :math:`\dot x_c(t_0)` [m/s].
         final_time: :math:`T` [s], ``>= t0``.
         final_velocity: :math:`v_T` [m/s].
     """

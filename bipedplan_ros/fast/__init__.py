@@ -8,27 +8,29 @@ Each beside the plain numpy formula it implements.
 |---|---|---|
 | :mod:`.unit` | ``boundedness_weights`` | :class:`UnitTransition` (x_u*, F of a transition) |
 | :mod:`.pieces` | ``piece_tables``, ``evaluate_pieces``, ``affine_rows`` | ``superposition`` |
-| :mod:`.qp` | ``factor_limits``, ``parametric_solve``, ``parametric_candidate`` | ``*_reference`` (numpy inverse) |
+| :mod:`.qp` | ``factor_limits``, ``parametric_solve`` / ``_candidate`` | ``*_reference`` |
 | :mod:`.horizon` | ``horizon_qp`` | ``horizon_qp_reference`` |
 | :mod:`.state` | ``state_rows`` | ``state_rows_reference`` |
 | :mod:`.tail` | ``project_tail`` | ``project_tail_reference`` |
 | :mod:`.feet` | ``foot_poses`` | ``foot_poses_reference`` |
 | :mod:`.replan` | ``replan_step`` (one call of the above) | the steps one by one |
 
+(The ``*_reference`` of :mod:`.qp` use numpy's inverse.)
+
 Result codes: :class:`~.status.Status`. How they compile: :mod:`._jit`.
 """
 
 from ._jit import COMPILED
 from .feet import foot_poses
-from .horizon import HorizonInput, HorizonOutput, horizon_qp
-from .pieces import (EXP_CLIP, TABLE_EXPONENT, PieceMap, affine_rows, evaluate_pieces,
-                     first_bad_sample, piece_tables, superposition, tables_and_evaluate)
+from .horizon import horizon_qp, HorizonInput, HorizonOutput
+from .pieces import (affine_rows, evaluate_pieces, EXP_CLIP, first_bad_sample, piece_tables,
+                     PieceMap, superposition, TABLE_EXPONENT, tables_and_evaluate)
 from .qp import factor_limits, parametric_candidate, parametric_solve
 from .replan import replan_step, scratch_layout
 from .state import state_rows
 from .status import Status
 from .tail import project_tail
-from .unit import N_CONSTANTS, UnitTransition, boundedness_weights, unit_constants
+from .unit import boundedness_weights, N_CONSTANTS, unit_constants, UnitTransition
 
 KERNELS = ('boundedness_weights', 'parametric_solve', 'parametric_candidate', 'factor_limits',
            'horizon_qp',
@@ -39,7 +41,6 @@ KERNELS = ('boundedness_weights', 'parametric_solve', 'parametric_candidate', 'f
 __all__ = ['COMPILED', 'EXP_CLIP', 'HorizonInput', 'HorizonOutput', 'KERNELS', 'N_CONSTANTS',
            'PieceMap', 'Status', 'TABLE_EXPONENT', 'UnitTransition', 'affine_rows',
            'boundedness_weights', 'evaluate_pieces', 'factor_limits', 'first_bad_sample',
-           'foot_poses',
-           'horizon_qp',
-           'parametric_candidate', 'parametric_solve', 'piece_tables', 'project_tail', 'replan_step', 'scratch_layout',
-           'state_rows', 'superposition', 'tables_and_evaluate', 'unit_constants']
+           'foot_poses', 'horizon_qp', 'parametric_candidate', 'parametric_solve',
+           'piece_tables', 'project_tail', 'replan_step', 'scratch_layout', 'state_rows',
+           'superposition', 'tables_and_evaluate', 'unit_constants']

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._jit import M, T, V, inline_helper, kernel
+from ._jit import inline_helper, kernel, M, T, V
 from .status import NOT_MINIMISER, OK, SINGULAR
 
 

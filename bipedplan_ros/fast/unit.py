@@ -98,7 +98,7 @@ class UnitTransition:
         filt = _cubic(k[Q_S:Q_S + 4], c) - np.exp(-w * c) * k[QS0]
         return value, x_u, filt
 
-    def all(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def all(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # noqa: A003
         """``value``, ``x_u_star`` and ``filtered`` at once (one pass over ``s``)."""
         w, d, k = self.w, self.d, self.consts
         before = k[KAPPA] * np.exp(w * np.minimum(s, 0.0))

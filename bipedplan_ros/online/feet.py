@@ -31,7 +31,7 @@ class FootSchedule:
     end: np.ndarray         # (K, 3)
 
     def poses(self, t: np.ndarray, apex: float) -> tuple[np.ndarray, np.ndarray]:
-        """``(poses (N, 4): x, y, z, yaw, in support (N,) bool)`` at times ``t``."""
+        """Poses (N, 4) x, y, z, yaw and in support (N,) bool at times ``t``."""
         out = np.empty((t.shape[0], 4))
         support = np.empty(t.shape[0])
         foot_poses(t, self.start, self.lift, self.land, self.end, QUINTIC, float(apex), BUMP,

@@ -13,10 +13,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..core.qp import BoxQPResult, FEASIBILITY_TOL, solve_box_qp
 from ..fast.qp import factor_limits, parametric_candidate, parametric_solve
 from ..fast.replan import replan_step
 from ..fast.status import BAD_SCRATCH, NOT_MINIMISER, OK, Status
-from ..core.qp import FEASIBILITY_TOL, BoxQPResult, solve_box_qp
 
 
 SETTLE_STEPS = 4         # active-set steps tried on the compiled factorisations

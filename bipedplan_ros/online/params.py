@@ -131,7 +131,7 @@ PARAMETER_INFO: dict[str, dict[str, Any]] = {
     'total_mass': {'description': 'Total robot mass M + m [kg].', 'range': (0.1, 1000.0)},
     'swing_leg_mass': {'description': 'Mass m of the swing leg [kg].', 'range': (0.0, 500.0)},
     'swing_height': {'description': 'Apex height of the swing foot [m].', 'range': (0.0, 1.0)},
-    'control_delay': {'description': 'Time from a state\'s stamp to the moment the robot can '
+    'control_delay': {'description': "Time from a state's stamp to the moment the robot can "
                                      'act on a new plan [s]; the planner plans from the state '
                                      'predicted over it.', 'range': (0.0, 0.5)},
 }

@@ -124,8 +124,8 @@ class Plan(ClosedForm):
     # records are made from the arrays when first read.
     _summary: Callable[[], tuple[float, str]] | None = field(default=None, repr=False,
                                                              compare=False)
-    _feet: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(default=None, repr=False,
-                                                                     compare=False)
+    _feet: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(
+        default=None, repr=False, compare=False)
     _sides: tuple[str, ...] | None = field(default=None, repr=False, compare=False)
     _schedules: dict | None = field(default=None, repr=False, init=False, compare=False)
     # The feet on the ground at t0 by side, when the first swing lifts off [s], the swing
@@ -237,7 +237,7 @@ class Plan(ClosedForm):
         """ValueError unless every time of ``t`` (1-D float64) is a number >= t0."""
         bad = first_bad_sample(t, self.t0 - 1e-12)
         if bad >= 0:
-            what = 'not a number' if math.isnan(t[bad]) else f'before the plan\'s t0={self.t0!r}'
+            what = 'not a number' if math.isnan(t[bad]) else f"before the plan's t0={self.t0!r}"
             raise ValueError(f'evaluation time t[{bad}]={t[bad]!r} is {what}')
 
     @property

@@ -199,7 +199,7 @@ class Planner:
         if t_next is None or t_next - plan.t0 > within:
             return False
         walk, feet = self._walk.copy(), dict(self._feet)     # (as the touchdown will see
-        walk.land(t_next, feet, self.unit().d)                #  them; the planner's own
+        walk.land(t_next, feet, self.unit().d)                # them; the planner's own
         return self._solver.prepare(t_next, walk, feet, self._params, self.unit().d, plan)
 
     # ---------------------------------------------------------------- the policy

@@ -127,4 +127,3 @@ def make_plan(t: float, pos: np.ndarray, vel: np.ndarray, feet: dict[str, Footst
         plan.equivalent_zmp_x, plan.equivalent_zmp_y = equivalent_zmp(
             plan.zmp_polynomials(), swings, sol.a)
     return plan
-

@@ -22,14 +22,10 @@ tests check that reusing changes no plan.
 from __future__ import annotations
 
 from dataclasses import dataclass
+
 import numpy as np
 
-from ..core.footsteps import Footstep
-from ..fast.pieces import affine_rows
-from ..fast.replan import scratch_layout
-from ..fast.unit import UnitTransition
-from ..core.qp import solve_box_qp
-from .horizon import Horizon, TailArrays, build_horizon, carried_limits, horizon_key
+from .horizon import build_horizon, carried_limits, Horizon, horizon_key, TailArrays
 from .params import PlannerParams
 from .plan import Plan
 from .solution import given, make_plan
@@ -37,6 +33,11 @@ from .standing import StandingBalance
 from .swing_terms import add_to_equality, swing_terms
 from .timing import MIN_SHIFT, timing_bounds, timing_room, timing_shift
 from .walk import Walk
+from ..core.footsteps import Footstep
+from ..core.qp import solve_box_qp
+from ..fast.pieces import affine_rows
+from ..fast.replan import scratch_layout
+from ..fast.unit import UnitTransition
 
 StateRows = tuple[np.ndarray, np.ndarray, np.ndarray]     # position, velocity, capture point
 

@@ -107,7 +107,7 @@ def table(name: str, *fields: tuple[str, Kind]) -> Table:
 
 
 def default(kind: Kind) -> Any:
-    """The value rosidl gives a field of ``kind`` by default (None: a table's defaults)."""
+    """The value rosidl gives a field of ``kind`` by default; None for a table's defaults."""
     if isinstance(kind, Primitive):
         return {'?': False, 'c': b'\x00'}.get(kind.code, 0)
     if isinstance(kind, String):

@@ -131,8 +131,8 @@ class CdrPath:
         scalar_z = isinstance(z, (int, float)) or getattr(z, 'ndim', 1) == 0
         x0, y0 = xy[0].tolist()
         z0 = float(z) if scalar_z else float(z[0])
-        qz0, qw0 = (0.0, 1.0) if yaw is None else (math.sin(0.5 * float(yaw[0])),
-                                                  math.cos(0.5 * float(yaw[0])))
+        qz0, qw0 = ((0.0, 1.0) if yaw is None
+                    else (math.sin(0.5 * float(yaw[0])), math.cos(0.5 * float(yaw[0]))))
         _STAMP.pack_into(buf, self._stamp0, *divmod(int(pose_ns[0]), NS_PER_S))
         _POSE.pack_into(buf, self._pose0, x0, y0, z0, 0.0, 0.0, qz0, qw0)
         n = count - 1

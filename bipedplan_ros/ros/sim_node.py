@@ -105,7 +105,7 @@ class ZmpReference:
         self.points = np.asarray(hold, dtype=float).reshape(1, 2)
         self._t0_ns = 0
 
-    def set(self, path: PathArrays) -> None:
+    def set(self, path: PathArrays) -> None:  # noqa: A003 - a method
         """Use the poses of a (read) ``zmp_reference`` from now on; ignore empty ones."""
         if len(path.times_ns) == 0 or not np.isfinite(path.positions).all():
             return

@@ -142,8 +142,8 @@ def _check_path_reader() -> None:
     expected = [(p['header']['stamp']['sec'] * NS_PER_S + p['header']['stamp']['nanosec'],
                  *p['pose']['position'].values(), *p['pose']['orientation'].values())
                 for p in poses]
-    got = [(int(t), *xyz, *q) for t, xyz, q in zip(arrays.times_ns, arrays.positions.tolist(),
-                                                    arrays.orientations.tolist())]
+    got = [(int(t), *xyz, *q) for t, xyz, q in zip(
+        arrays.times_ns, arrays.positions.tolist(), arrays.orientations.tolist())]
     if arrays.frame_id != value['header']['frame_id'] or got != expected:
         raise RuntimeError(f'{PATH.name}: read_path reads a sample as {got}, not {expected}')
 

@@ -32,8 +32,8 @@ EQ_COLOR = '#2ca02c'
 FIG6_PANELS = (
     ('no swing-foot compensation', ()),
     ('with the x_swg contribution', ('x_swing',)),
-    ("with x_swg and x_swg'' z_swg", ('x_swing', 'x_swing_acceleration',
-                                        'z_swing_acceleration')),
+    ("with x_swg and x_swg'' z_swg",
+     ('x_swing', 'x_swing_acceleration', 'z_swing_acceleration')),
 )
 
 

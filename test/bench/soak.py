@@ -180,8 +180,8 @@ def restart_robot(executor, listener: Listener, sim: subprocess.Popen, rate: flo
         executor.spin_once(timeout_sec=0.02)
     x, y = listener.stance if listener.stance is not None else (0.0, 0.0)
     return start('ros.sim_node', ['--ros-args', '-r', f'__ns:={NAMESPACE}', '-p',
-                              f'rate:={float(rate)!r}', '-p', f'initial_x:={float(x)!r}', '-p',
-                              f'initial_y:={float(y)!r}'], logs / f'sim_{count}.log')
+                                  f'rate:={float(rate)!r}', '-p', f'initial_x:={float(x)!r}',
+                                  '-p', f'initial_y:={float(y)!r}'], logs / f'sim_{count}.log')
 
 
 def print_row(listener: Listener, planner: subprocess.Popen, sim: subprocess.Popen,
@@ -223,9 +223,9 @@ def main(argv: list[str] | None = None) -> int:
     logs = FilePath(tempfile.mkdtemp(prefix='bipedplan-soak-'))
     planner = sim = None
     planner = start('ros.planner_node', ['--ros-args', '--params-file', str(CONFIG), '-r',
-                                     f'__ns:={NAMESPACE}'], logs / 'planner.log')
+                                         f'__ns:={NAMESPACE}'], logs / 'planner.log')
     sim = start('ros.sim_node', ['--ros-args', '-r', f'__ns:={NAMESPACE}', '-p',
-                             f'rate:={float(args.rate)!r}'], logs / 'sim.log')
+                                 f'rate:={float(args.rate)!r}'], logs / 'sim.log')
     context = rclpy.Context()
     rclpy.init(context=context)
     node = rclpy.create_node('soak_listener', context=context)

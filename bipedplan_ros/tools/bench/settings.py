@@ -42,9 +42,9 @@ def planner_params(**changes: Any) -> Any:
     """bipedplan's :class:`PlannerParams` for the benchmark's walks, with ``changes``."""
     from ...online.params import PlannerParams
 
-    base = dict(step_duration=STEP_DURATION, com_height=COM_HEIGHT, gravity=GRAVITY,
-                max_step_length=MAX_STEP, min_step_duration=MIN_STEP_DURATION,
-                horizon_steps=HORIZON_STEPS, nominal_step_length=STEP_LENGTH,
-                nominal_step_width=STEP_WIDTH)
+    base = {'step_duration': STEP_DURATION, 'com_height': COM_HEIGHT, 'gravity': GRAVITY,
+            'max_step_length': MAX_STEP, 'min_step_duration': MIN_STEP_DURATION,
+            'horizon_steps': HORIZON_STEPS, 'nominal_step_length': STEP_LENGTH,
+            'nominal_step_width': STEP_WIDTH}
     base.update(changes)
     return PlannerParams(**base)

@@ -80,4 +80,3 @@ class ScenarioNode(Node):
         checks.set_stamp(push.header.stamp, self.now_ns())
         push.vector.x, push.vector.y = vx, vy
         self.push_pub.publish(push)
-

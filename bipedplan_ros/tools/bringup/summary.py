@@ -30,8 +30,7 @@ class RunOutcome:
     """What bringup itself knows at the end of a run; the node's view is ``Observations``."""
 
     goal: tuple[float, float] | None   # [m]; None: no goal was sent
-    sim_rate: float | None             # the simulated robot's com_state rate [Hz]; None: a
-                                       # real robot's (its rate unknown)
+    sim_rate: float | None             # simulated com_state rate [Hz]; None: a real robot
     pushes: list[dict[str, Any]]       # ``judge_push`` of each push sent, in that order
     pushes_planned: int
     crashed: list[str]                 # names of the processes that ended by themselves
@@ -117,13 +116,14 @@ def make_summary(observed: Observations, run: RunOutcome) -> dict[str, Any]:
 def _pushes_line(s: dict[str, Any]) -> str:
     """The summary's line on the pushes, with one line below it per push."""
     unsent = s['pushes_planned'] - len(s['pushes'])
-    return (f'  pushes recovered {s["pushes_recovered"]}/{len(s["pushes"])}'
-            + (f' ({unsent} not sent: the run ended first)' if unsent else '') + ''.join(
+    pushes = ''.join(
         f'\n    ({p["push"][0]:+.2f}, {p["push"][1]:+.2f}) m/s at {p["time"]:.1f} s: '
         f'{"recovered" if p["recovered"] else "NOT recovered"} (capturable '
         f'{p["capturable"]}, speed {p["speed"]:.2f} m/s'
         f'{", judged at the end of the run" if p["judged_early"] else ""})'
-        for p in s['pushes']))
+        for p in s['pushes'])
+    return (f'  pushes recovered {s["pushes_recovered"]}/{len(s["pushes"])}'
+            + (f' ({unsent} not sent: the run ended first)' if unsent else '') + pushes)
 
 
 def _timing_lines(s: dict[str, Any], sim_rate: float) -> list[str]:

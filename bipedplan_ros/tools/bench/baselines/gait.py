@@ -10,8 +10,8 @@ in a double support, and while standing before the first and after the last step
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
