@@ -28,7 +28,7 @@ import numpy as np
 from ..core.basis import bump_coefficients, quintic_coefficients
 
 SIDES = ('left', 'right')
-FREEZE_BEFORE_TOUCHDOWN = 0.1    # [s] no retargeting this close to the touchdown
+FREEZE_BEFORE_TOUCHDOWN = 0.04   # [s] no retargeting this close to the touchdown
 RETARGET_DISTANCE = 5e-4         # [m] smaller foothold moves are ignored
 RETARGET_TIME = 1e-3             # [s] smaller touchdown-time moves are ignored
 MIN_SWING = 0.05                 # [s] shortest swing a retarget plans
