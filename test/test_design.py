@@ -194,8 +194,11 @@ def test_eq_13_and_15_step_time(alpha, omega, x0, v0, t_nominal) -> None:
     rho = (x0 + v0 / omega) / alpha
     timing = variable_step_time(step_basis(t_nominal), alpha, omega, x0, v0)
     assert timing.ratio == pytest.approx(rho, rel=1e-12, abs=1e-15)
-    assert timing.capturable == (0.0 < rho <= 1.0)
-    if timing.capturable:
+    nothing = abs(x0 + v0 / omega) <= 1e-12   # nothing to capture: no step needed
+    assert timing.capturable == (nothing or 0.0 < rho <= 1.0)
+    if nothing:
+        assert timing.step_time is None and 'no step is needed' in timing.reason
+    elif timing.capturable:
         assert timing.step_time == pytest.approx(-math.log(rho) / omega, abs=1e-12)
         lip_zmp = timing.basis * alpha
         assert float(lip_zmp.x_u_star(0.0, omega)) == pytest.approx(x0 + v0 / omega,
@@ -208,7 +211,7 @@ def test_eq_15_reports_each_case_clearly() -> None:
     """(15) gives a result, not a math-domain error: at rest, backward, too short, exact."""
     omega = 3.5
     rest = variable_step_time(step_basis(0.4), 0.3, omega, 0.0, 0.0)
-    assert not rest.capturable and 'already bounded' in rest.reason
+    assert rest.capturable and rest.step_time is None and 'already bounded' in rest.reason
     back = variable_step_time(step_basis(0.4), 0.3, omega, -0.05, 0.0)
     assert not back.capturable and back.ratio < 0 and 'other way' in back.reason
     short = variable_step_time(step_basis(0.4), 0.1, omega, 0.05, 0.5)

@@ -116,11 +116,15 @@ def test_infeasible_bounds_report_the_best_residual() -> None:
 
 
 def test_singular_and_inconsistent_systems_report_the_residual() -> None:
-    """Singular and inconsistent systems raise DesignError with the residual and lstsq alpha."""
+    """Inconsistent systems raise DesignError with the residual and lstsq alpha.
+
+    A singular but consistent one (a repeated row) is solved as the underdetermined system
+    of its rank.
+    """
     C = np.array([[1.0, 2.0], [2.0, 4.0]])
-    with pytest.raises(DesignError, match='singular') as info:
-        solve_design(C, [1.0, 2.0])
-    assert info.value.residual < 1e-12 and info.value.details['rank'] == 1
+    dependent = solve_design(C, [1.0, 2.0])
+    assert dependent.residual < 1e-12 and dependent.rank == 1 and dependent.nullspace_dim == 1
+    np.testing.assert_allclose(dependent.alpha, np.linalg.pinv(C) @ [1.0, 2.0], atol=1e-12)
     with pytest.raises(DesignError, match='singular') as info:
         solve_design(C, [1.0, 0.0])
     assert info.value.residual == pytest.approx(np.linalg.norm(

@@ -112,3 +112,51 @@ def test_json_and_plot_both_create_a_missing_folder(tmp_path) -> None:
     assert main(['plan', str(path), '--json', str(out), '--plot', str(png)]) == 0
     assert json.loads(out.read_text())['t'][-1] == pytest.approx(1.0)
     assert png.read_bytes()[:4] == b'\x89PNG'
+
+
+def test_standing_still_needs_no_step_and_is_capturable(tmp_path, capsys) -> None:
+    """Nothing to capture: variable_step_time is capturable with no step; the CLI says so."""
+    from bipedplan_ros import PiecewisePolynomial, variable_step_time
+    from bipedplan_ros.core.basis import step_basis
+
+    still = variable_step_time(step_basis(0.4), 0.3, 5.0, 0.0, 0.0)
+    assert still.capturable and still.step_time is None and still.basis is None
+    assert 'no step is needed' in still.reason and still.ratio == 0.0
+    over_foot = variable_step_time(step_basis(0.4), 0.3, 5.0, 0.1, 0.0,
+                                   others=PiecewisePolynomial.constant(0.1))
+    assert over_foot.capturable and 'no step is needed' in over_foot.reason
+    path = write(tmp_path, {'initial_state': {'position': 0.0, 'velocity': 0.0},
+                            'steps': [{'time': 0.4, 'length': 0.3, 'free': 'time'}]})
+    out = tmp_path / 'plan.json'
+    assert main(['plan', str(path), '--json', str(out)]) == 0
+    summary = capsys.readouterr().out
+    assert 'capturable = True' in summary and 'step 0 is not taken' in summary
+    data = json.loads(out.read_text())
+    assert data['capturable'] and data['alpha'] == [0.0] and set(data['com']) == {0.0}
+
+
+def test_a_repeated_constraint_is_consistent_not_singular(tmp_path, capsys) -> None:
+    """``[boundedness, boundedness]`` over two free lengths solves like one boundedness row."""
+    steps = [{'time': 0.2, 'free': 'length'}, {'time': 0.4, 'free': 'length'}]
+    plans = []
+    for constraints in (['boundedness'], ['boundedness', 'boundedness']):
+        out = tmp_path / f'{len(constraints)}.json'
+        path = write(tmp_path, {'steps': steps, 'constraints': constraints})
+        assert main(['plan', str(path), '--json', str(out)]) == 0, capsys.readouterr().err
+        plans.append(json.loads(out.read_text()))
+    assert plans[1]['alpha'] == pytest.approx(plans[0]['alpha'], abs=1e-12)
+    assert plans[1]['rank'] == 1 and plans[1]['nullspace_dim'] == 1
+    assert plans[1]['residual'] < 1e-12
+
+
+def test_a_step_far_ahead_says_it_has_no_effect(tmp_path, capsys) -> None:
+    """A free step 200 s (or 100 s) ahead: the API's clear message, not 'singular (rank 0)'."""
+    from bipedplan_ros import variable_step_length
+    from bipedplan_ros.core.basis import step_basis
+    from bipedplan_ros.exceptions import DesignError
+
+    for time in (200.0, 100.0):
+        with pytest.raises(DesignError, match='the free step has (almost )?no effect'):
+            variable_step_length(step_basis(time), 5.7, 0.0, 0.3)
+        err = plan_error(capsys, write(tmp_path, {'steps': [{'time': time, 'free': 'length'}]}))
+        assert 'no effect' in err and 'singular' not in err

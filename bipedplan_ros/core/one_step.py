@@ -15,7 +15,12 @@ import math
 
 from .basis import PiecewisePolynomial
 from .checks import check_finite, check_initial_state, check_omega, check_state
+from .constants import MAX_POSITION
 from ..exceptions import DesignError, InvalidInput
+
+#: A remaining capture point this small [m] (relative to max(1, |position|)) is nothing to
+#: capture: the CoM is bounded without the step, so no step is needed.
+NOTHING_TO_CAPTURE = 1e-12
 
 
 def capture_point_step(position: float, velocity: float, omega: float) -> float:
@@ -60,7 +65,8 @@ def variable_step_length(basis: PiecewisePolynomial, omega: float, position: flo
         others: The fixed part of the ZMP (foothold before the step, the fixed steps).
 
     Raises:
-        DesignError: the basis has no influence on the boundedness integral.
+        DesignError: the basis has no influence on the boundedness integral, or so little
+            (a step long after ``t0``) that the length would exceed ``MAX_POSITION``.
     """
     omega, t0, position, velocity = check_initial_state(omega, t0, position, velocity)
     weight = float(basis.x_u_star(t0, omega))
@@ -68,6 +74,10 @@ def variable_step_length(basis: PiecewisePolynomial, omega: float, position: flo
     if abs(weight) < 1e-300:
         raise DesignError('the free step has no effect on the boundedness constraint '
                           f'(x_u*(t0; u_b) = {weight:g})', residual=abs(rest))
+    if abs(rest) > MAX_POSITION * abs(weight):
+        raise DesignError('the free step has almost no effect on the boundedness constraint '
+                          f'(x_u*(t0; u_b) = {weight:.3g}): it would need a length of '
+                          f'{rest / weight:.3g} m', residual=abs(rest))
     return rest / weight
 
 
@@ -76,12 +86,16 @@ class StepTiming:
     r"""Result of the variable-duration design (13) and the capturability test (15).
 
     Attributes:
-        capturable: Whether a step of the given length exists at some time ``>= t0``.
+        capturable: Whether the CoM ends bounded: a step of the given length exists at some
+            time ``>= t0``, or no step is needed (nothing to capture, :math:`\rho = 0`).
         ratio: :math:`\rho`, the paper's :math:`\frac1\alpha(x_c(0) + \dot x_c(0)/\omega)`
             generalised to any basis and to fixed other steps; capturable iff
-            :math:`0 < \rho \le 1` (and the step does not land after ``latest``).
-        reason: Human-readable explanation (empty when capturable).
-        step_time: New start of the basis (the touchdown of a point foot) [s], or None.
+            :math:`0 < \rho \le 1` (and the step does not land after ``latest``), or the
+            remaining capture point is 0 (within :data:`NOTHING_TO_CAPTURE`).
+        reason: Human-readable explanation (empty when a step time is found; when no step is
+            needed it says so).
+        step_time: New start of the basis (the touchdown of a point foot) [s], or None
+            (not capturable, or no step needed).
         delay: Shift of the basis from its nominal place [s], or None.
         basis: The shifted basis, or None.
     """
@@ -94,11 +108,9 @@ class StepTiming:
     basis: PiecewisePolynomial | None = field(default=None, repr=False)
 
 
-def _not_capturable(ratio: float, rest: float, length: float) -> str:
+def _not_capturable(ratio: float, length: float) -> str:
     r"""Why :math:`\rho` fails the one-step test (15) at any time, or '' if it passes."""
     if ratio <= 0.0:
-        if rest == 0.0:
-            return 'the CoM is already bounded without this step (rho = 0): never step'
         return (f'rho = {ratio:.6g} <= 0: the step must go the other way '
                 f'(the remaining capture point has the opposite sign to the step)')
     if ratio > 1.0:
@@ -137,7 +149,10 @@ def variable_step_time(basis: PiecewisePolynomial, length: float, omega: float,
         latest: Latest admissible start [s] (e.g. the next step's time), or None.
 
     Returns:
-        A :class:`StepTiming`; never raises for a non-capturable state.
+        A :class:`StepTiming`; never raises for a non-capturable state. With nothing to
+        capture (the remaining capture point is 0, e.g. standing still over the fixed ZMP)
+        it is capturable with no step time: the step is not needed, and taking it at any
+        time would make the CoM unbounded.
     """
     omega, t0, position, velocity = check_initial_state(omega, t0, position, velocity)
     length = check_finite('length', length)
@@ -147,13 +162,15 @@ def variable_step_time(basis: PiecewisePolynomial, length: float, omega: float,
     at_t0 = basis.shifted(t0 - start)
     weight = length * float(at_t0.x_u_star(t0, omega))
     rest = _remaining_dcm(omega, t0, position, velocity, others)
+    if abs(rest) <= NOTHING_TO_CAPTURE * max(1.0, abs(position)):
+        return StepTiming(True, rest / weight if weight else 0.0,
+                          'no step is needed: the CoM is already bounded without it '
+                          f'(remaining capture point {rest:.3g} m, nothing to capture)')
     if weight == 0.0:
-        if rest == 0.0:
-            return StepTiming(True, 0.0, 'already bounded: no step is needed at any time')
         return StepTiming(False, math.copysign(math.inf, rest) if length else math.nan,
                           'a step of zero length cannot absorb the initial state')
     ratio = rest / weight
-    why = _not_capturable(ratio, rest, length)
+    why = _not_capturable(ratio, length)
     if why:
         return StepTiming(False, ratio, why)
     delay_from_t0 = -math.log(ratio) / omega

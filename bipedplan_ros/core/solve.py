@@ -120,7 +120,9 @@ def solve_design(C: ArrayLike, b: ArrayLike, *, v: ArrayLike | None = None,
                  upper: ArrayLike | None = None, tol: float = RESIDUAL_TOL) -> DesignResult:
     r"""Solve :math:`C\alpha = b` exactly, using spare degrees of freedom as asked.
 
-    - Full column rank: the unique solution (``'solve'``).
+    - Full column rank: the unique solution (``'solve'``). Dependent rows that agree (a
+      repeated constraint) are consistent, not an error: the system is the underdetermined
+      one of its rank.
     - Underdetermined (19): the general solution (20)
 
       .. math:: \alpha = C^+ b + (I - C^+ C) v
@@ -148,9 +150,9 @@ def solve_design(C: ArrayLike, b: ArrayLike, *, v: ArrayLike | None = None,
             :math:`\max(1, \|b\|)`.
 
     Raises:
-        DesignError: a square singular system, an inconsistent one (least-squares residual
-            above ``tol``) or infeasible bounds; it carries the residual and the
-            least-squares (or best bounded) :math:`\alpha`.
+        DesignError: an inconsistent system (least-squares residual above ``tol``; a free
+            parameter with no effect is named) or infeasible bounds; it carries the residual
+            and the least-squares (or best bounded) :math:`\alpha`.
         InvalidInput: malformed arrays, or ``v``/``k`` together with a cost.
     """
     C, b = _check_system(C, b)
@@ -201,21 +203,31 @@ def _spare_choice(C: np.ndarray, pinv: np.ndarray, alpha_ls: np.ndarray, null: n
 
 def _require_consistent(C: np.ndarray, b: np.ndarray, rank: int, alpha_ls: np.ndarray,
                         tol: float) -> None:
-    """DesignError for a square singular or an inconsistent system.
+    """DesignError for an inconsistent system; dependent rows that agree are no error.
 
-    It carries the least-squares residual and alpha.
+    It carries the least-squares residual and alpha. A free parameter whose column of C is
+    0 (a step so long after t0 that its influence underflows) is named as the reason.
     """
     p, q = C.shape
     residual_ls = float(np.linalg.norm(C @ alpha_ls - b))
+    if residual_ls <= tol:
+        return
     details = {'rank': rank, 'shape': (p, q)}
-    if p == q and rank < q:
-        raise DesignError(f'the {p}x{q} constraint matrix is singular (rank {rank}); '
-                          f'least-squares residual {residual_ls:.3g}',
-                          residual=residual_ls, alpha=alpha_ls, details=details)
-    if residual_ls > tol:
-        raise DesignError(f'the constraints are inconsistent (rank {rank} < {p} rows): '
-                          f'least-squares residual {residual_ls:.3g}',
-                          residual=residual_ls, alpha=alpha_ls, details=details)
+    idle = [int(j) for j in np.flatnonzero(np.all(np.abs(C) < 1e-300, axis=0))]
+    if idle:
+        which = (f'the free step has no effect on the constraints (column {idle[0]} of C is 0'
+                 if q == 1 or len(idle) == 1 else
+                 f'the free steps {idle} have no effect on the constraints (their columns '
+                 'of C are 0')
+        message = (f'{which}: e.g. a step so long after t0 that exp(-omega (t_i - t0)) '
+                   'underflows)')
+    elif p == q:
+        message = (f'the {p}x{q} constraint matrix is singular (rank {rank}) and the '
+                   'constraints are inconsistent')
+    else:
+        message = f'the constraints are inconsistent (rank {rank} < {p} rows)'
+    raise DesignError(f'{message}; least-squares residual {residual_ls:.3g}',
+                      residual=residual_ls, alpha=alpha_ls, details=details)
 
 
 def _independent_rows(C: np.ndarray, b: np.ndarray,

@@ -72,12 +72,16 @@ def _plan(args: argparse.Namespace) -> int:
     text = json.dumps(data, indent=1)
     if args.json == '-':
         sys.stdout.write(text + '\n')
+        for note in plan.notes:        # stdout holds only the JSON
+            print(f'bipedplan: note: {note}', file=sys.stderr)
     else:
         lengths = ', '.join(f'{a:.4f}' for a in plan.alpha)
         times = ', '.join(f'{t:.4f}' for t in plan.step_times)
         print(f'{scenario.name}: omega = {plan.com.omega:.4f} 1/s, alpha = [{lengths}] m, '
               f'step times = [{times}] s, residual = {plan.residual:.3g}, '
               f'capturable = {plan.capturable}')
+        for note in plan.notes:
+            print(f'  note: {note}')
         if args.json:
             _write_text(args.json, text + '\n')
     if args.plot:

@@ -18,6 +18,7 @@ import numpy as np
 
 from .spec import Scenario
 from ...core.basis import cubic_basis, PiecewisePolynomial, step_basis
+from ...core.constants import MAX_POSITION
 from ...core.design import (boundedness_row, Constraint, DesignResult, final_position_row,
                             final_velocity_row, solve_design, stack, StepTiming,
                             total_distance_row, variable_step_time, ZmpFamily)
@@ -45,6 +46,8 @@ class ScenarioPlan:
         result: The :class:`~bipedplan_ros.core.design.DesignResult` (None without free lengths).
         C, b, constraint_names: The solved system (None without free lengths).
         swing: The swing motion and its mass model, or None.
+        notes: What the solver did that the scenario did not ask for (a step not taken, a
+            null-space choice replaced within the bounds), one sentence each.
     """
 
     scenario: Scenario
@@ -60,6 +63,7 @@ class ScenarioPlan:
     b: np.ndarray | None
     constraint_names: tuple[str, ...]
     swing: _Swing = None
+    notes: tuple[str, ...] = ()
 
     @property
     def residual(self) -> float:
@@ -250,10 +254,16 @@ def _plan_free_time(s: Scenario, i_time: int, bases: list[PiecewisePolynomial],
     velocity = _velocity_or_nan(s)
     timing: StepTiming = variable_step_time(bases[i_time], lengths[i_time], s.omega,
                                             s.position, velocity, s.t0, others, latest)
-    if not timing.capturable or timing.basis is None:
+    if not timing.capturable:
         raise DesignError(f'not capturable by moving step {i_time} in time: '
                           f'{timing.reason}', residual=math.nan,
                           details={'ratio': timing.ratio})
+    if timing.basis is None:        # nothing to capture: the step is not taken
+        lengths = [0.0 if i == i_time else a for i, a in enumerate(lengths)]
+        com = LipTrajectory(s.omega, others, s.t0, s.position, velocity)
+        return ScenarioPlan(s, np.array(lengths, float), times, others, others, com, True,
+                            timing.ratio, None, None, None, ('boundedness',),
+                            notes=(f'step {i_time} is not taken (alpha = 0): {timing.reason}',))
     bases[i_time] = timing.basis
     times[i_time] += timing.delay or 0.0
     zmp = others + timing.basis * lengths[i_time]
@@ -341,6 +351,13 @@ def _plan_free_lengths(s: Scenario, times: np.ndarray, lengths: list[float],
         result = solve_design(C, b, **_solve_options(s))
     except InvalidInput as exc:
         raise ScenarioError(f'nullspace: {exc}') from None
+    too_long = np.flatnonzero(np.abs(result.alpha) > MAX_POSITION)
+    if too_long.size:
+        i = s.free_lengths[int(too_long[0])]
+        raise DesignError(f'steps[{i}]: the designed length {result.alpha[too_long[0]]:.3g} m '
+                          f'is absurd (beyond {MAX_POSITION:g} m): the free step has almost no '
+                          f'effect on the constraints ({s.steps[i].time - s.t0:g} s after t0)',
+                          residual=result.residual, alpha=result.alpha)
     alpha = np.array([0.0 if a is None else a for a in lengths], float)
     alpha[s.free_lengths] = result.alpha
     zmp = total.zmp(result.alpha)
