@@ -2,7 +2,19 @@
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
 """A MuJoCo humanoid on the planner's references (needs the ``humanoid`` extra).
 
-``model`` loads the package's 12-DoF biped; the other modules are the parts of its closed
-loop without ROS. Importing this package imports MuJoCo, so the top-level ``bipedplan_ros``
-does not import it.
+The modules, from the model up:
+
+- ``model``: the package's 12-DoF biped (``models/biped.xml``) and its indices;
+- ``feet``: sole references from a plan (the swing of eq. (24), smoothly retargeted);
+- ``path_references``: the same references from sampled paths (the planner's topics);
+- ``wrench``: the LIP ground reaction shared between the soles, and its joint torques;
+- ``controller``: the whole-body controller (mink IK and feed-forward), one ``step`` per
+  control period;
+- ``measure``: CoM state, centre of pressure, falls;
+- ``robot``: physics, controller and measurement, one control period at a time;
+- ``sim``: the closed loop with the planner, without ROS;
+- ``video``: offscreen frames as GIF or MP4; ``bench``: the push frontier.
+
+Importing this package imports nothing; its modules import MuJoCo (and mink), which the
+top-level ``bipedplan_ros`` never does.
 """
