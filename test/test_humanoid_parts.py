@@ -155,3 +155,8 @@ def test_video_of_a_short_stand(tmp_path) -> None:
     assert done.returncode == 0, done.stderr
     with Image.open(tmp_path / 'stand.gif') as gif:
         assert gif.n_frames == 10 and gif.size == (96, 72)
+
+
+def test_foot_shares_in_the_air_are_empty() -> None:
+    """Without a sole on the ground there is no ground reaction to share."""
+    assert foot_shares(np.zeros(2), {}) == {}

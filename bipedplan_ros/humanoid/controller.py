@@ -209,7 +209,8 @@ class WholeBodyController:
                  for side, ref in references.soles.items() if ref.support}
         zmp = self._desired_zmp(measured, references)
         shares = foot_shares(zmp, soles, self.gains.sole_margin)
-        realised = sum(share * cop for share, cop in shares.values())
+        realised = (sum(share * cop for share, cop in shares.values()) if shares
+                    else np.asarray(zmp, dtype=float))
         acceleration = np.zeros(3)
         acceleration[:2] = self.omega**2 * (measured.com[:2] - realised)
         # The CoM acceleration that, with the IK's own angular momentum rate, keeps the

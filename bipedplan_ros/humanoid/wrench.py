@@ -41,27 +41,17 @@ def _sole_clamp(point: np.ndarray, centre: np.ndarray, yaw: float,
     return centre + np.array([[c, -s], [s, c]]) @ local
 
 
-def support_zmp(zmp: np.ndarray, soles: dict[str, tuple[np.ndarray, float]],
-                margin: float = 0.01) -> np.ndarray:
-    """The point nearest to ``zmp`` that the support soles can realise [m] (2,).
-
-    Args:
-        zmp: Desired ZMP [m] (2,).
-        soles: Centre (2,) [m] and yaw [rad] of each sole on the ground, by side.
-        margin: Distance kept from the sole edges [m].
-    """
-    shares = foot_shares(zmp, soles, margin)
-    return sum(share * cop for share, cop in shares.values())
-
-
 def foot_shares(zmp: np.ndarray, soles: dict[str, tuple[np.ndarray, float]],
                 margin: float = 0.01) -> dict[str, tuple[float, np.ndarray]]:
     """How the ground reaction at ``zmp`` splits between the support soles.
 
     Returns:
-        Per side: (share of the total force [-], centre of pressure on that sole (2,) [m]).
+        Per side: (share of the total force [-], centre of pressure on that sole (2,) [m]);
+        empty without a support sole.
     """
     sides = list(soles)
+    if not sides:
+        return {}                         # (in the air: no ground reaction)
     if len(sides) == 1:
         centre, yaw = soles[sides[0]]
         return {sides[0]: (1.0, _sole_clamp(zmp, centre, yaw, margin))}
