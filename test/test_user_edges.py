@@ -160,3 +160,33 @@ def test_a_step_far_ahead_says_it_has_no_effect(tmp_path, capsys) -> None:
             variable_step_length(step_basis(time), 5.7, 0.0, 0.3)
         err = plan_error(capsys, write(tmp_path, {'steps': [{'time': time, 'free': 'length'}]}))
         assert 'no effect' in err and 'singular' not in err
+
+
+def test_a_k_replaced_within_the_bounds_is_said_in_the_summary(tmp_path, capsys) -> None:
+    """Bounds that move the requested k to the nearest feasible design: the summary says so."""
+    steps = [{'time': 0.2, 'free': 'length', 'bounds': [0.0, 0.2]},
+             {'time': 0.4, 'free': 'length', 'bounds': [-0.1, 0.1]}]
+    path = write(tmp_path, {'steps': steps, 'nullspace': {'k': 0.5}})
+    assert main(['plan', str(path)]) == 0
+    summary = capsys.readouterr().out
+    assert 'nullspace.k = [0.5]' in summary and 'nearest feasible' in summary
+    assert 'method: bounded' in summary and 'steps[0] at its upper bound' in summary
+    # The same k within wide bounds is what was asked for: nothing to say.
+    steps = [dict(step, bounds=[-1.0, 1.0]) for step in steps]
+    assert main(['plan', str(write(tmp_path, {'steps': steps, 'nullspace': {'k': 0.5}}))]) == 0
+    assert 'note' not in capsys.readouterr().out
+
+
+def test_design_result_keeps_the_unbounded_choice() -> None:
+    """solve_design with bounds reports the choice it replaced; without bounds there is none."""
+    import numpy as np
+
+    from bipedplan_ros.core.design import solve_design
+
+    C, b = np.array([[1.0, 1.0]]), np.array([1.0])
+    free = solve_design(C, b, v=[1.0, 0.0])
+    assert free.unbounded is None
+    held = solve_design(C, b, v=[1.0, 0.0], lower=0.0, upper=0.8)
+    np.testing.assert_allclose(held.unbounded, free.alpha, atol=1e-12)
+    np.testing.assert_allclose(held.alpha, [0.8, 0.2], atol=1e-12)
+    assert held.method == 'bounded' and held.active_upper == (0,)

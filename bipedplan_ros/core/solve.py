@@ -36,6 +36,9 @@ class DesignResult:
         nullspace_dim: :math:`q - \mathrm{rank}(C)`, the spare degrees of freedom.
         method: ``'solve'``, ``'pseudoinverse'``, ``'nullspace'``, ``'cost'`` or ``'bounded'``.
         active_lower, active_upper: Indices of parameters held at a bound.
+        unbounded: With bounds, the design the spare degrees of freedom asked for before
+            them (``v``, ``k``, the cost's minimiser or :math:`C^+ b`); it differs from
+            ``alpha`` when the bounds replaced it. None without bounds.
     """
 
     alpha: np.ndarray
@@ -45,6 +48,7 @@ class DesignResult:
     method: str
     active_lower: tuple[int, ...] = ()
     active_upper: tuple[int, ...] = ()
+    unbounded: np.ndarray | None = None
 
 
 def _rank_and_null(C: np.ndarray) -> tuple[int, np.ndarray]:
@@ -175,7 +179,7 @@ def solve_design(C: ArrayLike, b: ArrayLike, *, v: ArrayLike | None = None,
     x, held = _bounded(C, b, rank, W, ref if cost else alpha, lower, upper, tol * scale)
     return DesignResult(x, float(np.linalg.norm(C @ x - b)), rank, dim, 'bounded',
                         tuple(int(i) for i in np.flatnonzero(held == 1)),
-                        tuple(int(i) for i in np.flatnonzero(held == -1)))
+                        tuple(int(i) for i in np.flatnonzero(held == -1)), alpha)
 
 
 def _spare_choice(C: np.ndarray, pinv: np.ndarray, alpha_ls: np.ndarray, null: np.ndarray,

@@ -364,7 +364,31 @@ def _plan_free_lengths(s: Scenario, times: np.ndarray, lengths: list[float],
     drive = driving.zmp(result.alpha)
     com = LipTrajectory(s.omega, drive, s.t0, s.position, _velocity_or_nan(s))
     return ScenarioPlan(s, alpha, times, zmp, drive, com, True, None, result, C, b,
-                        tuple(r.name for r in rows), swing)
+                        tuple(r.name for r in rows), swing, _bounded_notes(s, result))
+
+
+def _bounded_notes(s: Scenario, result: DesignResult) -> tuple[str, ...]:
+    """A note when the bounds replaced the design the null space asked for, else ()."""
+    asked = result.unbounded
+    if asked is None or np.allclose(asked, result.alpha, rtol=0.0, atol=1e-9):
+        return ()
+    held = [f'steps[{s.free_lengths[i]}] at its lower bound' for i in result.active_lower]
+    held += [f'steps[{s.free_lengths[i]}] at its upper bound' for i in result.active_upper]
+    if 'cost' in s.nullspace:
+        what = (f'the cost minimiser alpha = {_metres(asked)} is outside the bounds: used the '
+                'minimiser within them,')
+    else:
+        choice = next((f'nullspace.{key} = {s.nullspace[key]}' for key in ('k', 'v')
+                       if key in s.nullspace), 'the minimum-norm design')
+        what = (f'{choice} gives alpha = {_metres(asked)}, outside the bounds: replaced by '
+                'the nearest feasible design')
+    return (f'{what} alpha = {_metres(result.alpha)} (method: bounded'
+            + (f'; {", ".join(held)})' if held else ')'),)
+
+
+def _metres(values: np.ndarray) -> str:
+    """Step lengths as ``[0.1000, -0.2000] m``."""
+    return '[' + ', '.join(f'{a:.4f}' for a in values) + '] m'
 
 
 def _restrict(family: ZmpFamily, free: list[int], lengths: list[float]) -> ZmpFamily:
