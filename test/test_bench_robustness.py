@@ -4,6 +4,8 @@
 
 from __future__ import annotations
 
+import gc
+
 import numpy as np
 import pytest
 
@@ -169,20 +171,25 @@ def test_drive_judges_the_end_and_holds_a_stuck_robot() -> None:
 
 
 def test_tail_distribution_table_and_targets() -> None:
-    """The tail's percentiles, its side-by-side table and the issue 14 verdicts."""
+    """The tail's percentiles, its side-by-side table, the issue 14 verdicts, GC pauses."""
     row = tail.distribution(list(range(1, 101)))
     assert row['n'] == 100 and row['max_ms'] == pytest.approx(1e-4)
     assert row['p50_ms'] == pytest.approx(50.5e-6)
     fast = {'p50_ms': 0.03, 'p90_ms': 0.04, 'p99_ms': 0.05, 'max_ms': 0.3, 'n': 10,
-            'walk': 'at rest on the goal'}
+            'walk': 'at rest on the goal', 'max_at_s': 1.25, 'gc': 'none'}
     mpc = dict(fast, p50_ms=0.4)
     res = {'loops': {'ideal': {'bipedplan': fast, 'LIPM MPC': mpc}},
            'placo': {'error': 'no placo'}}
     text = tail.tail_table(res)
-    assert '| ideal | bipedplan | 0.030 | 0.040 | 0.050 | 0.30 | 10 |' in text
+    assert '| ideal | bipedplan | 0.030 | 0.040 | 0.050 | 0.30 | 1.25 | none | 10 |' in text
     assert 'placo | not measured' in text
     verdict = tail.tail_summary(res)[0]
     assert verdict.count('met') == 3 and 'MISSED' not in verdict
+    pauses = tail.GcPauses()
+    with pauses:
+        assert pauses._record in gc.callbacks
+    pauses.pauses = [(2, 80.25), (0, 1.5), (0, 2.0)]
+    assert pauses.describe() == 'gen 0: 2 (max 2.0 ms), gen 2: 1 (max 80.2 ms)'
 
 
 def test_frontier_figure_is_written(tmp_path) -> None:

@@ -8,7 +8,9 @@ noise 2 mm / 2 cm/s; ω 5 % above the planner's; noise + ω 5 % + a 10 ms delay 
 ``control_delay`` 10 ms, the baselines predicting over it) + the push of the robustness
 walk; and a stuck robot (its measured state held still at the start while the goal is
 set). The figure is ``time.process_time_ns`` around each cycle's work, reduced to p50, p90,
-p99 and max:
+p99 and max (with when the max came, and the garbage collector's pauses of 1 ms or more
+in the loop: each loop starts after a ``gc.collect()``, the collector then runs as it
+would in the node):
 
 - bipedplan: ``Planner.replan`` + ``Plan.evaluate`` at the node's references (every
   0.04 s from the state to 0.5 s past the plan's last ZMP change);
@@ -26,6 +28,8 @@ loaded from disk at their first call) warm up.
 
 from __future__ import annotations
 
+import gc
+import math
 import time
 from typing import Any
 
@@ -69,12 +73,53 @@ def _method(name: str, delay: float) -> Any:
     return MpcMethod(delay, compensate=True)
 
 
+class GcPauses:
+    """The garbage collector's pauses of 1 ms or more while it is entered (gc.callbacks).
+
+    A full (generation 2) collection walks every object of the process, numba's and the
+    planner's included: in a process this size it is the largest single pause there is.
+    """
+
+    def __init__(self) -> None:
+        self.pauses: list[tuple[int, float]] = []     # (generation, [ms])
+        self._begin = 0
+
+    def _record(self, phase: str, info: dict[str, Any]) -> None:
+        if phase == 'start':
+            self._begin = time.process_time_ns()
+            return
+        pause = (time.process_time_ns() - self._begin) / 1e6
+        if pause >= 1.0:
+            self.pauses.append((int(info['generation']), pause))
+
+    def __enter__(self) -> GcPauses:
+        gc.collect()                    # the same start for every loop
+        gc.callbacks.append(self._record)
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        gc.callbacks.remove(self._record)
+
+    def describe(self) -> str:
+        """E.g. ``gen 2: 1 (80.3 ms)``, or ``none``."""
+        out = []
+        for generation in (0, 1, 2):
+            times = [p for g, p in self.pauses if g == generation]
+            if times:
+                out.append(f'gen {generation}: {len(times)} (max {max(times):.1f} ms)')
+        return ', '.join(out) or 'none'
+
+
 def time_loop(name: str, scenario: tuple, duration: float = TAIL_DURATION) -> dict[str, Any]:
-    """One method's cycle times in one loop, and how its walk ended."""
+    """One method's cycle times in one loop, how its walk ended and its GC pauses."""
     label, robot, pushes, stuck = scenario
-    outcome = drive(_method(name, robot.delay), robot, duration, pushes, stuck=stuck,
-                    timed=True)
+    with GcPauses() as pauses:
+        outcome = drive(_method(name, robot.delay), robot, duration, pushes, stuck=stuck,
+                        timed=True)
     row = distribution(outcome.cycle_ns)
+    row['gc'] = pauses.describe()
+    if outcome.cycle_ns:
+        row['max_at_s'] = float(np.argmax(outcome.cycle_ns)) * ROBOT_DT
     if stuck or duration < TAIL_DURATION:
         row['walk'] = 'stuck' if stuck else f'not judged ({duration:g} s loop)'
     else:
@@ -110,6 +155,7 @@ def time_placo(duration: float = TAIL_DURATION) -> dict[str, Any]:
         t += ROBOT_DT
     row = distribution(samples)
     row['walk'] = 'open loop, its own walk'
+    row['max_at_s'] = float(np.argmax(samples)) * ROBOT_DT
     return row
 
 
@@ -146,15 +192,16 @@ def measure_tail(quick: bool) -> dict[str, Any]:
 
 def _cells(row: dict[str, Any]) -> str:
     if 'error' in row:
-        return 'not measured | | | | | ' + row['error'][:50]
+        return 'not measured | | | | | | | ' + row['error'][:50]
     return (f'{row["p50_ms"]:.3f} | {row["p90_ms"]:.3f} | {row["p99_ms"]:.3f} | '
-            f'{row["max_ms"]:.2f} | {row["n"]} | {row["walk"]}')
+            f'{row["max_ms"]:.2f} | {row.get("max_at_s", math.nan):.2f} | '
+            f'{row.get("gc", "")} | {row["n"]} | {row["walk"]}')
 
 
 def tail_table(res: dict[str, Any]) -> str:
     """Markdown: per loop, each method's p50, p90, p99, max [ms] side by side."""
-    lines = ['| loop | method | p50 [ms] | p90 | p99 | max | cycles | how the walk ended |',
-             '|---|---|---|---|---|---|---|---|']
+    lines = ['| loop | method | p50 [ms] | p90 | p99 | max | max at [s] | GC pauses >= 1 ms | '
+             'cycles | how the walk ended |', '|---|---|---|---|---|---|---|---|---|---|']
     for loop, rows in res['loops'].items():
         for name, row in rows.items():
             lines.append(f'| {loop} | {name} | {_cells(row)} |')
