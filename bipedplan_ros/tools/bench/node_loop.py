@@ -10,9 +10,9 @@ This process is the robot: a :class:`~..robot.LipRobot` with ω 5 % above the pl
 seeded state noise 2 mm / 2 cm/s, stepped in wall time at RATE on the latest
 ``zmp_reference`` it has received (the poses interpolated at its own time), pushed by
 (0.1, 0.05) m/s every 2 s, walking to a goal 20 m ahead. Every period it publishes the
-measured state on ``com_state`` (stamped with the time it was measured) to
+measured state on ``com_state`` (stamped with the time it is sent) to
 ``planner_node`` (the package's ``config/planner.yaml``), which re-plans from each one.
-The same stamped states, recorded, are then replayed at the same rate to
+The same states, recorded, are then replayed at the same times to
 ``planner_node --floor`` (republishing its last walking plan without planning): the
 floor of receiving a state and publishing the four references.
 
@@ -129,9 +129,10 @@ class RobotSource:
         return PathZmp((path.times_ns - self.start_ns) / 1e9, path.positions[:, :2])
 
     def __call__(self, now: int) -> tuple[int, np.ndarray, np.ndarray] | None:
-        """Step to ``now`` [ns]; the measured state and its stamp.
+        """Step to the last period before ``now`` [ns]; the measured state, stamped ``now``.
 
-        None when no period has passed since the last state.
+        None when no period has passed since the last state. (The state is up to a period
+        older than its stamp: the latency counts from the moment it is sent.)
         """
         robot, dt = self.robot, self.robot.dt
         due = int((now - self.start_ns) / 1e9 / dt)
@@ -144,10 +145,9 @@ class RobotSource:
                 self.next_push += PUSH_EVERY
             robot.step(reference)
         self.diverged |= bool(np.linalg.norm(robot.velocity) > 5.0)
-        t, position, velocity = robot.measure()
-        stamp = self.start_ns + int(round(t * 1e9))
-        self.record.append((stamp - self.start_ns, position, velocity))
-        return stamp, position, velocity
+        _, position, velocity = robot.measure()
+        self.record.append((now - self.start_ns, position, velocity))
+        return now, position, velocity
 
 
 class Replayed:
@@ -159,7 +159,7 @@ class Replayed:
         self.last = -1
 
     def __call__(self, now: int) -> tuple[int, np.ndarray, np.ndarray] | None:
-        """The recorded state due at ``now`` [ns] and its stamp on this run's clock.
+        """The recorded state due at ``now`` [ns], stamped ``now``.
 
         None when it is the same as the last.
         """
@@ -168,8 +168,8 @@ class Replayed:
         if k <= self.last:
             return None
         self.last = k
-        offset, position, velocity = self.record[k]
-        return self.start_ns + int(offset), position, velocity
+        _, position, velocity = self.record[k]
+        return now, position, velocity
 
 
 def tick(executor: Any, listener: LoopListener, rate: float, seconds: float,
