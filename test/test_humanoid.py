@@ -117,3 +117,14 @@ def test_push_speeds_the_com_up() -> None:
     after = sim.log.arrays()['com_velocity'][-1, :2]
     assert 0.2 < after[0] - before[0] < 0.3
     assert abs(after[1] - before[1]) < 0.01
+
+
+def test_fixed_foothold_baseline_absorbs_an_ankle_sized_push() -> None:
+    """On one plan held from the start, the capture-point feedback alone absorbs 0.2 m/s.
+
+    The baseline of the push frontier (humanoid.bench): stepping in place on fixed
+    footholds and timing, pushed forward mid-step, it comes to rest without falling.
+    """
+    from bipedplan_ros.humanoid.bench import humanoid_trial
+
+    assert humanoid_trial('forward', 0.5, fixed=True)(0.2)

@@ -9,7 +9,9 @@ change ``dv`` forward (+x), backward (-x) or sideways (+y). Recovered: no fall (
 humanoid) or no divergence (the LIP: capture point 1.5 m from the ZMP), and the CoM at rest
 (< :data:`REST_SPEED`) with the walk over within :data:`SETTLE` seconds. The largest
 recovered push is found on a grid, then by bisection below the first failure (recovery
-need not be monotone).
+need not be monotone). Beside them, the humanoid on a fixed-foothold baseline: the plan
+made before the walk, never replanned, stabilized by the controller's capture-point
+feedback alone.
 
 ``python -m bipedplan_ros.humanoid.bench [--quick]`` prints the table; the rows are also
 :func:`push_frontier`'s, for the package benchmark.
@@ -25,6 +27,7 @@ from typing import Callable
 
 import numpy as np
 
+from .controller import ControllerGains
 from .robot import Push
 from .sim import HumanoidSimulation
 from ..online.params import PlannerParams
@@ -36,6 +39,7 @@ SETTLE = 6.0               # [s] time after the push to come to rest
 REST_SPEED = 0.05          # [m/s]
 STEPS = 8                  # footholds stepped in place
 PUSH_STEP = 2              # the step whose single support is pushed
+FIXED_DCM_FEEDBACK = 2.0   # [-] k_xi of the fixed-foothold baseline (1: neutral)
 
 
 def _in_place(params: PlannerParams) -> np.ndarray:
@@ -43,19 +47,33 @@ def _in_place(params: PlannerParams) -> np.ndarray:
     return np.array([[0.0, half if k % 2 == 0 else -half] for k in range(STEPS)])
 
 
-def humanoid_trial(direction: str, phase: float) -> Callable[[float], bool]:
-    """``recovers(dv)`` for the humanoid (each trial simulated from the start)."""
+def humanoid_trial(direction: str, phase: float,
+                   fixed: bool = False) -> Callable[[float], bool]:
+    """``recovers(dv)`` for the humanoid (each trial simulated from the start).
+
+    With ``fixed`` the humanoid tracks the plan made before the walk, never replanned
+    (:meth:`~.sim.HumanoidSimulation.hold_plan`: fixed footholds and timing, the whole
+    walk in its horizon), the capture-point feedback :data:`FIXED_DCM_FEEDBACK` of the
+    controller its only stabilizer: the fixed-foothold baseline.
+    """
     def recovers(dv: float) -> bool:
-        sim = HumanoidSimulation()
+        if fixed:
+            sim = HumanoidSimulation(PlannerParams(horizon_steps=STEPS + 2),
+                                     gains=ControllerGains(dcm_feedback=FIXED_DCM_FEEDBACK))
+        else:
+            sim = HumanoidSimulation()
         sim.planner.set_footsteps(_in_place(sim.params))
         sim.step()
+        if fixed:
+            sim.hold_plan()
         touchdowns = [f.touchdown_time for f in sim.plan.footsteps]
         t_push = touchdowns[PUSH_STEP] + phase * sim.params.step_duration
         sim.add_push(Push(t_push, tuple(dv * np.array(DIRECTIONS[direction]))))
         end = t_push + SETTLE
         while sim.time < end and not sim.fallen:
             sim.step()
-            if (sim.time > t_push + 0.2 and not sim.plan.walking
+            done = not sim.plan.walking or (fixed and sim.time > touchdowns[-1] + 0.5)
+            if (sim.time > t_push + 0.2 and done
                     and np.linalg.norm(sim.robot.measured.com_velocity[:2]) < REST_SPEED):
                 return True
         return False
@@ -114,8 +132,9 @@ def push_frontier(quick: bool = False,
         on_row: Called with each row as soon as it is measured.
 
     Returns:
-        Rows with ``direction``, ``phase``, ``humanoid`` and ``lip`` [m/s], ``ratio``
-        (humanoid over LIP) and ``seconds`` (the humanoid's wall time).
+        Rows with ``direction``, ``phase``, ``humanoid``, ``lip`` and ``fixed`` (the
+        humanoid on the fixed-foothold baseline) [m/s], ``ratio`` (humanoid over LIP) and
+        ``seconds`` (the humanoid's wall time).
     """
     points, iterations = (4, 2) if quick else (8, 4)
     rows = []
@@ -123,11 +142,15 @@ def push_frontier(quick: bool = False,
         for phase in PHASES:
             lip = largest(lip_trial(direction, phase), 2.0, points, iterations + 2)
             start = time.perf_counter()
-            humanoid = largest(humanoid_trial(direction, phase), min(lip, 1.2) or 0.1,
-                               points, iterations)
+            high = min(lip, 1.2) or 0.1
+            humanoid = largest(humanoid_trial(direction, phase), high, points, iterations)
+            seconds = time.perf_counter() - start
+            fixed = largest(humanoid_trial(direction, phase, fixed=True), high, points,
+                            iterations)
             rows.append({'direction': direction, 'phase': phase, 'humanoid': humanoid,
-                         'lip': lip, 'ratio': humanoid / lip if lip > 0 else math.nan,
-                         'seconds': time.perf_counter() - start})
+                         'lip': lip, 'fixed': fixed,
+                         'ratio': humanoid / lip if lip > 0 else math.nan,
+                         'seconds': seconds})
             if on_row is not None:
                 on_row(rows[-1])
     return rows
@@ -138,11 +161,13 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--quick', action='store_true', help='coarser grid and bisection')
     args = parser.parse_args(argv)
-    print('direction  phase  humanoid [m/s]  LIP [m/s]  ratio  wall [s]', flush=True)
+    print('direction  phase  humanoid [m/s]  LIP [m/s]  ratio  fixed footholds [m/s]  '
+          'wall [s]', flush=True)
 
     def show(row: dict) -> None:
         print(f"{row['direction']:9s}  {row['phase']:5.1f}  {row['humanoid']:14.3f}  "
-              f"{row['lip']:9.3f}  {row['ratio']:5.2f}  {row['seconds']:8.1f}", flush=True)
+              f"{row['lip']:9.3f}  {row['ratio']:5.2f}  {row['fixed']:21.3f}  "
+              f"{row['seconds']:8.1f}", flush=True)
 
     push_frontier(args.quick, show)
     return 0

@@ -43,6 +43,7 @@ import mujoco
 import numpy as np
 
 from .feet import SIDES, SoleReference
+from .measure import momentum_velocity
 from .wrench import FeedForward, foot_shares
 from ..core.basis import quintic_coefficients
 from ..core.constants import GRAVITY
@@ -276,7 +277,18 @@ class WholeBodyController:
         return position, math.atan2(rotation[1, 0], rotation[0, 0])
 
     def _desired_zmp(self, measured: Measured, references: References) -> np.ndarray:
-        dcm = measured.com[:2] + measured.com_velocity[:2] / self.omega
+        """The planned ZMP plus the capture-point feedback (zero gain by default).
+
+        The measured capture point takes the CoM velocity plus what the centroidal angular
+        momentum lends it (:func:`~.measure.momentum_velocity`), as the planner does.
+        """
+        if self.gains.dcm_feedback == 0.0:
+            return references.zmp
+        data = self.feedforward.data
+        mujoco.mj_subtreeVel(self.biped.model, data)
+        velocity = measured.com_velocity[:2] + momentum_velocity(self.biped, data,
+                                                                 self.com_height)
+        dcm = measured.com[:2] + velocity / self.omega
         return references.zmp + self.gains.dcm_feedback * (dcm - references.dcm)
 
     def _advance_com(self, measured: Measured, acceleration: np.ndarray) -> None:

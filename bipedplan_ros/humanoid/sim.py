@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 from .controller import ControllerGains, References
-from .feet import SoleReferences
+from .feet import SIDES, SoleReference, SoleReferences
 from .model import Biped
 from .robot import CONTROL_PERIOD, HumanoidRobot, Push, PUSH_DURATION
 from ..online.params import PlannerParams
@@ -112,6 +112,7 @@ class HumanoidSimulation:
         self.log = Log()
         self.plan = None
         self.recorder = None      # a VideoRecorder (humanoid.video) to film the run
+        self._held = None         # the plan kept by hold_plan
         self._wall = 0.0
         self._replan()
 
@@ -151,9 +152,32 @@ class HumanoidSimulation:
         """The horizontal force on the torso at ``t`` [N] (2,): M Δv / T during each push."""
         return self.robot.push_force(t)
 
+    def hold_plan(self) -> None:
+        """Keep the present plan from now on: no replanning, fixed footholds and timing.
+
+        The fixed-foothold baseline: the robot then tracks one precomputed ZMP, capture
+        point and sole plan (:meth:`~bipedplan_ros.online.plan.Plan.feet`), and only the
+        controller's capture-point feedback (``ControllerGains.dcm_feedback``, which it
+        should then be given) corrects what a push does, within the support.
+        """
+        self._held = self.plan
+
+    def _held_references(self, t: float) -> References:
+        """The held plan's ZMP, capture point and soles at ``t``."""
+        plan = self._held
+        sample = plan.evaluate(np.array([t]))
+        feet = plan.feet(np.array([t + self.control_period]))
+        soles = {side: SoleReference(feet[f'{side}_foot'][0].copy(),
+                                     float(feet[f'{side}_foot_yaw'][0]), np.zeros(3), 0.0,
+                                     bool(feet[f'{side}_support'][0]))
+                 for side in SIDES}
+        return References(sample['zmp'][0], sample['dcm'][0], soles)
+
     def _replan(self) -> References:
         measured = self.robot.measured
         t = measured.time
+        if self._held is not None:
+            return self._held_references(t)
         velocity = (self.robot.planner_velocity() if self.momentum_correction
                     else measured.com_velocity[:2])
         self.plan = self.planner.replan(t, measured.com[:2], velocity)
