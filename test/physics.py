@@ -33,10 +33,10 @@ swings no leg mass moves and the body is the LIP of the whole robot (the planner
 
 from __future__ import annotations
 
-import itertools
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+import itertools
+import math
 from typing import Any
 
 import numpy as np
@@ -47,7 +47,7 @@ from bipedplan_ros.core.constants import FOOT_LENGTH, FOOT_WIDTH
 
 P = np.polynomial.polynomial
 SIDES = ('left', 'right')
-TIME_TOL = 1e-9          # [s] two times this close are the same event
+TIME_TOL = 1e-9          # [s] two times this close are the same event (near t = 0)
 #: Half the central-difference step of the body acceleration [s]: the planned velocity is
 #: exact to ~1e-14 m/s, so the acceleration is good to ~1e-9 m/s^2.
 FD_STEP = 1e-5
@@ -57,7 +57,17 @@ FOOT_FD_STEP = 1e-4
 COMPENSATION_TOL = 1e-6   # [m] total ZMP (21) against the desired one
 FOOT_TOL = 1e-9           # [m] the plan's foot references against the derived swing
 SUPPORT_TOL = 1e-9        # [m] ZMP beyond the support hull
-CONVERGENCE_TOL = 1e-6    # [m] integrated CoM against the plan's; final capture point
+CONVERGENCE_TOL = 1e-6    # [m] integrated CoM against the plan's over the horizon
+#: [m] The capture-point error at t0 that the integrated capture point's distance from the
+#: final ZMP at the horizon's end amounts to (that distance grows like e^{omega t}: it is
+#: divided by e^{omega (T - t0)}); a bounded plan has it at rounding level.
+BOUNDEDNESS_TOL = 1e-9
+
+
+def time_tol(plan: Any) -> float:
+    """[s] Two times of the plan this close are the same event: TIME_TOL, or a few
+    roundings of its times when they are large (a stamp of 1.8e9 s has 2.4e-7 s steps)."""
+    return max(TIME_TOL, 64.0 * float(np.spacing(abs(plan.t0) + 1.0)))
 
 
 def window(params: Any) -> float:
@@ -76,23 +86,28 @@ def other(side: str) -> str:
 def on_ground(plan: Any, feet: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """The footholds by side at the plan's t0 (a swinging foot: where it lifted off):
     ``feet`` (default the plan's ``ground``, what the solve started from), and the foot
-    whose touchdown a not-capturable solve moved to t0 itself.
+    whose touchdown the solve moved to t0 itself.
 
     That touchdown (the timing adaptation's earliest, once min_step_duration has passed
-    since the one before) is neither among the plan's footsteps (they touch down after
-    t0) nor among the feet the solve started from: it is a transition at t0 after an
-    earlier one, by the foot of the other side than the first footstep, onto its ZMP target.
+    since the one before, for a capture point the limits cannot absorb) is neither among
+    the plan's footsteps (they touch down after t0) nor among the feet the solve started
+    from: it is a transition at t0 after an earlier one, by the foot of the other side
+    than the first footstep, onto its ZMP target. (A weight shift at t0 moves the ZMP onto
+    that same foot, where it already is: nothing changes.)
     """
     out = dict(plan.ground if feet is None else feet)
     times = np.asarray(plan.transition_times, dtype=float)
-    if not (plan.timing_adapted and plan.footsteps):
+    if not plan.footsteps:
         return out
-    for k in np.flatnonzero(np.abs(times - plan.t0) <= TIME_TOL):
-        if k == 0 or any(abs(f.touchdown_time - times[k]) <= TIME_TOL for f in out.values()):
-            continue
-        side = other(plan.footsteps[0].side)
-        out[side] = out[side].moved(position=np.array(plan.zmp_values[k + 1], dtype=float),
-                                    touchdown_time=float(times[k]))
+    side = other(plan.footsteps[0].side)
+    listed = np.array([f.touchdown_time for f in plan.footsteps])
+    tol = time_tol(plan)
+    for k in np.flatnonzero(np.abs(times - plan.t0) <= tol):
+        if k == 0 or np.any(np.abs(listed - times[k]) <= tol):
+            continue           # (a touchdown a rounding after t0 is still to come)
+        target = np.asarray(plan.zmp_values[k + 1], dtype=float)
+        if np.abs(target - out[side].position).max() > 1e-9:
+            out[side] = out[side].moved(position=target, touchdown_time=float(times[k]))
     return out
 
 
@@ -118,7 +133,7 @@ def horizon_steps(plan: Any) -> list:
     times = np.asarray(plan.transition_times, dtype=float)
     out = []
     for step in plan.footsteps:
-        if not np.any(np.abs(times - step.touchdown_time) <= TIME_TOL):
+        if not np.any(np.abs(times - step.touchdown_time) <= time_tol(plan)):
             break
         out.append(step)
     return out
@@ -134,7 +149,7 @@ def swings(plan: Any, params: Any, feet: Mapping[str, Any] | None = None) -> lis
     out = []
     for step in horizon_steps(plan):
         land = float(step.touchdown_time)
-        before = times[times < land - TIME_TOL]
+        before = times[times < land - time_tol(plan)]
         previous = float(before.max()) if before.size else land - params.step_duration
         out.append(Swing(step.side, previous + d, land, where[step.side],
                          np.asarray(step.position, dtype=float), float(step.yaw)))
@@ -200,6 +215,8 @@ def foot_reference_error(plan: Any, params: Any, feet: Mapping[str, Any] | None 
     last = max([s.land for s in plan_swings], default=plan.t0)
     t = np.linspace(plan.t0, last, max(2, math.ceil((last - plan.t0) / period) + 1))
     t = away_from(t, np.array([x for s in plan_swings for x in (s.lift, s.land)]), 1e-7)
+    if t.size == 0:
+        return 0.0
     refs = plan.evaluate(np.ascontiguousarray(t))
     derived = swing_state(plan_swings, params.swing_height, t)
     worst = 0.0
@@ -215,7 +232,8 @@ def foot_reference_error(plan: Any, params: Any, feet: Mapping[str, Any] | None 
             want[inside, :2], want[inside, 2] = derived['x'][inside], derived['z'][inside]
         if np.any(up != ~np.asarray(refs[f'{side}_support'], bool)):
             return math.inf
-        worst = max(worst, float(np.abs(np.asarray(refs[f'{side}_foot']) - want).max()))
+        worst = max(worst, float(np.abs(np.asarray(refs[f'{side}_foot']) - want).max(
+            initial=0.0)))
     return worst
 
 
@@ -389,7 +407,7 @@ def touchdown_problems(plan: Any, params: Any,
                             f't0 = {plan.t0}')
         times.append(step.touchdown_time)
     gaps = np.diff(times)
-    for k in np.flatnonzero(gaps < params.min_step_duration - TIME_TOL):
+    for k in np.flatnonzero(gaps < params.min_step_duration - time_tol(plan)):
         problems.append(f'touchdowns at {times[k]:.6f} and {times[k + 1]:.6f} s are '
                         f'{gaps[k]:.6f} s apart, below min_step_duration = '
                         f'{params.min_step_duration}')
@@ -404,8 +422,8 @@ def step_limit_problems(plan: Any, params: Any,
     ``[min_step_width, max_step_width]`` (below the minimum the feet cross) — or two
     footsteps of the same side in a row."""
     feet = on_ground(plan, feet)
-    problems = []
-    steps = plan.footsteps
+    problems: list[str] = []
+    steps = list(plan.footsteps)
     if not steps:
         return problems
     prev_side = other(steps[0].side)
@@ -448,8 +466,8 @@ def piece_polynomials(zmp: Any, a: float, b: float) -> list[np.polynomial.Polyno
 def integrate_com(zmp: Any, omega: float, t0: float, position: np.ndarray,
                   velocity: np.ndarray, breaks: np.ndarray, t_eval: np.ndarray
                   ) -> tuple[np.ndarray, np.ndarray]:
-    """CoM (N, 2) and velocity (N, 2) at ``t_eval`` (sorted, >= t0) of the LIP (1),
-    :math:`\\ddot x = \\omega^2 (x - p(t))`, from ``(position, velocity)`` at ``t0``: scipy's
+    r"""CoM (N, 2) and velocity (N, 2) at ``t_eval`` (sorted, >= t0) of the LIP (1),
+    :math:`\ddot x = \omega^2 (x - p(t))`, from ``(position, velocity)`` at ``t0``: scipy's
     DOP853 restarted at every ``break`` (where ``zmp(t) -> (N, 2)`` may jump); on each
     piece the ZMP is read as its polynomial (:func:`piece_polynomials`)."""
     cuts = np.unique(np.concatenate([[t0], breaks[(breaks > t0) & (breaks < t_eval[-1])],
@@ -483,9 +501,11 @@ def convergence(plan: Any, params: Any, feet: Mapping[str, Any] | None = None,
     ZMP (23) of :func:`equivalent_zmp` with the swings of :func:`swings`), up to ``settle``
     s after the horizon's end, where the ZMP rests at ``p_f``:
 
-    - ``plan``: [m] largest distance to the plan's CoM on the way;
-    - ``divergence``: [m] |capture point - p_f| at the end (a bounded CoM has it 0; an
-      unbounded one grows like e^{omega t});
+    - ``plan``: [m] largest distance to the plan's CoM up to the horizon's end T;
+    - ``divergence``: [m] |capture point - p_f| at T (from then on it grows like
+      e^{omega t}: a bounded CoM has it 0);
+    - ``boundedness``: [m] ``divergence`` e^{-omega (T - t0)}, the capture-point error at t0
+      it amounts to;
     - ``offset``: [m] |CoM - p_f| at the end (the stable part, decaying like e^{-omega t}).
     """
     plan_swings = swings(plan, params, feet)
@@ -501,13 +521,18 @@ def convergence(plan: Any, params: Any, feet: Mapping[str, Any] | None = None,
 
     omega = math.sqrt(params.gravity / params.com_height)
     end = plan.horizon_end + settle
-    t = np.linspace(plan.t0, end, math.ceil((end - plan.t0) / 0.02) + 1)
+    horizon = max(plan.horizon_end, plan.t0)
+    t = np.unique(np.append(np.linspace(plan.t0, end, math.ceil((end - plan.t0) / 0.02) + 1),
+                            horizon))
     com, vel = integrate_com(drive, omega, plan.t0, np.asarray(plan.position, dtype=float),
                              np.asarray(plan.velocity, dtype=float),
                              event_times(plan, params, plan_swings), t)
     final = plan.zmp(np.array([end]))[0]
-    return {'plan': float(np.abs(com - plan.com(t)).max()),
-            'divergence': float(np.linalg.norm(com[-1] + vel[-1] / omega - final)),
+    k = int(np.searchsorted(t, horizon))
+    divergence = float(np.linalg.norm(com[k] + vel[k] / omega - final))
+    return {'plan': float(np.abs(com[:k + 1] - plan.com(t[:k + 1])).max()),
+            'divergence': divergence,
+            'boundedness': divergence * math.exp(-omega * (horizon - plan.t0)),
             'offset': float(np.linalg.norm(com[-1] - final))}
 
 
@@ -517,8 +542,8 @@ def plan_problems(plan: Any, params: Any, feet: Mapping[str, Any] | None = None,
     """Every physics check of this module on one plan, as sentences (empty: all hold).
 
     Touchdown spacing; step limits; the ZMP inside the support; the plan's swing-foot
-    references; with swing compensation the two-mass ZMP (21), from those references and
-    from the derived swing; for a capturable plan (and ``converge``) the CoM under an
+    references; for a capturable plan, with swing compensation the two-mass ZMP (21) from
+    those references and from the derived swing, and (with ``converge``) the CoM under an
     independent integrator: on the plan's CoM and converging to the final ZMP.
     """
     feet = on_ground(plan, feet)
@@ -529,7 +554,7 @@ def plan_problems(plan: Any, params: Any, feet: Mapping[str, Any] | None = None,
     error = foot_reference_error(plan, params, feet)
     if error > FOOT_TOL:
         problems.append(f'the planned swing foot is {error:.3g} m off the derived one')
-    if params.swing_compensation:
+    if params.swing_compensation and plan.capturable:   # (unbounded: km, no 1e-6 m left)
         for references in (True, False):
             error = compensation_error(plan, params, feet, references=references)
             if error > COMPENSATION_TOL:
@@ -540,8 +565,26 @@ def plan_problems(plan: Any, params: Any, feet: Mapping[str, Any] | None = None,
         result = convergence(plan, params, feet)
         if result['plan'] > CONVERGENCE_TOL:
             problems.append(f'an independent integrator ends {result["plan"]:.3g} m from '
-                            f'the plan\'s CoM')
-        if result['divergence'] > CONVERGENCE_TOL:
+                            "the plan's CoM")
+        if result['boundedness'] > BOUNDEDNESS_TOL:
             problems.append(f'the capture point ends {result["divergence"]:.3g} m from the '
-                            f'final ZMP: the CoM does not converge')
+                            f'final ZMP ({result["boundedness"]:.3g} m at t0): the CoM does '
+                            f'not converge')
     return [f't0 = {plan.t0:.4f} s: {p}' for p in problems]
+
+
+def run_problems(plans: list, params: Any, every: int = 20, converge_every: int = 200,
+                 limit: int = 5) -> list[str]:
+    """:func:`plan_problems` of every ``every``-th plan of a closed loop (and its last), the
+    convergence of every ``converge_every``-th; touchdowns and step limits of every plan.
+    Stops at ``limit`` problems."""
+    problems: list[str] = []
+    for k, plan in enumerate(plans):
+        if k % every == 0 or k == len(plans) - 1:
+            problems += plan_problems(plan, params, converge=k % converge_every == 0)
+        else:
+            problems += [f't0 = {plan.t0:.4f} s: {p}' for p in
+                         touchdown_problems(plan, params) + step_limit_problems(plan, params)]
+        if len(problems) >= limit:
+            break
+    return problems

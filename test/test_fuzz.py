@@ -10,14 +10,18 @@ operations — ``replan`` from finite, extreme, absurd or non-finite states, ``s
 - nothing raises but the project's own errors (:class:`BipedplanError` subclasses);
 - a replan from a finite, sane state (|position| <= 100 m, |velocity| <= 20 m/s) raises
   nothing and gives a plan whose sampled ZMP, CoM, CoM velocity and capture point,
-  footholds and margin are all finite;
+  footholds and margin are all finite, and that passes the physics checks of
+  ``physics.py`` (touchdowns min_step_duration apart, footholds within the step limits;
+  for a capturable plan the ZMP inside the soles on the ground and, with swing
+  compensation, the two-mass ZMP (21));
 - after any of that, a replan from a good state still returns such a plan.
 
 CI runs 2,000 examples in all (derandomized, so a red CI is reproducible);
 ``BIPEDPLAN_FUZZ_EXAMPLES=N`` runs N random ones instead (the long profile), e.g.
 ``BIPEDPLAN_FUZZ_EXAMPLES=50000 .venv/bin/python -m pytest -q test/test_fuzz.py``.
 The bugs the fuzz found (A-E, fixed in e26cb14) stay below as regression tests with their
-smallest reproducers.
+smallest reproducers; F and G, found by its physics checks (a not-capturable plan's ZMP
+outside the support of staggered feet), are open, as strict expected failures.
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ import os
 
 from hypothesis import given, HealthCheck, settings, strategies as st
 import numpy as np
+import physics
 import pytest
 
 from bipedplan_ros import BipedplanError, InvalidInput, Plan, Planner, PlannerParams
@@ -129,7 +134,6 @@ def _parameter_value(name: str):
     return st.one_of(inside, inside, edges, wrong, st.integers(-2, 3))
 
 
-
 parameter_names = sorted(PARAMETER_INFO)
 parameter_values = {name: _parameter_value(name) for name in parameter_names}
 parameter_values['unknown_parameter'] = st.floats(0.0, 1.0)
@@ -151,7 +155,8 @@ def sane(position, velocity) -> bool:
 
 
 def check_plan(plan: Plan, params: PlannerParams) -> None:
-    """Every number of the plan is finite: samples of all four signals, footholds, margin."""
+    """Every number of the plan is finite: samples of all four signals, footholds, margin;
+    and the plan is physical (:func:`check_physics`)."""
     assert isinstance(plan, Plan)
     times = plan.sample_times(params.sample_period)
     assert times.size >= 1 and np.isfinite(times).all()
@@ -168,6 +173,24 @@ def check_plan(plan: Plan, params: PlannerParams) -> None:
         assert math.isfinite(step.touchdown_time), step
     assert math.isfinite(plan.margin)
     assert np.isfinite(plan.step_lengths).all()
+    check_physics(plan, params)
+
+
+def check_physics(plan: Plan, params: PlannerParams) -> None:
+    """Touchdowns, step limits and the ZMP in the support (sampled at most ~400 times), and
+    with swing compensation the two-mass total ZMP (21) of a capturable plan near t = 0
+    (physics.py; its differences need time steps of 1e-5 s and an unbounded CoM runs to
+    kilometres, where they lose the 1e-6 m)."""
+    problems = (physics.touchdown_problems(plan, params)
+                + physics.step_limit_problems(plan, params))
+    assert not problems, problems
+    span = plan.horizon_end + 0.5 - plan.t0
+    if plan.capturable:       # (a best try's ZMP may leave the support: test_bug_f, _g)
+        outside, when = physics.support_violation(plan, params, period=max(0.005, span / 400))
+        assert outside <= physics.SUPPORT_TOL, f'the ZMP is {outside:.3g} m outside at {when}'
+    if params.swing_compensation and plan.capturable and span < 30.0 and abs(plan.t0) < 1e4:
+        error = physics.compensation_error(plan, params, period=max(0.005, span / 400))
+        assert error < physics.COMPENSATION_TOL, f'the two-mass ZMP is {error:.3g} m off'
 
 
 def apply(planner: Planner, op: tuple, t: float) -> float:
@@ -252,18 +275,8 @@ def test_extreme_but_finite_states_give_finite_plans(t0, states):
     run_sequence(t0, ops)
 
 
-
 # ------------------------------------------------------------ bugs the fuzz found
 # The smallest reproducer of each (fixed in e26cb14), kept as a regression test.
-def outcome(function, *args):
-    """'ok', or 'BipedplanError' for the project's own error; anything else propagates."""
-    try:
-        function(*args)
-    except BipedplanError:
-        return 'BipedplanError'
-    return 'ok'
-
-
 def test_bug_a_footstep_yaws_that_are_not_numbers_are_refused_as_invalid_input():
     """Headings that are not numbers are refused with the project's InvalidInput."""
     planner = Planner()
@@ -272,10 +285,14 @@ def test_bug_a_footstep_yaws_that_are_not_numbers_are_refused_as_invalid_input()
         planner.set_footsteps([(0.1, 0.1)], 'x')
 
 
-def test_bug_b_a_huge_finite_velocity_is_refused_or_planned_not_crashed():
-    """A velocity of 1e300 m/s (low gravity) is refused as InvalidInput or planned from."""
+def test_bug_b_a_huge_finite_velocity_is_refused_as_absurd():
+    """A velocity of 1e300 m/s (low gravity) is refused with InvalidInput naming it absurd,
+    leaves no plan behind, and the planner then plans from a good state."""
     planner = Planner({'gravity': 0.125})
-    assert outcome(planner.replan, 0.0, (0.0, 0.0), (0.0, 1e300)) in ('ok', 'BipedplanError')
+    with pytest.raises(InvalidInput, match=r'CoM velocity \[0\.0, 1e\+300\] is absurd'):
+        planner.replan(0.0, (0.0, 0.0), (0.0, 1e300))
+    assert planner.last_plan is None
+    check_plan(planner.replan(0.0, (0.0, 0.0), (0.0, 0.0)), planner.params)
 
 
 def test_bug_c_a_tiny_double_support_ratio_plans_a_walk():
@@ -310,3 +327,60 @@ def test_bug_e_swing_compensation_with_timing_adaptation_plans():
     planner.replan(0.0, (0.0, 0.0), (0.0, 1.0))
     planner.set_params({'swing_compensation': True, 'min_step_duration': 0.0625})
     check_plan(planner.replan(0.01, (0.0, 0.0), (0.0, 0.0)), planner.params)
+
+
+# The physics checks found two more (open: the support regions are rectangles that fit
+# feet side by side, not staggered ones); strict, so that a fix makes them fail.
+SUPPORT_REGIONS = ("open bug: the planner's resting-ZMP regions (online/horizon.py "
+                   'double_support, final_support) stick out of the support of staggered feet')
+
+
+@pytest.mark.xfail(strict=True, reason=SUPPORT_REGIONS)
+def test_bug_f_the_zmp_at_the_end_of_a_staggered_walk_stays_in_the_support():
+    """A walk that ends on staggered footholds (0.4 m apart along, 0.1 m across) rests its
+    ZMP inside their soles' hull (the end-of-walk region is as wide as both feet at their
+    narrowest: 1.9 cm outside)."""
+    planner = Planner()
+    planner.replan(0.0, (0.0, 0.0), (0.0, 0.0))
+    planner.replan(0.0, (0.0, 0.0), (0.0, -1.0))
+    plan = planner.replan(0.0, (0.0, 3.0), (1.0, 0.0))
+    last, before = plan.footsteps[-1], plan.footsteps[-2]
+    assert abs((last.position - before.position)[0]) == pytest.approx(0.4, abs=1e-6)
+    outside, when = physics.support_violation(plan, planner.params)
+    assert outside <= physics.SUPPORT_TOL, (outside, when)
+
+
+@pytest.mark.xfail(strict=True, reason=SUPPORT_REGIONS)
+def test_bug_g_a_walk_from_staggered_feet_starts_with_the_zmp_on_them():
+    """Standing on feet a walk left 0.4 m apart along, the first ZMP move of the next walk
+    stays in their soles' hull (the rectangle bounding both soles: 13 cm outside)."""
+    planner = Planner()
+    planner.replan(0.0, (0.0, 0.0), (0.0, 0.0))
+    planner.replan(0.0, (0.0, 0.0), (1.0, 0.0))
+    plan = planner.replan(10.0, (0.0, 0.0), (0.0, 0.0))
+    left, right = plan.ground['left'], plan.ground['right']
+    assert abs((left.position - right.position)[0]) == pytest.approx(0.4, abs=1e-6)
+    outside, when = physics.support_violation(plan, planner.params)
+    assert outside <= physics.SUPPORT_TOL, (outside, when)
+
+
+@pytest.mark.xfail(strict=True, reason=('open bug: a touchdown the timing adaptation moves '
+                                        "to the replan's own time is in neither the plan's "
+                                        'footsteps nor its ground feet nor its foot '
+                                        'references'))
+def test_bug_h_a_touchdown_moved_to_now_is_where_the_foot_references_put_the_foot():
+    """A push the limits cannot absorb, 0.16 s into a step: the next touchdown comes at the
+    replan itself, onto the foothold the ZMP moves to, and the plan's sole references put
+    that foot there (they keep it 0.58 m away, where it lifted off)."""
+    planner = Planner()
+    x, v, t = np.zeros(2), np.zeros(2), 0.0
+    planner.replan(t, x, v)
+    planner.set_goal(1.245407726643562, 0.48351336013866075, 0.44432961628423495)
+    for k in range(106):
+        if k == 90:
+            v = v + [0.26390949941944986, 0.09459132652394592]
+        plan = planner.replan(t, x, v)
+        x, v = plan.propagate(t, x, v, t + 0.01)
+        t += 0.01
+    assert plan.timing_adapted and plan.transition_times[1] == pytest.approx(plan.t0)
+    assert physics.foot_reference_error(plan, planner.params) <= physics.FOOT_TOL

@@ -250,6 +250,8 @@ def test_an_unbounded_plan_fails_the_convergence_check() -> None:
     params = PlannerParams()
     plan = walk_plan(params).last_plan
     result = physics.convergence(plan, params)
-    assert result['plan'] < 1e-6 and result['divergence'] < 1e-6
-    off = Changed(plan, velocity=plan.velocity + [0.01, 0.0])
-    assert physics.convergence(off, params)['divergence'] > 0.1
+    assert result['plan'] < 1e-6 and result['boundedness'] < 1e-9
+    assert result['offset'] < 0.01
+    off = physics.convergence(Changed(plan, velocity=plan.velocity + [0.01, 0.0]), params)
+    assert off['divergence'] > 10.0
+    assert off['boundedness'] == pytest.approx(0.01 / params.omega, rel=1e-4)

@@ -4,13 +4,14 @@
 
 import math
 
-import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from bipedplan_ros import InvalidInput, ParameterError, Planner, PlannerParams
 from lip_robot import propagate, run_closed_loop
+import numpy as np
+import physics
+import pytest
+
+from bipedplan_ros import Footstep, InvalidInput, ParameterError, Planner, PlannerParams
 
 PARAMS = PlannerParams()
 OMEGA = PARAMS.omega
@@ -24,8 +25,10 @@ def at_rest(run, tol=1e-3):
                                             ((0.0, 1.0, 0.0), 12.0),
                                             ((1.0, 1.0, math.pi / 2), 12.0)])
 def test_walks_to_the_goal_and_stops_at_rest(goal, duration):
-    """Goals ahead, sideways and with a 90 degree turn are reached, at rest, within 2 cm."""
-    run = run_closed_loop(goal=goal, duration=duration, period=0.004)
+    """Goals ahead, sideways and with a 90 degree turn are reached, at rest, within 2 cm,
+    by plans that pass the physics checks (physics.run_problems)."""
+    run = run_closed_loop(goal=goal, duration=duration, period=0.004, keep_plans=True)
+    assert physics.run_problems(run.plans, PARAMS, every=40, converge_every=400) == []
     assert run.plans_not_capturable == 0
     assert np.linalg.norm(run.final_position - goal[:2]) < 0.02
     assert at_rest(run)
@@ -45,11 +48,14 @@ def test_walks_to_the_goal_and_stops_at_rest(goal, duration):
     (1.9, (-0.15, -0.15)),  # diagonal backward
 ])
 def test_recovers_pushes_while_walking_and_ends_at_rest(push_time, push):
-    """Impulsive pushes at several gait phases are absorbed; the walk ends at rest at the
-    goal, while the same push without replanning diverges."""
+    """Impulsive pushes at several gait phases are absorbed by plans that pass the physics
+    checks (ZMP in the support, step limits and timing, bounded CoM); the walk ends at rest
+    at the goal, while the same push without replanning diverges."""
     goal = (2.0, 0.0, 0.0)
-    run = run_closed_loop(goal=goal, pushes=[(push_time, push)], duration=16.0)
+    run = run_closed_loop(goal=goal, pushes=[(push_time, push)], duration=16.0,
+                          keep_plans=True)
     assert np.all(np.isfinite(run.positions))
+    assert physics.run_problems(run.plans, PARAMS, every=25, converge_every=250) == []
     assert at_rest(run)
     assert np.linalg.norm(run.final_position - goal[:2]) < 0.02
     open_loop = run_closed_loop(goal=goal, pushes=[(push_time, push)], duration=5.0,
@@ -59,14 +65,15 @@ def test_recovers_pushes_while_walking_and_ends_at_rest(push_time, push):
 
 @pytest.mark.parametrize('push', [(0.4, 0.0), (-0.4, 0.0), (-0.38, -0.25)])
 def test_recovers_pushes_while_standing(push):
-    """A push while standing that the ankles cannot hold makes the robot step and come to
-    rest; without replanning it falls.
+    """A push while standing that the ankles cannot hold makes the robot step, by plans that
+    pass the physics checks, and come to rest; without replanning it falls.
 
     Forward and backward the capture point is beyond the soles (0.1 m, 0.35 m/s); stepping
     catches up to ~0.44 m/s. (Sideways, beyond the outer edge of the loaded foot no step can
     catch it: that foot would have to step out while it carries the weight.)
     """
     run = run_closed_loop(pushes=[(0.5, push)], duration=9.0, keep_plans=True)
+    assert physics.run_problems(run.plans, PARAMS) == []
     assert run.plans_not_capturable == 0
     assert max(len(plan.footsteps) for plan in run.plans) > 0
     # Standing again, the ankles bring the CoM back between the feet (slowly).
@@ -216,14 +223,26 @@ def test_replan_rate_does_not_change_an_undisturbed_walk(basis):
 
 
 def test_footsteps_respect_the_limits():
-    """Adapted footholds never step farther than max_step_length nor cross the feet."""
+    """After a hard push every published foothold (the plan's footsteps, beyond the horizon
+    too) steps no farther than max_step_length from the one before in its own frame and
+    never crosses the feet, the touchdowns are min_step_duration apart, and the step
+    lengths the plans report are within the limits — at every replan."""
     run = run_closed_loop(goal=(2.0, 0.0, 0.0), pushes=[(1.4, (0.35, 0.15))],
                           duration=6.0, keep_plans=True)
     p = PARAMS
-    for plan in run.plans[::10]:
+    adapted = 0
+    for plan in run.plans:
+        problems = (physics.step_limit_problems(plan, p)
+                    + physics.touchdown_problems(plan, p))
+        assert problems == [], (plan.t0, problems)
         for length in plan.step_lengths:
             assert abs(length[0]) <= p.max_step_length + 1e-9
             assert p.min_step_width - 1e-9 <= abs(length[1]) <= p.max_step_width + 1e-9
+        adapted += plan.timing_adapted
+    # (The push is hard: the limits are reached and the timing adapts.)
+    assert max(np.abs(plan.step_lengths[:, 0]).max(initial=0.0) for plan in run.plans) > (
+        p.max_step_length - 1e-6)
+    assert adapted > 0
 
 
 def test_explicit_footsteps_produce_walking():
@@ -272,7 +291,7 @@ def test_robot_propagation_matches_the_general_core():
 def test_swing_compensation_bounds_the_body_under_the_equivalent_zmp():
     """With swing compensation the body CoM is bounded under the equivalent ZMP (23): it
     differs from the desired total ZMP only during swings, and the walk still ends at rest
-    at the goal."""
+    at the goal, by plans that pass the physics checks."""
     params = PARAMS.replace(swing_compensation=True)
     planner = Planner(params)
     planner.replan(0.0, [0, 0], [0, 0])
@@ -285,10 +304,27 @@ def test_swing_compensation_bounds_the_body_under_the_equivalent_zmp():
     assert diff.max() > 0.01
     standing = t < plan.transition_times[1] + 0.5 * params.double_support_ratio
     assert diff[standing].max() < 1e-12
-    run = run_closed_loop(params, goal=(1.0, 0.0, 0.0), duration=8.0)
+    run = run_closed_loop(params, goal=(1.0, 0.0, 0.0), duration=8.0, keep_plans=True)
     assert run.plans_not_capturable == 0
     assert np.linalg.norm(run.final_position - [1.0, 0.0]) < 0.02
     assert at_rest(run)
+    assert physics.run_problems(run.plans, params, every=40, converge_every=400) == []
+
+
+@pytest.mark.parametrize('basis', ['cubic', 'step'])
+def test_compensated_total_zmp_is_the_desired_zmp_through_a_push(basis):
+    """With swing compensation, through a push and the timing adaptation, the two-mass
+    total ZMP (21) of each plan's body CoM and swing foot (its own references and the one
+    derived from its footsteps) is the desired ZMP to 1e-6 m, and every plan passes the
+    other physics checks."""
+    params = PARAMS.replace(swing_compensation=True, zmp_basis=basis)
+    run = run_closed_loop(params, goal=(1.5, 0.3, 0.3), pushes=[(1.4, (0.2, 0.1))],
+                          duration=4.0, period=0.01, keep_plans=True)
+    assert run.plans_not_capturable == 0
+    assert any(plan.timing_adapted for plan in run.plans)
+    worst = max(physics.compensation_error(plan, params) for plan in run.plans[::40])
+    assert worst < physics.COMPENSATION_TOL
+    assert physics.run_problems(run.plans, params, every=20, converge_every=200) == []
 
 
 def test_states_out_of_time_order_are_refused_naming_both_times():
@@ -361,7 +397,7 @@ def test_footstep_list_is_within_the_limits_and_on_the_zmp_at_every_replan(
         goal_x, goal_y, push_time, push_x, push_y, basis):
     """After any push, every footstep the plan lists is a step within the length and width
     limits of the one before it (beyond the horizon too), and the ZMP moves onto each at
-    its touchdown."""
+    its touchdown; every 20th plan passes all the physics checks."""
     planner = Planner(PlannerParams(zmp_basis=basis))
     x, v, t = np.zeros(2), np.zeros(2), 0.0
     planner.replan(t, x, v)
@@ -373,6 +409,10 @@ def test_footstep_list_is_within_the_limits_and_on_the_zmp_at_every_replan(
         plan = planner.replan(t, x, v)
         problems = _footstep_problems(planner, plan)
         assert not problems, (t, problems)
+        if round(t / 0.01) % 20 == 0:
+            problems = physics.plan_problems(plan, planner.params, converge=plan.capturable
+                                             and round(t / 0.01) % 100 == 0)
+            assert not problems, problems
         x, v = plan.propagate(t, x, v, t + 0.01)
         t += 0.01
         if np.abs(v).max() > 3.0:
@@ -443,3 +483,18 @@ def test_soles_are_on_their_footholds_in_support_and_swing_between_them(basis):
         x, v = plan.propagate(t, x, v, t + 0.01)
         t += 0.01
     assert max(apexes) == pytest.approx(0.06, abs=2e-3)
+
+
+@pytest.mark.xfail(strict=True, reason='open bug: the standing region of staggered feet (online/'
+                                       'horizon.py double_support) is the rectangle bounding '
+                                       'both soles, whose corners are unsupported')
+def test_standing_on_staggered_feet_holds_the_capture_point_only_on_the_soles():
+    """Feet 0.4 m apart along and 0.2 m across, a capture point 17 cm off their mid-point
+    towards a corner their soles do not reach: the ankles must not claim it (the standing
+    plan puts its ZMP 7 cm outside the soles and calls itself capturable)."""
+    left = Footstep(np.array([0.2, 0.1]), 0.0, 'left', -math.inf)
+    right = Footstep(np.array([-0.2, -0.1]), 0.0, 'right', -math.inf)
+    planner = Planner(PARAMS, left, right)
+    plan = planner.replan(0.0, [0.0, 0.0], np.array([0.15, -0.08]) * OMEGA)
+    outside, when = physics.support_violation(plan, PARAMS)
+    assert outside <= physics.SUPPORT_TOL, (outside, when, plan.capturable)
