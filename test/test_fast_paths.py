@@ -34,10 +34,12 @@ def lockstep(params, goal, pushes, duration, period=0.005, prepare=None):
     pending = sorted(pushes)
     worst = worst_time = 0.0
     samples = np.linspace(0.0, 2.0, 41)
+    walking = 0
     for _ in range(int(round(duration / period))):
         while pending and pending[0][0] <= t + 1e-12:
             v = v + np.asarray(pending.pop(0)[1], float)
         a, b = hot.replan(t, x, v), cold.replan(t, x, v)
+        walking += b.walking
         if prepare is not None:
             hot.prepare(prepare)
         assert a.capturable == b.capturable
@@ -58,15 +60,24 @@ def lockstep(params, goal, pushes, duration, period=0.005, prepare=None):
         t += period
     print(f'largest difference: {worst:.3g} m, touchdown times {worst_time:.3g} s')
     assert worst_time < 1e-9
-    # The comparison is not vacuous: the cold planner solved every replan from scratch,
-    # the hot one mostly from the held limits.
-    assert cold.stats.fast_solves == 0 and cold.stats.exact_solves > 0
+    # The comparison is not vacuous: the cold planner (the public switch) built a horizon
+    # and solved it from scratch at every walking replan, prepared and reused nothing;
+    # the hot one solved mostly from the held limits, on horizons kept between touchdowns.
+    assert not cold.reuse and hot.reuse
+    assert cold.stats.fast_solves == 0 and cold.stats.prepared_used == 0
+    assert cold.stats.exact_solves >= walking > 0
+    assert cold.stats.horizons_built >= walking
     assert hot.stats.fast_solves > hot.stats.exact_solves
+    assert hot.stats.horizons_built < cold.stats.horizons_built
     return worst, hot
 
 
 @pytest.mark.parametrize('basis', ['cubic', 'step'])
 def test_cached_horizon_plans_equal_cold_plans(basis):
+    """A reusing planner plans what Planner(reuse=False) plans, which made no fast solve.
+
+    Through two pushes and the timing adaptation: to 1e-6 m, touchdowns to 1e-9 s.
+    """
     params = PlannerParams(zmp_basis=basis)
     worst, hot = lockstep(params, (1.5, 0.3, 0.3),
                           [(1.3, (0.3, 0.1)), (2.6, (-0.2, -0.25))], duration=6.0)
@@ -212,27 +223,33 @@ def test_compiled_horizon_qp_equals_numpy():
             np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-9, err_msg=name)
 
 
-def reference_margin(e_mat, lb, ub, beta):
-    centre = e_mat @ (0.5 * (lb + ub))
-    d = beta - centre
-    d = d / np.linalg.norm(d)
-    proj = e_mat.T @ d
-    return max(float(np.sum(np.maximum(proj * lb, proj * ub))) - float(d @ beta), 0.0)
+def test_margin_is_the_zonotopes_reach_beyond_the_capture_point():
+    """The margin is how far the zonotope of E reaches past beta, by a linear program.
 
+    The zonotope {E a : lb <= a <= ub}, along the direction from its centre to beta (scipy
+    linprog); when not feasible, the residual's length, negative.
+    """
+    from scipy.optimize import linprog
 
-def test_margin_on_floats_equals_numpy():
     rng = np.random.default_rng(3)
     for _ in range(200):
         n = int(rng.integers(2, 16))
         e_mat = rng.normal(size=(2, n))
         lb, ub = -rng.uniform(0, 1, n), rng.uniform(0, 1, n)
         beta = rng.normal(size=2)
+        d = beta - e_mat @ (0.5 * (lb + ub))
+        d /= np.linalg.norm(d)
+        reach = -linprog(-(e_mat.T @ d), bounds=list(zip(lb, ub)), method='highs').fun
         got = plan_margin(e_mat, lb, ub, beta, True, np.zeros(2))
-        assert got == pytest.approx(reference_margin(e_mat, lb, ub, beta), abs=1e-12)
+        assert got == pytest.approx(max(reach - d @ beta, 0.0), abs=1e-9)
     assert plan_margin(e_mat, lb, ub, beta, False, np.array([0.3, 0.4])) == pytest.approx(-0.5)
 
 
 def test_state_check_fast_path_equals_the_careful_one():
+    """The compiled state check accepts, converts and refuses what the careful one does.
+
+    Bad positions, velocities and times: InvalidInput.
+    """
     for value in ([1.0, 2.0], (1, 2), np.array([1.0, 2.0]), np.array([[1.0], [2.0]])):
         t, pos, vel, x_u = _check_input(0.5, value, value, 2.0)
         assert t == 0.5 and pos.tolist() == [1.0, 2.0] and vel.tolist() == [1.0, 2.0]
@@ -284,6 +301,7 @@ def test_plan_summary_and_footstep_arrays_are_what_the_plan_says():
 
 
 def test_bisection_finds_the_boundary_from_either_side():
+    """The timing's and the benchmark's bisections find a known boundary from either side."""
     from bipedplan_ros.tools.bench.cli import bisect, scan_then_bisect
     from bipedplan_ros.online.timing import bisect_boundary
 
