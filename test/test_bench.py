@@ -30,11 +30,55 @@ def test_gait_support_switches_at_touchdowns() -> None:
     assert np.all(lower <= centre) and np.all(centre <= upper)
 
 
-def test_preview_gains_satisfy_the_riccati_equation_structure() -> None:
-    """The first preview gain is minus the integral gain and the gains decay (Katayama)."""
+def servo_system(gains) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """Katayama's augmented servo system (A~, B~, Q~, R) of the cart-table of ``gains``.
+
+    The state is (sum of ZMP errors, c, c', c''); e_{k+1} = e_k + c A dx + c B du.
+    """
+    a, b, c = gains.a, gains.b, gains.c
+    at = np.zeros((4, 4))
+    at[0, 0] = 1.0
+    at[0, 1:] = c @ a
+    at[1:, 1:] = a
+    bt = np.concatenate([[c @ b], b]).reshape(4, 1)
+    q = np.zeros((4, 4))
+    q[0, 0] = 1.0
+    return at, bt, q, 1e-6
+
+
+def test_preview_gains_satisfy_the_riccati_equation() -> None:
+    """The gains are those of the solution of the discrete Riccati equation.
+
+    P by value iteration of the Riccati recursion from Q (not scipy's solver): its residual
+    in P = A'PA - A'PB (R + B'PB)^-1 B'PA + Q is at rounding level, (G_i, G_x) = (R +
+    B'PB)^-1 B'PA to 1e-9, the closed loop A - BK is stable, and the preview gains follow
+    Katayama's G_d(1) = -G_i, G_d(j) = (R + B'PB)^-1 B'X_j with X_1 = -(A - BK)' P I,
+    X_{j+1} = (A - BK)' X_j, and decay.
+    """
     gains = preview_gains(0.005, 1.6)
+    at, bt, q, r = servo_system(gains)
+    p = q.copy()
+    for _ in range(20000):
+        s = r + (bt.T @ p @ bt).item()
+        step = at.T @ p @ at - (at.T @ p @ bt) @ (bt.T @ p @ at) / s + q
+        converged = np.abs(step - p).max() <= 1e-13 * np.abs(step).max()
+        p = step
+        if converged:
+            break
+    assert converged
+    s = r + (bt.T @ p @ bt).item()
+    residual = at.T @ p @ at - (at.T @ p @ bt) @ (bt.T @ p @ at) / s + q - p
+    assert np.abs(residual).max() < 1e-12 * np.abs(p).max()
+    k = (bt.T @ p @ at).ravel() / s
+    np.testing.assert_allclose(k, np.r_[gains.g_i, gains.g_x], rtol=1e-9)
+    closed = at - bt @ k.reshape(1, 4)
+    assert np.abs(np.linalg.eigvals(closed)).max() < 1.0
     assert gains.g_d.size == 320
-    assert gains.g_d[0] == pytest.approx(-gains.g_i)
+    assert gains.g_d[0] == pytest.approx(-gains.g_i, rel=1e-12)
+    x = -closed.T @ p @ np.array([1.0, 0.0, 0.0, 0.0])
+    want = [(bt.T @ np.linalg.matrix_power(closed.T, j - 1) @ x).item() / s
+            for j in range(1, 320)]
+    np.testing.assert_allclose(gains.g_d[1:], want, rtol=1e-8, atol=1e-12 * abs(want[0]))
     assert abs(gains.g_d[-1]) < 0.02 * abs(gains.g_d).max()
 
 
