@@ -78,8 +78,12 @@ def test_read_bag_stitches_one_plan_per_interval(recorded_bag) -> None:
     assert bag_data.not_capturable_spans(data['diagnostics'])
 
 
-def test_plot_of_a_plan_json_is_a_nontrivial_png(tmp_path) -> None:
-    """A ``bipedplan plan``-style JSON (sagittal arrays) plots to a large, colourful PNG."""
+def test_plot_of_a_plan_json_is_a_nontrivial_png(tmp_path, monkeypatch) -> None:
+    """A ``bipedplan plan``-style JSON (sagittal arrays) plots what it holds.
+
+    The ZMP, CoM and CoM velocity lines carry the file's samples, the capture point is
+    x_c + v_c / omega, the step times are marked, and the PNG is large and colourful.
+    """
     omega = math.sqrt(9.81 / 0.8)
     step_times = [0.0, 0.6, 1.2, 1.8]
     alpha = [0.0, 0.2, 0.4]
@@ -92,9 +96,21 @@ def test_plot_of_a_plan_json_is_a_nontrivial_png(tmp_path) -> None:
         'omega': omega, 'alpha': alpha, 'step_times': step_times, 't': t.tolist(),
         'zmp': zmp.tolist(), 'com': com.tolist(), 'com_velocity': com_velocity.tolist()}))
     out = str(tmp_path / 'plan.png')
+    figures = drawn_figures(monkeypatch)
     assert plotting.main(argparse.Namespace(input=str(path), out=out)) == 0
     image = assert_nontrivial(out)
     assert has_colour(image, plotting.DCM_COLOR), 'the capture point is computed and drawn'
+    (figure,) = figures
+    position, speed = figure.axes[:2]
+    lines = {ln.get_label(): ln for ln in position.get_lines() + speed.get_lines()}
+    for label, want in (('ZMP', zmp), ('CoM', com), (r'CoM velocity $\dot{x}_c$', com_velocity),
+                        (r'capture point $x_u = x_c + \dot{x}_c/\omega$',
+                         com + com_velocity / omega)):
+        np.testing.assert_allclose(lines[label].get_xdata(), t, atol=1e-12)
+        np.testing.assert_allclose(lines[label].get_ydata(), want, atol=1e-12)
+    marks = sorted(ln.get_xdata()[0] for ln in position.get_lines()
+                   if ln.get_linestyle() == ':' and ln.get_color() == 'grey')
+    assert marks == pytest.approx(step_times)
 
 
 def test_stitch_plans_takes_the_latest_plan_not_after_each_time() -> None:
@@ -122,22 +138,54 @@ def test_foot_sides_from_the_com_and_from_markers() -> None:
     assert bag_data.foot_sides(feet, com_t, com_xy, [(0.3, 0.1, 1)]) == [1, -1, 1]
 
 
-def test_a_bag_with_only_the_measured_state_still_plots(tmp_path) -> None:
-    """Without plans, footsteps or markers the measured CoM alone makes the figure."""
+def drawn_figures(monkeypatch) -> list:
+    """The matplotlib figures saved from now on (Figure.savefig still writes the file)."""
+    from matplotlib.figure import Figure
+
+    saved, savefig = [], Figure.savefig
+
+    def keep(figure, *args, **kwargs) -> None:
+        saved.append(figure)
+        savefig(figure, *args, **kwargs)
+
+    monkeypatch.setattr(Figure, 'savefig', keep)
+    return saved
+
+
+def test_a_bag_with_only_the_measured_state_still_plots(tmp_path, monkeypatch) -> None:
+    """Without plans, footsteps or markers the measured CoM alone is drawn, as recorded.
+
+    The figure's x(t) and y(t) panels hold the line 'CoM, measured' with the bag's times
+    (from the first stamp) and coordinates, the plane panel its path, the title says no
+    plan and no push, and the PNG is written in black on white.
+    """
     bag = BagWriter(str(tmp_path / 'bag'), fsync=False)
     bag.add_topic('/com_state', 'nav_msgs/msg/Odometry')
+    times = 0.01 * np.arange(200)
+    xy = np.column_stack([0.01 * np.arange(200), 0.05 * np.sin(np.arange(200) / 10)])
     for i in range(200):
         msg = Odometry()
         msg.header.frame_id = 'world'
         msg.header.stamp.sec, msg.header.stamp.nanosec = 100 + i // 100, (i % 100) * 10_000_000
-        msg.pose.pose.position.x = 0.01 * i
-        msg.pose.pose.position.y = 0.05 * math.sin(i / 10)
+        msg.pose.pose.position.x, msg.pose.pose.position.y = xy[i]
         bag.write('/com_state', 100_000_000_000 + i * 10_000_000, serialize_message(msg))
     bag.close()
     out = str(tmp_path / 'measured.png')
+    figures = drawn_figures(monkeypatch)
     plotting.plot_bag(bag.bag_dir, out)
-    image, colours = colours_in(out)
-    assert len(colours) >= 10 and image.shape[1] >= 800
+    (figure,) = figures
+    x_axis, y_axis, plane = figure.axes[:3]
+    for axis, dim in ((x_axis, 0), (y_axis, 1)):
+        (line,) = [ln for ln in axis.get_lines() if ln.get_label() == 'CoM, measured']
+        np.testing.assert_allclose(line.get_xdata(), times, atol=1e-9)
+        np.testing.assert_allclose(line.get_ydata(), xy[:, dim], atol=1e-12)
+    paths = [ln for ln in plane.get_lines() if len(ln.get_xdata()) == 200]
+    assert len(paths) == 1
+    np.testing.assert_allclose(np.column_stack([paths[0].get_xdata(), paths[0].get_ydata()]),
+                               xy, atol=1e-12)
+    assert '0 plans over 2.0 s, 0 push(es)' in figure.get_suptitle()
+    image, _ = colours_in(out)
+    assert image.shape[1] >= 800 and has_colour(image, '#000000', min_pixels=200)
 
 
 def test_an_empty_bag_is_refused_with_a_reason(tmp_path) -> None:
