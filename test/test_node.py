@@ -10,6 +10,7 @@ are relative and remappable. The test process talks to it through a probe node.
 from __future__ import annotations
 
 import math
+import re
 from typing import Any, Iterator
 
 from geometry_msgs.msg import PoseStamped
@@ -78,19 +79,66 @@ def test_state_yields_references_stamped_with_it_starting_at_the_measured_com(fr
     assert np.all(zmp.positions[:, 2] == 0.0) and np.all(dcm.positions[:, 2] == 0.0)
 
 
-def test_replan_and_reset_services_answer(fresh) -> None:
-    """`replan` answers with the plan's message from a fresh state and refuses with the reason.
+STEP_LENGTHS = re.compile(r'\(([+-]\d+\.\d+), ([+-]\d+\.\d+)\)')
 
-    When the state is stale; `reset` answers success.
+
+def test_replan_gives_the_step_lengths_and_reset_drops_goal_and_plan(fresh) -> None:
+    """`replan` answers with the step lengths it published; `reset` leaves nothing to walk.
+
+    Walking to a goal, the `replan` message lists the step increments of the footholds it
+    publishes (along and across, each in its foothold's frame); `reset` answers "reset;
+    standing" and publishes no footholds, and states after it, past the touchdown the walk
+    had planned, plan no walk: the goal is gone.
     """
     fresh.plan_from_state()
+    goal = PoseStamped()
+    goal.header.frame_id = 'world'
+    set_stamp(goal.header.stamp, fresh.probe.now_ns())
+    goal.pose.position.x, goal.pose.orientation.w = 1.0, 1.0
+    fresh.goal_pub.publish(goal)
+    first = _walk_plan(fresh)
+    footsteps = fresh.refs['footsteps']
+    count = footsteps.count
     response = fresh.probe.trigger('replan')
-    assert response.success, response.message
-    assert response.message
-    fresh.probe.spin_for(DEFAULTS.state_timeout + 0.2)
+    assert response.success and response.message.startswith('step lengths ('), response
+    assert fresh.probe.spin_until(lambda: footsteps.count > count, 5.0)
+    published = footsteps.path()
+    lengths = np.array(STEP_LENGTHS.findall(response.message), dtype=float)
+    assert 2 <= len(lengths) <= len(published.times_ns)
+    for k in range(1, len(lengths)):
+        c, s = math.cos(published.yaws[k]), math.sin(published.yaws[k])
+        d = published.positions[k, :2] - published.positions[k - 1, :2]
+        assert [c * d[0] + s * d[1], c * d[1] - s * d[0]] == pytest.approx(lengths[k],
+                                                                          abs=6e-4)
+    assert np.abs(lengths[:, 0]).max() > 0.1          # (a walk, not steps in place)
+
+    count = footsteps.count
+    reset = fresh.probe.trigger('reset')
+    assert reset.success and reset.message == 'reset; standing', reset
+    assert fresh.probe.spin_until(lambda: footsteps.count > count, 5.0)
+    assert len(footsteps.path().times_ns) == 0
+    touchdown = int(first.times_ns[0])
+    stamps: list[int] = []
+    seen: list[int] = []
+
+    def publish() -> None:
+        stamps.append(fresh.publish_state())
+        seen.append(len(footsteps.path().times_ns))
+
+    assert fresh.probe.spin_until(
+        lambda: any(fresh.answered(s) and s > touchdown + 0.2e9 for s in stamps), 10.0,
+        every=publish, period=0.05), fresh.planner.output()
+    assert max(seen) == 0 and len(footsteps.path().times_ns) == 0
+
+
+def test_replan_refuses_a_stale_state_with_the_reason(fresh) -> None:
+    """`replan` after state_timeout without states refuses, saying the state is stale."""
+    stamp = fresh.plan_from_state()
+    assert fresh.probe.trigger('replan').success
+    assert fresh.probe.spin_until(
+        lambda: fresh.probe.now_ns() - stamp > (DEFAULTS.state_timeout + 0.1) * 1e9, 5.0)
     stale = fresh.probe.trigger('replan')
-    assert not stale.success and 'stale' in stale.message
-    assert fresh.probe.trigger('reset').success
+    assert not stale.success and 'stale' in stale.message, stale
 
 
 def test_parameter_changes_take_effect_and_bad_ones_are_refused_with_the_reason(fresh) -> None:
