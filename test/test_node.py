@@ -108,8 +108,8 @@ def test_replan_gives_the_step_lengths_and_reset_drops_goal_and_plan(fresh) -> N
     for k in range(1, len(lengths)):
         c, s = math.cos(published.yaws[k]), math.sin(published.yaws[k])
         d = published.positions[k, :2] - published.positions[k - 1, :2]
-        assert [c * d[0] + s * d[1], c * d[1] - s * d[0]] == pytest.approx(lengths[k],
-                                                                          abs=6e-4)
+        along, across = c * d[0] + s * d[1], c * d[1] - s * d[0]
+        assert [along, across] == pytest.approx(lengths[k], abs=6e-4)
     assert np.abs(lengths[:, 0]).max() > 0.1          # (a walk, not steps in place)
 
     count = footsteps.count
