@@ -16,15 +16,24 @@ import pytest
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from visualization_msgs.msg import Marker, MarkerArray
 
-from bipedplan_ros.ros.checks import set_stamp
+from bipedplan_ros.core.constants import NS_PER_S
+from bipedplan_ros.online.params import PlannerParams
+from bipedplan_ros.ros.checks import set_stamp, stamp_to_ns
+from bipedplan_ros.ros.paths import read_path
 from bipedplan_ros.tools.bringup import DEFAULT_GOAL, DEFAULT_PUSHES, GOAL_DELAY, parse_push
 
 NAMESPACE = '/closed_loop'
 #: The robot must end this close to the goal [m] and this slow [m/s].
 GOAL_TOLERANCE = 0.1
 REST_SPEED = 0.05
-#: How long the walk is watched [s] (the default scenario needs about 10 s).
-WATCH = 15.0
+#: How long the walk may take after the push [s] (the default scenario needs about 7 s).
+WATCH = 12.0
+#: The CoM stays this close to the straight line to the goal [m] (the gait sways +-6 cm,
+#: the push adds ~3 cm) and this close to the goal along it (no overshoot).
+LATERAL_BOUND = 0.15
+OVERSHOOT_BOUND = 0.1
+#: The step limits of the planner's defaults [m].
+LIMITS = PlannerParams()
 
 
 class Walk:
@@ -33,8 +42,11 @@ class Walk:
     def __init__(self) -> None:
         self.com: list[np.ndarray] = []
         self.velocity = np.zeros(2)
+        self.states: list[tuple[int, np.ndarray, np.ndarray]] = []  # stamp, position, v
         self.statuses: list = []
         self.markers: list = []
+        self.footsteps: list = []      # every footsteps Path (PathArrays)
+        self.push_sent = 0             # [ns] the latest state's stamp when it was sent
         self.log = ''
 
     def warnings(self) -> str:
@@ -55,6 +67,17 @@ def walk(tmp_path_factory) -> Iterator[Walk]:
     def on_state(msg: Odometry) -> None:
         seen.com.append(np.array([msg.pose.pose.position.x, msg.pose.pose.position.y]))
         seen.velocity = np.array([msg.twist.twist.linear.x, msg.twist.twist.linear.y])
+        seen.states.append((stamp_to_ns(msg.header.stamp), seen.com[-1], seen.velocity))
+
+    def on_footsteps(data: bytes) -> None:
+        seen.footsteps.append(read_path(data))
+
+    def state_after(stamp: int) -> bool:
+        return bool(seen.states) and seen.states[-1][0] >= stamp
+
+    def at_rest_at_the_goal() -> bool:
+        return (len(seen.states) > 1 and np.linalg.norm(seen.velocity) < 0.5 * REST_SPEED
+                and np.linalg.norm(seen.com[-1] - DEFAULT_GOAL) < 0.5 * GOAL_TOLERANCE)
 
     def on_diagnostics(msg: DiagnosticArray) -> None:
         seen.statuses += [s for s in msg.status if s.name == f'{NAMESPACE}/planner_cl: planner']
@@ -64,6 +87,7 @@ def walk(tmp_path_factory) -> Iterator[Walk]:
     node.create_subscription(DiagnosticArray, '/diagnostics', on_diagnostics, 50)
     node.create_subscription(MarkerArray, 'plan_markers', seen.markers.append, reference_qos())
     footsteps = Latest(probe, Path, 'footsteps', reference_qos())
+    node.create_subscription(Path, 'footsteps', on_footsteps, reference_qos(), raw=True)
     goal_pub = node.create_publisher(PoseStamped, 'goal_pose', 10)
     push_pub = node.create_publisher(Vector3Stamped, 'push', 10)
     try:
@@ -77,12 +101,15 @@ def walk(tmp_path_factory) -> Iterator[Walk]:
         goal.pose.orientation.w = 1.0
         goal_pub.publish(goal)
         vx, vy, at = parse_push(DEFAULT_PUSHES[0])
-        probe.spin_for(at - GOAL_DELAY)  # the timing of bringup's default scenario
+        # The push comes (at - GOAL_DELAY) s of robot time after the goal (bringup's timing).
+        push_at = seen.states[-1][0] + int((at - GOAL_DELAY) * NS_PER_S)
+        assert probe.spin_until(lambda: state_after(push_at), 2 * at), sim.output()
         push = Vector3Stamped()
         push.header.frame_id = 'world'
         push.vector.x, push.vector.y = vx, vy
+        seen.push_sent = seen.states[-1][0]
         push_pub.publish(push)
-        probe.spin_for(WATCH - at)
+        probe.spin_until(at_rest_at_the_goal, WATCH)
         yield seen
     finally:
         probe.close()
@@ -99,18 +126,52 @@ def test_robot_reaches_the_goal_and_stands(walk) -> None:
     assert np.linalg.norm(walk.velocity) < REST_SPEED
 
 
-def test_default_push_is_recovered(walk) -> None:
-    """After the default push the CoM stays bounded.
+def test_default_push_is_felt_and_recovered_within_bounds(walk) -> None:
+    """The default push changes the robot's velocity by the push, and is recovered.
 
-    The planner's last status is OK and capturable, and the push did change the motion (it was
-    felt).
+    Within half a second of sending it, consecutive states differ in velocity by the push
+    (0.2, 0.1) m/s to 3 cm/s (the gait alone changes it by ~1 cm/s per state); the CoM then
+    stays within 15 cm of the line to the goal and does not overshoot it by 10 cm; the
+    planner's last status is OK and capturable.
     """
+    vx, vy, _ = parse_push(DEFAULT_PUSHES[0])
+    stamps = np.array([s[0] for s in walk.states])
+    velocity = np.array([s[2] for s in walk.states])
+    jumps = np.linalg.norm(np.diff(velocity, axis=0), axis=1)
+    around = (stamps[1:] > walk.push_sent) & (stamps[1:] < walk.push_sent + 0.5 * NS_PER_S)
+    assert around.any()
+    k = int(np.flatnonzero(around)[np.argmax(jumps[around])])
+    assert np.linalg.norm(velocity[k + 1] - velocity[k] - [vx, vy]) < 0.03, jumps[around]
+    assert np.median(jumps) < 0.02
     com = np.array(walk.com)
     assert np.all(np.isfinite(com))
-    assert np.max(np.abs(com[:, 1])) < 1.0, walk.warnings()
+    assert np.max(np.abs(com[:, 1] - DEFAULT_GOAL[1])) < LATERAL_BOUND, walk.warnings()
+    assert np.max(com[:, 0]) < DEFAULT_GOAL[0] + OVERSHOOT_BOUND, walk.warnings()
     last = walk.statuses[-1]
     assert level_name(last) == 'OK', last.message
     assert diagnostics_values(last)['capturable'] == 'true'
+
+
+def test_published_footholds_are_steps_within_the_limits(walk) -> None:
+    """Every published footsteps list is a walk of alternating feet within the step limits.
+
+    Each foothold's increment from the one before, in its own frame: at most
+    max_step_length along, across between min_step_width and max_step_width, to the side
+    opposite the previous foothold's (the feet alternate and never cross).
+    """
+    assert len(walk.footsteps) > 100
+    walking = [path for path in walk.footsteps if len(path.times_ns) >= 2]
+    assert walking
+    for path in walking:
+        xy, yaws = path.positions[:, :2], path.yaws
+        d = xy[1:] - xy[:-1]
+        c, s = np.cos(yaws[1:]), np.sin(yaws[1:])
+        along, across = c * d[:, 0] + s * d[:, 1], c * d[:, 1] - s * d[:, 0]
+        assert np.all(np.abs(along) <= LIMITS.max_step_length + 1e-6), along
+        assert np.all(np.abs(across) >= LIMITS.min_step_width - 1e-6), across
+        assert np.all(np.abs(across) <= LIMITS.max_step_width + 1e-6), across
+        assert np.all(np.sign(across[1:]) == -np.sign(across[:-1])), across
+        assert np.all(np.diff(path.times_ns) >= LIMITS.min_step_duration * NS_PER_S - 1e3)
 
 
 def test_markers_for_rviz_are_published(walk) -> None:
