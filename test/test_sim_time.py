@@ -8,6 +8,8 @@ clock on the domain (another test run's simulation) reaches these nodes.
 
 from __future__ import annotations
 
+from typing import Any
+
 from nav_msgs.msg import Odometry, Path
 from node_helpers import (diagnostics_values, NodeProcess, planner_process, PlannerSession,
                           Probe, reference_qos, sim_process)
@@ -32,83 +34,98 @@ PUSH_AT, PUSH = START + 2.0, (0.15, -0.1)
 class LockstepRun:
     """What one lockstep run published: footholds and CoM by state stamp, the statuses."""
 
-    def __init__(self) -> None:
+    def __init__(self, probe: Probe, namespace: str) -> None:
+        from diagnostic_msgs.msg import DiagnosticArray
+
         self.footholds: dict[int, np.ndarray] = {}
         self.com: dict[int, tuple[float, float]] = {}
         self.sim_status: dict[str, str] = {}
         self.planner_stamps: list[int] = []
+        self._sim_status_name = f'{namespace}/sim_node: simulation'
+        node = probe.node
+        node.create_subscription(Path, 'footsteps', self._on_footsteps, reference_qos(),
+                                 raw=True)
+        node.create_subscription(Odometry, 'com_state', self._on_state, 100)
+        node.create_subscription(DiagnosticArray, 'diagnostics', self._on_diagnostics, 50)
+
+    def _on_footsteps(self, data: bytes) -> None:
+        path = read_path(data)
+        self.footholds[path.stamp_ns] = path.positions[:, :2].copy()
+
+    def _on_state(self, msg: Odometry) -> None:
+        p = msg.pose.pose.position
+        self.com[stamp_to_ns(msg.header.stamp)] = (p.x, p.y)
+
+    def _on_diagnostics(self, msg: Any) -> None:
+        for status in msg.status:
+            if status.name == self._sim_status_name:
+                self.sim_status = diagnostics_values(status)
+            elif status.name.endswith('planner_node: planner'):
+                self.planner_stamps.append(stamp_to_ns(msg.header.stamp))
+
+
+def _send_goal(probe: Probe, planner: NodeProcess) -> None:
+    """Send the goal (1.0, 0.2) to a planner that has no state yet, and know it is in."""
+    from geometry_msgs.msg import PoseStamped
+
+    goal_pub = probe.node.create_publisher(PoseStamped, 'goal_pose', 10)
+    assert probe.spin_until(lambda: goal_pub.get_subscription_count() > 0, 30.0), \
+        planner.output()
+    goal = PoseStamped()
+    goal.header.frame_id = 'world'
+    goal.pose.position.x, goal.pose.position.y = 1.0, 0.2
+    goal.pose.orientation.w = 1.0
+    goal_pub.publish(goal)
+    # Served by the same executor as the goal: once answered, the goal is in.
+    assert 'no com_state' in probe.trigger('replan').message
+
+
+def _push_and_resume(probe: Probe, sim: NodeProcess, namespace: str) -> None:
+    """Send the paused robot a push stamped PUSH_AT on its clock (acknowledged), resume it."""
+    from geometry_msgs.msg import Vector3Stamped
+    from rclpy.parameter_client import AsyncParameterClient
+
+    push_pub = probe.node.create_publisher(Vector3Stamped, 'push', 10)
+    assert probe.spin_until(lambda: push_pub.get_subscription_count() > 0, 30.0), sim.output()
+    push = Vector3Stamped()
+    push.header.frame_id = 'world'
+    set_stamp(push.header.stamp, int(PUSH_AT * NS))
+    push.vector.x, push.vector.y = PUSH
+    push_pub.publish(push)
+    assert push_pub.wait_for_all_acked(Duration(seconds=10))
+    client = AsyncParameterClient(probe.node, f'{namespace}/sim_node')
+    assert client.wait_for_services(timeout_sec=10.0)
+    resumed = probe.request(lambda: client.set_parameters(
+        [Parameter('paused', value=False)])).results[0]
+    assert resumed.successful, resumed.reason
 
 
 def _lockstep_run(tmp_path, namespace: str) -> LockstepRun:
     """Planner on use_sim_time and robot in lockstep publishing /clock, as a scripted run.
 
-    The goal before the robot starts, the robot started paused, a push stamped ahead on the robot's
-    time, then resumed; RUN seconds of it.
+    The goal before the robot starts, the robot started paused, a push stamped ahead on the
+    robot's time, then resumed; RUN seconds of it.
     """
-    from diagnostic_msgs.msg import DiagnosticArray
-    from geometry_msgs.msg import PoseStamped, Vector3Stamped
-    from rclpy.parameter_client import AsyncParameterClient
-
     remaps = ['-r', '/clock:=clock', '-r', '/diagnostics:=diagnostics']
+    tag = namespace.replace('/', '_')
     planner = planner_process(tmp_path, '-r', f'__ns:={namespace}', '-p', 'use_sim_time:=true',
-                              *remaps, name=f'planner{namespace.replace("/", "_")}')
-    run = LockstepRun()
+                              *remaps, name=f'planner{tag}')
     probe = Probe('lockstep_probe', namespace=namespace)
-    node = probe.node
+    run = LockstepRun(probe, namespace)
     sim = None
-
-    def on_footsteps(data: bytes) -> None:
-        path = read_path(data)
-        run.footholds[path.stamp_ns] = path.positions[:, :2].copy()
-
-    def on_state(msg: Odometry) -> None:
-        p = msg.pose.pose.position
-        run.com[stamp_to_ns(msg.header.stamp)] = (p.x, p.y)
-
-    def on_diagnostics(msg: DiagnosticArray) -> None:
-        for status in msg.status:
-            if status.name == f'{namespace}/sim_node: simulation':
-                run.sim_status = diagnostics_values(status)
-            elif status.name.endswith('planner_node: planner'):
-                run.planner_stamps.append(stamp_to_ns(msg.header.stamp))
-
-    node.create_subscription(Path, 'footsteps', on_footsteps, reference_qos(), raw=True)
-    node.create_subscription(Odometry, 'com_state', on_state, 100)
-    node.create_subscription(DiagnosticArray, 'diagnostics', on_diagnostics, 50)
-    goal_pub = node.create_publisher(PoseStamped, 'goal_pose', 10)
-    push_pub = node.create_publisher(Vector3Stamped, 'push', 10)
     try:
-        assert probe.spin_until(lambda: goal_pub.get_subscription_count() > 0, 30.0), \
-            planner.output()
-        goal = PoseStamped()
-        goal.header.frame_id = 'world'
-        goal.pose.position.x, goal.pose.position.y = 1.0, 0.2
-        goal.pose.orientation.w = 1.0
-        goal_pub.publish(goal)
-        # Served by the same executor as the goal: once answered, the goal is in.
-        assert 'no com_state' in probe.trigger('replan').message
+        _send_goal(probe, planner)
         sim = sim_process(tmp_path, '-r', f'__ns:={namespace}', *remaps,
                           '-p', 'lockstep:=true', '-p', 'publish_clock:=true',
                           '-p', f'initial_time:={START}', '-p', f'rate:={SIM_RATE}',
-                          '-p', 'paused:=true',
-                          name=f'sim{namespace.replace("/", "_")}')
-        assert probe.spin_until(lambda: push_pub.get_subscription_count() > 0, 30.0), \
-            sim.output()
-        push = Vector3Stamped()
-        push.header.frame_id = 'world'
-        set_stamp(push.header.stamp, int(PUSH_AT * NS))
-        push.vector.x, push.vector.y = PUSH
-        push_pub.publish(push)
-        assert push_pub.wait_for_all_acked(Duration(seconds=10))
-        client = AsyncParameterClient(node, f'{namespace}/sim_node')
-        assert client.wait_for_services(timeout_sec=10.0)
-        resumed = probe.request(lambda: client.set_parameters(
-            [Parameter('paused', value=False)])).results[0]
-        assert resumed.successful, resumed.reason
+                          '-p', 'paused:=true', name=f'sim{tag}')
+        _push_and_resume(probe, sim, namespace)
         end = int((START + RUN) * NS)
         assert probe.spin_until(lambda: run.com and max(run.com) >= end, 120.0), \
             planner.output() + sim.output()
-        assert probe.spin_until(lambda: run.sim_status.get('steps', '0') != '0', 5.0)
+        # A status of the robot from the end of the run (it reports once a second).
+        assert probe.spin_until(
+            lambda: float(run.sim_status.get('sim_time_s', 0.0)) >= START + RUN, 5.0)
     finally:
         probe.close()
         if sim is not None:

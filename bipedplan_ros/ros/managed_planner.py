@@ -74,6 +74,13 @@ class ManagedPlannerNode(PlannerNode, LifecycleNode):
         self.get_logger().info('deactivated: markers cleared, nothing published')
         return TransitionCallbackReturn.SUCCESS
 
+    def _deactivate(self) -> None:
+        """Stop planning and publishing (the timers go; states are ignored from now on)."""
+        self._active = False
+        for timer in self._timers:
+            self.destroy_timer(timer)
+        self._timers = []
+
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
         """Destroy what configure made; undeclare the parameters."""
         self._release()

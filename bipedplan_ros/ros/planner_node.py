@@ -11,11 +11,10 @@ Run it with the package defaults::
 
     planner_node --ros-args --params-file config/planner.yaml
 
-``--managed`` runs it as a lifecycle node (:mod:`.managed_planner`). ``--floor`` (a
-benchmark aid, not for robots) answers every state by re-stamping and
-republishing the last plan without calling the planner: the bare cost of building,
-serialising and publishing the same messages. Goals, footstep lists, the services and
-parameter changes still plan (so the floor republishes a walking plan of realistic size).
+``--managed`` runs it as a lifecycle node (:mod:`.managed_planner`). ``--floor`` (a benchmark
+aid, not for robots) answers every state by re-stamping and republishing the last plan
+without calling the planner: the bare cost of building, serialising and publishing the same
+messages. Goals, footstep lists, services and parameter changes still plan.
 """
 
 from __future__ import annotations
@@ -104,13 +103,6 @@ class PlannerNode(Node):
         self._publish_diagnostics()
         self.get_logger().info(f'planning in {self._output.frame_id!r}'
                                f'{" (floor mode: no planning)" if self._floor else ""}')
-
-    def _deactivate(self) -> None:
-        """Stop planning and publishing (the timers go; states are ignored from now on)."""
-        self._active = False
-        for timer in self._timers:
-            self.destroy_timer(timer)
-        self._timers = []
 
     def _create_interfaces(self) -> None:
         """The topics, services and parameter callbacks of contract section 2."""
@@ -386,8 +378,7 @@ def _parse_args(argv: list[str]) -> argparse.Namespace:
     parser.add_argument('--floor', action='store_true',
                         help='benchmark floor: republish the last plan, do not plan')
     parser.add_argument('--managed', action='store_true',
-                        help='a lifecycle node: configure and activate it through the '
-                        'lifecycle services')
+                        help='a lifecycle node, driven by the lifecycle services')
     return parser.parse_args(argv)
 
 
@@ -400,10 +391,10 @@ def main(argv: list[str] | None = None) -> int:
 
     args = sys.argv[1:] if argv is None else list(argv)
     options = _parse_args(remove_ros_args(['planner_node', *args])[1:])
-    if options.managed:
-        from .managed_planner import ManagedPlannerNode
-        return run_node('planner_node', lambda: ManagedPlannerNode(floor=options.floor), args)
-    return run_node('planner_node', lambda: PlannerNode(floor=options.floor), args)
+    from .managed_planner import ManagedPlannerNode
+
+    node_class = ManagedPlannerNode if options.managed else PlannerNode
+    return run_node('planner_node', lambda: node_class(floor=options.floor), args)
 
 
 if __name__ == '__main__':
