@@ -220,9 +220,8 @@ class PlannerNode(Node):
         """
         if self._time_switched:
             self._time_switched = False
-            feet = self._planner.feet
-            self._planner = Planner(self._planner.params,
-                                    *((feet[LEFT], feet[RIGHT]) if feet else ()))
+            feet = self._planner.feet and (self._planner.feet[LEFT], self._planner.feet[RIGHT])
+            self._planner = Planner(self._planner.params, *(feet or ()))
             self._state, self._plan, self._refs = None, None, None
             self._last_plan_t = math.inf
             self.get_logger().warning(
@@ -377,8 +376,7 @@ def _parse_args(argv: list[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog='planner_node', description=__doc__.split('\n')[0])
     parser.add_argument('--floor', action='store_true',
                         help='benchmark floor: republish the last plan, do not plan')
-    parser.add_argument('--managed', action='store_true',
-                        help='a lifecycle node, driven by the lifecycle services')
+    parser.add_argument('--managed', action='store_true', help='a lifecycle node')
     return parser.parse_args(argv)
 
 
