@@ -160,6 +160,31 @@ def _signs_hold(fac: np.ndarray, n: int, product: np.ndarray, l0: float, l1: flo
     return True
 
 
+@inline_helper
+def _multipliers(psi: np.ndarray, q: np.ndarray, n: int, x_u: np.ndarray,
+                 product: np.ndarray) -> tuple[bool, float, float]:
+    """``product = psi @ q`` and the two equality multipliers of the face: ``(regular, l0,
+    l1)``, regular False when the 2x2 system is singular."""
+    cols = q.shape[1]
+    for k in range(psi.shape[0]):
+        pk = psi[k]
+        if pk != 0.0:
+            for j in range(cols):
+                product[j] += pk * q[k, j]
+    rhs0 = x_u[0] - product[4 * n + 2]
+    rhs1 = x_u[1] - product[4 * n + 3]
+    s00 = s01 = s10 = s11 = 0.0
+    for j in range(n):
+        s00 += product[j] * product[2 * n + j]
+        s01 += product[j] * product[3 * n + j]
+        s10 += product[n + j] * product[2 * n + j]
+        s11 += product[n + j] * product[3 * n + j]
+    det = s00 * s11 - s01 * s10
+    if not abs(det) > 1e-300:
+        return False, 0.0, 0.0
+    return True, (s11 * rhs0 - s01 * rhs1) / det, (s00 * rhs1 - s10 * rhs0) / det
+
+
 @kernel(f'int64({V}, {M}, {V}, int64, {M}, {V}, float64, {V}, {V}, {V})')
 def parametric_solve(psi: np.ndarray, q: np.ndarray, fac: np.ndarray, n: int,
                      limits: np.ndarray, x_u: np.ndarray, tol: float, a: np.ndarray,
@@ -173,32 +198,16 @@ def parametric_solve(psi: np.ndarray, q: np.ndarray, fac: np.ndarray, n: int,
     limit crossed beyond 1e-10 of its scale, a multiplier of the wrong sign, the equality missed by
     more than ``tol``, a singular system).
     """
-    cols = q.shape[1]
-    product = np.zeros(cols)
-    for k in range(psi.shape[0]):
-        pk = psi[k]
-        if pk != 0.0:
-            for j in range(cols):
-                product[j] += pk * q[k, j]
+    product = np.zeros(q.shape[1])
+    regular, l0, l1 = _multipliers(psi, q, n, x_u, product)
     for j in range(2 * n):
         e[j] = product[j]
     beta0 = x_u[0] - product[4 * n]
     beta1 = x_u[1] - product[4 * n + 1]
-    rhs0 = x_u[0] - product[4 * n + 2]
-    rhs1 = x_u[1] - product[4 * n + 3]
     out[0] = beta0
     out[1] = beta1
-    s00 = s01 = s10 = s11 = 0.0
-    for j in range(n):
-        s00 += product[j] * product[2 * n + j]
-        s01 += product[j] * product[3 * n + j]
-        s10 += product[n + j] * product[2 * n + j]
-        s11 += product[n + j] * product[3 * n + j]
-    det = s00 * s11 - s01 * s10
-    if not abs(det) > 1e-300:
+    if not regular:
         return NOT_MINIMISER
-    l0 = (s11 * rhs0 - s01 * rhs1) / det
-    l1 = (s00 * rhs1 - s10 * rhs0) / det
     for j in range(n):
         x = fac[j] + l0 * product[2 * n + j] + l1 * product[3 * n + j]
         if x < limits[0, j] or x > limits[1, j]:
@@ -226,26 +235,10 @@ def parametric_candidate(psi: np.ndarray, q: np.ndarray, fac: np.ndarray, n: int
     The unclipped minimiser ``a`` (n,) on the face and the held limits' gradients ``g`` (held,),
     from which an active-set step is taken. Returns OK, or SINGULAR when the 2x2 system is.
     """
-    cols = q.shape[1]
-    product = np.zeros(cols)
-    for k in range(psi.shape[0]):
-        pk = psi[k]
-        if pk != 0.0:
-            for j in range(cols):
-                product[j] += pk * q[k, j]
-    rhs0 = x_u[0] - product[4 * n + 2]
-    rhs1 = x_u[1] - product[4 * n + 3]
-    s00 = s01 = s10 = s11 = 0.0
-    for j in range(n):
-        s00 += product[j] * product[2 * n + j]
-        s01 += product[j] * product[3 * n + j]
-        s10 += product[n + j] * product[2 * n + j]
-        s11 += product[n + j] * product[3 * n + j]
-    det = s00 * s11 - s01 * s10
-    if not abs(det) > 1e-300:
+    product = np.zeros(q.shape[1])
+    regular, l0, l1 = _multipliers(psi, q, n, x_u, product)
+    if not regular:
         return SINGULAR
-    l0 = (s11 * rhs0 - s01 * rhs1) / det
-    l1 = (s00 * rhs1 - s10 * rhs0) / det
     for j in range(n):
         a[j] = fac[j] + l0 * product[2 * n + j] + l1 * product[3 * n + j]
     held = (fac.shape[0] - n) // 2
