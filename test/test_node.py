@@ -320,10 +320,20 @@ def test_out_of_range_parameters_fail_at_start_up(tmp_path) -> None:
     assert 'com_height' in process.output()
 
 
+def states_received(session) -> int:
+    """The planner's states_received counter in its newest status (0 before any)."""
+    if not session.statuses:
+        return 0
+    return int(diagnostics_values(session.statuses[-1]).get('states_received', '0') or 0)
+
+
 def test_replan_on_state_false_plans_only_when_asked(fresh) -> None:
     """With replan_on_state false, states no longer yield new references.
 
-    The replan service does, stamped with the latest state.
+    The replan service does, stamped with the latest state. (The state is known received from
+    the planner's counter on /diagnostics, and known not planned from by the replan's
+    references being the only ones of its stamp: the node's callbacks run one at a time and
+    its publishers deliver in order.)
     """
     from rclpy.parameter import Parameter
 
@@ -331,16 +341,21 @@ def test_replan_on_state_false_plans_only_when_asked(fresh) -> None:
     probe = fresh.probe
     fresh.plan_from_state()
     try:
+        # (A state_timeout the status' one-second period cannot reach.)
         result = probe.request(lambda: client.set_parameters(
-            [Parameter('replan_on_state', value=False)]))
-        assert result.results[0].successful
+            [Parameter('replan_on_state', value=False), Parameter('state_timeout', value=5.0)]))
+        assert all(r.successful for r in result.results)
+        before = states_received(fresh)
         stamp = fresh.publish_state()
-        probe.spin_for(0.3)
+        assert probe.spin_until(lambda: states_received(fresh) > before, 5.0)
         assert stamp not in fresh.refs['com_reference'].stamps
         assert fresh.probe.trigger('replan').success
         assert probe.spin_until(lambda: fresh.answered(stamp), 5.0)
+        assert fresh.refs['com_reference'].stamps.count(stamp) == 1
     finally:
-        probe.request(lambda: client.set_parameters([Parameter('replan_on_state', value=True)]))
+        probe.request(lambda: client.set_parameters(
+            [Parameter('replan_on_state', value=True),
+             Parameter('state_timeout', value=DEFAULTS.state_timeout)]))
 
 
 def test_params_file_values_are_loaded(tmp_path) -> None:

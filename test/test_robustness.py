@@ -32,7 +32,6 @@ NAMESPACE = '/robust'
 NODE = 'planner_rb'
 DEFAULTS = PlannerParams()
 OMEGA = DEFAULTS.omega
-QUIET = 0.3   # [s] listened to after a bad input: no reference may arrive for it
 
 
 class Session(PlannerSession):
@@ -55,6 +54,7 @@ class Session(PlannerSession):
                                  reference_qos())
         self.wait_connected()
         self.last_stamp = 0
+        self.good_stamps: set[int] = set()
 
     def _start_planner(self) -> NodeProcess:
         self.starts += 1
@@ -90,7 +90,30 @@ class Session(PlannerSession):
         stamp = super().publish_state(position, velocity, stamp, **kwargs)
         if 'frame' not in kwargs and 'orientation' not in kwargs:
             self.last_stamp = max(self.last_stamp, stamp)
+            if position is None or np.isfinite(position).all():
+                self.good_stamps.add(stamp)
         return stamp
+
+    def references_since(self, counts: dict[str, int]) -> list[int]:
+        """Stamps of the references received after ``counts`` (from :meth:`counts`)."""
+        return [stamp for name in REFERENCES for stamp in self.refs[name].stamps[counts[name]:]]
+
+    def counts(self) -> dict[str, int]:
+        """How many messages of each reference were received so far."""
+        return {name: len(self.refs[name].stamps) for name in REFERENCES}
+
+    def planned_nothing_for(self, stamps: set[int], counts: dict[str, int]) -> bool:
+        """Plan from a good state; then whether no reference since ``counts`` is for ``stamps``.
+
+        And every one is of a good state this session published.
+
+        Sound without waiting: the node handles states one after the other and each
+        reference publisher delivers in order, so a reference for a state sent before the
+        good one would have come before the good one's.
+        """
+        self.plan_from_state()
+        since = self.references_since(counts)
+        return not stamps & set(since) and set(since) <= self.good_stamps
 
     def stance_feet(self, stamp: int, timeout: float = 3.0) -> np.ndarray | None:
         """(x, y) of the feet on the ground in the markers of a plan from ``stamp`` on."""
@@ -194,11 +217,12 @@ def test_bad_state_is_ignored_counted_reported_and_the_last_plan_stays(fresh, ca
     kwargs, reason = BAD_STATES[case]
     kwargs = dict(kwargs)
     accepted = fresh.plan_from_state()
-    fresh.probe.spin_for(0.1)  # answers to states still in flight
     before_rejected = latest_rejected(fresh)
-    before_refs = fresh.reference_count()
+    counts = fresh.counts()
     since = len(fresh.statuses)
-    fresh.probe.spin_for(kwargs.pop('pause', 0.0))
+    pause = kwargs.pop('pause', 0.0)       # (a state that old must be past the last one)
+    assert fresh.probe.spin_until(lambda: fresh.probe.now_ns() >= accepted + pause * 1e9,
+                                  pause + 5.0)
     stamp = fresh.probe.now_ns()
     if 'stamp' in kwargs:
         base = accepted if case == 'older_than_last' else stamp
@@ -209,10 +233,7 @@ def test_bad_state_is_ignored_counted_reported_and_the_last_plan_stays(fresh, ca
     assert status is not None, [text(s) for s in fresh.statuses[since:]]
     assert reason in diagnostics_values(status)['last_error']
     assert int(diagnostics_values(status)['states_rejected']) >= before_rejected + 1
-    fresh.probe.spin_for(QUIET)
-    assert fresh.reference_count() == before_refs, 'a reference was published for it'
-    assert not any(stamp in fresh.refs[name].stamps for name in REFERENCES)
-    fresh.plan_from_state()
+    assert fresh.planned_nothing_for({stamp}, counts), 'a reference was published for it'
 
 
 def test_a_flood_of_bad_states_is_counted_and_good_states_plan_right_after(fresh) -> None:
@@ -221,23 +242,21 @@ def test_a_flood_of_bad_states_is_counted_and_good_states_plan_right_after(fresh
     Also counted in states_rejected (best effort may drop a few on the way); the next good state
     plans.
     """
-    fresh.probe.spin_for(0.1)
     before_rejected = latest_rejected(fresh)
-    before_refs = fresh.reference_count()
-    sent = 0
+    counts = fresh.counts()
+    bad: set[int] = set()
 
     def publish_bad() -> None:
-        nonlocal sent
-        if sent < 200:
-            fresh.publish_state(position=(math.nan, math.nan))
-            sent += 1
+        if len(bad) < 200:
+            bad.add(fresh.publish_state(position=(math.nan, math.nan)))
 
-    fresh.probe.spin_until(lambda: sent >= 200, 10.0, every=publish_bad, period=0.005)
-    fresh.probe.spin_for(1.2)  # a status is published at least once a second
-    assert fresh.reference_count() == before_refs
-    rejected = latest_rejected(fresh) - before_rejected
-    assert rejected >= 150, f'{rejected} of {sent} counted'
-    fresh.plan_from_state()
+    fresh.probe.spin_until(lambda: len(bad) >= 200, 10.0, every=publish_bad, period=0.005)
+    # (A status comes on every change of what it reports and at least once a second.)
+    counted = fresh.wait_status(
+        lambda s: int(diagnostics_values(s).get('states_rejected', '0') or 0)
+        >= before_rejected + 150, timeout=5.0)
+    assert counted is not None, f'{latest_rejected(fresh) - before_rejected} of 200 counted'
+    assert fresh.planned_nothing_for(bad, counts)
 
 
 def test_stale_state_goes_stale_then_resumes_without_a_jump(fresh) -> None:
@@ -559,11 +578,14 @@ def test_planner_killed_and_restarted_late_subscriber_gets_the_latest_plan(sessi
     session.restart_planner()
     session.position = np.zeros(2)
     stamp = session.plan_from_state(position=(0.01, 0.0), timeout=30.0)
-    session.probe.spin_for(0.2)
     late = {name: Latest(session.probe, Path, name, reference_qos()) for name in REFERENCES}
+    # (States still in flight may be answered after the late subscription: it must end up
+    # with the newest plan the session saw.)
     got = session.probe.spin_until(
-        lambda: all(late[name].data is not None for name in REFERENCES), 5.0)
-    assert got, 'the late subscriber got nothing'
+        lambda: all(late[name].data is not None
+                    and late[name].stamps[-1] == max(session.refs[name].stamps)
+                    for name in REFERENCES), 5.0)
+    assert got, 'the late subscriber did not get the latest plan'
     for name in REFERENCES:
         assert late[name].stamps[-1] == max(session.refs[name].stamps), name
     assert max(late['com_reference'].stamps) >= stamp
@@ -574,7 +596,8 @@ def test_planner_killed_and_restarted_late_subscriber_gets_the_latest_plan(sessi
 def test_recorder_killed_the_planner_keeps_going(fresh) -> None:
     """A recorder of the planner's topics is SIGKILLed mid-run.
 
-    The planner stays up and answers nearly every state of the next two seconds.
+    The planner stays up and answers each of the next 30 states (sent one after the other,
+    each once the one before was answered).
     """
     topics = [f'{NAMESPACE}/{name}' for name in REFERENCES + ('com_state',)]
     recorder = NodeProcess(module_command('ros.recorder', '-o', str(fresh.tmp_path / 'bag'),
@@ -588,33 +611,33 @@ def test_recorder_killed_the_planner_keeps_going(fresh) -> None:
         recorder.process.wait(10.0)
     finally:
         recorder.stop()
-    stamps: list[int] = []
-
-    def publish() -> None:
-        stamps.append(fresh.publish_state())
-
-    fresh.probe.spin_until(lambda: False, 2.0, every=publish, period=0.02)
-    fresh.probe.spin_for(0.3)
-    answered = sum(fresh.answered(s) for s in stamps)
-    assert answered >= 0.7 * len(stamps), f'{answered} of {len(stamps)} states answered'
+    for k in range(30):
+        assert fresh.plan_from_state(timeout=10.0), f'state {k} after the kill not answered'
     assert fresh.alive()
 
 
-def test_no_reference_was_ever_non_finite(session) -> None:
-    """Of all the reference messages received during the module.
+def test_no_reference_was_ever_non_finite(fresh) -> None:
+    """Of all the reference messages received during the module, none held a NaN or inf.
 
-    None held a NaN or an infinite number.
+    Whatever ran before: at least this test's own plans were received and checked.
     """
-    assert session.references_seen > 0
-    assert not session.non_finite, session.non_finite[:10]
+    seen = fresh.references_seen
+    fresh.plan_from_state(velocity=(0.2, -0.1))
+    assert fresh.references_seen >= seen + len(REFERENCES)
+    assert not fresh.non_finite, fresh.non_finite[:10]
 
 
-def test_throttled_warnings_log_once_per_period_and_key() -> None:
-    """A flood of bad input logs one warning per second per kind.
+def test_throttled_warnings_log_once_per_period_and_key(monkeypatch) -> None:
+    """A flood of bad input logs one warning per period per kind, again after a period.
 
-    rclpy's own throttle costs ~0.45 ms per call, logged or not.
+    (rclpy's own throttle costs ~0.45 ms per call, logged or not.) The clock is the test's.
     """
+    import time
+
     from bipedplan_ros.ros.spin import ThrottledWarnings
+
+    now = [1000.0]
+    monkeypatch.setattr(time, 'monotonic', lambda: now[0])
 
     class Collect:
         def __init__(self) -> None:
@@ -629,7 +652,9 @@ def test_throttled_warnings_log_once_per_period_and_key() -> None:
         warn('a', 'bad state')
         warn('b', 'bad goal')
     assert logger.lines == ['bad state', 'bad goal']
-    import time
-    time.sleep(0.25)
+    now[0] += 0.199
+    warn('a', 'bad state, still within the period')
+    assert logger.lines == ['bad state', 'bad goal']
+    now[0] += 0.002
     warn('a', 'bad state again')
-    assert logger.lines[-1] == 'bad state again'
+    assert logger.lines == ['bad state', 'bad goal', 'bad state again']
