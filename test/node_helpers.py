@@ -59,6 +59,76 @@ class NodeProcess:
         return self.process.returncode
 
 
+def descendants(pid: int) -> list[int]:
+    """Process ids of every descendant of ``pid`` (in their own sessions too), from /proc."""
+    children: dict[int, list[int]] = {}
+    for stat in FilePath('/proc').glob('[0-9]*/stat'):
+        try:
+            fields = stat.read_text().rsplit(')', 1)[1].split()
+        except (OSError, IndexError):
+            continue                     # (gone meanwhile)
+        children.setdefault(int(fields[1]), []).append(int(stat.parent.name))
+    out, todo = [], [pid]
+    while todo:
+        for child in children.get(todo.pop(), []):
+            out.append(child)
+            todo.append(child)
+    return out
+
+
+def kill_tree(process: subprocess.Popen) -> None:
+    """SIGKILL ``process`` and every process it started (a test that ran out of time)."""
+    for pid in [process.pid, *descendants(process.pid)]:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    process.wait(10.0)
+
+
+def run_or_kill(command: list[str], timeout: float, **kwargs: Any) -> subprocess.CompletedProcess:
+    """subprocess.run(command, capture_output=True, text=True), killing the tree on timeout.
+
+    subprocess.run kills only the process itself; here every process it started goes too,
+    before the TimeoutExpired is raised.
+    """
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               text=True, **kwargs)
+    try:
+        out, err = process.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        kill_tree(process)
+        process.communicate()
+        raise
+    return subprocess.CompletedProcess(command, process.returncode, out, err)
+
+
+def read_lines_until(process: subprocess.Popen, done: Callable[[str], bool],
+                     timeout: float) -> list[str]:
+    """Lines of ``process``'s stdout (a text pipe) until one satisfies ``done``.
+
+    Never blocks past ``timeout``: select() with a deadline, then TimeoutError (with what was
+    read); also RuntimeError if the output ends first.
+    """
+    import select
+
+    lines: list[str] = []
+    deadline = time.monotonic() + timeout
+    while True:
+        left = deadline - time.monotonic()
+        if left <= 0.0:
+            raise TimeoutError(f'no such line within {timeout} s; read:\n' + ''.join(lines))
+        ready, _, _ = select.select([process.stdout], [], [], min(left, 0.1))
+        if not ready:
+            continue
+        line = process.stdout.readline()
+        if not line:
+            raise RuntimeError('the output ended first; read:\n' + ''.join(lines))
+        lines.append(line)
+        if done(line):
+            return lines
+
+
 def planner_process(tmp_path: FilePath, *ros_args: str, name: str = 'planner') -> NodeProcess:
     """``planner_node --ros-args --params-file config/planner.yaml ROS_ARGS``."""
     return NodeProcess(module_command('ros.planner_node', '--ros-args', '--params-file',

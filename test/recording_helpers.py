@@ -7,6 +7,7 @@ from __future__ import annotations
 import base64
 import json
 import os
+import re
 import select
 import signal
 import subprocess
@@ -32,13 +33,32 @@ def _wait_line(process, wanted, timeout) -> None:
     raise TimeoutError(f'no {wanted!r} from the publisher within {timeout} s')
 
 
+def _wait_recorded(stderr_path: str, log: str, topics: tuple, timeout: float) -> None:
+    """Until the recorder's progress lines count every message the publisher logged.
+
+    Of ``topics`` only, when given (names as the publisher logs them).
+    """
+    wanted = {t.lstrip('/') for t in topics}
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        with open(log, encoding='utf-8') as stream:
+            published = sum(1 for line in stream
+                            if not wanted or json.loads(line)['topic'].lstrip('/') in wanted)
+        with open(stderr_path, encoding='utf-8') as stream:
+            counts = re.findall(r'\[recorder\] +[0-9.]+ s +([0-9]+) msgs', stream.read())
+        if counts and int(counts[-1]) >= published:
+            return
+        time.sleep(0.1)                  # (the recorder reports once per progress interval)
+    raise TimeoutError(f'the recorder did not count all {published} messages in {timeout} s')
+
+
 def record_session(workdir, stop='SIGINT', rounds=40, rate=20.0, kill_after=None,
                    topics=(), ros_args=()) -> dict:
     """Publish known messages in one process and record them with ``recorder`` in another.
 
-    :param stop: signal that ends the recorder: ``SIGINT`` or ``SIGTERM`` after the
-        publisher is done (plus 0.5 s), or ``SIGKILL`` ``kill_after`` seconds into the
-        stream.
+    :param stop: signal that ends the recorder: ``SIGINT`` or ``SIGTERM`` once the
+        publisher is done and the recorder has counted every message it published, or
+        ``SIGKILL`` ``kill_after`` seconds into the stream.
     :returns: dict with ``bag`` (directory), ``log`` (the publisher's JSON-lines log),
         ``stop_time`` (wall clock [s] when the signal was sent), ``returncode`` and
         ``stderr`` of the recorder.
@@ -64,7 +84,7 @@ def record_session(workdir, stop='SIGINT', rounds=40, rate=20.0, kill_after=None
             time.sleep(kill_after)
         else:
             _wait_line(publisher, 'DONE', rounds / rate + 20)
-            time.sleep(0.5)
+            _wait_recorded(stderr_path, log, topics, 20.0)
         stop_time = time.time()
         recorder.send_signal(getattr(signal, stop))
         returncode = recorder.wait(timeout=20)

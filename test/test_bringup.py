@@ -12,9 +12,8 @@ import json
 import signal
 import subprocess
 import sys
-import time
 
-from node_helpers import CONFIG
+from node_helpers import CONFIG, kill_tree, read_lines_until, run_or_kill
 
 #: The robot must end this close to the goal [m].
 GOAL_TOLERANCE = 0.1
@@ -28,10 +27,10 @@ def test_bringup_runs_the_scenario_and_reports_a_summary(tmp_path) -> None:
     Stops them cleanly and writes a summary with steps, pushes, error and latencies.
     """
     summary_path = tmp_path / 'summary.json'
-    run = subprocess.run(
+    run = run_or_kill(
         [sys.executable, '-m', 'bipedplan_ros.tools.bringup', '--duration', str(DURATION),
          '--quiet', '--summary-json', str(summary_path), '--log-dir', str(tmp_path / 'logs')],
-        capture_output=True, text=True, timeout=90)
+        timeout=90)
     assert run.returncode == 0, run.stdout + run.stderr
     summary = json.loads(summary_path.read_text())
     assert summary['crashed'] == [] and not summary['interrupted']
@@ -52,10 +51,9 @@ def test_bringup_reports_a_process_that_dies_and_stops_the_rest(tmp_path) -> Non
     """
     bad = tmp_path / 'bad.yaml'
     bad.write_text(CONFIG.read_text().replace('min_step_width: 0.1', 'min_step_width: 0.9'))
-    run = subprocess.run(
+    run = run_or_kill(
         [sys.executable, '-m', 'bipedplan_ros.tools.bringup', '--duration', '5', '--quiet',
-         '--params-file', str(bad), '--log-dir', str(tmp_path / 'logs')],
-        capture_output=True, text=True, timeout=60)
+         '--params-file', str(bad), '--log-dir', str(tmp_path / 'logs')], timeout=60)
     assert run.returncode == 1
     assert 'planner_node exited with status 1' in run.stdout
     assert 'min_step_width' in run.stdout
@@ -71,14 +69,14 @@ def test_bringup_stops_everything_cleanly_on_ctrl_c(tmp_path) -> None:
         [sys.executable, '-m', 'bipedplan_ros.tools.bringup', '--duration', '60',
          '--log-dir', str(tmp_path / 'logs')],
         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    lines = []
-    deadline = time.monotonic() + 60
-    for line in process.stdout:
-        lines.append(line)
-        if ' goal (' in line or time.monotonic() > deadline:
-            break
-    process.send_signal(signal.SIGINT)
-    out, _ = process.communicate(timeout=30)
+    try:
+        lines = read_lines_until(process, lambda line: ' goal (' in line, 60.0)
+        process.send_signal(signal.SIGINT)
+        out, _ = process.communicate(timeout=30)
+    finally:
+        if process.poll() is None:
+            kill_tree(process)
+            process.communicate()
     text = ''.join(lines) + out
     assert process.returncode == 130, text
     assert 'planner_node SIGINT -> exit 0' in text and 'sim_node SIGINT -> exit 0' in text

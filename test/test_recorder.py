@@ -249,16 +249,22 @@ def test_recording_of_the_live_planner_and_robot(tmp_path) -> None:
     try:
         deadline = time.monotonic() + 40
         counts = {}
-        while time.monotonic() < deadline:
-            time.sleep(0.5)
+        while time.monotonic() < deadline:    # (polls the bag the recorder flushes)
             if os.path.exists(os.path.join(bag, 'metadata.yaml')):
                 counts = metadata_counts(bag)   # rewritten at every flush
                 if counts.get('/zmp_reference', 0) >= 20 and counts.get('/com_state', 0) >= 20:
                     break
+            time.sleep(0.1)
     finally:
         for process in reversed(processes):
             process.send_signal(signal.SIGINT)
-        codes = [p.wait(timeout=20) for p in reversed(processes)]
+        codes = []
+        for process in reversed(processes):
+            try:
+                codes.append(process.wait(timeout=20))
+            except subprocess.TimeoutExpired:
+                process.kill()           # (a process that ignores SIGINT fails the test)
+                codes.append(process.wait())
         for log in logs:
             log.close()
     assert codes[0] == 0, (tmp_path / '2.log').read_text()
