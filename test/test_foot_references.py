@@ -37,19 +37,23 @@ def session(tmp_path_factory) -> Iterator[Any]:
 def test_foot_references_have_the_zmp_timing_and_stand_on_the_feet(session) -> None:
     """Both soles are published stamped with the state, one pose per ZMP pose at the same times.
 
-    Standing, each is on the ground around the CoM at the nominal width.
+    Standing, each stays on the ground where it is, the left one left of the right.
     """
+    session.probe.trigger('reset')
     stamp = session.plan_from_state((0.0, 0.0))
     assert session.probe.spin_until(
         lambda: all(stamp in session.feet[s].stamps for s in ('left', 'right')), 10.0)
     zmp = session.refs['zmp_reference'].path(stamp)
-    for side, sign in (('left', 1.0), ('right', -1.0)):
+    soles = {}
+    for side in ('left', 'right'):
         path = session.feet[side].path(stamp)
         assert path.stamp_ns == stamp and path.frame_id == 'world'
         np.testing.assert_array_equal(path.times_ns, zmp.times_ns)
-        np.testing.assert_allclose(path.positions[:, 1], sign * DEFAULTS.nominal_step_width / 2,
-                                   atol=1e-9)
+        np.testing.assert_array_equal(path.positions,
+                                      np.tile(path.positions[0], (len(path.positions), 1)))
         assert np.all(path.positions[:, 2] == 0.0)
+        soles[side] = path.positions[0]
+    assert soles['left'][1] > soles['right'][1]
 
 
 def test_walking_lifts_one_sole_at_a_time_to_the_swing_height(session) -> None:

@@ -163,8 +163,10 @@ def _signs_hold(fac: np.ndarray, n: int, product: np.ndarray, l0: float, l1: flo
 @inline_helper
 def _multipliers(psi: np.ndarray, q: np.ndarray, n: int, x_u: np.ndarray,
                  product: np.ndarray) -> tuple[bool, float, float]:
-    """``product = psi @ q`` and the two equality multipliers of the face: ``(regular, l0,
-    l1)``, regular False when the 2x2 system is singular."""
+    """Compute ``product = psi @ q`` and the two equality multipliers of the face.
+
+    Returns ``(regular, l0, l1)``; ``regular`` is False when the 2x2 system is singular.
+    """
     cols = q.shape[1]
     for k in range(psi.shape[0]):
         pk = psi[k]
