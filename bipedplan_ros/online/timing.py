@@ -44,8 +44,11 @@ def timing_bounds(sol: object, lb: np.ndarray, ub: np.ndarray,
     """
     if not sol.feasible:
         return lb, ub
-    a = sol.a[:2]                        # (to well above rounding: the same decision
-    if np.all((a < ub[:2] - AT_LIMIT) & (a > lb[:2] + AT_LIMIT)):   # whichever solver)
+    # (To well above rounding: the same decision whichever solver found the minimiser; on
+    # floats: this runs at every replan.)
+    along, lateral = sol.a[0].item(), sol.a[1].item()
+    if (lb[0].item() + AT_LIMIT < along < ub[0].item() - AT_LIMIT
+            and lb[1].item() + AT_LIMIT < lateral < ub[1].item() - AT_LIMIT):
         return None
     lb, ub = lb.copy(), ub.copy()
     steps = slice(0, 2 * n_free)
