@@ -15,8 +15,8 @@ from typing import Any, Iterator
 
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
-from node_helpers import (diagnostics_values, finite, level_name, planner_process,
-                          PlannerSession, Probe, REFERENCES, yaw_quaternion)
+from node_helpers import (diagnostics_values, finite, Latest, level_name, planner_process,
+                          PlannerSession, Probe, reference_qos, REFERENCES, yaw_quaternion)
 import numpy as np
 import pytest
 
@@ -381,3 +381,100 @@ def test_params_file_values_are_loaded(tmp_path) -> None:
     finally:
         probe.close()
         assert process.stop() == 0, process.output()
+
+
+def test_parameters_set_at_run_time_shape_the_next_plans(fresh) -> None:
+    """Walking parameters changed through SetParameters shape the plans that follow.
+
+    With step_duration 0.6 s, nominal_step_length 0.15 m, com_height 0.9 m and swing_height
+    0.08 m, a walk to a goal 1.2 m ahead publishes touchdowns 0.6 s apart, footholds 0.15 m
+    ahead of each other, the CoM reference at 0.9 m and a swing-foot apex of 0.08 m.
+    """
+    from rclpy.parameter import Parameter
+
+    changes = {'step_duration': 0.6, 'nominal_step_length': 0.15, 'com_height': 0.9,
+               'swing_height': 0.08}
+    client = fresh.parameters()
+    probe = fresh.probe
+    feet = Latest(probe, Path, 'left_foot_reference', reference_qos())
+    try:
+        result = probe.request(lambda: client.set_parameters(
+            [Parameter(name, value=value) for name, value in changes.items()]))
+        assert all(r.successful for r in result.results), [r.reason for r in result.results]
+        fresh.plan_from_state()
+        goal = PoseStamped()
+        goal.header.frame_id = 'world'
+        set_stamp(goal.header.stamp, probe.now_ns())
+        goal.pose.position.x, goal.pose.orientation.w = 1.2, 1.0
+        fresh.goal_pub.publish(goal)
+        footsteps = _walk_plan(fresh)
+        stamp = footsteps.stamp_ns
+        assert probe.spin_until(lambda: fresh.answered(stamp) and stamp in feet.by_stamp, 5.0)
+        steps = footsteps.positions[:, 0]
+        assert np.diff(footsteps.times_ns)[:-1] == pytest.approx(0.6e9, abs=1e3)
+        assert np.diff(steps)[1:-2] == pytest.approx(0.15, abs=2e-3)
+        assert np.allclose(fresh.refs['com_reference'].path(stamp).positions[:, 2], 0.9)
+        assert feet.path(stamp).positions[:, 2].max() == pytest.approx(0.08, abs=2e-3)
+    finally:
+        probe.request(lambda: client.set_parameters(
+            [Parameter(name, value=getattr(DEFAULTS, name)) for name in changes]))
+        fresh.probe.trigger('reset')
+
+
+def test_parameters_are_strictly_typed_at_start_up_and_at_run_time(tmp_path, fresh) -> None:
+    """An integer for a float parameter is refused, at start-up and through SetParameters.
+
+    com_height:=1 stops the node at start-up naming the types; SetParameters with com_height
+    1 (an int) is refused with the type, the value unchanged.
+    """
+    from rclpy.parameter import Parameter
+
+    process = planner_process(tmp_path, '-p', 'com_height:=1', '-r', '__node:=typed_planner',
+                              name='typed')
+    try:
+        process.process.wait(30.0)
+    finally:
+        process.stop()
+    assert process.process.returncode == 1
+    assert re.search(r'com_height.*INTEGER.*DOUBLE', process.output()), process.output()
+    client = fresh.parameters()
+    result = fresh.probe.request(lambda: client.set_parameters(
+        [Parameter('com_height', value=1)]))
+    assert not result.results[0].successful
+    assert 'type' in result.results[0].reason.lower(), result.results[0].reason
+    values = fresh.probe.request(lambda: client.get_parameters(['com_height'])).values
+    assert values[0].double_value == DEFAULTS.com_height
+
+
+def test_reference_paths_are_capped_at_20000_poses(fresh) -> None:
+    """References hold at most MAX_POSES (20 000) poses, whatever the horizon.
+
+    With a 1 ms sample_period and a 50-step horizon of 5 s steps: 20 000 poses 1 ms apart
+    from the state's stamp, not the 250 s of samples.
+    """
+    from rclpy.parameter import Parameter
+
+    from bipedplan_ros.ros.paths import MAX_POSES
+
+    client = fresh.parameters()
+    probe = fresh.probe
+    changes = [Parameter('sample_period', value=0.001), Parameter('step_duration', value=5.0),
+               Parameter('horizon_steps', value=50)]
+    try:
+        result = probe.request(lambda: client.set_parameters(changes))
+        assert all(r.successful for r in result.results), [r.reason for r in result.results]
+        goal = PoseStamped()
+        goal.header.frame_id = 'world'
+        set_stamp(goal.header.stamp, probe.now_ns())
+        goal.pose.position.x, goal.pose.orientation.w = 5.0, 1.0
+        fresh.goal_pub.publish(goal)
+        footsteps = _walk_plan(fresh, timeout=30.0)
+        assert footsteps.times_ns[-1] - footsteps.stamp_ns > 30e9     # a long horizon
+        com = fresh.refs['com_reference'].path(footsteps.stamp_ns)
+        assert MAX_POSES == 20000 and len(com.times_ns) == MAX_POSES
+        assert np.all(np.diff(com.times_ns) == 1_000_000)
+        assert com.times_ns[0] == footsteps.stamp_ns
+    finally:
+        probe.request(lambda: client.set_parameters(
+            [Parameter(p.name, value=getattr(DEFAULTS, p.name)) for p in changes]))
+        fresh.probe.trigger('reset')
