@@ -24,7 +24,7 @@ LOCK_DIR = Path(tempfile.gettempdir()) / 'bipedplan-test-domains'
 NODE_TEST_TIMEOUT = 300
 NODE_MODULES = ('test_bringup', 'test_bringup_no_sim', 'test_closed_loop', 'test_colcon',
                 'test_lifecycle', 'test_node', 'test_plot', 'test_recorder', 'test_robustness',
-                'test_sim', 'test_sim_time', 'test_two_robots', 'test_viewers')
+                'test_sim', 'test_sim_time', 'test_surface', 'test_two_robots', 'test_viewers')
 
 
 def take_domain_id(ids: range = DOMAIN_IDS, lock_dir: Path = LOCK_DIR) -> tuple[int, int]:

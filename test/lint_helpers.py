@@ -11,8 +11,7 @@ PATHS = (REPO / 'bipedplan_ros', REPO / 'test', REPO / 'setup.py')
 #: Test files being reworked (issue 18) while the lint findings were fixed everywhere else:
 #: their findings are expected until that rework lands (a strict xfail says when they are
 #: gone, and then the file comes off this list).
-REWORK = ('test/physics.py', 'test/test_fuzz.py', 'test/test_physics.py',
-          'test/test_planner.py')
+REWORK: tuple[str, ...] = ()
 
 
 def in_rework(path: str) -> bool:

@@ -65,8 +65,11 @@ BOUNDEDNESS_TOL = 1e-9
 
 
 def time_tol(plan: Any) -> float:
-    """[s] Two times of the plan this close are the same event: TIME_TOL, or a few
-    roundings of its times when they are large (a stamp of 1.8e9 s has 2.4e-7 s steps)."""
+    """[s] Two times of the plan this close are the same event.
+
+    TIME_TOL, or a few roundings of its times when they are large (a stamp of 1.8e9 s has
+    2.4e-7 s steps).
+    """
     return max(TIME_TOL, 64.0 * float(np.spacing(abs(plan.t0) + 1.0)))
 
 
@@ -84,9 +87,10 @@ def other(side: str) -> str:
 
 # ------------------------------------------------------------------------ the feet
 def on_ground(plan: Any, feet: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """The footholds by side at the plan's t0 (a swinging foot: where it lifted off):
-    ``feet`` (default the plan's ``ground``, what the solve started from), and the foot
-    whose touchdown the solve moved to t0 itself.
+    """The footholds by side at the plan's t0 (a swinging foot: where it lifted off).
+
+    ``feet`` (default the plan's ``ground``, what the solve started from), and the foot whose
+    touchdown the solve moved to t0 itself.
 
     That touchdown (the timing adaptation's earliest, once min_step_duration has passed
     since the one before, for a capture point the limits cannot absorb) is neither among
@@ -140,8 +144,10 @@ def horizon_steps(plan: Any) -> list:
 
 
 def swings(plan: Any, params: Any, feet: Mapping[str, Any] | None = None) -> list[Swing]:
-    """The swings of the plan's horizon (module docstring), from the feet on the ground
-    (:func:`on_ground`)."""
+    """The swings of the plan's horizon (module docstring).
+
+    From the feet on the ground (:func:`on_ground`).
+    """
     feet = on_ground(plan, feet)
     times = np.asarray(plan.transition_times, dtype=float)
     d = window(params)
@@ -158,8 +164,10 @@ def swings(plan: Any, params: Any, feet: Mapping[str, Any] | None = None) -> lis
 
 
 def swing_state(plan_swings: list[Swing], apex: float, t: np.ndarray) -> dict[str, np.ndarray]:
-    """The foot in the air at times ``t`` (N,): ``air`` (N,) bool, ``x``, ``x_acc`` (N, 2)
-    [m, m/s^2], ``z``, ``z_acc`` (N,) [m, m/s^2] (zeros where no foot swings).
+    """The foot in the air at times ``t`` (N,).
+
+    ``air`` (N,) bool, ``x``, ``x_acc`` (N, 2) [m, m/s^2], ``z``, ``z_acc`` (N,) [m, m/s^2]
+    (zeros where no foot swings).
 
     Raises:
         AssertionError: two swings overlap (both feet in the air).
@@ -185,9 +193,11 @@ def swing_state(plan_swings: list[Swing], apex: float, t: np.ndarray) -> dict[st
 
 
 def planned_swing_state(plan: Any, t: np.ndarray) -> dict[str, np.ndarray]:
-    """:func:`swing_state` from the plan's own foot references (``left_foot``,
-    ``right_foot``, ``left_support``, ``right_support`` of :meth:`Plan.evaluate`), the
-    accelerations by second differences."""
+    """:func:`swing_state` from the plan's own foot references.
+
+    Those are ``left_foot``, ``right_foot``, ``left_support``, ``right_support`` of
+    :meth:`Plan.evaluate`; the accelerations by second differences.
+    """
     h = FOOT_FD_STEP
     n = t.shape[0]
     out = {'air': np.zeros(n, bool), 'x': np.zeros((n, 2)), 'x_acc': np.zeros((n, 2)),
@@ -207,9 +217,11 @@ def planned_swing_state(plan: Any, t: np.ndarray) -> dict[str, np.ndarray]:
 
 def foot_reference_error(plan: Any, params: Any, feet: Mapping[str, Any] | None = None,
                          period: float = 0.005) -> float:
-    """[m] Largest distance between the plan's foot references and the feet of
-    :func:`swings` (in the air along the swing, else on their foothold) over the plan's
-    horizon; ``inf`` where they disagree on which foot is in the air."""
+    """[m] Largest distance between the plan's foot references and the derived feet.
+
+    The feet of :func:`swings` (in the air along the swing, else on their foothold) over the
+    plan's horizon; ``inf`` where they disagree on which foot is in the air.
+    """
     feet = on_ground(plan, feet)
     plan_swings = swings(plan, params, feet)
     last = max([s.land for s in plan_swings], default=plan.t0)
@@ -241,8 +253,9 @@ def foot_reference_error(plan: Any, params: Any, feet: Mapping[str, Any] | None 
 def two_mass_zmp(body: np.ndarray, body_acc: np.ndarray, foot: np.ndarray,
                  foot_acc: np.ndarray, z: np.ndarray, z_acc: np.ndarray, body_mass: float,
                  swing_mass: np.ndarray, gravity: float, com_height: float) -> np.ndarray:
-    r"""The total ZMP [m] of the body (mass M at height z_c) and the swing foot (mass m),
-    the moment balance (21) solved for it, per axis:
+    r"""The total ZMP [m] of the body and the swing foot, by the moment balance (21).
+
+    The body has mass M at height z_c, the swing foot mass m; per axis:
 
     .. math::
 
@@ -263,8 +276,11 @@ def two_mass_zmp(body: np.ndarray, body_acc: np.ndarray, foot: np.ndarray,
 
 def equivalent_zmp(zmp: np.ndarray, state: Mapping[str, np.ndarray], mass_ratio: float,
                    gravity: float) -> np.ndarray:
-    r"""The ZMP that drives the body CoM, (23): :math:`p + \frac{m}{M}[(p - x_s)(1 +
-    \ddot z/g) + \ddot x_s z/g]` during swings, ``zmp`` (N, 2) elsewhere."""
+    r"""The ZMP that drives the body CoM, (23).
+
+    :math:`p + \frac{m}{M}[(p - x_s)(1 + \ddot z/g) + \ddot x_s z/g]` during swings, ``zmp``
+    (N, 2) elsewhere.
+    """
     k = np.where(state['air'], mass_ratio, 0.0)[:, None]
     return zmp + k * ((zmp - state['x']) * (1.0 + state['z_acc'][:, None] / gravity)
                       + state['x_acc'] * state['z'][:, None] / gravity)
@@ -286,10 +302,12 @@ def away_from(t: np.ndarray, events: np.ndarray, gap: float) -> np.ndarray:
 
 def compensation_error(plan: Any, params: Any, feet: Mapping[str, Any] | None = None,
                        period: float = 0.005, references: bool = True) -> float:
-    """[m] Largest |total ZMP (21) - desired ZMP| over the plan's horizon (up to its last
-    transition's end: later swings belong to later plans), from the plan's body CoM and
-    its swing foot: the plan's own references (``references``) or the one of
-    :func:`swings`."""
+    """[m] Largest distance of the total ZMP (21) from the desired ZMP.
+
+    Over the plan's horizon (up to its last transition's end: later swings belong to later
+    plans), from the plan's body CoM and its swing foot: the plan's own references
+    (``references``) or the one of :func:`swings`.
+    """
     plan_swings = swings(plan, params, feet)
     h = FD_STEP
     t = np.arange(plan.t0 + 2 * FOOT_FD_STEP, plan.horizon_end, period)
@@ -335,8 +353,10 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
 
 
 def distance_outside(hull: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """[m] For each point (N, 2), the largest distance beyond an edge line of the
-    counter-clockwise convex polygon ``hull`` (<= 0 inside)."""
+    """[m] Largest distance of each point beyond an edge line of a convex polygon.
+
+    For points (N, 2) and the counter-clockwise polygon ``hull``; <= 0 inside.
+    """
     edge = np.roll(hull, -1, axis=0) - hull
     normal = np.stack([edge[:, 1], -edge[:, 0]], axis=1)      # outward for ccw
     normal /= np.linalg.norm(normal, axis=1, keepdims=True)
@@ -345,8 +365,10 @@ def distance_outside(hull: np.ndarray, points: np.ndarray) -> np.ndarray:
 
 def soles_on_ground(plan_swings: list[Swing], feet: Mapping[str, Any],
                     t: float) -> list[np.ndarray]:
-    """The corners of each sole on the ground at ``t``: a foot is in the air strictly
-    between lift-off and landing, else on its last foothold."""
+    """The corners of each sole on the ground at ``t``.
+
+    A foot is in the air strictly between lift-off and landing, else on its last foothold.
+    """
     out = []
     for side, foot in feet.items():
         position, yaw = np.asarray(foot.position, dtype=float), float(foot.yaw)
@@ -366,9 +388,12 @@ def soles_on_ground(plan_swings: list[Swing], feet: Mapping[str, Any],
 def support_violation(plan: Any, params: Any, feet: Mapping[str, Any] | None = None,
                       period: float = 0.005, until: float | None = None
                       ) -> tuple[float, float]:
-    """(largest distance [m] of the desired ZMP outside the convex hull of the soles on
-    the ground, at time [s]) from t0 to ``until`` (default 0.5 s after the horizon's
-    end), sampled every ``period`` and at every event (<= 0: always inside)."""
+    """How far, and when, the desired ZMP leaves the support: (distance [m], time [s]).
+
+    The distance outside the convex hull of the soles on the ground, from t0 to ``until``
+    (default 0.5 s after the horizon's end), sampled every ``period`` and at every event (<= 0:
+    always inside).
+    """
     feet = on_ground(plan, feet)
     plan_swings = swings(plan, params, feet)
     end = plan.horizon_end + 0.5 if until is None else until
@@ -395,8 +420,11 @@ def support_violation(plan: Any, params: Any, feet: Mapping[str, Any] | None = N
 # ------------------------------------------------------------------ steps and timing
 def touchdown_problems(plan: Any, params: Any,
                        feet: Mapping[str, Any] | None = None) -> list[str]:
-    """What is wrong with the touchdown times: one not after t0, or closer than
-    ``min_step_duration`` to the touchdown before it (the feet's last one first)."""
+    """What is wrong with the touchdown times, as sentences.
+
+    One not after t0, or closer than ``min_step_duration`` to the touchdown before it (the
+    feet's last one first).
+    """
     feet = on_ground(plan, feet)
     problems = []
     landed = [f.touchdown_time for f in feet.values() if math.isfinite(f.touchdown_time)]
@@ -416,11 +444,13 @@ def touchdown_problems(plan: Any, params: Any,
 
 def step_limit_problems(plan: Any, params: Any,
                         feet: Mapping[str, Any] | None = None) -> list[str]:
-    """What is wrong with the footholds: an increment from the foothold before (the other
-    foot) outside the limits in the new foothold's frame — longer than
-    ``max_step_length`` along its heading, or sideways (towards its own side) not within
-    ``[min_step_width, max_step_width]`` (below the minimum the feet cross) — or two
-    footsteps of the same side in a row."""
+    """What is wrong with the footholds, as sentences.
+
+    An increment from the foothold before (the other foot) outside the limits in the new
+    foothold's frame — longer than ``max_step_length`` along its heading, or sideways (towards
+    its own side) not within ``[min_step_width, max_step_width]`` (below the minimum the feet
+    cross) — or two footsteps of the same side in a row.
+    """
     feet = on_ground(plan, feet)
     problems: list[str] = []
     steps = list(plan.footsteps)
@@ -450,9 +480,11 @@ FIT_DEGREE = 12          # the ZMP on a piece between events is a polynomial of 
 
 
 def piece_polynomials(zmp: Any, a: float, b: float) -> list[np.polynomial.Polynomial]:
-    """``zmp`` (t (N,) -> (N, 2)) on the open piece ``(a, b)`` as one polynomial per axis,
-    interpolated at Chebyshev points (exact for the planner's polynomials, up to degree
-    FIT_DEGREE; checked at points in between)."""
+    """``zmp`` on the open piece ``(a, b)`` as one polynomial per axis.
+
+    ``zmp``: t (N,) -> (N, 2); interpolated at Chebyshev points (exact for the planner's
+    polynomials, up to degree FIT_DEGREE; checked at points in between).
+    """
     k = np.arange(FIT_DEGREE + 1)
     nodes = 0.5 * (a + b) + 0.5 * (b - a) * np.cos((2 * k + 1) * np.pi / (2 * k.size))
     values = zmp(nodes)
@@ -466,10 +498,13 @@ def piece_polynomials(zmp: Any, a: float, b: float) -> list[np.polynomial.Polyno
 def integrate_com(zmp: Any, omega: float, t0: float, position: np.ndarray,
                   velocity: np.ndarray, breaks: np.ndarray, t_eval: np.ndarray
                   ) -> tuple[np.ndarray, np.ndarray]:
-    r"""CoM (N, 2) and velocity (N, 2) at ``t_eval`` (sorted, >= t0) of the LIP (1),
-    :math:`\ddot x = \omega^2 (x - p(t))`, from ``(position, velocity)`` at ``t0``: scipy's
-    DOP853 restarted at every ``break`` (where ``zmp(t) -> (N, 2)`` may jump); on each
-    piece the ZMP is read as its polynomial (:func:`piece_polynomials`)."""
+    r"""CoM and velocity of the LIP (1) by scipy, (N, 2) each at ``t_eval``.
+
+    The LIP :math:`\ddot x = \omega^2 (x - p(t))` from ``(position, velocity)`` at ``t0``,
+    ``t_eval`` sorted and >= t0: scipy's DOP853 restarted at every ``break`` (where ``zmp(t) ->
+    (N, 2)`` may jump); on each piece the ZMP is read as its polynomial
+    (:func:`piece_polynomials`).
+    """
     cuts = np.unique(np.concatenate([[t0], breaks[(breaks > t0) & (breaks < t_eval[-1])],
                                      [t_eval[-1]]]))
     cuts = cuts[np.concatenate([np.diff(cuts) > TIME_TOL, [True]])]  # (no empty pieces)
@@ -496,10 +531,11 @@ def integrate_com(zmp: Any, omega: float, t0: float, position: np.ndarray,
 
 def convergence(plan: Any, params: Any, feet: Mapping[str, Any] | None = None,
                 settle: float = 1.0) -> dict[str, float]:
-    """The CoM integrated by :func:`integrate_com` from the plan's measured state under the
-    ZMP that drives it (the plan's desired ZMP, or with swing compensation the equivalent
-    ZMP (23) of :func:`equivalent_zmp` with the swings of :func:`swings`), up to ``settle``
-    s after the horizon's end, where the ZMP rests at ``p_f``:
+    """The CoM integrated by :func:`integrate_com` from the plan's measured state.
+
+    Under the ZMP that drives it (the plan's desired ZMP, or with swing compensation the
+    equivalent ZMP (23) of :func:`equivalent_zmp` with the swings of :func:`swings`), up to
+    ``settle`` s after the horizon's end, where the ZMP rests at ``p_f``:
 
     - ``plan``: [m] largest distance to the plan's CoM up to the horizon's end T;
     - ``divergence``: [m] |capture point - p_f| at T (from then on it grows like
@@ -575,9 +611,11 @@ def plan_problems(plan: Any, params: Any, feet: Mapping[str, Any] | None = None,
 
 def run_problems(plans: list, params: Any, every: int = 20, converge_every: int = 200,
                  limit: int = 5) -> list[str]:
-    """:func:`plan_problems` of every ``every``-th plan of a closed loop (and its last), the
-    convergence of every ``converge_every``-th; touchdowns and step limits of every plan.
-    Stops at ``limit`` problems."""
+    """:func:`plan_problems` of the plans of a closed loop.
+
+    Of every ``every``-th plan (and the last), the convergence of every ``converge_every``-th;
+    touchdowns and step limits of every plan. Stops at ``limit`` problems.
+    """
     problems: list[str] = []
     for k, plan in enumerate(plans):
         if k % every == 0 or k == len(plans) - 1:

@@ -5,7 +5,7 @@
 from __future__ import annotations
 
 from ament_flake8.main import main_with_errors
-from lint_helpers import in_rework, PATHS
+from lint_helpers import in_rework, PATHS, REWORK
 from node_helpers import REPO
 import pytest
 
@@ -28,6 +28,7 @@ def test_flake8(findings) -> None:
     assert not errors, f'{len(errors)} code style errors or warnings:\n' + '\n'.join(errors)
 
 
+@pytest.mark.skipif(not REWORK, reason='no test file in rework (lint_helpers.REWORK)')
 @pytest.mark.xfail(strict=True, reason='test files in rework (lint_helpers.REWORK)')
 def test_flake8_of_the_files_in_rework(findings) -> None:
     """The files in rework pass too (once they do, they come off REWORK)."""

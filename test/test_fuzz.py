@@ -155,8 +155,10 @@ def sane(position, velocity) -> bool:
 
 
 def check_plan(plan: Plan, params: PlannerParams) -> None:
-    """Every number of the plan is finite: samples of all four signals, footholds, margin;
-    and the plan is physical (:func:`check_physics`)."""
+    """Every number of the plan is finite, and the plan is physical.
+
+    Samples of all four signals, footholds, margin; :func:`check_physics`.
+    """
     assert isinstance(plan, Plan)
     times = plan.sample_times(params.sample_period)
     assert times.size >= 1 and np.isfinite(times).all()
@@ -177,10 +179,12 @@ def check_plan(plan: Plan, params: PlannerParams) -> None:
 
 
 def check_physics(plan: Plan, params: PlannerParams) -> None:
-    """Touchdowns, step limits and the ZMP in the support (sampled at most ~400 times), and
-    with swing compensation the two-mass total ZMP (21) of a capturable plan near t = 0
-    (physics.py; its differences need time steps of 1e-5 s and an unbounded CoM runs to
-    kilometres, where they lose the 1e-6 m)."""
+    """Touchdowns, step limits and, for capturable plans, the ZMP in the support.
+
+    The support sampled at most ~400 times; with swing compensation the two-mass total ZMP (21)
+    of a capturable plan near t = 0 (physics.py; its differences need time steps of 1e-5 s and
+    an unbounded CoM runs to kilometres, where they lose the 1e-6 m).
+    """
     problems = (physics.touchdown_problems(plan, params)
                 + physics.step_limit_problems(plan, params))
     assert not problems, problems
@@ -286,8 +290,10 @@ def test_bug_a_footstep_yaws_that_are_not_numbers_are_refused_as_invalid_input()
 
 
 def test_bug_b_a_huge_finite_velocity_is_refused_as_absurd():
-    """A velocity of 1e300 m/s (low gravity) is refused with InvalidInput naming it absurd,
-    leaves no plan behind, and the planner then plans from a good state."""
+    """A velocity of 1e300 m/s (low gravity) is refused with InvalidInput naming it absurd.
+
+    It leaves no plan behind, and the planner then plans from a good state.
+    """
     planner = Planner({'gravity': 0.125})
     with pytest.raises(InvalidInput, match=r'CoM velocity \[0\.0, 1e\+300\] is absurd'):
         planner.replan(0.0, (0.0, 0.0), (0.0, 1e300))
@@ -337,9 +343,11 @@ SUPPORT_REGIONS = ("open bug: the planner's resting-ZMP regions (online/horizon.
 
 @pytest.mark.xfail(strict=True, reason=SUPPORT_REGIONS)
 def test_bug_f_the_zmp_at_the_end_of_a_staggered_walk_stays_in_the_support():
-    """A walk that ends on staggered footholds (0.4 m apart along, 0.1 m across) rests its
-    ZMP inside their soles' hull (the end-of-walk region is as wide as both feet at their
-    narrowest: 1.9 cm outside)."""
+    """A walk that ends on staggered footholds rests its ZMP inside their soles' hull.
+
+    The footholds 0.4 m apart along, 0.1 m across (the end-of-walk region is as wide as both
+    feet at their narrowest: 1.9 cm outside).
+    """
     planner = Planner()
     planner.replan(0.0, (0.0, 0.0), (0.0, 0.0))
     planner.replan(0.0, (0.0, 0.0), (0.0, -1.0))
@@ -352,8 +360,11 @@ def test_bug_f_the_zmp_at_the_end_of_a_staggered_walk_stays_in_the_support():
 
 @pytest.mark.xfail(strict=True, reason=SUPPORT_REGIONS)
 def test_bug_g_a_walk_from_staggered_feet_starts_with_the_zmp_on_them():
-    """Standing on feet a walk left 0.4 m apart along, the first ZMP move of the next walk
-    stays in their soles' hull (the rectangle bounding both soles: 13 cm outside)."""
+    """A walk from staggered feet moves the ZMP first inside their soles' hull.
+
+    Standing on feet a walk left 0.4 m apart along (the rectangle bounding both soles: 13 cm
+    outside).
+    """
     planner = Planner()
     planner.replan(0.0, (0.0, 0.0), (0.0, 0.0))
     planner.replan(0.0, (0.0, 0.0), (1.0, 0.0))
@@ -369,9 +380,12 @@ def test_bug_g_a_walk_from_staggered_feet_starts_with_the_zmp_on_them():
                                         'footsteps nor its ground feet nor its foot '
                                         'references'))
 def test_bug_h_a_touchdown_moved_to_now_is_where_the_foot_references_put_the_foot():
-    """A push the limits cannot absorb, 0.16 s into a step: the next touchdown comes at the
-    replan itself, onto the foothold the ZMP moves to, and the plan's sole references put
-    that foot there (they keep it 0.58 m away, where it lifted off)."""
+    """A touchdown moved to the replan itself is where the sole references put the foot.
+
+    A push the limits cannot absorb, 0.16 s into a step: the next touchdown comes now, onto the
+    foothold the ZMP moves to, and the plan's sole references should put that foot there (they
+    keep it 0.58 m away, where it lifted off).
+    """
     planner = Planner()
     x, v, t = np.zeros(2), np.zeros(2), 0.0
     planner.replan(t, x, v)

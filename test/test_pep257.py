@@ -7,7 +7,7 @@ from __future__ import annotations
 import configparser
 
 from ament_pep257.main import generate_pep257_report
-from lint_helpers import in_rework, PATHS
+from lint_helpers import in_rework, PATHS, REWORK
 from node_helpers import REPO
 import pytest
 
@@ -30,6 +30,7 @@ def test_pep257(findings) -> None:
     assert not errors, f'{len(errors)} docstring errors:\n' + '\n'.join(errors)
 
 
+@pytest.mark.skipif(not REWORK, reason='no test file in rework (lint_helpers.REWORK)')
 @pytest.mark.xfail(strict=True, reason='test files in rework (lint_helpers.REWORK)')
 def test_pep257_of_the_files_in_rework(findings) -> None:
     """The files in rework pass too (once they do, they come off REWORK)."""

@@ -158,8 +158,10 @@ def test_touchdown_and_step_limit_checks_name_what_is_wrong() -> None:
 
 
 def test_the_integrator_follows_the_closed_form_lip() -> None:
-    """integrate_com from a state under a ZMP that steps at 0.3 s equals the LIP's closed
-    form (cosh/sinh about each constant ZMP)."""
+    """integrate_com equals the LIP's closed form under a ZMP that steps at 0.3 s.
+
+    From a state, cosh/sinh about each constant ZMP.
+    """
     w = 3.5
 
     def zmp(t: np.ndarray) -> np.ndarray:
@@ -227,8 +229,10 @@ def test_compensated_plans_pass_and_wrong_masses_fail(basis: str) -> None:
 
 
 def test_a_zmp_outside_the_feet_fails_the_support_check() -> None:
-    """Moving the plan's ZMP 6 cm sideways in a single support puts it 1 cm outside the
-    sole on the ground, which the check measures; the plan itself is inside."""
+    """A ZMP moved 6 cm sideways in a single support is measured 1 cm outside the sole.
+
+    The plan itself is inside.
+    """
     params = PlannerParams()
     plan = walk_plan(params).last_plan
     assert physics.support_violation(plan, params)[0] <= 0.0

@@ -25,8 +25,10 @@ def at_rest(run, tol=1e-3):
                                             ((0.0, 1.0, 0.0), 12.0),
                                             ((1.0, 1.0, math.pi / 2), 12.0)])
 def test_walks_to_the_goal_and_stops_at_rest(goal, duration):
-    """Goals ahead, sideways and with a 90 degree turn are reached, at rest, within 2 cm,
-    by plans that pass the physics checks (physics.run_problems)."""
+    """Goals ahead, sideways and with a 90 degree turn are reached, at rest, within 2 cm.
+
+    By plans that pass the physics checks (physics.run_problems).
+    """
     run = run_closed_loop(goal=goal, duration=duration, period=0.004, keep_plans=True)
     assert physics.run_problems(run.plans, PARAMS, every=40, converge_every=400) == []
     assert run.plans_not_capturable == 0
@@ -48,9 +50,11 @@ def test_walks_to_the_goal_and_stops_at_rest(goal, duration):
     (1.9, (-0.15, -0.15)),  # diagonal backward
 ])
 def test_recovers_pushes_while_walking_and_ends_at_rest(push_time, push):
-    """Impulsive pushes at several gait phases are absorbed by plans that pass the physics
-    checks (ZMP in the support, step limits and timing, bounded CoM); the walk ends at rest
-    at the goal, while the same push without replanning diverges."""
+    """Impulsive pushes at several gait phases are absorbed by physical plans.
+
+    The plans pass the physics checks (ZMP in the support, step limits and timing, bounded
+    CoM); the walk ends at rest at the goal, while the same push without replanning diverges.
+    """
     goal = (2.0, 0.0, 0.0)
     run = run_closed_loop(goal=goal, pushes=[(push_time, push)], duration=16.0,
                           keep_plans=True)
@@ -65,8 +69,9 @@ def test_recovers_pushes_while_walking_and_ends_at_rest(push_time, push):
 
 @pytest.mark.parametrize('push', [(0.4, 0.0), (-0.4, 0.0), (-0.38, -0.25)])
 def test_recovers_pushes_while_standing(push):
-    """A push while standing that the ankles cannot hold makes the robot step, by plans that
-    pass the physics checks, and come to rest; without replanning it falls.
+    """A push while standing that the ankles cannot hold makes the robot step, and rest.
+
+    By plans that pass the physics checks; without replanning it falls.
 
     Forward and backward the capture point is beyond the soles (0.1 m, 0.35 m/s); stepping
     catches up to ~0.44 m/s. (Sideways, beyond the outer edge of the loaded foot no step can
@@ -84,8 +89,10 @@ def test_recovers_pushes_while_standing(push):
 
 
 def test_small_push_while_standing_uses_the_ankles_only():
-    """A push whose capture point stays inside the support moves the ZMP, not the feet, and
-    the CoM comes back between the feet."""
+    """A push whose capture point stays inside the support moves the ZMP, not the feet.
+
+    And the CoM comes back between the feet.
+    """
     run = run_closed_loop(pushes=[(0.5, (0.15, 0.0))], duration=8.0)
     assert at_rest(run, tol=5e-3)
     assert abs(run.final_position[0]) < 0.01
@@ -128,9 +135,12 @@ def _largest_push(params, lo=0.0, hi=2.0, iterations=8):
 
 
 def test_largest_recoverable_push_reaches_the_analytic_bound():
-    """Bisection on the forward push: within 2% of the N-step capturability bound
-    l_max e^(-w t1) / (1 - e^(-w T)) with fixed timing, and beyond it when the timing may
-    adapt; a push above it is reported not capturable with a finite plan."""
+    """The largest recoverable forward push reaches the N-step capturability bound.
+
+    Bisection on the push: within 2% of l_max e^(-w t1) / (1 - e^(-w T)) with fixed timing, and
+    beyond it when the timing may adapt; a push above it is reported not capturable with a
+    finite plan.
+    """
     t1 = _next_touchdown(IN_PLACE) - PUSH_TIME
     big_t = IN_PLACE.step_duration
     bound_xu = IN_PLACE.max_step_length * math.exp(-OMEGA * t1) / (1 - math.exp(-OMEGA * big_t))
@@ -148,8 +158,10 @@ def test_largest_recoverable_push_reaches_the_analytic_bound():
 
 
 def test_push_beyond_capacity_reports_not_capturable_never_nan():
-    """Far beyond the bound the plan says not capturable, carries a negative margin and a
-    finite best plan."""
+    """Far beyond the bound the plan says not capturable, with a finite best plan.
+
+    And a negative margin.
+    """
     planner = Planner(IN_PLACE)
     planner.replan(0.0, [0, 0], [0, 0])
     planner.set_footsteps(*_stepping_in_place())
@@ -166,8 +178,10 @@ def test_push_beyond_capacity_reports_not_capturable_never_nan():
 # ----------------------------------------------------------------- plan properties
 @pytest.mark.parametrize('basis', ['step', 'cubic'])
 def test_every_plan_solves_the_lip_and_starts_at_the_measured_state(basis):
-    """Each plan of a pushed walk satisfies x'' = w^2 (x - zmp) (finite differences) and
-    starts exactly at the state it was planned from."""
+    """Each plan of a pushed walk satisfies x'' = w^2 (x - zmp) from its measured state.
+
+    By finite differences; it starts exactly at the state it was planned from.
+    """
     params = PARAMS.replace(zmp_basis=basis)
     run = run_closed_loop(params, goal=(1.5, 0.3, 0.3), pushes=[(1.4, (0.2, 0.1))],
                           duration=4.0, period=0.01, keep_plans=True)
@@ -207,8 +221,11 @@ def test_replanning_never_moves_the_present_zmp_of_an_undisturbed_robot():
 
 @pytest.mark.parametrize('basis', ['step', 'cubic'])
 def test_replan_rate_does_not_change_an_undisturbed_walk(basis):
-    """Replanning at 1 Hz, 10 Hz, 100 Hz or 2 kHz gives the same trajectory when the walk
-    fits the horizon (stance switches happen at the touchdown times, not at replans)."""
+    """Replanning at 1 Hz, 10 Hz, 100 Hz or 2 kHz gives the same undisturbed walk.
+
+    When the walk fits the horizon (stance switches happen at the touchdown times, not at
+    replans).
+    """
     params = PARAMS.replace(zmp_basis=basis, horizon_steps=12)
     checkpoints = np.array([1.0, 2.0, 3.0])
     results = []
@@ -223,10 +240,12 @@ def test_replan_rate_does_not_change_an_undisturbed_walk(basis):
 
 
 def test_footsteps_respect_the_limits():
-    """After a hard push every published foothold (the plan's footsteps, beyond the horizon
-    too) steps no farther than max_step_length from the one before in its own frame and
-    never crosses the feet, the touchdowns are min_step_duration apart, and the step
-    lengths the plans report are within the limits — at every replan."""
+    """After a hard push every published foothold of every replan is within the limits.
+
+    The plan's footsteps, beyond the horizon too: no farther than max_step_length from the one
+    before in its own frame, never crossing the feet, the touchdowns min_step_duration apart;
+    and the step lengths the plans report are within the limits.
+    """
     run = run_closed_loop(goal=(2.0, 0.0, 0.0), pushes=[(1.4, (0.35, 0.15))],
                           duration=6.0, keep_plans=True)
     p = PARAMS
@@ -271,8 +290,10 @@ def test_bad_input_raises_the_project_error():
 
 
 def test_robot_propagation_matches_the_general_core():
-    """Plan.propagate, which moves the test robot, equals the piecewise-polynomial LIP
-    solution from arbitrary (unmatched) states."""
+    """Plan.propagate, which moves the test robot, equals the general LIP solution.
+
+    The piecewise-polynomial solution, from arbitrary (unmatched) states.
+    """
     planner = Planner()
     planner.replan(0.0, [0, 0], [0, 0])
     planner.set_goal(1.0, 0.3, 0.2)
@@ -289,9 +310,11 @@ def test_robot_propagation_matches_the_general_core():
 
 
 def test_swing_compensation_bounds_the_body_under_the_equivalent_zmp():
-    """With swing compensation the body CoM is bounded under the equivalent ZMP (23): it
-    differs from the desired total ZMP only during swings, and the walk still ends at rest
-    at the goal, by plans that pass the physics checks."""
+    """With swing compensation the body CoM is bounded under the equivalent ZMP (23).
+
+    It differs from the desired total ZMP only during swings, and the walk still ends at rest
+    at the goal, by plans that pass the physics checks.
+    """
     params = PARAMS.replace(swing_compensation=True)
     planner = Planner(params)
     planner.replan(0.0, [0, 0], [0, 0])
@@ -313,10 +336,12 @@ def test_swing_compensation_bounds_the_body_under_the_equivalent_zmp():
 
 @pytest.mark.parametrize('basis', ['cubic', 'step'])
 def test_compensated_total_zmp_is_the_desired_zmp_through_a_push(basis):
-    """With swing compensation, through a push and the timing adaptation, the two-mass
-    total ZMP (21) of each plan's body CoM and swing foot (its own references and the one
-    derived from its footsteps) is the desired ZMP to 1e-6 m, and every plan passes the
-    other physics checks."""
+    """With swing compensation the two-mass total ZMP (21) is the desired ZMP.
+
+    Through a push and the timing adaptation, for each plan's body CoM and swing foot (its own
+    references and the one derived from its footsteps), to 1e-6 m; and every plan passes the
+    other physics checks.
+    """
     params = PARAMS.replace(swing_compensation=True, zmp_basis=basis)
     run = run_closed_loop(params, goal=(1.5, 0.3, 0.3), pushes=[(1.4, (0.2, 0.1))],
                           duration=4.0, period=0.01, keep_plans=True)
@@ -328,8 +353,10 @@ def test_compensated_total_zmp_is_the_desired_zmp_through_a_push(basis):
 
 
 def test_states_out_of_time_order_are_refused_naming_both_times():
-    """replan(2.0) then replan(0.5) raises InvalidInput naming both times and changes
-    nothing; the same time again is fine."""
+    """replan(2.0) then replan(0.5) raises InvalidInput naming both times.
+
+    It changes nothing; the same time again is fine.
+    """
     planner = Planner()
     planner.replan(0.0, [0.0, 0.0], [0.0, 0.0])
     planner.set_goal(1.0, 0.0, 0.0)
@@ -348,8 +375,10 @@ def test_states_out_of_time_order_are_refused_naming_both_times():
     ({'min_step_duration': 0.9}, 'min_step_duration=0.9 exceeds step_duration'),
 ])
 def test_parameters_are_checked_where_they_are_made(changes, match):
-    """PlannerParams(...) itself refuses a bad value with the parameter's name (not the
-    next replan or Planner())."""
+    """PlannerParams(...) itself refuses a bad value with the parameter's name.
+
+    Not the next replan or Planner().
+    """
     with pytest.raises(ParameterError, match=match):
         PlannerParams(**changes)
     with pytest.raises(ParameterError, match=match):
@@ -357,9 +386,11 @@ def test_parameters_are_checked_where_they_are_made(changes, match):
 
 
 def _footstep_problems(planner, plan):
-    """What is wrong with a plan's footstep list: an increment outside the step limits (in
-    its step frame, from the foot of the other side) or a foothold the ZMP does not move
-    onto at its touchdown."""
+    """What is wrong with a plan's footstep list, as sentences.
+
+    An increment outside the step limits (in its step frame, from the foot of the other side)
+    or a foothold the ZMP does not move onto at its touchdown.
+    """
     p = planner.params
     problems = []
     steps = plan.footsteps
@@ -395,9 +426,12 @@ def _footstep_problems(planner, plan):
        push_y=st.floats(-0.25, 0.25), basis=st.sampled_from(['cubic', 'step']))
 def test_footstep_list_is_within_the_limits_and_on_the_zmp_at_every_replan(
         goal_x, goal_y, push_time, push_x, push_y, basis):
-    """After any push, every footstep the plan lists is a step within the length and width
-    limits of the one before it (beyond the horizon too), and the ZMP moves onto each at
-    its touchdown; every 20th plan passes all the physics checks."""
+    """After any push every listed footstep is within the limits and on the ZMP.
+
+    Each is a step within the length and width limits of the one before it (beyond the horizon
+    too), the ZMP moves onto each at its touchdown, and every 20th plan passes all the physics
+    checks.
+    """
     planner = Planner(PlannerParams(zmp_basis=basis))
     x, v, t = np.zeros(2), np.zeros(2), 0.0
     planner.replan(t, x, v)
@@ -421,8 +455,10 @@ def test_footstep_list_is_within_the_limits_and_on_the_zmp_at_every_replan(
 
 @pytest.mark.parametrize('basis', ['cubic', 'step'])
 def test_requested_footholds_are_kept_on_an_undisturbed_walk(basis):
-    """From rest, reachable explicit footholds (straight, turning, uneven) are kept within
-    1 mm by every plan: the walk starts with the ZMP's first move inside the support."""
+    """From rest, reachable explicit footholds are kept within 1 mm by every plan.
+
+    Straight, turning, uneven: the walk starts with the ZMP's first move inside the support.
+    """
     rng = np.random.default_rng(1)
     for trial in range(3):
         planner = Planner(PlannerParams(zmp_basis=basis))
@@ -451,9 +487,12 @@ def test_requested_footholds_are_kept_on_an_undisturbed_walk(basis):
 
 @pytest.mark.parametrize('basis', ['cubic', 'step'])
 def test_soles_are_on_their_footholds_in_support_and_swing_between_them(basis):
-    """Plan.evaluate's soles: on the ground where the plan says they stand, at most one in
-    the air, lifting off after the ZMP left it and landing on the adapted foothold at its
-    touchdown with the swing apex at mid-swing; through a push."""
+    """Plan.evaluate's soles stand on their footholds and swing between them.
+
+    On the ground where the plan says they stand, at most one in the air, lifting off after the
+    ZMP left it and landing on the adapted foothold at its touchdown with the swing apex at
+    mid-swing; through a push.
+    """
     params = PlannerParams(zmp_basis=basis, swing_height=0.06)
     planner = Planner(params)
     x, v, t = np.zeros(2), np.zeros(2), 0.0
@@ -489,9 +528,12 @@ def test_soles_are_on_their_footholds_in_support_and_swing_between_them(basis):
                                        'horizon.py double_support) is the rectangle bounding '
                                        'both soles, whose corners are unsupported')
 def test_standing_on_staggered_feet_holds_the_capture_point_only_on_the_soles():
-    """Feet 0.4 m apart along and 0.2 m across, a capture point 17 cm off their mid-point
-    towards a corner their soles do not reach: the ankles must not claim it (the standing
-    plan puts its ZMP 7 cm outside the soles and calls itself capturable)."""
+    """Standing on staggered feet, the ankles hold only a capture point on the soles.
+
+    Feet 0.4 m apart along and 0.2 m across, a capture point 17 cm off their mid-point towards
+    a corner their soles do not reach: the ankles must not claim it (the standing plan puts its
+    ZMP 7 cm outside the soles and calls itself capturable).
+    """
     left = Footstep(np.array([0.2, 0.1]), 0.0, 'left', -math.inf)
     right = Footstep(np.array([-0.2, -0.1]), 0.0, 'right', -math.inf)
     planner = Planner(PARAMS, left, right)
