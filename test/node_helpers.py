@@ -337,6 +337,7 @@ class PlannerSession:
         from geometry_msgs.msg import PoseStamped
         from nav_msgs.msg import Path
         from rclpy.qos import QoSProfile, ReliabilityPolicy
+        from visualization_msgs.msg import MarkerArray
 
         self.planner = planner
         self.namespace, self.node_name = namespace, node_name
@@ -351,6 +352,9 @@ class PlannerSession:
                      for name in REFERENCES}
         self.statuses: list = []
         node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 50)
+        self.markers: list = []
+        node.create_subscription(MarkerArray, 'plan_markers', self.markers.append,
+                                 reference_qos())
         self.position = np.zeros(2)
 
     def wait_connected(self, timeout: float = 30.0) -> None:
@@ -393,6 +397,38 @@ class PlannerSession:
                                       timeout, every=publish, period=0.05)
         assert found, f'no references for good states; planner said:\n{self.planner.output()}'
         return next(s for s in reversed(stamps) if self.answered(s))
+
+    def stance_feet(self, stamp: int, timeout: float = 3.0) -> np.ndarray | None:
+        """(x, y) of the feet on the ground in the markers of a plan from ``stamp`` on."""
+        from bipedplan_ros.ros.checks import stamp_to_ns
+
+        def find() -> list | None:
+            for array in reversed(self.markers):
+                feet = [m for m in array.markers if m.ns == 'footsteps'
+                        and stamp_to_ns(m.header.stamp) >= stamp and m.color.a == 1.0]
+                if feet:
+                    return [[m.pose.position.x, m.pose.position.y] for m in feet]
+            return None
+
+        feet = self.probe.spin_until(find, timeout)
+        return None if feet is None else np.array(feet)
+
+    def settle(self) -> None:
+        """Reset the planner and stand still, the CoM between the feet on the ground.
+
+        Wherever earlier tests walked the feet to: a test that starts from here does not
+        depend on which ran before.
+        """
+        for _ in range(3):
+            self.probe.trigger('reset')
+            feet = self.stance_feet(self.plan_from_state())
+            if feet is not None and len(feet) == 2:
+                self.position = feet.mean(axis=0)
+            self.probe.trigger('reset')
+            stamp = self.plan_from_state()
+            if len(self.refs['footsteps'].path(stamp).times_ns) == 0:
+                return
+        raise AssertionError(f'cannot stand still at {self.position}')
 
     def parameters(self) -> Any:
         """An AsyncParameterClient for the planner."""

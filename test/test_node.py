@@ -48,9 +48,12 @@ def session(tmp_path_factory) -> Iterator[Any]:
 
 @pytest.fixture
 def fresh(session) -> Any:
-    """The session with the planner reset to standing at the origin."""
-    session.probe.trigger('reset')
-    session.position = np.array([0.0, 0.0])
+    """The session with the planner reset to standing, the CoM between its feet.
+
+    (Wherever the tests before walked them: positions below are relative to
+    ``fresh.position``.)
+    """
+    session.settle()
     return session
 
 
@@ -60,7 +63,7 @@ def test_state_yields_references_stamped_with_it_starting_at_the_measured_com(fr
     Stamped with the state's stamp, whose first pose is the measured CoM (and its capture point),
     spaced by sample_period, with z = 0 for ZMP and capture point and com_height for the CoM.
     """
-    position, velocity = (0.01, -0.015), (0.02, 0.01)
+    position, velocity = fresh.position + (0.01, -0.015), (0.02, 0.01)
     stamp = fresh.plan_from_state(position, velocity)
     com = fresh.refs['com_reference'].path(stamp)
     zmp = fresh.refs['zmp_reference'].path(stamp)
@@ -94,7 +97,8 @@ def test_replan_gives_the_step_lengths_and_reset_drops_goal_and_plan(fresh) -> N
     goal = PoseStamped()
     goal.header.frame_id = 'world'
     set_stamp(goal.header.stamp, fresh.probe.now_ns())
-    goal.pose.position.x, goal.pose.orientation.w = 1.0, 1.0
+    goal.pose.position.x, goal.pose.position.y = fresh.position + (1.0, 0.0)
+    goal.pose.orientation.w = 1.0
     fresh.goal_pub.publish(goal)
     first = _walk_plan(fresh)
     footsteps = fresh.refs['footsteps']
@@ -182,6 +186,25 @@ def test_parameter_changes_take_effect_and_bad_ones_are_refused_with_the_reason(
             [Parameter('sample_period', value=DEFAULTS.sample_period)]))
 
 
+def _walk_after(session, sent: int, timeout: float = 10.0) -> Any:
+    """The footsteps of a walking plan from a state stamped after ``sent`` [ns], not the first.
+
+    (A goal replans from the latest state at once: the references of that state come twice,
+    standing then walking; those of the states after it once.)
+    """
+    footsteps = session.refs['footsteps']
+
+    def walking() -> Any:
+        stamps = [s for s in footsteps.by_stamp if s > sent and session.answered(s)
+                  and len(footsteps.path(s).times_ns) > 0]
+        return footsteps.path(stamps[-1]) if len(stamps) >= 2 else None
+
+    found = session.probe.spin_until(walking, timeout, every=session.publish_state,
+                                     period=0.05)
+    assert found, session.planner.output()
+    return found
+
+
 def _walk_plan(session, timeout=10.0) -> Any:
     """States until the footsteps reference lists footholds; return them."""
     found = session.probe.spin_until(
@@ -202,14 +225,14 @@ def test_goal_pose_produces_walking_toward_it(fresh) -> None:
     goal = PoseStamped()
     goal.header.frame_id = 'world'
     set_stamp(goal.header.stamp, fresh.probe.now_ns())
-    goal.pose.position.x = 1.0
+    goal.pose.position.x, goal.pose.position.y = fresh.position + (1.0, 0.0)
     goal.pose.orientation.w = 1.0
     fresh.goal_pub.publish(goal)
     footsteps = _walk_plan(fresh)
     assert np.all(np.diff(footsteps.times_ns) > 0)
     assert footsteps.times_ns[0] > footsteps.stamp_ns
     x = footsteps.positions[:, 0]
-    assert x[-1] > x[0] and x[-1] > 0.5
+    assert x[-1] > x[0] and x[-1] - fresh.position[0] > 0.5
     assert finite(footsteps.positions) and finite(footsteps.yaws)
 
 
@@ -219,7 +242,7 @@ def test_footstep_plan_produces_walking_on_the_given_footholds(fresh) -> None:
     With the headings given.
     """
     fresh.plan_from_state()
-    given = [(0.15, -0.1), (0.30, 0.1), (0.45, -0.1)]
+    given = fresh.position + [(0.15, -0.1), (0.30, 0.1), (0.45, -0.1)]
     plan = Path()
     plan.header.frame_id = 'world'
     set_stamp(plan.header.stamp, fresh.probe.now_ns())
@@ -289,6 +312,8 @@ def test_names_are_relative_and_remappable(session) -> None:
     com_state under its remapped name; only /diagnostics is absolute.
     """
     node = session.probe.node
+    assert session.probe.spin_until(
+        lambda: (NODE, NAMESPACE) in node.get_node_names_and_namespaces(), 10.0)
     topics = dict(node.get_topic_names_and_types())
     for name, kind in [('zmp_reference', 'nav_msgs/msg/Path'),
                        ('com_reference', 'nav_msgs/msg/Path'),
@@ -396,7 +421,8 @@ def test_parameters_set_at_run_time_shape_the_next_plans(fresh) -> None:
                'swing_height': 0.08}
     client = fresh.parameters()
     probe = fresh.probe
-    feet = Latest(probe, Path, 'left_foot_reference', reference_qos())
+    feet = {side: Latest(probe, Path, f'{side}_foot_reference', reference_qos())
+            for side in ('left', 'right')}
     try:
         result = probe.request(lambda: client.set_parameters(
             [Parameter(name, value=value) for name, value in changes.items()]))
@@ -404,17 +430,21 @@ def test_parameters_set_at_run_time_shape_the_next_plans(fresh) -> None:
         fresh.plan_from_state()
         goal = PoseStamped()
         goal.header.frame_id = 'world'
-        set_stamp(goal.header.stamp, probe.now_ns())
-        goal.pose.position.x, goal.pose.orientation.w = 1.2, 1.0
+        sent = probe.now_ns()
+        set_stamp(goal.header.stamp, sent)
+        goal.pose.position.x, goal.pose.position.y = fresh.position + (1.2, 0.0)
+        goal.pose.orientation.w = 1.0
         fresh.goal_pub.publish(goal)
-        footsteps = _walk_plan(fresh)
+        footsteps = _walk_after(fresh, sent)
         stamp = footsteps.stamp_ns
-        assert probe.spin_until(lambda: fresh.answered(stamp) and stamp in feet.by_stamp, 5.0)
+        assert probe.spin_until(lambda: fresh.answered(stamp) and all(
+            stamp in sole.by_stamp for sole in feet.values()), 5.0)
         steps = footsteps.positions[:, 0]
         assert np.diff(footsteps.times_ns)[:-1] == pytest.approx(0.6e9, abs=1e3)
         assert np.diff(steps)[1:-2] == pytest.approx(0.15, abs=2e-3)
         assert np.allclose(fresh.refs['com_reference'].path(stamp).positions[:, 2], 0.9)
-        assert feet.path(stamp).positions[:, 2].max() == pytest.approx(0.08, abs=2e-3)
+        apex = max(sole.path(stamp).positions[:, 2].max() for sole in feet.values())
+        assert apex == pytest.approx(0.08, abs=2e-3)
     finally:
         probe.request(lambda: client.set_parameters(
             [Parameter(name, value=getattr(DEFAULTS, name)) for name in changes]))
@@ -453,6 +483,7 @@ def test_reference_paths_are_capped_at_20000_poses(fresh) -> None:
     from the state's stamp, not the 250 s of samples.
     """
     from rclpy.parameter import Parameter
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
 
     from bipedplan_ros.ros.paths import MAX_POSES
 
@@ -460,20 +491,29 @@ def test_reference_paths_are_capped_at_20000_poses(fresh) -> None:
     probe = fresh.probe
     changes = [Parameter('sample_period', value=0.001), Parameter('step_duration', value=5.0),
                Parameter('horizon_steps', value=50)]
+    # (Every CoM reference, not only the newest: they are large and come fast.)
+    coms = Latest(probe, Path, 'com_reference', QoSProfile(
+        depth=50, reliability=ReliabilityPolicy.RELIABLE))
     try:
         result = probe.request(lambda: client.set_parameters(changes))
         assert all(r.successful for r in result.results), [r.reason for r in result.results]
+        assert probe.spin_until(lambda: coms.count > 0, 10.0, every=fresh.publish_state,
+                                period=0.05), 'the CoM subscription never matched'
         goal = PoseStamped()
         goal.header.frame_id = 'world'
-        set_stamp(goal.header.stamp, probe.now_ns())
-        goal.pose.position.x, goal.pose.orientation.w = 5.0, 1.0
+        sent = probe.now_ns()
+        set_stamp(goal.header.stamp, sent)
+        goal.pose.position.x, goal.pose.position.y = fresh.position + (5.0, 0.0)
+        goal.pose.orientation.w = 1.0
         fresh.goal_pub.publish(goal)
-        footsteps = _walk_plan(fresh, timeout=30.0)
+        footsteps = _walk_after(fresh, sent, timeout=30.0)
         assert footsteps.times_ns[-1] - footsteps.stamp_ns > 30e9     # a long horizon
-        com = fresh.refs['com_reference'].path(footsteps.stamp_ns)
+        com = probe.spin_until(lambda: coms.path(footsteps.stamp_ns), 10.0,
+                               every=fresh.publish_state, period=0.05)
+        assert com, 'no CoM reference of the walk'
         assert MAX_POSES == 20000 and len(com.times_ns) == MAX_POSES
         assert np.all(np.diff(com.times_ns) == 1_000_000)
-        assert com.times_ns[0] == footsteps.stamp_ns
+        assert com.times_ns[0] == com.stamp_ns
     finally:
         probe.request(lambda: client.set_parameters(
             [Parameter(p.name, value=getattr(DEFAULTS, p.name)) for p in changes]))

@@ -23,7 +23,6 @@ from node_helpers import (diagnostics_values, Latest, level_name, module_command
                           sim_process)
 import numpy as np
 import pytest
-from visualization_msgs.msg import MarkerArray
 
 from bipedplan_ros.online.params import PlannerParams
 from bipedplan_ros.ros.paths import read_path
@@ -49,9 +48,6 @@ class Session(PlannerSession):
         self.references_seen = 0
         for name in REFERENCES:
             node.create_subscription(Path, name, self._check_finite, reference_qos(), raw=True)
-        self.markers: list = []
-        node.create_subscription(MarkerArray, 'plan_markers', self.markers.append,
-                                 reference_qos())
         self.wait_connected()
         self.last_stamp = 0
         self.good_stamps: set[int] = set()
@@ -114,34 +110,6 @@ class Session(PlannerSession):
         self.plan_from_state()
         since = self.references_since(counts)
         return not stamps & set(since) and set(since) <= self.good_stamps
-
-    def stance_feet(self, stamp: int, timeout: float = 3.0) -> np.ndarray | None:
-        """(x, y) of the feet on the ground in the markers of a plan from ``stamp`` on."""
-        from bipedplan_ros.ros.checks import stamp_to_ns
-
-        def find() -> list | None:
-            for array in reversed(self.markers):
-                feet = [m for m in array.markers if m.ns == 'footsteps'
-                        and stamp_to_ns(m.header.stamp) >= stamp and m.color.a == 1.0]
-                if feet:
-                    return [[m.pose.position.x, m.pose.position.y] for m in feet]
-            return None
-
-        feet = self.probe.spin_until(find, timeout)
-        return None if feet is None else np.array(feet)
-
-    def settle(self) -> None:
-        """Reset the planner and stand still, the CoM between the feet on the ground."""
-        for _ in range(3):
-            self.probe.trigger('reset')
-            feet = self.stance_feet(self.plan_from_state())
-            if feet is not None and len(feet) == 2:
-                self.position = feet.mean(axis=0)
-            self.probe.trigger('reset')
-            stamp = self.plan_from_state()
-            if len(self.refs['footsteps'].path(stamp).times_ns) == 0:
-                return
-        raise AssertionError(f'cannot stand still at {self.position}')
 
     def wait_status(self, predicate, timeout=5.0, since=0) -> Any:
         """The first status (from index ``since``) satisfying ``predicate``, or None."""
