@@ -431,7 +431,8 @@ def test_compiled_tail_projection_equals_numpy():
 
     Keeps reachable footholds where they are and puts every step within the limits.
     """
-    from bipedplan_ros.fast.tail import project_tail, project_tail_reference
+    from bipedplan_ros.fast.tail import (project_tail, project_tail_reference, reachable_from,
+                                         tail_frames)
 
     rng = np.random.default_rng(29)
     limits = np.array([0.4, 0.1, 0.4])
@@ -442,7 +443,8 @@ def test_compiled_tail_projection_equals_numpy():
         signs = np.where(np.arange(n) % 2 == 0, 1.0, -1.0) * rng.choice([-1.0, 1.0])
         prev = rng.normal(0.0, 0.3, 2)
         out = np.empty((n, 2))
-        project_tail(prev, nominal, yaws, signs, limits, out)
+        frames = tail_frames(yaws, signs)
+        project_tail(prev, nominal, frames, limits, reachable_from(nominal, frames, limits), out)
         np.testing.assert_allclose(out, project_tail_reference(prev, nominal, yaws, signs,
                                                                limits), atol=1e-12)
         last = prev
@@ -454,9 +456,24 @@ def test_compiled_tail_projection_equals_numpy():
             last = out[j]
     walk = np.array([[0.2, 0.1], [0.4, -0.1], [0.6, 0.1]])
     out = np.empty((3, 2))
-    project_tail(np.array([0.0, -0.1]), walk, np.zeros(3), np.array([1.0, -1.0, 1.0]),
-                 limits, out)
+    frames = tail_frames(np.zeros(3), [1.0, -1.0, 1.0])
+    assert reachable_from(walk, frames, limits) == 1
+    project_tail(np.array([0.0, -0.1]), walk, frames, limits, 1, out)
     np.testing.assert_allclose(out, walk, atol=1e-15)
+    # A walk on which the robot stands, with a step out of reach later: the copy of the rest
+    # of the walk must not start before it.
+    x = 0.2 * np.arange(1, 9)
+    x[5:] += 1.0                                    # step 5 asks for 1.2 m
+    jump = np.stack([x, 0.1 * np.where(np.arange(8) % 2 == 0, 1.0, -1.0)], axis=1)
+    signs = np.where(np.arange(8) % 2 == 0, 1.0, -1.0)
+    frames = tail_frames(np.zeros(8), signs)
+    settled = reachable_from(jump, frames, limits)
+    assert settled == 6
+    out = np.empty((8, 2))
+    project_tail(np.array([0.0, -0.1]), jump, frames, limits, settled, out)
+    reference = project_tail_reference(np.array([0.0, -0.1]), jump, np.zeros(8), signs, limits)
+    np.testing.assert_allclose(out, reference, atol=1e-12)
+    assert out[5, 0] == pytest.approx(jump[4, 0] + limits[0])
 
 
 def test_compiled_foot_poses_equal_numpy():

@@ -21,34 +21,76 @@ import numpy as np
 from ._jit import kernel, M, V
 
 
-@kernel(f'void({V}, {M}, {V}, {V}, {V}, {M})')
-def project_tail(prev: np.ndarray, nominal: np.ndarray, yaws: np.ndarray, signs: np.ndarray,
-                 limits: np.ndarray, out: np.ndarray) -> None:
+#: [m] A foothold this close to the one asked for is taken as it (where the walk asked for is
+#: reachable from it on, the rest of the tail is then the walk asked for).
+ON_WALK = 1e-12
+
+
+def tail_frames(yaws: np.ndarray, signs: np.ndarray) -> np.ndarray:
+    """(K, 3): each step's (cos yaw, sin yaw, side sign), what :func:`project_tail` reads.
+
+    Fixed while the tail is (made once per horizon, not at every replan).
+    """
+    yaws = np.asarray(yaws, dtype=float)
+    return np.ascontiguousarray(np.stack([np.cos(yaws), np.sin(yaws),
+                                          np.asarray(signs, dtype=float)], axis=1))
+
+
+def reachable_from(nominal: np.ndarray, frames: np.ndarray, limits: np.ndarray) -> int:
+    """The first index from which every step of the walk asked for is within the limits.
+
+    Step j goes from ``nominal[j - 1]`` to ``nominal[j]``; "within" with a margin far above
+    :data:`ON_WALK`. 1 when every step is (the first has no foothold before it here).
+    """
+    if nominal.shape[0] < 2:
+        return 1
+    d = np.diff(nominal, axis=0)
+    c, s, sign = frames[1:, 0], frames[1:, 1], frames[1:, 2]
+    along = c * d[:, 0] + s * d[:, 1]
+    lateral = (c * d[:, 1] - s * d[:, 0]) * sign
+    margin = 1e-9
+    inside = ((np.abs(along) < limits[0] - margin) & (lateral > limits[1] + margin)
+              & (lateral < limits[2] - margin))
+    outside = np.flatnonzero(~inside)
+    return int(outside[-1]) + 2 if outside.size else 1
+
+
+@kernel(f'void({V}, {M}, {M}, {V}, int64, {M})')
+def project_tail(prev: np.ndarray, nominal: np.ndarray, frames: np.ndarray, limits: np.ndarray,
+                 settled: int, out: np.ndarray) -> None:
     """``out[j]``: the foothold nearest to ``nominal[j]`` within the limits of the one before.
 
-    Heading ``yaws[j]``, side sign ``signs[j]`` (+1 left), within ``limits`` = (max step length,
-    min width, max width) of ``out[j - 1]`` (of ``prev`` for j = 0).
+    Heading and side of step j in ``frames[j]`` (:func:`tail_frames`: cos, sin of its yaw, side
+    sign +1 left), within ``limits`` = (max step length, min width, max width) of ``out[j - 1]``
+    (of ``prev`` for j = 0). From index ``settled`` on (:func:`reachable_from`) the walk asked
+    for is within the limits: once a foothold is back on it, the rest is copied.
     """
     px = prev[0]
     py = prev[1]
     length, w_min, w_max = limits[0], limits[1], limits[2]
-    for j in range(nominal.shape[0]):
-        c = math.cos(yaws[j])
-        s = math.sin(yaws[j])
+    k = nominal.shape[0]
+    for j in range(k):
+        c = frames[j, 0]
+        s = frames[j, 1]
+        sign = frames[j, 2]
         dx = nominal[j, 0] - px
         dy = nominal[j, 1] - py
         ax = min(max(c * dx + s * dy, -length), length)            # R^T d, clipped
-        lateral = min(max((c * dy - s * dx) * signs[j], w_min), w_max)
-        ay = lateral * signs[j]
+        lateral = min(max((c * dy - s * dx) * sign, w_min), w_max)
+        ay = lateral * sign
         px += c * ax - s * ay
         py += s * ax + c * ay
         out[j, 0] = px
         out[j, 1] = py
+        if (j + 1 >= settled and abs(px - nominal[j, 0]) <= ON_WALK
+                and abs(py - nominal[j, 1]) <= ON_WALK):
+            out[j + 1:] = nominal[j + 1:]
+            return
 
 
 def project_tail_reference(prev: np.ndarray, nominal: np.ndarray, yaws: np.ndarray,
                            signs: np.ndarray, limits: np.ndarray) -> np.ndarray:
-    """:func:`project_tail` with numpy."""
+    """:func:`project_tail` with numpy, from the yaws and side signs."""
     out = np.empty_like(nominal)
     last = np.asarray(prev, dtype=float)
     for j, (target, yaw, sign) in enumerate(zip(nominal, yaws, signs)):

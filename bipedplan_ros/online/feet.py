@@ -94,7 +94,7 @@ class References(dict):
     (:data:`FOOT_KEYS`).
     """
 
-    __slots__ = ('_feet',)
+    __slots__ = ('_feet', '__weakref__')
 
     def __init__(self, values: dict, feet: object = None) -> None:
         super().__init__(values)

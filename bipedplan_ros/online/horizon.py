@@ -28,7 +28,7 @@ from .walk import Entry, mid_point, Placement, Walk
 from ..core.constants import FOOT_LENGTH, FOOT_WIDTH
 from ..core.footsteps import Footstep, LEFT, other_side, RIGHT, rotation, side_sign
 from ..fast.horizon import horizon_qp, HorizonInput, HorizonOutput
-from ..fast.tail import project_tail
+from ..fast.tail import project_tail, reachable_from, tail_frames
 
 FINAL_WEIGHT = 1000.0    # cost weight of the walk's last foothold (reach the goal)
 ANKLE_WEIGHT = 1e5       # cost weight of the ZMP offset inside the final support
@@ -86,9 +86,14 @@ class Horizon:
                 tuple(s.side for s in free) + sides)
 
     @functools.cached_property
-    def tail_signs(self) -> np.ndarray:
-        """Side signs (+1 left) of the tail's footholds."""
-        return np.array([side_sign(side) for side in self.tail[3]], dtype=float)
+    def tail_frames(self) -> tuple[np.ndarray, int]:
+        """The tail's step frames and from where its steps are within the limits.
+
+        Each step's (cos yaw, sin yaw, side sign +1 left) (:func:`.tail_frames`) and
+        :func:`.reachable_from`'s index.
+        """
+        frames = tail_frames(self.tail[1], [side_sign(side) for side in self.tail[3]])
+        return frames, reachable_from(self.tail[0], frames, self.step_limits)
 
     def keep_tail_reachable(self, footholds: np.ndarray) -> None:
         """Move the tail's rows of ``footholds`` within the step limits.
@@ -98,9 +103,11 @@ class Horizon:
         """
         n_free = len(self.free_idx)
         if footholds.shape[0] > n_free:
-            prev = footholds[n_free - 1] if n_free else self.last_fixed
-            project_tail(np.ascontiguousarray(prev), self.tail[0], self.tail[1],
-                         self.tail_signs, self.step_limits, footholds[n_free:])
+            prev = (footholds[n_free - 1] if n_free
+                    else np.ascontiguousarray(self.last_fixed, dtype=float))
+            frames, settled = self.tail_frames
+            project_tail(prev, self.tail[0], frames, self.step_limits, settled,
+                         footholds[n_free:])
 
     @functools.cached_property
     def nominal_free(self) -> np.ndarray:

@@ -6,9 +6,11 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field, InitVar
+import functools
 import math
 import numbers
 from typing import Any, Callable
+import weakref
 
 import numpy as np
 
@@ -49,6 +51,14 @@ def zmp_polynomial(start: float, times: np.ndarray, targets: np.ndarray,
     coeffs[0::2, 0] += values[:-1]
     coeffs[1::2, 0] = values[1:]
     return PiecewisePolynomial(breaks, coeffs, before=start)
+
+
+@functools.lru_cache(maxsize=16)
+def _sample_offsets(period: float, count: int) -> np.ndarray:
+    """``period * arange(count)``, read-only (every replan samples its plan at the same period)."""
+    out = period * np.arange(count)
+    out.flags.writeable = False
+    return out
 
 
 def _summed_transitions(start: float, times: np.ndarray, jumps: np.ndarray,
@@ -112,8 +122,11 @@ class Plan(ClosedForm):
     # Caches of what the fields above give (not copied by dataclasses.replace).
     _traj: tuple[LipTrajectory, LipTrajectory] | None = field(default=None, repr=False,
                                                               init=False, compare=False)
-    _cache: tuple[Any, dict] | None = field(default=None, repr=False, init=False,
-                                            compare=False)
+    # (The last evaluation, held weakly: the result's lazy soles refer to the plan, and a
+    # strong reference back would make every plan a reference cycle, freed only by the
+    # garbage collector's passes.)
+    _cache: tuple[Any, weakref.ref] | None = field(default=None, repr=False, init=False,
+                                                   compare=False)
     # The piece tables (:mod:`bipedplan_ros.fast.pieces`) of the plan's own state: made by
     # the solve or at the first evaluation; False where they do not apply.
     _pieces: tuple | bool | None = field(default=None, repr=False, compare=False)
@@ -180,14 +193,16 @@ class Plan(ClosedForm):
         """
         cache = self._cache
         if cache is not None and cache[0] is t:
-            return cache[1]
+            out = cache[1]()
+            if out is not None:
+                return out
         tables = self._pieces
         if (tables and type(t) is np.ndarray and t.ndim == 1 and t.dtype == np.float64
                 and t.flags.c_contiguous and self.equivalent_zmp_x is None):
             # (The usual case, tables made with the plan: straight to the kernels.)
             self._check_times(t)
             out = References(self._on_pieces(t, tables), lambda: self.feet(t))
-            self._cache = (t, out)
+            self._cache = (t, weakref.ref(out))
             return out
         arr = np.asarray(t, dtype=float)
         self._check_times(np.ascontiguousarray(arr.reshape(-1)))
@@ -198,7 +213,7 @@ class Plan(ClosedForm):
         else:
             out = self._closed_form(arr)
         out = References(out, lambda: self.feet(arr))
-        self._cache = (t, out)
+        self._cache = (t, weakref.ref(out))
         return out
 
     def from_state(self, t0: float, position: np.ndarray, velocity: np.ndarray) -> Plan:
@@ -312,13 +327,15 @@ class Plan(ClosedForm):
         Raises:
             ValueError: ``period`` not a positive number, ``settle`` negative.
         """
-        return self.t0 + period * np.arange(self.sample_count(period, settle))
+        return _sample_offsets(period, self.sample_count(period, settle)) + self.t0
 
     def sample_count(self, period: float, settle: float = 0.5) -> int:
         """How many :meth:`sample_times` there are (ValueError as there)."""
-        if not (isinstance(period, numbers.Real) and 0.0 < period < math.inf):
+        if not ((type(period) is float or isinstance(period, numbers.Real))
+                and 0.0 < period < math.inf):
             raise ValueError(f'sample period must be a positive number [s], got {period!r}')
-        if not (isinstance(settle, numbers.Real) and 0.0 <= settle < math.inf):
+        if not ((type(settle) is float or isinstance(settle, numbers.Real))
+                and 0.0 <= settle < math.inf):
             raise ValueError(f'settle must be a number >= 0 [s], got {settle!r}')
         end = max(self.horizon_end + settle, self.t0 + period)
         return int(math.floor((end - self.t0) / period + 1e-9)) + 1
@@ -357,6 +374,31 @@ def _plan_message(self: Plan) -> str:
     if self._message_value is None:
         self._summarise()
     return self._message_value
+
+
+def _instance_defaults() -> dict[str, Any]:
+    """The instance dictionary of a plan before its required fields are set."""
+    out = {'_margin_value': None, '_message_value': None}
+    for f in dataclasses.fields(Plan):
+        if f.default is not dataclasses.MISSING and f.name != 'footsteps':
+            out[f.name] = f.default
+    return out
+
+
+_DEFAULTS = _instance_defaults()
+
+
+def made_plan(footsteps: list[Footstep] | None, **fields: Any) -> Plan:
+    """A plan of ``fields`` (dataclass fields by name, none an InitVar) as ``Plan(...)`` makes it.
+
+    Without the generated constructor's keyword-by-keyword assignments (every replan makes one).
+    """
+    plan = Plan.__new__(Plan)
+    values = plan.__dict__
+    values.update(_DEFAULTS)
+    values.update(fields)
+    values['_footsteps'] = footsteps
+    return plan
 
 
 # (Properties set after the dataclass is made, so that ``margin=`` and ``message=`` stay

@@ -14,7 +14,7 @@ from typing import Callable
 import numpy as np
 
 from .horizon import Horizon, horizon_timing
-from .plan import Plan
+from .plan import made_plan, Plan
 from .swing_terms import equivalent_zmp, SwingTerm
 from ..core.footsteps import Footstep, LEFT, RIGHT
 from ..core.qp import BoxQPResult
@@ -116,13 +116,13 @@ def make_plan(t: float, pos: np.ndarray, vel: np.ndarray, feet: dict[str, Footst
         stance = [left, right]
     else:
         stance = [right] if swing_side == LEFT else [left]
-    plan = Plan(t0=t, omega=unit.w, position=pos, velocity=vel, zmp_x=None, zmp_y=None,
-                footsteps=footsteps, stance=stance, capturable=sol.feasible,
-                step_lengths=lengths, horizon_end=t if horizon_end is None else horizon_end,
-                transition_times=times, zmp_values=targets, unit=unit,
-                _summary=_summary(sol, equality, lb, ub, lengths, walking, hz, footholds),
-                _feet=feet_arrays, _sides=sides, _pieces=tables, ground=dict(feet),
-                first_lift=lift_off, swing_height=swing_height)
+    plan = made_plan(footsteps, t0=t, omega=unit.w, position=pos, velocity=vel, zmp_x=None,
+                     zmp_y=None, stance=stance, capturable=sol.feasible, step_lengths=lengths,
+                     horizon_end=t if horizon_end is None else horizon_end,
+                     transition_times=times, zmp_values=targets, unit=unit,
+                     _summary=_summary(sol, equality, lb, ub, lengths, walking, hz, footholds),
+                     _feet=feet_arrays, _sides=sides, _pieces=tables, ground=dict(feet),
+                     first_lift=lift_off, swing_height=swing_height)
     if swings:
         plan.equivalent_zmp_x, plan.equivalent_zmp_y = equivalent_zmp(
             plan.zmp_polynomials(), swings, sol.a)

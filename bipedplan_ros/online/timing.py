@@ -46,9 +46,11 @@ def timing_bounds(sol: object, lb: np.ndarray, ub: np.ndarray,
         return lb, ub
     # (To well above rounding: the same decision whichever solver found the minimiser; on
     # floats: this runs at every replan.)
-    along, lateral = sol.a[0].item(), sol.a[1].item()
-    if (lb[0].item() + AT_LIMIT < along < ub[0].item() - AT_LIMIT
-            and lb[1].item() + AT_LIMIT < lateral < ub[1].item() - AT_LIMIT):
+    along, lateral = sol.a[:2].tolist()
+    lo_along, lo_lateral = lb[:2].tolist()
+    hi_along, hi_lateral = ub[:2].tolist()
+    if (lo_along + AT_LIMIT < along < hi_along - AT_LIMIT
+            and lo_lateral + AT_LIMIT < lateral < hi_lateral - AT_LIMIT):
         return None
     lb, ub = lb.copy(), ub.copy()
     steps = slice(0, 2 * n_free)
