@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 import math
+from typing import Any
 
 import numpy as np
 
@@ -105,3 +106,49 @@ class References(dict):
             raise KeyError(key)
         self.update(self._feet())
         return dict.__getitem__(self, key)
+
+
+class PlanFeet:
+    """How a :class:`~bipedplan_ros.online.plan.Plan` gives its footsteps and its soles.
+
+    Uses the plan's fields ``footsteps``, ``stance``, ``ground``, ``first_lift``, ``unit``,
+    ``swing_height``, its arrays ``_feet``, ``_sides``, its schedule cache ``_schedules`` and its
+    check of evaluation times ``_check_times``.
+    """
+
+    def footstep_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The footholds still to touch down as arrays.
+
+        Positions (K, 2) [m], yaws (K,) [rad], touchdown times (K,) [s].
+        """
+        if self._feet is None:
+            steps = self.footsteps
+            self._feet = (np.array([s.position for s in steps], dtype=float).reshape(-1, 2),
+                          np.array([s.yaw for s in steps], dtype=float),
+                          np.array([s.touchdown_time for s in steps], dtype=float))
+        return self._feet
+
+    def footstep_sides(self) -> tuple[str, ...]:
+        """The sides ('left', 'right') of the footholds still to touch down."""
+        if self._sides is None:
+            self._sides = tuple(s.side for s in self.footsteps)
+        return self._sides
+
+    def feet(self, t: Any) -> dict[str, np.ndarray]:
+        """The soles' planned poses at times ``t`` >= t0.
+
+        ``left_foot``, ``right_foot`` (N, 3) [m], ``left_foot_yaw``, ``right_foot_yaw`` (N,) [rad]
+        and ``left_support``, ``right_support`` (N,) bool — on the foothold in support, else
+        swinging from lift-off to the adapted touchdown (:mod:`bipedplan_ros.online.feet`). Also in
+        :meth:`evaluate`'s result, made when first read.
+        """
+        arr = np.asarray(t, dtype=float)
+        flat = np.ascontiguousarray(arr.reshape(-1))
+        self._check_times(flat)
+        if self._schedules is None:
+            ground = self.ground or {s.side: s for s in self.stance}
+            xy, yaws, touchdowns = self.footstep_arrays()
+            self._schedules = schedules(ground, xy, yaws, touchdowns, self.footstep_sides(),
+                                        self.first_lift, self.unit.d if self.unit else 0.0)
+        out = foot_references(self._schedules, flat, self.swing_height)
+        return {k: v.reshape(arr.shape + v.shape[1:]) for k, v in out.items()}

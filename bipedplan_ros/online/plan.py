@@ -15,7 +15,7 @@ import weakref
 import numpy as np
 
 from .closed_form import ClosedForm
-from .feet import foot_references, References, schedules
+from .feet import PlanFeet, References
 from ..core.basis import (ArrayLike, cubic_basis, cubic_coefficients, PiecewisePolynomial,
                           step_basis)
 from ..core.footsteps import Footstep
@@ -94,7 +94,7 @@ class _Footsteps:
 
 
 @dataclass
-class Plan(ClosedForm):
+class Plan(ClosedForm, PlanFeet):
     """A plan from one measured state: ZMP, CoM and capture point on the horizon.
 
     ``zmp``, ``com``, ``com_velocity`` and ``dcm`` take an array of N absolute times [s]
@@ -160,24 +160,6 @@ class Plan(ClosedForm):
         if self._message_value is None:
             self._message_value = message
 
-    def footstep_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The footholds still to touch down as arrays.
-
-        Positions (K, 2) [m], yaws (K,) [rad], touchdown times (K,) [s].
-        """
-        if self._feet is None:
-            steps = self.footsteps
-            self._feet = (np.array([s.position for s in steps], dtype=float).reshape(-1, 2),
-                          np.array([s.yaw for s in steps], dtype=float),
-                          np.array([s.touchdown_time for s in steps], dtype=float))
-        return self._feet
-
-    def footstep_sides(self) -> tuple[str, ...]:
-        """The sides ('left', 'right') of the footholds still to touch down."""
-        if self._sides is None:
-            self._sides = tuple(s.side for s in self.footsteps)
-        return self._sides
-
     def evaluate(self, t: ArrayLike) -> dict[str, np.ndarray]:
         """ZMP, CoM, CoM velocity and capture point at times ``t >= t0``, all at once.
 
@@ -228,25 +210,6 @@ class Plan(ClosedForm):
                                   footsteps=self.footsteps)
         out.solve_time = self.solve_time
         return out
-
-    def feet(self, t: ArrayLike) -> dict[str, np.ndarray]:
-        """The soles' planned poses at times ``t`` >= t0.
-
-        ``left_foot``, ``right_foot`` (N, 3) [m], ``left_foot_yaw``, ``right_foot_yaw`` (N,) [rad]
-        and ``left_support``, ``right_support`` (N,) bool — on the foothold in support, else
-        swinging from lift-off to the adapted touchdown (:mod:`bipedplan_ros.online.feet`). Also in
-        :meth:`evaluate`'s result, made when first read.
-        """
-        arr = np.asarray(t, dtype=float)
-        flat = np.ascontiguousarray(arr.reshape(-1))
-        self._check_times(flat)
-        if self._schedules is None:
-            ground = self.ground or {s.side: s for s in self.stance}
-            xy, yaws, touchdowns = self.footstep_arrays()
-            self._schedules = schedules(ground, xy, yaws, touchdowns, self.footstep_sides(),
-                                        self.first_lift, self.unit.d if self.unit else 0.0)
-        out = foot_references(self._schedules, flat, self.swing_height)
-        return {k: v.reshape(arr.shape + v.shape[1:]) for k, v in out.items()}
 
     def _check_times(self, t: np.ndarray) -> None:
         """ValueError unless every time of ``t`` (1-D float64) is a number >= t0."""

@@ -22,6 +22,7 @@ tests check that reusing changes no plan.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, Callable
 
 import numpy as np
 
@@ -152,20 +153,11 @@ class Solver:
                 self.stats.exact_solves += 1
         bounds = (timing_bounds(sol, qp.lb, qp.ub, len(hz.free_idx))
                   if allow_timing and hz.free_idx else None)
-        if bounds is not None:
-            if psi is None:
-                psi = unit.boundedness_weights(t, hz.times)
-                e_mat, beta = equality()
-            moving = np.tensordot(psi[hz.first_free + 1:], qp.bmat[hz.first_free + 1:], axes=1)
-            room = timing_room(t, hz.times, hz.first_free, p.min_step_duration, unit.d)
-            shift = timing_shift(room, p.omega, e_mat, beta, *bounds, moving)
-            # (Keeping a reserve is worth a new timing only where it gets one: at the very
-            # edge the solvers' verdicts would depend on their start.)
-            if shift > 0.0 if not sol.feasible else MIN_SHIFT < shift < room:
-                walk.shift_times(hz.first_free, shift)
-                plan = self.solve(t, state, walk, feet, p, unit, last_plan, allow_timing=False)
-                plan.timing_adapted = True
-                return plan
+        if bounds is not None and self._adapt_timing(t, hz, sol, equality, psi, bounds, walk, p,
+                                                     unit):
+            plan = self.solve(t, state, walk, feet, p, unit, last_plan, allow_timing=False)
+            plan.timing_adapted = True
+            return plan
         # Commit the solution to the walk (it is the plan in force), then the plan.
         if rows is None:
             out_base, out_map = hz.outputs
@@ -181,6 +173,28 @@ class Solver:
         return make_plan(t, state[0], state[1], feet, bool(walk.entries), sol, equality, qp.lb,
                          qp.ub, targets, hz.times, unit, hz, footholds, swings, tables,
                          p.swing_height)
+
+    @staticmethod
+    def _adapt_timing(t: float, hz: Horizon, sol: Any, equality: Callable, psi: np.ndarray | None,
+                      bounds: tuple[np.ndarray, np.ndarray], walk: Walk, p: PlannerParams,
+                      unit: UnitTransition) -> bool:
+        """Move the next touchdown earlier where the solution ``sol`` needs it (:mod:`.timing`).
+
+        Returns whether it moved (then the walk must be solved again).
+        """
+        if psi is None:
+            psi = unit.boundedness_weights(t, hz.times)
+        e_mat, beta = equality()
+        qp = hz.qp
+        moving = np.tensordot(psi[hz.first_free + 1:], qp.bmat[hz.first_free + 1:], axes=1)
+        room = timing_room(t, hz.times, hz.first_free, p.min_step_duration, unit.d)
+        shift = timing_shift(room, p.omega, e_mat, beta, *bounds, moving)
+        # (Keeping a reserve is worth a new timing only where it gets one: at the very edge the
+        # solvers' verdicts would depend on their start.)
+        if shift > 0.0 if not sol.feasible else MIN_SHIFT < shift < room:
+            walk.shift_times(hz.first_free, shift)
+            return True
+        return False
 
     def _held(self, t: float, state: StateRows, hz: Horizon,
               unit: UnitTransition) -> tuple | None:
