@@ -6,11 +6,21 @@ Rendering needs OpenGL without a display: set ``MUJOCO_GL=egl`` (or ``osmesa``) 
 MuJoCo is imported. :func:`rendering_problem` says why rendering is impossible (None when
 it works), so a caller can report it and go on without a video. GIF is written with Pillow
 (a matplotlib dependency); MP4 needs ``imageio`` with its ffmpeg plugin.
+
+:class:`VideoRecorder` keeps the configuration of each frame during a run and renders them
+when it writes the video, so filming costs a control loop only a copy per frame (a
+software renderer takes tens of milliseconds a frame). Shadows are off: with them Mesa's
+software renderer took ~150 ms a frame here, without ~30-45 ms.
+
+``python -m bipedplan_ros.humanoid.video shrink IN.gif OUT.gif`` makes a small GIF of a
+longer one (fewer frames, pixels and colours), for the README.
 """
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
+import sys
 from typing import Any
 
 import mujoco
@@ -70,27 +80,139 @@ class VideoRecorder:
     def __init__(self, biped: Any, fps: float = FPS, width: int = WIDTH,
                  height: int = HEIGHT) -> None:
         self.fps = float(fps)
-        self.frames: list[np.ndarray] = []
-        self._renderer = mujoco.Renderer(biped.model, height, width)
-        camera = mujoco.MjvCamera()
-        camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
-        camera.trackbodyid = biped.root_body
-        camera.distance, camera.azimuth, camera.elevation = 3.2, 135.0, -15.0
-        self._camera = camera
+        self.configurations: list[np.ndarray] = []     # qpos of each frame
+        self._model = biped.model
+        self._root = biped.root_body
+        self._size = (width, height)
         self._next = 0.0
 
+    def __len__(self) -> int:
+        """The number of frames taken."""
+        return len(self.configurations)
+
     def capture(self, data: mujoco.MjData) -> None:
-        """Take a frame if one is due at ``data.time``."""
+        """Take a frame (its configuration) if one is due at ``data.time``."""
         if data.time + 1e-9 < self._next:
             return
-        self._renderer.update_scene(data, camera=self._camera)
-        self.frames.append(self._renderer.render().copy())
+        self.configurations.append(data.qpos.copy())
         self._next = data.time + 1.0 / self.fps
 
+    def render(self) -> list[np.ndarray]:
+        """The frames (H, W, 3) uint8, rendered now."""
+        width, height = self._size
+        renderer = mujoco.Renderer(self._model, height, width)
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
+        camera = mujoco.MjvCamera()
+        camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+        camera.trackbodyid = self._root
+        camera.distance, camera.azimuth, camera.elevation = 3.2, 135.0, -15.0
+        data = mujoco.MjData(self._model)
+        frames = []
+        try:
+            for qpos in self.configurations:
+                data.qpos[:] = qpos
+                mujoco.mj_forward(self._model, data)
+                renderer.update_scene(data, camera=camera)
+                frames.append(renderer.render().copy())
+        finally:
+            renderer.close()
+        return frames
+
     def save(self, path: str | Path) -> Path:
-        """Write the frames so far (:func:`write_video`) and return the path."""
-        return write_video(self.frames, path, self.fps)
+        """Render the frames so far and write them (:func:`write_video`); return the path."""
+        return write_video(self.render(), path, self.fps)
 
     def close(self) -> None:
-        """Free the renderer."""
-        self._renderer.close()
+        """Drop the frames taken."""
+        self.configurations.clear()
+
+
+class NodeVideo(VideoRecorder):
+    """A :class:`VideoRecorder` bound to the file it writes when the run ends.
+
+    Args:
+        path: The .gif or .mp4 to write.
+        biped: The model filmed.
+    """
+
+    def __init__(self, path: str | Path, biped: Any) -> None:
+        super().__init__(biped)
+        self.path = Path(path)
+
+    @classmethod
+    def start(cls, path: str | Path, biped: Any, warn: Any) -> NodeVideo | None:
+        """A recorder for ``path``, or None after ``warn('no video: why')`` if it cannot be."""
+        problem = rendering_problem(biped.model)
+        if problem is None and str(path).lower().endswith('.mp4'):
+            try:
+                import imageio.v3  # noqa: F401 - only whether it is there
+            except ImportError:
+                problem = '.mp4 needs imageio with its ffmpeg plugin'
+        if problem:
+            warn(f'no video: {problem}')
+            return None
+        return cls(path, biped)
+
+    def finish(self) -> str:
+        """Render and write the frames taken; what was done, as a sentence."""
+        frames = len(self)
+        if not frames:
+            return 'no video: no frame was taken'
+        try:
+            path = self.save(self.path)
+        except (ImportError, OSError, RuntimeError, ValueError) as error:
+            return f'no video: {type(error).__name__}: {error}'
+        finally:
+            self.close()
+        return f'video: {path} ({frames} frames)'
+
+
+def shrink_gif(source: str | Path, target: str | Path, width: int = 320, fps: float = 10.0,
+               colors: int = 64, seconds: float | None = None) -> Path:
+    """Write a smaller copy of the GIF ``source``: ``width`` px wide, ``fps``, ``colors``.
+
+    Frames are dropped to the new rate (and after ``seconds`` if given); each keeps the
+    source's aspect ratio.
+    """
+    from PIL import Image, ImageSequence
+
+    with Image.open(source) as gif:
+        period = gif.info.get('duration', 40) / 1000.0
+        frames, due = [], 0.0
+        for k, frame in enumerate(ImageSequence.Iterator(gif)):
+            t = k * period
+            if seconds is not None and t >= seconds:
+                break
+            if t + 1e-9 < due:
+                continue
+            due += 1.0 / fps
+            rgb = frame.convert('RGB')
+            height = round(rgb.height * width / rgb.width)
+            frames.append(np.asarray(rgb.resize((width, height), Image.LANCZOS)))
+    target = Path(target)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    images = [Image.fromarray(f).quantize(colors=colors) for f in frames]
+    images[0].save(target, save_all=True, append_images=images[1:], duration=round(1000 / fps),
+                   loop=0, optimize=True)
+    return target
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m bipedplan_ros.humanoid.video shrink IN.gif OUT.gif [options]``."""
+    parser = argparse.ArgumentParser(prog='python -m bipedplan_ros.humanoid.video',
+                                     description='Make a small GIF of a longer one.')
+    parser.add_argument('command', choices=['shrink'])
+    parser.add_argument('source')
+    parser.add_argument('target')
+    parser.add_argument('--width', type=int, default=320, help='[px] (default 320)')
+    parser.add_argument('--fps', type=float, default=10.0, help='frames a second (default 10)')
+    parser.add_argument('--colors', type=int, default=64, help='palette size (default 64)')
+    parser.add_argument('--seconds', type=float, help='only the first seconds')
+    args = parser.parse_args(argv)
+    path = shrink_gif(args.source, args.target, args.width, args.fps, args.colors, args.seconds)
+    print(f'{path} ({path.stat().st_size / 1024:.0f} KiB)')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -43,7 +43,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, Vector3Stamped
 from nav_msgs.msg import Odometry, Path
 import numpy as np
-from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMessage
@@ -54,7 +54,7 @@ from .diagnostics import diagnostic_array
 from .lockstep import LockstepGate
 from .paths import read_path
 from .qos import REFERENCE_QOS
-from .sim_node import LOCKSTEP_CHECK, LOCKSTEP_RESEND
+from .simulated_robot import com_state_message, LOCKSTEP_CHECK, LOCKSTEP_RESEND, LockstepRobot
 from .spin import run_node, ThrottledWarnings
 from .table_check import verify_tables
 from ..core.constants import GRAVITY, NS_PER_S
@@ -117,7 +117,17 @@ def declare_humanoid_parameters(node: Any) -> dict[str, Any]:
     return values
 
 
-class HumanoidSimNode(Node):
+def fill_joint_state(joints: JointState, robot: Any, stamp_ns: int) -> JointState:
+    """``joints`` stamped ``stamp_ns`` with the positions, velocities and efforts of ``robot``."""
+    biped, data = robot.biped, robot.data
+    set_stamp(joints.header.stamp, stamp_ns)
+    joints.position = biped.joint_positions(data.qpos).tolist()
+    joints.velocity = biped.joint_velocities(data.qvel).tolist()
+    joints.effort = data.actuator_force.tolist()
+    return joints
+
+
+class HumanoidSimNode(LockstepRobot, Node):
     """The simulated biped: tracks the planner's references, publishes its state."""
 
     def __init__(self, **kwargs: Any) -> None:
@@ -142,7 +152,12 @@ class HumanoidSimNode(Node):
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._busy_s = 0.0
         self._make_topics(value)
-        self._recorder = self._video_recorder(value['video'])
+        self._recorder = None
+        if value['video']:
+            from ..humanoid.video import NodeVideo
+
+            self._recorder = NodeVideo.start(value['video'], self._robot.biped,
+                                             self.get_logger().warning)
         self._t0_ns = self.get_clock().now().nanoseconds
         self._gate: LockstepGate | None = None
         if value['lockstep']:
@@ -165,24 +180,10 @@ class HumanoidSimNode(Node):
             f'{value["rate"]:g} Hz' + (', lockstep' if self._gate else '')
             + (', publishing /clock' if self._clock_pub else ''))
 
-    def _video_recorder(self, path: str) -> Any:
-        """A recorder for the ``video`` file, or None (none asked, or no OpenGL: said)."""
-        if not path:
-            return None
-        from ..humanoid.video import rendering_problem, VideoRecorder
-
-        problem = rendering_problem(self._robot.model)
-        if problem:
-            self.get_logger().warning(f'no video: {problem}')
-            return None
-        return VideoRecorder(self._robot.biped)
-
     def destroy_node(self) -> None:
         """Write the video, if filming, then destroy the node."""
-        if self._recorder is not None and self._recorder.frames:
-            path = self._recorder.save(self._value['video'])
-            self.get_logger().info(f'video: {path} ({len(self._recorder.frames)} frames)')
-            self._recorder.close()
+        if self._recorder is not None:
+            self.get_logger().info(self._recorder.finish())
             self._recorder = None
         super().destroy_node()
 
@@ -198,30 +199,15 @@ class HumanoidSimNode(Node):
             self.create_subscription(Path, topic, self._path_callback(topic), REFERENCE_QOS,
                                      raw=True)
         self.create_subscription(Vector3Stamped, 'push', self._on_push, 10)
-        self._state = Odometry()
-        self._state.header.frame_id = self._frame
-        self._state.child_frame_id = 'base_link'
-        self._state.pose.pose.orientation.w = 1.0
+        self._state = com_state_message(self._frame)
         self._joints = JointState()
         self._joints.name = list(self._robot.biped.joint_names)
 
-    def _on_set_parameters(self, parameters: list[Any]) -> SetParametersResult:
-        """Refuse ``paused`` in real time (only a lockstep robot holds its own time)."""
-        if self._gate is None and any(p.name == 'paused' for p in parameters):
-            return SetParametersResult(successful=False, reason='paused needs lockstep')
-        return SetParametersResult(successful=True)
-
-    def _after_set_parameters(self, parameters: list[Any]) -> None:
-        """Lockstep: ``paused`` set; resuming, take the step now if its references are in."""
-        for parameter in parameters:
-            if parameter.name == 'paused' and parameter.value != self._gate.held:
-                self._gate.held = parameter.value
-                if not parameter.value:
-                    self._rtf_origin = (self._wall.now().nanoseconds, self._robot.time)
-                    self._gate.restart(self._wall.now().nanoseconds)
-                    if self._gate.complete():
-                        self._gate.stepped()
-                        self._step()
+    def _paused(self, paused: bool) -> None:
+        """Paused or resumed: the real-time factor counts from a resume."""
+        super()._paused(paused)
+        if not paused:
+            self._rtf_origin = (self._wall.now().nanoseconds, self._robot.time)
 
     # ------------------------------------------------------------------ time
     def _now_ns(self) -> int:
@@ -316,11 +302,6 @@ class HumanoidSimNode(Node):
         else:
             self._publish(self._now_ns())
 
-    def _send_state(self) -> None:
-        """Lockstep: publish the state and wait for its references."""
-        self._publish(self._now_ns())
-        self._gate.wait_for(self._now_ns(), self._wall.now().nanoseconds)
-
     def _on_lockstep_timer(self) -> None:
         """Lockstep: resend a state that may have been lost; advance after the timeout.
 
@@ -341,10 +322,7 @@ class HumanoidSimNode(Node):
         /clock (if asked), com_state, measured_zmp and, now and then, joint_states.
         """
         robot = self._robot
-        if self._clock_pub is not None:
-            clock = ClockMessage()
-            set_stamp(clock.clock, stamp_ns)
-            self._clock_pub.publish(clock)
+        self._publish_clock(stamp_ns)
         measured = robot.measured
         velocity = np.array(measured.com_velocity, dtype=float)
         if self._value['momentum_correction']:
@@ -363,16 +341,7 @@ class HumanoidSimNode(Node):
             point.point.x, point.point.y = (float(v) for v in robot.cop)
             self._zmp_pub.publish(point)
         if self._counts['steps'] % self._joint_every == 0:
-            self._publish_joints(stamp_ns)
-
-    def _publish_joints(self, stamp_ns: int) -> None:
-        biped, data = self._robot.biped, self._robot.data
-        joints = self._joints
-        set_stamp(joints.header.stamp, stamp_ns)
-        joints.position = biped.joint_positions(data.qpos).tolist()
-        joints.velocity = biped.joint_velocities(data.qvel).tolist()
-        joints.effort = data.actuator_force.tolist()
-        self._joint_pub.publish(joints)
+            self._joint_pub.publish(fill_joint_state(self._joints, robot, stamp_ns))
 
     def real_time_factor(self) -> float:
         """Simulated time over wall time since the start or the last resume [-].

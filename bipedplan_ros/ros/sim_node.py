@@ -35,7 +35,6 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Vector3Stamped
 from nav_msgs.msg import Odometry, Path
 import numpy as np
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMessage
@@ -46,6 +45,7 @@ from .lockstep import LockstepGate
 from .node_parameters import declare_sim_parameters
 from .paths import PathArrays, read_path
 from .qos import REFERENCE_QOS
+from .simulated_robot import com_state_message, LOCKSTEP_CHECK, LOCKSTEP_RESEND, LockstepRobot
 from .spin import run_node, ThrottledWarnings
 from .table_check import verify_tables
 from ..core.constants import NS_PER_S
@@ -54,11 +54,8 @@ __all__ = ['LOCKSTEP_CHECK', 'LOCKSTEP_RESEND', 'MAX_TICK_GAP', 'SimNode', 'ZmpR
            'lip_step', 'main']
 
 #: A tick this far from the last one [s] (or before it) is a clock jump: not integrated.
+#: (LOCKSTEP_CHECK and LOCKSTEP_RESEND, from .simulated_robot, stay importable from here.)
 MAX_TICK_GAP = 5.0
-#: In lockstep: how often the wait is checked, and after how long the state goes out
-#: again (a best-effort state may be lost) [s, wall clock].
-LOCKSTEP_CHECK = 0.02
-LOCKSTEP_RESEND = 0.2
 #: In lockstep, a timeout keeps the status at WARN for this long [s, wall clock].
 TIMEOUT_HOLD = 1.0
 
@@ -130,7 +127,7 @@ class ZmpReference:
         return [self._t0_ns + int(round(t * NS_PER_S)) for t in inside]
 
 
-class SimNode(Node):
+class SimNode(LockstepRobot, Node):
     """The simulated LIP robot: follows ``zmp_reference``, publishes ``com_state``."""
 
     def __init__(self, **kwargs: Any) -> None:
@@ -144,10 +141,7 @@ class SimNode(Node):
         self._position = np.array([value['initial_x'], value['initial_y']], dtype=float)
         self._velocity = np.zeros(2)
         self._zmp = ZmpReference(self._position)
-        self._state = Odometry()
-        self._state.header.frame_id = self._frame
-        self._state.child_frame_id = 'base_link'
-        self._state.pose.pose.orientation.w = 1.0
+        self._state = com_state_message(self._frame)
         self._state.pose.pose.position.z = value['com_height']
         self._pushes = 0
         self._ignored = 0
@@ -185,25 +179,6 @@ class SimNode(Node):
             raise ValueError('publish_clock with use_sim_time needs lockstep: in real time '
                              'the robot would follow the clock it publishes')
         return self.create_publisher(ClockMessage, '/clock', 10)
-
-    def _on_set_parameters(self, parameters: list[Any]) -> SetParametersResult:
-        """Refuse ``paused`` in real time (only a lockstep robot holds its own time)."""
-        if self._gate is None and any(p.name == 'paused' for p in parameters):
-            return SetParametersResult(successful=False, reason='paused needs lockstep')
-        return SetParametersResult(successful=True)
-
-    def _after_set_parameters(self, parameters: list[Any]) -> None:
-        """Lockstep: ``paused`` set; resuming, take the step now if its references are in."""
-        for parameter in parameters:
-            if parameter.name == 'paused' and parameter.value != self._gate.held:
-                self._gate.held = parameter.value
-                self.get_logger().info(f'{"paused" if parameter.value else "resumed"} at '
-                                       f't={self._t_ns / NS_PER_S:.3f} s')
-                if not parameter.value:
-                    self._gate.restart(self._wall.now().nanoseconds)
-                    if self._gate.complete():
-                        self._gate.stepped()
-                        self._step()
 
     def _start_lockstep(self, timeout: float, initial_time: float) -> None:
         """Run on the robot's own time from ``initial_time`` [s] (0: now), in lockstep."""
@@ -288,11 +263,6 @@ class SimNode(Node):
         self.advance(end_ns)
         self._send_state()
 
-    def _send_state(self) -> None:
-        """Lockstep: publish the state (and the clock) and wait for its references."""
-        self._publish(self._t_ns)
-        self._gate.wait_for(self._t_ns, self._wall.now().nanoseconds)
-
     def _on_lockstep_timer(self) -> None:
         """Lockstep: send the state again if it may have been lost.
 
@@ -352,10 +322,7 @@ class SimNode(Node):
 
     def _publish(self, stamp_ns: int) -> None:
         """Publish the CoM state stamped ``stamp_ns`` [ns] (after the clock, if asked)."""
-        if self._clock_pub is not None:
-            clock = ClockMessage()
-            set_stamp(clock.clock, stamp_ns)
-            self._clock_pub.publish(clock)
+        self._publish_clock(stamp_ns)
         state = self._state
         set_stamp(state.header.stamp, stamp_ns)
         state.pose.pose.position.x, state.pose.pose.position.y = self._position.tolist()
