@@ -343,7 +343,7 @@ def test_kernels_are_compiled_with_fixed_signatures():
     from bipedplan_ros import fast
 
     assert fast.COMPILED
-    assert len(fast.KERNELS) == 15
+    assert len(fast.KERNELS) == 17
     for name in fast.KERNELS:
         function = getattr(fast, name)
         assert isinstance(function, numba.core.registry.CPUDispatcher), name
@@ -424,6 +424,111 @@ def test_one_call_replan_equals_its_steps():
         np.testing.assert_array_equal(sources, want_sources)
         checked += 1
     assert checked > 50
+
+
+def _box_problem(rng, n):
+    """A random strictly convex QP on a box and two equality rows that may be out of reach."""
+    g = rng.normal(size=(n, n))
+    h = g @ g.T + 0.1 * np.eye(n)
+    f = rng.normal(size=n)
+    lb = -rng.uniform(0.05, 0.5, n)
+    ub = rng.uniform(0.05, 0.5, n)
+    e = rng.normal(size=(2, n)) * np.logspace(0, -3, n)
+    beta = rng.normal(scale=0.3, size=2)
+    return h, f, e, beta, lb, ub
+
+
+def test_compiled_reachable_set_test_equals_numpy():
+    """fast.closest.zonotope_interval is core.qp.zonotope_scale_interval, empty sets included."""
+    from bipedplan_ros.core.qp import zonotope_scale_interval
+    from bipedplan_ros.fast.closest import zonotope_interval
+
+    rng = np.random.default_rng(41)
+    empty = 0
+    for trial in range(300):
+        h, f, e, beta, lb, ub = _box_problem(rng, int(rng.integers(1, 14)))
+        if trial % 7 == 0:
+            e[:, 0] = 0.0                           # a variable that reaches nothing
+        if trial % 11 == 0:
+            lb[-1] = ub[-1]                         # a flat generator
+        offset = rng.normal(scale=0.05, size=2)
+        lo, hi = zonotope_interval(np.ascontiguousarray(e), lb, ub, beta, offset)
+        ref = zonotope_scale_interval(e, lb, ub, beta, offset)
+        empty += ref[0] > ref[1]
+        assert (lo > hi) == (ref[0] > ref[1])
+        if ref[0] <= ref[1]:
+            np.testing.assert_allclose([lo, hi], ref, rtol=1e-12, atol=1e-12)
+    assert 20 < empty < 280                       # both cases met
+    assert zonotope_interval(np.zeros((2, 3)), -np.ones(3), np.ones(3), np.zeros(2),
+                             np.zeros(2)) == (-math.inf, math.inf)
+    assert zonotope_interval(np.zeros((2, 3)), -np.ones(3), np.ones(3), np.zeros(2),
+                             np.ones(2)) == (1.0, 0.0)
+
+
+def test_compiled_box_active_set_equals_numpy():
+    """fast.closest.box_active_set finds core.qp.active_set_qp's minimiser and limits.
+
+    On penalised problems as solve_box_qp makes them, from cold and warm working sets; the
+    result is the box QP's KKT point (checked directly), with the same held limits.
+    """
+    from bipedplan_ros.core.qp import active_set_qp, PENALTY
+    from bipedplan_ros.fast.closest import box_active_set
+
+    rng = np.random.default_rng(43)
+    held_some = 0
+    for trial in range(200):
+        n = int(rng.integers(1, 14))
+        h, f, e, beta, lb, ub = _box_problem(rng, n)
+        q = h + (PENALTY if trial % 2 else 1.0) * (e.T @ e)
+        c = f - (PENALTY if trial % 2 else 1.0) * (e.T @ beta)
+        x0 = np.clip(rng.normal(scale=0.3, size=n), lb, ub)
+        work0 = rng.integers(-1, 2, n) if trial % 3 == 0 else np.zeros(n, dtype=np.int64)
+        ref = active_set_qp(q, c, np.zeros((0, n)), np.zeros(0), lb, ub, x0.copy(), work0)
+        x, work = x0.copy(), work0.astype(np.int64)
+        iterations = box_active_set(q, c, lb, ub, x, work, 60)
+        assert (iterations > 0) == ref.converged
+        if iterations <= 0:
+            continue
+        np.testing.assert_allclose(x, ref.x, rtol=1e-7, atol=1e-9)
+        np.testing.assert_array_equal(work, ref.active)
+        grad = q @ x + c                          # KKT of the box QP, independently
+        scale = 1e-7 * (1.0 + np.abs(grad).max())
+        assert np.all(x >= lb) and np.all(x <= ub)
+        free = work == 0
+        assert np.all(np.abs(grad[free]) <= scale)
+        assert np.all(grad[(work > 0) & (lb < ub)] >= -scale)
+        assert np.all(grad[(work < 0) & (lb < ub)] <= scale)
+        held_some += bool((work != 0).any())
+    assert held_some > 50
+
+
+def test_not_capturable_plans_are_the_penalised_minimisers():
+    """ParametricBoxQP.exact on an out-of-reach capture point is solve_box_qp's closest plan.
+
+    The compiled path, cold and then warm from the last such plan's limits, to 1e-9 m.
+    """
+    from bipedplan_ros.core.qp import solve_box_qp
+    from bipedplan_ros.online.parametric import ParametricBoxQP
+
+    rng = np.random.default_rng(47)
+    checked = 0
+    for _ in range(40):
+        k, n = 4, 8
+        g = rng.normal(size=(n, n))
+        h = g @ g.T + 0.1 * np.eye(n)
+        bmat = rng.normal(size=(k, 2, n)) * 0.5
+        base = rng.normal(scale=0.1, size=(k, 2))
+        lb, ub = -0.2 * np.ones(n), 0.2 * np.ones(n)
+        qp = ParametricBoxQP(h, np.zeros(n), bmat, base, lb, ub)
+        psi = np.abs(rng.normal(size=k))
+        for x_u in (np.array([3.0, -2.0]), np.array([3.01, -2.02])):
+            sol, e, beta = qp.exact(psi, x_u)
+            ref = solve_box_qp(h, np.zeros(n), e, beta, lb, ub)
+            assert not sol.feasible and not ref.feasible
+            np.testing.assert_allclose(sol.a, ref.a, atol=1e-9)
+            checked += 1
+        assert qp.closest is not None and qp.active is None
+    assert checked == 80
 
 
 def test_compiled_tail_projection_equals_numpy():

@@ -308,7 +308,8 @@ def _exact_solution(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarra
 
 def solve_box_qp(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray,
                  lb: np.ndarray, ub: np.ndarray, start: np.ndarray | None = None,
-                 warm: np.ndarray | None = None) -> BoxQPResult:
+                 warm: np.ndarray | None = None,
+                 warm_closest: np.ndarray | None = None) -> BoxQPResult:
     """Solve the footstep-adaptation QP exactly (see the module docstring).
 
     Args:
@@ -321,6 +322,9 @@ def solve_box_qp(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray,
         start: Initial guess for the relaxed problem (clipped into the box).
         warm: Limits active in a previous, similar solution (int array: +1 lower, -1 upper,
             0 free), the usual case at the next replan.
+        warm_closest: The same for the plan closest to bounded, when there is none that is
+            bounded (the limits the last such solution held: consecutive states that are not
+            capturable are alike too).
     """
     feasible_set = True
     if e.shape[0] == 2:
@@ -336,8 +340,9 @@ def solve_box_qp(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray,
     c = f - PENALTY * (e.T @ beta)
     x0 = np.linalg.solve(h, -f) if start is None else np.asarray(start, dtype=float)
     x0 = np.clip(x0, lb, ub)
-    sol = active_set_qp(q, c, np.zeros((0, x0.size)), np.zeros(0), lb, ub, x0,
-                        _held(x0 <= lb, x0 >= ub))
+    held = (_held(x0 <= lb, x0 >= ub) if warm_closest is None
+            or warm_closest.shape != x0.shape else warm_closest)
+    sol = active_set_qp(q, c, np.zeros((0, x0.size)), np.zeros(0), lb, ub, x0, held)
     residual = e @ sol.x - beta
     return BoxQPResult(sol.x, residual, bool(np.abs(residual).max() <= FEASIBILITY_TOL),
                        sol.active, sol.iterations)

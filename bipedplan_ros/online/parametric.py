@@ -13,13 +13,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.qp import BoxQPResult, FEASIBILITY_TOL, solve_box_qp
+from ..core.qp import BoxQPResult, FEASIBILITY_TOL, PENALTY, solve_box_qp
+from ..fast._jit import COMPILED
+from ..fast.closest import box_active_set, zonotope_interval
 from ..fast.qp import factor_limits, parametric_candidate, parametric_solve
 from ..fast.replan import replan_step
 from ..fast.status import BAD_SCRATCH, NOT_MINIMISER, OK, Status
 
 
-SETTLE_STEPS = 4         # active-set steps tried on the compiled factorisations
+SETTLE_STEPS = 12        # active-set steps tried on the compiled factorisations
+_ORIGIN = np.zeros(2)
 
 
 class ParametricBoxQP:
@@ -65,6 +68,8 @@ class ParametricBoxQP:
         self._factors: dict[bytes, tuple | None] = {}
         self._last_factor: tuple | None = None
         self.active: np.ndarray | None = None   # limits held by the last exact solution
+        self.closest: np.ndarray | None = None  # ... by the last one closest to bounded
+        self._start_point: np.ndarray | None = None
         self.solves = 0                          # calls of solve
         self.fast_solves = 0                     # of which reused a factorisation
 
@@ -124,11 +129,55 @@ class ParametricBoxQP:
 
     def exact(self, psi: np.ndarray, x_u: np.ndarray,
               warm: np.ndarray | None = None) -> tuple[BoxQPResult, np.ndarray, np.ndarray]:
-        """:func:`solve_box_qp` from ``warm``; its limits are the next warm start."""
+        """:func:`solve_box_qp` from ``warm``; its limits are the next warm start.
+
+        Where no plan within the limits is bounded, the plan closest to it by the compiled
+        solver (:mod:`bipedplan_ros.fast.closest`) from the limits the last such plan held.
+        """
         e, beta = self.matrices(psi, x_u)
-        sol = solve_box_qp(self.h, self.f, e, beta, self.lb, self.ub, self.start, warm)
+        sol = None
+        if COMPILED:
+            lo, hi = zonotope_interval(e, self.lb, self.ub, beta, _ORIGIN)
+            if not lo <= 1.0 <= hi:
+                sol = self._closest(e, beta)
+            elif warm is None and self.active is None and self.closest is not None:
+                sol = self._after_closest(psi, x_u)      # bounded again
+        if sol is None:
+            sol = solve_box_qp(self.h, self.f, e, beta, self.lb, self.ub, self.start, warm,
+                               self.closest)
         self.active = sol.active if sol.feasible else None
+        self.closest = None if sol.feasible else sol.active
         return sol, e, beta
+
+    def _after_closest(self, psi: np.ndarray, x_u: np.ndarray) -> BoxQPResult | None:
+        """The bounded plan from the limits the last plan closest to bounded held (:meth:`settle`).
+
+        None when they do not settle.
+        """
+        held = self.settle(psi, x_u)
+        fac = self.factor(held) if held is not None else None
+        out = self.held_solution(fac, psi, x_u) if fac is not None else None
+        return out[0] if out is not None else None
+
+    def _closest(self, e: np.ndarray, beta: np.ndarray) -> BoxQPResult | None:
+        """The penalised box QP of :func:`solve_box_qp`, compiled (None: it did not converge)."""
+        q = self.h + PENALTY * (e.T @ e)
+        c = self.f - PENALTY * (e.T @ beta)
+        if self._start_point is None:
+            x0 = (np.linalg.solve(self.h, -self.f) if self.start is None
+                  else np.asarray(self.start, dtype=float))
+            self._start_point = np.clip(x0, self.lb, self.ub)
+        x = self._start_point.copy()
+        if self.closest is not None:
+            work = self.closest.astype(np.int64)
+        else:
+            work = np.where(x <= self.lb, 1, np.where(x >= self.ub, -1, 0)).astype(np.int64)
+        iterations = box_active_set(q, c, self.lb, self.ub, x, work, 60)
+        if iterations <= 0:
+            return None
+        residual = e @ x - beta
+        return BoxQPResult(x, residual, bool(np.abs(residual).max() <= FEASIBILITY_TOL), work,
+                           iterations)
 
     def held_solution(self, fac: tuple, psi: np.ndarray,
                       x_u: np.ndarray) -> tuple[BoxQPResult, np.ndarray, np.ndarray] | None:
@@ -159,7 +208,7 @@ class ParametricBoxQP:
         does not settle in ``max_steps`` (or leaves fewer than two variables free): then
         :meth:`exact`.
         """
-        active = self.active
+        active = self.active if self.active is not None else self.closest
         if active is None:
             return None
         psi = np.ascontiguousarray(psi, dtype=float)

@@ -1,0 +1,231 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+r"""The plan closest to bounded, compiled: the reachable-set test and the penalised box QP.
+
+When no step lengths within the limits make the CoM bounded (a push beyond what the
+horizon can absorb, a noisy state at the edge of the support), the footstep QP's equality
+is relaxed by a stiff penalty (:func:`bipedplan_ros.core.qp.solve_box_qp`):
+:math:`\min \tfrac12 a^T Q a + c^T a` on the box, :math:`Q = H + P E^T E`,
+:math:`c = f - P E^T \beta`. Consecutive states that are not capturable are alike, so from
+the limits the last such solution held the primal active-set method usually ends in an
+iteration or two. Both parts are here compiled:
+
+- :func:`zonotope_interval` is :func:`~bipedplan_ros.core.qp.zonotope_scale_interval`, the
+  exact test of the reachable capture points that decides the case;
+- :func:`box_active_set` is :func:`~bipedplan_ros.core.qp.active_set_qp` without equality
+  rows, each face's Newton step by LU with partial pivoting.
+
+The numpy functions of :mod:`bipedplan_ros.core.qp` are the reference (the tests compare).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._jit import inline_helper, kernel, M, V
+
+
+@kernel(f'UniTuple(float64, 2)({M}, {V}, {V}, {V}, {V})')
+def zonotope_interval(e: np.ndarray, lb: np.ndarray, ub: np.ndarray, q: np.ndarray,
+                      offset: np.ndarray) -> tuple[float, float]:
+    """Interval of ``s`` for which ``s q - offset`` lies in ``{E a : l <= a <= u}`` (2-D).
+
+    Centre ``E (l + u) / 2``, generators ``E_i (u_i - l_i) / 2``, membership checked along
+    every generator and its normal; ``(1, 0)`` (empty) when a direction excludes every ``s``.
+    """
+    n = e.shape[1]
+    c0 = 0.0
+    c1 = 0.0
+    gens = np.empty((2, n))
+    for i in range(n):
+        mid = 0.5 * (lb[i] + ub[i])
+        half = 0.5 * (ub[i] - lb[i])
+        c0 += e[0, i] * mid
+        c1 += e[1, i] * mid
+        gens[0, i] = e[0, i] * half
+        gens[1, i] = e[1, i] * half
+    normals = np.empty((2, 2 * n))
+    count = 0
+    for i in range(2 * n):
+        if i < n:
+            a, b = gens[0, i], gens[1, i]
+        else:
+            a, b = -gens[1, i - n], gens[0, i - n]
+        if abs(a) + abs(b) > 0.0:
+            normals[0, count] = a
+            normals[1, count] = b
+            count += 1
+    if count == 0:
+        normals[0, 0], normals[1, 0], normals[0, 1], normals[1, 1] = 1.0, 0.0, 0.0, 1.0
+        count = 2
+    lo = -math.inf
+    hi = math.inf
+    steep = False
+    for k in range(count):
+        a, b = normals[0, k], normals[1, k]
+        radius = 0.0
+        for i in range(n):
+            radius += abs(a * gens[0, i] + b * gens[1, i])
+        slope = a * q[0] + b * q[1]
+        icpt = a * (offset[0] + c0) + b * (offset[1] + c1)
+        reach = radius + 1e-12 * (1.0 + radius)
+        if abs(slope) < 1e-15:
+            if abs(icpt) > reach:
+                return 1.0, 0.0
+            continue
+        s1 = (icpt - reach) / slope
+        s2 = (icpt + reach) / slope
+        lo = max(lo, min(s1, s2))
+        hi = min(hi, max(s1, s2))
+        steep = True
+    if not steep:
+        return -math.inf, math.inf
+    return lo, hi
+
+
+@inline_helper
+def _solve_free(q: np.ndarray, rhs: np.ndarray, free: np.ndarray, nf: int,
+                y: np.ndarray) -> bool:
+    """``y[:nf]`` = Q_FF^{-1} ``rhs[:nf]`` by LU with partial pivoting; False when singular."""
+    a = np.empty((nf, nf + 1))
+    for r in range(nf):
+        for c in range(nf):
+            a[r, c] = q[free[r], free[c]]
+        a[r, nf] = rhs[r]
+    for c in range(nf):
+        pivot = c
+        best = abs(a[c, c])
+        for r in range(c + 1, nf):
+            if abs(a[r, c]) > best:
+                best = abs(a[r, c])
+                pivot = r
+        if not best > 0.0:
+            return False
+        if pivot != c:
+            for j in range(nf + 1):
+                a[c, j], a[pivot, j] = a[pivot, j], a[c, j]
+        for r in range(c + 1, nf):
+            factor = a[r, c] / a[c, c]
+            if factor != 0.0:
+                for j in range(c, nf + 1):
+                    a[r, j] -= factor * a[c, j]
+    for r in range(nf - 1, -1, -1):
+        x = a[r, nf]
+        for j in range(r + 1, nf):
+            x -= a[r, j] * y[j]
+        y[r] = x / a[r, r]
+    return True
+
+
+@inline_helper
+def _newton(q: np.ndarray, c: np.ndarray, x: np.ndarray, work: np.ndarray, free: np.ndarray,
+            rhs: np.ndarray, y: np.ndarray, step: np.ndarray) -> tuple[int, bool]:
+    """``step``: from ``x`` to the minimiser over the face of the bounds held in ``work``.
+
+    Returns (free count, regular).
+    """
+    n = x.shape[0]
+    nf = 0
+    for j in range(n):
+        step[j] = 0.0
+        if work[j] == 0:
+            free[nf] = j
+            nf += 1
+    if nf == 0:
+        return 0, True
+    for r in range(nf):
+        i = free[r]
+        g = c[i]
+        for k in range(n):
+            g += q[i, k] * x[k]
+        rhs[r] = -g
+    if not _solve_free(q, rhs, free, nf, y):
+        return nf, False
+    for r in range(nf):
+        step[free[r]] = y[r]
+    return nf, True
+
+
+@kernel(f'int64({M}, {V}, {V}, {V}, {V}, int64[::1], int64)')
+def box_active_set(q: np.ndarray, c: np.ndarray, lb: np.ndarray, ub: np.ndarray,
+                   x: np.ndarray, work: np.ndarray, max_iter: int) -> int:
+    r"""Primal active set on :math:`\min \tfrac12 x^T Q x + c^T x`, ``lb <= x <= ub``.
+
+    From ``x`` (within the bounds) with the bounds held in ``work`` (+1 lower, -1 upper, 0 free),
+    both updated in place; :func:`~bipedplan_ros.core.qp.active_set_qp` step for step. Returns
+    the iterations when it converged with a trustworthy face (the Newton step at the minimiser
+    negligible), minus them when it did not, 0 when a face's matrix is singular.
+    """
+    n = x.shape[0]
+    for j in range(n):
+        if work[j] > 0:
+            x[j] = lb[j]
+        elif work[j] < 0:
+            x[j] = ub[j]
+    free = np.empty(n, np.int64)
+    rhs = np.empty(n)
+    y = np.empty(n)
+    step = np.empty(n)
+    for it in range(1, max_iter + 1):
+        nf, regular = _newton(q, c, x, work, free, rhs, y, step)
+        if not regular:
+            return 0
+        big_step = 0.0
+        big_x = 0.0
+        for j in range(n):
+            big_step = max(big_step, abs(step[j]))
+            big_x = max(big_x, abs(x[j]))
+        tiny = big_step <= 1e-9 * (1.0 + big_x)
+        if not tiny:
+            blocking = -1
+            length = math.inf
+            side = 0
+            for r in range(nf):
+                j = free[r]
+                target = x[j] + step[j]
+                if target < lb[j]:
+                    ratio, s = (lb[j] - x[j]) / step[j], 1
+                elif target > ub[j]:
+                    ratio, s = (ub[j] - x[j]) / step[j], -1
+                else:
+                    continue
+                if ratio < length:
+                    length, blocking, side = ratio, j, s
+            if blocking >= 0:
+                for j in range(n):
+                    x[j] = min(max(x[j] + length * step[j], lb[j]), ub[j])
+                x[blocking] = lb[blocking] if side > 0 else ub[blocking]
+                work[blocking] = side
+                continue
+        for j in range(n):
+            x[j] = min(max(x[j] + step[j], lb[j]), ub[j]) if tiny else x[j] + step[j]
+        worst = 0
+        worst_value = -math.inf
+        big_lag = 0.0
+        for j in range(n):
+            lag = c[j]
+            for k in range(n):
+                lag += q[j, k] * x[k]
+            big_lag = max(big_lag, abs(lag))
+            wrong = 0.0
+            if lb[j] != ub[j]:
+                if work[j] > 0:
+                    wrong = -lag
+                elif work[j] < 0:
+                    wrong = lag
+            if wrong > worst_value:
+                worst_value, worst = wrong, j
+        if worst_value <= 1e-12 * (1.0 + big_lag):
+            _, regular = _newton(q, c, x, work, free, rhs, y, step)
+            if not regular:
+                return -it
+            big_step = 0.0
+            big_x = 0.0
+            for j in range(n):
+                big_step = max(big_step, abs(step[j]))
+                big_x = max(big_x, abs(x[j]))
+            return it if big_step <= 1e-9 * (1.0 + big_x) else -it
+        work[worst] = 0
+    return -max_iter
