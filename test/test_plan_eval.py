@@ -237,3 +237,31 @@ def test_evaluation_refuses_times_before_t0_and_nan_with_value_errors():
             plan.sample_times(period)
     with pytest.raises(ValueError, match='settle'):
         plan.sample_times(0.04, settle=-1.0)
+
+
+def test_a_plan_from_another_state_keeps_its_zmp_and_summary():
+    """Plan.from_state: the same ZMP, margin, message and footsteps; the CoM from the new state.
+
+    As control_delay uses it: the new state later than the plan's own. The original plan is
+    untouched (its caches are not shared with the copy).
+    """
+    planner = Planner(PlannerParams())
+    planner.replan(0.0, [0.0, 0.0], [0.0, 0.0])
+    planner.set_goal(1.0, 0.2, 0.0)
+    plan = planner.replan(0.3, [0.01, 0.0], [0.1, 0.05])
+    t = plan.t0 + 0.02 + np.linspace(0.0, 1.5, 40)
+    before = {k: v.copy() for k, v in plan.evaluate(t).items()}
+    position, velocity = np.array([0.02, -0.01]), np.array([0.15, 0.0])
+    other = plan.from_state(plan.t0 + 0.02, position, velocity)
+    out = other.evaluate(t)
+    np.testing.assert_allclose(out['zmp'], before['zmp'], atol=1e-12)
+    expected = np.array([plan.propagate(other.t0, position, velocity, ti)[0] for ti in t])
+    np.testing.assert_allclose(out['com'], expected, atol=1e-9)
+    assert np.abs(out['com'] - before['com']).max() > 1e-3      # another state, another CoM
+    assert (other.margin, other.message) == (plan.margin, plan.message)
+    assert [(s.side, s.touchdown_time) for s in other.footsteps] == \
+        [(s.side, s.touchdown_time) for s in plan.footsteps]
+    assert other.t0 == plan.t0 + 0.02 and np.array_equal(other.position, position)
+    again = plan.evaluate(t.copy())
+    for key in before:
+        np.testing.assert_array_equal(again[key], before[key])

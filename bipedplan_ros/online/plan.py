@@ -204,11 +204,12 @@ class Plan(ClosedForm, PlanFeet):
         ``(position, velocity)`` at ``t0`` (a state the planner predicted this plan's from, under
         the ZMP the plan keeps until its ``t0``). Margin, message and footsteps are this plan's.
         """
-        out = dataclasses.replace(self, t0=float(t0), position=np.asarray(position, float),
-                                  velocity=np.asarray(velocity, float), _pieces=None,
-                                  margin=self.margin, message=self.message,
-                                  footsteps=self.footsteps)
-        out.solve_time = self.solve_time
+        out = Plan.__new__(Plan)
+        values = out.__dict__
+        values.update(self.__dict__)   # (what does not depend on the state, lazy parts too)
+        values.update(t0=float(t0), position=np.asarray(position, float),
+                      velocity=np.asarray(velocity, float), _pieces=None, _traj=None,
+                      _cache=None)
         return out
 
     def _check_times(self, t: np.ndarray) -> None:
