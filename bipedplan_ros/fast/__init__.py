@@ -8,7 +8,7 @@ Each beside the plain numpy formula it implements.
 |---|---|---|
 | :mod:`.unit` | ``boundedness_weights`` | :class:`UnitTransition` (x_u*, F of a transition) |
 | :mod:`.pieces` | ``piece_tables``, ``evaluate_pieces``, ``affine_rows`` | ``superposition`` |
-| :mod:`.qp` | ``factor_limits``, ``parametric_solve`` / ``_candidate`` | ``*_reference`` |
+| :mod:`.qp` | ``factor_limits``, ``parametric_*``, ``settle_limits`` | ``*_reference`` |
 | :mod:`.horizon` | ``horizon_qp`` | ``horizon_qp_reference`` |
 | :mod:`.state` | ``state_rows`` | ``state_rows_reference`` |
 | :mod:`.closest` | ``zonotope_interval``, ``box_active_set`` | :mod:`bipedplan_ros.core.qp` |
@@ -27,7 +27,7 @@ from .feet import foot_poses
 from .horizon import horizon_qp, HorizonInput, HorizonOutput
 from .pieces import (affine_rows, evaluate_pieces, EXP_CLIP, first_bad_sample, piece_tables,
                      PieceMap, superposition, TABLE_EXPONENT, tables_and_evaluate)
-from .qp import factor_limits, parametric_candidate, parametric_solve
+from .qp import factor_limits, parametric_candidate, parametric_solve, settle_limits
 from .replan import replan_step, scratch_layout
 from .state import state_rows
 from .status import Status
@@ -38,11 +38,12 @@ KERNELS = ('boundedness_weights', 'parametric_solve', 'parametric_candidate', 'f
            'horizon_qp',
            'affine_rows', 'piece_tables', 'evaluate_pieces', 'tables_and_evaluate',
            'first_bad_sample', 'project_tail', 'foot_poses', 'state_rows', 'scratch_layout',
-           'replan_step', 'zonotope_interval', 'box_active_set')
+           'replan_step', 'zonotope_interval', 'box_active_set', 'settle_limits')
 
 __all__ = ['COMPILED', 'EXP_CLIP', 'HorizonInput', 'HorizonOutput', 'KERNELS', 'N_CONSTANTS',
            'PieceMap', 'Status', 'TABLE_EXPONENT', 'UnitTransition', 'affine_rows',
-           'box_active_set', 'boundedness_weights', 'evaluate_pieces', 'factor_limits', 'first_bad_sample',
-           'foot_poses', 'horizon_qp', 'parametric_candidate', 'parametric_solve',
-           'piece_tables', 'project_tail', 'replan_step', 'scratch_layout', 'state_rows',
-           'superposition', 'tables_and_evaluate', 'unit_constants', 'zonotope_interval']
+           'boundedness_weights', 'box_active_set', 'evaluate_pieces', 'factor_limits',
+           'first_bad_sample', 'foot_poses', 'horizon_qp', 'parametric_candidate',
+           'parametric_solve', 'piece_tables', 'project_tail', 'replan_step', 'scratch_layout',
+           'settle_limits', 'state_rows', 'superposition', 'tables_and_evaluate',
+           'unit_constants', 'zonotope_interval']

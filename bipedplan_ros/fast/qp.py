@@ -294,3 +294,58 @@ def parametric_solve_reference(h: np.ndarray, f: np.ndarray, bmat: np.ndarray,
                           beta - e[:, ~free] @ a[~free]])
     a[free] = np.linalg.solve(kkt, rhs)[:nf]
     return a
+
+
+@kernel(f'int64({M}, {V}, {T}, {M}, {V}, {V}, {M}, {V}, {V}, int64[::1], int64)')
+def settle_limits(h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarray,
+                  lb: np.ndarray, ub: np.ndarray, limits: np.ndarray, psi: np.ndarray,
+                  x_u: np.ndarray, active: np.ndarray, max_steps: int) -> int:
+    """The limits the minimiser holds, by primal-dual active-set steps from ``active``.
+
+    Each step factorises the held limits (:func:`factor_limits`) and takes their KKT point
+    (:func:`parametric_candidate`): free variables beyond ``limits`` rows lo, hi join the held
+    set, held ones whose multiplier has the wrong sign (beyond 1e-9 of the largest) leave. On OK
+    ``active`` (written in place) holds the limits whose KKT point meets both; NOT_MINIMISER when
+    that takes more than ``max_steps`` steps, SINGULAR when a step leaves fewer than two variables
+    free or a singular system.
+    """
+    n = h.shape[0]
+    k = bmat.shape[0]
+    a = np.empty(n)
+    new = np.empty(n, np.int64)
+    for _ in range(max_steps):
+        nh = 0
+        for j in range(n):
+            if active[j] != 0:
+                nh += 1
+        q = np.empty((k, 4 * n + 4 + 2 * nh))
+        fac = np.empty(n + 2 * nh)
+        if factor_limits(h, f, bmat, base, lb, ub, active, q, fac) != OK:
+            return SINGULAR
+        g = np.empty(nh)
+        if parametric_candidate(psi, q, fac, n, x_u, a, g) != OK:
+            return SINGULAR
+        biggest = 0.0
+        for i in range(nh):
+            biggest = max(biggest, abs(g[i]))
+        gtol = 1e-9 * (1.0 + biggest)
+        changed = False
+        i = 0
+        for j in range(n):
+            new[j] = active[j]
+            if active[j] != 0:
+                if active[j] * g[i] < -gtol:
+                    new[j] = 0
+                    changed = True
+                i += 1
+            elif a[j] < limits[0, j]:
+                new[j] = 1
+                changed = True
+            elif a[j] > limits[1, j]:
+                new[j] = -1
+                changed = True
+        if not changed:
+            return OK
+        for j in range(n):
+            active[j] = new[j]
+    return NOT_MINIMISER

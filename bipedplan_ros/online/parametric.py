@@ -16,7 +16,7 @@ import numpy as np
 from ..core.qp import BoxQPResult, FEASIBILITY_TOL, PENALTY, solve_box_qp
 from ..fast._jit import COMPILED
 from ..fast.closest import box_active_set, zonotope_interval
-from ..fast.qp import factor_limits, parametric_candidate, parametric_solve
+from ..fast.qp import factor_limits, parametric_solve, settle_limits
 from ..fast.replan import replan_step
 from ..fast.status import BAD_SCRATCH, NOT_MINIMISER, OK, Status
 
@@ -201,41 +201,21 @@ class ParametricBoxQP:
                max_steps: int = SETTLE_STEPS) -> np.ndarray | None:
         """The limits the minimiser holds.
 
-        Found from the last held ones by primal-dual active-set steps on the compiled
-        factorisations (:func:`~bipedplan_ros.fast.qp. parametric_candidate`): limits crossed join,
-        held ones whose multiplier has the wrong sign leave. A noisy state usually changes one or
-        two limits, which this finds in a step or two instead of a solve from scratch. None when it
-        does not settle in ``max_steps`` (or leaves fewer than two variables free): then
-        :meth:`exact`.
+        Found from the last held ones (or, after plans that could not be bounded, those the last
+        such plan held) by primal-dual active-set steps on compiled factorisations in one compiled
+        call (:func:`~bipedplan_ros.fast.qp.settle_limits`): limits crossed join, held ones whose
+        multiplier has the wrong sign leave. A noisy state usually changes one or two limits, which
+        this finds in a step or two instead of a solve from scratch. None when it does not settle
+        in ``max_steps`` (or leaves fewer than two variables free): then :meth:`exact`.
         """
         active = self.active if self.active is not None else self.closest
         if active is None:
             return None
-        psi = np.ascontiguousarray(psi, dtype=float)
-        x_u = np.ascontiguousarray(x_u, dtype=float)
-        lo, hi, lb, ub = self.limits
-        a = np.empty(self.n)
-        for _ in range(max_steps):
-            fac = self.factor(active)
-            if fac is None:
-                return None
-            q, vec, held_set, _ = fac
-            held = np.flatnonzero(held_set)
-            g = np.empty(held.size)
-            if parametric_candidate(psi, q, vec, self.n, x_u, a, g) != Status.OK:
-                return None
-            sign = held_set[held].astype(float)
-            wrong = sign * g < -1e-9 * (1.0 + np.abs(g).max(initial=0.0))
-            below, above = a < lo, a > hi
-            free = held_set == 0
-            if not (wrong.any() or (free & (below | above)).any()):
-                return held_set
-            step = held_set.copy()
-            step[held[wrong]] = 0
-            step[free & below] = 1
-            step[free & above] = -1
-            active = step
-        return None
+        held = np.array(active, dtype=np.int64)
+        status = settle_limits(self.h, self.f, self.bmat, self.base, self.lb, self.ub,
+                               self.limits, np.ascontiguousarray(psi, dtype=float),
+                               np.ascontiguousarray(x_u, dtype=float), held, max_steps)
+        return held if status == Status.OK else None
 
     def replan_held(self, t: float, state: tuple, horizon: tuple, layout: tuple,
                     rows: np.ndarray, sources: np.ndarray) -> tuple | None:

@@ -186,7 +186,8 @@ class Solver:
             psi = unit.boundedness_weights(t, hz.times)
         e_mat, beta = equality()
         qp = hz.qp
-        moving = np.tensordot(psi[hz.first_free + 1:], qp.bmat[hz.first_free + 1:], axes=1)
+        later = hz.first_free + 1
+        moving = (psi[later:] @ qp.bmat[later:].reshape(-1, 2 * qp.n)).reshape(2, qp.n)
         room = timing_room(t, hz.times, hz.first_free, p.min_step_duration, unit.d)
         shift = timing_shift(room, p.omega, e_mat, beta, *bounds, moving)
         # (Keeping a reserve is worth a new timing only where it gets one: at the very edge the

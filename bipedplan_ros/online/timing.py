@@ -21,7 +21,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..core.qp import zonotope_scale_interval
+from ..fast.closest import zonotope_interval
 
 TIMING_BISECTIONS = 30   # bisection steps of the touchdown time when it is not exact
 EDGE = 1e-3              # relative slack kept from the edge of the limits (~0.3 ms earlier)
@@ -69,10 +69,15 @@ def timing_shift(room: float, omega: float, e_mat: np.ndarray, beta: np.ndarray,
     if room <= 0.0:
         return 0.0
     s_min = math.exp(-omega * room)
+    e_mat = np.ascontiguousarray(e_mat, dtype=float)
+    e_moving = np.ascontiguousarray(e_moving, dtype=float)
+    beta = np.ascontiguousarray(beta, dtype=float)
+    lb = np.ascontiguousarray(lb, dtype=float)
+    ub = np.ascontiguousarray(ub, dtype=float)
     still = e_mat - e_moving
     zero = np.zeros(2)
     if np.abs(still).max() <= 1e-12 * np.abs(e_mat).max():
-        lo, hi = zonotope_scale_interval(e_mat, lb, ub, beta, zero)
+        lo, hi = zonotope_interval(e_mat, lb, ub, beta, zero)
         if hi < lo or hi < s_min:
             s = s_min
         else:
@@ -82,7 +87,7 @@ def timing_shift(room: float, omega: float, e_mat: np.ndarray, beta: np.ndarray,
         return -math.log(s) / omega if s < 1.0 else 0.0
 
     def works(s: float) -> bool:
-        lo, hi = zonotope_scale_interval(e_moving + s * still, lb, ub, beta, zero)
+        lo, hi = zonotope_interval(e_moving + s * still, lb, ub, beta, zero)
         return lo <= s <= hi
 
     if works(1.0):
