@@ -16,6 +16,8 @@ import pytest
 from bipedplan_ros.tools.bringup import (Child, format_summary, judge_push, make_summary,
                                          Observations, parse_args, parse_push, PLANNER_STATUS,
                                          prepare_bag_dir, RunOutcome, stop_children)
+from bipedplan_ros.tools.bringup.options import parse_goal
+from bipedplan_ros.tools.bringup.tracking import ZmpTracking
 
 
 def _status(name: str, level: int, message: str, **values: str) -> SimpleNamespace:
@@ -70,10 +72,95 @@ def test_a_push_is_recovered_when_capturable_and_slow() -> None:
     seen.see_diagnostics([_status(PLANNER_STATUS, 0, 'ok', capturable='true')])
     seen.see_state(0, np.zeros(2), np.array([0.3, 0.4]))
     judged = judge_push(seen, 0.2, 0.1, 3.0, early=True)
-    assert judged == {'push': [0.2, 0.1], 'time': 3.0, 'recovered': True, 'capturable': True,
-                      'speed': pytest.approx(0.5), 'judged_early': True}
+    assert judged == {'push': [0.2, 0.1], 'velocity': [0.2, 0.1], 'time': 3.0,
+                      'recovered': True, 'capturable': True, 'speed': pytest.approx(0.5),
+                      'fell': False, 'judged_early': True}
     seen.see_state(1, np.zeros(2), np.array([1.2, 0.0]))
     assert not judge_push(seen, 0.2, 0.1, 3.0)['recovered']
+
+
+def test_a_robot_that_fell_has_not_recovered() -> None:
+    """An ERROR "fallen" status of the humanoid, or its CoM below 60 % of its height: a fall."""
+    seen = Observations()
+    seen.see_diagnostics([_status(PLANNER_STATUS, 0, 'ok', capturable='true')])
+    seen.see_state(0, np.array([0.0, 0.0, 0.8]), np.zeros(2))
+    seen.see_state(1, np.array([0.0, 0.0, 0.4]), np.zeros(2))
+    assert seen.fell and not judge_push(seen, 0.2, 0.0, 1.0)['recovered']
+    standing = Observations()
+    standing.see_diagnostics([_status('/humanoid_sim: humanoid', 0, 'standing')])
+    assert not standing.fell
+    standing.see_diagnostics([_status('/humanoid_sim: humanoid', 2, 'fallen at t=1.000 s')])
+    assert standing.fell and standing.robot_message == 'fallen at t=1.000 s'
+
+
+def test_steps_are_counted_when_plans_in_between_are_missed() -> None:
+    """A node that gets only every few plans counts each touchdown the last one it had passed."""
+    seen = Observations()
+    seen.see_plan(0, None, [100, 200, 300, 400])
+    seen.see_plan(250, None, [300, 400])
+    assert seen.steps == 2 and seen.latencies_ns == [] and seen.last_plan_ns == 250
+    seen.see_plan(500, 1, [])
+    assert seen.steps == 4 and seen.latencies_ns == [1]
+
+
+def test_real_time_factor_counts_from_the_start_of_the_scenario() -> None:
+    """States before start_clock do not count; after it, stamp seconds over wall seconds."""
+    seen = Observations()
+    seen.see_state(0, np.zeros(2), np.zeros(2), wall=0.0)
+    assert seen.real_time_factor() is None
+    seen.start_clock()
+    seen.see_state(10_000_000_000, np.zeros(2), np.zeros(2), wall=100.0)
+    seen.see_state(12_000_000_000, np.zeros(2), np.zeros(2), wall=104.0)
+    assert seen.real_time_factor() == pytest.approx(0.5)
+
+
+def _zmp_path(stamp_ns: int, times_ns, xs) -> bytes:
+    """The CDR of a zmp_reference stamped ``stamp_ns``: poses at ``times_ns``, x = ``xs``."""
+    from bipedplan_ros.ros.paths import CdrPath
+
+    path = CdrPath('world')
+    path.write(stamp_ns, np.asarray(times_ns, dtype=np.int64),
+               np.column_stack((xs, np.zeros(len(xs)))))
+    return bytes(path.data())
+
+
+def test_cop_is_compared_with_the_plan_in_force_a_period_before_its_stamp() -> None:
+    """The CoP stamped s meets the ZMP at s - period of the latest plan stamped by then.
+
+    It waits for that plan; the RMS over all CoPs and over those of walking plans.
+    """
+    period = 2_000_000
+    tracking = ZmpTracking(period)
+    tracking.see_plan(0, _zmp_path(0, [0, 40_000_000], [0.0, 0.4]))   # x = 0.01 per ms
+    tracking.see_walking(0, True)
+    tracking.see_cop(period, 0.05, 0.0)            # at 0 ms: plan 0, x = 0
+    tracking.see_cop(2 * period, 0.02, 0.0)        # at 2 ms: a plan of 2 ms may still come
+    tracking.see_cop(3 * period, 0.0, 0.0)
+    assert tracking.squares == [pytest.approx(0.0025)]
+    tracking.see_plan(2 * period, _zmp_path(2 * period, [2 * period, 40_000_000],
+                                            [0.1, 0.1]))
+    tracking.see_walking(2 * period, False)
+    # At 2 ms plan 0 was in force (x = 0.02), at 4 ms the new one (x = 0.1).
+    assert tracking.squares == [pytest.approx(0.0025), pytest.approx(0.0),
+                                pytest.approx(0.01)]
+    assert tracking.rms() == pytest.approx(np.sqrt(0.0125 / 3))
+    assert tracking.rms(walking_only=True) == pytest.approx(np.sqrt(0.0025 / 2))
+    tracking.see_cop(100 * period, 0.1, 0.0)       # no later plan: compared at the end
+    assert len(tracking.squares) == 3
+    tracking.finish()
+    assert len(tracking.squares) == 4 and tracking.squares[3] == pytest.approx(0.0)
+    assert tracking.cops == 4
+
+
+def test_goal_takes_an_optional_heading_in_degrees() -> None:
+    """--goal X,Y faces along x; X,Y,YAW faces YAW degrees; anything else is refused."""
+    args = parse_args(['--goal', '1.5,0.5,90'])
+    assert args.goal == (1.5, 0.5) and args.goal_yaw == pytest.approx(math.pi / 2)
+    assert parse_args(['--goal', '1,2']).goal_yaw == 0.0
+    assert parse_args([]).robot == 'lip' and parse_args(['--no-sim']).robot is None
+    for text in ('1', '1,2,3,4', '1,x'):
+        with pytest.raises(argparse.ArgumentTypeError):
+            parse_goal(text)
 
 
 def test_summary_counts_states_by_their_stamps_and_prints_the_pushes() -> None:
@@ -134,3 +221,23 @@ def test_stop_children_interrupts_first(tmp_path) -> None:
     done = Child('done', subprocess.Popen([sys.executable, '-c', 'pass']), log)
     done.process.wait()
     assert stop_children([sleeping, done]) == {'sleeper': 'SIGINT -> exit -2', 'done': 'exit 0'}
+
+
+def test_child_commands_of_the_lockstep_humanoid() -> None:
+    """The lockstep humanoid starts paused and films, the planner on /clock; the CoP recorded."""
+    from bipedplan_ros.tools.bringup.processes import child_commands, RobotSetup
+
+    commands = dict(child_commands('planner.yaml', {'com_height': 0.8}, 'world', 500.0, 'bag',
+                                   robot=RobotSetup('humanoid', True, '/tmp/run.gif')))
+    assert set(commands) == {'planner_node', 'humanoid_sim', 'recorder'}
+    assert 'use_sim_time:=true' in commands['planner_node']
+    robot = commands['humanoid_sim']
+    for setting in ('lockstep:=true', 'publish_clock:=true', 'paused:=true',
+                    'video:=/tmp/run.gif', 'com_height:=0.8', 'world_frame:=world'):
+        assert setting in robot, setting
+    assert 'bipedplan_ros.ros.humanoid_sim' in robot[2]
+    assert {'measured_zmp', 'left_foot_reference', 'com_state'} <= set(commands['recorder'])
+    lip = dict(child_commands('planner.yaml', {}, 'world', 500.0, None, robot=RobotSetup()))
+    assert set(lip) == {'planner_node', 'sim_node'}
+    assert 'use_sim_time:=true' not in lip['planner_node']
+    assert 'paused:=true' not in lip['sim_node']

@@ -23,9 +23,9 @@ import numpy as np
 from ..core.constants import FOOT_LENGTH, FOOT_WIDTH
 from ..ros.checks import stamp_to_seconds, yaw_from_quaternion
 
-__all__ = ['MARKER_PERIOD', 'REFERENCE_TOPICS', 'break_gaps', 'foot_sides',
-           'iter_bag_messages', 'not_capturable_spans', 'read_bag', 'read_plan_json',
-           'sample_spacing', 'stitch_plans']
+__all__ = ['MARKER_PERIOD', 'REFERENCE_TOPICS', 'break_gaps', 'executed_footholds',
+           'foot_sides', 'iter_bag_messages', 'not_capturable_spans', 'read_bag',
+           'read_plan_json', 'sample_spacing', 'stitch_plans']
 
 MARKER_PERIOD = 0.25  # [s] between the marker arrays read for the feet's sides
 
@@ -128,6 +128,27 @@ def stitch_plans(plans: Sequence[tuple[float, Any, Any]]) -> tuple[np.ndarray, n
     return times[order], values[order]
 
 
+def executed_footholds(footsteps: Sequence[tuple[float, Any, Any, Any]]
+                       ) -> list[tuple[float, float, float, float]]:
+    """The footholds stepped on, each as the plan in force at its touchdown had it.
+
+    A plan's foothold whose touchdown falls from the plan's stamp up to and including the
+    next plan's stamp: a robot whose states come at fixed periods (a lockstep one) has a
+    state, and so a plan, at the very time of a planned touchdown, and that plan no longer
+    lists the step it has taken. The last plan's footholds are still to come.
+
+    :param footsteps: ``(stamp [s], touchdowns [s] (n,), xy [m] (n, 2), yaw [rad] (n,))``.
+    :returns: ``(touchdown [s], x [m], y [m], yaw [rad])`` in touchdown order.
+    """
+    plans = sorted(footsteps, key=lambda f: f[0])
+    executed = []
+    for (stamp, times, xy, yaw), after in zip(plans, plans[1:]):
+        for t, (x, y), a in zip(times, xy, yaw):
+            if stamp <= t <= after[0]:
+                executed.append((float(t), float(x), float(y), float(a)))
+    return sorted(executed)
+
+
 def break_gaps(times: Any, values: Any, spacing: float) -> tuple[np.ndarray, np.ndarray]:
     """Insert NaN rows where consecutive samples are more than 3 ``spacing`` apart.
 
@@ -221,6 +242,8 @@ class _BagReading:
         self.footsteps: list = []
         self.measured_t: list[float] = []
         self.measured_xy: list[tuple[float, float]] = []
+        self.cop_t: list[float] = []
+        self.cop_xy: list[tuple[float, float]] = []
         self.pushes: list[tuple[float, float, float]] = []
         self.diagnostics: list[tuple[float, bool]] = []
         self.foot_size: tuple[float, float] | None = None
@@ -248,6 +271,9 @@ class _BagReading:
         elif name == 'com_state':
             self.measured_t.append(stamp or received)
             self.measured_xy.append((msg.pose.pose.position.x, msg.pose.pose.position.y))
+        elif name == 'measured_zmp':
+            self.cop_t.append(stamp or received)
+            self.cop_xy.append((msg.point.x, msg.point.y))
         elif name == 'push':
             self.pushes.append((stamp or received, msg.vector.x, msg.vector.y))
         elif name == 'diagnostics':
@@ -267,7 +293,8 @@ def read_bag(bag_dir: str) -> dict[str, Any]:
     """Read what the plot needs from a bag; return a dictionary of arrays and lists.
 
     Keys: ``plans`` (``{'zmp'|'com'|'dcm': [(stamp, times, xy)]}``), ``footsteps``
-    (``[(stamp, times, xy, yaw)]``), ``measured`` (``(times, xy)``), ``pushes``
+    (``[(stamp, times, xy, yaw)]``), ``measured`` (``(times, xy)``), ``measured_zmp``
+    (``(times, xy)`` of the robot's centre of pressure, empty without one), ``pushes``
     (``[(t, vx, vy)]``), ``diagnostics`` (``[(t, not_capturable)]``), ``foot_size``
     (length, width [m]: the markers', else the planner's foot) and ``marker_feet``
     (``[(x, y, side)]`` of footprint markers).
@@ -280,6 +307,7 @@ def read_bag(bag_dir: str) -> dict[str, Any]:
         'plans': reading.plans, 'footsteps': reading.footsteps,
         'measured': (np.array(reading.measured_t),
                      np.array(reading.measured_xy).reshape(-1, 2)),
+        'measured_zmp': (np.array(reading.cop_t), np.array(reading.cop_xy).reshape(-1, 2)),
         'pushes': reading.pushes, 'diagnostics': reading.diagnostics,
         'foot_size': reading.foot_size or (FOOT_LENGTH, FOOT_WIDTH),
         'marker_feet': [(x, y, side) for (x, y), side in reading.marker_feet.items()],

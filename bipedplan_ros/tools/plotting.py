@@ -5,7 +5,9 @@
 From a bag (:func:`plot_bag`, the data read by :mod:`.bag_data`): ZMP, CoM and capture
 point (DCM) against time in x and y, and footprints with the CoM and ZMP paths in the
 plane. The executed trajectory stitched from the per-cycle plans is drawn solid, the
-measured ``com_state`` thin black, the last plan whole dashed. Pushes (``push``) are
+measured ``com_state`` thin black, the robot's measured centre of pressure
+(``measured_zmp``, where the bag has it: the humanoid's) thin orange against the planned
+ZMP, the last plan whole dashed. Pushes (``push``) are
 marked as lines and arrows, spans where the planner reported "not capturable" on
 ``/diagnostics`` are shaded.
 
@@ -21,12 +23,12 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from .bag_data import (break_gaps, foot_sides, not_capturable_spans, read_bag, read_plan_json,
-                       sample_spacing, stitch_plans)
+from .bag_data import (break_gaps, executed_footholds, foot_sides, not_capturable_spans,
+                       read_bag, read_plan_json, sample_spacing, stitch_plans)
 
-__all__ = ['COM_COLOR', 'DCM_COLOR', 'LEFT_COLOR', 'MEASURED_COLOR', 'NOT_CAPTURABLE_COLOR',
-           'PUSH_ARROW_S', 'PUSH_COLOR', 'RIGHT_COLOR', 'ZMP_COLOR', 'main', 'plot_bag',
-           'plot_plan_json', 'view_limits']
+__all__ = ['COM_COLOR', 'COP_COLOR', 'DCM_COLOR', 'LEFT_COLOR', 'MEASURED_COLOR',
+           'NOT_CAPTURABLE_COLOR', 'PUSH_ARROW_S', 'PUSH_COLOR', 'RIGHT_COLOR', 'ZMP_COLOR',
+           'main', 'plot_bag', 'plot_plan_json', 'view_limits']
 
 LEFT_COLOR = '#1f77b4'
 RIGHT_COLOR = '#ff7f0e'
@@ -34,6 +36,7 @@ ZMP_COLOR = '#d62728'
 COM_COLOR = '#2ca02c'
 DCM_COLOR = '#9467bd'
 MEASURED_COLOR = 'black'
+COP_COLOR = '#17becf'
 PUSH_COLOR = '#e377c2'
 NOT_CAPTURABLE_COLOR = '#d62728'
 PUSH_ARROW_S = 1.0  # [s] a push's arrow in the plane is this long a time of its velocity
@@ -140,6 +143,10 @@ def _draw_time_axes(axes_t: list, data: dict, stitched: dict, spans: list, t0: f
         if len(measured_t):
             axis.plot(measured_t - t0, measured_xy[:, dim], color=MEASURED_COLOR, lw=0.9,
                       label='CoM, measured')
+        cop_t, cop_xy = data['measured_zmp']
+        if len(cop_t):
+            axis.plot(cop_t - t0, cop_xy[:, dim], color=COP_COLOR, lw=1.0,
+                      label='CoP, measured')
         limits, clip = view_limits(
             [stitched['zmp'][1][:, dim]] + [f[2][:, dim] for f in footsteps],
             [stitched['com'][1][:, dim], stitched['dcm'][1][:, dim], measured_xy[:, dim]]
@@ -169,9 +176,7 @@ def _draw_footprints(plane: Any, data: dict, com_t: np.ndarray, com_xy: np.ndarr
     if not footsteps:
         return
     last_stamp, last_times, last_xy, last_yaw = max(footsteps, key=lambda f: f[0])
-    hold_t, holds = stitch_plans([(stamp, times, np.column_stack((xy, yaw)))
-                                  for stamp, times, xy, yaw in footsteps])
-    executed = [(t, *h) for t, h in zip(hold_t, holds) if t < last_stamp]
+    executed = executed_footholds(footsteps)
     planned = [(t, p[0], p[1], a) for t, p, a in zip(last_times, last_xy, last_yaw)
                if t >= last_stamp]
     for group, done in ((executed, True), (planned, False)):
@@ -199,6 +204,9 @@ def _draw_plane(plane: Any, data: dict, stitched: dict) -> bool:
                        lw=1.6 if key != 'dcm' else 1.0, alpha=1.0 if key != 'dcm' else 0.7)
     if len(measured_t):
         plane.plot(measured_xy[:, 0], measured_xy[:, 1], color=MEASURED_COLOR, lw=0.8)
+    cop_t, cop_xy = data['measured_zmp']
+    if len(cop_t):
+        plane.plot(cop_xy[:, 0], cop_xy[:, 1], color=COP_COLOR, lw=0.6, alpha=0.7)
     for t, vx, vy in data['pushes']:
         if len(com_t):
             x = np.interp(t, com_t, com_xy[:, 0])
@@ -207,9 +215,11 @@ def _draw_plane(plane: Any, data: dict, stitched: dict) -> bool:
             plane.annotate('', xy=tip, xytext=(x, y),
                            arrowprops={'arrowstyle': '-|>', 'color': PUSH_COLOR, 'lw': 2})
     clipped, plane_limits = False, []
+    half = 0.5 * max(data['foot_size'])     # a footprint reaches this far from its centre
     for dim in (0, 1):
         limits, clip = view_limits(
-            [stitched['zmp'][1][:, dim]] + [f[2][:, dim] for f in data['footsteps']],
+            [stitched['zmp'][1][:, dim]] + [f[2][:, dim] + sign * half
+                                            for f in data['footsteps'] for sign in (-1, 1)],
             [stitched['com'][1][:, dim], stitched['dcm'][1][:, dim], measured_xy[:, dim]],
             reach=0.5)
         clipped = clipped or clip
@@ -218,12 +228,12 @@ def _draw_plane(plane: Any, data: dict, stitched: dict) -> bool:
         xlim, ylim = _fit_aspect(*plane_limits, ratio=3.4)
         plane.set_xlim(*xlim)
         plane.set_ylim(*ylim)
-    _finish_plane(plane)
+    _finish_plane(plane, cop=len(cop_t) > 0)
     return clipped
 
 
-def _finish_plane(plane: Any) -> None:
-    """Aspect, labels, grid, title and legend of the plane."""
+def _finish_plane(plane: Any, cop: bool = False) -> None:
+    """Aspect, labels, grid, title and legend of the plane (with the CoP's line if drawn)."""
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
@@ -240,6 +250,7 @@ def _finish_plane(plane: Any) -> None:
         Line2D([], [], color=COM_COLOR, label='CoM'),
         Line2D([], [], color=DCM_COLOR, alpha=0.7, label='capture point'),
         Line2D([], [], color=MEASURED_COLOR, lw=0.8, label='CoM, measured'),
+        *([Line2D([], [], color=COP_COLOR, lw=0.8, label='CoP, measured')] if cop else []),
         Line2D([], [], color=PUSH_COLOR, marker='>', ls='',
                label=f'push (arrow: {PUSH_ARROW_S:g} s of its velocity)'),
     ], loc='upper left', fontsize=8, ncol=4)

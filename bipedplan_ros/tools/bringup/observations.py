@@ -3,9 +3,12 @@
 """What ``bringup``'s node sees of a run, kept as plain numbers (no rclpy here).
 
 The robot's latest CoM state and the span of its stamps, the steps taken (a step is
-counted when a plan arrives stamped at or after the touchdown the previous plan had
-next), the state -> references latency of every plan, the marker arrays and the
-planner's last status on ``/diagnostics``.
+counted for each touchdown of the previous plan that a plan arriving is stamped at or
+after), the state -> references latency of every plan, the marker arrays, the planner's
+last status on ``/diagnostics`` and the robot's (a humanoid that fell says so), the CoM's
+lowest height, the real-time factor (simulated seconds of the state stamps over wall
+seconds since :meth:`Observations.start_clock`) and the CoP against the planned ZMP
+(:class:`~.tracking.ZmpTracking`).
 """
 
 from __future__ import annotations
@@ -16,9 +19,17 @@ from typing import Any
 
 import numpy as np
 
+from .tracking import ZmpTracking
+
 #: The status the planner started here publishes on /diagnostics ('<fully qualified node
 #: name>: planner'), in the root namespace.
 PLANNER_STATUS = '/planner_node: planner'
+#: The end of the status name of each simulated robot on /diagnostics.
+ROBOT_STATUS = (': humanoid', ': simulation')
+#: The robot fell if its CoM came lower than this share of its first height.
+FALLEN_HEIGHT = 0.6
+#: The robots' control period [ns] (500 Hz).
+PERIOD_NS = 2_000_000
 
 
 @dataclass
@@ -29,39 +40,94 @@ class Observations:
     velocity: np.ndarray | None = None
     steps: int = 0
     next_touchdown_ns: int | None = None
+    _touchdowns_ns: list[int] = field(default_factory=list)   # of the latest plan
     footholds_left: int = 0
     latencies_ns: list[int] = field(default_factory=list)
     references: int = 0
+    last_plan_ns: int | None = None          # the stamp of the latest plan
     first_state_ns: int | None = None
     last_state_ns: int | None = None
     markers: int = 0
     status: Any = None
     values: dict[str, str] = field(default_factory=dict)
     planner_status: str = PLANNER_STATUS     # the name of the planner's status
+    robot_level: int | None = None           # the robot's last status level
+    robot_message: str = ''
+    robot_fell: bool = False                 # the robot said it fell
+    heights: list[float] = field(default_factory=list)   # [first, lowest] CoM z [m]
+    clock_origin: tuple[int, float] | None = None   # (stamp [ns], wall [s]) at the start
+    clock_last: tuple[int, float] | None = None
+    started: bool = False                    # start_clock was called
+    zmp: ZmpTracking = field(default_factory=lambda: ZmpTracking(PERIOD_NS))
 
-    def see_state(self, stamp_ns: int, com: np.ndarray, velocity: np.ndarray) -> None:
-        """Keep the robot's CoM position [m] and velocity [m/s] stamped ``stamp_ns``."""
+    def see_state(self, stamp_ns: int, com: np.ndarray, velocity: np.ndarray,
+                  wall: float | None = None) -> None:
+        """Keep the robot's CoM position [m] and velocity [m/s] stamped ``stamp_ns``.
+
+        :param com: (x, y) or (x, y, z).
+        :param wall: when it came [s, a monotonic clock], for the real-time factor.
+        """
         if self.first_state_ns is None:
             self.first_state_ns = stamp_ns
         self.last_state_ns = stamp_ns
-        self.com = com
-        self.velocity = velocity
+        self.com = com[:2]
+        self.velocity = velocity[:2]
+        if len(com) > 2:
+            z = float(com[2])
+            self.heights = [z, z] if not self.heights else [self.heights[0],
+                                                            min(self.heights[1], z)]
+        if wall is not None and self.started:
+            if self.clock_origin is None:
+                self.clock_origin = (stamp_ns, wall)
+            self.clock_last = (stamp_ns, wall)
 
-    def see_plan(self, stamp_ns: int, latency_ns: int, touchdowns_ns: Sequence[int]) -> None:
+    def start_clock(self) -> None:
+        """The scenario starts: the real-time factor counts from the next state."""
+        self.started = True
+
+    @property
+    def fell(self) -> bool:
+        """The robot said it fell, or its CoM sank below FALLEN_HEIGHT of its first height."""
+        sank = bool(self.heights) and self.heights[1] < FALLEN_HEIGHT * self.heights[0]
+        return self.robot_fell or sank
+
+    def real_time_factor(self) -> float | None:
+        """Simulated over wall time since the start (None before a second state)."""
+        if self.clock_origin is None or self.clock_last is None:
+            return None
+        wall = self.clock_last[1] - self.clock_origin[1]
+        if wall <= 0.0:
+            return None
+        return (self.clock_last[0] - self.clock_origin[0]) / 1e9 / wall
+
+    def see_plan(self, stamp_ns: int, latency_ns: int | None,
+                 touchdowns_ns: Sequence[int]) -> None:
         """Count a plan, its latency and, if the planned touchdown has passed, a step.
 
+        :param latency_ns: None when unknown.
         :param touchdowns_ns: the plan's touchdown times [ns], the next one first.
         """
-        self.latencies_ns.append(latency_ns)
+        if latency_ns is not None:
+            self.latencies_ns.append(latency_ns)
+        self.last_plan_ns = stamp_ns
         self.references += 1
-        if self.next_touchdown_ns is not None and stamp_ns >= self.next_touchdown_ns:
-            self.steps += 1
+        # Each touchdown the previous plan had that this plan's time has reached is a step
+        # (a node that falls behind gets only the latest plan: it may miss several).
+        self.steps += sum(1 for t in self._touchdowns_ns if t <= stamp_ns)
+        self._touchdowns_ns = [int(t) for t in touchdowns_ns]
         self.next_touchdown_ns = int(touchdowns_ns[0]) if len(touchdowns_ns) else None
         self.footholds_left = len(touchdowns_ns)
+        self.zmp.see_walking(stamp_ns, len(touchdowns_ns) > 0)
 
     def see_diagnostics(self, statuses: Iterable[Any]) -> None:
-        """Keep the planner's status and its key-value pairs from one DiagnosticArray."""
+        """Keep the planner's and the robot's status from one DiagnosticArray."""
         for status in statuses:
             if status.name == self.planner_status:
                 self.status = status
                 self.values = {kv.key: kv.value for kv in status.values}
+            elif status.name.endswith(ROBOT_STATUS):
+                level = status.level
+                self.robot_level = level[0] if isinstance(level, bytes) else int(level)
+                self.robot_message = status.message
+                if self.robot_level >= 2 and 'fallen' in status.message:
+                    self.robot_fell = True

@@ -9,12 +9,25 @@ bringup starts (and its own), as ``ros2 launch`` passes ``ros_arguments``; ``--n
 puts them all in one namespace. ``--no-sim`` starts no simulated robot: the planner (and
 recorder) run beside a real robot's ``com_state``, with no push, no goal unless ``--goal``
 asks for one, until Ctrl-C unless ``--duration`` says otherwise.
+
+``--robot`` picks the simulated robot: ``lip`` (``sim_node``, the default) or ``humanoid``
+(``humanoid_sim``, the MuJoCo biped, which needs the ``humanoid`` extra). ``--lockstep``
+runs the robot in lockstep on its own clock, the planner on that clock (``/clock``): the
+scenario's times are then simulated seconds and a run goes the same way on a loaded
+machine. ``--video FILE`` films the humanoid offscreen (.gif, or .mp4 with imageio).
+
+The LIP stays the default because the humanoid walks reliably in lockstep only: in real
+time its controller (~1 ms a 2 ms period) and the planner answering it at 500 Hz need more
+than a loaded 2-core machine has (measured: a quarter of the states answered, 40 ms
+latency, a fall), and a default run is a real-time one. ``make demo`` runs the humanoid
+in lockstep.
 """
 
 from __future__ import annotations
 
 import argparse
 from collections.abc import Callable, Sequence
+import importlib.util
 import math
 from pathlib import Path as FilePath
 import re
@@ -25,6 +38,8 @@ import sys
 DEFAULT_GOAL = (2.0, 0.0)
 DEFAULT_PUSHES = ('0.2,0.1@3.0',)
 DEFAULT_DURATION = 16.0
+#: The simulated robots: name -> the node bringup starts for it.
+ROBOTS = {'humanoid': 'humanoid_sim', 'lip': 'sim_node'}
 #: A ROS namespace: absolute, names of letters, digits and underscores.
 _NAMESPACE = re.compile(r'(/[A-Za-z_][A-Za-z0-9_]*)+')
 
@@ -54,18 +69,35 @@ def package_config(name: str = 'planner.yaml') -> FilePath:
                             f'and not at {candidate})')
 
 
+def _numbers(text: str, counts: tuple[int, ...], form: str) -> list[float]:
+    """The finite numbers of comma-separated ``text``, as many as one of ``counts``."""
+    parts = text.split(',')
+    if len(parts) not in counts:
+        raise argparse.ArgumentTypeError(f'expected {form}, got {text!r}')
+    try:
+        values = [float(part) for part in parts]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'expected numbers {form}, got {text!r}') from None
+    if not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f'non-finite value in {text!r}')
+    return values
+
+
 def _pair(text: str) -> tuple[float, float]:
     """``'X,Y'`` -> (x, y), two finite numbers."""
-    parts = text.split(',')
-    if len(parts) != 2:
-        raise argparse.ArgumentTypeError(f'expected X,Y, got {text!r}')
-    try:
-        x, y = float(parts[0]), float(parts[1])
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'expected two numbers X,Y, got {text!r}') from None
-    if not (math.isfinite(x) and math.isfinite(y)):
-        raise argparse.ArgumentTypeError(f'non-finite value in {text!r}')
+    x, y = _numbers(text, (2,), 'X,Y')
     return x, y
+
+
+def parse_goal(text: str) -> tuple[float, float, float]:
+    """``'X,Y'`` or ``'X,Y,YAW'`` -> (x [m], y [m], yaw [rad]); YAW in degrees, 0 if left out."""
+    x, y, *yaw = _numbers(text, (2, 3), 'X,Y or X,Y,YAW')
+    return x, y, math.radians(yaw[0]) if yaw else 0.0
+
+
+def humanoid_available() -> bool:
+    """Whether MuJoCo and mink (the ``humanoid`` extra) are installed."""
+    return all(importlib.util.find_spec(name) is not None for name in ('mujoco', 'mink'))
 
 
 def parse_push(text: str) -> tuple[float, float, float]:
@@ -86,8 +118,15 @@ def parse_push(text: str) -> tuple[float, float, float]:
 def _parser() -> argparse.ArgumentParser:
     """The argument parser of ``bringup``."""
     parser = argparse.ArgumentParser(
-        prog='bringup', description='Run planner_node, sim_node (and the recorder) through '
-        'a walk-and-push scenario and print a summary.')
+        prog='bringup', description='Run planner_node, a simulated robot (and the recorder) '
+        'through a walk-and-push scenario and print a summary.')
+    parser.add_argument('--robot', choices=sorted(ROBOTS), default='lip',
+                        help='the simulated robot: the LIP (sim_node, the default) or the '
+                        'MuJoCo humanoid (humanoid_sim; reliable with --lockstep)')
+    parser.add_argument('--lockstep', action='store_true', help='robot in lockstep on its own '
+                        'clock, planner on /clock: times in simulated seconds, deterministic')
+    parser.add_argument('--video', metavar='FILE', help='film the humanoid offscreen into '
+                        'this .gif or .mp4 (MUJOCO_GL=egl; without OpenGL it says so, goes on)')
     parser.add_argument('--duration', type=float, metavar='S', help='scenario length in '
                         f'seconds (default {DEFAULT_DURATION:g}; with --no-sim: until Ctrl-C)')
     parser.add_argument('--push', type=parse_push, action='append', metavar='VX,VY@T',
@@ -95,9 +134,9 @@ def _parser() -> argparse.ArgumentParser:
                         'write --push=-0.2,0.1@5 when VX is negative '
                         f'(default {" ".join(DEFAULT_PUSHES)})')
     parser.add_argument('--no-push', action='store_true', help='no push at all')
-    parser.add_argument('--goal', type=_pair, metavar='X,Y',
-                        help='goal in the world frame [m] (default %g,%g, none with --no-sim; '
-                        '--goal=-1,0 for a negative X)' % DEFAULT_GOAL)
+    parser.add_argument('--goal', type=parse_goal, metavar='X,Y[,YAW]',
+                        help='goal in the world frame [m], facing YAW [deg] (default %g,%g,0, '
+                        'none with --no-sim; --goal=-1,0 for a negative X)' % DEFAULT_GOAL)
     parser.add_argument('--namespace', metavar='NS', help='start every node in this namespace '
                         '(as --ros-args -r __ns:=NS)')
     parser.add_argument('--no-sim', action='store_true', help='no simulated robot: planner '
@@ -145,14 +184,28 @@ def parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     elif args.duration <= 0 or not math.isfinite(args.duration):
         parser.error('--duration must be positive')
     if args.goal is None and not args.no_sim:
-        args.goal = DEFAULT_GOAL
-    if args.no_sim and args.push:
-        parser.error('--push needs the simulated robot (not with --no-sim)')
+        args.goal = (*DEFAULT_GOAL, 0.0)
+    args.goal, args.goal_yaw = (args.goal[:2], args.goal[2]) if args.goal else (None, 0.0)
+    if args.no_sim and (args.push or args.lockstep or args.video):
+        parser.error('--push, --lockstep and --video need the simulated robot '
+                     '(not with --no-sim)')
+    _check_robot(parser, args)
     if args.no_push or args.no_sim:
         args.push = []
     elif args.push is None:
         args.push = [parse_push(p) for p in DEFAULT_PUSHES]
     return args
+
+
+def _check_robot(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """``args.robot`` None with --no-sim; the humanoid installed; a video file named right."""
+    if args.no_sim:
+        args.robot = None
+        return
+    if args.robot == 'humanoid' and not humanoid_available():
+        parser.error("--robot humanoid needs MuJoCo and mink: pip install -e '.[humanoid]'")
+    if args.video and not args.video.lower().endswith(('.gif', '.mp4')):
+        parser.error(f'--video must name a .gif or .mp4 file, not {args.video!r}')
 
 
 def prepare_bag_dir(bag: FilePath, log: Callable[[str], None]) -> None:

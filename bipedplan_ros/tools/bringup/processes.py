@@ -18,6 +18,8 @@ import sys
 import time
 from typing import Any
 
+from .options import ROBOTS
+
 #: How long processes get to stop after SIGINT, after SIGTERM and after SIGKILL [s].
 SIGINT_TIMEOUT = 5.0
 SIGTERM_TIMEOUT = 2.0
@@ -47,9 +49,36 @@ def _module_command(module: str, *args: str) -> list[str]:
     return [sys.executable, '-c', code, *args]
 
 
+@dataclass(frozen=True)
+class RobotSetup:
+    """The simulated robot bringup starts.
+
+    Attributes:
+        kind: ``'humanoid'`` (``humanoid_sim``) or ``'lip'`` (``sim_node``).
+        lockstep: In lockstep on its own clock, publishing ``/clock``, started paused
+            (bringup resumes it once the goal and the pushes are in).
+        video: The humanoid films itself into this file; None: no video.
+    """
+
+    kind: str = 'lip'
+    lockstep: bool = False
+    video: str | None = None
+
+    @property
+    def node(self) -> str:
+        """The name of the robot's ROS node, and of its process."""
+        return ROBOTS[self.kind]
+
+
+#: What the recorder records of the humanoid beyond its default topics.
+HUMANOID_TOPICS = ('measured_zmp', 'left_foot_reference', 'right_foot_reference',
+                   'joint_states')
+
+
 def child_commands(params_file: FilePath, ros_params: Mapping[str, Any], frame: str,
                    sim_rate: float, bag: str | None, ros_args: Sequence[str] = (),
-                   sim: bool = True) -> list[tuple[str, list[str]]]:
+                   sim: bool = True, robot: RobotSetup = RobotSetup()
+                   ) -> list[tuple[str, list[str]]]:
     """The ``(name, command)`` of each process to start.
 
     :param ros_params: the planner's parameters from ``params_file``; the robot takes the
@@ -59,19 +88,33 @@ def child_commands(params_file: FilePath, ros_params: Mapping[str, Any], frame: 
     :param bag: bag directory for the recorder; None for no recorder.
     :param ros_args: ROS arguments for every node (after theirs, so they take precedence).
     :param sim: start the simulated robot (False: a real robot publishes ``com_state``).
+    :param robot: which robot, and how it runs; in lockstep the planner is on
+        ``use_sim_time``.
     """
     sim_args = ['--ros-args', '-p', f'rate:={sim_rate}']
     for name in ('com_height', 'gravity'):
         if name in ros_params:
             sim_args += ['-p', f'{name}:={float(ros_params[name])!r}']
     sim_args += ['-p', f'world_frame:={frame}']
-    commands = [('planner_node', _module_command('ros.planner_node', '--ros-args',
-                                                 '--params-file', str(params_file), *ros_args))]
+    planner_args = ['--ros-args', '--params-file', str(params_file)]
+    if sim and robot.lockstep:
+        sim_args += ['-p', 'lockstep:=true', '-p', 'publish_clock:=true', '-p', 'paused:=true']
+        planner_args += ['-p', 'use_sim_time:=true']
+    if sim and robot.kind == 'humanoid' and robot.video:
+        sim_args += ['-p', f'video:={robot.video}']
+    commands = [('planner_node', _module_command('ros.planner_node', *planner_args,
+                                                 *ros_args))]
     if sim:
-        commands.append(('sim_node', _module_command('ros.sim_node', *sim_args, *ros_args)))
+        commands.append((robot.node, _module_command(f'ros.{robot.node}', *sim_args,
+                                                     *ros_args)))
     if bag:
+        from ...ros.recorder import DEFAULT_TOPICS
+
+        topics = ([*DEFAULT_TOPICS, *HUMANOID_TOPICS] if sim and robot.kind == 'humanoid'
+                  else [])
         commands.append(('recorder', _module_command(
-            'ros.recorder', '-o', bag, *(['--ros-args', *ros_args] if ros_args else []))))
+            'ros.recorder', '-o', bag, *topics,
+            *(['--ros-args', *ros_args] if ros_args else []))))
     return commands
 
 
@@ -92,9 +135,15 @@ def ended_by_itself(child: Child) -> str | None:
     return f'killed by {signal.Signals(-code).name}' if code < 0 else f'exited with status {code}'
 
 
-def stop_children(children: list[Child]) -> dict[str, str]:
-    """SIGINT, then SIGTERM, then SIGKILL after timeouts; return how each one ended."""
+def stop_children(children: list[Child],
+                  grace: Mapping[str, float] | None = None) -> dict[str, str]:
+    """SIGINT, then SIGTERM, then SIGKILL after timeouts; return how each one ended.
+
+    :param grace: more seconds after SIGINT for the processes named (a robot writing its
+        video).
+    """
     ended: dict[str, str] = {}
+    grace = grace or {}
     for stage, timeout in ((signal.SIGINT, SIGINT_TIMEOUT), (signal.SIGTERM, SIGTERM_TIMEOUT),
                            (signal.SIGKILL, SIGKILL_TIMEOUT)):
         running = [c for c in children if c.process.poll() is None]
@@ -105,10 +154,11 @@ def stop_children(children: list[Child]) -> dict[str, str]:
                 child.process.send_signal(stage)
             except ProcessLookupError:
                 pass
-        deadline = time.monotonic() + timeout
+        start = time.monotonic()
         for child in running:
+            extra = grace.get(child.name, 0.0) if stage == signal.SIGINT else 0.0
             try:
-                child.process.wait(max(0.0, deadline - time.monotonic()))
+                child.process.wait(max(0.0, start + timeout + extra - time.monotonic()))
             except subprocess.TimeoutExpired:
                 continue
             ended[child.name] = f'{stage.name} -> exit {child.process.returncode}'

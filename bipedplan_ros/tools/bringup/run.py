@@ -6,6 +6,13 @@ The scenario is a timeline: the goal ``GOAL_DELAY`` after everything is up, each
 its time, and ``RECOVERY_WINDOW`` after each push the judgement whether it was
 recovered. A process that ends by itself stops the run (exit status 1); SIGINT (Ctrl-C)
 or SIGTERM stop it with the summary of the run so far (status 130 after SIGINT).
+
+With ``--lockstep`` the timeline is the robot's simulated time: the robot starts paused,
+the goal goes to the planner (and is known to be in: a ``replan`` answered after it),
+each push goes to the robot stamped with its time on the robot's clock (the robot applies
+it then), and only then is the robot resumed; the run ends ``--duration`` simulated
+seconds later, the robot paused again. What the run does then depends on the states and
+plans alone, not on the machine's load.
 """
 
 from __future__ import annotations
@@ -20,9 +27,11 @@ import tempfile
 import time
 from typing import Any
 
+from .filming import stop_grace, video_problem
 from .observations import Observations
 from .options import package_config, parse_args, prepare_bag_dir
-from .processes import Child, child_commands, ended_by_itself, start_child, stop_children
+from .processes import (Child, child_commands, ended_by_itself, RobotSetup, start_child,
+                        stop_children)
 from .summary import format_summary, judge_push, level_name, make_summary, RunOutcome
 from ...online.params import params_file_values
 
@@ -36,6 +45,8 @@ SIM_RATE = 500.0
 STARTUP_TIMEOUT = 30.0
 #: The longest one spin of the scenario loop waits, so that events go out on time [s].
 SCENARIO_SPIN = 0.02
+#: How long a service of the planner or the robot gets to answer [s].
+SERVICE_TIMEOUT = 10.0
 
 
 class Bringup:
@@ -49,6 +60,15 @@ class Bringup:
         self.observed = Observations()
         self.push_checks: list[dict[str, Any]] = []
         self.sim_rate = SIM_RATE
+        self.video: str | None = None
+        if args.video and not args.no_sim:
+            problem = video_problem(args.video, args.robot)
+            if problem:
+                self.log(f'no video: {problem}; going on without')
+            else:
+                self.video = os.path.abspath(args.video)
+        self.robot = (RobotSetup(args.robot, args.lockstep, self.video)
+                      if not args.no_sim else None)
 
     def log(self, text: str) -> None:
         """Print ``text`` on stdout, prefixed."""
@@ -62,7 +82,8 @@ class Bringup:
         self.frame = str(ros_params.get('world_frame', 'world'))
         for name, command in child_commands(params_file, ros_params, self.frame,
                                             self.sim_rate, self.args.bag, self.args.ros_args,
-                                            sim=not self.args.no_sim):
+                                            sim=self.robot is not None,
+                                            robot=self.robot or RobotSetup()):
             self.children.append(start_child(name, command, log_dir))
         self.log('started ' + ', '.join(f'{c.name} (pid {c.process.pid})'
                                         for c in self.children) + f'; output in {log_dir}')
@@ -91,7 +112,8 @@ class Bringup:
         # The scenario node gets the same ROS arguments (namespace, remaps) as the others.
         ros_args = ['--ros-args', *self.args.ros_args] if self.args.ros_args else []
         rclpy.init(args=['bringup', *ros_args], signal_handler_options=SignalHandlerOptions.NO)
-        node = ScenarioNode(self.observed)
+        node = ScenarioNode(self.observed, self.robot.node if self.robot else None,
+                            lockstep=self.args.lockstep)
         self.observed.planner_status = f'{node.get_namespace().rstrip("/")}/planner_node: planner'
         executor = EventsExecutor(context=node.context)
         executor.add_node(node)
@@ -101,10 +123,15 @@ class Bringup:
         try:
             self.start(params_file, self.log_dir)
             ready = self._wait_ready()
+            if ready and self.args.lockstep:
+                ready = self._start_lockstep()
             if ready:
                 self._scenario()
+                if self.args.lockstep and self.check_children():
+                    self._call(self.node.set_paused(True), 'pause the robot')
         finally:
-            ended = stop_children(self.children)
+            grace = ({self.robot.node: stop_grace(self.args.duration)} if self.video else {})
+            ended = stop_children(self.children, grace)
             self.log('stopped: ' + ', '.join(f'{k} {v}' for k, v in ended.items()))
             executor.shutdown(timeout_sec=1.0)
             node.destroy_node()
@@ -142,6 +169,9 @@ class Bringup:
     def _finish(self) -> int:
         """Plot the bag if asked; return the exit status of a run that went through."""
         args = self.args
+        if self.video:
+            self.log(f'video {self.video}' if os.path.exists(self.video) else
+                     f'no video written (see {self.robot.node}.log in {self.log_dir})')
         if args.plot and args.bag and self.stop_signal is None:
             from ..plotting import plot_bag
             try:
@@ -160,16 +190,30 @@ class Bringup:
         while time.monotonic() < end:
             self.executor.spin_once(timeout_sec=max(0.0, min(0.05, end - time.monotonic())))
 
-    def _wait_ready(self) -> bool:
-        """Wait until the robot publishes, the planner answers and the goal/push topics match."""
+    def _up(self) -> bool:
+        """Whether the robot publishes, the planner answers and goal and push are matched.
+
+        A paused lockstep robot sends its state until the planner answers it: the plan, which
+        bears the state's stamp, tells that the robot is up, and its service must be there.
+        """
         observed, node = self.observed, self.node
+        if not (observed.references > 0 and node.goal_pub.get_subscription_count() > 0):
+            return False
+        if self.args.no_sim:
+            return True
+        robot_up = (node.robot_parameters.service_is_ready() if self.args.lockstep
+                    else observed.com is not None)
+        # The pushes go to the robot and, with a bag, to the recorder.
+        return robot_up and node.push_pub.get_subscription_count() >= 1 + bool(self.args.bag)
+
+    def _wait_ready(self) -> bool:
+        """Wait until everything is up (``_up``)."""
+        observed = self.observed
         deadline = time.monotonic() + STARTUP_TIMEOUT
         while time.monotonic() < deadline:
             if self.stop_signal is not None or not self.check_children():
                 return False
-            if (observed.com is not None and observed.references > 0
-                    and node.goal_pub.get_subscription_count() > 0
-                    and (self.args.no_sim or node.push_pub.get_subscription_count() > 0)):
+            if self._up():
                 return True
             self._spin(0.05)
         self.log(f'ERROR: not up after {STARTUP_TIMEOUT:g} s (com_state: '
@@ -178,17 +222,67 @@ class Bringup:
 
     # ---------------------------------------------------------------- scenario
 
+    def _call(self, future: Any, what: str) -> Any:
+        """Wait for a service's answer (None, and said, after SERVICE_TIMEOUT)."""
+        deadline = time.monotonic() + SERVICE_TIMEOUT
+        while not future.done() and time.monotonic() < deadline and self.check_children():
+            self.executor.spin_once(timeout_sec=0.05)
+        if not future.done():
+            self.log(f'ERROR: no answer to {what} after {SERVICE_TIMEOUT:g} s')
+            return None
+        return future.result()
+
+    def _start_lockstep(self) -> bool:
+        """Goal to the planner, pushes to the paused robot stamped on its clock; resume it."""
+        from rclpy.duration import Duration
+
+        args, node, observed = self.args, self.node, self.observed
+        start_ns = observed.last_plan_ns         # the paused robot's time
+        if args.goal is not None:
+            node.send_goal(*args.goal, self.frame, args.goal_yaw, stamp_ns=start_ns)
+            # The planner serves the goal and the service in order: answered, it is in.
+            if self._call(node.request_replan(), 'replan') is None:
+                return False
+            self.log(f'  0.0 s  goal ({args.goal[0]:.2f}, {args.goal[1]:.2f}) m')
+        for vx, vy, t in args.push:
+            node.send_push(vx, vy, self.frame, stamp_ns=start_ns + round(t * 1e9))
+            self.log(f'{t:5.1f} s  push ({vx:+.2f}, {vy:+.2f}) m/s (sent ahead, stamped)')
+        acked = not args.push or node.push_pub.wait_for_all_acked(
+            Duration(seconds=SERVICE_TIMEOUT))
+        if not acked:
+            self.log('ERROR: the robot did not take the pushes')
+            return False
+        answer = self._call(node.set_paused(False), 'resume the robot')
+        if answer is None or not answer.results[0].successful:
+            self.log(f'ERROR: the robot did not resume: {answer}')
+            return False
+        return True
+
+    def _elapsed(self, start: float) -> float:
+        """Seconds of the scenario: simulated in lockstep (the state stamps), else wall."""
+        if not self.args.lockstep:
+            return time.monotonic() - start
+        origin = self.observed.clock_origin
+        return (self.observed.last_state_ns - origin[0]) / 1e9 if origin else 0.0
+
+    def _timeline(self) -> list[tuple[float, str, tuple[float, ...]]]:
+        """The scenario's events: the goal and the pushes (in lockstep: sent already)."""
+        args = self.args
+        if args.lockstep:
+            return sorted((t + RECOVERY_WINDOW, 'check', (vx, vy, t)) for vx, vy, t in args.push)
+        events = [(GOAL_DELAY, 'goal', args.goal)] if args.goal is not None else []
+        events += [(t, 'push', (vx, vy)) for vx, vy, t in args.push]
+        return sorted(events, key=lambda e: e[0])
+
     def _scenario(self) -> None:
         """Send the goal and the pushes on time, print progress, check recoveries."""
         args = self.args
-        events = [(GOAL_DELAY, 'goal', args.goal)] if args.goal is not None else []
-        events += [(t, 'push', (vx, vy)) for vx, vy, t in args.push]
-        events.sort(key=lambda e: e[0])
+        events = self._timeline()
+        self.observed.start_clock()
         start = time.monotonic()
         next_progress = 1.0
-        self.goal_sent = False
         while self.stop_signal is None and self.check_children():
-            elapsed = time.monotonic() - start
+            elapsed = self._elapsed(start)
             if elapsed >= args.duration:
                 break
             while events and events[0][0] <= elapsed:
@@ -209,8 +303,7 @@ class Bringup:
               events: list[tuple[float, str, tuple[float, ...]]]) -> None:
         """Send a goal or a push (and schedule its check), or judge a push, at ``elapsed``."""
         if kind == 'goal':
-            self.node.send_goal(*data, self.frame)
-            self.goal_sent = True
+            self.node.send_goal(*data, self.frame, self.args.goal_yaw)
             self.log(f'{elapsed:5.1f} s  goal ({data[0]:.2f}, {data[1]:.2f}) m')
         elif kind == 'push':
             self.node.send_push(*data, self.frame)
@@ -219,14 +312,19 @@ class Bringup:
             events.sort(key=lambda e: e[0])
         else:
             self.push_checks.append(judge_push(self.observed, *data))
+            if not self.args.quiet:
+                check = self.push_checks[-1]
+                self.log(f'{elapsed:5.1f} s  push at {data[2]:.1f} s '
+                         f'{"recovered" if check["recovered"] else "NOT recovered"}')
 
     def _progress(self, elapsed: float) -> str:
         """The progress line: time, CoM, steps taken and planned, the planner's status."""
         o = self.observed
         com = f'({o.com[0]:6.3f}, {o.com[1]:6.3f})' if o.com is not None else '(-, -)'
         message = o.status.message if o.status is not None else ''
+        robot = f'; robot {o.robot_message}' if o.robot_message else ''
         return (f'{elapsed:5.1f} s  CoM {com} m  steps {o.steps:2d} (+{o.footholds_left} planned)'
-                f'  {level_name(o.status)} {message}')
+                f'  {level_name(o.status)} {message}{robot}')
 
     # ---------------------------------------------------------------- summary
 
@@ -236,7 +334,9 @@ class Bringup:
             goal=self.args.goal, sim_rate=None if self.args.no_sim else self.sim_rate,
             pushes=self.push_checks,
             pushes_planned=len(self.args.push), crashed=self.crashed, stopped=ended,
-            interrupted=self.stop_signal is not None, log_dir=str(self.log_dir)))
+            interrupted=self.stop_signal is not None, log_dir=str(self.log_dir),
+            robot=self.args.robot, lockstep=self.args.lockstep, video=self.video,
+            goal_yaw=self.args.goal_yaw))
 
 
 def main(argv: list[str] | None = None) -> int:

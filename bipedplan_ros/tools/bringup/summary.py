@@ -2,9 +2,19 @@
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
 """The results of a ``bringup`` run: whether each push was recovered, the summary, its text.
 
-The summary is plain data (what ``--summary-json`` writes): the final CoM and its error
-to the goal, steps taken, each push and whether it was recovered, the planner's solve
-times and the state -> references latency percentiles, and how each process ended.
+The summary is plain data (what ``--summary-json`` writes): the final CoM, its velocity
+and its error to the goal, steps taken, each push and whether it was recovered, whether
+the robot fell, the measured centre of pressure against the planned ZMP, the real-time
+factor, the planner's solve times and the state -> references latency percentiles, and
+how each process ended.
+
+For the LIP robot (``sim_node``) some of these hold by construction: it integrates its
+CoM under the planned ZMP itself, so ``zmp_tracking_rms`` is 0 (it publishes no
+``measured_zmp``), and a point mass has no body to fall: ``fell`` is false unless its CoM
+height sank (it never does). With ``--no-sim`` they are what the real robot's topics
+show: no ``measured_zmp``, no tracking figure (None). ``real_time_factor`` is simulated
+(state-stamp) seconds over wall seconds from the start of the scenario: about 1 in real
+time, the speed of the whole closed loop in lockstep.
 """
 
 from __future__ import annotations
@@ -37,6 +47,10 @@ class RunOutcome:
     stopped: dict[str, str]            # name -> how it was stopped
     interrupted: bool                  # by SIGINT or SIGTERM
     log_dir: str
+    robot: str | None = 'lip'          # 'humanoid' | 'lip'; None: a real robot
+    lockstep: bool = False
+    video: str | None = None           # the video file asked for (None: none)
+    goal_yaw: float = 0.0              # [rad]
 
 
 def judge_push(observed: Observations, vx: float, vy: float, t: float,
@@ -47,9 +61,10 @@ def judge_push(observed: Observations, vx: float, vy: float, t: float,
     """
     speed = float(np.hypot(*observed.velocity)) if observed.velocity is not None else math.nan
     capturable = observed.values.get('capturable') == 'true'
-    recovered = capturable and speed < RECOVERED_SPEED
-    return {'push': [vx, vy], 'time': t, 'recovered': bool(recovered),
-            'capturable': capturable, 'speed': speed, 'judged_early': early}
+    fell = observed.fell
+    recovered = capturable and speed < RECOVERED_SPEED and not fell
+    return {'push': [vx, vy], 'velocity': [vx, vy], 'time': t, 'recovered': bool(recovered),
+            'capturable': capturable, 'speed': speed, 'fell': fell, 'judged_early': early}
 
 
 def level_name(status: Any) -> str:
@@ -83,13 +98,26 @@ def make_summary(observed: Observations, run: RunOutcome) -> dict[str, Any]:
         except (KeyError, ValueError):
             return None
 
+    o.zmp.finish()
+    tracking = o.zmp.rms() if o.zmp.squares else (0.0 if run.robot == 'lip' else None)
+    walking = o.zmp.rms(walking_only=True) if o.zmp.squares else tracking
     # The robot publishes at sim_rate on a fixed timer: count the states by their stamps.
     states = (round((o.last_state_ns - o.first_state_ns) / NS_PER_S * run.sim_rate) + 1
               if o.first_state_ns is not None and run.sim_rate else 0)
     return {
         'goal': goal.tolist() if goal is not None else None,
+        'goal_yaw': run.goal_yaw if goal is not None else None,
         'final_com': o.com.tolist() if o.com is not None else None,
+        'final_com_velocity': o.velocity.tolist() if o.velocity is not None else None,
         'final_com_error_m': error,
+        'robot': run.robot,
+        'lockstep': run.lockstep,
+        'fell': o.fell,
+        'zmp_tracking_rms': _finite(tracking),
+        'zmp_tracking_rms_walking': _finite(walking),
+        'zmp_tracking_samples': len(o.zmp.squares),
+        'real_time_factor': o.real_time_factor(),
+        'video': run.video,
         'steps_taken': o.steps,
         'pushes': run.pushes,
         'pushes_planned': run.pushes_planned,
@@ -111,6 +139,27 @@ def make_summary(observed: Observations, run: RunOutcome) -> dict[str, Any]:
         'interrupted': run.interrupted,
         'log_dir': run.log_dir,
     }
+
+
+def _finite(value: float | None) -> float | None:
+    """``value``, or None where it is NaN (JSON has no NaN)."""
+    return None if value is None or math.isnan(value) else float(value)
+
+
+def _robot_lines(s: dict[str, Any]) -> list[str]:
+    """The summary's lines on the robot: fallen or not, CoP tracking, real-time factor."""
+    if s['robot'] is None:
+        return []
+    lines = [f'  robot {s["robot"]}{" (lockstep)" if s["lockstep"] else ""}: '
+             + ('FELL' if s['fell'] else 'did not fall')
+             + (f', real-time factor {s["real_time_factor"]:.2f}'
+                if s['real_time_factor'] is not None else '')]
+    if s['zmp_tracking_samples']:
+        walking = s['zmp_tracking_rms_walking']
+        lines.append(f'  measured CoP - planned ZMP RMS {1e3 * s["zmp_tracking_rms"]:.1f} mm'
+                     + (f' ({1e3 * walking:.1f} mm while walking)' if walking is not None
+                        else '') + f', {s["zmp_tracking_samples"]} CoPs')
+    return lines
 
 
 def _pushes_line(s: dict[str, Any]) -> str:
@@ -154,6 +203,7 @@ def format_summary(s: dict[str, Any], sim_rate: float) -> str:
                      + (f', goal ({s["goal"][0]:.2f}, {s["goal"][1]:.2f}) m: error '
                         f'{s["final_com_error_m"]:.3f} m' if s['goal'] is not None else ''))
     lines.append(f'  steps taken {s["steps_taken"]}')
+    lines += _robot_lines(s)
     lines.append(_pushes_line(s))
     lines += _timing_lines(s, sim_rate)
     if s['last_status']:
