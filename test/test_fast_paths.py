@@ -465,41 +465,57 @@ def test_compiled_reachable_set_test_equals_numpy():
                              np.ones(2)) == (1.0, 0.0)
 
 
-def test_compiled_box_active_set_equals_numpy():
-    """fast.closest.box_active_set finds core.qp.active_set_qp's minimiser and limits.
+def test_compiled_active_set_equals_numpy():
+    """fast.closest.active_set finds core.qp.active_set_qp's minimiser and limits.
 
-    On penalised problems as solve_box_qp makes them, from cold and warm working sets; the
-    result is the box QP's KKT point (checked directly), with the same held limits.
+    Without equality rows on penalised problems as solve_box_qp makes them, and with the two
+    boundedness rows from a point on them; from cold and warm working sets. The result is the
+    QP's KKT point (checked directly), with the same held limits.
     """
-    from bipedplan_ros.core.qp import active_set_qp, PENALTY
-    from bipedplan_ros.fast.closest import box_active_set
+    from bipedplan_ros.core.qp import active_set_qp, feasible_point, PENALTY
+    from bipedplan_ros.fast.closest import active_set
 
     rng = np.random.default_rng(43)
-    held_some = 0
-    for trial in range(200):
-        n = int(rng.integers(1, 14))
+    held_some = rows_checked = 0
+    for trial in range(300):
+        n = int(rng.integers(3, 14))
         h, f, e, beta, lb, ub = _box_problem(rng, n)
-        q = h + (PENALTY if trial % 2 else 1.0) * (e.T @ e)
-        c = f - (PENALTY if trial % 2 else 1.0) * (e.T @ beta)
-        x0 = np.clip(rng.normal(scale=0.3, size=n), lb, ub)
-        work0 = rng.integers(-1, 2, n) if trial % 3 == 0 else np.zeros(n, dtype=np.int64)
-        ref = active_set_qp(q, c, np.zeros((0, n)), np.zeros(0), lb, ub, x0.copy(), work0)
+        with_rows = trial % 3 == 2
+        if with_rows:
+            beta = e @ rng.uniform(lb, ub)            # reachable: a point of the box meets it
+            x0 = feasible_point(e, beta, lb, ub)
+            q, c, rows, rhs, work0 = h, f, e, beta, np.zeros(n, dtype=np.int64)
+        else:
+            weight = PENALTY if trial % 2 else 1.0
+            q, c = h + weight * (e.T @ e), f - weight * (e.T @ beta)
+            rows, rhs = np.zeros((0, n)), np.zeros(0)
+            x0 = np.clip(rng.normal(scale=0.3, size=n), lb, ub)
+            work0 = (rng.integers(-1, 2, n) if trial % 3 == 0
+                     else np.zeros(n, dtype=np.int64))
+        ref = active_set_qp(q, c, rows, rhs, lb, ub, x0.copy(), work0)
         x, work = x0.copy(), work0.astype(np.int64)
-        iterations = box_active_set(q, c, lb, ub, x, work, 60)
+        iterations = active_set(q, c, np.ascontiguousarray(rows), rhs, lb, ub, x, work, 60)
+        if iterations == 0:                            # left to numpy's solver
+            continue
         assert (iterations > 0) == ref.converged
-        if iterations <= 0:
+        if iterations < 0:
             continue
         np.testing.assert_allclose(x, ref.x, rtol=1e-7, atol=1e-9)
         np.testing.assert_array_equal(work, ref.active)
-        grad = q @ x + c                          # KKT of the box QP, independently
-        scale = 1e-7 * (1.0 + np.abs(grad).max())
         assert np.all(x >= lb) and np.all(x <= ub)
+        grad = q @ x + c                              # KKT, independently
         free = work == 0
+        if with_rows:
+            assert np.abs(rows @ x - rhs).max() < 1e-9
+            mu = np.linalg.lstsq(rows[:, free].T, -grad[free], rcond=None)[0]
+            grad = grad + rows.T @ mu
+            rows_checked += 1
+        scale = 1e-6 * (1.0 + np.abs(q @ x + c).max())
         assert np.all(np.abs(grad[free]) <= scale)
         assert np.all(grad[(work > 0) & (lb < ub)] >= -scale)
         assert np.all(grad[(work < 0) & (lb < ub)] <= scale)
         held_some += bool((work != 0).any())
-    assert held_some > 50
+    assert held_some > 80 and rows_checked > 60, (held_some, rows_checked)
 
 
 def test_not_capturable_plans_are_the_penalised_minimisers():

@@ -1,19 +1,21 @@
 # Copyright 2026 bipedplan maintainers
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
-r"""The plan closest to bounded, compiled: the reachable-set test and the penalised box QP.
+r"""The footstep QP's exact solvers compiled: the reachable-set test and the active set.
 
 When no step lengths within the limits make the CoM bounded (a push beyond what the
 horizon can absorb, a noisy state at the edge of the support), the footstep QP's equality
 is relaxed by a stiff penalty (:func:`bipedplan_ros.core.qp.solve_box_qp`):
 :math:`\min \tfrac12 a^T Q a + c^T a` on the box, :math:`Q = H + P E^T E`,
-:math:`c = f - P E^T \beta`. Consecutive states that are not capturable are alike, so from
-the limits the last such solution held the primal active-set method usually ends in an
-iteration or two. Both parts are here compiled:
+:math:`c = f - P E^T \beta`, the plan closest to bounded. Consecutive states that are not
+capturable are alike, so from the limits the last such solution held the primal active-set
+method usually ends in an iteration or two. Where the limits do allow a bounded plan but the
+steps from the last limits do not settle, that plan is the primal active set from the closest
+plan (the same problem with the equality rows: its first step removes the penalty's residual).
 
 - :func:`zonotope_interval` is :func:`~bipedplan_ros.core.qp.zonotope_scale_interval`, the
-  exact test of the reachable capture points that decides the case;
-- :func:`box_active_set` is :func:`~bipedplan_ros.core.qp.active_set_qp` without equality
-  rows, each face's Newton step by LU with partial pivoting.
+  exact test of the reachable capture points that decides between the two;
+- :func:`active_set` is :func:`~bipedplan_ros.core.qp.active_set_qp`, with or without
+  equality rows, each face's KKT system solved by LU with partial pivoting.
 
 The numpy functions of :mod:`bipedplan_ros.core.qp` are the reference (the tests compare).
 """
@@ -86,98 +88,135 @@ def zonotope_interval(e: np.ndarray, lb: np.ndarray, ub: np.ndarray, q: np.ndarr
 
 
 @inline_helper
-def _solve_free(q: np.ndarray, rhs: np.ndarray, free: np.ndarray, nf: int,
-                y: np.ndarray) -> bool:
-    """``y[:nf]`` = Q_FF^{-1} ``rhs[:nf]`` by LU with partial pivoting; False when singular."""
-    a = np.empty((nf, nf + 1))
-    for r in range(nf):
-        for c in range(nf):
-            a[r, c] = q[free[r], free[c]]
-        a[r, nf] = rhs[r]
-    for c in range(nf):
+def _lu_solve(a: np.ndarray, size: int, y: np.ndarray) -> bool:
+    """``y[:size]`` solving the augmented system ``a`` (size, size + 1), LU with partial pivoting.
+
+    ``a`` is overwritten; False when a pivot vanishes.
+    """
+    for c in range(size):
         pivot = c
         best = abs(a[c, c])
-        for r in range(c + 1, nf):
+        for r in range(c + 1, size):
             if abs(a[r, c]) > best:
                 best = abs(a[r, c])
                 pivot = r
         if not best > 0.0:
             return False
         if pivot != c:
-            for j in range(nf + 1):
+            for j in range(size + 1):
                 a[c, j], a[pivot, j] = a[pivot, j], a[c, j]
-        for r in range(c + 1, nf):
+        for r in range(c + 1, size):
             factor = a[r, c] / a[c, c]
             if factor != 0.0:
-                for j in range(c, nf + 1):
+                for j in range(c, size + 1):
                     a[r, j] -= factor * a[c, j]
-    for r in range(nf - 1, -1, -1):
-        x = a[r, nf]
-        for j in range(r + 1, nf):
+    for r in range(size - 1, -1, -1):
+        x = a[r, size]
+        for j in range(r + 1, size):
             x -= a[r, j] * y[j]
         y[r] = x / a[r, r]
     return True
 
 
 @inline_helper
-def _newton(q: np.ndarray, c: np.ndarray, x: np.ndarray, work: np.ndarray, free: np.ndarray,
-            rhs: np.ndarray, y: np.ndarray, step: np.ndarray) -> tuple[int, bool]:
+def _newton(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray, x: np.ndarray,
+            work: np.ndarray, free: np.ndarray, restore: bool, step: np.ndarray,
+            mu: np.ndarray) -> tuple[int, bool]:
     """``step``: from ``x`` to the minimiser over the face of the bounds held in ``work``.
 
-    Returns (free count, regular).
+    And ``mu`` its equality multipliers: the KKT system of the free variables with the equality
+    rows scaled to unit norm (:func:`~bipedplan_ros.core.qp._kkt_system`), its right-hand side
+    ``beta - E x`` (``restore``) or 0. Returns (free count, regular); not regular also when fewer
+    variables are free than there are rows (numpy's least squares decides those).
     """
     n = x.shape[0]
+    m = e.shape[0]
     nf = 0
     for j in range(n):
         step[j] = 0.0
         if work[j] == 0:
             free[nf] = j
             nf += 1
+    for i in range(m):
+        mu[i] = 0.0
     if nf == 0:
         return 0, True
+    if nf < m:
+        return nf, False
+    size = nf + m
+    a = np.zeros((size, size + 1))
+    row = np.empty(m)
+    for i in range(m):
+        norm = 0.0
+        for r in range(nf):
+            norm += e[i, free[r]] ** 2
+        row[i] = 1.0 / max(math.sqrt(norm), 1e-300)
     for r in range(nf):
-        i = free[r]
-        g = c[i]
+        j = free[r]
+        for c in range(nf):
+            a[r, c] = h[j, free[c]]
+        g = f[j]
         for k in range(n):
-            g += q[i, k] * x[k]
-        rhs[r] = -g
-    if not _solve_free(q, rhs, free, nf, y):
+            g += h[j, k] * x[k]
+        a[r, size] = -g
+        for i in range(m):
+            a[r, nf + i] = row[i] * e[i, j]
+            a[nf + i, r] = row[i] * e[i, j]
+    for i in range(m):
+        rest = 0.0
+        if restore:
+            rest = beta[i]
+            for k in range(n):
+                rest -= e[i, k] * x[k]
+        a[nf + i, size] = row[i] * rest
+    y = np.empty(size)
+    if not _lu_solve(a, size, y):
         return nf, False
     for r in range(nf):
         step[free[r]] = y[r]
+    for i in range(m):
+        mu[i] = y[nf + i] * row[i]
     return nf, True
 
 
-@kernel(f'int64({M}, {V}, {V}, {V}, {V}, int64[::1], int64)')
-def box_active_set(q: np.ndarray, c: np.ndarray, lb: np.ndarray, ub: np.ndarray,
-                   x: np.ndarray, work: np.ndarray, max_iter: int) -> int:
-    r"""Primal active set on :math:`\min \tfrac12 x^T Q x + c^T x`, ``lb <= x <= ub``.
+@inline_helper
+def _negligible(step: np.ndarray, x: np.ndarray) -> bool:
+    """The step is below 1e-9 of the iterate's scale."""
+    big_step = 0.0
+    big_x = 0.0
+    for j in range(x.shape[0]):
+        big_step = max(big_step, abs(step[j]))
+        big_x = max(big_x, abs(x[j]))
+    return big_step <= 1e-9 * (1.0 + big_x)
 
-    From ``x`` (within the bounds) with the bounds held in ``work`` (+1 lower, -1 upper, 0 free),
-    both updated in place; :func:`~bipedplan_ros.core.qp.active_set_qp` step for step. Returns
-    the iterations when it converged with a trustworthy face (the Newton step at the minimiser
-    negligible), minus them when it did not, 0 when a face's matrix is singular.
+
+@kernel(f'int64({M}, {V}, {M}, {V}, {V}, {V}, {V}, int64[::1], int64)')
+def active_set(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray, lb: np.ndarray,
+               ub: np.ndarray, x: np.ndarray, work: np.ndarray, max_iter: int) -> int:
+    r"""Primal active set on :math:`\min \tfrac12 x^T H x + f^T x`, :math:`E x = \beta`, bounds.
+
+    :func:`~bipedplan_ros.core.qp.active_set_qp` step for step (``e`` may have no rows), from
+    ``x`` (within the bounds, on the equality up to small errors) with the bounds held in
+    ``work`` (+1 lower, -1 upper, 0 free), both updated in place. Returns the iterations when it
+    converged with a trustworthy face (the Newton step within the face at the minimiser
+    negligible), minus them when it did not, 0 when a face's KKT matrix is singular or has fewer
+    free variables than rows (then numpy's solver decides).
     """
     n = x.shape[0]
+    m = e.shape[0]
     for j in range(n):
         if work[j] > 0:
             x[j] = lb[j]
         elif work[j] < 0:
             x[j] = ub[j]
     free = np.empty(n, np.int64)
-    rhs = np.empty(n)
-    y = np.empty(n)
     step = np.empty(n)
+    mu = np.empty(m)
     for it in range(1, max_iter + 1):
-        nf, regular = _newton(q, c, x, work, free, rhs, y, step)
+        nf, regular = _newton(h, f, e, beta, x, work, free, True, step, mu)
         if not regular:
             return 0
-        big_step = 0.0
-        big_x = 0.0
-        for j in range(n):
-            big_step = max(big_step, abs(step[j]))
-            big_x = max(big_x, abs(x[j]))
-        tiny = big_step <= 1e-9 * (1.0 + big_x)
+        tiny = _negligible(step, x)
         if not tiny:
             blocking = -1
             length = math.inf
@@ -205,9 +244,11 @@ def box_active_set(q: np.ndarray, c: np.ndarray, lb: np.ndarray, ub: np.ndarray,
         worst_value = -math.inf
         big_lag = 0.0
         for j in range(n):
-            lag = c[j]
+            lag = f[j]
             for k in range(n):
-                lag += q[j, k] * x[k]
+                lag += h[j, k] * x[k]
+            for i in range(m):
+                lag += e[i, j] * mu[i]
             big_lag = max(big_lag, abs(lag))
             wrong = 0.0
             if lb[j] != ub[j]:
@@ -218,14 +259,7 @@ def box_active_set(q: np.ndarray, c: np.ndarray, lb: np.ndarray, ub: np.ndarray,
             if wrong > worst_value:
                 worst_value, worst = wrong, j
         if worst_value <= 1e-12 * (1.0 + big_lag):
-            _, regular = _newton(q, c, x, work, free, rhs, y, step)
-            if not regular:
-                return -it
-            big_step = 0.0
-            big_x = 0.0
-            for j in range(n):
-                big_step = max(big_step, abs(step[j]))
-                big_x = max(big_x, abs(x[j]))
-            return it if big_step <= 1e-9 * (1.0 + big_x) else -it
+            _, regular = _newton(h, f, e, beta, x, work, free, False, step, mu)
+            return it if regular and _negligible(step, x) else -it
         work[worst] = 0
     return -max_iter

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..core.qp import BoxQPResult, FEASIBILITY_TOL, PENALTY, solve_box_qp
 from ..fast._jit import COMPILED
-from ..fast.closest import box_active_set, zonotope_interval
+from ..fast.closest import active_set, zonotope_interval
 from ..fast.qp import factor_limits, parametric_solve, settle_limits
 from ..fast.replan import replan_step
 from ..fast.status import BAD_SCRATCH, NOT_MINIMISER, OK, Status
@@ -23,6 +23,7 @@ from ..fast.status import BAD_SCRATCH, NOT_MINIMISER, OK, Status
 
 SETTLE_STEPS = 12        # active-set steps tried on the compiled factorisations
 _ORIGIN = np.zeros(2)
+_NO_ROWS = np.zeros(0)
 
 
 class ParametricBoxQP:
@@ -70,6 +71,7 @@ class ParametricBoxQP:
         self.active: np.ndarray | None = None   # limits held by the last exact solution
         self.closest: np.ndarray | None = None  # ... by the last one closest to bounded
         self._start_point: np.ndarray | None = None
+        self._no_rows = np.zeros((0, self.n))
         self.solves = 0                          # calls of solve
         self.fast_solves = 0                     # of which reused a factorisation
 
@@ -140,8 +142,10 @@ class ParametricBoxQP:
             lo, hi = zonotope_interval(e, self.lb, self.ub, beta, _ORIGIN)
             if not lo <= 1.0 <= hi:
                 sol = self._closest(e, beta)
-            elif warm is None and self.active is None and self.closest is not None:
-                sol = self._after_closest(psi, x_u)      # bounded again
+            else:
+                sol = self._settled(psi, x_u, warm)
+                if sol is None:
+                    sol = self._from_closest(e, beta)
         if sol is None:
             sol = solve_box_qp(self.h, self.f, e, beta, self.lb, self.ub, self.start, warm,
                                self.closest)
@@ -149,30 +153,62 @@ class ParametricBoxQP:
         self.closest = None if sol.feasible else sol.active
         return sol, e, beta
 
-    def _after_closest(self, psi: np.ndarray, x_u: np.ndarray) -> BoxQPResult | None:
-        """The bounded plan from the limits the last plan closest to bounded held (:meth:`settle`).
+    def _settled(self, psi: np.ndarray, x_u: np.ndarray,
+                 warm: np.ndarray | None) -> BoxQPResult | None:
+        """The bounded plan by the compiled active-set steps (:meth:`settle`).
 
-        None when they do not settle.
+        From ``warm``, else the limits the last solution held (bounded or closest to it), else
+        those the clipped cost minimiser meets (where :func:`solve_box_qp` starts). None when they
+        do not settle (then :func:`solve_box_qp`).
         """
-        held = self.settle(psi, x_u)
+        start = warm if warm is not None else (
+            self.active if self.active is not None else self.closest)
+        if start is None:
+            x = self._clipped_start()
+            start = np.where(x <= self.lb, 1, np.where(x >= self.ub, -1, 0))
+        held = self.settle(psi, x_u, start=start)
         fac = self.factor(held) if held is not None else None
         out = self.held_solution(fac, psi, x_u) if fac is not None else None
         return out[0] if out is not None else None
+
+    def _from_closest(self, e: np.ndarray, beta: np.ndarray) -> BoxQPResult | None:
+        """The bounded plan by the compiled primal active set from the plan closest to bounded.
+
+        (Which meets the equality to the penalty's residual.) None when either does not converge
+        or the equality is missed.
+        """
+        closest = self._closest(e, beta)
+        if closest is None:
+            return None
+        x, work = closest.a, closest.active
+        e = np.ascontiguousarray(e)
+        iterations = active_set(self.h, self.f, e, np.ascontiguousarray(beta), self.lb, self.ub,
+                                x, work, 60)
+        if iterations <= 0:
+            return None
+        residual = e @ x - beta
+        if not np.abs(residual).max() <= FEASIBILITY_TOL:
+            return None
+        return BoxQPResult(x, residual, True, work, iterations)
+
+    def _clipped_start(self) -> np.ndarray:
+        """The general solver's first guess: ``start`` or the cost minimiser, clipped."""
+        if self._start_point is None:
+            x0 = (np.linalg.solve(self.h, -self.f) if self.start is None
+                  else np.asarray(self.start, dtype=float))
+            self._start_point = np.clip(x0, self.lb, self.ub)
+        return self._start_point
 
     def _closest(self, e: np.ndarray, beta: np.ndarray) -> BoxQPResult | None:
         """The penalised box QP of :func:`solve_box_qp`, compiled (None: it did not converge)."""
         q = self.h + PENALTY * (e.T @ e)
         c = self.f - PENALTY * (e.T @ beta)
-        if self._start_point is None:
-            x0 = (np.linalg.solve(self.h, -self.f) if self.start is None
-                  else np.asarray(self.start, dtype=float))
-            self._start_point = np.clip(x0, self.lb, self.ub)
-        x = self._start_point.copy()
+        x = self._clipped_start().copy()
         if self.closest is not None:
             work = self.closest.astype(np.int64)
         else:
             work = np.where(x <= self.lb, 1, np.where(x >= self.ub, -1, 0)).astype(np.int64)
-        iterations = box_active_set(q, c, self.lb, self.ub, x, work, 60)
+        iterations = active_set(q, c, self._no_rows, _NO_ROWS, self.lb, self.ub, x, work, 60)
         if iterations <= 0:
             return None
         residual = e @ x - beta
@@ -197,18 +233,20 @@ class ParametricBoxQP:
             return None
         return BoxQPResult(a, out[2:], True, active, 1), e.reshape(2, n), out[:2]
 
-    def settle(self, psi: np.ndarray, x_u: np.ndarray,
-               max_steps: int = SETTLE_STEPS) -> np.ndarray | None:
+    def settle(self, psi: np.ndarray, x_u: np.ndarray, max_steps: int = SETTLE_STEPS,
+               start: np.ndarray | None = None) -> np.ndarray | None:
         """The limits the minimiser holds.
 
-        Found from the last held ones (or, after plans that could not be bounded, those the last
-        such plan held) by primal-dual active-set steps on compiled factorisations in one compiled
-        call (:func:`~bipedplan_ros.fast.qp.settle_limits`): limits crossed join, held ones whose
-        multiplier has the wrong sign leave. A noisy state usually changes one or two limits, which
-        this finds in a step or two instead of a solve from scratch. None when it does not settle
-        in ``max_steps`` (or leaves fewer than two variables free): then :meth:`exact`.
+        Found from ``start`` or the last held ones (or, after plans that could not be bounded,
+        those the last such plan held) by primal-dual active-set steps on compiled
+        factorisations in one compiled call (:func:`~bipedplan_ros.fast.qp.settle_limits`):
+        limits crossed join, held ones whose multiplier has the wrong sign leave. A noisy state
+        usually changes one or two limits, which this finds in a step or two instead of a solve
+        from scratch. None when it does not settle in ``max_steps`` (or leaves fewer than two
+        variables free): then :meth:`exact`.
         """
-        active = self.active if self.active is not None else self.closest
+        active = start if start is not None else (
+            self.active if self.active is not None else self.closest)
         if active is None:
             return None
         held = np.array(active, dtype=np.int64)
