@@ -14,7 +14,9 @@ made before the walk, never replanned, stabilized by the controller's capture-po
 feedback alone.
 
 ``python -m bipedplan_ros.humanoid.bench [--quick]`` prints the table; the rows are also
-:func:`push_frontier`'s, for the package benchmark.
+:func:`push_frontier`'s. :func:`measure_humanoid` is the humanoid section of ``bipedplan
+bench``: a pushed walk (its CoP tracking and the real-time factor of the closed loop with
+the planner in it) and, outside ``--quick``, the frontier beside the ankle bound.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ import numpy as np
 from .controller import ControllerGains
 from .robot import Push
 from .sim import HumanoidSimulation
+from ..core.constants import FOOT_LENGTH
 from ..online.params import PlannerParams
 from ..online.planner import Planner
 
@@ -154,6 +157,86 @@ def push_frontier(quick: bool = False,
             if on_row is not None:
                 on_row(rows[-1])
     return rows
+
+
+def _finite(value: float) -> float | None:
+    """``value`` as a float, None where it is NaN (JSON has no NaN)."""
+    return None if math.isnan(value) else float(value)
+
+
+def pushed_walk(quick: bool = False) -> dict[str, float | bool | None]:
+    """A walk to a goal, pushed forward on the way, in process: what it shows.
+
+    The goal 2 m ahead (1 m with ``quick``), a 0.3 m/s forward push 2 s (1.5 s) in.
+
+    Returns:
+        ``fell``, ``final_error_m`` (CoM to the goal), ``zmp_tracking_rms_m`` (whole run)
+        and ``zmp_tracking_rms_walking_m``, ``real_time_factor`` (simulated over wall
+        time, the planner replanning every 2 ms control period in the loop),
+        ``simulated_s``.
+    """
+    goal, push_at, duration = ((1.0, 0.0), 1.5, 6.0) if quick else ((2.0, 0.0), 2.0, 8.0)
+    sim = HumanoidSimulation()
+    sim.set_goal(*goal)
+    sim.add_push(Push(push_at, (0.3, 0.0)))
+    summary = sim.run(duration)
+    return {'goal': list(goal), 'push': [0.3, 0.0, push_at], 'fell': summary.fell,
+            'final_error_m': float(np.linalg.norm(summary.final_com - np.asarray(goal))),
+            'zmp_tracking_rms_m': _finite(summary.zmp_tracking_rms),
+            'zmp_tracking_rms_walking_m': _finite(summary.zmp_tracking_rms_walking),
+            'real_time_factor': _finite(summary.real_time_factor),
+            'simulated_s': float(summary.duration)}
+
+
+def measure_humanoid(quick: bool = False,
+                     log: Callable[[str], None] = lambda _: None) -> dict:
+    """The humanoid section of ``bipedplan bench``.
+
+    The pushed walk (:func:`pushed_walk`) and, without ``quick``, the push frontier on its
+    coarse grid (:func:`push_frontier`, ~15 min here) beside the ankle bound
+    omega * FOOT_LENGTH / 2, what a fixed-foothold robot can absorb with its ankles alone.
+    """
+    start = time.perf_counter()
+    log('humanoid: a pushed walk')
+    result: dict = {'walk': pushed_walk(quick)}
+    params = PlannerParams()
+    result['ankle_bound_m_s'] = params.omega * FOOT_LENGTH / 2
+    if quick:
+        result['frontier'] = {'error': 'skipped in --quick'}
+    else:
+        log('humanoid: push frontier (coarse grid)')
+        rows = push_frontier(quick=True, on_row=lambda row: log(
+            f"humanoid frontier {row['direction']} {row['phase']:.1f}: "
+            f"{row['humanoid']:.2f} m/s"))
+        result['frontier'] = [{k: _finite(v) if isinstance(v, float) else v
+                               for k, v in row.items()} for row in rows]
+    result['wall_s'] = time.perf_counter() - start
+    return result
+
+
+def humanoid_lines(res: dict) -> list[str]:
+    """The section's lines for ``bipedplan bench``: the walk, then the frontier table."""
+    walk = res['walk']
+    rms = walk['zmp_tracking_rms_walking_m']
+    lines = [f"pushed walk to ({walk['goal'][0]:g}, {walk['goal'][1]:g}) m, "
+             f"{walk['push'][0]:g} m/s forward at {walk['push'][2]:g} s: "
+             + ('FELL' if walk['fell'] else f"arrived within {100 * walk['final_error_m']:.1f} cm")
+             + (f'; CoP - planned ZMP RMS {100 * rms:.2f} cm while walking' if rms else '')
+             + f"; real-time factor {walk['real_time_factor'] or 0:.2f} (controller, physics and "
+             'a replan every 2 ms, one process)']
+    frontier = res['frontier']
+    if isinstance(frontier, dict):
+        lines.append(f"push frontier: {frontier['error']}")
+        return lines
+    lines += ['', 'largest push recovered stepping in place [m/s] (humanoid / LIP robot / '
+              'humanoid on fixed footholds; ankle bound '
+              f"{res['ankle_bound_m_s']:.2f}):", '',
+              '| push | phase | humanoid | LIP | ratio | fixed footholds |',
+              '|---|---|---|---|---|---|']
+    for row in frontier:
+        lines.append(f"| {row['direction']} | {row['phase']:.1f} | {row['humanoid']:.2f} | "
+                     f"{row['lip']:.2f} | {row['ratio'] or 0:.2f} | {row['fixed']:.2f} |")
+    return lines
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -19,6 +19,7 @@ longer one (fewer frames, pixels and colours), for the README.
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 import sys
 from typing import Any
@@ -41,8 +42,28 @@ def rendering_problem(model: mujoco.MjModel) -> str | None:
     return None
 
 
-def write_video(frames: list[np.ndarray], path: str | Path, fps: float = FPS) -> Path:
+def _gif(frames: list[np.ndarray], path: Path, fps: float, colors: int) -> None:
+    """Write ``frames`` as a GIF with one palette, made from the first, middle and last.
+
+    With one palette the pixels that do not change keep their index from frame to frame,
+    so Pillow writes each frame as the rectangle that changed: a fixed camera's video is
+    mostly the robot.
+    """
+    from PIL import Image
+
+    sample = np.concatenate([frames[0], frames[len(frames) // 2], frames[-1]])
+    palette = Image.fromarray(sample).quantize(colors=colors)
+    images = [Image.fromarray(frame).quantize(palette=palette, dither=Image.Dither.NONE)
+              for frame in frames]
+    images[0].save(path, save_all=True, append_images=images[1:], duration=round(1000 / fps),
+                   loop=0, optimize=True)
+
+
+def write_video(frames: list[np.ndarray], path: str | Path, fps: float = FPS,
+                colors: int = 128) -> Path:
     """Write RGB frames (H, W, 3) uint8 to ``path``: .gif (Pillow) or .mp4 (imageio).
+
+    ``colors``: the GIF's palette size.
 
     Raises:
         ValueError: no frames, or another suffix.
@@ -54,11 +75,7 @@ def write_video(frames: list[np.ndarray], path: str | Path, fps: float = FPS) ->
     suffix = path.suffix.lower()
     path.parent.mkdir(parents=True, exist_ok=True)
     if suffix == '.gif':
-        from PIL import Image
-
-        images = [Image.fromarray(frame).quantize(colors=128) for frame in frames]
-        images[0].save(path, save_all=True, append_images=images[1:],
-                       duration=round(1000 / fps), loop=0)
+        _gif(frames, path, fps, colors)
     elif suffix == '.mp4':
         import imageio.v3 as iio
 
@@ -68,19 +85,43 @@ def write_video(frames: list[np.ndarray], path: str | Path, fps: float = FPS) ->
     return path
 
 
+def overview_camera(torso: np.ndarray) -> mujoco.MjvCamera:
+    """A fixed camera that sees the whole path of the torso (N, 3) [m] from its right side.
+
+    It looks at the middle of the path's bounding box, across the path's direction (from
+    its right, a little ahead), from far enough to see it all.
+    """
+    low, high = torso[:, :2].min(axis=0), torso[:, :2].max(axis=0)
+    extent = float(np.linalg.norm(high - low))
+    heading = torso[-1, :2] - torso[0, :2]
+    along = math.degrees(math.atan2(heading[1], heading[0])) if extent > 0.2 else 25.0
+    camera = mujoco.MjvCamera()
+    camera.type = mujoco.mjtCamera.mjCAMERA_FREE
+    camera.lookat[:] = [*(0.5 * (low + high)), 0.5]
+    camera.distance = 3.2 + 1.1 * extent
+    camera.azimuth, camera.elevation = along + 110.0, -15.0
+    return camera
+
+
 class VideoRecorder:
-    """Frames of a simulation from a camera following the torso, ``fps`` a second.
+    """Frames of a simulation, ``fps`` a second, from a fixed or a following camera.
 
     Args:
         biped: The :class:`~bipedplan_ros.humanoid.model.Biped`.
         fps: Frames per simulated second.
         width, height: Frame size [px].
+        camera: ``'overview'``, fixed on the torso's whole path (:func:`overview_camera`),
+            or ``'track'``, following the torso.
     """
 
     def __init__(self, biped: Any, fps: float = FPS, width: int = WIDTH,
-                 height: int = HEIGHT) -> None:
+                 height: int = HEIGHT, camera: str = 'overview') -> None:
+        if camera not in ('overview', 'track'):
+            raise ValueError(f"camera must be 'overview' or 'track', not {camera!r}")
         self.fps = float(fps)
         self.configurations: list[np.ndarray] = []     # qpos of each frame
+        self.torso: list[np.ndarray] = []              # the torso's position at each
+        self.camera = camera
         self._model = biped.model
         self._root = biped.root_body
         self._size = (width, height)
@@ -95,6 +136,7 @@ class VideoRecorder:
         if data.time + 1e-9 < self._next:
             return
         self.configurations.append(data.qpos.copy())
+        self.torso.append(data.xpos[self._root].copy())
         self._next = data.time + 1.0 / self.fps
 
     def render(self) -> list[np.ndarray]:
@@ -102,10 +144,13 @@ class VideoRecorder:
         width, height = self._size
         renderer = mujoco.Renderer(self._model, height, width)
         renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = False
-        camera = mujoco.MjvCamera()
-        camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
-        camera.trackbodyid = self._root
-        camera.distance, camera.azimuth, camera.elevation = 3.2, 135.0, -15.0
+        if self.camera == 'overview':
+            camera = overview_camera(np.array(self.torso))
+        else:
+            camera = mujoco.MjvCamera()
+            camera.type = mujoco.mjtCamera.mjCAMERA_TRACKING
+            camera.trackbodyid = self._root
+            camera.distance, camera.azimuth, camera.elevation = 3.2, 135.0, -15.0
         data = mujoco.MjData(self._model)
         frames = []
         try:
@@ -125,6 +170,7 @@ class VideoRecorder:
     def close(self) -> None:
         """Drop the frames taken."""
         self.configurations.clear()
+        self.torso.clear()
 
 
 class NodeVideo(VideoRecorder):
@@ -172,7 +218,7 @@ def shrink_gif(source: str | Path, target: str | Path, width: int = 320, fps: fl
     """Write a smaller copy of the GIF ``source``: ``width`` px wide, ``fps``, ``colors``.
 
     Frames are dropped to the new rate (and after ``seconds`` if given); each keeps the
-    source's aspect ratio.
+    source's aspect ratio; one palette for all (:func:`write_video`).
     """
     from PIL import Image, ImageSequence
 
@@ -191,9 +237,7 @@ def shrink_gif(source: str | Path, target: str | Path, width: int = 320, fps: fl
             frames.append(np.asarray(rgb.resize((width, height), Image.LANCZOS)))
     target = Path(target)
     target.parent.mkdir(parents=True, exist_ok=True)
-    images = [Image.fromarray(f).quantize(colors=colors) for f in frames]
-    images[0].save(target, save_all=True, append_images=images[1:], duration=round(1000 / fps),
-                   loop=0, optimize=True)
+    _gif(frames, target, fps, colors)
     return target
 
 

@@ -5,7 +5,7 @@
 Usage::
 
     bipedplan bench [--quick] [--json OUT] [--node-seconds S] [--memory-minutes M]
-                    [--robustness] [--tail] [--robustness-plot PNG]
+                    [--robustness] [--tail] [--humanoid] [--robustness-plot PNG]
 
 Same model everywhere (:mod:`.settings`: LIP, z_c = 0.8 m, step 0.5 s), same footholds,
 same horizon. Five measures, each a module, printed as one table (progress goes to
@@ -33,6 +33,11 @@ stderr), then two sections with tables of their own:
   draws the frontier.
 - :mod:`.tail` (``--tail`` alone): p50 / p90 / p99 / max CPU time per control cycle on
   realistic 500 Hz closed loops (noise, ω error, delay, a push, a stuck robot).
+- :mod:`bipedplan_ros.humanoid.bench` (``--humanoid`` alone; needs the ``humanoid``
+  extra, reported as missing otherwise): the MuJoCo humanoid on the planner, a pushed walk
+  (CoP tracking, real-time factor of the closed loop) and, outside ``--quick`` (~15 min),
+  its push frontier beside the LIP robot's, the fixed-foothold baseline's and the ankle
+  bound.
 
 :mod:`.report` makes the table, :mod:`.machine` names what was measured. The baselines
 (:mod:`bipedplan_ros.tools.bench.baselines`) need the ``bench`` extra; a missing one is
@@ -70,14 +75,25 @@ def run(args: argparse.Namespace) -> dict[str, Any]:
                            'openblas_env': {k: os.environ.get(k) for k in
                                             ('OPENBLAS_CORETYPE', 'OPENBLAS_L2_SIZE')},
                            'load_average': os.getloadavg()}
-    only = args.robustness or args.tail
+    only = args.robustness or args.tail or args.humanoid
     if not only:
         _run_measures(args, res)
     if args.robustness or not only:
         res['robustness'] = measure_robustness(args.quick)
     if args.tail or not only:
         res['tail'] = measure_tail(args.quick)
+    if args.humanoid or not only:
+        res['humanoid'] = _measure_humanoid(args.quick)
     return res
+
+
+def _measure_humanoid(quick: bool) -> dict[str, Any]:
+    """The humanoid section, or why it could not run (no MuJoCo or mink)."""
+    try:
+        from ...humanoid.bench import measure_humanoid
+    except ImportError as error:
+        return {'error': f'not run: {error} (pip install -e .[humanoid])'}
+    return measure_humanoid(quick, log)
 
 
 def _run_measures(args: argparse.Namespace, res: dict[str, Any]) -> None:
@@ -118,6 +134,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help='only the robustness section (with --tail: both sections)')
     parser.add_argument('--tail', action='store_true',
                         help='only the tail section (CPU per cycle on realistic loops)')
+    parser.add_argument('--humanoid', action='store_true',
+                        help='only the humanoid section (the MuJoCo biped on the planner)')
     parser.add_argument('--robustness-plot', metavar='PNG',
                         help='draw the robustness frontier into this PNG file')
     return parser
@@ -141,6 +159,20 @@ def print_sections(res: dict[str, Any], plot: str | None) -> None:
         print()
         for line in tail_summary(tail):
             print('- ' + line)
+    if 'humanoid' in res:
+        _print_humanoid(res['humanoid'])
+
+
+def _print_humanoid(hum: dict[str, Any]) -> None:
+    """The humanoid section's lines."""
+    if 'error' in hum:
+        print(f'\nHumanoid: {hum["error"]}')
+        return
+    from ...humanoid.bench import humanoid_lines
+
+    print(f'\nHumanoid (MuJoCo biped, whole-body controller on mink; {hum["wall_s"]:.0f} s):\n')
+    for line in humanoid_lines(hum):
+        print(line if line.startswith('|') or not line else '- ' + line)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
