@@ -96,7 +96,7 @@ def test_humanoid_bag_holds_the_measured_cop_and_the_plot_draws_it(humanoid_run)
 
 
 def test_humanoid_run_is_filmed_where_offscreen_gl_works(humanoid_run) -> None:
-    """With --video FILE.gif the run is a GIF of 25 frames a simulated second.
+    """With --video FILE.gif the run is a GIF as long as the run (25 frames a second).
 
     Skipped where this machine has no offscreen OpenGL (bringup says so and goes on).
     """
@@ -107,8 +107,12 @@ def test_humanoid_run_is_filmed_where_offscreen_gl_works(humanoid_run) -> None:
         pytest.skip('no offscreen OpenGL here: ' + out.split('no video:', 1)[1].splitlines()[0])
     assert f'video {humanoid_run["video"]}' in out
     with Image.open(humanoid_run['video']) as gif:
-        assert gif.size == (480, 360)
-        assert DURATION * 25 <= gif.n_frames <= (DURATION + 3.0) * 25
+        assert gif.size == (480, 360) and gif.n_frames > 2 * DURATION
+        seconds = 0.0              # (Pillow merges a frame equal to the one before it)
+        for k in range(gif.n_frames):
+            gif.seek(k)
+            seconds += gif.info['duration'] / 1000
+    assert DURATION <= seconds <= DURATION + 3.0
 
 
 def test_lip_lockstep_run_has_the_same_summary_keys(tmp_path) -> None:

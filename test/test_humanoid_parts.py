@@ -127,7 +127,7 @@ def test_gif_is_written_from_frames(tmp_path) -> None:
 
 
 def test_video_of_a_short_stand(tmp_path) -> None:
-    """Filmed offscreen (EGL) in its own process, 0.4 s of standing is a 10-frame GIF.
+    """Filmed offscreen (EGL) in its own process, 0.4 s of standing is a GIF of 10 frames' time.
 
     Skipped where this machine has no offscreen OpenGL.
     """
@@ -154,7 +154,12 @@ def test_video_of_a_short_stand(tmp_path) -> None:
         pytest.skip(done.stdout.strip())
     assert done.returncode == 0, done.stderr
     with Image.open(tmp_path / 'stand.gif') as gif:
-        assert gif.n_frames == 10 and gif.size == (96, 72)
+        assert gif.size == (96, 72)
+        durations = []             # (Pillow merges a frame equal to the one before it)
+        for k in range(gif.n_frames):
+            gif.seek(k)
+            durations.append(gif.info['duration'])
+    assert sum(durations) == 10 * 40
 
 
 def test_foot_shares_in_the_air_are_empty() -> None:

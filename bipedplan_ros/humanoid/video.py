@@ -43,15 +43,17 @@ def rendering_problem(model: mujoco.MjModel) -> str | None:
 
 
 def _gif(frames: list[np.ndarray], path: Path, fps: float, colors: int) -> None:
-    """Write ``frames`` as a GIF with one palette, made from the first, middle and last.
+    """Write ``frames`` as a GIF with one palette, made from eight frames spread over them.
 
     With one palette the pixels that do not change keep their index from frame to frame,
     so Pillow writes each frame as the rectangle that changed: a fixed camera's video is
-    mostly the robot.
+    mostly the robot. (Pillow merges a frame equal to the one before into it, lengthening
+    that one's duration: the same video, fewer frames.)
     """
     from PIL import Image
 
-    sample = np.concatenate([frames[0], frames[len(frames) // 2], frames[-1]])
+    picks = np.linspace(0, len(frames) - 1, min(8, len(frames))).round().astype(int)
+    sample = np.concatenate([frames[k] for k in sorted(set(picks))])
     palette = Image.fromarray(sample).quantize(colors=colors)
     images = [Image.fromarray(frame).quantize(palette=palette, dither=Image.Dither.NONE)
               for frame in frames]
