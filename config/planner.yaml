@@ -23,3 +23,6 @@
     swing_leg_mass: 6.0
     swing_height: 0.05
     control_delay: 0.0
+    zmp_lag: 0.0
+    state_filter_time: 0.0
+    omega_estimation_time: 0.0

@@ -45,6 +45,9 @@ class PlannerParams:
     swing_leg_mass: float = 6.0         # [kg] swing leg m
     swing_height: float = 0.05          # [m] apex of the swing foot
     control_delay: float = 0.0          # [s] from a state's stamp to when a plan acts
+    zmp_lag: float = 0.0                # [s] time constant of the robot's ZMP after its reference
+    state_filter_time: float = 0.0      # [s] time constant of the state estimator (0: none)
+    omega_estimation_time: float = 0.0  # [s] memory of the natural-frequency estimate (0: none)
 
     @property
     def omega(self) -> float:
@@ -134,6 +137,18 @@ PARAMETER_INFO: dict[str, dict[str, Any]] = {
     'control_delay': {'description': "Time from a state's stamp to the moment the robot can "
                                      'act on a new plan [s]; the planner plans from the state '
                                      'predicted over it.', 'range': (0.0, 0.5)},
+    'zmp_lag': {'description': "Time constant of the first-order lag of the robot's ZMP after "
+                               'the reference [s]; the planner plans the reference so that the '
+                               'lagged ZMP keeps the CoM bounded (0: applied at once).',
+                'range': (0.0, 0.5)},
+    'state_filter_time': {'description': 'Time constant of the state estimator [s]: measured '
+                                         'states are filtered against the LIP under the ZMP '
+                                         'already committed (0: planned from as measured).',
+                          'range': (0.0, 1.0)},
+    'omega_estimation_time': {'description': "Memory of the estimate of the robot's own natural "
+                                             'frequency, identified from its motion [s]; the '
+                                             'capture point is measured with it (0: the '
+                                             "model's).", 'range': (0.0, 60.0)},
 }
 
 

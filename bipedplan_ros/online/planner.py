@@ -17,9 +17,10 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from .params import from_mapping, PlannerParams
+from .estimator import StateEstimator
+from .params import from_mapping, PARAMETER_INFO, PlannerParams
 from .plan import Plan
-from .requests import requested_steps, Requests
+from .requests import GOAL_TOLERANCE, IDENTIFIED_GOAL_TOLERANCE, requested_steps, Requests
 from .solver import Solver, SolveStats, StateRows
 from .state import checked_state
 from .walk import initial_feet, mid_point, stance_for, Walk
@@ -31,6 +32,11 @@ RECOVERY_STEPS = 4       # steps in place taken to recover from a push while sta
 RECOVERY_PREP = 0.1      # [step durations] shortest first ZMP move of a recovery
 PREP_TIMES = (0.5, 1.0, 2.0)  # [step durations] first ZMP move of a walk from standing
 MAX_EXTENSIONS = 3       # times a walk is lengthened by two steps to absorb a push
+# A standing robot steps only when the capture point is clearly beyond what the ankles hold —
+# by STEP_MARGIN, or for STEP_PERSIST — not on the millimetres of noise or model error.
+ADAPT_STEP = 0.02        # [-] plans take up the estimated omega in steps of this share
+STEP_MARGIN = 0.005      # [m] a capture point this far beyond the support steps at once
+STEP_PERSIST = 0.05      # [s] ... and one beyond it for this long
 
 
 class Planner:
@@ -55,6 +61,7 @@ class Planner:
         else:
             params.validate()
         self._params = params
+        self._model = params          # the parameters solved with (omega as estimated)
         self._feet: dict[str, Footstep] | None = None
         if left is not None and right is not None:
             self._feet = {LEFT: left, RIGHT: right}
@@ -63,6 +70,9 @@ class Planner:
         self._solver = Solver(reuse)
         self._last_plan: Plan | None = None
         self._unit: tuple[PlannerParams, UnitTransition] | None = None
+        self._estimator = StateEstimator(params) if StateEstimator.wanted(params) else None
+        self._estimated()
+        self._beyond_since: float | None = None   # standing, not capturable since [s]
 
     # ------------------------------------------------------------------ configuration
     @property
@@ -107,11 +117,28 @@ class Planner:
         else:
             params.validate()
         self._params = params
+        self._model = params
+        if not StateEstimator.wanted(params):
+            self._estimator = None
+        elif self._estimator is None or not self._estimator.carries_over(params):
+            self._estimator = StateEstimator(params)
+        self._estimated()
+
+    def _estimated(self) -> None:
+        """What the estimator in use changes in the walk and the requests (see each)."""
+        self._walk.prep_open = self._estimator is not None
+        identified = self._estimator is not None and self._estimator.memory > 0.0
+        self._requests.tolerance = IDENTIFIED_GOAL_TOLERANCE if identified else GOAL_TOLERANCE
+
+    @property
+    def estimator(self) -> StateEstimator | None:
+        """What estimates the states planned from (None: planned from as measured)."""
+        return self._estimator
 
     def unit(self) -> UnitTransition:
         """The unit ZMP transition of the parameters in force (made once per parameters)."""
-        if self._unit is None or self._unit[0] is not self._params:
-            p = self._params
+        if self._unit is None or self._unit[0] is not self._model:
+            p = self._model
             window = (p.double_support_ratio * p.step_duration if p.zmp_basis == 'cubic'
                       else 0.0)
             window = window if window >= MIN_WINDOW else 0.0  # a vanishing window: the step
@@ -150,6 +177,12 @@ class Planner:
             com_position: Measured CoM (x, y) [m].
             com_velocity: Measured CoM velocity (x, y) [m/s].
 
+        With ``zmp_lag``, ``state_filter_time`` or ``omega_estimation_time`` set, the plan starts
+        from the equivalent state of the measured one (:mod:`.estimator`): the estimate of the
+        position, and the velocity whose capture point on the LIP planned with is the one the
+        robot's ZMP has to hold; with ``omega_estimation_time`` the LIP planned with has the
+        natural frequency identified (its ``com_height`` is ``g / omega^2``).
+
         Raises:
             InvalidInput: non-finite or malformed input, or a state older than the last
                 one (states come in time order); the planner's state is unchanged.
@@ -161,13 +194,18 @@ class Planner:
         if last is not None and t < last.t0:
             raise InvalidInput(f'state at t={t!r} s is older than the last one, t={last.t0!r} '
                                f's: states must come in time order')
+        estimator = self._estimator
+        if estimator is not None:       # (the equivalent state: :mod:`.estimator`)
+            if estimator.memory > 0.0 and self._adapt(estimator.ratio):
+                unit = self.unit()
+            pos, vel, x_u = estimator.update(t, pos, vel, last, unit.w)
         measured = (t, pos, vel)
-        if self._params.control_delay > 0.0 and last is not None:
+        if self._model.control_delay > 0.0 and last is not None:
             t, pos, vel, x_u = predicted_state(last, t, pos, vel,
-                                               self._params.control_delay, unit.w)
+                                               self._model.control_delay, unit.w)
         state = (pos, vel, x_u)
         if self._feet is None:
-            self._feet = initial_feet(pos, self._params.nominal_step_width)
+            self._feet = initial_feet(pos, self._model.nominal_step_width)
         self._walk.land(t, self._feet, unit.d)
         pending = self._requests.pending
         if pending and self._walk.entries:
@@ -175,6 +213,8 @@ class Planner:
         plan = self._solve_extending(t, state, unit)
         if not self._walk.entries:
             plan = self._from_standing(t, state, plan, pending)
+        else:
+            self._beyond_since = None
         if measured[0] != t:
             plan = plan.from_state(*measured)
         plan.solve_time = time.perf_counter() - start
@@ -200,24 +240,24 @@ class Planner:
             return False
         walk, feet = self._walk.copy(), dict(self._feet)     # (as the touchdown will see
         walk.land(t_next, feet, self.unit().d)                # them; the planner's own
-        return self._solver.prepare(t_next, walk, feet, self._params, self.unit().d, plan)
+        return self._solver.prepare(t_next, walk, feet, self._model, self.unit().d, plan)
 
     # ---------------------------------------------------------------- the policy
     def _solve(self, t: float, state: StateRows) -> Plan:
         """One solve for the walk as it is."""
-        return self._solver.solve(t, state, self._walk, self._feet, self._params, self.unit(),
+        return self._solver.solve(t, state, self._walk, self._feet, self._model, self.unit(),
                                   self._last_plan)
 
     def _solve_extending(self, t: float, state: StateRows,
                          unit: UnitTransition | None = None) -> Plan:
         """Solve; lengthen a walk that ends too soon to absorb the state (two steps at a time)."""
-        plan = self._solver.solve(t, state, self._walk, self._feet, self._params,
+        plan = self._solver.solve(t, state, self._walk, self._feet, self._model,
                                   unit or self.unit(), self._last_plan)
         extensions = 0
         while (not plan.capturable and self._walk.entries and self._walk.entries[-1].final
                and extensions < MAX_EXTENSIONS
-               and self._walk.steps_ahead(t) < self._params.horizon_steps):
-            self._walk.extend(self._feet, self._params.step_duration)
+               and self._walk.steps_ahead(t) < self._model.horizon_steps):
+            self._walk.extend(self._feet, self._model.step_duration)
             extensions += 1
             plan = self._solve(t, state)
         return plan
@@ -231,6 +271,10 @@ class Planner:
         """
         requests = self._requests
         goal_far = not pending and requests.goal_far(self._feet)
+        if plan.capturable:
+            self._beyond_since = None
+        elif self._beyond_since is None:
+            self._beyond_since = t
         if not (pending or goal_far or not plan.capturable):
             return plan
         if pending or goal_far:
@@ -244,7 +288,23 @@ class Planner:
             self._walk.clear()
             requests.put_back(backup)
             return plan
+        if -plan.margin <= STEP_MARGIN and t - self._beyond_since < STEP_PERSIST:
+            return plan          # (not clearly beyond the support: the ankles, for now)
         return self._recover(t, state)
+
+    def _adapt(self, ratio: float) -> bool:
+        """Plan with the natural frequency estimated, once it is ADAPT_STEP off the one in use.
+
+        ``ratio``: the robot's natural frequency over the parameters'. Returns whether the
+        parameters solved with changed.
+        """
+        omega = self._params.omega * ratio
+        if abs(omega / self._model.omega - 1.0) <= ADAPT_STEP:
+            return False
+        lo, hi = PARAMETER_INFO['com_height']['range']
+        height = min(max(self._params.gravity / omega ** 2, lo), hi)
+        self._model = self._params.replace(com_height=height)
+        return True
 
     def _start_request(self, t: float, state: StateRows, backup: tuple,
                        goal_far: bool) -> Plan:
@@ -257,7 +317,7 @@ class Planner:
             if goal_far:
                 self._requests.pending_goal = self._requests.goal
             self._walk.clear()
-            self._start_walk(t, state[2], prep * self._params.step_duration)
+            self._start_walk(t, state[2], prep * self._model.step_duration)
             plan = self._solve_extending(t, state)
             if plan.capturable:
                 break
@@ -285,7 +345,7 @@ class Planner:
         """Make the pending request the walk."""
         goal, steps = self._requests.take()
         stance, swing, nominal = requested_steps(goal, steps, self._walk, t, self._feet, x_u,
-                                                 self._params)
+                                                 self._model)
         self._begin(t, stance, swing, nominal, prep_time)
 
     def _start_recovery(self, t: float, x_u: np.ndarray, toward: bool = True) -> None:
@@ -297,12 +357,12 @@ class Planner:
         stance, swing = stance_for(self._feet, x_u - mid_point(self._feet))
         if not toward:
             stance, swing = swing, stance
-        prep = max(self.unit().d, RECOVERY_PREP * self._params.step_duration)
+        prep = max(self.unit().d, RECOVERY_PREP * self._model.step_duration)
         self._begin(t, stance, swing, in_place_footsteps(stance, swing, RECOVERY_STEPS), prep)
 
     def _begin(self, t: float, stance: Footstep, swing: Footstep, steps: list[Footstep],
                prep_time: float | None) -> None:
-        p = self._params
+        p = self._model
         self._walk.begin(t, stance, swing, steps, p.step_duration, p.min_step_duration,
                          prep_time)
 

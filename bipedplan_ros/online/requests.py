@@ -23,6 +23,10 @@ from ..exceptions import InvalidInput
 
 MAX_FOOTSTEPS = 200      # longest explicit footstep list accepted
 GOAL_TOLERANCE = 0.03    # [m] a walk that ends farther from its goal walks on to it
+# ... and this close when the planner identifies the robot's natural frequency: a walk on to
+# the goal from standing then lands where it is asked to (on a robot whose omega is off, the
+# sway of its weight shifts moves its two steps by centimetres, and walking on does not help).
+IDENTIFIED_GOAL_TOLERANCE = 0.015
 MAX_GOAL_RETRIES = 3     # times a walk is restarted towards the same goal
 
 Goal = tuple[float, float, float]
@@ -37,6 +41,7 @@ class Requests:
         self.pending_steps: Steps | None = None
         self.goal: Goal | None = None          # the goal of the walk (kept for retries)
         self.goal_retries = 0
+        self.tolerance = GOAL_TOLERANCE        # [m] how close a walk must end to its goal
 
     @property
     def pending(self) -> bool:
@@ -93,7 +98,7 @@ class Requests:
         if self.goal is None:
             return False
         mid = mid_point(feet)
-        far = (bool(np.hypot(self.goal[0] - mid[0], self.goal[1] - mid[1]) > GOAL_TOLERANCE)
+        far = (bool(np.hypot(self.goal[0] - mid[0], self.goal[1] - mid[1]) > self.tolerance)
                and self.goal_retries < MAX_GOAL_RETRIES)
         if not far:
             self.goal = None

@@ -102,12 +102,20 @@ class Walk:
         revision: A new number (never used by another walk) at every change of the list
             or of an entry's time.
         zmp_start: [m] The ZMP before the first entry (None: between the feet).
+        prep_open: The first ZMP move of a walk from standing stays free until the weight
+            shift onto the stance foot begins (not only until it begins itself). Over that
+            time it is the walk's ankle strategy: it absorbs what the first states get wrong
+            (noise, a wrong omega) instead of the first footholds, where an error is
+            amplified by e^(omega t) until the first touchdown. The planner opens it on a
+            robot whose states it estimates; an ideal robot's plans would change with the
+            replan rate (the prep move is re-chosen at every replan).
     """
 
-    def __init__(self) -> None:
+    def __init__(self, prep_open: bool = False) -> None:
         self.entries: list[Entry] = []
         self.revision = next(_REVISIONS)
         self.zmp_start: np.ndarray | None = None
+        self.prep_open = prep_open
 
     def __bool__(self) -> bool:
         return bool(self.entries)
@@ -120,7 +128,7 @@ class Walk:
 
     def copy(self) -> Walk:
         """A walk with the same entries (shared) whose list and fields can change alone."""
-        out = Walk()
+        out = Walk(self.prep_open)
         out.entries = list(self.entries)
         out.revision = self.revision
         out.zmp_start = self.zmp_start
@@ -181,11 +189,16 @@ class Walk:
             if e.time > t and not e.shift:
                 break
             n += 1
-        return self.revision, first.serial, n, first.prep and first.time >= t
+        return self.revision, first.serial, n, first.prep and (
+            first.time >= t or (self.prep_open and len(entries) > 1 and t < entries[1].time))
 
     def prep_free(self, t: float) -> bool:
-        """The first ZMP move of a walk from standing has not begun: the solver moves it."""
-        return bool(self.entries) and self.entries[0].prep and self.entries[0].time >= t
+        """The first ZMP move of a walk from standing is still free: the solver moves it.
+
+        Until it begins, or with :attr:`prep_open` until the weight shift onto the stance foot
+        begins.
+        """
+        return self.key(t)[3] if self.entries else False
 
     def next_touchdown(self, after: float) -> float | None:
         """[s] The first touchdown later than ``after`` (None: none left)."""

@@ -1,0 +1,224 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+r"""The state a replan starts from on a robot that is not the planner's LIP (issue 13).
+
+Three corrections of the measured CoM state, each behind a parameter (all 0 by default: then
+there is no estimator and a replan starts from the state as measured):
+
+- ``zmp_lag`` :math:`\tau`: the robot's ZMP :math:`p_a` follows the reference through a
+  first-order lag, :math:`\tau \dot p_a = p - p_a`. :math:`p_a` is tracked from the ZMP the
+  plans committed, and the CoM stays bounded under the lagged ZMP iff the reference
+  satisfies the boundedness constraint (4) for the capture point
+
+  .. math:: x_u' = \xi + \omega\tau\,(\xi - p_a)
+
+  (the integral of (4) over the lagged reference is :math:`\omega\tau p_a/(1 + \omega\tau)
+  + x_u^*(p)/(1 + \omega\tau)`). Planning for :math:`x_u'` makes the lagged ZMP realise the
+  plan's boundedness; the reference itself stays in the support.
+- ``state_filter_time`` :math:`T_f`: a Luenberger observer of (CoM, velocity). Between two
+  states the estimate is predicted in closed form on the LIP under the ZMP the robot applied
+  (the last plan's at the previous state, held, through the lag); the measurement corrects
+  it with gain :math:`1 - e^{-\Delta t/T_f}` (the first states are averaged). Measurement
+  noise is averaged over ~:math:`T_f`; what the model does not predict (a push, a wrong
+  :math:`\omega`) is followed within ~:math:`T_f`.
+- ``omega_estimation_time`` :math:`T_\omega`: the robot's own natural frequency, identified
+  by least squares from how the (estimated) velocity changes against the CoM-ZMP offset,
+  :math:`\Delta v = \kappa\,\omega^2 (x - p_a)\,\Delta t`, :math:`\kappa = (\omega_r/\omega)^2`,
+  with a memory of ~:math:`T_\omega` of walking (it forgets only as fast as the motion
+  informs it: standing still, the estimate stays) and residuals far beyond the model's
+  (pushes) down-weighted. The capture point is measured with it, :math:`\xi = x + v/\omega_r`,
+  the filter predicts with it, and the planner plans with it (:class:`~.planner.Planner` makes
+  its ``com_height`` :math:`g/\omega_r^2` whenever the estimate moved 2 % from the one in use).
+
+The output is an *equivalent state*: the estimated position and the velocity whose capture
+point on the model, :math:`x + v/\omega`, is :math:`x_u'` — the state of the model LIP, under
+the reference applied at once, that is bounded exactly when the robot is.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .params import PlannerParams
+
+MAX_GAP = 0.1            # [s] a longer time between states restarts the estimate
+EXCITATION = 0.05        # [m] CoM-ZMP offset of "walking": the unit of information of T_omega
+PRIOR = 0.02             # [s] the model's omega counts as this long of walking
+RATIO_RANGE = (0.7, 1.4)  # the natural frequency estimated stays within these of the model's
+RESIDUAL_SCALE_TIME = 0.2  # [s] memory of the typical residual of the identification
+OUTLIER = 3.0            # residuals beyond this many typical ones are down-weighted
+RELATIVE = 1.0           # ... unless within this share of the prediction (a wrong omega)
+
+EstimatedState = tuple[np.ndarray, np.ndarray, np.ndarray]   # position, velocity, x_u
+
+
+def committed_zmp(plan: object) -> tuple[float, float] | None:
+    """[m] The ZMP ``plan`` commands at its own ``t0`` (None when it says nothing).
+
+    From its transitions (closed form, on floats): the value after those complete by then, plus
+    the part done of those under way (the cubic of Fig. 1; the step is done at once).
+    """
+    times = plan.transition_times
+    values = plan.zmp_values
+    if times is None or values is None:
+        return None
+    t = plan.t0
+    d = plan.unit.d if plan.unit is not None else 0.0
+    done = begun = 0
+    for tk in times.tolist():       # (in time order: the complete ones come first)
+        s = t - tk
+        if s <= 0.0:
+            break
+        begun += 1
+        if s >= d:
+            done = begun
+    x, y = values[done].tolist()
+    if begun > done:
+        rows = values[done:begun + 1].tolist()
+        for k, tk in enumerate(times[done:begun].tolist()):
+            c = (t - tk) / d
+            u = c * c * (3.0 - 2.0 * c)
+            x += u * (rows[k + 1][0] - rows[k][0])
+            y += u * (rows[k + 1][1] - rows[k][1])
+    return x, y
+
+
+class StateEstimator:
+    """The equivalent state of the measured ones (module docstring), one state at a time.
+
+    Args:
+        params: The planner's parameters (``omega``, ``zmp_lag``, ``state_filter_time``,
+            ``omega_estimation_time``).
+    """
+
+    def __init__(self, params: PlannerParams) -> None:
+        self.omega = params.omega
+        self.lag = params.zmp_lag
+        self.filter_time = params.state_filter_time
+        self.memory = params.omega_estimation_time
+        self.ratio = 1.0                   # the robot's natural frequency / the model's
+        w2e = (self.omega ** 2 * EXCITATION) ** 2
+        self._info_unit = w2e              # [1/s^4 m^2... ] information of walking per second
+        self._s_xx = PRIOR * w2e           # regression sums (the prior: kappa = 1)
+        self._s_xy = PRIOR * w2e
+        self._scale = 0.0                  # typical residual of the identification [m/s]
+        self._t: float | None = None
+        self._out: EstimatedState | None = None
+        self._x = self._v = self._zmp = None
+        self._count = 0
+        self._consts: tuple[float, ...] | None = None
+
+    @classmethod
+    def wanted(cls, params: PlannerParams) -> bool:
+        """Whether ``params`` ask for any correction (else there is no estimator)."""
+        return (params.zmp_lag > 0.0 or params.state_filter_time > 0.0
+                or params.omega_estimation_time > 0.0)
+
+    def carries_over(self, params: PlannerParams) -> bool:
+        """Whether this estimator is the one of ``params`` too (its model and settings)."""
+        return (params.omega == self.omega and params.zmp_lag == self.lag
+                and params.state_filter_time == self.filter_time
+                and params.omega_estimation_time == self.memory)
+
+    @property
+    def applied_zmp(self) -> tuple[float, float] | None:
+        """[m] The ZMP the robot is estimated to apply (None before a plan)."""
+        return self._zmp
+
+    def update(self, t: float, position: np.ndarray, velocity: np.ndarray,
+               last: object | None, omega: float | None = None) -> EstimatedState:
+        """The equivalent state at ``t`` of the measured ``(position, velocity)``.
+
+        ``last`` is the plan in force since the previous state (None: none yet); ``omega`` the
+        natural frequency planned with (the model's by default).
+        """
+        y0, y1 = position.tolist()
+        u0, u1 = velocity.tolist()
+        dt = t - self._t if self._t is not None else math.inf
+        if dt == 0.0 and self._out is not None:
+            return self._out                       # (the same state again: the same answer)
+        zmp = committed_zmp(last) if last is not None else None
+        if not dt <= MAX_GAP or zmp is None or self._x is None:
+            self._x, self._v, self._count = (y0, y1), (u0, u1), 1
+            if zmp is not None and self._zmp is None:
+                self._zmp = zmp
+        else:
+            self._step(dt, zmp, y0, y1, u0, u1)
+        self._t = t
+        self._out = self._equivalent(self.omega if omega is None else omega)
+        return self._out
+
+    def _constants(self, dt: float) -> tuple[float, ...]:
+        """(dt, omega, cosh, sinh, filter gain, lag decay) of a step of ``dt`` (kept while so)."""
+        consts = self._consts
+        w = self.omega * self.ratio
+        if consts is None or consts[0] != dt or consts[1] != w:
+            gain = 1.0 - math.exp(-dt / self.filter_time) if self.filter_time > 0.0 else 1.0
+            keep = math.exp(-dt / self.lag) if self.lag > 0.0 else 0.0
+            consts = (dt, w, math.cosh(w * dt), math.sinh(w * dt), gain, keep)
+            self._consts = consts
+        return consts
+
+    def _step(self, dt: float, zmp: tuple[float, float], y0: float, y1: float, u0: float,
+              u1: float) -> None:
+        """Predict over ``dt`` under the applied ZMP, correct with the measurement, identify."""
+        _, w, c, s, gain, keep = self._constants(dt)
+        p0, p1 = zmp
+        if self._zmp is not None and keep > 0.0:
+            a0 = p0 + (self._zmp[0] - p0) * keep
+            a1 = p1 + (self._zmp[1] - p1) * keep
+        else:
+            a0, a1 = p0, p1
+        self._zmp = (a0, a1)
+        (x0, x1), (v0, v1) = self._x, self._v
+        if gain < 1.0:
+            d0, d1 = x0 - a0, x1 - a1
+            e0, e1 = a0 + c * d0 + s * v0 / w, a1 + c * d1 + s * v1 / w
+            f0, f1 = w * s * d0 + c * v0, w * s * d1 + c * v1
+            self._count += 1
+            if self._count * gain < 1.0:          # (the first states: their average)
+                gain = 1.0 / self._count
+            n0, n1 = e0 + gain * (y0 - e0), e1 + gain * (y1 - e1)
+            m0, m1 = f0 + gain * (u0 - f0), f1 + gain * (u1 - f1)
+        else:
+            n0, n1, m0, m1 = y0, y1, u0, u1
+        if self.memory > 0.0:
+            self._identify(dt, x0 + 0.5 * dt * v0 - a0, x1 + 0.5 * dt * v1 - a1,
+                           m0 - v0, m1 - v1)
+        self._x, self._v = (n0, n1), (m0, m1)
+
+    def _identify(self, dt: float, o0: float, o1: float, dv0: float, dv1: float) -> None:
+        """One sample of ``dv = kappa * omega^2 * offset * dt`` (module docstring)."""
+        w2dt = self.omega * self.omega * dt
+        phi0, phi1 = w2dt * o0, w2dt * o1
+        kappa = self.ratio * self.ratio
+        r0, r1 = dv0 - kappa * phi0, dv1 - kappa * phi1
+        residual = math.sqrt(r0 * r0 + r1 * r1)
+        size2 = phi0 * phi0 + phi1 * phi1
+        scale = self._scale
+        limit = max(RELATIVE * math.sqrt(size2), OUTLIER * scale)
+        weight = 1.0 if residual <= limit else limit / residual
+        self._scale = scale + (min(residual, 5.0 * scale + 1e-12) - scale) * min(
+            1.0, dt / RESIDUAL_SCALE_TIME)
+        info = size2 / dt
+        keep = 1.0 - min(dt / self.memory * min(1.0, info / (self._info_unit * dt)), 1.0)
+        s_xx = keep * self._s_xx + weight * info
+        s_xy = keep * self._s_xy + weight * (phi0 * dv0 + phi1 * dv1) / dt
+        self._s_xx, self._s_xy = s_xx, s_xy
+        lo, hi = RATIO_RANGE
+        kappa = s_xy / s_xx if s_xx > 0.0 else 1.0
+        self.ratio = min(max(math.sqrt(kappa) if kappa > 0.0 else lo, lo), hi)
+
+    def _equivalent(self, w: float) -> EstimatedState:
+        """(position, velocity, capture point) of the LIP of ``w`` equivalent to the estimate."""
+        (x0, x1), (v0, v1) = self._x, self._v
+        w_robot = self.omega * self.ratio
+        xi0, xi1 = x0 + v0 / w_robot, x1 + v1 / w_robot
+        if self.lag > 0.0 and self._zmp is not None:
+            k = w_robot * self.lag
+            xi0 += k * (xi0 - self._zmp[0])
+            xi1 += k * (xi1 - self._zmp[1])
+        rows = np.array(((x0, x1), (w * (xi0 - x0), w * (xi1 - x1)), (xi0, xi1)))
+        return rows[0], rows[1], rows[2]
