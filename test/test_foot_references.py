@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from bipedplan_ros.online.params import PlannerParams
+from bipedplan_ros.online.planner import Planner
 
 NAMESPACE = '/feet_test'
 NODE = 'planner_ft'
@@ -85,3 +86,27 @@ def test_walking_lifts_one_sole_at_a_time_to_the_swing_height(session) -> None:
     assert max(left[:, 2].max(), right[:, 2].max()) <= DEFAULTS.swing_height + 1e-12
     assert max(left[:, 2].max(), right[:, 2].max()) > 0.5 * DEFAULTS.swing_height
     assert left[-1, 0] > 0.5 and right[-1, 0] > 0.5
+
+
+def test_soles_need_only_the_swings_up_to_the_last_time() -> None:
+    """A plan of a long walk makes the soles of the steps up to the times asked for.
+
+    Poses at times near t0 and then far ahead equal those of the schedule of every footstep
+    of the walk (what the soles are without the shortcut).
+    """
+    from bipedplan_ros.online.feet import foot_references, schedules
+
+    planner = Planner(PlannerParams())
+    planner.replan(0.0, [0.0, 0.0], [0.0, 0.0])
+    planner.set_goal(10.0, 1.0, 0.5)
+    plan = planner.replan(0.01, [0.0, 0.0], [0.0, 0.0])
+    xy, yaws, touchdowns = plan.footstep_arrays()
+    assert len(touchdowns) > 20
+    full = schedules(plan.ground, xy, yaws, touchdowns, plan.footstep_sides(), plan.first_lift,
+                     plan.unit.d)
+    for span in (1.5, 30.0):                     # a horizon's samples, then beyond the walk
+        t = plan.t0 + np.linspace(0.0, span, 301)
+        got = plan.feet(t)
+        want = foot_references(full, t, plan.swing_height)
+        for key in want:
+            np.testing.assert_array_equal(got[key], want[key])

@@ -13,7 +13,7 @@ Each beside the plain numpy formula it implements.
 | :mod:`.state` | ``state_rows`` | ``state_rows_reference`` |
 | :mod:`.closest` | ``zonotope_interval``, ``active_set`` | :mod:`bipedplan_ros.core.qp` |
 | :mod:`.tail` | ``project_tail`` | ``project_tail_reference`` |
-| :mod:`.feet` | ``foot_poses`` | ``foot_poses_reference`` |
+| :mod:`.feet` | ``foot_poses``, ``sole_poses`` | ``foot_poses_reference`` |
 | :mod:`.replan` | ``replan_step`` (one call of the above) | the steps one by one |
 
 (The ``*_reference`` of :mod:`.qp` use numpy's inverse.)
@@ -23,7 +23,7 @@ Result codes: :class:`~.status.Status`. How they compile: :mod:`._jit`.
 
 from ._jit import COMPILED
 from .closest import active_set, zonotope_interval
-from .feet import foot_poses
+from .feet import foot_poses, sole_poses
 from .horizon import horizon_qp, HorizonInput, HorizonOutput
 from .pieces import (affine_rows, evaluate_pieces, EXP_CLIP, first_bad_sample, piece_tables,
                      PieceMap, superposition, TABLE_EXPONENT, tables_and_evaluate)
@@ -38,12 +38,12 @@ KERNELS = ('boundedness_weights', 'parametric_solve', 'parametric_candidate', 'f
            'horizon_qp',
            'affine_rows', 'piece_tables', 'evaluate_pieces', 'tables_and_evaluate',
            'first_bad_sample', 'project_tail', 'foot_poses', 'state_rows', 'scratch_layout',
-           'replan_step', 'zonotope_interval', 'active_set', 'settle_limits')
+           'replan_step', 'zonotope_interval', 'active_set', 'settle_limits', 'sole_poses')
 
 __all__ = ['COMPILED', 'EXP_CLIP', 'HorizonInput', 'HorizonOutput', 'KERNELS', 'N_CONSTANTS',
            'PieceMap', 'Status', 'TABLE_EXPONENT', 'UnitTransition', 'affine_rows',
            'boundedness_weights', 'active_set', 'evaluate_pieces', 'factor_limits',
            'first_bad_sample', 'foot_poses', 'horizon_qp', 'parametric_candidate',
            'parametric_solve', 'piece_tables', 'project_tail', 'replan_step', 'scratch_layout',
-           'settle_limits', 'state_rows', 'superposition', 'tables_and_evaluate',
+           'settle_limits', 'sole_poses', 'state_rows', 'superposition', 'tables_and_evaluate',
            'unit_constants', 'zonotope_interval']

@@ -8,15 +8,18 @@ start pose for the first). During a swing, with :math:`s` the swing's phase, the
 horizontally along the rest-to-rest quintic of Fig. 5 (24) and its yaw with it, at the
 height of the smooth bump (apex at mid-swing) — the profiles of
 :mod:`bipedplan_ros.core.basis` that the swing compensation (21)–(24) uses.
-:func:`foot_poses` is compiled (it runs at every replan for the foot references);
-:func:`foot_poses_reference` is the same with numpy.
+:func:`foot_poses` is compiled, and :func:`sole_poses` makes both feet's schedules from a
+plan's footsteps and their poses in one compiled call (it runs at every replan for the foot
+references); :func:`foot_poses_reference` is the same with numpy.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from ._jit import kernel, M, V
+from ._jit import kernel, M, T, V
 from ..core.basis import bump_coefficients, quintic_coefficients
 
 QUINTIC = np.ascontiguousarray(quintic_coefficients(1.0), dtype=float)   # q(s), s in [0, 1]
@@ -69,6 +72,52 @@ def foot_poses(t: np.ndarray, start: np.ndarray, lift: np.ndarray, land: np.ndar
         out[i, 2] = apex * z
         out[i, 3] = scratch[2] + (end[moving, 2] - scratch[2]) * q
         support[i] = 0.0
+
+
+@kernel(f'void({M}, {M}, {V}, {V}, {V}, float64, float64, {V}, float64, {V}, {V}, {T}, {M})')
+def sole_poses(ground: np.ndarray, xy: np.ndarray, yaws: np.ndarray, touchdowns: np.ndarray,
+               signs: np.ndarray, first_lift: float, window: float, t: np.ndarray, apex: float,
+               quintic: np.ndarray, bump: np.ndarray, out: np.ndarray,
+               support: np.ndarray) -> None:
+    """Both soles' poses at times ``t`` (N,) straight from a plan's footsteps, in one call.
+
+    ``ground`` (2, 3): the left and the right sole (x, y, yaw) on the ground at the plan's start;
+    footstep k at ``xy[k]``, heading ``yaws[k]``, touching down at ``touchdowns[k]``, on the side
+    of ``signs[k]`` (+1 left). Its swing lifts off at ``first_lift`` (k = 0) or ``window`` after
+    the touchdown before it, not after its own, and turns the shorter way. ``out`` (2, N, 4) gets
+    x, y, z, yaw and ``support`` (2, N) 1.0 / 0.0 for in support / swinging, left then right:
+    :func:`~bipedplan_ros.online.feet.schedules` then :func:`foot_poses` for each side. Only the
+    swings that lift off by the last time are read (a swing lifts off after the touchdown before
+    it): a walk lists every step to its goal, a plan is sampled over its horizon.
+    """
+    t_max = -math.inf
+    for i in range(t.shape[0]):
+        t_max = max(t_max, t[i])
+    k_all = 0                      # the swings that lift off by t_max: up to the first after it
+    while k_all < touchdowns.shape[0] and (k_all == 0 or touchdowns[k_all - 1] <= t_max):
+        k_all += 1
+    lift = np.empty(k_all)
+    land = np.empty(k_all)
+    end = np.empty((k_all, 3))
+    scratch = np.empty(3)
+    for side in range(2):
+        sign = 1.0 if side == 0 else -1.0
+        heading = ground[side, 2]
+        count = 0
+        previous = math.nan
+        for k in range(k_all):
+            if signs[k] == sign:
+                up = first_lift if k == 0 else previous + window
+                lift[count] = min(up, touchdowns[k]) if math.isfinite(up) else touchdowns[k]
+                land[count] = touchdowns[k]
+                heading += (yaws[k] - heading + math.pi) % (2.0 * math.pi) - math.pi
+                end[count, 0] = xy[k, 0]
+                end[count, 1] = xy[k, 1]
+                end[count, 2] = heading
+                count += 1
+            previous = touchdowns[k]
+        foot_poses(t, ground[side], lift[:count], land[:count], end[:count], quintic, apex,
+                   bump, support[side], out[side], scratch)
 
 
 def foot_poses_reference(t: np.ndarray, start: np.ndarray, lift: np.ndarray, land: np.ndarray,

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from ..core.footsteps import Footstep, LEFT, RIGHT, wrap_angle
-from ..fast.feet import BUMP, foot_poses, QUINTIC
+from ..fast.feet import BUMP, foot_poses, QUINTIC, sole_poses
 
 SIDES = (LEFT, RIGHT)
 
@@ -112,8 +112,10 @@ class PlanFeet:
     """How a :class:`~bipedplan_ros.online.plan.Plan` gives its footsteps and its soles.
 
     Uses the plan's fields ``footsteps``, ``stance``, ``ground``, ``first_lift``, ``unit``,
-    ``swing_height``, its arrays ``_feet``, ``_sides``, its schedule cache ``_schedules`` and its
-    check of evaluation times ``_check_times``.
+    ``swing_height``, its arrays ``_feet``, ``_sides``, its cache ``_schedules`` (the soles on the
+    ground and the footsteps as the kernel reads them) and its check of evaluation times
+    ``_check_times``. The soles are :func:`schedules` and :func:`foot_references` in one compiled
+    call (:func:`~bipedplan_ros.fast.feet.sole_poses`).
     """
 
     def footstep_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -148,7 +150,23 @@ class PlanFeet:
         if self._schedules is None:
             ground = self.ground or {s.side: s for s in self.stance}
             xy, yaws, touchdowns = self.footstep_arrays()
-            self._schedules = schedules(ground, xy, yaws, touchdowns, self.footstep_sides(),
-                                        self.first_lift, self.unit.d if self.unit else 0.0)
-        out = foot_references(self._schedules, flat, self.swing_height)
+            self._schedules = (
+                np.array([[*ground[side].position, ground[side].yaw] for side in SIDES],
+                         dtype=float),
+                np.ascontiguousarray(xy, dtype=float).reshape(-1, 2),
+                np.ascontiguousarray(yaws, dtype=float),
+                np.ascontiguousarray(touchdowns, dtype=float),
+                np.array([1.0 if side == LEFT else -1.0 for side in self.footstep_sides()]))
+        start, xy, yaws, touchdowns, signs = self._schedules
+        poses = np.empty((2, flat.shape[0], 4))
+        support = np.empty((2, flat.shape[0]))
+        sole_poses(start, xy, yaws, touchdowns, signs, float(self.first_lift),
+                   self.unit.d if self.unit else 0.0, flat, float(self.swing_height), QUINTIC,
+                   BUMP, poses, support)
+        held = support > 0.5
+        out = {'left_foot': poses[0, :, :3], 'right_foot': poses[1, :, :3],
+               'left_foot_yaw': poses[0, :, 3], 'right_foot_yaw': poses[1, :, 3],
+               'left_support': held[0], 'right_support': held[1]}
+        if arr.ndim == 1:
+            return out
         return {k: v.reshape(arr.shape + v.shape[1:]) for k, v in out.items()}

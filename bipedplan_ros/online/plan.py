@@ -140,7 +140,7 @@ class Plan(ClosedForm, PlanFeet):
     _feet: tuple[np.ndarray, np.ndarray, np.ndarray] | None = field(
         default=None, repr=False, compare=False)
     _sides: tuple[str, ...] | None = field(default=None, repr=False, compare=False)
-    _schedules: dict | None = field(default=None, repr=False, init=False, compare=False)
+    _schedules: tuple | None = field(default=None, repr=False, init=False, compare=False)
     # The feet on the ground at t0 by side, when the first swing lifts off [s], the swing
     # apex [m]: the soles' schedule (:meth:`feet`).
     ground: dict[str, Footstep] | None = field(default=None, repr=False, compare=False)
