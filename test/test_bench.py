@@ -2,6 +2,7 @@
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
 """The benchmark: its baselines' maths and its own pieces on tiny cases (no timing asserts)."""
 
+import json
 import math
 from pathlib import Path
 
@@ -194,17 +195,25 @@ def test_baselines_use_the_planners_foot() -> None:
     np.testing.assert_allclose(upper - lower, [[constants.FOOT_LENGTH, constants.FOOT_WIDTH]])
 
 
-def test_node_latency_rows_read_back_as_printed() -> None:
-    """The node benchmark's table parses back into its rows; other lines are passed over."""
-    from bipedplan_ros.tools.bench.node_latency import parse_rows, table
+def test_node_latency_figures_are_read_back_from_the_process(tmp_path) -> None:
+    """The node benchmark's rows reach the bench through the JSON its process writes.
+
+    What ``--json`` writes is what :func:`run_measurement` returns; a process that writes
+    nothing gives an error naming it, not rows.
+    """
+    from bipedplan_ros.tools.bench.measured import run_measurement, write_figures
+    from bipedplan_ros.tools.bench.node_latency import figure_rows
 
     row = {'states': 2500, 'answered': 0.998, 'p50': 1.01, 'p90': 1.2, 'p99': 1.46, 'max': 3.1}
     results = {('planner', 500.0): row, ('floor', 500.0): dict(row, p50=0.87)}
-    rows = parse_rows(table(results, 5.0, [500.0], Path('/tmp/logs')))
+    write_figures(str(tmp_path / 'rows.json'), {'rows': figure_rows(results)})
+    rows = json.loads((tmp_path / 'rows.json').read_text())['rows']
     assert [(r['node'], r['rate_hz'], r['states']) for r in rows] == [
         ('planner', 500.0, 2500), ('floor', 500.0, 2500)]
     assert rows[0]['answered'] == pytest.approx(0.998)
     assert rows[1]['p50_ms'] == pytest.approx(0.87) and rows[0]['max_ms'] == pytest.approx(3.1)
+    silent = run_measurement('json.tool', ['--help'], 60, 'a silent process')
+    assert 'rows' not in silent and 'wrote no figures' in silent['error']
 
 
 def test_complete_plans_counts_the_four_references_per_stamp() -> None:

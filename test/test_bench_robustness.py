@@ -203,8 +203,8 @@ def test_frontier_figure_is_written(tmp_path) -> None:
     assert path.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
 
 
-def test_node_loop_rows_survive_their_printed_table() -> None:
-    """The node loop's printed table is read back by the bench.
+def test_node_loop_rows_reach_the_bench_table() -> None:
+    """The node loop's rows (as its process writes them) make the bench table's rows.
 
     The replay skips repeated states and the ZMP reference is interpolated at the robot's
     time (no ROS needed).
@@ -215,7 +215,8 @@ def test_node_loop_rows_survive_their_printed_table() -> None:
            'max': 3.4, 'over_3ms': 2, 'robot': 'walked to x = 2.10 m'}
     res = {'planner': row, 'floor': dict(row, p50=0.9, robot=None), 'log_dir': '/tmp',
            'rate_hz': 500.0, 'seconds': 5.0}
-    rows = node_loop.parse_rows(node_loop.table(res))
+    rows = node_loop.figure_rows(res)
+    assert 'walked to x = 2.10 m' in node_loop.table(res)
     assert [r['node'] for r in rows] == ['planner', 'floor']
     assert rows[0]['over_3ms'] == 2 and rows[0]['robot'] == 'walked to x = 2.10 m'
     bench_rows = node_loop.loop_rows({'rows': rows, 'rate_hz': 500.0, 'arguments': ''})

@@ -24,12 +24,13 @@ deserialisation) and measures, per state stamp, the time from the stamp to the a
 here of the last of the four references stamped with it (``zmp_reference``,
 ``com_reference``, ``dcm_reference``, ``footsteps``), and the share of states so answered.
 Each (node, rate) runs in a fresh node process. ``bipedplan bench`` runs this module as a
-process (:func:`measure_node_latency`) and reads its rows back (:func:`parse_rows`).
+process (:func:`measure_node_latency`) and reads back the rows it writes (:mod:`.measured`).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import os
 from pathlib import Path as FilePath
@@ -38,12 +39,12 @@ import subprocess
 import sys
 import tempfile
 import time
-from typing import Any, Sequence
+from typing import Any, Iterator, Sequence
 
 import numpy as np
 
+from .measured import run_measurement, write_figures
 from .references import CompletePlans, REFERENCES
-from .settings import log
 
 GOAL_X = 20.0   # [m] far enough to keep walking through every measurement
 WARM_UP = 2.0   # [s] walking before a measurement starts
@@ -204,52 +205,79 @@ def measure(node: Any, executor: Any, kind: str, rate: float, seconds: float, lo
             replay: Replay) -> dict:
     """One (node, rate) row."""
     namespace = f'/bench_{kind}_{int(rate)}'
-    params = ['--ros-args', '--params-file', str(config()), '-r', f'__ns:={namespace}']
-    extra = ['--floor'] if kind == 'floor' else []
-    processes = [start('ros.planner_node', [*extra, *params], log_dir / f'{namespace[1:]}.log')]
+    processes = start_planner(kind, namespace, log_dir)
     listener = Listener(node, namespace, replay)
     try:
         listener.wait_matched(executor)
         run(executor, listener, 20.0, 0.5, measure=False)   # a first plan, standing
         listener.send_goal()
-        end = time.monotonic() + 0.1          # the goal arrives before any other state
-        while time.monotonic() < end:
-            executor.spin_once(timeout_sec=0.01)
+        spin_for(executor, 0.1)               # the goal arrives before any other state
         run(executor, listener, rate, WARM_UP, measure=False)
         run(executor, listener, rate, seconds, measure=True)
     finally:
         stop(processes)
+    return latency_figures(listener)
+
+
+def start_planner(kind: str, namespace: str, log_dir: FilePath) -> list[subprocess.Popen]:
+    """``planner_node`` (``--floor`` for the floor) in ``namespace``, the package's config."""
+    params = ['--ros-args', '--params-file', str(config()), '-r', f'__ns:={namespace}']
+    extra = ['--floor'] if kind == 'floor' else []
+    return [start('ros.planner_node', [*extra, *params], log_dir / f'{namespace[1:]}.log')]
+
+
+def spin_for(executor: Any, seconds: float) -> None:
+    """Let ``executor`` work for ``seconds`` of wall time."""
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.01)
+
+
+def latency_figures(listener: Any, limit_ms: float = math.inf) -> dict[str, Any]:
+    """States, share answered, latency p50, p90, p99, max [ms] and how many waited > limit."""
     states = listener.states
     lat = np.array([listener.latencies[s] for s in states if s in listener.latencies]) / 1e6
     p50, p90, p99 = np.percentile(lat, [50, 90, 99]) if len(lat) else (math.nan,) * 3
     return {'states': len(states), 'answered': len(lat) / len(states) if states else 0.0,
-            'p50': p50, 'p90': p90, 'p99': p99, 'max': lat.max() if len(lat) else math.nan}
+            'p50': float(p50), 'p90': float(p90), 'p99': float(p99),
+            'max': float(lat.max()) if len(lat) else math.nan,
+            'over_limit': int(np.sum(lat > limit_ms))}
 
 
-def _run_all(seconds: float, rates: Sequence[float]) -> tuple[dict, FilePath]:
-    """Every (node, rate) row in one listener process; the rows and the nodes' log folder."""
+@contextlib.contextmanager
+def bench_node(name: str, prefix: str) -> Iterator[tuple[Any, Any, FilePath]]:
+    """An rclpy node of this process on an events executor, and a folder for the nodes' logs.
+
+    DDS kept on this machine (and a domain of this process unless one is set).
+    """
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 101))
 
     import rclpy
     from rclpy.experimental import EventsExecutor
 
-    log_dir = FilePath(tempfile.mkdtemp(prefix='bipedplan_bench_'))
+    log_dir = FilePath(tempfile.mkdtemp(prefix=prefix))
     rclpy.init()
-    node = rclpy.create_node('bench_listener')
+    node = rclpy.create_node(name)
     executor = EventsExecutor()
     executor.add_node(node)
-    results = {}
     try:
+        yield node, executor, log_dir
+    finally:
+        executor.shutdown(timeout_sec=1.0)
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+def _run_all(seconds: float, rates: Sequence[float]) -> tuple[dict, FilePath]:
+    """Every (node, rate) row in one listener process; the rows and the nodes' log folder."""
+    results = {}
+    with bench_node('bench_listener', 'bipedplan_bench_') as (node, executor, log_dir):
         for rate in rates:
             replay = Replay(rate, WARM_UP + seconds + 2.0)
             for kind in ('planner', 'floor'):
                 results[(kind, rate)] = measure(node, executor, kind, rate, seconds,
                                                 log_dir, replay)
-    finally:
-        executor.shutdown(timeout_sec=1.0)
-        node.destroy_node()
-        rclpy.try_shutdown()
     return results, log_dir
 
 
@@ -269,40 +297,18 @@ def table(results: dict, seconds: float, rates: Sequence[float], log_dir: FilePa
     return '\n'.join(lines)
 
 
-def parse_rows(text: str) -> list[dict[str, Any]]:
-    """The (node, rate) rows of :func:`table`'s text; other lines are passed over."""
-    rows = []
-    for line in text.splitlines():
-        parts = line.split()
-        if len(parts) == 8 and parts[0] in ('planner', 'floor'):
-            try:
-                rows.append({'node': parts[0], 'rate_hz': float(parts[1]),
-                             'states': int(parts[2]),
-                             'answered': float(parts[3].rstrip('%')) / 100.0,
-                             'p50_ms': float(parts[4]), 'p90_ms': float(parts[5]),
-                             'p99_ms': float(parts[6]), 'max_ms': float(parts[7])})
-            except ValueError:
-                continue
-    return rows
+def figure_rows(results: dict[tuple[str, float], dict[str, Any]]) -> list[dict[str, Any]]:
+    """The (node, rate) rows of the results, as the bench reads them back."""
+    return [{'node': kind, 'rate_hz': float(rate), 'states': int(r['states']),
+             'answered': float(r['answered']), 'p50_ms': float(r['p50']),
+             'p90_ms': float(r['p90']), 'p99_ms': float(r['p99']), 'max_ms': float(r['max'])}
+            for (kind, rate), r in results.items()]
 
 
 def measure_node_latency(seconds: float, rates: Sequence[float]) -> dict[str, Any]:
     """Run this module as a process (its own DDS participants) and read its rows back."""
     arguments = ['--seconds', f'{seconds:g}', '--rates', *[f'{r:g}' for r in rates]]
-    cmd = [sys.executable, '-m', MODULE, *arguments]
-    log('node latency: ' + ' '.join(cmd[1:]))
-    try:
-        proc = subprocess.run(cmd, capture_output=True, text=True,
-                              timeout=120 + 20 * seconds * len(rates))
-    except subprocess.TimeoutExpired:
-        return {'error': 'node_latency.py timed out: not measured', 'command': cmd}
-    rows = parse_rows(proc.stdout)
-    result: dict[str, Any] = {'command': ' '.join(cmd[1:]), 'arguments': ' '.join(arguments),
-                              'rows': rows, 'returncode': proc.returncode}
-    if not rows:
-        result['error'] = ('node_latency.py printed no rows: not measured; stderr tail: '
-                           + proc.stderr[-300:])
-    return result
+    return run_measurement(MODULE, arguments, 120 + 20 * seconds * len(rates), 'node latency')
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -310,9 +316,11 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--seconds', type=float, default=5.0, help='per measurement')
     parser.add_argument('--rates', type=float, nargs='+', default=[200.0, 500.0])
+    parser.add_argument('--json', metavar='FILE', help='also write the rows as JSON')
     args = parser.parse_args(argv)
     results, log_dir = _run_all(args.seconds, args.rates)
     print(table(results, args.seconds, args.rates, log_dir))
+    write_figures(args.json, {'rows': figure_rows(results)})
     return 0
 
 

@@ -24,17 +24,16 @@ share answered, p50 / p90 / p99 / max, and how many states waited more than 3 ms
 from __future__ import annotations
 
 import argparse
-import math
-import os
 from pathlib import Path as FilePath
 import sys
-import tempfile
 import time
 from typing import Any
 
 import numpy as np
 
-from .node_latency import config, Listener, start, stop
+from .measured import run_measurement, write_figures
+from .node_latency import (bench_node, latency_figures, Listener, spin_for, start_planner,
+                           stop)
 from .settings import OMEGA
 from ..robot import Imperfections, LipRobot
 
@@ -193,18 +192,14 @@ def run_node(node: Any, executor: Any, kind: str, rate: float, seconds: float,
              log_dir: FilePath, record: list | None) -> tuple[dict[str, Any], list]:
     """One node's row; the planner's robot recording (``record`` replayed to the floor)."""
     namespace = f'/loop_{kind}_{int(rate)}'
-    params = ['--ros-args', '--params-file', str(config()), '-r', f'__ns:={namespace}']
-    extra = ['--floor'] if kind == 'floor' else []
-    processes = [start('ros.planner_node', [*extra, *params], log_dir / f'{namespace[1:]}.log')]
+    processes = start_planner(kind, namespace, log_dir)
     listener = LoopListener(node, namespace)
     source = None
     try:
         listener.wait_matched(executor)
         tick(executor, listener, 20.0, 0.5, measure=False)       # standing
         listener.send_goal()
-        end = time.monotonic() + 0.1
-        while time.monotonic() < end:
-            executor.spin_once(timeout_sec=0.01)
+        spin_for(executor, 0.1)
         start_ns = node.get_clock().now().nanoseconds
         source = RobotSource(listener, start_ns, rate) if record is None else \
             Replayed(record, start_ns)
@@ -218,13 +213,8 @@ def run_node(node: Any, executor: Any, kind: str, rate: float, seconds: float,
 
 def summarise(listener: LoopListener, source: Any) -> dict[str, Any]:
     """Answered share, latency percentiles [ms] and states waiting over 3 ms."""
-    states = listener.states
-    lat = np.array([listener.latencies[s] for s in states if s in listener.latencies]) / 1e6
-    p50, p90, p99 = np.percentile(lat, [50, 90, 99]) if len(lat) else (math.nan,) * 3
-    row = {'states': len(states), 'answered': len(lat) / len(states) if states else 0.0,
-           'p50': float(p50), 'p90': float(p90), 'p99': float(p99),
-           'max': float(lat.max()) if len(lat) else math.nan,
-           'over_3ms': int(np.sum(lat > WAIT_LIMIT))}
+    row = latency_figures(listener, WAIT_LIMIT)
+    row['over_3ms'] = row.pop('over_limit')
     if isinstance(source, RobotSource):
         row['robot'] = 'diverged' if source.diverged else \
             f'walked to x = {source.robot.position[0]:.2f} m'
@@ -233,24 +223,9 @@ def summarise(listener: LoopListener, source: Any) -> dict[str, Any]:
 
 def measure_loop(seconds: float, rate: float) -> dict[str, Any]:
     """The planner in closed loop with the robot, then the floor on its recorded states."""
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 101))
-
-    import rclpy
-    from rclpy.experimental import EventsExecutor
-
-    log_dir = FilePath(tempfile.mkdtemp(prefix='bipedplan_loop_'))
-    rclpy.init()
-    node = rclpy.create_node('bench_robot')
-    executor = EventsExecutor()
-    executor.add_node(node)
-    try:
+    with bench_node('bench_robot', 'bipedplan_loop_') as (node, executor, log_dir):
         planner, record = run_node(node, executor, 'planner', rate, seconds, log_dir, None)
         floor, _ = run_node(node, executor, 'floor', rate, seconds, log_dir, record)
-    finally:
-        executor.shutdown(timeout_sec=1.0)
-        node.destroy_node()
-        rclpy.try_shutdown()
     return {'planner': planner, 'floor': floor, 'log_dir': str(log_dir), 'rate_hz': rate,
             'seconds': seconds}
 
@@ -271,42 +246,28 @@ def table(res: dict[str, Any]) -> str:
     return '\n'.join(lines)
 
 
-def parse_rows(text: str) -> list[dict[str, Any]]:
-    """The planner and floor rows of :func:`table`'s text (and the robot's fate)."""
+def figure_rows(res: dict[str, Any]) -> list[dict[str, Any]]:
+    """The planner and floor rows of the loop's result (the planner's with the robot's fate)."""
     rows = []
-    for line in text.splitlines():
-        parts = line.split()
-        if len(parts) == 8 and parts[0] in ('planner', 'floor'):
-            try:
-                rows.append({'node': parts[0], 'states': int(parts[1]),
-                             'answered': float(parts[2].rstrip('%')) / 100.0,
-                             'p50_ms': float(parts[3]), 'p90_ms': float(parts[4]),
-                             'p99_ms': float(parts[5]), 'max_ms': float(parts[6]),
-                             'over_3ms': int(parts[7])})
-            except ValueError:
-                continue
-        elif line.startswith('planner / floor') and rows:
-            rows[0]['robot'] = line.split('; robot ', 1)[-1]
+    for kind in ('planner', 'floor'):
+        r = res[kind]
+        row = {'node': kind, 'states': int(r['states']), 'answered': float(r['answered']),
+               'p50_ms': float(r['p50']), 'p90_ms': float(r['p90']), 'p99_ms': float(r['p99']),
+               'max_ms': float(r['max']), 'over_3ms': int(r['over_3ms'])}
+        if kind == 'planner' and r.get('robot'):
+            row['robot'] = str(r['robot'])
+        rows.append(row)
     return rows
 
 
 def measure_node_loop(seconds: float, rate: float = 500.0) -> dict[str, Any]:
     """Run this module as a process (its own DDS participants) and read its rows back."""
-    import subprocess
-
-    from .settings import log
-
-    cmd = [sys.executable, '-m', 'bipedplan_ros.tools.bench.node_loop', '--seconds',
-           f'{seconds:g}', '--rate', f'{rate:g}']
-    log('node closed loop: ' + ' '.join(cmd[1:]))
-    try:
-        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=120 + 4 * seconds)
-    except subprocess.TimeoutExpired:
-        return {'error': 'node_loop timed out: not measured'}
-    rows = parse_rows(proc.stdout)
-    result: dict[str, Any] = {'arguments': ' '.join(cmd[3:]), 'rows': rows, 'rate_hz': rate}
-    if len(rows) != 2:
-        result['error'] = 'node_loop printed no rows: not measured; ' + proc.stderr[-200:]
+    result = run_measurement('bipedplan_ros.tools.bench.node_loop',
+                             ['--seconds', f'{seconds:g}', '--rate', f'{rate:g}'],
+                             120 + 4 * seconds, 'node closed loop')
+    result['rate_hz'] = rate
+    if 'error' not in result and len(result.get('rows', ())) != 2:
+        result['error'] = 'node_loop wrote no rows: not measured'
     return result
 
 
@@ -334,8 +295,11 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--seconds', type=float, default=5.0, help='measured per node')
     parser.add_argument('--rate', type=float, default=500.0, help='states per second')
+    parser.add_argument('--json', metavar='FILE', help='also write the rows as JSON')
     args = parser.parse_args(argv)
-    print(table(measure_loop(args.seconds, args.rate)))
+    res = measure_loop(args.seconds, args.rate)
+    print(table(res))
+    write_figures(args.json, {'rows': figure_rows(res)})
     return 0
 
 
