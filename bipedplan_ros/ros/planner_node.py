@@ -22,7 +22,6 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-import traceback
 from typing import Any, Callable
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -37,6 +36,7 @@ from . import checks
 from .diagnostics import PlannerStatus
 from .node_parameters import (declare_hardware_id, declare_planner_parameters,
                               node_parameter_change, planner_params_change)
+from .node_status import DIAGNOSTICS_CHECK_PERIOD, NodeStatus
 from .paths import ReferenceArrays, sample_plan
 from .plan_output import PlanOutput
 from .qos import REFERENCE_QOS, STATE_QOS
@@ -49,12 +49,6 @@ from ..online.planner import Planner
 
 __all__ = ['PlannerNode', 'REFERENCE_QOS', 'STATE_QOS', 'main']
 
-#: Rate of the diagnostics check; a status is published on change and at least every
-#: ``DIAGNOSTICS_PERIOD`` [s].
-DIAGNOSTICS_CHECK_PERIOD = 0.1
-DIAGNOSTICS_PERIOD = 1.0
-#: A status change is published at once unless the last status is younger than this [s].
-DIAGNOSTICS_MIN_INTERVAL = 0.05
 #: Markers are for eyes: published at most at 1 / MARKER_PERIOD [Hz].
 MARKER_PERIOD = 0.2
 #: A replan slower than this is logged with its input [s].
@@ -63,7 +57,7 @@ SLOW_SOLVE = 0.05
 PREPARE_MARGIN = 1.5
 
 
-class PlannerNode(Node):
+class PlannerNode(NodeStatus, Node):
     """Plans CoM/ZMP references from ``com_state`` toward a goal or along given footholds."""
 
     def __init__(self, *, floor: bool = False, **kwargs: Any) -> None:
@@ -229,19 +223,6 @@ class PlannerNode(Node):
                 'plan and goal dropped; planning again from the next com_state')
         self._replan_latest()
 
-    def _on_diagnostics_timer(self) -> None:
-        """Publish the status when it changed (e.g. went stale) at once.
-
-        Once a second after the next state's references (or at the next tick if no state came).
-        """
-        if self._now_ns() - self._status.published_ns >= DIAGNOSTICS_PERIOD * NS_PER_S:
-            if self._diagnostics_due:
-                self._publish_diagnostics()
-            else:
-                self._diagnostics_due = True
-        else:
-            self._check_diagnostics(min_interval=0.0)
-
     def _on_markers_timer(self) -> None:
         """Markers at most 1 / MARKER_PERIOD per second.
 
@@ -328,47 +309,6 @@ class PlannerNode(Node):
             return
         if markers is not None:
             self._output.publish_markers(markers)
-
-    # ---------------------------------------------------------------- status
-
-    def _reject(self, reason: str, level: str = 'WARN') -> None:
-        """Record why an input was ignored and report it."""
-        self._status.record_error(reason, level, self._now_ns())
-        self._warn('reject', reason)
-        self._check_diagnostics()
-
-    def _fail(self, what: str, error: Exception) -> None:
-        """Record an unexpected exception (a bug) without stopping the node."""
-        text = f'{what}: internal error {type(error).__name__}: {error}'
-        if text not in self._logged_errors and len(self._logged_errors) < 100:
-            self._logged_errors.add(text)
-            self.get_logger().error(f'{text}\n{traceback.format_exc()}')
-        self._reject(text, 'ERROR')
-
-    def _status_inputs(self) -> tuple[Any, int | None, float]:
-        """What the status depends on: the plan, the state's stamp [ns], state_timeout."""
-        return (self._plan, None if self._state is None else self._state.stamp_ns,
-                self._planner.params.state_timeout)
-
-    def _check_diagnostics(self, min_interval: float = DIAGNOSTICS_MIN_INTERVAL) -> None:
-        """Publish the status at once if it changed (rate-limited by ``min_interval``)."""
-        if not self._active:
-            return
-        now_ns = self._now_ns()
-        if self._status.changed(now_ns, *self._status_inputs(), min_interval):
-            self._publish_diagnostics(now_ns)
-
-    def _publish_diagnostics(self, now_ns: int | None = None) -> None:
-        """Publish the planner's status on /diagnostics."""
-        now_ns = self._now_ns() if now_ns is None else now_ns
-        self._diagnostics_pub.publish(self._status.report(
-            now_ns, f'{self.get_fully_qualified_name()}: planner', *self._status_inputs(),
-            self._hardware_id))
-        self._diagnostics_due = False
-
-    def _now_ns(self) -> int:
-        """The node's clock [ns] (simulated time with use_sim_time)."""
-        return self.get_clock().now().nanoseconds
 
 
 def _parse_args(argv: list[str]) -> argparse.Namespace:
