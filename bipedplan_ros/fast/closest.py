@@ -27,6 +27,7 @@ import math
 import numpy as np
 
 from ._jit import inline_helper, kernel, M, V
+from .qp import pivot_rows
 
 
 @kernel(f'UniTuple(float64, 2)({M}, {V}, {V}, {V}, {V})')
@@ -94,17 +95,8 @@ def _lu_solve(a: np.ndarray, size: int, y: np.ndarray) -> bool:
     ``a`` is overwritten; False when a pivot vanishes.
     """
     for c in range(size):
-        pivot = c
-        best = abs(a[c, c])
-        for r in range(c + 1, size):
-            if abs(a[r, c]) > best:
-                best = abs(a[r, c])
-                pivot = r
-        if not best > 0.0:
+        if not pivot_rows(a, c, size):
             return False
-        if pivot != c:
-            for j in range(size + 1):
-                a[c, j], a[pivot, j] = a[pivot, j], a[c, j]
         for r in range(c + 1, size):
             factor = a[r, c] / a[c, c]
             if factor != 0.0:

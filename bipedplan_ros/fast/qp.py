@@ -23,6 +23,26 @@ from .status import NOT_MINIMISER, OK, SINGULAR
 
 
 @inline_helper
+def pivot_rows(a: np.ndarray, c: int, rows: int) -> bool:
+    """Partial pivoting at column ``c``: into row ``c`` the row of ``c..rows-1`` largest there.
+
+    (Whole rows of ``a``.) False when that column is zero from row ``c`` down (singular).
+    """
+    pivot = c
+    best = abs(a[c, c])
+    for r in range(c + 1, rows):
+        if abs(a[r, c]) > best:
+            best = abs(a[r, c])
+            pivot = r
+    if not best > 0.0:
+        return False
+    if pivot != c:
+        for j in range(a.shape[1]):
+            a[c, j], a[pivot, j] = a[pivot, j], a[c, j]
+    return True
+
+
+@inline_helper
 def _invert_free(h: np.ndarray, free: np.ndarray, nf: int) -> tuple[np.ndarray, bool]:
     """[H_FF | I] -> [I | M] by Gauss-Jordan with partial pivoting; False when singular."""
     g = np.empty((nf, 2 * nf))
@@ -31,17 +51,8 @@ def _invert_free(h: np.ndarray, free: np.ndarray, nf: int) -> tuple[np.ndarray, 
             g[r, c] = h[free[r], free[c]]
             g[r, nf + c] = 1.0 if r == c else 0.0
     for c in range(nf):
-        pivot = c
-        best = abs(g[c, c])
-        for r in range(c + 1, nf):
-            if abs(g[r, c]) > best:
-                best = abs(g[r, c])
-                pivot = r
-        if not best > 0.0:
+        if not pivot_rows(g, c, nf):
             return g, False
-        if pivot != c:
-            for j in range(2 * nf):
-                g[c, j], g[pivot, j] = g[pivot, j], g[c, j]
         scale = 1.0 / g[c, c]
         for j in range(2 * nf):
             g[c, j] *= scale
