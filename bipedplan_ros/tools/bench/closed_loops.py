@@ -10,8 +10,10 @@ all: standing at the origin, then a walk to a goal 2 m ahead along the footholds
 schedules for it (0.2 m steps, touchdowns 0.75 s + 0.5 s k, 0.1 s transitions), with a push.
 
 - :class:`BipedplanMethod`: ``Planner.replan`` from the measured state (optionally with
-  ``control_delay``), and the evaluation of the node's references (every 0.04 s over the
-  plan) when timing it;
+  ``control_delay``, ``zmp_lag`` and the estimator's parameters), and the evaluation of the
+  node's references (every 0.04 s over the plan) when timing it; the robustness section
+  sweeps it with :data:`ROBUST` (``bipedplan``) and with the defaults (``bipedplan (no
+  estimator)``);
 - :class:`PreviewMethod`, :class:`MpcMethod`: Kajita's preview servo and the qpmpc LIPM
   MPC on the fixed :func:`scenario_gait`, their cart-table state made from the measured CoM
   and velocity and the ZMP they last commanded (:math:`\ddot c = \omega^2 (c - p)`); the
@@ -43,6 +45,24 @@ REST_WINDOW = 0.5                # [s] the final window that must be at rest on 
 GOAL_TOLERANCE = 0.03            # [m]
 REST_SPEED = 0.05                # [m/s]
 REFERENCE_PERIOD = 0.04          # [s] the node's sample_period
+#: bipedplan's parameters for a robot that is not its LIP (README, "A robot that is not the
+#: planner's LIP"): the state filtered over 30 ms, the robot's omega identified over ~1 s.
+ROBUST = {'state_filter_time': 0.03, 'omega_estimation_time': 1.0}
+
+
+@dataclass(frozen=True)
+class Compensation:
+    """What a method is told about the robot it drives.
+
+    True (as a bool) when it compensates the robot's pure delay; ``lag`` [s] is the robot's
+    first-order ZMP lag when it compensates that (0: it does not).
+    """
+
+    delay: bool = False
+    lag: float = 0.0
+
+    def __bool__(self) -> bool:
+        return self.delay
 
 
 def scenario_gait() -> Any:
@@ -116,14 +136,16 @@ class BipedplanMethod:
         control_delay: [s] ``PlannerParams.control_delay``.
         references: Also evaluate the node's references (every 0.04 s over the plan) each
             cycle, as planner_node does (part of the timed cycle).
+        params: More :class:`PlannerParams` (``zmp_lag``, the estimator's).
     """
 
     name = 'bipedplan'
 
-    def __init__(self, control_delay: float = 0.0, references: bool = False) -> None:
+    def __init__(self, control_delay: float = 0.0, references: bool = False,
+                 **params: Any) -> None:
         from ...online.planner import Planner
 
-        self.planner = Planner(planner_params(control_delay=control_delay))
+        self.planner = Planner(planner_params(control_delay=control_delay, **params))
         self.references = references
 
     def start(self, t: float, position: np.ndarray, velocity: np.ndarray) -> None:
@@ -312,12 +334,26 @@ def drive(method: Any, imperfections: Imperfections = Imperfections(),
     return Outcome(ok, False, why, error, speed, cycles)
 
 
+def _bipedplan(delay: float, compensate: Any, **params: Any) -> BipedplanMethod:
+    """bipedplan told the robot's delay (control_delay) and lag (zmp_lag) if compensating."""
+    return BipedplanMethod(delay if compensate else 0.0,
+                           zmp_lag=float(getattr(compensate, 'lag', 0.0)), **params)
+
+
 METHODS: dict[str, Callable[..., Any]] = {
-    'bipedplan': lambda delay, compensate: BipedplanMethod(delay if compensate else 0.0),
+    'bipedplan': lambda delay, compensate: _bipedplan(delay, compensate, **ROBUST),
+    'bipedplan (no estimator)': lambda delay, compensate: _bipedplan(delay, compensate),
     'preview control': lambda delay, compensate: PreviewMethod(delay, compensate),
     'LIPM MPC': lambda delay, compensate: MpcMethod(delay, compensate),
 }
-"""Factories ``(true delay [s], compensate) -> method`` of the methods swept."""
+"""Factories ``(true delay [s], compensate) -> method`` of the methods swept.
 
-__all__ = ['BipedplanMethod', 'GOAL', 'InFlight', 'METHODS', 'MpcMethod',
-           'Outcome', 'PUSH', 'PreviewMethod', 'ZmpCommand', 'drive', 'scenario_gait']
+``compensate`` is a bool or a :class:`Compensation` (true when the delay is compensated; its
+``lag`` the robot's ZMP lag for the methods in :data:`LAG_MODELS`)."""
+
+#: The methods that can be told a first-order ZMP lag (the baselines have no model of one).
+LAG_MODELS = frozenset({'bipedplan', 'bipedplan (no estimator)'})
+
+__all__ = ['BipedplanMethod', 'Compensation', 'GOAL', 'InFlight', 'LAG_MODELS', 'METHODS',
+           'MpcMethod', 'Outcome', 'PUSH', 'PreviewMethod', 'ROBUST', 'ZmpCommand', 'drive',
+           'scenario_gait']

@@ -6,9 +6,12 @@ The walk of :mod:`.closed_loops` (goal 2 m ahead, a push of (0.1, 0.05) m/s at 1
 robot at 500 Hz) is repeated along each axis alone — ω ratio above and below 1, pure ZMP
 delay (with and without compensation: ``control_delay`` set to the true delay for
 bipedplan, the state predicted under the ZMP in flight for the baselines), first-order
-ZMP lag, state noise (σ in mm with 10× that in m/s, several seeds) — along all of them
-together (:data:`COMBINED`), and with the push itself scaled up on the ideal robot, for
-bipedplan, preview control and the LIPM MPC.
+ZMP lag (with and without ``zmp_lag`` set to the true lag for bipedplan; the baselines have
+no model of a lag), state noise (σ in mm with 10× that in m/s, several seeds) — along all
+of them together (:data:`COMBINED`), and with the push itself scaled up on the ideal robot,
+for bipedplan with its estimator (:data:`~.closed_loops.ROBUST`) and without (its defaults),
+preview control and the LIPM MPC. :func:`foothold_jitter` measures how the next foothold
+bipedplan publishes moves between consecutive states under noise.
 
 The frontier of an axis (:func:`frontier`) is found by a **grid, then bisection**: the
 grid is walked from the ideal robot outwards until its first failure, then the interval
@@ -26,8 +29,9 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from .closed_loops import (drive, DURATION, GOAL, GOAL_TOLERANCE, METHODS, PUSH, REST_SPEED,
-                           REST_WINDOW, ROBOT_DT)
+from .closed_loops import (BipedplanMethod, Compensation, drive, DURATION, GOAL,
+                           GOAL_TOLERANCE, LAG_MODELS, METHODS, PUSH, REST_SPEED, REST_WINDOW,
+                           ROBOT_DT, ROBUST)
 from .settings import log
 from ..robot import Imperfections
 
@@ -45,6 +49,7 @@ class Axis:
     full: tuple[float, ...]      # grid of the full run
     quick: tuple[float, ...]     # grid of --quick
     compensate: bool = False     # delay compensated (control_delay = the true delay)
+    compensate_lag: bool = False  # lag compensated (zmp_lag = the true lag; bipedplan)
     target: str = ''             # issue 13's target for bipedplan
 
     def imperfections(self, value: float, seed: int) -> Imperfections:
@@ -107,14 +112,16 @@ AXES = (
          _grid(0.0, 0.1, 3), target='20 ms'),
     Axis('delay_compensated', 'pure delay, compensated', 'delay', _grid(0.0, 0.1, 11),
          _grid(0.0, 0.1, 3), compensate=True, target='60 ms'),
-    Axis('lag', 'first-order lag', 'lag', _grid(0.0, 0.1, 11), _grid(0.0, 0.1, 3),
-         target='50 ms'),
+    Axis('lag', 'first-order lag, not compensated', 'lag', _grid(0.0, 0.1, 11),
+         _grid(0.0, 0.1, 3), target='50 ms'),
+    Axis('lag_compensated', 'first-order lag, compensated (zmp_lag)', 'lag',
+         _grid(0.0, 0.1, 11), _grid(0.0, 0.1, 3), compensate_lag=True, target='50 ms'),
     Axis('noise', 'state noise (σ, 10× in m/s)', 'noise', _grid(0.0, 0.005, 11),
          _grid(0.0, 0.005, 3), target='5 mm'),
     Axis('combined', 'all together, not compensated', 'combined', _grid(0.0, 1.0, 11),
          _grid(0.0, 1.0, 3)),
     Axis('combined_compensated', 'all together, compensated', 'combined', _grid(0.0, 1.0, 11),
-         _grid(0.0, 1.0, 3), compensate=True),
+         _grid(0.0, 1.0, 3), compensate=True, compensate_lag=True),
     Axis('push', 'push at 1.3 s (dv_x, dv_x / 2), ideal robot', 'push', _grid(0.1, 0.8, 8),
          _grid(0.1, 0.7, 3)),
 )
@@ -157,20 +164,26 @@ class Trials:
 
     def __init__(self, method: str, seeds: Sequence[int], duration: float = DURATION) -> None:
         self.factory = METHODS[method]
+        self.lag_model = method in LAG_MODELS
         self.seeds = tuple(seeds)
         self.duration = duration
         self.cache: dict[tuple, Any] = {}
         self.log: list[dict[str, Any]] = []
 
     def outcome(self, imperfections: Imperfections, compensate: bool,
-                pushes: tuple = (PUSH,)) -> Any:
-        """The walk with this robot (compensating its delay or not), run once."""
-        compensate = compensate and imperfections.delay > 0.0
+                pushes: tuple = (PUSH,), compensate_lag: bool = False) -> Any:
+        """The walk with this robot (compensating its delay, its lag or not), run once.
+
+        A lag is compensated only by a method that models one (the others' walk is the one
+        not compensating it).
+        """
+        told = Compensation(bool(compensate and imperfections.delay > 0.0),
+                            imperfections.lag if compensate_lag and self.lag_model else 0.0)
         if not (imperfections.position_noise or imperfections.velocity_noise):
             imperfections = replace(imperfections, seed=0)     # the seed does nothing
-        key = (imperfections, compensate, pushes)
+        key = (imperfections, told, pushes)
         if key not in self.cache:
-            method = self.factory(imperfections.delay, compensate)
+            method = self.factory(imperfections.delay, told)
             self.cache[key] = drive(method, imperfections, self.duration, pushes)
         return self.cache[key]
 
@@ -179,7 +192,7 @@ class Trials:
         def passes(value: float) -> bool:
             for seed in self.seeds if axis.seeded and value > 0.0 else self.seeds[:1]:
                 result = self.outcome(axis.imperfections(value, seed), axis.compensate,
-                                      axis.pushes(value))
+                                      axis.pushes(value), axis.compensate_lag)
                 self.log.append({'axis': axis.key, 'value': value, 'seed': seed,
                                  'success': result.success, 'failure': result.failure})
                 if not result.success:
@@ -216,8 +229,14 @@ def sweep_method(method: str, quick: bool, axes: Sequence[Axis] = AXES) -> dict[
     return out
 
 
-def measure_robustness(quick: bool, methods: Sequence[str] = tuple(METHODS)) -> dict[str, Any]:
-    """The robustness section: every method's frontier on every axis, same run."""
+def measure_robustness(quick: bool, methods: Sequence[str] | None = None) -> dict[str, Any]:
+    """The robustness section: every method's frontier on every axis, same run.
+
+    By default every method of :data:`METHODS` (``--quick``: but bipedplan without its
+    estimator), then :func:`foothold_jitter`.
+    """
+    if methods is None:
+        methods = tuple(m for m in METHODS if not (quick and m == 'bipedplan (no estimator)'))
     begin = time.monotonic()
     res: dict[str, Any] = {
         'scenario': f'goal {GOAL[0]:g} m ahead, push ({PUSH[1][0]:g}, {PUSH[1][1]:g}) m/s at '
@@ -231,8 +250,121 @@ def measure_robustness(quick: bool, methods: Sequence[str] = tuple(METHODS)) -> 
         'methods': {}}
     for method in methods:
         res['methods'][method] = sweep_method(method, quick)
+    res['jitter'] = foothold_jitter(quick)
     res['wall_s'] = time.monotonic() - begin
     return res
+
+
+JITTER_NOISE = (0.0, 0.002, 0.005)   # [m] state noise sigma of the jitter walks (10x in m/s)
+FREEZE_WINDOW = 0.1                  # [s] the final window before a touchdown reported alone
+#: The bipedplan configurations whose footholds :func:`foothold_jitter` follows.
+JITTER_METHODS = {'bipedplan': ROBUST, 'bipedplan (no estimator)': {}}
+
+
+class _NextFoothold:
+    """A bipedplan method that records the next foothold of every plan.
+
+    ``(t, x, y, touchdown)`` per state, None when no step is planned.
+    """
+
+    def __init__(self, method: BipedplanMethod) -> None:
+        self.method = method
+        self.seen: list[tuple[float, float, float, float] | None] = []
+
+    def start(self, t: float, position: np.ndarray, velocity: np.ndarray) -> None:
+        self.method.start(t, position, velocity)
+
+    def command(self, t: float, position: np.ndarray, velocity: np.ndarray) -> Any:
+        plan = self.method.command(t, position, velocity)
+        xy, _, touchdowns = plan.footstep_arrays()
+        self.seen.append((t, float(xy[0, 0]), float(xy[0, 1]), float(touchdowns[0]))
+                         if len(xy) else None)
+        return plan
+
+
+def _jitter_figures(seen: list) -> tuple[list[float], list[float], list[float]]:
+    """Per-state moves [m], their speeds [m/s] and each step's motion in its final window [m].
+
+    A move is between consecutive states planning the same step: its touchdown still ahead,
+    moved earlier by less than 0.25 s (timing adaptation) and never later (a walk re-planned
+    from standing at every state moves its first touchdown with the time: no step yet). The
+    final window's motion is the largest distance of the foothold from where it was
+    FREEZE_WINDOW before the touchdown.
+    """
+    moves, speeds, late = [], [], []
+    anchor = None                 # (touchdown, x, y) at the start of the step's final window
+    worst = 0.0
+    for before, after in zip(seen[:-1], seen[1:]):
+        same = (before is not None and after is not None and after[0] < before[3]
+                and before[3] - 0.25 < after[3] <= before[3] + 1e-9)
+        if not same:
+            if anchor is not None:
+                late.append(worst)
+            anchor, worst = None, 0.0
+            continue
+        t0, x0, y0, _ = before
+        t1, x1, y1, td1 = after
+        move = float(np.hypot(x1 - x0, y1 - y0))
+        moves.append(move)
+        speeds.append(move / (t1 - t0))
+        if td1 - t1 <= FREEZE_WINDOW:
+            if anchor is None:
+                anchor = (x0, y0)
+            worst = max(worst, float(np.hypot(x1 - anchor[0], y1 - anchor[1])))
+    if anchor is not None:
+        late.append(worst)
+    return moves, speeds, late
+
+
+def foothold_jitter(quick: bool) -> dict[str, Any]:
+    """How the next foothold bipedplan publishes moves between states under state noise.
+
+    The walk of the section without its push (what moves the footholds is the noise), for
+    each configuration of :data:`JITTER_METHODS` and each σ of :data:`JITTER_NOISE` (seeds 1,
+    2, 3; ``--quick``: 1): the RMS, 99th percentile and largest move between consecutive
+    states [mm], the largest speed a swing foot would need to follow it [m/s], and the
+    largest motion in a step's final FREEZE_WINDOW before touchdown [mm].
+    """
+    seeds = (1,) if quick else (1, 2, 3)
+    out: dict[str, Any] = {}
+    for label, params in JITTER_METHODS.items():
+        rows = []
+        for noise in JITTER_NOISE:
+            moves: list[float] = []
+            speeds: list[float] = []
+            late: list[float] = []
+            ended = []
+            for seed in seeds if noise else seeds[:1]:
+                recorder = _NextFoothold(BipedplanMethod(**params))
+                imp = Imperfections(position_noise=noise, velocity_noise=10.0 * noise,
+                                    seed=seed)
+                ended.append(drive(recorder, imp, DURATION, ()).success)
+                m, v, w = _jitter_figures(recorder.seen)
+                moves += m
+                speeds += v
+                late += w
+            a = np.array(moves) if moves else np.zeros(1)
+            rows.append({'noise': noise, 'rms_mm': 1e3 * float(np.sqrt(np.mean(a ** 2))),
+                         'p99_mm': 1e3 * float(np.percentile(a, 99)),
+                         'max_mm': 1e3 * float(a.max()),
+                         'max_speed': float(max(speeds, default=0.0)),
+                         'final_window_mm': 1e3 * float(max(late, default=0.0)),
+                         'walks_at_rest': f'{sum(ended)}/{len(ended)}'})
+        out[label] = rows
+    return out
+
+
+def jitter_table(jitter: dict[str, Any]) -> str:
+    """Markdown: the next foothold's motion per configuration and noise."""
+    lines = ['| bipedplan | noise σ | per-state move RMS / p99 / max [mm] | swing speed to '
+             f'follow [m/s] | motion in the last {1e3 * FREEZE_WINDOW:g} ms [mm] | at rest |',
+             '|---|---|---|---|---|---|']
+    for label, rows in jitter.items():
+        for r in rows:
+            lines.append(f"| {label} | {1e3 * r['noise']:g} mm | {r['rms_mm']:.2f} / "
+                         f"{r['p99_mm']:.2f} / {r['max_mm']:.1f} | {r['max_speed']:.2f} | "
+                         f"{r['final_window_mm']:.1f} | {r['walks_at_rest']} |")
+    return '\n'.join(lines)
 
 
 def _cell(axis: Axis, found: dict[str, Any]) -> str:
@@ -258,12 +390,15 @@ def frontier_table(res: dict[str, Any]) -> str:
             found = res['methods'][method]
             cells.append(_cell(axis, found.get(axis.key, found)))
         lines.append(f'| {axis.label} | ' + ' | '.join(cells) + f' | {axis.target or "—"} |')
+    if res.get('jitter'):
+        lines += ['', 'Next foothold under state noise (the walk without its push):', '',
+                  jitter_table(res['jitter'])]
     return '\n'.join(lines)
 
 
 #: Issue 13's targets per axis, in the axis' own values (drawn in the figure).
 TARGETS = {'omega_high': 1.15, 'omega_low': 0.85, 'delay': 0.02, 'delay_compensated': 0.06,
-           'lag': 0.05, 'noise': 0.005}
+           'lag': 0.05, 'lag_compensated': 0.05, 'noise': 0.005}
 
 
 def plot_frontier(res: dict[str, Any], path: str) -> None:
@@ -280,8 +415,11 @@ def plot_frontier(res: dict[str, Any], path: str) -> None:
 
     methods = list(res['methods'])
     colours = ('tab:blue', 'tab:orange', 'tab:green', 'tab:red')
-    fig, panels = plt.subplots(3, 3, figsize=(13, 8.5))
-    for panel, axis in zip(panels.ravel(), AXES, strict=True):
+    rows = -(-len(AXES) // 3)
+    fig, panels = plt.subplots(rows, 3, figsize=(14, 2.9 * rows))
+    for panel in panels.ravel()[len(AXES):]:
+        panel.set_visible(False)
+    for panel, axis in zip(panels.ravel(), AXES):
         start, end = axis.full[0], axis.full[-1]
         scale = 1e3 if axis.kind in ('delay', 'lag', 'noise') else 1.0
         labels = list(methods)
