@@ -146,21 +146,25 @@ class Listener:
 
     def publish_state(self) -> None:
         """The replayed robot's state now (standing until the goal is sent), stamped now."""
-        from ...ros.checks import set_stamp
-
         now = self.node.get_clock().now().nanoseconds
         position = velocity = (0.0, 0.0)
         if self.walk_start is not None:
             position, velocity = self.replay.state((now - self.walk_start) / 1e9)
+        self.send_state(now, position, velocity)
+
+    def send_state(self, stamp: int, position: Any, velocity: Any) -> None:
+        """Publish the CoM state (position, velocity) stamped ``stamp`` [ns]; count it."""
+        from ...ros.checks import set_stamp
+
         p = self.msg.pose.pose.position
         p.x, p.y = float(position[0]), float(position[1])
         t = self.msg.twist.twist.linear
         t.x, t.y = float(velocity[0]), float(velocity[1])
-        set_stamp(self.msg.header.stamp, now)
+        set_stamp(self.msg.header.stamp, stamp)
         self.state_pub.publish(self.msg)
-        self.last_stamp = now
+        self.last_stamp = stamp
         if self.measuring:
-            self.states.append(now)
+            self.states.append(stamp)
 
     def send_goal(self) -> None:
         """Send the goal 20 m ahead; the replayed walk starts at the latest state sent."""
@@ -184,8 +188,8 @@ class Listener:
             executor.spin_once(timeout_sec=0.05)
 
 
-def run(executor: Any, listener: Listener, rate: float, seconds: float, measure: bool) -> None:
-    """Spin for ``seconds``, publishing states at ``rate``."""
+def run(executor: Any, listener: Any, rate: float, seconds: float, measure: bool) -> None:
+    """Spin for ``seconds``, the listener publishing a state at ``rate`` (then 0.3 s more)."""
     listener.measuring = measure
     period = 1.0 / rate
     begin = time.perf_counter()
@@ -196,9 +200,7 @@ def run(executor: Any, listener: Listener, rate: float, seconds: float, measure:
             next_t = max(next_t + period, now - period)
         executor.spin_once(timeout_sec=max(0.0, min(next_t - time.perf_counter(), 0.01)))
     listener.measuring = False
-    end = time.perf_counter() + 0.3
-    while time.perf_counter() < end:
-        executor.spin_once(timeout_sec=0.01)
+    spin_for(executor, 0.3)
 
 
 def measure(node: Any, executor: Any, kind: str, rate: float, seconds: float, log_dir: FilePath,

@@ -26,14 +26,13 @@ from __future__ import annotations
 import argparse
 from pathlib import Path as FilePath
 import sys
-import time
 from typing import Any
 
 import numpy as np
 
 from .measured import run_measurement, write_figures
-from .node_latency import (bench_node, latency_figures, Listener, spin_for, start_planner,
-                           stop)
+from .node_latency import (bench_node, latency_figures, Listener, run, spin_for,
+                           start_planner, stop)
 from .settings import OMEGA
 from ..robot import Imperfections, LipRobot
 
@@ -86,22 +85,11 @@ class LoopListener(Listener):
         Standing at the origin before there is a source; nothing when it has no new state
         since the last.
         """
-        from ...ros.checks import set_stamp
-
         now = self.node.get_clock().now().nanoseconds
         state = (now, np.zeros(2), np.zeros(2)) if self.source is None else self.source(now)
         if state is None:
             return
-        stamp, position, velocity = state
-        p = self.msg.pose.pose.position
-        p.x, p.y = float(position[0]), float(position[1])
-        t = self.msg.twist.twist.linear
-        t.x, t.y = float(velocity[0]), float(velocity[1])
-        set_stamp(self.msg.header.stamp, stamp)
-        self.state_pub.publish(self.msg)
-        self.last_stamp = stamp
-        if self.measuring:
-            self.states.append(stamp)
+        self.send_state(*state)
 
 
 class RobotSource:
@@ -171,23 +159,6 @@ class Replayed:
         return now, position, velocity
 
 
-def tick(executor: Any, listener: LoopListener, rate: float, seconds: float,
-         measure: bool) -> None:
-    """Publish a state every period for ``seconds`` while spinning."""
-    listener.measuring = measure
-    period = 1.0 / rate
-    begin = next_t = time.perf_counter()
-    while (now := time.perf_counter()) - begin < seconds:
-        if now >= next_t:
-            listener.publish_state()
-            next_t = max(next_t + period, now - period)
-        executor.spin_once(timeout_sec=max(0.0, min(next_t - time.perf_counter(), 0.01)))
-    listener.measuring = False
-    end = time.perf_counter() + 0.3
-    while time.perf_counter() < end:
-        executor.spin_once(timeout_sec=0.01)
-
-
 def run_node(node: Any, executor: Any, kind: str, rate: float, seconds: float,
              log_dir: FilePath, record: list | None) -> tuple[dict[str, Any], list]:
     """One node's row; the planner's robot recording (``record`` replayed to the floor)."""
@@ -197,15 +168,15 @@ def run_node(node: Any, executor: Any, kind: str, rate: float, seconds: float,
     source = None
     try:
         listener.wait_matched(executor)
-        tick(executor, listener, 20.0, 0.5, measure=False)       # standing
+        run(executor, listener, 20.0, 0.5, measure=False)       # standing
         listener.send_goal()
         spin_for(executor, 0.1)
         start_ns = node.get_clock().now().nanoseconds
         source = RobotSource(listener, start_ns, rate) if record is None else \
             Replayed(record, start_ns)
         listener.source = source
-        tick(executor, listener, rate, WARM_UP, measure=False)
-        tick(executor, listener, rate, seconds, measure=True)
+        run(executor, listener, rate, WARM_UP, measure=False)
+        run(executor, listener, rate, seconds, measure=True)
     finally:
         stop(processes)
     return summarise(listener, source), getattr(source, 'record', [])
