@@ -241,3 +241,19 @@ def test_child_commands_of_the_lockstep_humanoid() -> None:
     assert set(lip) == {'planner_node', 'sim_node'}
     assert 'use_sim_time:=true' not in lip['planner_node']
     assert 'paused:=true' not in lip['sim_node']
+
+
+def test_a_touchdown_stamped_just_after_the_plan_that_drops_it_is_a_step() -> None:
+    """A touchdown 1 ns after the stamp of the plan that no longer lists it counts once."""
+    seen = Observations()
+    seen.see_plan(0, None, [750_000_001, 1_250_000_000])
+    seen.see_plan(750_000_000, None, [1_250_000_000])
+    assert seen.steps == 1
+    seen.see_plan(752_000_000, None, [1_250_000_000])
+    assert seen.steps == 1
+    still = Observations()                  # a plan that still lists it: not yet a step
+    still.see_plan(0, None, [750_000_001])
+    still.see_plan(750_000_000, None, [750_000_001])
+    assert still.steps == 0
+    still.see_plan(752_000_000, None, [])
+    assert still.steps == 1

@@ -133,9 +133,10 @@ def executed_footholds(footsteps: Sequence[tuple[float, Any, Any, Any]]
     """The footholds stepped on, each as the plan in force at its touchdown had it.
 
     A plan's foothold whose touchdown falls from the plan's stamp up to and including the
-    next plan's stamp: a robot whose states come at fixed periods (a lockstep one) has a
-    state, and so a plan, at the very time of a planned touchdown, and that plan no longer
-    lists the step it has taken. The last plan's footholds are still to come.
+    next plan's stamp (to a microsecond): a robot whose states come at fixed periods (a
+    lockstep one) has a state, and so a plan, at the very time of a planned touchdown, and
+    that plan no longer lists the step it has taken. The last plan's footholds are still to
+    come.
 
     :param footsteps: ``(stamp [s], touchdowns [s] (n,), xy [m] (n, 2), yaw [rad] (n,))``.
     :returns: ``(touchdown [s], x [m], y [m], yaw [rad])`` in touchdown order.
@@ -144,7 +145,7 @@ def executed_footholds(footsteps: Sequence[tuple[float, Any, Any, Any]]
     executed = []
     for (stamp, times, xy, yaw), after in zip(plans, plans[1:]):
         for t, (x, y), a in zip(times, xy, yaw):
-            if stamp <= t <= after[0]:
+            if stamp <= t <= after[0] + 1e-6:
                 executed.append((float(t), float(x), float(y), float(a)))
     return sorted(executed)
 

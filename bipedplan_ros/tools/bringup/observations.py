@@ -4,11 +4,11 @@
 
 The robot's latest CoM state and the span of its stamps, the steps taken (a step is
 counted for each touchdown of the previous plan that a plan arriving is stamped at or
-after), the state -> references latency of every plan, the marker arrays, the planner's
-last status on ``/diagnostics`` and the robot's (a humanoid that fell says so), the CoM's
-lowest height, the real-time factor (simulated seconds of the state stamps over wall
-seconds since :meth:`Observations.start_clock`) and the CoP against the planned ZMP
-(:class:`~.tracking.ZmpTracking`).
+after, to a microsecond), the state -> references latency of every plan, the marker
+arrays, the planner's last status on ``/diagnostics`` and the robot's (a humanoid that
+fell says so), the CoM's lowest height, the real-time factor (simulated seconds of the
+state stamps over wall seconds since :meth:`Observations.start_clock`) and the CoP
+against the planned ZMP (:class:`~.tracking.ZmpTracking`).
 """
 
 from __future__ import annotations
@@ -30,6 +30,8 @@ ROBOT_STATUS = (': humanoid', ': simulation')
 FALLEN_HEIGHT = 0.6
 #: The robots' control period [ns] (500 Hz).
 PERIOD_NS = 2_000_000
+#: A touchdown this close after a plan's stamp [ns] counts as reached by it.
+TOUCHDOWN_SLACK_NS = 1_000
 
 
 @dataclass
@@ -112,8 +114,14 @@ class Observations:
         self.last_plan_ns = stamp_ns
         self.references += 1
         # Each touchdown the previous plan had that this plan's time has reached is a step
-        # (a node that falls behind gets only the latest plan: it may miss several).
-        self.steps += sum(1 for t in self._touchdowns_ns if t <= stamp_ns)
+        # (a node that falls behind gets only the latest plan: it may miss several). A
+        # touchdown planned at a state's time can be stamped a nanosecond after it, and the
+        # plan of that state no longer lists it: "reached" is within TOUCHDOWN_SLACK_NS,
+        # less the touchdowns this plan still has that near.
+        near = stamp_ns + TOUCHDOWN_SLACK_NS
+        passed = (sum(1 for t in self._touchdowns_ns if t <= near)
+                  - sum(1 for t in touchdowns_ns if t <= near))
+        self.steps += max(0, passed)
         self._touchdowns_ns = [int(t) for t in touchdowns_ns]
         self.next_touchdown_ns = int(touchdowns_ns[0]) if len(touchdowns_ns) else None
         self.footholds_left = len(touchdowns_ns)

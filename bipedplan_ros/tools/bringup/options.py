@@ -33,6 +33,7 @@ from pathlib import Path as FilePath
 import re
 import shutil
 import sys
+import tempfile
 
 #: Default scenario: walk 2 m forward, pushed sideways and forward mid-walk.
 DEFAULT_GOAL = (2.0, 0.0)
@@ -206,6 +207,18 @@ def _check_robot(parser: argparse.ArgumentParser, args: argparse.Namespace) -> N
         parser.error("--robot humanoid needs MuJoCo and mink: pip install -e '.[humanoid]'")
     if args.video and not args.video.lower().endswith(('.gif', '.mp4')):
         parser.error(f'--video must name a .gif or .mp4 file, not {args.video!r}')
+
+
+def prepare_files(args: argparse.Namespace,
+                  log: Callable[[str], None]) -> tuple[FilePath, FilePath]:
+    """The parameters file and the log directory of a run; room for its bag."""
+    params_file = FilePath(args.params_file) if args.params_file else package_config()
+    if args.bag:
+        prepare_bag_dir(FilePath(args.bag), log)
+    log_dir = FilePath(args.log_dir) if args.log_dir else FilePath(
+        tempfile.mkdtemp(prefix='bipedplan_bringup_'))
+    log_dir.mkdir(parents=True, exist_ok=True)
+    return params_file, log_dir
 
 
 def prepare_bag_dir(bag: FilePath, log: Callable[[str], None]) -> None:

@@ -28,11 +28,12 @@ import time
 from typing import Any
 
 from .filming import stop_grace, video_problem
+from .lockstep import start_lockstep
 from .observations import Observations
-from .options import package_config, parse_args, prepare_bag_dir
+from .options import parse_args, prepare_files
 from .processes import (Child, child_commands, ended_by_itself, RobotSetup, start_child,
                         stop_children)
-from .summary import format_summary, judge_push, level_name, make_summary, RunOutcome
+from .summary import format_summary, judge_push, make_summary, progress_line, RunOutcome
 from ...online.params import params_file_values
 
 #: The goal is sent this long after everything is up [s].
@@ -47,6 +48,18 @@ STARTUP_TIMEOUT = 30.0
 SCENARIO_SPIN = 0.02
 #: How long a service of the planner or the robot gets to answer [s].
 SERVICE_TIMEOUT = 10.0
+
+
+def timeline(args: argparse.Namespace) -> list[tuple[float, str, tuple[float, ...]]]:
+    """The scenario's events ``(time [s], kind, data)``: goal, pushes and their checks.
+
+    In lockstep the goal and the pushes have gone out before the start: only the checks.
+    """
+    if args.lockstep:
+        return sorted((t + RECOVERY_WINDOW, 'check', (vx, vy, t)) for vx, vy, t in args.push)
+    events = [(GOAL_DELAY, 'goal', args.goal)] if args.goal is not None else []
+    events += [(t, 'push', (vx, vy)) for vx, vy, t in args.push]
+    return sorted(events, key=lambda e: e[0])
 
 
 class Bringup:
@@ -107,7 +120,7 @@ class Bringup:
 
         from .node import ScenarioNode
 
-        params_file, self.log_dir = self._prepare_files()
+        params_file, self.log_dir = prepare_files(self.args, self.log)
         self._catch_signals()
         # The scenario node gets the same ROS arguments (namespace, remaps) as the others.
         ros_args = ['--ros-args', *self.args.ros_args] if self.args.ros_args else []
@@ -143,17 +156,6 @@ class Bringup:
         if self.crashed or not ready:
             return 1
         return self._finish()
-
-    def _prepare_files(self) -> tuple[FilePath, FilePath]:
-        """The parameters file and the log directory; room for the bag."""
-        args = self.args
-        params_file = FilePath(args.params_file) if args.params_file else package_config()
-        if args.bag:
-            prepare_bag_dir(FilePath(args.bag), self.log)
-        log_dir = FilePath(args.log_dir) if args.log_dir else FilePath(
-            tempfile.mkdtemp(prefix='bipedplan_bringup_'))
-        log_dir.mkdir(parents=True, exist_ok=True)
-        return params_file, log_dir
 
     def _catch_signals(self) -> None:
         """SIGINT and SIGTERM end the run (the first one counts), not the process."""
@@ -233,30 +235,12 @@ class Bringup:
         return future.result()
 
     def _start_lockstep(self) -> bool:
-        """Goal to the planner, pushes to the paused robot stamped on its clock; resume it."""
-        from rclpy.duration import Duration
-
-        args, node, observed = self.args, self.node, self.observed
-        start_ns = observed.last_plan_ns         # the paused robot's time
-        if args.goal is not None:
-            node.send_goal(*args.goal, self.frame, args.goal_yaw, stamp_ns=start_ns)
-            # The planner serves the goal and the service in order: answered, it is in.
-            if self._call(node.request_replan(), 'replan') is None:
-                return False
-            self.log(f'  0.0 s  goal ({args.goal[0]:.2f}, {args.goal[1]:.2f}) m')
-        for vx, vy, t in args.push:
-            node.send_push(vx, vy, self.frame, stamp_ns=start_ns + round(t * 1e9))
-            self.log(f'{t:5.1f} s  push ({vx:+.2f}, {vy:+.2f}) m/s (sent ahead, stamped)')
-        acked = not args.push or node.push_pub.wait_for_all_acked(
-            Duration(seconds=SERVICE_TIMEOUT))
-        if not acked:
-            self.log('ERROR: the robot did not take the pushes')
-            return False
-        answer = self._call(node.set_paused(False), 'resume the robot')
-        if answer is None or not answer.results[0].successful:
-            self.log(f'ERROR: the robot did not resume: {answer}')
-            return False
-        return True
+        """Goal and pushes in, then the paused robot resumed (:func:`.lockstep.start`)."""
+        problem = start_lockstep(self.node, self.args, self.frame, self.observed.last_plan_ns,
+                                 self._call, self.log)
+        if problem:
+            self.log(f'ERROR: {problem}')
+        return problem is None
 
     def _elapsed(self, start: float) -> float:
         """Seconds of the scenario: simulated in lockstep (the state stamps), else wall."""
@@ -265,19 +249,10 @@ class Bringup:
         origin = self.observed.clock_origin
         return (self.observed.last_state_ns - origin[0]) / 1e9 if origin else 0.0
 
-    def _timeline(self) -> list[tuple[float, str, tuple[float, ...]]]:
-        """The scenario's events: the goal and the pushes (in lockstep: sent already)."""
-        args = self.args
-        if args.lockstep:
-            return sorted((t + RECOVERY_WINDOW, 'check', (vx, vy, t)) for vx, vy, t in args.push)
-        events = [(GOAL_DELAY, 'goal', args.goal)] if args.goal is not None else []
-        events += [(t, 'push', (vx, vy)) for vx, vy, t in args.push]
-        return sorted(events, key=lambda e: e[0])
-
     def _scenario(self) -> None:
         """Send the goal and the pushes on time, print progress, check recoveries."""
         args = self.args
-        events = self._timeline()
+        events = timeline(self.args)
         self.observed.start_clock()
         start = time.monotonic()
         next_progress = 1.0
@@ -291,7 +266,7 @@ class Bringup:
             if elapsed >= next_progress:
                 next_progress += 1.0
                 if not args.quiet:
-                    self.log(self._progress(elapsed))
+                    self.log(progress_line(self.observed, elapsed))
             self._spin(SCENARIO_SPIN)
         # Pushes sent whose recovery window did not end before the run: judge them now
         # (pushes never sent, because the run ended first, are not counted).
@@ -316,15 +291,6 @@ class Bringup:
                 check = self.push_checks[-1]
                 self.log(f'{elapsed:5.1f} s  push at {data[2]:.1f} s '
                          f'{"recovered" if check["recovered"] else "NOT recovered"}')
-
-    def _progress(self, elapsed: float) -> str:
-        """The progress line: time, CoM, steps taken and planned, the planner's status."""
-        o = self.observed
-        com = f'({o.com[0]:6.3f}, {o.com[1]:6.3f})' if o.com is not None else '(-, -)'
-        message = o.status.message if o.status is not None else ''
-        robot = f'; robot {o.robot_message}' if o.robot_message else ''
-        return (f'{elapsed:5.1f} s  CoM {com} m  steps {o.steps:2d} (+{o.footholds_left} planned)'
-                f'  {level_name(o.status)} {message}{robot}')
 
     # ---------------------------------------------------------------- summary
 

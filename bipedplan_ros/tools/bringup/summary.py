@@ -75,6 +75,15 @@ def level_name(status: Any) -> str:
                        '?')
 
 
+def progress_line(o: Observations, elapsed: float) -> str:
+    """The progress line: time, CoM, steps taken and planned, the planner's and robot's status."""
+    com = f'({o.com[0]:6.3f}, {o.com[1]:6.3f})' if o.com is not None else '(-, -)'
+    message = o.status.message if o.status is not None else ''
+    robot = f'; robot {o.robot_message}' if o.robot_message else ''
+    return (f'{elapsed:5.1f} s  CoM {com} m  steps {o.steps:2d} (+{o.footholds_left} planned)'
+            f'  {level_name(o.status)} {message}{robot}')
+
+
 def percentiles(values: list[float] | np.ndarray) -> dict[str, float]:
     """p50, p90, p99, max and count of ``values``; empty without values."""
     if len(values) == 0:
