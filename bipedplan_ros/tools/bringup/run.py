@@ -82,6 +82,9 @@ class Bringup:
                 self.video = os.path.abspath(args.video)
         self.robot = (RobotSetup(args.robot, args.lockstep, self.video)
                       if not args.no_sim else None)
+        if args.robot == 'humanoid' and not args.lockstep:
+            self.log('note: in real time the humanoid needs about a free core for itself and '
+                     'one for the planner, or it may fall; --lockstep is reliable anywhere')
 
     def log(self, text: str) -> None:
         """Print ``text`` on stdout, prefixed."""
