@@ -5,11 +5,9 @@
 From a bag (:func:`plot_bag`, the data read by :mod:`.bag_data`): ZMP, CoM and capture
 point (DCM) against time in x and y, and footprints with the CoM and ZMP paths in the
 plane. The executed trajectory stitched from the per-cycle plans is drawn solid, the
-measured ``com_state`` thin black, the robot's measured centre of pressure
-(``measured_zmp``, where the bag has it: the humanoid's) thin orange against the planned
-ZMP, the last plan whole dashed. Pushes (``push``) are
-marked as lines and arrows, spans where the planner reported "not capturable" on
-``/diagnostics`` are shaded.
+measured ``com_state`` thin black, the measured centre of pressure (``measured_zmp``, the
+humanoid's) thin cyan, the last plan whole dashed. Pushes (``push``) are marked as lines
+and arrows, spans where the planner reported "not capturable" are shaded.
 
 From a ``bipedplan plan`` JSON file (:func:`plot_plan_json`): the sagittal ZMP, CoM, DCM
 and CoM velocity against time with the step boundaries.
