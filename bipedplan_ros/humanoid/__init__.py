@@ -13,7 +13,8 @@ The modules, from the model up:
 - ``measure``: CoM state, centre of pressure, falls;
 - ``robot``: physics, controller and measurement, one control period at a time;
 - ``sim``: the closed loop with the planner, without ROS;
-- ``video``: offscreen frames as GIF or MP4; ``bench``: the push frontier.
+- ``video``: offscreen frames as GIF or MP4; ``bench``: the push frontier and the humanoid
+  section of ``bipedplan bench``.
 
 Importing this package imports nothing; its modules import MuJoCo (and mink), which the
 top-level ``bipedplan_ros`` never does.
