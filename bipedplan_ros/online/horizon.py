@@ -37,7 +37,7 @@ ANKLE_WEIGHT = 1e5       # cost weight of the ZMP offset inside the final suppor
 # that move cannot keep the CoM bounded.
 PREP_WEIGHT = 1e-3       # cost weight of the first ZMP move of a walk from standing
 
-Tail = tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]
+Tail = tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...], np.ndarray]
 
 
 @dataclass(eq=False)
@@ -79,7 +79,7 @@ class Horizon:
         What :meth:`Plan.footstep_arrays` needs besides the solution.
         """
         free = [self.entries[i].foot for i in self.free_idx]
-        _, yaws, touchdowns, sides = self.tail
+        _, yaws, touchdowns, sides, _ = self.tail
         return (np.concatenate([np.array([s.yaw for s in free], dtype=float), yaws]),
                 np.concatenate([np.array([s.touchdown_time for s in free], dtype=float),
                                 touchdowns]),
@@ -92,7 +92,7 @@ class Horizon:
         Each step's (cos yaw, sin yaw, side sign +1 left) (:func:`.tail_frames`) and
         :func:`.reachable_from`'s index.
         """
-        frames = tail_frames(self.tail[1], [side_sign(side) for side in self.tail[3]])
+        frames = self.tail[4]
         return frames, reachable_from(self.tail[0], frames, self.step_limits)
 
     def keep_tail_reachable(self, footholds: np.ndarray) -> None:
@@ -148,9 +148,9 @@ class TailArrays:
         self._memo: tuple | None = None     # ((revision, params), serial -> row, arrays)
 
     def __call__(self, walk: Walk, start: int, params: PlannerParams) -> Tail:
-        """Positions (T, 2), yaws, touchdown times and sides from entry ``start`` on.
+        """Positions (T, 2), yaws, touchdown times, sides and step frames from entry ``start`` on.
 
-        Weight shifts skipped.
+        Weight shifts skipped; the frames are :func:`.tail_frames`'.
         """
         rest = walk.entries[start:]
         first = next((e for e in rest if not e.shift), None)
@@ -158,14 +158,14 @@ class TailArrays:
         if memo is not None and memo[0] == (walk.revision, params) and first is not None:
             j = memo[1].get(first.serial)
             if j is not None:
-                arrays = memo[2]
-                return (*(a[j:] for a in arrays[:3]), arrays[3][j:])
+                return tuple(a[j:] for a in memo[2])
         steps = [e for e in rest if not e.shift]
         feet = [e.foot for e in steps]
-        arrays = (np.array([s.position for s in feet], dtype=float).reshape(-1, 2),
-                  np.array([s.yaw for s in feet], dtype=float),
-                  np.array([s.touchdown_time for s in feet], dtype=float),
-                  tuple(s.side for s in feet))
+        yaws = np.array([s.yaw for s in feet], dtype=float)
+        sides = tuple(s.side for s in feet)
+        arrays = (np.array([s.position for s in feet], dtype=float).reshape(-1, 2), yaws,
+                  np.array([s.touchdown_time for s in feet], dtype=float), sides,
+                  tail_frames(yaws, [side_sign(side) for side in sides]))
         if self.enabled:
             self._memo = ((walk.revision, params), {e.serial: j for j, e in enumerate(steps)},
                           arrays)
