@@ -30,7 +30,7 @@ demo: install
 	  --summary-json $(DEMO)/summary.json
 
 test: install
-	$(PY) -m pytest -q test
+	$(PY) -m pytest -q --durations=15 test
 
 # The package as a ROS user builds it: the tracked files in $(WS)/src, the venv's colcon.
 WS := build/colcon_ws
