@@ -69,7 +69,7 @@ def committed_zmp(plan: object) -> tuple[float, float] | None:
     done = begun = 0
     for tk in times.tolist():       # (in time order: the complete ones come first)
         s = t - tk
-        if s <= 0.0:
+        if s < 0.0 or (s == 0.0 and d > 0.0):      # (a step is done at its own time)
             break
         begun += 1
         if s >= d:
