@@ -591,7 +591,10 @@ def test_no_reference_was_ever_non_finite(fresh) -> None:
     """
     seen = fresh.references_seen
     fresh.plan_from_state(velocity=(0.2, -0.1))
-    assert fresh.references_seen >= seen + len(REFERENCES)
+    # (The check's own subscriptions are not those plan_from_state waits on: their messages
+    # may still be on their way.)
+    assert fresh.probe.spin_until(lambda: fresh.references_seen >= seen + len(REFERENCES),
+                                  10.0), (seen, fresh.references_seen)
     assert not fresh.non_finite, fresh.non_finite[:10]
 
 
