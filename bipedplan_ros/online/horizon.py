@@ -24,6 +24,7 @@ import numpy as np
 
 from .parametric import ParametricBoxQP
 from .params import PlannerParams
+from .timing import first_step_window
 from .walk import Entry, mid_point, Placement, Walk
 from ..core.constants import FOOT_LENGTH, FOOT_WIDTH
 from ..core.footsteps import Footstep, LEFT, other_side, RIGHT, rotation, side_sign
@@ -84,6 +85,11 @@ class Horizon:
                 np.concatenate([np.array([s.touchdown_time for s in free], dtype=float),
                                 touchdowns]),
                 tuple(s.side for s in free) + sides)
+
+    @functools.cached_property
+    def first_step_window(self) -> tuple[float, float, float, float]:
+        """Where the first free step is clear of the edges of its ranges (:mod:`.timing`)."""
+        return first_step_window(self.qp.lb, self.qp.ub)
 
     @functools.cached_property
     def tail_frames(self) -> tuple[np.ndarray, int]:

@@ -151,7 +151,7 @@ class Solver:
                 sol, e_mat, beta = qp.exact(psi, state[2])
                 equality = given(e_mat, beta)
                 self.stats.exact_solves += 1
-        bounds = (timing_bounds(sol, qp.lb, qp.ub, len(hz.free_idx))
+        bounds = (timing_bounds(sol, qp.lb, qp.ub, len(hz.free_idx), hz.first_step_window)
                   if allow_timing and hz.free_idx else None)
         if bounds is not None and self._adapt_timing(t, hz, sol, equality, psi, bounds, walk, p,
                                                      unit):

@@ -35,22 +35,34 @@ MIN_SHIFT = 2e-3         # [s] smaller touchdown shifts for the reserve are not 
 AT_LIMIT = 1e-7          # [m] a step this close to a limit needs the edge of its range
 
 
-def timing_bounds(sol: object, lb: np.ndarray, ub: np.ndarray,
-                  n_free: int) -> tuple[np.ndarray, np.ndarray] | None:
+def first_step_window(lb: np.ndarray, ub: np.ndarray) -> tuple[float, float, float, float]:
+    """The first step's length and width ranges shrunk by AT_LIMIT, as floats (lo, hi, lo, hi).
+
+    Within them the step does not need the edge of its range (:func:`timing_bounds`); fixed with
+    the QP's limits, so made once per horizon.
+    """
+    lo_along, lo_lateral = lb[:2].tolist()
+    hi_along, hi_lateral = ub[:2].tolist()
+    return (lo_along + AT_LIMIT, hi_along - AT_LIMIT, lo_lateral + AT_LIMIT,
+            hi_lateral - AT_LIMIT)
+
+
+def timing_bounds(sol: object, lb: np.ndarray, ub: np.ndarray, n_free: int,
+                  window: tuple[float, float, float, float] | None = None
+                  ) -> tuple[np.ndarray, np.ndarray] | None:
     """The bounds the next touchdown's timing is chosen for.
 
     The QP's when the solve is not feasible; the step ranges shrunk to LIMIT_MARGIN when the first
-    step needs the edge of its length or width range; None when the timing stays.
+    step needs the edge of its length or width range (outside ``window``, default
+    :func:`first_step_window` of the limits); None when the timing stays.
     """
     if not sol.feasible:
         return lb, ub
     # (To well above rounding: the same decision whichever solver found the minimiser; on
     # floats: this runs at every replan.)
     along, lateral = sol.a[:2].tolist()
-    lo_along, lo_lateral = lb[:2].tolist()
-    hi_along, hi_lateral = ub[:2].tolist()
-    if (lo_along + AT_LIMIT < along < hi_along - AT_LIMIT
-            and lo_lateral + AT_LIMIT < lateral < hi_lateral - AT_LIMIT):
+    lo_along, hi_along, lo_lateral, hi_lateral = window or first_step_window(lb, ub)
+    if lo_along < along < hi_along and lo_lateral < lateral < hi_lateral:
         return None
     lb, ub = lb.copy(), ub.copy()
     steps = slice(0, 2 * n_free)
