@@ -32,6 +32,8 @@ RECOVERY_STEPS = 4       # steps in place taken to recover from a push while sta
 RECOVERY_PREP = 0.1      # [step durations] shortest first ZMP move of a recovery
 PREP_TIMES = (0.5, 1.0, 2.0)  # [step durations] first ZMP move of a walk from standing
 MAX_EXTENSIONS = 3       # times a walk is lengthened by two steps to absorb a push
+#: A caller prepares (:meth:`Planner.prepare`) for a touchdown within this many state intervals.
+PREPARE_MARGIN = 1.5
 # A standing robot steps only when the capture point is clearly beyond what the ankles hold —
 # by STEP_MARGIN, or for STEP_PERSIST — not on the millimetres of noise or model error.
 ADAPT_STEP = 0.02        # [-] plans take up the estimated omega in steps of this share

@@ -45,7 +45,7 @@ from .table_check import verify_tables
 from ..core.constants import NS_PER_S
 from ..core.footsteps import LEFT, RIGHT
 from ..exceptions import InvalidInput
-from ..online.planner import Planner
+from ..online.planner import Planner, PREPARE_MARGIN
 
 __all__ = ['PlannerNode', 'REFERENCE_QOS', 'STATE_QOS', 'main']
 
@@ -53,8 +53,6 @@ __all__ = ['PlannerNode', 'REFERENCE_QOS', 'STATE_QOS', 'main']
 MARKER_PERIOD = 0.2
 #: A replan slower than this is logged with its input [s].
 SLOW_SOLVE = 0.05
-#: A touchdown is prepared for when it comes within this many state intervals.
-PREPARE_MARGIN = 1.5
 
 
 class PlannerNode(NodeStatus, Node):

@@ -136,17 +136,26 @@ class BipedplanMethod:
         control_delay: [s] ``PlannerParams.control_delay``.
         references: Also evaluate the node's references (every 0.04 s over the plan) each
             cycle, as planner_node does (part of the timed cycle).
+        prepare: After each cycle (:meth:`idle`), build the next touchdown's horizon when it
+            comes within 1.5 periods, as planner_node does after publishing.
         params: More :class:`PlannerParams` (``zmp_lag``, the estimator's).
     """
 
     name = 'bipedplan'
 
     def __init__(self, control_delay: float = 0.0, references: bool = False,
-                 **params: Any) -> None:
-        from ...online.planner import Planner
+                 prepare: bool = False, **params: Any) -> None:
+        from ...online.planner import Planner, PREPARE_MARGIN
 
         self.planner = Planner(planner_params(control_delay=control_delay, **params))
+        self._within = PREPARE_MARGIN * ROBOT_DT
         self.references = references
+        if prepare:
+            self.idle = self._prepare
+
+    def _prepare(self) -> None:
+        """The work of the time until the next state (:meth:`Planner.prepare`)."""
+        self.planner.prepare(self._within)
 
     def start(self, t: float, position: np.ndarray, velocity: np.ndarray) -> None:
         """Stand from the first state, then the goal."""
@@ -273,6 +282,7 @@ class Outcome:
     final_error: float            # [m] worst distance from the goal in the final window
     final_speed: float            # [m/s] fastest in the final window
     cycle_ns: list[int] = field(default_factory=list)
+    idle_ns: list[int] = field(default_factory=list)   # the method's work after each cycle
 
 
 def _verdict(positions: np.ndarray, velocities: np.ndarray,
@@ -304,6 +314,8 @@ def drive(method: Any, imperfections: Imperfections = Imperfections(),
     steps = int(round(duration / ROBOT_DT))
     positions, velocities = np.zeros((steps, 2)), np.zeros((steps, 2))
     cycles: list[int] = []
+    idles: list[int] = []
+    idle = getattr(method, 'idle', None)
     clock = time.process_time_ns
     held = robot.measure()
     for k in range(steps):
@@ -317,9 +329,14 @@ def drive(method: Any, imperfections: Imperfections = Imperfections(),
             plan = method.command(t, position, velocity)
         except RuntimeError as exc:          # a baseline's QP without solution
             return Outcome(False, True, f'no solution at {t:.2f} s ({exc})'[:80], np.inf,
-                           np.inf, cycles)
+                           np.inf, cycles, idles)
         if timed:
             cycles.append(clock() - begin)
+        if idle is not None:            # (after the command went out: not the state's wait)
+            begin = clock() if timed else 0
+            idle()
+            if timed:
+                idles.append(clock() - begin)
         if stuck:
             robot.t += ROBOT_DT
             continue
@@ -327,11 +344,12 @@ def drive(method: Any, imperfections: Imperfections = Imperfections(),
         positions[k], velocities[k] = robot.position, robot.velocity
         if not (np.linalg.norm(robot.velocity) < 5.0
                 and np.linalg.norm(robot.position - GOAL[:2]) < 5.0):
-            return Outcome(False, True, f'diverged at {robot.t:.2f} s', np.inf, np.inf, cycles)
+            return Outcome(False, True, f'diverged at {robot.t:.2f} s', np.inf, np.inf, cycles,
+                           idles)
     if stuck:
-        return Outcome(True, False, '', 0.0, 0.0, cycles)
+        return Outcome(True, False, '', 0.0, 0.0, cycles, idles)
     ok, why, error, speed = _verdict(positions, velocities, int(round(REST_WINDOW / ROBOT_DT)))
-    return Outcome(ok, False, why, error, speed, cycles)
+    return Outcome(ok, False, why, error, speed, cycles, idles)
 
 
 def _bipedplan(delay: float, compensate: Any, **params: Any) -> BipedplanMethod:

@@ -13,7 +13,9 @@ in the loop: each loop starts after a ``gc.collect()``, the collector then runs 
 would in the node):
 
 - bipedplan: ``Planner.replan`` + ``Plan.evaluate`` at the node's references (every
-  0.04 s from the state to 0.5 s past the plan's last ZMP change);
+  0.04 s from the state to 0.5 s past the plan's last ZMP change); after each cycle, as
+  ``planner_node`` does once the references are out, ``Planner.prepare`` builds the horizon
+  of a touchdown coming before the next state (timed apart: the summary's "prepared");
 - the LIPM MPC (quadprog, updated in place; x and y) and preview control: their command
   from the measured state (the MPC's figure is qpmpc's update plus the solve, as in
   measure 1);
@@ -67,7 +69,7 @@ def distribution(samples_ns: list[int]) -> dict[str, float]:
 def _method(name: str, delay: float) -> Any:
     """A fresh method, compensating ``delay`` [s] (bipedplan: ``control_delay``)."""
     if name == 'bipedplan':
-        return BipedplanMethod(delay, references=True)
+        return BipedplanMethod(delay, references=True, prepare=True)
     if name == 'preview control':
         return PreviewMethod(delay, compensate=True)
     return MpcMethod(delay, compensate=True)
@@ -117,6 +119,9 @@ def time_loop(name: str, scenario: tuple, duration: float = TAIL_DURATION) -> di
         outcome = drive(_method(name, robot.delay), robot, duration, pushes, stuck=stuck,
                         timed=True)
     row = distribution(outcome.cycle_ns)
+    if outcome.idle_ns:
+        idle = distribution(outcome.idle_ns)
+        row['idle_p99_ms'], row['idle_max_ms'] = idle['p99_ms'], idle['max_ms']
     row['gc'] = pauses.describe()
     if outcome.cycle_ns:
         row['max_at_s'] = float(np.argmax(outcome.cycle_ns)) * ROBOT_DT
@@ -225,5 +230,8 @@ def tail_summary(res: dict[str, Any]) -> list[str]:
             ratio = mpc['p50_ms'] / ours['p99_ms']
             checks.append(f'MPC p50 / bipedplan p99 = {ratio:.1f}x (>= 3: '
                           f'{"met" if ratio >= 3 else "MISSED"})')
+        if 'idle_max_ms' in ours:
+            checks.append(f'after each cycle, the next touchdown prepared as planner_node does: '
+                          f'p99 {ours["idle_p99_ms"]:.3f} ms, max {ours["idle_max_ms"]:.2f} ms')
         lines.append(f'tail, {loop}: bipedplan ' + ', '.join(checks))
     return lines
