@@ -26,3 +26,4 @@
     zmp_lag: 0.0
     state_filter_time: 0.0
     omega_estimation_time: 0.0
+    foothold_freeze_time: 0.0

@@ -16,7 +16,7 @@ so a horizon is built once per touchdown and re-solved parametrically
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 import functools
 import math
 
@@ -60,26 +60,32 @@ class Horizon:
     step_limits: np.ndarray | None = None  # (max step length, min and max width) [m]
     layout: tuple | None = None     # the replan kernel's scratch layout, made by the first
     placement: Placement | None = None   # its solves' footholds, once in use (:meth:`use`)
+    # Fixed entries still to touch down (``foothold_freeze_time``): listed before the free ones.
+    frozen_idx: list[int] = field(default_factory=list)
 
     @functools.cached_property
     def outputs(self) -> tuple[np.ndarray, np.ndarray]:
-        """ZMP targets, free footholds and the tail's footholds, stacked.
+        """ZMP targets, the frozen footholds, the free ones and the tail's, stacked.
 
         As ``base + map @ a`` (rows of 2; the map stops before the tail's rows, which do not depend
         on ``a``: :func:`~bipedplan_ros.fast.pieces.affine_rows`).
         """
         n_free = len(self.free_idx)
-        base = np.vstack([self.qp.base, np.tile(self.last_fixed, (n_free, 1)), self.tail[0]])
-        maps = np.concatenate([self.qp.bmat, self.z_map], axis=0)
+        frozen = np.array([self.entries[k].foot.position for k in self.frozen_idx],
+                          dtype=float).reshape(-1, 2)
+        base = np.vstack([self.qp.base, frozen, np.tile(self.last_fixed, (n_free, 1)),
+                          self.tail[0]])
+        maps = np.concatenate([self.qp.bmat, np.zeros((len(frozen),) + self.z_map.shape[1:]),
+                               self.z_map], axis=0)
         return np.ascontiguousarray(base), np.ascontiguousarray(maps)
 
     @functools.cached_property
     def feet_meta(self) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
-        """Yaws, touchdown times and sides of the free footholds then the tail.
+        """Yaws, touchdown times and sides of the frozen and free footholds, then the tail.
 
         What :meth:`Plan.footstep_arrays` needs besides the solution.
         """
-        free = [self.entries[i].foot for i in self.free_idx]
+        free = [self.entries[i].foot for i in self.frozen_idx + self.free_idx]
         _, yaws, touchdowns, sides, _ = self.tail
         return (np.concatenate([np.array([s.yaw for s in free], dtype=float), yaws]),
                 np.concatenate([np.array([s.touchdown_time for s in free], dtype=float),
@@ -104,16 +110,16 @@ class Horizon:
     def keep_tail_reachable(self, footholds: np.ndarray) -> None:
         """Move the tail's rows of ``footholds`` within the step limits.
 
-        The free ones, then the tail's, each within the limits of the footholds before them
-        (:mod:`bipedplan_ros.fast.tail`).
+        The frozen and free ones, then the tail's, each within the limits of the footholds before
+        them (:mod:`bipedplan_ros.fast.tail`).
         """
-        n_free = len(self.free_idx)
-        if footholds.shape[0] > n_free:
-            prev = (footholds[n_free - 1] if n_free
+        n_listed = len(self.frozen_idx) + len(self.free_idx)
+        if footholds.shape[0] > n_listed:
+            prev = (footholds[n_listed - 1] if n_listed
                     else np.ascontiguousarray(self.last_fixed, dtype=float))
             frames, settled = self.tail_frames
             project_tail(prev, self.tail[0], frames, self.step_limits, settled,
-                         footholds[n_free:])
+                         footholds[n_listed:])
 
     @functools.cached_property
     def nominal_free(self) -> np.ndarray:
@@ -128,7 +134,7 @@ class Horizon:
         """
         if self.placement is None:
             self.placement = Placement()
-            for j, i in enumerate(self.free_idx):
+            for j, i in enumerate(self.free_idx, start=len(self.frozen_idx)):
                 self.entries[i].place(self.placement, j)
         return self.placement
 
@@ -139,7 +145,7 @@ def horizon_key(params: PlannerParams, walk: Walk, t: float) -> tuple:
     The parameters, the walk's revision and first entry, the transitions begun, and whether the
     first ZMP move is still free.
     """
-    return (params, *walk.key(t))
+    return (params, *walk.key(t, params.foothold_freeze_time))
 
 
 class TailArrays:
@@ -207,10 +213,11 @@ def final_support(entries: list[Entry], walk_end: bool, feet: dict[str, Footstep
 
 
 def build_horizon(key: tuple, walk: Walk, feet: dict[str, Footstep], params: PlannerParams,
-                  window: float, tail: TailArrays) -> Horizon:
-    """The QP of the horizon ``key`` (:func:`horizon_key`) of ``walk`` (module docstring).
+                  window: float, tail: TailArrays, t: float = -math.inf) -> Horizon:
+    """The QP of the horizon ``key`` (:func:`horizon_key`) of ``walk`` at ``t`` (module docstring).
 
-    Assembled by :func:`~bipedplan_ros.fast.horizon.horizon_qp`.
+    Assembled by :func:`~bipedplan_ros.fast.horizon.horizon_qp`. The fixed footholds landing after
+    ``t`` are frozen (``foothold_freeze_time``).
     """
     p = params
     n_fixed, prep_free = key[3], key[4]
@@ -253,15 +260,20 @@ def build_horizon(key: tuple, walk: Walk, feet: dict[str, Footstep], params: Pla
     times = np.array([e.time for e in entries])
     qp = ParametricBoxQP(qp_out.h, qp_out.f, qp_out.bmat, qp_out.base, qp_out.lb, qp_out.ub,
                          qp_out.start)
+    frozen = [k for k in range(first_free) if not entries[k].shift and entries[k].time > t]
     return Horizon(key, entries, free_idx, first_free, prep_free, times, qp_out.z_map,
                    last_fixed, {i: j for j, i in enumerate(free_idx)}, qp,
-                   tail(walk, len(entries), p), horizon_timing(entries, free_idx, times, window),
-                   np.array([p.max_step_length, p.min_step_width, p.max_step_width]))
+                   tail(walk, len(entries), p),
+                   horizon_timing(entries, frozen + free_idx, times, window),
+                   np.array([p.max_step_length, p.min_step_width, p.max_step_width]),
+                   frozen_idx=frozen)
 
 
 def horizon_timing(entries: list[Entry], free_idx: list[int], times: np.ndarray,
                    window: float) -> tuple[float | None, float, str | None]:
     """When the ZMP of a horizon stops and its next swing starts, and which foot.
+
+    ``free_idx``: the entries still to touch down (frozen ones first, then the free).
 
     (time after which the ZMP is constant (None: no transition), time from which the next swing
     foot is off the ground (inf: none), that foot's side).

@@ -48,6 +48,7 @@ class PlannerParams:
     zmp_lag: float = 0.0                # [s] time constant of the robot's ZMP after its reference
     state_filter_time: float = 0.0      # [s] time constant of the state estimator (0: none)
     omega_estimation_time: float = 0.0  # [s] memory of the natural-frequency estimate (0: none)
+    foothold_freeze_time: float = 0.0   # [s] the next foothold stays put this long before it lands
 
     @property
     def omega(self) -> float:
@@ -149,6 +150,11 @@ PARAMETER_INFO: dict[str, dict[str, Any]] = {
                                              'frequency, identified from its motion [s]; the '
                                              'capture point is measured with it (0: the '
                                              "model's).", 'range': (0.0, 60.0)},
+    'foothold_freeze_time': {'description': 'The next foothold (position and touchdown time) '
+                                            'no longer moves this long before its touchdown '
+                                            '[s]: what the swing foot can still follow; later '
+                                            'steps absorb what it cannot (0: it moves until '
+                                            'it lands).', 'range': (0.0, 1.0)},
 }
 
 

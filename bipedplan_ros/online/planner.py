@@ -237,7 +237,7 @@ class Planner:
         plan = self._last_plan
         if plan is None or not self._walk or not within > 0.0:
             return False
-        t_next = self._walk.next_touchdown(plan.t0)
+        t_next = self._walk.next_touchdown(plan.t0, self._params.foothold_freeze_time)
         if t_next is None or t_next - plan.t0 > within:
             return False
         walk, feet = self._walk.copy(), dict(self._feet)     # (as the touchdown will see

@@ -61,7 +61,8 @@ def moved_footholds(hz: Horizon | None, footholds: np.ndarray | None) -> str:
     """
     if hz is None or footholds is None or not hz.free_idx:
         return ''
-    moved = np.linalg.norm(footholds[:len(hz.free_idx)] - hz.nominal_free, axis=1)
+    first = len(hz.frozen_idx)                 # (the frozen ones come first)
+    moved = np.linalg.norm(footholds[first:first + len(hz.free_idx)] - hz.nominal_free, axis=1)
     far = [f'foothold {k} by {1e3 * d:.0f} mm' for k, d in enumerate(moved.tolist())
            if d > MOVED_TOLERANCE]
     return '; moved from the request: ' + ', '.join(far) if far else ''

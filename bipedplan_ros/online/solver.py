@@ -77,7 +77,7 @@ class Solver:
         Else the prepared one when it is for this key and nothing was planned since, else a new
         one.
         """
-        key = (params, *walk.key(t))              # (horizon_key, inlined: every replan)
+        key = (params, *walk.key(t, params.foothold_freeze_time))   # (horizon_key, inlined)
         old = self._horizon
         if self.reuse and old is not None and old.key == key:
             return old
@@ -86,7 +86,7 @@ class Solver:
             hz = prepared[0]
             self.stats.prepared_used += 1
         elif walk.entries:
-            hz = build_horizon(key, walk, feet, params, window, self._tail)
+            hz = build_horizon(key, walk, feet, params, window, self._tail, t)
             self.stats.horizons_built += 1
             if self.reuse and old is not None:
                 hz.qp.active = carried_limits(old, hz)
@@ -107,7 +107,7 @@ class Solver:
         old = self._horizon
         if not self.reuse or not walk.entries or (old is not None and old.key == key):
             return False
-        hz = build_horizon(key, walk, feet, params, window, self._tail)
+        hz = build_horizon(key, walk, feet, params, window, self._tail, t_next)
         self.stats.horizons_built += 1
         if old is not None:
             hz.qp.active = carried_limits(old, hz)
@@ -164,7 +164,7 @@ class Solver:
             rows = np.empty(out_base.shape)
             affine_rows(out_base, out_map, sol.a, rows)
         n_targets = len(hz.entries) + 1
-        targets, footholds = rows[:n_targets], rows[n_targets:]   # free, then the tail's
+        targets, footholds = rows[:n_targets], rows[n_targets:]   # frozen, free, the tail
         hz.keep_tail_reachable(footholds)
         hz.use().rows = footholds
         if hz.prep_free:

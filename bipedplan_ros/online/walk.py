@@ -165,20 +165,24 @@ class Walk:
             e.time -= shift
             e.foot = e.foot.moved(touchdown_time=e.time)
 
-    def n_fixed(self, t: float) -> int:
-        """How many leading entries are begun by ``t`` or are weight shifts."""
+    def n_fixed(self, t: float, freeze: float = 0.0) -> int:
+        """How many leading entries are fixed at ``t``.
+
+        Begun by ``t``, weight shifts, or footholds landing within ``freeze`` [s] of ``t``
+        (``foothold_freeze_time``: no longer moved).
+        """
         n = 0
         for e in self.entries:
-            if e.time > t and not e.shift:
+            if e.time > t + (0.0 if e.prep else freeze) and not e.shift:
                 break
             n += 1
         return n
 
-    def key(self, t: float) -> tuple[int, int | None, int, bool]:
+    def key(self, t: float, freeze: float = 0.0) -> tuple[int, int | None, int, bool]:
         """What a horizon at ``t`` depends on in the walk.
 
-        Its revision, its first entry, how many entries are fixed (:meth:`n_fixed`) and whether the
-        first ZMP move is still free (:meth:`prep_free`).
+        Its revision, its first entry, how many entries are fixed (:meth:`n_fixed`, ``freeze``
+        as there) and whether the first ZMP move is still free (:meth:`prep_free`).
         """
         entries = self.entries
         if not entries:
@@ -186,7 +190,7 @@ class Walk:
         first = entries[0]
         n = 0
         for e in entries:
-            if e.time > t and not e.shift:
+            if e.time > t + (0.0 if e.prep else freeze) and not e.shift:
                 break
             n += 1
         return self.revision, first.serial, n, first.prep and (
@@ -200,9 +204,17 @@ class Walk:
         """
         return self.key(t)[3] if self.entries else False
 
-    def next_touchdown(self, after: float) -> float | None:
-        """[s] The first touchdown later than ``after`` (None: none left)."""
-        return next((e.time for e in self.entries if not e.shift and e.time > after), None)
+    def next_touchdown(self, after: float, freeze: float = 0.0) -> float | None:
+        """[s] The first touchdown later than ``after`` (None: none left).
+
+        Or, with ``freeze``, the first moment later than ``after`` at which a foothold is frozen
+        or lands (what changes the horizon).
+        """
+        # (Just after the freeze begins: at its very start rounding may still see it free.)
+        moments = [m for e in self.entries if not e.shift
+                   for m in ((e.time - freeze + 1e-9, e.time) if freeze > 0.0 and not e.prep
+                             else (e.time,)) if m > after]
+        return min(moments) if moments else None
 
     def steps_ahead(self, t: float) -> int:
         """How many footholds touch down after ``t``."""
