@@ -20,8 +20,9 @@ CI runs 2,000 examples in all (derandomized, so a red CI is reproducible);
 ``BIPEDPLAN_FUZZ_EXAMPLES=N`` runs N random ones instead (the long profile), e.g.
 ``BIPEDPLAN_FUZZ_EXAMPLES=50000 .venv/bin/python -m pytest -q test/test_fuzz.py``.
 The bugs the fuzz found (A-E, fixed in e26cb14) stay below as regression tests with their
-smallest reproducers; F and G, found by its physics checks (a not-capturable plan's ZMP
-outside the support of staggered feet), are open, as strict expected failures.
+smallest reproducers; F and G were found by its physics checks (a plan's ZMP outside the
+support of staggered feet): G (the standing and first-move region, double_support) is fixed,
+F (the end-of-walk region of free final footholds) is open, as a strict expected failure.
 """
 
 from __future__ import annotations
@@ -358,7 +359,6 @@ def test_bug_f_the_zmp_at_the_end_of_a_staggered_walk_stays_in_the_support():
     assert outside <= physics.SUPPORT_TOL, (outside, when)
 
 
-@pytest.mark.xfail(strict=True, reason=SUPPORT_REGIONS)
 def test_bug_g_a_walk_from_staggered_feet_starts_with_the_zmp_on_them():
     """A walk from staggered feet moves the ZMP first inside their soles' hull.
 
@@ -398,3 +398,15 @@ def test_bug_h_a_touchdown_moved_to_now_is_where_the_foot_references_put_the_foo
         t += 0.01
     assert plan.timing_adapted and plan.transition_times[1] == pytest.approx(plan.t0)
     assert physics.foot_reference_error(plan, planner.params) <= physics.FOOT_TOL
+
+
+def test_bug_i_standing_on_feet_a_push_spread_far_apart_keeps_the_zmp_on_them():
+    """After a push spread the feet 2.5 m apart, diagonally, standing keeps its ZMP on them.
+
+    The fuzz's reproducer (CI, 7dbd420~3): one foothold asked for, a 1.4 m/s push, the state back
+    at rest 10 s later; the rectangle bounding both soles put the standing ZMP 1.3 cm outside
+    their hull.
+    """
+    run_sequence(0.0, [('steps', [(0.0, 0.0)], None), ('replan', 0.0, (0.0, 0.0), (0.0, 0.0)),
+                       ('replan', 0.0, (0.0, 0.0), (1.0, 1.0)),
+                       ('replan', 10.0, (0.0, 0.0), (0.0, 0.0))])

@@ -524,15 +524,12 @@ def test_soles_are_on_their_footholds_in_support_and_swing_between_them(basis):
     assert max(apexes) == pytest.approx(0.06, abs=2e-3)
 
 
-@pytest.mark.xfail(strict=True, reason='open bug: the standing region of staggered feet (online/'
-                                       'horizon.py double_support) is the rectangle bounding '
-                                       'both soles, whose corners are unsupported')
 def test_standing_on_staggered_feet_holds_the_capture_point_only_on_the_soles():
     """Standing on staggered feet, the ankles hold only a capture point on the soles.
 
     Feet 0.4 m apart along and 0.2 m across, a capture point 17 cm off their mid-point towards
-    a corner their soles do not reach: the ankles must not claim it (the standing plan puts its
-    ZMP 7 cm outside the soles and calls itself capturable).
+    a corner their soles do not reach: the ankles must not claim it (with the rectangle bounding
+    both soles, the standing plan put its ZMP 7 cm outside them and called itself capturable).
     """
     left = Footstep(np.array([0.2, 0.1]), 0.0, 'left', -math.inf)
     right = Footstep(np.array([-0.2, -0.1]), 0.0, 'right', -math.inf)

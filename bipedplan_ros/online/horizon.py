@@ -185,14 +185,37 @@ class TailArrays:
 
 
 def double_support(a: Footstep, b: Footstep) -> tuple[np.ndarray, np.ndarray]:
-    """Frame and half extents of the rectangle around two footprints (mid-point centred).
+    """Frame and half extents of a rectangle inside both footprints' hull (mid-point centred).
 
-    The rectangle bounds the support polygon of both feet; it is the region the resting
-    ZMP may use (the ankle strategy).
+    The region the resting ZMP may use (the ankle strategy). Side by side (the same yaw, the
+    offset across the feet) that hull is the rectangle bounding both soles. Otherwise
+    (staggered, turned) the rectangle lies along the segment between the soles' centres: as
+    wide as a sole's chord across it allows for both soles (a point at that offset from both
+    centres lies in both soles, so the segment between such points lies in the hull), as long
+    as the segment plus what both soles still reach beyond their centres at that width.
     """
     r = rotation(0.5 * (a.yaw + b.yaw))
-    gap = np.abs(r.T @ (a.position - b.position))
-    return r, 0.5 * np.array([gap[0] + FOOT_LENGTH, gap[1] + FOOT_WIDTH])
+    offset = a.position - b.position
+    gap = np.abs(r.T @ offset)
+    if abs(a.yaw - b.yaw) < 1e-12 and gap[0] < 1e-12:
+        return r, 0.5 * np.array([gap[0] + FOOT_LENGTH, gap[1] + FOOT_WIDTH])
+    length = float(np.hypot(*offset))
+    if length < 1e-12:
+        return rotation(a.yaw), 0.5 * np.array([FOOT_LENGTH, FOOT_WIDTH])
+    along = -offset / length                      # from a to b
+    across = np.array([-along[1], along[0]])
+    soles = [(rotation(f.yaw), 0.5 * np.array([FOOT_LENGTH, FOOT_WIDTH])) for f in (a, b)]
+    width = min(float(np.min(half / np.maximum(np.abs(rot.T @ across), 1e-300)))
+                for rot, half in soles)
+    reach = math.inf
+    for rot, half in soles:
+        u, n = rot.T @ along, rot.T @ across
+        for tau in (-width, width):               # the sole's chord along ``along`` there
+            for k in range(2):
+                if abs(u[k]) > 1e-12:
+                    reach = min(reach, (half[k] - tau * n[k] * np.sign(u[k])) / abs(u[k]))
+    frame = np.column_stack([along, across])
+    return frame, np.array([0.5 * length + max(reach, 0.0), width])
 
 
 def final_support(entries: list[Entry], walk_end: bool, feet: dict[str, Footstep],
