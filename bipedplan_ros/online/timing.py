@@ -120,13 +120,19 @@ def bisect_boundary(holds: Callable[[float], bool], good: float, bad: float,
     Between ``good`` (where it holds) and ``bad`` (where it does not), to ``|bad - good| /
     2^iterations``; returns a point where it holds.
     """
+    return bisect_bracket(holds, good, bad, iterations)[0]
+
+
+def bisect_bracket(holds: Callable[[float], bool], good: float, bad: float,
+                   iterations: int) -> tuple[float, float]:
+    """:func:`bisect_boundary`'s last bracket: (a point where it holds, one where it does not)."""
     for _ in range(iterations):
         mid = 0.5 * (good + bad)
         if holds(mid):
             good = mid
         else:
             bad = mid
-    return good
+    return good, bad
 
 
 def timing_room(t: float, times: np.ndarray, first_free: int, min_step_duration: float,

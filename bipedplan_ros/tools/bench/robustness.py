@@ -34,6 +34,7 @@ from .closed_loops import (BipedplanMethod, Compensation, drive, DURATION, GOAL,
                            ROBOT_DT, ROBUST)
 from .settings import log
 from ..robot import Imperfections
+from ...online.timing import bisect_bracket
 
 #: The combined axis at s = 1: every single axis at the end of its range.
 COMBINED = {'omega_ratio': 0.2, 'delay': 0.1, 'lag': 0.1, 'noise': 0.005}
@@ -145,13 +146,7 @@ def frontier(passes: Callable[[float], bool], grid: Sequence[float],
             continue
         if good is None:
             return {'value': None, 'failure': value, 'beyond': False}
-        bad = value
-        for _ in range(bisections):
-            middle = 0.5 * (good + bad)
-            if passes(middle):
-                good = middle
-            else:
-                bad = middle
+        good, bad = bisect_bracket(passes, good, value, bisections)
         return {'value': good, 'failure': bad, 'beyond': False}
     return {'value': good, 'failure': None, 'beyond': True}
 
