@@ -297,7 +297,7 @@ def test_a_standing_robot_steps_only_when_clearly_beyond_its_support():
     One 10 mm beyond steps at once (the clear margin is 5 mm).
     """
     from bipedplan_ros.core.constants import FOOT_LENGTH
-    from bipedplan_ros.online.planner import STEP_MARGIN, STEP_PERSIST
+    from bipedplan_ros.online.policy import STEP_MARGIN, STEP_PERSIST
 
     for beyond, first_step in ((0.003, STEP_PERSIST), (0.010, 0.0)):
         planner = Planner()

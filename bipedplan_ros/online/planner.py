@@ -20,28 +20,21 @@ import numpy as np
 from .estimator import StateEstimator
 from .params import from_mapping, PARAMETER_INFO, PlannerParams
 from .plan import Plan
-from .requests import GOAL_TOLERANCE, IDENTIFIED_GOAL_TOLERANCE, requested_steps, Requests
-from .solver import Solver, SolveStats, StateRows
+from .policy import WalkPolicy
+from .requests import GOAL_TOLERANCE, IDENTIFIED_GOAL_TOLERANCE, Requests
+from .solver import Solver, SolveStats
 from .state import checked_state
-from .walk import initial_feet, mid_point, stance_for, Walk
-from ..core.footsteps import Footstep, in_place_footsteps, LEFT, RIGHT
+from .walk import initial_feet, Walk
+from ..core.footsteps import Footstep, LEFT, RIGHT
 from ..exceptions import InvalidInput
 from ..fast.unit import MIN_WINDOW, UnitTransition
 
-RECOVERY_STEPS = 4       # steps in place taken to recover from a push while standing
-RECOVERY_PREP = 0.1      # [step durations] shortest first ZMP move of a recovery
-PREP_TIMES = (0.5, 1.0, 2.0)  # [step durations] first ZMP move of a walk from standing
-MAX_EXTENSIONS = 3       # times a walk is lengthened by two steps to absorb a push
 #: A caller prepares (:meth:`Planner.prepare`) for a touchdown within this many state intervals.
 PREPARE_MARGIN = 1.5
-# A standing robot steps only when the capture point is clearly beyond what the ankles hold —
-# by STEP_MARGIN, or for STEP_PERSIST — not on the millimetres of noise or model error.
 ADAPT_STEP = 0.02        # [-] plans take up the estimated omega in steps of this share
-STEP_MARGIN = 0.005      # [m] a capture point this far beyond the support steps at once
-STEP_PERSIST = 0.05      # [s] ... and one beyond it for this long
 
 
-class Planner:
+class Planner(WalkPolicy):
     """Online CoM/ZMP planner with footstep and timing adaptation (contract section 7).
 
     Args:
@@ -245,55 +238,6 @@ class Planner:
         return self._solver.prepare(t_next, walk, feet, self._model, self.unit().d, plan)
 
     # ---------------------------------------------------------------- the policy
-    def _solve(self, t: float, state: StateRows) -> Plan:
-        """One solve for the walk as it is."""
-        return self._solver.solve(t, state, self._walk, self._feet, self._model, self.unit(),
-                                  self._last_plan)
-
-    def _solve_extending(self, t: float, state: StateRows,
-                         unit: UnitTransition | None = None) -> Plan:
-        """Solve; lengthen a walk that ends too soon to absorb the state (two steps at a time)."""
-        plan = self._solver.solve(t, state, self._walk, self._feet, self._model,
-                                  unit or self.unit(), self._last_plan)
-        extensions = 0
-        while (not plan.capturable and self._walk.entries and self._walk.entries[-1].final
-               and extensions < MAX_EXTENSIONS
-               and self._walk.steps_ahead(t) < self._model.horizon_steps):
-            self._walk.extend(self._feet, self._model.step_duration)
-            extensions += 1
-            plan = self._solve(t, state)
-        return plan
-
-    def _from_standing(self, t: float, state: StateRows, plan: Plan, pending: bool) -> Plan:
-        """Standing: start a walk or a step, or stand and start later.
-
-        Start the requested walk (or walk on to a goal a push carried the feet away from), or step
-        when the ankles cannot hold the capture point; stand and start later when starting now
-        would not keep the CoM bounded.
-        """
-        requests = self._requests
-        goal_far = not pending and requests.goal_far(self._feet)
-        if plan.capturable:
-            self._beyond_since = None
-        elif self._beyond_since is None:
-            self._beyond_since = t
-        if not (pending or goal_far or not plan.capturable):
-            return plan
-        if pending or goal_far:
-            backup = (requests.pending_goal, requests.pending_steps)
-            walk_plan = self._start_request(t, state, backup, goal_far)
-            if walk_plan.capturable or not plan.capturable:
-                if goal_far:
-                    requests.goal_retries += 1
-                return walk_plan
-            # Starting now would not keep the CoM bounded: stand, start later.
-            self._walk.clear()
-            requests.put_back(backup)
-            return plan
-        if -plan.margin <= STEP_MARGIN and t - self._beyond_since < STEP_PERSIST:
-            return plan          # (not clearly beyond the support: the ankles, for now)
-        return self._recover(t, state)
-
     def _adapt(self, ratio: float) -> bool:
         """Plan with the natural frequency estimated, once it is ADAPT_STEP off the one in use.
 
@@ -307,66 +251,6 @@ class Planner:
         height = min(max(self._params.gravity / omega ** 2, lo), hi)
         self._model = self._params.replace(com_height=height)
         return True
-
-    def _start_request(self, t: float, state: StateRows, backup: tuple,
-                       goal_far: bool) -> Plan:
-        """The request as the walk from standing.
-
-        With a longer first ZMP move if needed (from an off-centre rest).
-        """
-        for prep in PREP_TIMES:
-            self._requests.put_back(backup)
-            if goal_far:
-                self._requests.pending_goal = self._requests.goal
-            self._walk.clear()
-            self._start_walk(t, state[2], prep * self._model.step_duration)
-            plan = self._solve_extending(t, state)
-            if plan.capturable:
-                break
-        return plan
-
-    def _recover(self, t: float, state: StateRows) -> Plan:
-        """Standing, and the ankles cannot hold the capture point.
-
-        Step, with the foot that can catch it (the one on its side first); the best try when none
-        can.
-        """
-        tried = []
-        for toward in (True, False):
-            self._walk.clear()
-            self._start_recovery(t, state[2], toward)
-            plan = self._solve_extending(t, state)
-            if plan.capturable:
-                return plan
-            tried.append((plan.margin, list(self._walk.entries), self._walk.zmp_start, plan))
-        _, entries, zmp_start, plan = max(tried, key=lambda c: c[0])
-        self._walk.replace(entries, zmp_start)
-        return plan
-
-    def _start_walk(self, t: float, x_u: np.ndarray, prep_time: float | None = None) -> None:
-        """Make the pending request the walk."""
-        goal, steps = self._requests.take()
-        stance, swing, nominal = requested_steps(goal, steps, self._walk, t, self._feet, x_u,
-                                                 self._model)
-        self._begin(t, stance, swing, nominal, prep_time)
-
-    def _start_recovery(self, t: float, x_u: np.ndarray, toward: bool = True) -> None:
-        """Step in place after a push while standing.
-
-        The weight goes onto the stance foot quickly, so the first touchdown can come early.
-        ``toward``: the foot on the side of the capture point swings first (else the other one).
-        """
-        stance, swing = stance_for(self._feet, x_u - mid_point(self._feet))
-        if not toward:
-            stance, swing = swing, stance
-        prep = max(self.unit().d, RECOVERY_PREP * self._model.step_duration)
-        self._begin(t, stance, swing, in_place_footsteps(stance, swing, RECOVERY_STEPS), prep)
-
-    def _begin(self, t: float, stance: Footstep, swing: Footstep, steps: list[Footstep],
-               prep_time: float | None) -> None:
-        p = self._model
-        self._walk.begin(t, stance, swing, steps, p.step_duration, p.min_step_duration,
-                         prep_time)
 
 
 def predicted_state(last: Plan, t: float, pos: np.ndarray, vel: np.ndarray, delay: float,
