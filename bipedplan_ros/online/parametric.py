@@ -131,10 +131,12 @@ class ParametricBoxQP:
 
     def exact(self, psi: np.ndarray, x_u: np.ndarray,
               warm: np.ndarray | None = None) -> tuple[BoxQPResult, np.ndarray, np.ndarray]:
-        """:func:`solve_box_qp` from ``warm``; its limits are the next warm start.
+        """The minimiser from ``warm``, compiled where it can be; its limits are the next start.
 
         Where no plan within the limits is bounded, the plan closest to it by the compiled
-        solver (:mod:`bipedplan_ros.fast.closest`) from the limits the last such plan held.
+        solver (:mod:`bipedplan_ros.fast.closest`) from the limits the last such plan held; where
+        one is, the compiled active-set steps (:meth:`_settled`), else the compiled primal active
+        set from the closest plan. numpy's solver decides what those leave (a singular face).
         """
         e, beta = self.matrices(psi, x_u)
         sol = None
