@@ -2,31 +2,45 @@
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
 """The paper's formulas where the other tests did not reach (the mutation run's survivors).
 
-Each test checks a formula of the core against numbers made here independently (scipy's
-integrator and quad, the closed forms written out, a KKT system solved with numpy) in the
-cases the mutation run of test/RESULTS-mutation.md showed untested: a fixed ZMP part and
-t0 != 0 in the rows of C alpha = b ((4), the final-time rows), the edges of (13) and
-(15), the null space of (20) beyond two steps and its cost, the swing foot of (24) with the
-smooth height and the total ZMP (21) along it, and the part of a polynomial before its
-first break.
+Each test checks a formula against numbers made here independently (scipy's integrator and
+quad, the closed forms written out, a KKT system solved with numpy, intervals and
+increments worked out by hand) in the cases the mutation run of test/RESULTS-mutation.md
+showed untested: a fixed ZMP part and t0 != 0 in the rows of C alpha = b ((4), the
+final-time rows), (12), (13) and (15) at their edges and tolerances, the null space of
+(20) beyond two steps, its cost and its bounds, the swing foot of (24) with the smooth
+height and late in time and the total ZMP (21) along it, the online timing adaptation
+(13) and its room, the nominal footsteps and the listed ones within the step limits.
 """
 
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import minimize
 
-from bipedplan_ros.core.basis import (bump_height, cubic_basis, PiecewisePolynomial,
-                                      quintic_basis, step_basis)
+from bipedplan_ros.core.basis import (bump_height, cubic_basis, cubic_coefficients,
+                                      linear_height, PiecewisePolynomial, quintic_basis,
+                                      step_basis)
+from bipedplan_ros.core.constants import FOOT_LENGTH, FOOT_WIDTH
 from bipedplan_ros.core.design import (boundedness_row, design, final_position_row,
-                                       final_velocity_row, paper_nullspace_vectors,
-                                       solve_design, variable_step_time, ZmpFamily)
+                                       final_velocity_row, fixed_step_row,
+                                       paper_nullspace_vectors, solve_design,
+                                       variable_step_length, variable_step_time, ZmpFamily)
+from bipedplan_ros.core.footsteps import (Footstep, in_place_footsteps, nominal_footsteps,
+                                          wrap_angle)
 from bipedplan_ros.core.lip import LipTrajectory
 from bipedplan_ros.core.swing import total_zmp_along, TwoMassModel, walking_swing
+from bipedplan_ros.exceptions import DesignError, InvalidInput
+from bipedplan_ros.online.horizon import (build_horizon, double_support, horizon_key,
+                                          horizon_timing, TailArrays)
+from bipedplan_ros.online.params import PlannerParams
+from bipedplan_ros.online.planner import Planner
+from bipedplan_ros.online.timing import timing_bounds, timing_room, timing_shift
+from bipedplan_ros.online.walk import initial_feet, Walk
 
 W = 3.5            # [1/s] omega of the tests
 
@@ -223,3 +237,432 @@ def test_walking_swing_with_the_smooth_height_and_its_total_zmp_21() -> None:
         want = ((54.0 * g * 0.02 + 6.0 * (g * xs - z * x_acc + xs * z_acc))
                 / (60.0 * g + 6.0 * z_acc))
         assert pi == pytest.approx(want, abs=1e-12), ti
+
+
+def test_12_13_and_15_at_their_tolerances() -> None:
+    """The one-step closed forms (12), (13) and (15) at the edges of their tolerances.
+
+    (12): a length of exactly MAX_POSITION is given, one beyond it refused, a weight of
+    1e-300 still counts. (13)/(15): nothing is left to capture while |rest| <= 1e-12
+    max(1, |x0|) (rho then rest/weight, 0 for a zero-length step); above that a step is
+    taken at -ln(rho)/omega.
+    """
+    unit = step_basis(0.0)                  # x_u*(0; u) = 1: the weight is the length
+    assert variable_step_length(unit * 0.5, W, 5000.0, 0.0) == 1e4
+    with pytest.raises(DesignError):
+        variable_step_length(unit * 0.5, W, 6000.0, 0.0)
+    assert variable_step_length(unit * 1e-300, W, 1e-300, 0.0) == pytest.approx(1.0)
+    got = variable_step_time(unit, 0.5, W, 5e-13, 0.0)
+    assert got.capturable and got.step_time is None
+    assert got.ratio == pytest.approx(1e-12, rel=1e-9, abs=0.0)
+    got = variable_step_time(unit, 0.0, W, 5e-13, 0.0)
+    assert got.capturable and got.ratio == 0.0
+    assert variable_step_time(unit, 0.5, W, 1e-12, 0.0).step_time is None   # on the edge
+    got = variable_step_time(unit, 0.5, W, 1.5e-12, 0.0)
+    assert got.capturable and got.step_time == pytest.approx(-math.log(3e-12) / W, rel=1e-9)
+    # At x0 = 2 m the band is 2e-12 m: a rest of 1.5e-12 m is nothing to capture.
+    got = variable_step_time(unit, 0.5, W, 2.0, (1.5e-12 - 2.0) * W)
+    assert got.capturable and got.step_time is None
+
+
+def test_fixed_step_and_final_rows_at_their_edges() -> None:
+    """A fixed step row for the first and the last parameter; final rows at T = t0.
+
+    At T = t0 the bounded solution is the actual state whatever alpha: the rows are
+    x_u*(t0; u_i)/2 (position) and omega x_u*(t0; u_i)/2 (velocity), by quad here.
+    """
+    from scipy.integrate import quad
+    np.testing.assert_array_equal(fixed_step_row(3, 0, 0.2).row, [1.0, 0.0, 0.0])
+    np.testing.assert_array_equal(fixed_step_row(3, 2, -0.1).row, [0.0, 0.0, 1.0])
+    assert fixed_step_row(3, 2, -0.1).value == -0.1
+    for index in (-1, 3):
+        with pytest.raises(InvalidInput):
+            fixed_step_row(3, index, 0.1)
+    t0, x0, v0 = 0.2, 0.03, 0.25
+    family = ZmpFamily.from_bases([cubic_basis(0.6, 0.8)], 0.05)
+    chi = W * quad(lambda s: math.exp(-W * (s - t0)) * cubic(s, 0.6, 0.8), 0.6, 0.8)[0]
+    chi += math.exp(-W * (0.8 - t0))                  # the step's constant tail beyond 0.8
+    xs0 = x0 - v0 / W
+    row = final_position_row(family, W, t0, x0, v0, t0, 0.07)
+    assert row.row[0] == pytest.approx(0.5 * chi, rel=1e-10)
+    assert row.value == pytest.approx(0.07 - 0.5 * (0.05 + xs0), rel=1e-12)
+    row = final_velocity_row(family, W, t0, x0, v0, t0, 0.1)
+    assert row.row[0] == pytest.approx(0.5 * W * chi, rel=1e-10)
+    assert row.value == pytest.approx(0.1 - 0.5 * W * (0.05 - xs0), rel=1e-12)
+
+
+def test_null_space_and_bounds_of_20_at_their_edges() -> None:
+    """(20) with a null vector ending in 0, and with bounds: one-sided, equal, refused.
+
+    The overdetermined consistent system of full column rank keeps its one solution under
+    bounds; one parameter alone under a bound is solved too. Every minimiser is worked out
+    here by hand.
+    """
+    c_mat = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    (vector,) = paper_nullspace_vectors(c_mat).T
+    np.testing.assert_allclose(np.abs(vector), [0.0, 1.0, 0.0], atol=1e-15)
+    # min |alpha - C+ b| on alpha_0 + 0.6 alpha_1 = 0.4 (C+ b = (0.294, 0.176)):
+    row, b = np.array([[1.0, 0.6]]), np.array([0.4])
+    got = solve_design(row, b, upper=0.25)            # alpha_0 <= 0.25 holds: (0.25, 0.25)
+    np.testing.assert_allclose(got.alpha, [0.25, 0.25], atol=1e-12)
+    got = solve_design(row, b, lower=0.2)             # alpha_1 >= 0.2 holds: (0.28, 0.2)
+    np.testing.assert_allclose(got.alpha, [0.28, 0.2], atol=1e-12)
+    got = solve_design(row, b, lower=[0.1, -np.inf], upper=[0.1, np.inf])
+    np.testing.assert_allclose(got.alpha, [0.1, 0.5], atol=1e-12)
+    for lower, upper in ((0.3, 0.1), (math.nan, 0.1), (0.0, math.nan)):
+        with pytest.raises(InvalidInput):
+            solve_design(row, b, lower=lower, upper=upper)
+    tall = np.array([[1.0, 0.5], [0.0, 1.0], [1.0, 1.5]])
+    got = solve_design(tall, tall @ [0.1, 0.2], lower=0.0, upper=0.3)
+    np.testing.assert_allclose(got.alpha, [0.1, 0.2], atol=1e-12)
+    assert solve_design([[2.0]], [0.4], upper=0.5).alpha == pytest.approx([0.2])
+
+
+def test_design_passes_its_options_to_the_solve() -> None:
+    """design() solves with the cost it is given: (20)'s minimiser, by a KKT system here."""
+    family = ZmpFamily.from_bases([step_basis(0.3), step_basis(0.7)], 0.0)
+    row = boundedness_row(family, W, 0.0, 0.02, 0.3)
+    got = design(family, [row], W, 0.0, 0.02, 0.3, weights=[1.0, 4.0])
+    want = kkt(row.row[None, :], np.array([row.value]), np.diag([1.0, 4.0]), np.zeros(2))
+    np.testing.assert_allclose(got.alpha, want, atol=1e-12)
+    assert got.omega == W and got.result.method == 'cost'
+
+
+def test_swing_model_and_profiles_at_their_edges() -> None:
+    """The two-mass model's masses, the linear height before lift-off, swings late in time.
+
+    Masses: a body of 0.5 kg and a swing leg of 0 kg are models, no body or a negative one
+    is not. The linear height is z_start before it starts. A walking swing 16 s later is
+    the same swing shifted (the quintic of (24) written out), with its phases; a negative
+    apex or equal times are refused.
+    """
+    assert TwoMassModel(0.5, 0.0, 0.5).ratio == 0.0
+    for masses in ((0.0, 1.0), (-1.0, 1.0), (math.inf, 1.0), (50.0, -0.1)):
+        with pytest.raises(InvalidInput):
+            TwoMassModel(*masses)
+    height = linear_height(0.2, 0.6, 0.05, 0.01)
+    assert float(height(0.1)) == 0.05 and float(height(0.4)) == pytest.approx(0.03)
+    with pytest.raises(InvalidInput, match='must end'):
+        linear_height(0.3, 0.3, 0.05, 0.0)
+    with pytest.raises(InvalidInput, match='after lift-off'):
+        bump_height(0.3, 0.3, 0.05)
+    late = walking_swing([16.5, 16.9], 16.1, 17.1, 0.05)
+    assert late.phases == (16.1, 16.5, 16.9, 17.1)
+    alpha = [0.3, 0.25]
+    for t in 16.11 + 0.05 * np.arange(22):           # (between the touchdowns)
+        if t <= 16.5:
+            d, lo, hi = (t - 16.1) / 0.4, 0.0, 0.3          # phase 1: f0 -> f1
+        elif t <= 16.9:
+            d, lo, hi = (t - 16.5) / 0.4, 0.0, 0.55         # phase 2: f0 -> f2
+        else:
+            d, lo, hi = min((t - 16.9) / 0.2, 1.0), 0.3, 0.55   # last: f1 -> f2
+        want = lo + (hi - lo) * (10 * d**3 - 15 * d**4 + 6 * d**5)
+        assert float(late.x.zmp(alpha)(t)) == pytest.approx(want, abs=1e-9), t
+    for times, apex, match in (([0.5, 0.5], 0.05, 'increasing'), ([0.5, 0.9], -0.01, 'apex')):
+        with pytest.raises(InvalidInput, match=match):
+            walking_swing(times, 0.1, 1.1, apex)
+
+
+def test_in_place_footsteps_alternate_on_the_feet() -> None:
+    """Stepping in place: the swing foot first, then the sides alternate on their feet."""
+    left = Footstep(np.array([0.0, 0.1]), 0.2, 'left', -math.inf)
+    right = Footstep(np.array([0.05, -0.1]), 0.1, 'right', -math.inf)
+    steps = in_place_footsteps(left, right, 3)
+    assert [s.side for s in steps] == ['right', 'left', 'right']
+    for s, foot in zip(steps, (right, left, right)):
+        np.testing.assert_array_equal(s.position, foot.position)
+        assert s.yaw == foot.yaw and math.isnan(s.touchdown_time)
+
+
+def test_cost_of_20_with_a_weight_matrix() -> None:
+    """A nonsingular weight matrix W, as solve_design documents, is the KKT minimiser.
+
+    (The mutation run found core/solve.py's _weight_matrix returning None for a (q, q) matrix:
+    no return after its checks.)
+    """
+    c_mat, b = np.array([[1.0, 0.6, 0.3]]), np.array([0.4])
+    w = np.array([[1.0, 0.2, 0.0], [0.0, 2.0, 0.0], [0.0, 0.5, 3.0]])
+    got = solve_design(c_mat, b, weights=w).alpha
+    np.testing.assert_allclose(got, kkt(c_mat, b, w, np.zeros(3)), atol=1e-12)
+
+
+def test_touchdown_shift_of_the_online_13_from_the_zonotope_by_hand() -> None:
+    """How much earlier the next touchdown must be (online (13)) against intervals by hand.
+
+    s = exp(-omega d) scales the boundedness weights of the moving targets; the limits allow
+    the equality when s beta lies in the zonotope {E(s) a : lb <= a <= ub}. With E the
+    identity the zonotope is the box itself: s beta in [-0.2, 0.3] x [-0.2, 0.2] for s in
+    [-0.4, 0.6], so d = -ln(0.6 (1 - EDGE))/omega; room for less than that uses the room.
+    Nothing to do without room, when the latest s is above 1, or when the nominal timing
+    works; the room when no s works.
+    """
+    edge = 1e-3
+    eye = np.eye(2)
+    lb, ub = np.array([-0.2, -0.2]), np.array([0.3, 0.2])
+    beta = np.array([0.5, 0.1])
+    assert timing_shift(1.0, W, eye, beta, lb, ub, eye) == pytest.approx(
+        -math.log(0.6 * (1.0 - edge)) / W, rel=1e-9)
+    assert timing_shift(0.1, W, eye, beta, lb, ub, eye) == pytest.approx(0.1, rel=1e-12)
+    assert timing_shift(0.0, W, eye, beta, lb, ub, eye) == 0.0
+    assert timing_shift(-0.1, W, eye, beta, lb, ub, eye) == 0.0
+    # Without room even when a shift of 0.5 ms would do (s up to 1.0005).
+    wide = np.array([0.2001, 0.2])
+    assert timing_shift(0.0, W, eye, np.array([0.2, 0.0]), lb, wide, eye) == 0.0
+    # s in [1.25, 2.5]: a later touchdown would do, never a later one than planned.
+    assert timing_shift(1.0, W, eye, np.array([0.2, 0.0]), np.array([0.25, -0.1]),
+                        np.array([0.5, 0.1]), eye) == 0.0
+    # x asks s in [0.75, 1.25], y in [0.2, 0.5]: none works, the whole room is used.
+    assert timing_shift(1.0, W, eye, np.array([0.4, 1.0]), np.array([0.3, 0.2]),
+                        np.array([0.5, 0.5]), eye) == pytest.approx(1.0, rel=1e-12)
+    # A target that does not move: E(s) = [[1, 0.5 s], [0, 1]], a in [-0.2, 0.2]^2, so
+    # s beta = (a1 + 0.5 s a2, a2) needs |s b1 - 0.5 s^2 b2| <= 0.2 and |s b2| <= 0.2.
+    moving, full = eye, np.array([[1.0, 0.5], [0.0, 1.0]])
+    box = np.full(2, 0.2)
+    assert timing_shift(1.0, W, full, np.array([0.24, 0.1]), -box, box, moving) == 0.0
+    s_star = 4.0 - math.sqrt(12.0)        # 0.4 s - 0.05 s^2 = 0.2, the smaller root
+    got = timing_shift(1.0, W, full, np.array([0.4, 0.1]), -box, box, moving)
+    assert got == pytest.approx(-math.log(s_star * (1.0 - edge)) / W, abs=1e-8)
+    assert timing_shift(0.1, W, full, np.array([2.0, 0.1]), -box, box, moving) == 0.1
+    # Room for just a little more than s_star: the shift is s_star's, not beyond the room.
+    room = -math.log(s_star - 1e-5) / W
+    got = timing_shift(room, W, full, np.array([0.4, 0.1]), -box, box, moving)
+    assert got <= room and got == pytest.approx(-math.log(s_star) / W, abs=1e-8)
+
+
+def test_touchdown_room_keeps_the_minimum_step_duration_and_the_weight_shift() -> None:
+    """How much earlier the next touchdown may come: after min_step_duration and the shift.
+
+    From the previous touchdown (or from now for the first transition), and never before
+    now: the largest of the three, by hand.
+    """
+    times = np.array([0.8, 1.5])
+    assert timing_room(1.0, times, 1, 0.3, 0.1) == pytest.approx(1.5 - 1.1)    # 0.8 + 0.3
+    assert timing_room(1.0, times, 1, 0.05, 0.25) == pytest.approx(1.5 - 1.05)  # + shift
+    assert timing_room(1.0, times, 1, 0.05, 0.1) == pytest.approx(1.5 - 1.0)   # not before t
+    assert timing_room(1.0, times, 0, 0.3, 0.4) == pytest.approx(0.8 - 1.3)    # from t
+
+
+def rot(yaw: float) -> np.ndarray:
+    """The 2-D rotation by ``yaw``, written out."""
+    return np.array([[math.cos(yaw), -math.sin(yaw)], [math.sin(yaw), math.cos(yaw)]])
+
+
+def test_nominal_footsteps_to_a_goal_within_the_nominal_step_limits() -> None:
+    """Nominal footholds: as many steps as the longest of the three nominal limits needs.
+
+    The mid-point of the feet moves in n equal parts to the goal while the heading turns;
+    n is the most of |forward|/length, |sideways|/lateral and |turn|/0.3 rad, rounded up
+    (an exact multiple is no extra step), and 1 at least; the sides alternate from the
+    swing foot and the last step puts the feet together at the goal.
+    """
+    left = Footstep(np.array([1.0, 0.5]), 0.5, 'left', -math.inf)
+    right = Footstep(np.array([1.25, 0.0]), 0.5, 'right', -math.inf)
+    mid0 = np.array([1.125, 0.25])
+
+    def expected(goal, n, turn=None, width=0.2):
+        out, side = [], 'right'
+        turn = goal[2] - 0.5 if turn is None else turn
+        for j in range(1, n + 1):
+            yaw = 0.5 + turn * j / n
+            sign = 1.0 if side == 'left' else -1.0
+            out.append((mid0 + (np.array(goal[:2]) - mid0) * j / n
+                        + rot(yaw) @ [0.0, 0.5 * width * sign], yaw, side))
+            side = 'left' if side == 'right' else 'right'
+        sign = 1.0 if side == 'left' else -1.0
+        out.append((np.array(goal[:2]) + rot(goal[2]) @ [0.0, 0.5 * width * sign],
+                    goal[2], side))
+        return out
+
+    ahead = mid0 + rot(0.5) @ [0.5, 0.0]             # exactly 2 nominal lengths ahead
+    beside = mid0 + rot(0.5) @ [0.1, 0.25]           # exactly 2 lateral steps sideways
+    cases = [((*ahead, 0.5), 2), ((*beside, 0.5), 2), ((*mid0, 1.1), 2),   # 0.6 rad: 2
+             ((*mid0, 0.5), 1), ((*(mid0 + [0.05, 0.0]), 0.5), 1), ((*mid0, -0.4), 3)]
+    for goal, n in cases:
+        got = nominal_footsteps(left, right, goal, 0.25, 0.2, 0.125)
+        want = expected(goal, n)
+        assert len(got) == len(want), goal
+        for s, (position, yaw, side) in zip(got, want):
+            np.testing.assert_allclose(s.position, position, atol=1e-12)
+            assert s.yaw == pytest.approx(yaw, abs=1e-12) and s.side == side
+            assert math.isnan(s.touchdown_time)
+    # A heading 4 rad to the left is reached turning 2 pi - 4 rad to the right: 8 steps.
+    got = nominal_footsteps(left, right, (*mid0, 4.5), 0.25, 0.2, 0.125)
+    want = expected((*mid0, 4.5), 8, turn=4.0 - 2.0 * math.pi)
+    assert [s.side for s in got] == [side for _, _, side in want]
+    for s, (position, yaw, _) in zip(got, want):
+        np.testing.assert_allclose(s.position, position, atol=1e-12)
+        assert s.yaw == pytest.approx(yaw, abs=1e-12)
+    assert wrap_angle(math.pi) == -math.pi and wrap_angle(-4.0) == pytest.approx(
+        2.0 * math.pi - 4.0, abs=1e-15)
+    # A goal exactly MAX_GOAL_DISTANCE = 100 m away is accepted, one farther refused.
+    far = nominal_footsteps(left, right, (mid0[0] + 100.0, mid0[1], 0.5), 0.25, 0.2, 0.125)
+    assert len(far) == math.ceil(100.0 * math.sin(0.5) / 0.125) + 1   # sideways: 385
+    with pytest.raises(InvalidInput):
+        nominal_footsteps(left, right, (mid0[0] + 100.01, mid0[1], 0.5), 0.25, 0.2, 0.125)
+
+
+def step_increments(feet: dict, steps: list) -> np.ndarray:
+    """(along, lateral) of each listed step, in its frame, from the other side's foothold.
+
+    Lateral is positive outwards (to the left for a left foot), as the limits read it.
+    """
+    out, last = [], {side: foot.position for side, foot in feet.items()}
+    for s in steps:
+        c, sn = math.cos(s.yaw), math.sin(s.yaw)
+        d = s.position - last['left' if s.side == 'right' else 'right']
+        sign = 1.0 if s.side == 'left' else -1.0
+        out.append((c * d[0] + sn * d[1], sign * (c * d[1] - sn * d[0])))
+        last[s.side] = s.position
+    return np.array(out)
+
+
+def test_listed_footsteps_beyond_the_horizon_are_steps_within_the_limits() -> None:
+    """After a push every listed footstep, beyond the horizon too, is a step within the limits.
+
+    A walk to 4 m with a horizon of 2 steps, pushed 0.5 m/s to the right at 1.2 s (the
+    touchdown comes earlier): at every replan each listed step's increment from the other
+    foot is within the length and width limits, and the touchdowns after the next are
+    step_duration apart.
+    """
+    params = PlannerParams(horizon_steps=2)
+    planner = Planner(params)
+    x, v, t = np.zeros(2), np.zeros(2), 0.0
+    planner.replan(t, x, v)
+    planner.set_goal(4.0, 0.0, 0.0)
+    adapted = False
+    for k in range(300):
+        if k == 120:
+            v = v + [0.0, -0.5]
+        plan = planner.replan(t, x, v)
+        adapted |= bool(plan.timing_adapted)
+        if plan.footsteps:
+            inc = step_increments(planner.feet, plan.footsteps)
+            assert np.all(np.abs(inc[:, 0]) <= params.max_step_length + 1e-9), (t, inc)
+            assert np.all(inc[:, 1] >= params.min_step_width - 1e-9), (t, inc)
+            assert np.all(inc[:, 1] <= params.max_step_width + 1e-9), (t, inc)
+            gaps = np.diff([s.touchdown_time for s in plan.footsteps])
+            assert np.all(gaps >= params.min_step_duration - 1e-9), (t, gaps)
+            np.testing.assert_allclose(gaps[1:], params.step_duration, atol=1e-9)
+        x, v = plan.propagate(t, x, v, t + 0.01)
+        t += 0.01
+    assert adapted and plan.capturable
+
+
+def test_horizon_qp_has_the_step_limits_per_side_the_final_support_and_the_tail() -> None:
+    """The footstep QP of a horizon: step limits per side, the support at its end, the tail.
+
+    A walk from standing to 1.5 m (ZMP move at 0, weight shift onto the left foot at
+    0.25 s, steps every 0.5 s from 0.75 s) at t = 0.3 s with 2 free steps (right, left):
+    each increment is within +-max_step_length along and [min, max] width outwards; the
+    final ZMP offset stays on the last sole of a truncated horizon, within the feet at
+    their narrowest width at the end of the walk; the footholds after the horizon are the
+    walk's; the ZMP stops a window after the last transition, the next swing lifts off a
+    window after the weight shift. The two feet's rectangle for the first ZMP move.
+    """
+    p = PlannerParams(horizon_steps=2)
+    feet = initial_feet(np.zeros(2), p.nominal_step_width)
+    steps = nominal_footsteps(feet['left'], feet['right'], (1.5, 0.0, 0.0),
+                              p.nominal_step_length, p.nominal_step_width, 0.1)
+    walk = Walk()
+    walk.begin(0.0, feet['left'], feet['right'], steps, p.step_duration, p.min_step_duration)
+    hz = build_horizon(horizon_key(p, walk, 0.3), walk, feet, p, 0.1, TailArrays())
+    length, w_min, w_max = p.max_step_length, p.min_step_width, p.max_step_width
+    half_sole = [0.5 * FOOT_LENGTH, 0.5 * FOOT_WIDTH]
+    np.testing.assert_allclose(hz.qp.lb, [-length, -w_max, -length, w_min,
+                                          -half_sole[0], -half_sole[1]])
+    np.testing.assert_allclose(hz.qp.ub, [length, -w_min, length, w_max, *half_sole])
+    np.testing.assert_allclose(hz.last_fixed, [0.0, 0.5 * p.nominal_step_width])
+    np.testing.assert_allclose(hz.tail[0], [s.position for s in steps[2:]])
+    assert hz.timing == (pytest.approx(1.25 + 0.1), pytest.approx(0.25 + 0.1), 'right')
+    # Turning: the last sole's frame is that of the horizon's last foothold (2/n of the
+    # 0.6 rad turn after 2 of the n steps), in the last ZMP target's map of the final offset.
+    turning = nominal_footsteps(feet['left'], feet['right'], (1.5, 0.0, 0.6),
+                                p.nominal_step_length, p.nominal_step_width, 0.1)
+    walk_turning = Walk()
+    walk_turning.begin(0.0, feet['left'], feet['right'], turning, p.step_duration,
+                       p.min_step_duration)
+    hz = build_horizon(horizon_key(p, walk_turning, 0.3), walk_turning, feet, p, 0.1,
+                       TailArrays())
+    np.testing.assert_allclose(hz.qp.bmat[-1][:, 4:6], rot(turning[1].yaw), atol=1e-15)
+    assert turning[1].yaw == pytest.approx(0.6 * 2 / (len(turning) - 1))
+    whole = PlannerParams(horizon_steps=20)
+    hz = build_horizon(horizon_key(whole, walk, 0.3), walk, feet, whole, 0.1, TailArrays())
+    np.testing.assert_allclose(hz.qp.ub[-2:], [0.5 * FOOT_LENGTH, 0.5 * (w_min + FOOT_WIDTH)])
+    assert hz.tail[0].shape == (0, 2)
+    r, half = double_support(feet['left'], feet['right'])
+    np.testing.assert_allclose(r, np.eye(2), atol=1e-15)
+    np.testing.assert_allclose(half, [0.5 * FOOT_LENGTH, 0.5 * (0.2 + FOOT_WIDTH)])
+
+
+def test_timing_bounds_shrink_the_step_ranges_when_the_first_step_is_at_a_limit() -> None:
+    """The bounds the touchdown timing is chosen for, by hand, a left or a right foot first.
+
+    An infeasible solve: the QP's bounds. A first step more than 1e-7 m inside both its
+    length and width ranges: no timing change (None). At a limit, within 1e-7 m of it or
+    exactly 1e-7 m from it: the step ranges shrunk to 90 % about their centres, the final
+    offset's left as they were.
+    """
+    edge = 1e-7
+    for w_lo, w_hi in ((0.1, 0.4), (-0.4, -0.1)):          # the first step's width range
+        lb = np.array([-0.4, w_lo, -0.4, -w_hi, -0.1, -0.05])
+        ub = np.array([0.4, w_hi, 0.4, -w_lo, 0.1, 0.05])
+        given = (lb.copy(), ub.copy())
+        mid = 0.5 * (w_lo + w_hi)
+
+        def solved(a0, a1, feasible=True):
+            return SimpleNamespace(feasible=feasible, a=np.array([a0, a1, 0.0, -mid, 0.0, 0.0]))
+
+        got = timing_bounds(solved(0.4, mid, False), lb, ub, 2)
+        np.testing.assert_array_equal(got[0], lb)
+        np.testing.assert_array_equal(got[1], ub)
+        for a0, a1 in ((0.2, mid), (0.4 - 2e-7, w_hi - 2e-7), (-0.4 + 2e-7, w_lo + 2e-7)):
+            assert timing_bounds(solved(a0, a1), lb, ub, 2) is None, (a0, a1)
+        lo = [-0.36, mid - 0.135, -0.36, -mid - 0.135, -0.1, -0.05]
+        hi = [0.36, mid + 0.135, 0.36, -mid + 0.135, 0.1, 0.05]
+        for a0, a1 in ((0.4, mid), (-0.4 + 5e-8, mid), (0.0, w_lo + 5e-8), (0.0, w_hi - 5e-8),
+                       (-0.4 + edge, mid), (0.4 - edge, mid), (0.0, w_lo + edge),
+                       (0.0, w_hi - edge)):
+            got = timing_bounds(solved(a0, a1), lb, ub, 2)
+            assert got is not None, (a0, a1)
+            np.testing.assert_allclose(got[0], lo, atol=1e-15)
+            np.testing.assert_allclose(got[1], hi, atol=1e-15)
+        np.testing.assert_array_equal(lb, given[0])      # the QP's own bounds are untouched
+        np.testing.assert_array_equal(ub, given[1])
+
+
+def test_horizon_timing_double_support_cubic_and_moved_footsteps() -> None:
+    """The small pieces: a horizon's timing at its edges, two feet's rectangle, Fig. 1, moves.
+
+    Without transitions the ZMP never stops (None) and no swing starts (inf); without a
+    free foothold, or with the first free at index 0, no swing starts either. Two turned
+    feet side by side rest the ZMP on the rectangle around both soles, in their heading.
+    The cubic of Fig. 1 over d is
+    3 s^2/d^2 - 2 s^3/d^3 (no zero window). A moved footstep keeps what is not moved.
+    """
+    feet = initial_feet(np.zeros(2), 0.2)
+    walk = Walk()
+    walk.begin(0.0, feet['left'], feet['right'],
+               [Footstep(np.array([0.3, -0.1]), 0.0, 'right', math.nan)], 0.5, 0.3)
+    entries = walk.entries                               # shift at 0, 0.25; step at 0.75
+    times = np.array([e.time for e in entries])
+    assert horizon_timing(entries, [2], times, 0.1) == (pytest.approx(0.85),
+                                                        pytest.approx(0.35), 'right')
+    assert horizon_timing(entries, [], times, 0.1) == (pytest.approx(0.85), math.inf, None)
+    assert horizon_timing(entries, [0, 1, 2], times, 0.1)[1:] == (math.inf, None)
+    assert horizon_timing(entries, [1, 2], times, 0.1)[1:] == (pytest.approx(0.1), 'left')
+    assert horizon_timing([], [], np.zeros(0), 0.1) == (None, math.inf, None)
+    across = rot(0.3) @ [0.0, 0.1]
+    left = Footstep(np.array([0.1, 0.0]) + across, 0.3, 'left', 0.0)
+    right = Footstep(np.array([0.1, 0.0]) - across, 0.3, 'right', 0.0)
+    r, half = double_support(left, right)
+    np.testing.assert_allclose(r, rot(0.3), atol=1e-15)
+    np.testing.assert_allclose(half, [0.5 * FOOT_LENGTH, 0.5 * (0.2 + FOOT_WIDTH)], atol=1e-15)
+    np.testing.assert_allclose(cubic_coefficients(0.4), [0.0, 0.0, 3 / 0.16, -2 / 0.064])
+    with pytest.raises(InvalidInput):
+        cubic_coefficients(0.0)
+    moved = left.moved(touchdown_time=2.0)
+    np.testing.assert_array_equal(moved.position, left.position)
+    assert (moved.yaw, moved.side, moved.touchdown_time) == (0.3, 'left', 2.0)
+    moved = left.moved(position=[0.2, 0.3])
+    np.testing.assert_array_equal(moved.position, [0.2, 0.3])
+    assert moved.touchdown_time == 0.0

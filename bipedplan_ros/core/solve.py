@@ -116,6 +116,7 @@ def _weight_matrix(weights: ArrayLike | None, size: int) -> np.ndarray:
         raise InvalidInput(f'weight matrix must be finite ({size}, {size}), got {w.shape}')
     if np.linalg.matrix_rank(w) < size:
         raise InvalidInput('weight matrix W must be nonsingular')
+    return w
 
 
 def solve_design(C: ArrayLike, b: ArrayLike, *, v: ArrayLike | None = None,
