@@ -346,6 +346,12 @@ def test_swing_model_and_profiles_at_their_edges() -> None:
         linear_height(0.3, 0.3, 0.05, 0.0)
     with pytest.raises(InvalidInput, match='after lift-off'):
         bump_height(0.3, 0.3, 0.05)
+    # The cubic window of Fig. 1 inside its step, to 1e-12 s: on that edge, not beyond it.
+    assert cubic_basis(0.5 - 1e-12, 0.6, step_start=0.5)(0.6) == 1.0
+    assert cubic_basis(0.5, 0.6 + 1e-12, step_end=0.6)(0.5) == 0.0
+    for window in ({'step_start': 0.55}, {'step_end': 0.58}):
+        with pytest.raises(InvalidInput, match='its step'):
+            cubic_basis(0.5, 0.6, **window)
     late = walking_swing([16.5, 16.9], 16.1, 17.1, 0.05)
     assert late.phases == (16.1, 16.5, 16.9, 17.1)
     alpha = [0.3, 0.25]
