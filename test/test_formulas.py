@@ -6,7 +6,8 @@ Each test checks a formula against numbers made here independently (scipy's inte
 quad, the closed forms written out, a KKT system solved with numpy, intervals and
 increments worked out by hand) in the cases the mutation run of test/RESULTS-mutation.md
 showed untested: a fixed ZMP part and t0 != 0 in the rows of C alpha = b ((4), the
-final-time rows), (12), (13) and (15) at their edges and tolerances, the null space of
+final-time rows), the integral x_u* of (4) across a unit jump and the capture point of an
+unmatched state, (12), (13) and (15) at their edges and tolerances, the null space of
 (20) beyond two steps, its cost and its bounds, the swing foot of (24) with the smooth
 height and late in time and the total ZMP (21) along it, the online timing adaptation
 (13) and its room, the nominal footsteps and the listed ones within the step limits.
@@ -672,3 +673,19 @@ def test_horizon_timing_double_support_cubic_and_moved_footsteps() -> None:
     moved = left.moved(position=[0.2, 0.3])
     np.testing.assert_array_equal(moved.position, [0.2, 0.3])
     assert moved.touchdown_time == 0.0
+
+
+def test_boundedness_integral_of_4_across_a_unit_jump_and_from_an_unmatched_state() -> None:
+    """x_u* of (4)/(5) for a ZMP 0 then 1 at 0.5 s, and the capture point of a diverging CoM.
+
+    Inside the first piece x_u*(t) = e^{-omega (0.5 - t)}, before it the same; a CoM at 1 m at
+    rest over a ZMP at 0 has the capture point e^{omega t} (its boundedness error is 1).
+    """
+    jump = PiecewisePolynomial([0.0, 0.5], [[0.0], [1.0]])
+    t = np.array([-0.3, 0.0, 0.2, 0.5, 0.9])
+    want = np.where(t < 0.5, np.exp(-W * (0.5 - t)), 1.0)
+    np.testing.assert_allclose(jump.x_u_star(t, W), want, rtol=1e-14)
+    com = LipTrajectory(W, PiecewisePolynomial.constant(0.0), 0.0, 1.0, 0.0)
+    assert com.boundedness_error == 1.0
+    np.testing.assert_allclose(com.x_u(np.array([0.0, 0.5])), np.exp(W * np.array([0.0, 0.5])),
+                               rtol=1e-14)
