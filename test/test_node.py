@@ -186,6 +186,18 @@ def test_parameter_changes_take_effect_and_bad_ones_are_refused_with_the_reason(
             [Parameter('sample_period', value=DEFAULTS.sample_period)]))
 
 
+def _send_goal(session, ahead: float) -> int:
+    """Publish a goal ``ahead`` [m] in x of the session's CoM, stamped now; return the stamp."""
+    goal = PoseStamped()
+    goal.header.frame_id = 'world'
+    sent = session.probe.now_ns()
+    set_stamp(goal.header.stamp, sent)
+    goal.pose.position.x, goal.pose.position.y = session.position + (ahead, 0.0)
+    goal.pose.orientation.w = 1.0
+    session.goal_pub.publish(goal)
+    return sent
+
+
 def _walk_after(session, sent: int, timeout: float = 10.0) -> Any:
     """The footsteps of a walking plan from a state stamped after ``sent`` [ns], not the first.
 
@@ -428,13 +440,7 @@ def test_parameters_set_at_run_time_shape_the_next_plans(fresh) -> None:
             [Parameter(name, value=value) for name, value in changes.items()]))
         assert all(r.successful for r in result.results), [r.reason for r in result.results]
         fresh.plan_from_state()
-        goal = PoseStamped()
-        goal.header.frame_id = 'world'
-        sent = probe.now_ns()
-        set_stamp(goal.header.stamp, sent)
-        goal.pose.position.x, goal.pose.position.y = fresh.position + (1.2, 0.0)
-        goal.pose.orientation.w = 1.0
-        fresh.goal_pub.publish(goal)
+        sent = _send_goal(fresh, 1.2)
         footsteps = _walk_after(fresh, sent)
         stamp = footsteps.stamp_ns
         assert probe.spin_until(lambda: fresh.answered(stamp) and all(
@@ -499,13 +505,7 @@ def test_reference_paths_are_capped_at_20000_poses(fresh) -> None:
         assert all(r.successful for r in result.results), [r.reason for r in result.results]
         assert probe.spin_until(lambda: coms.count > 0, 10.0, every=fresh.publish_state,
                                 period=0.05), 'the CoM subscription never matched'
-        goal = PoseStamped()
-        goal.header.frame_id = 'world'
-        sent = probe.now_ns()
-        set_stamp(goal.header.stamp, sent)
-        goal.pose.position.x, goal.pose.position.y = fresh.position + (5.0, 0.0)
-        goal.pose.orientation.w = 1.0
-        fresh.goal_pub.publish(goal)
+        sent = _send_goal(fresh, 5.0)
         footsteps = _walk_after(fresh, sent, timeout=30.0)
         assert footsteps.times_ns[-1] - footsteps.stamp_ns > 30e9     # a long horizon
         com = probe.spin_until(lambda: coms.path(footsteps.stamp_ns), 10.0,
