@@ -15,6 +15,7 @@ height and late in time and the total ZMP (21) along it, the online timing adapt
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from types import SimpleNamespace
 
@@ -34,10 +35,11 @@ from bipedplan_ros.core.design import (boundedness_row, design, final_position_r
 from bipedplan_ros.core.footsteps import (Footstep, in_place_footsteps, nominal_footsteps,
                                           wrap_angle)
 from bipedplan_ros.core.lip import LipTrajectory
+import bipedplan_ros.core.solve as core_solve
 from bipedplan_ros.core.swing import total_zmp_along, TwoMassModel, walking_swing
 from bipedplan_ros.exceptions import DesignError, InvalidInput
 from bipedplan_ros.online.horizon import (build_horizon, double_support, horizon_key,
-                                          horizon_timing, TailArrays)
+                                          horizon_timing, PREP_WEIGHT, TailArrays)
 from bipedplan_ros.online.params import PlannerParams
 from bipedplan_ros.online.planner import Planner
 from bipedplan_ros.online.timing import timing_bounds, timing_room, timing_shift
@@ -317,6 +319,33 @@ def test_null_space_and_bounds_of_20_at_their_edges() -> None:
     got = solve_design(tall, tall @ [0.1, 0.2], lower=0.0, upper=0.3)
     np.testing.assert_allclose(got.alpha, [0.1, 0.2], atol=1e-12)
     assert solve_design([[2.0]], [0.4], upper=0.5).alpha == pytest.approx([0.2])
+
+
+def test_bounded_design_refuses_an_active_set_that_did_not_settle(monkeypatch) -> None:
+    """(20) under bounds returns only a minimiser whose KKT conditions hold.
+
+    min |alpha - C+ b| on alpha_0 + 0.6 alpha_1 = 0.4 with alpha_0 <= 0.25 is (0.25, 0.25)
+    (by hand, as above). With an active set that reports it did not settle (its iterate, on
+    the constraint, is the minimiser itself here), from the LP vertex and from the bounded
+    least squares alike, the design is refused as not converged, with a residual at rounding
+    level: not an infeasible design, and not the unfinished iterate returned as a design.
+    """
+    row, b = np.array([[1.0, 0.6]]), np.array([0.4])
+    np.testing.assert_allclose(solve_design(row, b, upper=0.25).alpha, [0.25, 0.25],
+                               atol=1e-12)
+    real, calls = core_solve.active_set_qp, []
+
+    def unsettled(*args, **kwargs):
+        sol = real(*args, **kwargs)
+        calls.append(sol.x.copy())
+        return dataclasses.replace(sol, converged=False)
+
+    monkeypatch.setattr(core_solve, 'active_set_qp', unsettled)
+    with pytest.raises(DesignError, match='did not converge') as err:
+        solve_design(row, b, upper=0.25)
+    assert len(calls) == 2                        # both starts tried
+    np.testing.assert_allclose(calls[0], [0.25, 0.25], atol=1e-12)
+    assert err.value.residual <= 1e-12
 
 
 def test_design_passes_its_options_to_the_solve() -> None:
@@ -599,6 +628,41 @@ def test_horizon_qp_has_the_step_limits_per_side_the_final_support_and_the_tail(
     r, half = double_support(feet['left'], feet['right'])
     np.testing.assert_allclose(r, np.eye(2), atol=1e-15)
     np.testing.assert_allclose(half, [0.5 * FOOT_LENGTH, 0.5 * (0.2 + FOOT_WIDTH)])
+
+
+def test_horizon_qp_of_a_walk_from_standing_has_the_free_first_zmp_move() -> None:
+    """The footstep QP at the first replan of a walk from standing: 2 n + 4 variables.
+
+    The walk of the test above at t = 0 s, before its first ZMP move: that move is still
+    free. The variables are the 2 free increments (right, left), the final ZMP offset on the
+    last sole, then the prep offset of the first ZMP move, within the rectangle of both feet
+    (0.2 m apart: half extents FOOT_LENGTH / 2 and (0.2 + FOOT_WIDTH) / 2), weighted by
+    PREP_WEIGHT alone; only the first ZMP target (the mid-point of the feet) moves with it,
+    in the feet's frame (heading 0: the identity).
+    """
+    p = PlannerParams(horizon_steps=2)
+    feet = initial_feet(np.zeros(2), p.nominal_step_width)
+    steps = nominal_footsteps(feet['left'], feet['right'], (1.5, 0.0, 0.0),
+                              p.nominal_step_length, p.nominal_step_width, 0.1)
+    walk = Walk()
+    walk.begin(0.0, feet['left'], feet['right'], steps, p.step_duration, p.min_step_duration)
+    key = horizon_key(p, walk, 0.0)
+    hz = build_horizon(key, walk, feet, p, 0.1, TailArrays())
+    assert hz.prep_free
+    length, w_min, w_max = p.max_step_length, p.min_step_width, p.max_step_width
+    sole = [0.5 * FOOT_LENGTH, 0.5 * FOOT_WIDTH]
+    both = [0.5 * FOOT_LENGTH, 0.5 * (0.2 + FOOT_WIDTH)]
+    np.testing.assert_allclose(hz.qp.lb, [-length, -w_max, -length, w_min,
+                                          -sole[0], -sole[1], -both[0], -both[1]])
+    np.testing.assert_allclose(hz.qp.ub, [length, -w_min, length, w_max, *sole, *both])
+    h = np.asarray(hz.qp.h)
+    np.testing.assert_allclose(h[6:, 6:], PREP_WEIGHT * np.eye(2), rtol=1e-5)
+    np.testing.assert_array_equal(h[6:, :6], 0.0)
+    bmat, base = np.asarray(hz.qp.bmat), np.asarray(hz.qp.base)
+    np.testing.assert_allclose(base[1], [0.0, 0.0], atol=1e-15)
+    np.testing.assert_allclose(bmat[1][:, 6:], np.eye(2), atol=1e-15)
+    np.testing.assert_array_equal(bmat[1][:, :6], 0.0)
+    np.testing.assert_array_equal(np.delete(bmat, 1, axis=0)[:, :, 6:], 0.0)
 
 
 def test_timing_bounds_shrink_the_step_ranges_when_the_first_step_is_at_a_limit() -> None:
