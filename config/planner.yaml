@@ -27,3 +27,4 @@
     state_filter_time: 0.0
     omega_estimation_time: 0.0
     foothold_freeze_time: 0.0
+    swing_foot_acceleration: 0.0

@@ -98,6 +98,15 @@ class Horizon:
         return first_step_window(self.qp.lb, self.qp.ub)
 
     @functools.cached_property
+    def first_step_frame(self) -> tuple[np.ndarray, np.ndarray]:
+        """The first free step's frame: the map of its increment to the foothold and its inverse.
+
+        (Its foothold is ``last_fixed + frame @ a[:2]``; returned as ``(inverse, frame)``.)
+        """
+        frame = np.ascontiguousarray(self.z_map[0][:, :2])
+        return np.linalg.inv(frame), frame
+
+    @functools.cached_property
     def tail_frames(self) -> tuple[np.ndarray, int]:
         """The tail's step frames and from where its steps are within the limits.
 

@@ -49,6 +49,7 @@ class PlannerParams:
     state_filter_time: float = 0.0      # [s] time constant of the state estimator (0: none)
     omega_estimation_time: float = 0.0  # [s] memory of the natural-frequency estimate (0: none)
     foothold_freeze_time: float = 0.0   # [s] the next foothold stays put this long before it lands
+    swing_foot_acceleration: float = 0.0  # [m/s^2] extra a swinging foot can give (0: any)
 
     @property
     def omega(self) -> float:
@@ -155,6 +156,13 @@ PARAMETER_INFO: dict[str, dict[str, Any]] = {
                                             '[s]: what the swing foot can still follow; later '
                                             'steps absorb what it cannot (0: it moves until '
                                             'it lands).', 'range': (0.0, 1.0)},
+    'swing_foot_acceleration': {
+        'description': 'The extra acceleration a swinging foot can give to follow its moving '
+                       'foothold [m/s^2]: between two states the next foothold moves by at most '
+                       'this times the time to its touchdown squared over 10/sqrt(3) (the '
+                       'peak acceleration of a minimum-jerk swing), along each axis of its '
+                       'step; later steps and the timing absorb the rest (0: no limit).',
+        'range': (0.0, 10000.0)},
 }
 
 

@@ -27,6 +27,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .horizon import build_horizon, carried_limits, Horizon, horizon_key, TailArrays
+from .parametric import ParametricBoxQP
 from .params import PlannerParams
 from .plan import Plan
 from .solution import given, make_plan
@@ -40,6 +41,9 @@ from ..fast.pieces import affine_rows
 from ..fast.replan import scratch_layout
 from ..fast.unit import UnitTransition
 
+#: A minimum-jerk swing's displacement per peak acceleration and squared duration, sqrt(3) / 10.
+RETARGET = 0.1 * 3.0 ** 0.5
+
 StateRows = tuple[np.ndarray, np.ndarray, np.ndarray]     # position, velocity, capture point
 
 
@@ -51,6 +55,31 @@ class SolveStats:
     prepared_used: int = 0     # horizons :meth:`Solver.prepare` built that a replan used
     fast_solves: int = 0       # solves from the held limits (one compiled call)
     exact_solves: int = 0      # solves by the exact active-set solver
+    jump_limited: int = 0      # solves whose swinging foothold the acceleration limit held
+
+
+def jump_box(t: float, hz: Horizon, params: PlannerParams,
+             last_plan: Plan | None) -> tuple[np.ndarray, np.ndarray] | None:
+    """Where ``swing_foot_acceleration`` keeps the first free step increment at ``t`` (lo, hi).
+
+    Only while that step's foot swings (and no frozen foothold comes before it): a
+    minimum-jerk swing retargeted by d with T left to its touchdown needs a peak acceleration
+    of 10 / sqrt(3) d / T^2 more, so the foothold stays within that reach of where the last
+    solve put it, along each axis of its step frame, and inside the step's own limits. None:
+    no limit.
+    """
+    accel = params.swing_foot_acceleration
+    if accel <= 0.0 or last_plan is None or hz.frozen_idx or not hz.free_idx \
+            or t < hz.timing[1]:
+        return None
+    entry = hz.entries[hz.first_free]
+    left = max(entry.time - t, 0.0)
+    reach = accel * left * left * RETARGET
+    inverse, _ = hz.first_step_frame
+    prev = inverse @ (entry.foot.position - hz.last_fixed)
+    lb, ub = hz.qp.lb[:2], hz.qp.ub[:2]
+    lo = np.minimum(np.maximum(lb, prev - reach), ub)
+    return lo, np.maximum(np.minimum(ub, prev + reach), lb)
 
 
 class Solver:
@@ -151,7 +180,24 @@ class Solver:
                 sol, e_mat, beta = qp.exact(psi, state[2])
                 equality = given(e_mat, beta)
                 self.stats.exact_solves += 1
-        bounds = (timing_bounds(sol, qp.lb, qp.ub, len(hz.free_idx), hz.first_step_window)
+        lb, ub = qp.lb, qp.ub
+        box = jump_box(t, hz, p, last_plan)
+        if box is not None and not (np.all(box[0] <= sol.a[:2]) and np.all(sol.a[:2] <= box[1])):
+            # (The swinging foot cannot follow: the same QP, its foothold kept in the box.)
+            lb, ub = qp.lb.copy(), qp.ub.copy()
+            lb[:2], ub[:2] = box
+            if swings:
+                sol = solve_box_qp(qp.h, qp.f, *equality(), lb, ub, qp.start, qp.active)
+            else:
+                held = ParametricBoxQP(qp.h, qp.f, qp.bmat, qp.base, lb, ub, qp.start)
+                held.active, held.closest = qp.active, qp.closest
+                psi = unit.boundedness_weights(t, hz.times) if psi is None else psi
+                sol, e_mat, beta = held.exact(psi, state[2])
+                equality = given(e_mat, beta)
+            rows = tables = None
+            self.stats.jump_limited += 1
+            self.stats.exact_solves += 1
+        bounds = (timing_bounds(sol, lb, ub, len(hz.free_idx), hz.first_step_window)
                   if allow_timing and hz.free_idx else None)
         if bounds is not None and self._adapt_timing(t, hz, sol, equality, psi, bounds, walk, p,
                                                      unit):
@@ -170,9 +216,8 @@ class Solver:
         if hz.prep_free:
             first = hz.entries[0]
             first.foot = first.foot.moved(position=targets[1])
-        return make_plan(t, state[0], state[1], feet, bool(walk.entries), sol, equality, qp.lb,
-                         qp.ub, targets, hz.times, unit, hz, footholds, swings, tables,
-                         p.swing_height)
+        return make_plan(t, state[0], state[1], feet, bool(walk.entries), sol, equality, lb, ub,
+                         targets, hz.times, unit, hz, footholds, swings, tables, p.swing_height)
 
     @staticmethod
     def _adapt_timing(t: float, hz: Horizon, sol: Any, equality: Callable, psi: np.ndarray | None,
@@ -188,7 +233,8 @@ class Solver:
         qp = hz.qp
         later = hz.first_free + 1
         moving = (psi[later:] @ qp.bmat[later:].reshape(-1, 2 * qp.n)).reshape(2, qp.n)
-        room = timing_room(t, hz.times, hz.first_free, p.min_step_duration, unit.d)
+        room = timing_room(t, hz.times, hz.first_free, p.min_step_duration, unit.d,
+                           p.foothold_freeze_time)
         shift = timing_shift(room, p.omega, e_mat, beta, *bounds, moving)
         # (Keeping a reserve is worth a new timing only where it gets one: at the very edge the
         # solvers' verdicts would depend on their start.)

@@ -136,14 +136,15 @@ def bisect_bracket(holds: Callable[[float], bool], good: float, bad: float,
 
 
 def timing_room(t: float, times: np.ndarray, first_free: int, min_step_duration: float,
-                window: float) -> float:
+                window: float, lead: float = 0.0) -> float:
     """[s] How much earlier the touchdown of transition ``first_free`` (at ``times``) can come.
 
     Not before ``min_step_duration`` after the previous one, nor before its weight shift ends, nor
-    before now.
+    before ``lead`` from now (``foothold_freeze_time``: a swing foot cannot be sent to a new
+    foothold it would reach sooner).
     """
     prev_time = float(times[first_free - 1]) if first_free > 0 else t
-    earliest = max(prev_time + min_step_duration, t)
+    earliest = max(prev_time + min_step_duration, t + lead)
     if window > 0.0 and first_free > 0:
         earliest = max(earliest, prev_time + window)
     return float(times[first_free]) - earliest
