@@ -131,3 +131,117 @@ def test_a_reusing_planner_freezes_as_a_fresh_one(freeze):
         t += 0.005
     assert worst < 1e-6
     assert hot.stats.prepared_used > 0 and cold.stats.fast_solves == 0
+
+
+REACH = 30.0      # [m/s^2] swing_foot_acceleration of the tests below
+
+
+def pushed_walk(accel, push=(0.0, 0.3), lead=0.2, seed=3, seconds=7.0):
+    """A noisy walk pushed once while a foot swings, ``lead`` before its touchdown.
+
+    Yields each state's time, its plan and whether the first footstep's foot is in the air.
+    """
+    params = PlannerParams(foothold_freeze_time=0.05, swing_foot_acceleration=accel)
+    planner = Planner(params)
+    rng = np.random.default_rng(seed)
+    x, v, t, pushed = np.zeros(2), np.zeros(2), 0.0, False
+    planner.replan(t, x, v)
+    planner.set_goal(2.0, 0.3, 0.3)
+    for _ in range(int(round(seconds / PERIOD))):
+        plan = planner.replan(t, x + rng.normal(0.0, 0.001, 2), v + rng.normal(0.0, 0.01, 2))
+        swinging = bool(plan.footsteps) and \
+            not plan.feet(np.array([t]))[f'{plan.footsteps[0].side}_support'][0]
+        if not pushed and t > 1.0 and swinging and plan.footsteps[0].touchdown_time - t < lead:
+            v, pushed = v + np.asarray(push), True
+        yield t, plan, swinging, planner
+        x, v = plan.propagate(t, x, v, t + PERIOD)
+        t += PERIOD
+
+
+def swing_jumps(accel, **kwargs):
+    """The largest move of a swinging foot's next foothold between states / what it can follow.
+
+    What it can follow: REACH times the time left to its touchdown squared times sqrt(3) / 10
+    (a minimum-jerk swing retargeted by d needs 10 / sqrt(3) d / T^2 more peak acceleration),
+    along each axis of the step's frame (the heading of its foothold).
+    """
+    worst, last = 0.0, None
+    for t, plan, swinging, planner in pushed_walk(accel, **kwargs):
+        step = plan.footsteps[0] if plan.footsteps else None
+        if step is not None and last is not None and swinging and last.side == step.side \
+                and abs(last.touchdown_time - step.touchdown_time) < 0.2:
+            left = max(last.touchdown_time, step.touchdown_time) - t
+            reach = REACH * left * left * math.sqrt(3.0) / 10.0
+            c, s = math.cos(step.yaw), math.sin(step.yaw)
+            dx, dy = step.position - last.position
+            move = max(abs(c * dx + s * dy), abs(c * dy - s * dx))
+            worst = max(worst, move / reach)
+        last = step
+    return worst, plan, planner
+
+
+@pytest.mark.parametrize('push, lead', [((0.0, -0.3), 0.2), ((0.0, 0.2), 0.12),
+                                        ((0.5, 0.0), 0.3), ((-0.3, 0.0), 0.2)])
+def test_a_swinging_foothold_moves_no_faster_than_its_foot_can_follow(push, lead):
+    """With swing_foot_acceleration the push's retarget is spread over the rest of the swing.
+
+    The same pushed walk without it moves the foothold by more than what the foot could follow
+    in one state (so the check can fail); with it, never more than that, the limit held some
+    solves, and the walk does not fail: 7 s on, it is within 10 cm of its goal (from raw noisy
+    states: no estimator) and slow. Pushes of 0.2-0.5 m/s, 0.12-0.3 s before the
+    touchdown.
+    """
+    free, _, _ = swing_jumps(0.0, push=push, lead=lead)
+    assert free > 1.2, free
+    held, plan, planner = swing_jumps(REACH, push=push, lead=lead)
+    assert held <= 1.0 + 1e-9, held
+    assert planner.stats.jump_limited > 0
+    assert np.linalg.norm(plan.position - [2.0, 0.3]) < 0.1
+    assert np.linalg.norm(plan.velocity) < 0.15
+
+
+@pytest.mark.parametrize('push, lead', [((0.0, 0.3), 0.12), ((0.0, 0.2), 0.3),
+                                        ((0.5, 0.0), 0.2), ((0.3, 0.2), 0.2)])
+def test_no_touchdown_is_moved_into_the_freeze_window(push, lead):
+    """A timing change never brings the next touchdown within foothold_freeze_time of now.
+
+    A touchdown moved earlier to recover a push lands at least the freeze ahead of the state
+    that moved it: the swing foot gets at least that long to a foothold that no longer moves.
+    Pushes that move a touchdown (lateral ones outward, forward ones), ``lead`` before it.
+    """
+    last, moved = None, 0
+    for t, plan, _, _ in pushed_walk(REACH, push=push, lead=lead, seconds=3.0):
+        step = plan.footsteps[0] if plan.footsteps else None
+        if step is not None and last is not None and last.side == step.side \
+                and abs(last.touchdown_time - step.touchdown_time) > 1e-9:
+            assert step.touchdown_time - t >= 0.05 - 1e-9, (t, step.touchdown_time)
+            moved += abs(last.touchdown_time - step.touchdown_time) < 0.2
+        last = step
+    assert moved > 0
+
+
+@pytest.mark.parametrize('push, lead', [((0.0, 0.3), 0.12), ((0.0, 0.3), 0.2),
+                                        ((0.0, 0.2), 0.3), ((0.3, 0.2), 0.3)])
+def test_a_touchdown_moved_to_the_edge_of_the_freeze_lands_where_its_new_timing_needs(push, lead):
+    """Lateral pushes late in a swing: the touchdown comes earlier and its foothold moves with it.
+
+    The moved touchdown lands just beyond the freeze, so the solve after the move still places
+    its foothold for the new timing, and that is what freezes. (Frozen at the edge, the foothold
+    of the old timing was kept and each of these walks fell, ~2 s after the push.) An exact
+    LIP, exact states: the walk ends at rest on its goal.
+    """
+    params = PlannerParams(foothold_freeze_time=0.05)
+    planner = Planner(params)
+    x, v, t, pushed = np.zeros(2), np.zeros(2), 0.0, False
+    planner.replan(t, x, v)
+    planner.set_goal(2.0, 0.3, 0.3)
+    for _ in range(int(round(7.0 / PERIOD))):
+        plan = planner.replan(t, x, v)
+        step = plan.footsteps[0] if plan.footsteps else None
+        if not pushed and t > 1.0 and step is not None and step.touchdown_time - t < lead \
+                and not plan.feet(np.array([t]))[f'{step.side}_support'][0]:
+            v, pushed = v + np.asarray(push), True
+        x, v = plan.propagate(t, x, v, t + PERIOD)
+        t += PERIOD
+    assert pushed
+    assert np.linalg.norm(x - [2.0, 0.3]) < 0.01 and np.linalg.norm(v) < 0.01

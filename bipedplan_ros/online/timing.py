@@ -32,6 +32,7 @@ EDGE = 1e-3              # relative slack kept from the edge of the limits (~0.3
 # LIMIT_MARGIN of each range (shrunk about its centre) need.
 LIMIT_MARGIN = 0.9       # [-] share of each step range a walk keeps in reserve
 MIN_SHIFT = 2e-3         # [s] smaller touchdown shifts for the reserve are not worth a replan
+LEAD_MARGIN = 1e-6       # [s] how far beyond a lead a moved touchdown stays (timing_room)
 AT_LIMIT = 1e-7          # [m] a step this close to a limit needs the edge of its range
 
 
@@ -141,10 +142,12 @@ def timing_room(t: float, times: np.ndarray, first_free: int, min_step_duration:
 
     Not before ``min_step_duration`` after the previous one, nor before its weight shift ends, nor
     before ``lead`` from now (``foothold_freeze_time``: a swing foot cannot be sent to a new
-    foothold it would reach sooner).
+    foothold it would reach sooner). With a lead the touchdown stays :data:`LEAD_MARGIN` beyond
+    it: the solve that follows the shift still places that foothold (the walk freezes
+    footholds that land within the lead), so what freezes is the foothold of the new timing.
     """
     prev_time = float(times[first_free - 1]) if first_free > 0 else t
-    earliest = max(prev_time + min_step_duration, t + lead)
+    earliest = max(prev_time + min_step_duration, t + lead + LEAD_MARGIN if lead > 0.0 else t)
     if window > 0.0 and first_free > 0:
         earliest = max(earliest, prev_time + window)
     return float(times[first_free]) - earliest
