@@ -73,16 +73,19 @@ def scan_then_bisect(recovers: Callable[[float], bool], high: float, points: int
     return high
 
 
-def bipedplan_push_trials(phase: float, dt: float, settle: float) -> Callable[[float], bool]:
+def bipedplan_push_trials(phase: float, dt: float, settle: float,
+                          freeze: float = 0.0) -> Callable[[float], bool]:
     """A ``recovers(dv)`` closure for bipedplan stepping in place (step basis, point feet).
 
     Eight steps in place; the push comes in the third step's single support. Recovered:
     the walk (lengthened by the planner as it needs) ends with the CoM at rest within
-    ``settle`` [s]; diverged: the capture point 1.5 m from the ZMP.
+    ``settle`` [s]; diverged: the capture point 1.5 m from the ZMP. ``freeze``: its
+    ``foothold_freeze_time`` (0: the foot is retargeted until it lands, as the analytic
+    bound assumes).
     """
     from ...online.planner import Planner
 
-    planner = Planner(planner_params(zmp_basis='step'))
+    planner = Planner(planner_params(zmp_basis='step', foothold_freeze_time=freeze))
     loop = LipLoop(planner, dt)
     loop.step()
     holds = np.array([[0.0, 0.5 * STEP_WIDTH * (1 if k % 2 == 0 else -1)] for k in range(8)])
@@ -191,7 +194,12 @@ def measure_pushes(quick: bool) -> dict[str, Any]:
 
     The fixed-foothold baselines see the same support in x at every phase when stepping
     in place (all footholds at x = 0), so they are bisected once and reported per phase.
+    bipedplan twice: with its foot retargeted until it lands (the analytic bound's
+    assumption) and with the default ``foothold_freeze_time`` (what a swing foot can follow).
     """
+    from ...online.params import PlannerParams
+
+    freeze = PlannerParams().foothold_freeze_time
     dt = CONTROL_DT
     iterations = 5 if quick else 9
     settle = 6.0
@@ -209,5 +217,10 @@ def measure_pushes(quick: bool) -> dict[str, Any]:
             log(f'push, phase {phase:.1f}: bipedplan replanning every 20 ms')
             slow = bipedplan_push_trials(phase, 0.02, settle)
             row['bipedplan_20ms'] = bisect(slow, 1.3 * bounds['timing_adapted'], iterations)
+        if freeze > 0.0:
+            log(f'push, phase {phase:.1f}: bipedplan, footholds frozen {freeze * 1e3:g} ms')
+            held = bipedplan_push_trials(phase, dt, settle, freeze)
+            row['bipedplan_freeze'] = bisect(held, 1.3 * bounds['timing_adapted'], iterations)
+            row['freeze_s'] = freeze
         out['phases'].append(row)
     return out

@@ -86,7 +86,7 @@ def _push_rows(pushes: dict[str, Any]) -> list[Row]:
                      f'T_min {MIN_STEP_DURATION:g} s; ankle {row["ankle"]:.3f}', ''))
         settings = (f'step basis, replan every {pushes["replan_period_s"] * 1e3:g} ms, '
                     f'{pushes["iterations"]} bisections, rest < {REST_SPEED:g} m/s in '
-                    f'{pushes["settle_s"]:g} s')
+                    f'{pushes["settle_s"]:g} s, foot retargeted until it lands')
         rows.append(('2 push dv', f'bipedplan, {phase}', settings,
                      f'{row["bipedplan"]:.3f} m/s',
                      f'{row["bipedplan"] / bound:.3f} of fixed-timing bound, '
@@ -97,6 +97,13 @@ def _push_rows(pushes: dict[str, Any]) -> list[Row]:
                 f'every {pushes["replan_period_s"] * 1e3:g} ms', 'every 20 ms'),
                 f'{slow:.3f} m/s', f'{slow / bound:.3f} of fixed-timing bound, '
                 f'{slow / row["timing_adapted"]:.3f} of timing-adapted'))
+        if 'bipedplan_freeze' in row:
+            held = row['bipedplan_freeze']
+            rows.append(('2 push dv', f'bipedplan, {phase}', settings.replace(
+                'foot retargeted until it lands',
+                f'footholds frozen {row["freeze_s"] * 1e3:g} ms before touchdown (default)'),
+                f'{held:.3f} m/s', f'{held / bound:.3f} of fixed-timing bound, '
+                f'{held / row["timing_adapted"]:.3f} of timing-adapted'))
         rows += _fixed_foothold_push_rows(row, phase, pushes['replan_period_s'] * 1e3)
     return rows
 
@@ -197,4 +204,11 @@ def summary(res: dict[str, Any]) -> list[str]:
                      f'{rel:.3f} x fixed-timing bound, {adapted:.3f} x timing-adapted bound; '
                      + ('>= every baseline' if all(row['bipedplan'] >= o for o in others)
                         else 'BELOW a baseline'))
+        if 'bipedplan_freeze' in row:
+            held = row['bipedplan_freeze']
+            lines.append(f'push phase {row["phase"]:.1f}, footholds frozen '
+                         f'{row["freeze_s"] * 1e3:g} ms: bipedplan {held:.3f} m/s = '
+                         f'{held / row["timing_adapted"]:.3f} x timing-adapted bound; '
+                         + ('>= every baseline' if all(held >= o for o in others)
+                            else 'BELOW a baseline'))
     return lines
