@@ -30,6 +30,15 @@ there is no estimator and a replan starts from the state as measured):
   the filter predicts with it, and the planner plans with it (:class:`~.planner.Planner` makes
   its ``com_height`` :math:`g/\omega_r^2` whenever the estimate moved 2 % from the one in use).
 
+  When ``zmp_lag`` tells no lag, the lag :math:`\tau` is identified with it (:class:`LagFit`):
+  a lag not modelled makes the robot's pendulum look weaker (:math:`\kappa` biased low) and
+  leaves the capture point uncorrected, which no :math:`\kappa` makes up for. The regression
+  is run once per candidate lag, each with its own applied ZMP :math:`p_a`, on the same
+  samples; the lag identified is the one whose regression leaves the least residual, and the
+  correction of ``zmp_lag`` above, the filter's prediction and :math:`\kappa` are those of
+  that lag. A lag that is told is used as told (identified as well, where it was right,
+  the walks under noise ended off their goal more often).
+
 The output is an *equivalent state*: the estimated position and the velocity whose capture
 point on the model, :math:`x + v/\omega`, is :math:`x_u'` — the state of the model LIP, under
 the reference applied at once, that is bounded exactly when the robot is.
@@ -50,6 +59,11 @@ RATIO_RANGE = (0.7, 1.4)  # the natural frequency estimated stays within these o
 RESIDUAL_SCALE_TIME = 0.2  # [s] memory of the typical residual of the identification
 OUTLIER = 3.0            # residuals beyond this many typical ones are down-weighted
 RELATIVE = 1.0           # ... unless within this share of the prediction (a wrong omega)
+#: [s] the ZMP lags the identification compares when ``zmp_lag`` tells none (:class:`LagFit`)
+LAG_CANDIDATES = (0.0, 0.01, 0.02, 0.035, 0.05, 0.07, 0.1, 0.14, 0.2)
+#: [s] a lag this long costs as much residual as PRIOR of walking whose ZMP moves at EXCITATION
+#: / LAG_PRIOR_SCALE would add: the prior (no lag) decides until the walk tells, and then yields
+LAG_PRIOR_SCALE = 0.2
 
 EstimatedState = tuple[np.ndarray, np.ndarray, np.ndarray]   # position, velocity, x_u
 
@@ -95,15 +109,13 @@ class StateEstimator:
 
     def __init__(self, params: PlannerParams) -> None:
         self.omega = params.omega
-        self.lag = params.zmp_lag
+        self.told_lag = params.zmp_lag
+        self.lag = params.zmp_lag          # [s] the lag in use (identified with omega, if so)
         self.filter_time = params.state_filter_time
         self.memory = params.omega_estimation_time
         self.ratio = 1.0                   # the robot's natural frequency / the model's
-        w2e = (self.omega ** 2 * EXCITATION) ** 2
-        self._info_unit = w2e              # [1/s^4 m^2... ] information of walking per second
-        self._s_xx = PRIOR * w2e           # regression sums (the prior: kappa = 1)
-        self._s_xy = PRIOR * w2e
-        self._scale = 0.0                  # typical residual of the identification [m/s]
+        self._fit = (LagFit(self.omega, self.told_lag, self.memory) if self.memory > 0.0
+                     else None)
         self._t: float | None = None
         self._out: EstimatedState | None = None
         self._x = self._v = self._zmp = None
@@ -118,7 +130,7 @@ class StateEstimator:
 
     def carries_over(self, params: PlannerParams) -> bool:
         """Whether this estimator is the one of ``params`` too (its model and settings)."""
-        return (params.omega == self.omega and params.zmp_lag == self.lag
+        return (params.omega == self.omega and params.zmp_lag == self.told_lag
                 and params.state_filter_time == self.filter_time
                 and params.omega_estimation_time == self.memory)
 
@@ -156,7 +168,7 @@ class StateEstimator:
         w = self.omega * self.ratio
         if consts is None or consts[0] != dt or consts[1] != w:
             gain = 1.0 - math.exp(-dt / self.filter_time) if self.filter_time > 0.0 else 1.0
-            keep = math.exp(-dt / self.lag) if self.lag > 0.0 else 0.0
+            keep = math.exp(-dt / self.told_lag) if self.told_lag > 0.0 else 0.0
             consts = (dt, w, math.cosh(w * dt), math.sinh(w * dt), gain, keep)
             self._consts = consts
         return consts
@@ -166,7 +178,10 @@ class StateEstimator:
         """Predict over ``dt`` under the applied ZMP, correct with the measurement, identify."""
         _, w, c, s, gain, keep = self._constants(dt)
         p0, p1 = zmp
-        if self._zmp is not None and keep > 0.0:
+        fit = self._fit
+        if fit is not None:             # (the applied ZMP of every candidate lag: the one in use)
+            a0, a1 = fit.applied(dt, p0, p1, self._zmp)
+        elif self._zmp is not None and keep > 0.0:
             a0 = p0 + (self._zmp[0] - p0) * keep
             a1 = p1 + (self._zmp[1] - p1) * keep
         else:
@@ -184,32 +199,10 @@ class StateEstimator:
             m0, m1 = f0 + gain * (u0 - f0), f1 + gain * (u1 - f1)
         else:
             n0, n1, m0, m1 = y0, y1, u0, u1
-        if self.memory > 0.0:
-            self._identify(dt, x0 + 0.5 * dt * v0 - a0, x1 + 0.5 * dt * v1 - a1,
-                           m0 - v0, m1 - v1)
+        if fit is not None:
+            fit.sample(dt, x0 + 0.5 * dt * v0, x1 + 0.5 * dt * v1, m0 - v0, m1 - v1)
+            self.lag, self.ratio = fit.lag, math.sqrt(fit.kappa)
         self._x, self._v = (n0, n1), (m0, m1)
-
-    def _identify(self, dt: float, o0: float, o1: float, dv0: float, dv1: float) -> None:
-        """One sample of ``dv = kappa * omega^2 * offset * dt`` (module docstring)."""
-        w2dt = self.omega * self.omega * dt
-        phi0, phi1 = w2dt * o0, w2dt * o1
-        kappa = self.ratio * self.ratio
-        r0, r1 = dv0 - kappa * phi0, dv1 - kappa * phi1
-        residual = math.sqrt(r0 * r0 + r1 * r1)
-        size2 = phi0 * phi0 + phi1 * phi1
-        scale = self._scale
-        limit = max(RELATIVE * math.sqrt(size2), OUTLIER * scale)
-        weight = 1.0 if residual <= limit else limit / residual
-        self._scale = scale + (min(residual, 5.0 * scale + 1e-12) - scale) * min(
-            1.0, dt / RESIDUAL_SCALE_TIME)
-        info = size2 / dt
-        keep = 1.0 - min(dt / self.memory * min(1.0, info / (self._info_unit * dt)), 1.0)
-        s_xx = keep * self._s_xx + weight * info
-        s_xy = keep * self._s_xy + weight * (phi0 * dv0 + phi1 * dv1) / dt
-        self._s_xx, self._s_xy = s_xx, s_xy
-        lo, hi = RATIO_RANGE
-        kappa = s_xy / s_xx if s_xx > 0.0 else 1.0
-        self.ratio = min(max(math.sqrt(kappa) if kappa > 0.0 else lo, lo), hi)
 
     def _equivalent(self, w: float) -> EstimatedState:
         """(position, velocity, capture point) of the LIP of ``w`` equivalent to the estimate."""
@@ -222,3 +215,122 @@ class StateEstimator:
             xi1 += k * (xi1 - self._zmp[1])
         rows = np.array(((x0, x1), (w * (xi0 - x0), w * (xi1 - x1)), (xi0, xi1)))
         return rows[0], rows[1], rows[2]
+
+
+class LagFit:
+    r"""The robot's natural frequency and ZMP lag, identified together (module docstring).
+
+    For each candidate lag :math:`\tau_k` the ZMP the robot would apply, :math:`p_a^k` (the
+    committed ZMP through :math:`\tau_k`), and the least squares of
+    :math:`\Delta v = \kappa\,\omega^2 (c - p_a^k)\,\Delta t` (:math:`c` the CoM at mid-step),
+    all on the same samples with the same weights and forgetting, so that their residuals
+    compare: that of candidate :math:`k` is, up to what they share, :math:`-S_{xy,k}^2 /
+    S_{xx,k}`. The least (with the prior's cost of a lag, :data:`LAG_PRIOR_SCALE`) is refined by
+    the parabola through it and its neighbours; :math:`\kappa` and the applied ZMP are
+    interpolated at that lag. A lag the parameters tell (``zmp_lag`` > 0) is the only
+    candidate: then only :math:`\kappa` is identified.
+
+    Args:
+        omega: [1/s] the model's natural frequency.
+        told: [s] ``zmp_lag``.
+        memory: [s] ``omega_estimation_time``, the memory in walking time.
+    """
+
+    def __init__(self, omega: float, told: float, memory: float) -> None:
+        self.lags = (told,) if told > 0.0 else LAG_CANDIDATES
+        self.lag = told                  # [s] identified
+        self.kappa = 1.0                 # (the robot's natural frequency / the model's)^2
+        self._w2 = omega * omega
+        unit = (self._w2 * EXCITATION) ** 2
+        self._unit = unit                # information of a second of walking
+        self._memory = memory
+        count = len(self.lags)
+        self._xx = [PRIOR * unit] * count    # regression sums (the prior: kappa = 1)
+        self._xy = [PRIOR * unit] * count
+        self._prior = [PRIOR * unit * (lag / LAG_PRIOR_SCALE) ** 2 for lag in self.lags]
+        self._a0: list[float] = []       # each candidate's applied ZMP, x and y [m]
+        self._a1: list[float] = []
+        self._dt = math.nan
+        self._decay: list[float] = []
+        self._bracket = (0, 0.0)         # the lag identified: between candidates j and j + 1
+        self._in_use = (0.0, 0.0)        # [m] the applied ZMP at that lag
+        self._scale = 0.0                # typical residual [m/s]
+
+    def applied(self, dt: float, p0: float, p1: float,
+                start: tuple[float, float] | None) -> tuple[float, float]:
+        """[m] The ZMP applied over the last ``dt`` under the committed ``(p0, p1)``.
+
+        Every candidate's is advanced; the one returned is at the lag identified. ``start``: the
+        applied ZMP before the first call (None: the committed one).
+        """
+        if dt != self._dt:
+            self._dt = dt
+            self._decay = [math.exp(-dt / lag) if lag > 0.0 else 0.0 for lag in self.lags]
+        a0, a1 = self._a0, self._a1
+        if not a0:
+            s0, s1 = start if start is not None else (p0, p1)
+            a0[:], a1[:] = [s0] * len(self.lags), [s1] * len(self.lags)
+        for k, q in enumerate(self._decay):
+            a0[k] = p0 + (a0[k] - p0) * q
+            a1[k] = p1 + (a1[k] - p1) * q
+        j, u = self._bracket
+        if u == 0.0:
+            self._in_use = (a0[j], a1[j])
+        else:
+            self._in_use = (a0[j] + u * (a0[j + 1] - a0[j]), a1[j] + u * (a1[j + 1] - a1[j]))
+        return self._in_use
+
+    def sample(self, dt: float, c0: float, c1: float, dv0: float, dv1: float) -> None:
+        """One step's velocity change ``dv`` [m/s] with the CoM ``c`` [m] at mid-step.
+
+        Its weight and the forgetting are those of the lag identified (as for one regression):
+        residuals far beyond the typical one and the prediction (a push) count less.
+        """
+        w2dt = self._w2 * dt
+        o0, o1 = c0 - self._in_use[0], c1 - self._in_use[1]
+        phi0, phi1 = w2dt * o0, w2dt * o1
+        kappa = self.kappa
+        r0, r1 = dv0 - kappa * phi0, dv1 - kappa * phi1
+        residual = math.sqrt(r0 * r0 + r1 * r1)
+        size2 = phi0 * phi0 + phi1 * phi1
+        scale = self._scale
+        limit = max(RELATIVE * math.sqrt(size2), OUTLIER * scale)
+        weight = 1.0 if residual <= limit else limit / residual
+        self._scale = scale + (min(residual, 5.0 * scale + 1e-12) - scale) * min(
+            1.0, dt / RESIDUAL_SCALE_TIME)
+        info = size2 / dt
+        keep = 1.0 - min(dt / self._memory * min(1.0, info / (self._unit * dt)), 1.0)
+        gain = weight * w2dt / dt
+        xx, xy, a0, a1 = self._xx, self._xy, self._a0, self._a1
+        cost = self._prior[:]
+        kappas = [1.0] * len(xx)
+        for k, (x, y) in enumerate(zip(a0, a1)):
+            f0, f1 = c0 - x, c1 - y
+            sxx = keep * xx[k] + gain * w2dt * (f0 * f0 + f1 * f1)
+            sxy = keep * xy[k] + gain * (f0 * dv0 + f1 * dv1)
+            xx[k], xy[k] = sxx, sxy
+            if sxx > 0.0:
+                kappas[k] = sxy / sxx
+                cost[k] -= sxy * kappas[k]
+        self._identified(cost, kappas)
+
+    def _identified(self, cost: list[float], kappas: list[float]) -> None:
+        """The lag of least ``cost`` (refined by a parabola), and kappa there."""
+        lags = self.lags
+        k = min(range(len(cost)), key=cost.__getitem__)
+        lag, j, u = lags[k], k, 0.0
+        if 0 < k < len(lags) - 1:       # (the parabola through the best and its neighbours)
+            t0, t1, t2 = lags[k - 1:k + 2]
+            j0, j1, j2 = cost[k - 1:k + 2]
+            den = (t0 - t1) * (t0 - t2) * (t1 - t2)
+            curve = (t2 * (j1 - j0) + t1 * (j0 - j2) + t0 * (j2 - j1)) / den
+            slope = (t2 * t2 * (j0 - j1) + t1 * t1 * (j2 - j0) + t0 * t0 * (j1 - j2)) / den
+            if curve > 0.0:
+                lag = min(max(-slope / (2.0 * curve), t0), t2)
+                j = k - 1 if lag < t1 else k
+                u = (lag - lags[j]) / (lags[j + 1] - lags[j])
+        self._bracket = (j, u)
+        self.lag = lag
+        kappa = kappas[j] + u * (kappas[j + 1] - kappas[j]) if u else kappas[j]
+        lo, hi = RATIO_RANGE
+        self.kappa = min(max(kappa, lo * lo), hi * hi)

@@ -1,0 +1,109 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""A robot whose ZMP lags its reference by a lag nobody told (issue 13).
+
+With ``omega_estimation_time`` set and ``zmp_lag`` 0 the estimator identifies the lag together
+with the natural frequency (:class:`~bipedplan_ros.online.estimator.LagFit`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from bipedplan_ros import Planner, PlannerParams
+from bipedplan_ros.online import estimator
+from bipedplan_ros.online.estimator import LagFit, StateEstimator
+from bipedplan_ros.tools.robot import Imperfections, LipRobot, walk
+
+GOAL = (2.0, 0.0, 0.0)
+ROBUST = {'state_filter_time': 0.03, 'omega_estimation_time': 1.0}
+PUSH = [(1.3, (0.1, 0.05))]
+
+
+def _walk(imperfections, duration=10.0, **params):
+    """The pushed walk to GOAL; (result, planner, the lag in use at every state)."""
+    params = PlannerParams(**params)
+    robot = LipRobot(params.omega, 0.002, imperfections)
+    planner = Planner(params)
+    lags = []
+    result = walk(planner, robot, GOAL, duration, pushes=PUSH,
+                  on_replan=lambda cpu, plan: lags.append(planner.estimator.lag))
+    return result, planner, np.array(lags)
+
+
+def _at_rest_on_the_goal(result, tol=0.03):
+    return (not result.diverged and np.linalg.norm(result.final_position - GOAL[:2]) < tol
+            and result.final_speed < 0.01)
+
+
+@pytest.mark.parametrize('lag', [0.03, 0.06])
+def test_a_lag_not_told_is_identified_and_the_walk_ends_at_rest_on_the_goal(lag, monkeypatch):
+    """A 30-60 ms lag, zmp_lag 0: identified within 10 % after 2 s, the walk ends on its goal.
+
+    Pushed, it ends at rest within 3 cm; identifying omega alone (the lag taken as 0), the same
+    walk diverges.
+    """
+    result, planner, lags = _walk(Imperfections(lag=lag), **ROBUST)
+    assert _at_rest_on_the_goal(result)
+    assert np.all(np.abs(lags[1000:] - lag) < 0.1 * lag)
+    assert planner.estimator.ratio == pytest.approx(1.0, abs=0.01)
+    monkeypatch.setattr(estimator, 'LAG_CANDIDATES', (0.0,))
+    assert _walk(Imperfections(lag=lag), **ROBUST)[0].diverged
+
+
+def test_a_lag_not_told_under_noise():
+    """A 40 ms lag and 2 mm / 2 cm/s of noise: the lag within 40 % after 2 s, ends on the goal."""
+    imp = Imperfections(lag=0.04, position_noise=0.002, velocity_noise=0.02, seed=1)
+    result, _, lags = _walk(imp, duration=12.0, **ROBUST)
+    assert _at_rest_on_the_goal(result)
+    assert np.all(np.abs(lags[1000:] - 0.04) < 0.4 * 0.04)
+
+
+def test_without_a_lag_the_identification_changes_nothing(monkeypatch):
+    """On the ideal robot the lag identified stays 0: the walk is the one of omega alone.
+
+    Every state of it, bit for bit, as with the lag taken as 0.
+    """
+    result, planner, lags = _walk(Imperfections(), **ROBUST)
+    assert np.all(lags == 0.0)
+    assert _at_rest_on_the_goal(result, 0.01)
+    monkeypatch.setattr(estimator, 'LAG_CANDIDATES', (0.0,))
+    alone, _, _ = _walk(Imperfections(), **ROBUST)
+    np.testing.assert_array_equal(result.positions, alone.positions)
+
+
+def test_a_told_lag_is_used_as_told():
+    """zmp_lag > 0 is the only lag (only omega identified); without identification, no fit."""
+    fit = StateEstimator(PlannerParams(zmp_lag=0.05, **ROBUST))._fit
+    assert fit.lags == (0.05,) and fit.lag == 0.05
+    assert StateEstimator(PlannerParams(zmp_lag=0.05))._fit is None
+    result, planner, lags = _walk(Imperfections(lag=0.05), zmp_lag=0.05, **ROBUST)
+    assert np.all(lags == 0.05)
+    assert _at_rest_on_the_goal(result, 0.01)
+
+
+@pytest.mark.parametrize('lag, ratio', [(0.0, 0.9), (0.045, 1.1), (0.12, 1.0)])
+def test_the_fit_recovers_lag_and_omega_from_exact_samples(lag, ratio):
+    """Samples of an exact lagged LIP: the lag within 3 ms (between candidates too), kappa 1 %.
+
+    A lateral ZMP stepping by 0.2 m in 0.1 s (a cubic) every 0.5 s, the CoM swaying under it; the
+    velocity changes are those of the lagged ZMP on the robot's omega.
+    """
+    omega, dt = 3.5, 0.002
+    fit = LagFit(omega, 0.0, 1.0)
+    applied = 0.0
+    for k in range(2000):
+        t = k * dt
+        phase = (t % 0.5) / 0.1
+        u = min(phase, 1.0) ** 2 * (3.0 - 2.0 * min(phase, 1.0))
+        side = 1.0 if int(t / 0.5) % 2 else -1.0
+        p = side * (0.1 - 0.2 * (1.0 - u))
+        applied = p + (applied - p) * (math.exp(-dt / lag) if lag > 0.0 else 0.0)
+        fit.applied(dt, 0.0, p, None)
+        com = 0.05 * math.sin(2.0 * math.pi * (t - 0.05) / 1.0)
+        fit.sample(dt, 0.0, com, 0.0, (ratio * omega) ** 2 * (com - applied) * dt)
+    assert fit.lag == pytest.approx(lag, abs=0.003)
+    assert fit.kappa == pytest.approx(ratio * ratio, rel=0.01)
