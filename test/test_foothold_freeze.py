@@ -93,14 +93,25 @@ def test_a_frozen_step_is_still_a_footstep_on_its_way():
     assert checked > 50
 
 
-def test_without_a_freeze_plans_are_as_before():
-    """foothold_freeze_time 0 (the default) plans exactly what the planner planned before it."""
+def test_the_freeze_changes_nothing_before_its_first_window():
+    """A freeze plans what no freeze plans until a foothold first freezes; off by default.
+
+    From the same noisy states, a planner with foothold_freeze_time 0 (the default: the foot
+    retargeted until it lands) and one with 0.05 s give the same plans until the first window
+    begins (then the frozen one keeps its foothold: they part).
+    """
     assert PlannerParams().foothold_freeze_time == 0.0
-    a = list(noisy_walk(PlannerParams(), 2.0))
-    b = list(noisy_walk(PlannerParams(foothold_freeze_time=0.0), 2.0))
-    for (_, pa), (_, pb) in zip(a, b):
-        np.testing.assert_array_equal(pa.zmp_values, pb.zmp_values)
-        np.testing.assert_array_equal(pa.transition_times, pb.transition_times)
+    free = noisy_walk(PlannerParams(), 2.0)
+    held = noisy_walk(PlannerParams(foothold_freeze_time=0.05), 2.0)
+    parted = None
+    for (t, pa), (_, pb) in zip(free, held):
+        first = pa.footsteps[0].touchdown_time if pa.footsteps else math.inf
+        if t < first - 0.05 - 1e-9 and parted is None:
+            np.testing.assert_array_equal(pa.zmp_values, pb.zmp_values)
+            np.testing.assert_array_equal(pa.transition_times, pb.transition_times)
+        elif parted is None and not np.array_equal(pa.zmp_values, pb.zmp_values):
+            parted = t
+    assert parted is not None
 
 
 @pytest.mark.parametrize('freeze', [0.05, FREEZE, 0.1])

@@ -17,9 +17,9 @@ from typing import Any, Callable
 import numpy as np
 
 from .loop import LipLoop
-from .settings import (COM_HEIGHT, CONTROL_DT, log, MAX_STEP, MIN_STEP_DURATION, MPC_PERIOD,
-                       MPC_STEPS, OMEGA, planner_params, PREVIEW, PUSH_PHASES, REST_SPEED,
-                       STEP_DURATION, STEP_WIDTH)
+from .settings import (COM_HEIGHT, CONTROL_DT, FREEZE, log, MAX_STEP, MIN_STEP_DURATION,
+                       MPC_PERIOD, MPC_STEPS, OMEGA, planner_params, PREVIEW, PUSH_PHASES,
+                       REST_SPEED, STEP_DURATION, STEP_WIDTH)
 from ...core.constants import FOOT_LENGTH, GRAVITY
 
 
@@ -194,12 +194,11 @@ def measure_pushes(quick: bool) -> dict[str, Any]:
 
     The fixed-foothold baselines see the same support in x at every phase when stepping
     in place (all footholds at x = 0), so they are bisected once and reported per phase.
-    bipedplan twice: with its foot retargeted until it lands (the analytic bound's
-    assumption) and with the default ``foothold_freeze_time`` (what a swing foot can follow).
+    bipedplan twice: with its foot retargeted until it lands (the default, and the analytic
+    bound's assumption) and with ``foothold_freeze_time`` :data:`FREEZE` (what a swing foot
+    can follow).
     """
-    from ...online.params import PlannerParams
-
-    freeze = PlannerParams().foothold_freeze_time
+    freeze = FREEZE
     dt = CONTROL_DT
     iterations = 5 if quick else 9
     settle = 6.0
@@ -217,7 +216,7 @@ def measure_pushes(quick: bool) -> dict[str, Any]:
             log(f'push, phase {phase:.1f}: bipedplan replanning every 20 ms')
             slow = bipedplan_push_trials(phase, 0.02, settle)
             row['bipedplan_20ms'] = bisect(slow, 1.3 * bounds['timing_adapted'], iterations)
-        if freeze > 0.0:
+        if freeze > 0.0:      # (0: the row above)
             log(f'push, phase {phase:.1f}: bipedplan, footholds frozen {freeze * 1e3:g} ms')
             held = bipedplan_push_trials(phase, dt, settle, freeze)
             row['bipedplan_freeze'] = bisect(held, 1.3 * bounds['timing_adapted'], iterations)

@@ -101,7 +101,7 @@ def _push_rows(pushes: dict[str, Any]) -> list[Row]:
             held = row['bipedplan_freeze']
             rows.append(('2 push dv', f'bipedplan, {phase}', settings.replace(
                 'foot retargeted until it lands',
-                f'footholds frozen {row["freeze_s"] * 1e3:g} ms before touchdown (default)'),
+                f'footholds frozen {row["freeze_s"] * 1e3:g} ms before touchdown'),
                 f'{held:.3f} m/s', f'{held / bound:.3f} of fixed-timing bound, '
                 f'{held / row["timing_adapted"]:.3f} of timing-adapted'))
         rows += _fixed_foothold_push_rows(row, phase, pushes['replan_period_s'] * 1e3)

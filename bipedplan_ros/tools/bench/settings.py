@@ -30,6 +30,7 @@ MPC_STEPS = 16          # 1.6 s
 PREVIEW = 1.6           # [s]
 PUSH_PHASES = (0.1, 0.5, 0.9)   # elapsed share of the single support at the push
 REST_SPEED = 0.05       # [m/s] "at rest" at the end of a push trial
+FREEZE = 0.05           # [s] foothold_freeze_time of the push rows with a frozen foothold
 OMEGA = math.sqrt(GRAVITY / COM_HEIGHT)  # [1/s]
 
 
