@@ -183,20 +183,9 @@ class Solver:
         lb, ub = qp.lb, qp.ub
         box = jump_box(t, hz, p, last_plan)
         if box is not None and not (np.all(box[0] <= sol.a[:2]) and np.all(sol.a[:2] <= box[1])):
-            # (The swinging foot cannot follow: the same QP, its foothold kept in the box.)
-            lb, ub = qp.lb.copy(), qp.ub.copy()
-            lb[:2], ub[:2] = box
-            if swings:
-                sol = solve_box_qp(qp.h, qp.f, *equality(), lb, ub, qp.start, qp.active)
-            else:
-                held = ParametricBoxQP(qp.h, qp.f, qp.bmat, qp.base, lb, ub, qp.start)
-                held.active, held.closest = qp.active, qp.closest
-                psi = unit.boundedness_weights(t, hz.times) if psi is None else psi
-                sol, e_mat, beta = held.exact(psi, state[2])
-                equality = given(e_mat, beta)
+            sol, equality, lb, ub, psi = self._within_reach(t, state, hz, unit, box, equality,
+                                                            psi, bool(swings))
             rows = tables = None
-            self.stats.jump_limited += 1
-            self.stats.exact_solves += 1
         bounds = (timing_bounds(sol, lb, ub, len(hz.free_idx), hz.first_step_window)
                   if allow_timing and hz.free_idx else None)
         if bounds is not None and self._adapt_timing(t, hz, sol, equality, psi, bounds, walk, p,
@@ -218,6 +207,28 @@ class Solver:
             first.foot = first.foot.moved(position=targets[1])
         return make_plan(t, state[0], state[1], feet, bool(walk.entries), sol, equality, lb, ub,
                          targets, hz.times, unit, hz, footholds, swings, tables, p.swing_height)
+
+    def _within_reach(self, t: float, state: StateRows, hz: Horizon, unit: UnitTransition,
+                      box: tuple[np.ndarray, np.ndarray], equality: Callable,
+                      psi: np.ndarray | None, swings: bool) -> tuple:
+        """The same QP with the swinging foot's foothold kept in ``box`` (:func:`jump_box`).
+
+        Returns the solution, its equality, the bounds it was solved within and ``psi``.
+        """
+        qp = hz.qp
+        lb, ub = qp.lb.copy(), qp.ub.copy()
+        lb[:2], ub[:2] = box
+        if swings:
+            sol = solve_box_qp(qp.h, qp.f, *equality(), lb, ub, qp.start, qp.active)
+        else:
+            held = ParametricBoxQP(qp.h, qp.f, qp.bmat, qp.base, lb, ub, qp.start)
+            held.active, held.closest = qp.active, qp.closest
+            psi = unit.boundedness_weights(t, hz.times) if psi is None else psi
+            sol, e_mat, beta = held.exact(psi, state[2])
+            equality = given(e_mat, beta)
+        self.stats.jump_limited += 1
+        self.stats.exact_solves += 1
+        return sol, equality, lb, ub, psi
 
     @staticmethod
     def _adapt_timing(t: float, hz: Horizon, sol: Any, equality: Callable, psi: np.ndarray | None,
