@@ -38,8 +38,9 @@ from bipedplan_ros.core.lip import LipTrajectory
 import bipedplan_ros.core.solve as core_solve
 from bipedplan_ros.core.swing import total_zmp_along, TwoMassModel, walking_swing
 from bipedplan_ros.exceptions import DesignError, InvalidInput
-from bipedplan_ros.online.horizon import (build_horizon, double_support, horizon_key,
-                                          horizon_timing, PREP_WEIGHT, TailArrays)
+from bipedplan_ros.online.horizon import (build_horizon, double_support, FINAL_WEIGHT,
+                                          horizon_key, horizon_timing, PREP_WEIGHT,
+                                          TailArrays)
 from bipedplan_ros.online.params import PlannerParams
 from bipedplan_ros.online.planner import Planner
 from bipedplan_ros.online.timing import timing_bounds, timing_room, timing_shift
@@ -663,6 +664,130 @@ def test_horizon_qp_of_a_walk_from_standing_has_the_free_first_zmp_move() -> Non
     np.testing.assert_allclose(bmat[1][:, 6:], np.eye(2), atol=1e-15)
     np.testing.assert_array_equal(bmat[1][:, :6], 0.0)
     np.testing.assert_array_equal(np.delete(bmat, 1, axis=0)[:, :, 6:], 0.0)
+
+
+def three_step_walk() -> Walk:
+    """A walk from standing, feet 0.2 m apart at x = 0: right, left, right 0.2 m apart.
+
+    Entries (Walk.begin, step_duration 0.5 s): the first ZMP move at 0 s and the weight shift
+    onto the left foot at 0.25 s (both weight shifts), then the steps at 0.75, 1.25 and 1.75 s,
+    the last one final. Heading 0 throughout (every step frame the identity).
+    """
+    feet = initial_feet(np.zeros(2), 0.2)
+    steps = [Footstep(np.array([0.2, -0.1]), 0.0, 'right', math.nan),
+             Footstep(np.array([0.4, 0.1]), 0.0, 'left', math.nan),
+             Footstep(np.array([0.4, -0.1]), 0.0, 'right', math.nan)]
+    walk = Walk()
+    walk.begin(0.0, feet['left'], feet['right'], steps, 0.5, 0.3)
+    return walk
+
+
+def test_horizon_cost_weighs_the_walks_last_foothold_only_at_the_end_of_the_walk() -> None:
+    """The footstep QP's Hessian: FINAL_WEIGHT on the walk's last foothold, 1 on the others.
+
+    The cost is sum_j w_j |z_j - n_j|^2 with z_j = last_fixed + sum_{m <= j} a_m (heading 0),
+    so along x (and alike along y) its Hessian in (a_0, a_1, a_2) is, by hand,
+    H[m, k] = sum_{j >= max(m, k)} w_j. At t = 0.3 s with 3 free steps the horizon holds the
+    end of the walk: w = (1, 1, 1000) gives [[1002, 1001, 1000], [1001, 1001, 1000],
+    [1000, 1000, 1000]]. With 2 free steps it does not (the final step beyond it): w = (1, 1),
+    [[2, 1], [1, 1]]. No x-y coupling; 1e-9 added on the diagonal (regularisation).
+    """
+    assert FINAL_WEIGHT == 1000.0
+    walk = three_step_walk()
+    feet = initial_feet(np.zeros(2), 0.2)
+    final_end = [[1002.0, 1001.0, 1000.0], [1001.0, 1001.0, 1000.0], [1000.0, 1000.0, 1000.0]]
+    for n, block in ((3, final_end), (2, [[2.0, 1.0], [1.0, 1.0]])):
+        p = PlannerParams(horizon_steps=n)
+        hz = build_horizon(horizon_key(p, walk, 0.3), walk, feet, p, 0.1, TailArrays())
+        assert hz.free_idx == list(range(2, 2 + n)) and not hz.prep_free
+        h = np.asarray(hz.qp.h)[:2 * n, :2 * n]
+        expected = np.array(block) + 1e-9 * np.eye(n)
+        np.testing.assert_allclose(h[0::2, 0::2], expected, rtol=1e-12)
+        np.testing.assert_allclose(h[1::2, 1::2], expected, rtol=1e-12)
+        np.testing.assert_array_equal(h[0::2, 1::2], 0.0)
+
+
+def test_horizon_of_a_walk_ending_on_its_last_foothold_ends_between_the_feet() -> None:
+    """The last replans of a walk: only the final step left, landed, nothing free.
+
+    A walk from standing with one step: the right foot to (0.3, -0.1) at 0.75 s. At 0.8 s
+    the weight shifts are done (Walk.land drops them; the ZMP starts on the left foot at
+    (0, 0.1)) and the final step has landed: no free foothold, the QP has only the final
+    ZMP offset (2 variables), within the feet at their narrowest width. The final ZMP
+    target is the mid-point of the landed step and the other foot, by hand (0.15, 0.0),
+    moved by the offset in the last sole's frame (heading 0: the identity). Mirrored (the
+    left foot last), the same target between the feet.
+    """
+    p = PlannerParams()
+    feet = initial_feet(np.zeros(2), 0.2)
+    walk = Walk()
+    walk.begin(0.0, feet['left'], feet['right'],
+               [Footstep(np.array([0.3, -0.1]), 0.0, 'right', math.nan)], 0.5, 0.3)
+    walk.land(0.8, feet, 0.1)
+    assert len(walk.entries) == 1 and walk.entries[0].final
+    hz = build_horizon(horizon_key(p, walk, 0.8), walk, feet, p, 0.1, TailArrays(), 0.8)
+    assert hz.free_idx == [] and hz.first_free == 1
+    np.testing.assert_allclose(hz.last_fixed, [0.3, -0.1])
+    half = [0.5 * FOOT_LENGTH, 0.5 * (p.min_step_width + FOOT_WIDTH)]
+    np.testing.assert_allclose(hz.qp.lb, [-half[0], -half[1]])
+    np.testing.assert_allclose(hz.qp.ub, half)
+    base, bmat = np.asarray(hz.qp.base), np.asarray(hz.qp.bmat)
+    np.testing.assert_allclose(base, [[0.0, 0.1], [0.15, 0.0]], atol=1e-15)
+    np.testing.assert_allclose(bmat[1], np.eye(2), atol=1e-15)
+    np.testing.assert_array_equal(bmat[0], 0.0)
+    # The mirror image, the left foot last to (0.3, 0.1): between it and the right foot.
+    feet = initial_feet(np.zeros(2), 0.2)
+    walk = Walk()
+    walk.begin(0.0, feet['right'], feet['left'],
+               [Footstep(np.array([0.3, 0.1]), 0.0, 'left', math.nan)], 0.5, 0.3)
+    walk.land(0.8, feet, 0.1)
+    hz = build_horizon(horizon_key(p, walk, 0.8), walk, feet, p, 0.1, TailArrays(), 0.8)
+    np.testing.assert_allclose(np.asarray(hz.qp.base), [[0.0, -0.1], [0.15, 0.0]], atol=1e-15)
+
+
+def test_horizon_takes_a_free_first_zmp_move_from_where_the_walk_asked_for_it() -> None:
+    """The free first ZMP move is an offset from the walk's point, not from the last solve's.
+
+    A solve moves the first ZMP move of a walk from standing (Solver: the prep entry's foot
+    to its target); here by hand to (0.02, -0.01). While the move is still free (t = 0 s)
+    the next horizon's first target is again the mid-point of the feet (0, 0), the offset a
+    variable; once it has begun (t = 0.3 s) it is fixed where the solve left it.
+    """
+    p = PlannerParams(horizon_steps=2)
+    feet = initial_feet(np.zeros(2), 0.2)
+    walk = three_step_walk()
+    prep = walk.entries[0]
+    prep.foot = prep.foot.moved(position=[0.02, -0.01])
+    hz = build_horizon(horizon_key(p, walk, 0.0), walk, feet, p, 0.1, TailArrays(), 0.0)
+    assert hz.prep_free
+    np.testing.assert_allclose(np.asarray(hz.qp.base)[1], [0.0, 0.0], atol=1e-15)
+    hz = build_horizon(horizon_key(p, walk, 0.3), walk, feet, p, 0.1, TailArrays(), 0.3)
+    assert not hz.prep_free
+    np.testing.assert_allclose(np.asarray(hz.qp.base)[1], [0.02, -0.01], atol=1e-15)
+
+
+def test_horizon_freezes_the_next_foothold_within_the_freeze_time_before_it_lands() -> None:
+    """foothold_freeze_time: a foothold landing within it is fixed but listed; one begun is not.
+
+    The walk's first step (right, (0.2, -0.1)) lands at 0.75 s. At 0.72 s, with a freeze time
+    of 0.05 s, it is frozen: fixed (the first free foothold is the next, entry 3), still listed
+    with the footholds at its planned place with a zero map (the solution does not move it);
+    entries 3 and 4 are the free footholds 0 and 1. At 0.75 s it has begun (Walk.key counts a
+    transition starting at t as begun): fixed and not frozen.
+    """
+    p = PlannerParams(horizon_steps=3, foothold_freeze_time=0.05)
+    feet = initial_feet(np.zeros(2), 0.2)
+    walk = three_step_walk()
+    hz = build_horizon(horizon_key(p, walk, 0.72), walk, feet, p, 0.1, TailArrays(), 0.72)
+    assert (hz.frozen_idx, hz.free_idx, hz.free_pos) == ([2], [3, 4], {3: 0, 4: 1})
+    np.testing.assert_allclose(hz.last_fixed, [0.2, -0.1])
+    base, maps = hz.outputs
+    n_targets = len(hz.entries) + 1
+    np.testing.assert_allclose(base[n_targets], [0.2, -0.1])
+    np.testing.assert_array_equal(maps[n_targets], 0.0)
+    assert base.shape[0] == n_targets + 3          # frozen, 2 free, no tail
+    hz = build_horizon(horizon_key(p, walk, 0.75), walk, feet, p, 0.1, TailArrays(), 0.75)
+    assert (hz.frozen_idx, hz.free_idx) == ([], [3, 4])
 
 
 def test_timing_bounds_shrink_the_step_ranges_when_the_first_step_is_at_a_limit() -> None:
