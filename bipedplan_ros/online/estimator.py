@@ -201,7 +201,7 @@ class StateEstimator:
             n0, n1, m0, m1 = y0, y1, u0, u1
         if fit is not None:
             fit.sample(dt, x0 + 0.5 * dt * v0, x1 + 0.5 * dt * v1, m0 - v0, m1 - v1)
-            self.lag, self.ratio = fit.lag, math.sqrt(fit.kappa)
+            self.lag, self.ratio = fit.lag, fit.ratio
         self._x, self._v = (n0, n1), (m0, m1)
 
     def _equivalent(self, w: float) -> EstimatedState:
@@ -239,7 +239,7 @@ class LagFit:
     def __init__(self, omega: float, told: float, memory: float) -> None:
         self.lags = (told,) if told > 0.0 else LAG_CANDIDATES
         self.lag = told                  # [s] identified
-        self.kappa = 1.0                 # (the robot's natural frequency / the model's)^2
+        self.ratio = 1.0                 # the robot's natural frequency / the model's
         self._w2 = omega * omega
         unit = (self._w2 * EXCITATION) ** 2
         self._unit = unit                # information of a second of walking
@@ -289,7 +289,7 @@ class LagFit:
         w2dt = self._w2 * dt
         o0, o1 = c0 - self._in_use[0], c1 - self._in_use[1]
         phi0, phi1 = w2dt * o0, w2dt * o1
-        kappa = self.kappa
+        kappa = self.ratio * self.ratio
         r0, r1 = dv0 - kappa * phi0, dv1 - kappa * phi1
         residual = math.sqrt(r0 * r0 + r1 * r1)
         size2 = phi0 * phi0 + phi1 * phi1
@@ -300,14 +300,13 @@ class LagFit:
             1.0, dt / RESIDUAL_SCALE_TIME)
         info = size2 / dt
         keep = 1.0 - min(dt / self._memory * min(1.0, info / (self._unit * dt)), 1.0)
-        gain = weight * w2dt / dt
         xx, xy, a0, a1 = self._xx, self._xy, self._a0, self._a1
         cost = self._prior[:]
         kappas = [1.0] * len(xx)
         for k, (x, y) in enumerate(zip(a0, a1)):
-            f0, f1 = c0 - x, c1 - y
-            sxx = keep * xx[k] + gain * w2dt * (f0 * f0 + f1 * f1)
-            sxy = keep * xy[k] + gain * (f0 * dv0 + f1 * dv1)
+            f0, f1 = w2dt * (c0 - x), w2dt * (c1 - y)
+            sxx = keep * xx[k] + weight * ((f0 * f0 + f1 * f1) / dt)
+            sxy = keep * xy[k] + weight * (f0 * dv0 + f1 * dv1) / dt
             xx[k], xy[k] = sxx, sxy
             if sxx > 0.0:
                 kappas[k] = sxy / sxx
@@ -315,7 +314,7 @@ class LagFit:
         self._identified(cost, kappas)
 
     def _identified(self, cost: list[float], kappas: list[float]) -> None:
-        """The lag of least ``cost`` (refined by a parabola), and kappa there."""
+        """The lag of least ``cost`` (refined by a parabola), and the ratio there."""
         lags = self.lags
         k = min(range(len(cost)), key=cost.__getitem__)
         lag, j, u = lags[k], k, 0.0
@@ -333,4 +332,4 @@ class LagFit:
         self.lag = lag
         kappa = kappas[j] + u * (kappas[j + 1] - kappas[j]) if u else kappas[j]
         lo, hi = RATIO_RANGE
-        self.kappa = min(max(kappa, lo * lo), hi * hi)
+        self.ratio = min(max(math.sqrt(kappa) if kappa > 0.0 else lo, lo), hi)
