@@ -87,7 +87,7 @@ def test_a_told_lag_is_used_as_told():
 
 @pytest.mark.parametrize('lag, ratio', [(0.0, 0.9), (0.045, 1.1), (0.12, 1.0)])
 def test_the_fit_recovers_lag_and_omega_from_exact_samples(lag, ratio):
-    """Samples of an exact lagged LIP: the lag within 3 ms (between candidates too), kappa 1 %.
+    """Samples of an exact lagged LIP: the lag within 3 ms (between candidates too), omega 0.5 %.
 
     A lateral ZMP stepping by 0.2 m in 0.1 s (a cubic) every 0.5 s, the CoM swaying under it; the
     velocity changes are those of the lagged ZMP on the robot's omega.
@@ -106,4 +106,4 @@ def test_the_fit_recovers_lag_and_omega_from_exact_samples(lag, ratio):
         com = 0.05 * math.sin(2.0 * math.pi * (t - 0.05) / 1.0)
         fit.sample(dt, 0.0, com, 0.0, (ratio * omega) ** 2 * (com - applied) * dt)
     assert fit.lag == pytest.approx(lag, abs=0.003)
-    assert fit.kappa == pytest.approx(ratio * ratio, rel=0.01)
+    assert fit.ratio == pytest.approx(ratio, rel=0.005)
