@@ -38,9 +38,9 @@ from bipedplan_ros.core.lip import LipTrajectory
 import bipedplan_ros.core.solve as core_solve
 from bipedplan_ros.core.swing import total_zmp_along, TwoMassModel, walking_swing
 from bipedplan_ros.exceptions import DesignError, InvalidInput
-from bipedplan_ros.online.horizon import (build_horizon, double_support, FINAL_WEIGHT,
-                                          horizon_key, horizon_timing, PREP_WEIGHT,
-                                          TailArrays)
+from bipedplan_ros.online.horizon import (ANKLE_WEIGHT, build_horizon, double_support,
+                                          FINAL_WEIGHT, horizon_key, horizon_timing,
+                                          PREP_WEIGHT, TailArrays)
 from bipedplan_ros.online.params import PlannerParams
 from bipedplan_ros.online.planner import Planner
 from bipedplan_ros.online.timing import timing_bounds, timing_room, timing_shift
@@ -757,6 +757,8 @@ def test_horizon_takes_a_free_first_zmp_move_from_where_the_walk_asked_for_it() 
     feet = initial_feet(np.zeros(2), 0.2)
     walk = three_step_walk()
     prep = walk.entries[0]
+    moved = prep.foot.moved(position=[1, 0])          # (metres as float, whatever given)
+    assert moved.position.dtype == np.float64 and moved.position.tolist() == [1.0, 0.0]
     prep.foot = prep.foot.moved(position=[0.02, -0.01])
     hz = build_horizon(horizon_key(p, walk, 0.0), walk, feet, p, 0.1, TailArrays(), 0.0)
     assert hz.prep_free
@@ -788,6 +790,67 @@ def test_horizon_freezes_the_next_foothold_within_the_freeze_time_before_it_land
     assert base.shape[0] == n_targets + 3          # frozen, 2 free, no tail
     hz = build_horizon(horizon_key(p, walk, 0.75), walk, feet, p, 0.1, TailArrays(), 0.75)
     assert (hz.frozen_idx, hz.free_idx) == ([], [3, 4])
+
+
+def test_horizon_cost_is_least_at_the_nominal_footholds_in_the_step_frames() -> None:
+    """The footstep QP's cost is least where every free foothold is its nominal one.
+
+    sum_j w_j |z_j - n_j|^2 with z_j = last_fixed + sum_{m <= j} R_m a_m is 0, its minimum,
+    at a_m = R_m^T (n_m - n_{m-1}) (n_{-1} = last_fixed) and zero ZMP offsets: by hand, with
+    R_m the rotation by the step's heading. A turning walk (to 0.6 rad) at t = 0.3 s with 3
+    free steps: the QP's first guess (start) is that point, and so is the minimiser of
+    a'Ha / 2 + f'a without bounds (to the 1e-9 regularisation). The final ZMP offset has the
+    ankle weight ANKLE_WEIGHT alone.
+    """
+    p = PlannerParams(horizon_steps=3)
+    feet = initial_feet(np.zeros(2), 0.2)
+    steps = nominal_footsteps(feet['left'], feet['right'], (1.5, 0.0, 0.6),
+                              p.nominal_step_length, p.nominal_step_width, 0.1)
+    walk = Walk()
+    walk.begin(0.0, feet['left'], feet['right'], steps, p.step_duration, p.min_step_duration)
+    hz = build_horizon(horizon_key(p, walk, 0.3), walk, feet, p, 0.1, TailArrays(), 0.3)
+    assert hz.free_idx == [2, 3, 4] and not hz.prep_free
+    footholds = [feet['left'].position] + [s.position for s in steps[:3]]
+    nominal = np.concatenate([rot(steps[m].yaw).T @ (footholds[m + 1] - footholds[m])
+                              for m in range(3)])
+    assert abs(steps[0].yaw) > 0.05                  # (a turned frame from the first step)
+    np.testing.assert_allclose(hz.qp.start, np.concatenate([nominal, [0.0, 0.0]]),
+                               atol=1e-15)
+    best = np.linalg.solve(np.asarray(hz.qp.h), -np.asarray(hz.qp.f))
+    np.testing.assert_allclose(best, np.concatenate([nominal, [0.0, 0.0]]), atol=1e-7)
+    h = np.asarray(hz.qp.h)
+    np.testing.assert_allclose(h[6:, 6:], ANKLE_WEIGHT * np.eye(2), rtol=1e-12)
+    np.testing.assert_array_equal(h[6:, :6], 0.0)
+
+
+def test_horizon_ends_the_walk_between_its_last_two_footholds() -> None:
+    """The final ZMP target of a walk's end: the mid-point of the last two footholds.
+
+    The walk of right, left, right steps at t = 0.3 s (3 free steps a_0, a_1, a_2 from the
+    left foot (0, 0.1), heading 0): z_1 = (0, 0.1) + a_0 + a_1, z_2 = z_1 + a_2, so the final
+    target is (0, 0.1) + a_0 + a_1 + a_2 / 2, plus the final offset; by hand. A walk of one
+    step (right) during its weight shift (t = 0.3 s: the ZMP from the mid-point of the feet
+    onto the left foot, the step free): between the left foot and z_0 = (0, 0.1) + a_0, i.e.
+    (0, 0.1) + a_0 / 2.
+    """
+    p = PlannerParams(horizon_steps=3)
+    feet = initial_feet(np.zeros(2), 0.2)
+    walk = three_step_walk()
+    hz = build_horizon(horizon_key(p, walk, 0.3), walk, feet, p, 0.1, TailArrays(), 0.3)
+    base, bmat = np.asarray(hz.qp.base), np.asarray(hz.qp.bmat)
+    np.testing.assert_allclose(base[-1], [0.0, 0.1], atol=1e-15)
+    eye = np.eye(2)
+    np.testing.assert_allclose(bmat[-1], np.hstack([eye, eye, 0.5 * eye, eye]), atol=1e-15)
+    walk = Walk()
+    walk.begin(0.0, feet['left'], feet['right'],
+               [Footstep(np.array([0.3, -0.1]), 0.0, 'right', math.nan)], 0.5, 0.3)
+    walk.land(0.3, feet, 0.1)
+    assert len(walk.entries) == 2 and walk.entries[0].shift
+    hz = build_horizon(horizon_key(p, walk, 0.3), walk, feet, p, 0.1, TailArrays(), 0.3)
+    assert hz.free_idx == [1]
+    base, bmat = np.asarray(hz.qp.base), np.asarray(hz.qp.bmat)
+    np.testing.assert_allclose(base, [[0.0, 0.0], [0.0, 0.1], [0.0, 0.1]], atol=1e-15)
+    np.testing.assert_allclose(bmat[-1], np.hstack([0.5 * eye, eye]), atol=1e-15)
 
 
 def test_timing_bounds_shrink_the_step_ranges_when_the_first_step_is_at_a_limit() -> None:
