@@ -85,25 +85,47 @@ def test_a_told_lag_is_used_as_told():
     assert _at_rest_on_the_goal(result, 0.01)
 
 
+def _lateral_zmp(t):
+    """[m] A lateral ZMP stepping by 0.2 m in 0.1 s (a cubic) every 0.5 s."""
+    phase = min((t % 0.5) / 0.1, 1.0)
+    side = 1.0 if int(t / 0.5) % 2 else -1.0
+    return side * (0.1 - 0.2 * (1.0 - phase * phase * (3.0 - 2.0 * phase)))
+
+
+def _fit_on_samples(lag, ratio, late=(0.0, 0.0), omega=3.5, dt=0.002, duration=4.0):
+    """A LagFit fed the samples of an exact lagged LIP, the CoM swaying under the ZMP.
+
+    Over ``late`` (from, to) [s] the robot applies the ZMP of 0.1 s before (a plan's ZMP
+    committed but not applied). Returns the fit and the largest lag it used.
+    """
+    fit = LagFit(omega, 0.0, 1.0)
+    applied = most = 0.0
+    for k in range(int(round(duration / dt))):
+        t = k * dt
+        p = _lateral_zmp(t)
+        command = _lateral_zmp(t - 0.1) if late[0] <= t < late[1] else p
+        applied = command + (applied - command) * (math.exp(-dt / lag) if lag > 0.0 else 0.0)
+        fit.applied(dt, 0.0, p, None)
+        com = 0.05 * math.sin(2.0 * math.pi * (t - 0.05))
+        fit.sample(dt, 0.0, com, 0.0, (ratio * omega) ** 2 * (com - applied) * dt)
+        most = max(most, fit.lag)
+    return fit, most
+
+
 @pytest.mark.parametrize('lag, ratio', [(0.0, 0.9), (0.045, 1.1), (0.12, 1.0)])
 def test_the_fit_recovers_lag_and_omega_from_exact_samples(lag, ratio):
-    """Samples of an exact lagged LIP: the lag within 3 ms (between candidates too), omega 0.5 %.
-
-    A lateral ZMP stepping by 0.2 m in 0.1 s (a cubic) every 0.5 s, the CoM swaying under it; the
-    velocity changes are those of the lagged ZMP on the robot's omega.
-    """
-    omega, dt = 3.5, 0.002
-    fit = LagFit(omega, 0.0, 1.0)
-    applied = 0.0
-    for k in range(2000):
-        t = k * dt
-        phase = (t % 0.5) / 0.1
-        u = min(phase, 1.0) ** 2 * (3.0 - 2.0 * min(phase, 1.0))
-        side = 1.0 if int(t / 0.5) % 2 else -1.0
-        p = side * (0.1 - 0.2 * (1.0 - u))
-        applied = p + (applied - p) * (math.exp(-dt / lag) if lag > 0.0 else 0.0)
-        fit.applied(dt, 0.0, p, None)
-        com = 0.05 * math.sin(2.0 * math.pi * (t - 0.05) / 1.0)
-        fit.sample(dt, 0.0, com, 0.0, (ratio * omega) ** 2 * (com - applied) * dt)
+    """Exact samples of a lagged LIP: the lag within 3 ms (between candidates too), omega 0.5 %."""
+    fit, _ = _fit_on_samples(lag, ratio)
     assert fit.lag == pytest.approx(lag, abs=0.003)
     assert fit.ratio == pytest.approx(ratio, rel=0.005)
+
+
+def test_a_brief_misfit_moves_the_lag_in_use_little(monkeypatch):
+    """The ZMP of the first 0.2 s applied 0.1 s late, no lag: the lag used stays below 20 ms.
+
+    Followed at once, the same samples put it at the largest candidate; it ends at 0.
+    """
+    fit, most = _fit_on_samples(0.0, 1.0, late=(0.0, 0.2))
+    assert most < 0.02 and fit.lag == 0.0
+    monkeypatch.setattr(estimator, 'LAG_RATE', math.inf)
+    assert _fit_on_samples(0.0, 1.0, late=(0.0, 0.2))[1] == estimator.LAG_CANDIDATES[-1]

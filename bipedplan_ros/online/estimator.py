@@ -64,6 +64,9 @@ LAG_CANDIDATES = (0.0, 0.01, 0.02, 0.035, 0.05, 0.07, 0.1, 0.14, 0.2)
 #: [s] a lag this long costs as much residual as PRIOR of walking whose ZMP moves at EXCITATION
 #: / LAG_PRIOR_SCALE would add: the prior (no lag) decides until the walk tells, and then yields
 LAG_PRIOR_SCALE = 0.2
+#: [s/s] the lag in use moves at most this fast towards the one identified: a robot's lag stays,
+#: a misfit that does not (the first steps, a ZMP committed but not applied) passes
+LAG_RATE = 0.1
 
 EstimatedState = tuple[np.ndarray, np.ndarray, np.ndarray]   # position, velocity, x_u
 
@@ -226,9 +229,10 @@ class LagFit:
     all on the same samples with the same weights and forgetting, so that their residuals
     compare: that of candidate :math:`k` is, up to what they share, :math:`-S_{xy,k}^2 /
     S_{xx,k}`. The least (with the prior's cost of a lag, :data:`LAG_PRIOR_SCALE`) is refined by
-    the parabola through it and its neighbours; :math:`\kappa` and the applied ZMP are
-    interpolated at that lag. A lag the parameters tell (``zmp_lag`` > 0) is the only
-    candidate: then only :math:`\kappa` is identified.
+    the parabola through it and its neighbours; the lag in use follows it at most at
+    :data:`LAG_RATE`, and :math:`\kappa` and the applied ZMP are interpolated at the lag in
+    use. A lag the parameters tell (``zmp_lag`` > 0) is the only candidate: then only
+    :math:`\kappa` is identified, as by one regression.
 
     Args:
         omega: [1/s] the model's natural frequency.
@@ -238,7 +242,7 @@ class LagFit:
 
     def __init__(self, omega: float, told: float, memory: float) -> None:
         self.lags = (told,) if told > 0.0 else LAG_CANDIDATES
-        self.lag = told                  # [s] identified
+        self.lag = told                  # [s] in use
         self.ratio = 1.0                 # the robot's natural frequency / the model's
         self._w2 = omega * omega
         unit = (self._w2 * EXCITATION) ** 2
@@ -252,7 +256,7 @@ class LagFit:
         self._a1: list[float] = []
         self._dt = math.nan
         self._decay: list[float] = []
-        self._bracket = (0, 0.0)         # the lag identified: between candidates j and j + 1
+        self._bracket = (0, 0.0)         # the lag in use: between candidates j and j + 1, u
         self._in_use = (0.0, 0.0)        # [m] the applied ZMP at that lag
         self._scale = 0.0                # typical residual [m/s]
 
@@ -260,7 +264,7 @@ class LagFit:
                 start: tuple[float, float] | None) -> tuple[float, float]:
         """[m] The ZMP applied over the last ``dt`` under the committed ``(p0, p1)``.
 
-        Every candidate's is advanced; the one returned is at the lag identified. ``start``: the
+        Every candidate's is advanced; the one returned is at the lag in use. ``start``: the
         applied ZMP before the first call (None: the committed one).
         """
         if dt != self._dt:
@@ -283,7 +287,7 @@ class LagFit:
     def sample(self, dt: float, c0: float, c1: float, dv0: float, dv1: float) -> None:
         """One step's velocity change ``dv`` [m/s] with the CoM ``c`` [m] at mid-step.
 
-        Its weight and the forgetting are those of the lag identified (as for one regression):
+        Its weight and the forgetting are those of the lag in use (as for one regression):
         residuals far beyond the typical one and the prediction (a push) count less.
         """
         w2dt = self._w2 * dt
@@ -311,13 +315,13 @@ class LagFit:
             if sxx > 0.0:
                 kappas[k] = sxy / sxx
                 cost[k] -= sxy * kappas[k]
-        self._identified(cost, kappas)
+        self._identified(cost, kappas, dt)
 
-    def _identified(self, cost: list[float], kappas: list[float]) -> None:
-        """The lag of least ``cost`` (refined by a parabola), and the ratio there."""
+    def _identified(self, cost: list[float], kappas: list[float], dt: float) -> None:
+        """The lag in use, towards the one of least ``cost`` (refined by a parabola); its ratio."""
         lags = self.lags
         k = min(range(len(cost)), key=cost.__getitem__)
-        lag, j, u = lags[k], k, 0.0
+        lag = lags[k]
         if 0 < k < len(lags) - 1:       # (the parabola through the best and its neighbours)
             t0, t1, t2 = lags[k - 1:k + 2]
             j0, j1, j2 = cost[k - 1:k + 2]
@@ -326,8 +330,13 @@ class LagFit:
             slope = (t2 * t2 * (j0 - j1) + t1 * t1 * (j2 - j0) + t0 * t0 * (j1 - j2)) / den
             if curve > 0.0:
                 lag = min(max(-slope / (2.0 * curve), t0), t2)
-                j = k - 1 if lag < t1 else k
-                u = (lag - lags[j]) / (lags[j + 1] - lags[j])
+        step = LAG_RATE * dt
+        lag = min(max(lag, self.lag - step), self.lag + step)
+        j, u = 0, 0.0
+        if len(lags) > 1:
+            while j < len(lags) - 2 and lags[j + 1] <= lag:
+                j += 1
+            u = (lag - lags[j]) / (lags[j + 1] - lags[j])
         self._bracket = (j, u)
         self.lag = lag
         kappa = kappas[j] + u * (kappas[j + 1] - kappas[j]) if u else kappas[j]
