@@ -234,6 +234,12 @@ class LagFit:
     use. A lag the parameters tell (``zmp_lag`` > 0) is the only candidate: then only
     :math:`\kappa` is identified, as by one regression.
 
+    What it cannot tell from a lag: after a push the filtered state catches up with the robot
+    over ~``state_filter_time`` while the ZMP already answers, which reads as a lag of a few
+    tens of ms; walking washes it out within the memory, standing still keeps it (nothing
+    informs the fit then). Skipping the samples after a push was tried: under noise it starved
+    the fit.
+
     Args:
         omega: [1/s] the model's natural frequency.
         told: [s] ``zmp_lag``.
