@@ -141,7 +141,9 @@ PARAMETER_INFO: dict[str, dict[str, Any]] = {
                                      'predicted over it.', 'range': (0.0, 0.5)},
     'zmp_lag': {'description': "Time constant of the first-order lag of the robot's ZMP after "
                                'the reference [s]; the planner plans the reference so that the '
-                               'lagged ZMP keeps the CoM bounded (0: applied at once).',
+                               'lagged ZMP keeps the CoM bounded (0: not told: identified with '
+                               'the natural frequency when omega_estimation_time is set, else '
+                               'applied at once).',
                 'range': (0.0, 0.5)},
     'state_filter_time': {'description': 'Time constant of the state estimator [s]: measured '
                                          'states are filtered against the LIP under the ZMP '
@@ -149,8 +151,9 @@ PARAMETER_INFO: dict[str, dict[str, Any]] = {
                           'range': (0.0, 1.0)},
     'omega_estimation_time': {'description': "Memory of the estimate of the robot's own natural "
                                              'frequency, identified from its motion [s]; the '
-                                             'capture point is measured with it (0: the '
-                                             "model's).", 'range': (0.0, 60.0)},
+                                             'capture point is measured with it, and with '
+                                             'zmp_lag 0 the ZMP lag is identified too (0: '
+                                             "the model's, no lag).", 'range': (0.0, 60.0)},
     'foothold_freeze_time': {'description': 'The next foothold (position and touchdown time) '
                                             'no longer moves this long before its touchdown '
                                             '[s]: what the swing foot can still follow; later '
