@@ -38,12 +38,14 @@ from bipedplan_ros.core.lip import LipTrajectory
 import bipedplan_ros.core.solve as core_solve
 from bipedplan_ros.core.swing import total_zmp_along, TwoMassModel, walking_swing
 from bipedplan_ros.exceptions import DesignError, InvalidInput
+from bipedplan_ros.fast.tail import project_tail, reachable_from, tail_frames
 from bipedplan_ros.online.horizon import (ANKLE_WEIGHT, build_horizon, double_support,
                                           FINAL_WEIGHT, horizon_key, horizon_timing,
                                           PREP_WEIGHT, TailArrays)
 from bipedplan_ros.online.params import PlannerParams
 from bipedplan_ros.online.planner import Planner
-from bipedplan_ros.online.timing import timing_bounds, timing_room, timing_shift
+from bipedplan_ros.online.timing import (LEAD_MARGIN, timing_bounds, timing_room,
+                                         timing_shift)
 from bipedplan_ros.online.walk import initial_feet, Walk
 
 W = 3.5            # [1/s] omega of the tests
@@ -851,6 +853,79 @@ def test_horizon_ends_the_walk_between_its_last_two_footholds() -> None:
     base, bmat = np.asarray(hz.qp.base), np.asarray(hz.qp.bmat)
     np.testing.assert_allclose(base, [[0.0, 0.0], [0.0, 0.1], [0.0, 0.1]], atol=1e-15)
     np.testing.assert_allclose(bmat[-1], np.hstack([0.5 * eye, eye]), atol=1e-15)
+
+
+def test_touchdown_room_keeps_the_freeze_lead_and_its_margin() -> None:
+    """timing_room with a lead (foothold_freeze_time): never sooner than lead + LEAD_MARGIN.
+
+    At t = 1 s the touchdown planned at 1.6 s, the previous at 0.5 s (min_step_duration 0.3 s,
+    weight shift window 0.1 s): without a lead it can come from 0.8 s, i.e. from now (1 s):
+    0.6 s of room. With a lead of 0.05 s it cannot come before 1.05 s + 1e-6 s: 0.549999 s.
+    A lead that ends before 0.8 s changes nothing: 0.8 s is the earliest, 0.8 s of room.
+    """
+    assert LEAD_MARGIN == 1e-6
+    times = np.array([0.5, 1.6])
+    assert timing_room(1.0, times, 1, 0.3, 0.1) == pytest.approx(0.6, abs=1e-12)
+    assert timing_room(1.0, times, 1, 0.3, 0.1, 0.05) == pytest.approx(0.549999, abs=1e-12)
+    assert timing_room(0.5, times, 1, 0.3, 0.1, 0.2) == pytest.approx(0.8, abs=1e-12)
+
+
+def test_tail_projection_keeps_each_step_within_the_limits_of_the_one_before() -> None:
+    """The footholds beyond the horizon: each the nearest to the asked one within the limits.
+
+    Limits 0.4 m along, 0.1-0.4 m across (outwards). Heading 0 from the left foot at (0, 0.1):
+    the right foot asked 0.6 m ahead at (0.6, -0.1) goes to 0.4 m ahead, (0.4, -0.1); the
+    next left one asked at (0.8, 0.1) is then 0.4 m along and 0.2 m across: itself, and the
+    rest of the walk is taken as asked from there. Heading pi/2 (walking along +y, the left
+    side towards -x) from the right foot at (0.1, 0): the left foot asked at (-0.1, 0.6), 0.6 m
+    ahead, 0.2 m to the left, goes to (-0.1, 0.4); asked at (0.15, 0.3), 0.05 m to the right
+    of the right foot (crossing), to (0.0, 0.3), 0.1 m to its left; asked at (-0.5, 0.0),
+    0.6 m to the left, to (-0.3, 0.0). By hand.
+    """
+    limits = np.array([0.4, 0.1, 0.4])
+    nominal = np.array([[0.6, -0.1], [0.8, 0.1], [1.0, -0.1], [1.2, 0.1]])
+    frames = tail_frames(np.zeros(4), np.array([-1.0, 1.0, -1.0, 1.0]))
+    np.testing.assert_allclose(frames, [[1.0, 0.0, -1.0], [1.0, 0.0, 1.0], [1.0, 0.0, -1.0],
+                                        [1.0, 0.0, 1.0]])
+    out = np.full((4, 2), np.nan)
+    project_tail(np.array([0.0, 0.1]), nominal, frames, limits, 1, out)
+    np.testing.assert_allclose(out, [[0.4, -0.1], [0.8, 0.1], [1.0, -0.1], [1.2, 0.1]],
+                               atol=1e-15)
+    up = tail_frames(np.full(1, 0.5 * math.pi), np.ones(1))
+    for asked, expected in (([-0.1, 0.6], [-0.1, 0.4]), ([0.15, 0.3], [0.0, 0.3]),
+                            ([-0.5, 0.0], [-0.3, 0.0])):
+        out = np.full((1, 2), np.nan)
+        project_tail(np.array([0.1, 0.0]), np.array([asked]), up, limits, 1, out)
+        np.testing.assert_allclose(out[0], expected, atol=1e-12)
+
+
+def test_tail_is_the_walk_asked_for_from_its_last_step_beyond_the_limits() -> None:
+    """reachable_from: the first index from which every asked step is within the limits.
+
+    Limits 0.4 m along, 0.1-0.4 m across, heading 0, right, left, right, left, right at
+    x = 0.2, 0.4, 0.9, 1.1, 1.3 (y = -+0.1): only the step to x = 0.9 (0.5 m) is beyond them,
+    so from index 3 on. With the last three 0.15 m back every step is within: 1. Then the
+    last step beyond: a right step exactly 0.4 m long or exactly 0.1 m across (the margin),
+    0.05 m to the left of the foot before (crossing) or 0.5 m to its right; a left step 0.45 m
+    to the left or 0.05 m to the right: from after it. A tail of one foothold: 1. Turned by
+    pi/2 (walking along +y): the same steps rotated, the same index. By hand.
+    """
+    limits = np.array([0.4, 0.1, 0.4])
+    signs = np.array([-1.0, 1.0, -1.0, 1.0, -1.0])
+    walk = np.array([[0.2, -0.1], [0.4, 0.1], [0.9, -0.1], [1.1, 0.1], [1.3, -0.1]])
+    flat = tail_frames(np.zeros(5), signs)
+    assert reachable_from(walk, flat, limits) == 3
+    within = walk.copy()
+    within[2:, 0] -= 0.15
+    assert reachable_from(within, flat, limits) == 1
+    for row, moved in ((4, [1.35, -0.1]), (4, [1.15, 0.0]), (4, [1.15, 0.15]),
+                       (4, [1.15, -0.4]), (3, [0.95, 0.35]), (3, [0.95, -0.05])):
+        edge = within[:row + 1].copy()
+        edge[row] = moved
+        assert reachable_from(edge, flat[:row + 1], limits) == row + 1, (row, moved)
+    assert reachable_from(walk[:1], flat[:1], limits) == 1
+    turned = walk @ rot(0.5 * math.pi).T
+    assert reachable_from(turned, tail_frames(np.full(5, 0.5 * math.pi), signs), limits) == 3
 
 
 def test_timing_bounds_shrink_the_step_ranges_when_the_first_step_is_at_a_limit() -> None:
