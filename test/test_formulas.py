@@ -880,7 +880,9 @@ def test_tail_projection_keeps_each_step_within_the_limits_of_the_one_before() -
     side towards -x) from the right foot at (0.1, 0): the left foot asked at (-0.1, 0.6), 0.6 m
     ahead, 0.2 m to the left, goes to (-0.1, 0.4); asked at (0.15, 0.3), 0.05 m to the right
     of the right foot (crossing), to (0.0, 0.3), 0.1 m to its left; asked at (-0.5, 0.0),
-    0.6 m to the left, to (-0.3, 0.0). By hand.
+    0.6 m to the left, to (-0.3, 0.0). From 0.5 m behind the walk the footholds catch up
+    0.4 m at a time until one is back on it; a step beyond the limits after a foothold on
+    the walk is projected too (from reachable_from's index on the rest is copied). By hand.
     """
     limits = np.array([0.4, 0.1, 0.4])
     nominal = np.array([[0.6, -0.1], [0.8, 0.1], [1.0, -0.1], [1.2, 0.1]])
@@ -891,6 +893,25 @@ def test_tail_projection_keeps_each_step_within_the_limits_of_the_one_before() -
     project_tail(np.array([0.0, 0.1]), nominal, frames, limits, 1, out)
     np.testing.assert_allclose(out, [[0.4, -0.1], [0.8, 0.1], [1.0, -0.1], [1.2, 0.1]],
                                atol=1e-15)
+    out = np.full((4, 2), np.nan)                  # (projected to the end: the same)
+    project_tail(np.array([0.0, 0.1]), nominal, frames, limits, 4, out)
+    np.testing.assert_allclose(out, [[0.4, -0.1], [0.8, 0.1], [1.0, -0.1], [1.2, 0.1]],
+                               atol=1e-15)
+    # Catching up from 0.5 m behind (each asked step within the limits, settled = 1): the
+    # footholds stay 0.4 m apart until one is back on the walk, at (0.55, -0.1) (the first,
+    # (-0.1, -0.1), is on the walk's y but 0.2 m short: not back on it).
+    behind = np.array([[0.1, -0.1], [0.35, 0.1], [0.55, -0.1], [0.75, 0.1]])
+    assert reachable_from(behind, frames, limits) == 1
+    out = np.full((4, 2), np.nan)
+    project_tail(np.array([-0.5, 0.1]), behind, frames, limits, 1, out)
+    np.testing.assert_allclose(out, [[-0.1, -0.1], [0.3, 0.1], [0.55, -0.1], [0.75, 0.1]],
+                               atol=1e-12)
+    # A step beyond the limits after one on the walk (settled = 2): not copied but projected.
+    beyond = np.array([[0.2, -0.1], [0.7, 0.1], [0.9, -0.1]])
+    assert reachable_from(beyond, frames[:3], limits) == 2
+    out = np.full((3, 2), np.nan)
+    project_tail(np.array([0.0, 0.1]), beyond, frames[:3], limits, 2, out)
+    np.testing.assert_allclose(out, [[0.2, -0.1], [0.6, 0.1], [0.9, -0.1]], atol=1e-12)
     up = tail_frames(np.full(1, 0.5 * math.pi), np.ones(1))
     for asked, expected in (([-0.1, 0.6], [-0.1, 0.4]), ([0.15, 0.3], [0.0, 0.3]),
                             ([-0.5, 0.0], [-0.3, 0.0])):
@@ -908,7 +929,9 @@ def test_tail_is_the_walk_asked_for_from_its_last_step_beyond_the_limits() -> No
     last step beyond: a right step exactly 0.4 m long or exactly 0.1 m across (the margin),
     0.05 m to the left of the foot before (crossing) or 0.5 m to its right; a left step 0.45 m
     to the left or 0.05 m to the right: from after it. A tail of one foothold: 1. Turned by
-    pi/2 (walking along +y): the same steps rotated, the same index. By hand.
+    pi/2 (walking along +y): the same steps rotated, the same index. A right step exactly
+    0.4 m across: beyond. Two footholds at heading pi/8: a step 0.39 m along, 0.3 m across,
+    within (1); 0.5 m along, beyond (2). By hand.
     """
     limits = np.array([0.4, 0.1, 0.4])
     signs = np.array([-1.0, 1.0, -1.0, 1.0, -1.0])
@@ -924,8 +947,17 @@ def test_tail_is_the_walk_asked_for_from_its_last_step_beyond_the_limits() -> No
         edge[row] = moved
         assert reachable_from(edge, flat[:row + 1], limits) == row + 1, (row, moved)
     assert reachable_from(walk[:1], flat[:1], limits) == 1
+    edge = within.copy()
+    edge[4] = [1.15, -0.3]                             # exactly 0.4 m across
+    assert reachable_from(edge, flat, limits) == 5
     turned = walk @ rot(0.5 * math.pi).T
     assert reachable_from(turned, tail_frames(np.full(5, 0.5 * math.pi), signs), limits) == 3
+    # Two footholds, heading pi/8: a right step 0.39 m along and 0.3 m across is within,
+    # 0.5 m along it is beyond (from index 2).
+    pair = tail_frames(np.full(2, math.pi / 8), np.array([1.0, -1.0]))
+    for along, index in ((0.39, 1), (0.5, 2)):
+        two = np.array([[0.0, 0.0], rot(math.pi / 8) @ [along, -0.3]])
+        assert reachable_from(two, pair, limits) == index, along
 
 
 def test_timing_bounds_shrink_the_step_ranges_when_the_first_step_is_at_a_limit() -> None:
