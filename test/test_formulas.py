@@ -433,7 +433,7 @@ def test_touchdown_shift_of_the_online_13_from_the_zonotope_by_hand() -> None:
     identity the zonotope is the box itself: s beta in [-0.2, 0.3] x [-0.2, 0.2] for s in
     [-0.4, 0.6], so d = -ln(0.6 (1 - EDGE))/omega; room for less than that uses the room.
     Nothing to do without room, when the latest s is above 1, or when the nominal timing
-    works; the room when no s works.
+    works; the room when no s works; the middle of an interval of s narrower than EDGE.
     """
     edge = 1e-3
     eye = np.eye(2)
@@ -450,6 +450,9 @@ def test_touchdown_shift_of_the_online_13_from_the_zonotope_by_hand() -> None:
     # s in [1.25, 2.5]: a later touchdown would do, never a later one than planned.
     assert timing_shift(1.0, W, eye, np.array([0.2, 0.0]), np.array([0.25, -0.1]),
                         np.array([0.5, 0.1]), eye) == 0.0
+    # x asks s in [0.6, 0.6002], narrower than the slack EDGE keeps from its end: its middle.
+    assert timing_shift(1.0, W, eye, beta, np.array([0.3, -0.2]), np.array([0.3001, 0.2]),
+                        eye) == pytest.approx(-math.log(0.6001) / W, rel=1e-9)
     # x asks s in [0.75, 1.25], y in [0.2, 0.5]: none works, the whole room is used.
     assert timing_shift(1.0, W, eye, np.array([0.4, 1.0]), np.array([0.3, 0.2]),
                         np.array([0.5, 0.5]), eye) == pytest.approx(1.0, rel=1e-12)
@@ -958,6 +961,27 @@ def test_tail_is_the_walk_asked_for_from_its_last_step_beyond_the_limits() -> No
     for along, index in ((0.39, 1), (0.5, 2)):
         two = np.array([[0.0, 0.0], rot(math.pi / 8) @ [along, -0.3]])
         assert reachable_from(two, pair, limits) == index, along
+
+
+def test_tail_arrays_of_one_walk_revision_end_with_the_walk() -> None:
+    """One TailArrays for the horizons of a walk revision: the tail, then none at the end.
+
+    The walk of right, left, right steps with a horizon of 2 steps at 0.3 s: the tail beyond
+    it is the last step, (0.4, -0.1) at 1.75 s. Landed at 0.8 s (the weight shifts dropped,
+    the same revision) the next horizon holds the rest of the walk: no tail, though the same
+    TailArrays made one for that revision.
+    """
+    p = PlannerParams(horizon_steps=2)
+    feet = initial_feet(np.zeros(2), 0.2)
+    walk, tail = three_step_walk(), TailArrays()
+    hz = build_horizon(horizon_key(p, walk, 0.3), walk, feet, p, 0.1, tail, 0.3)
+    np.testing.assert_allclose(hz.tail[0], [[0.4, -0.1]])
+    np.testing.assert_allclose(hz.tail[2], [1.75])
+    revision = walk.revision
+    walk.land(0.8, feet, 0.1)
+    assert walk.revision == revision and len(walk.entries) == 3
+    hz = build_horizon(horizon_key(p, walk, 0.8), walk, feet, p, 0.1, tail, 0.8)
+    assert hz.tail[0].shape == (0, 2) and hz.tail[3] == ()
 
 
 def test_timing_bounds_shrink_the_step_ranges_when_the_first_step_is_at_a_limit() -> None:
