@@ -44,8 +44,8 @@ from bipedplan_ros.online.horizon import (ANKLE_WEIGHT, build_horizon, double_su
                                           PREP_WEIGHT, TailArrays)
 from bipedplan_ros.online.params import PlannerParams
 from bipedplan_ros.online.planner import Planner
-from bipedplan_ros.online.timing import (LEAD_MARGIN, timing_bounds, timing_room,
-                                         timing_shift)
+from bipedplan_ros.online.timing import (bisect_boundary, bisect_bracket, LEAD_MARGIN,
+                                         timing_bounds, timing_room, timing_shift)
 from bipedplan_ros.online.walk import initial_feet, Walk
 
 W = 3.5            # [1/s] omega of the tests
@@ -982,6 +982,21 @@ def test_tail_arrays_of_one_walk_revision_end_with_the_walk() -> None:
     assert walk.revision == revision and len(walk.entries) == 3
     hz = build_horizon(horizon_key(p, walk, 0.8), walk, feet, p, 0.1, tail, 0.8)
     assert hz.tail[0].shape == (0, 2) and hz.tail[3] == ()
+
+
+def test_bisection_returns_a_point_where_the_condition_holds() -> None:
+    """bisect_boundary: the end of where a condition holds, on its side (the bench's pushes).
+
+    s <= 0.3 from 0 (holds) and 1 (does not) in 30 halvings: a point s <= 0.3 within 2^-30 of
+    0.3; the last bracket straddles 0.3 and is 2^-30 wide. From the other side (good 1 for
+    s >= 0.3): a point s >= 0.3.
+    """
+    got = bisect_boundary(lambda s: s <= 0.3, 0.0, 1.0, 30)
+    assert got <= 0.3 and 0.3 - got <= 2.0**-30
+    good, bad = bisect_bracket(lambda s: s <= 0.3, 0.0, 1.0, 30)
+    assert good <= 0.3 < bad and bad - good == pytest.approx(2.0**-30, rel=1e-9)
+    got = bisect_boundary(lambda s: s >= 0.3, 1.0, 0.0, 30)
+    assert got >= 0.3 and got - 0.3 <= 2.0**-30
 
 
 def test_timing_bounds_shrink_the_step_ranges_when_the_first_step_is_at_a_limit() -> None:
