@@ -51,6 +51,33 @@ def test_control_delay_keeps_the_committed_zmp_and_starts_at_the_measured_state(
     assert checked > 200
 
 
+@pytest.mark.parametrize('delay', [0.05, 0.1])
+def test_with_the_estimator_too_a_late_plan_keeps_the_zmp_committed_before_it(delay):
+    """control_delay with the estimator on: the ZMP until t + d is still the previous plan's.
+
+    With an estimator the first ZMP move of a walk from standing stays free until the weight
+    shift begins; a plan acting d late has committed its ZMP up to t + d, so that move is no
+    longer free once it has begun by then (it was: in the weight shift the plans rewrote
+    0.4 mm of it here at d = 0.1 s, and up to 0.2 m in the bench's closed loop with the
+    delayed robot, where the predicted states then went wrong).
+    """
+    planner = Planner(PlannerParams(control_delay=delay, **ROBUST))
+    x, v, t = np.zeros(2), np.zeros(2), 0.0
+    planner.replan(t, x, v)
+    planner.set_goal(*GOAL)
+    previous, worst = None, 0.0
+    for _ in range(400):
+        plan = planner.replan(t, x, v)
+        if previous is not None:
+            window = t + np.linspace(0.0, delay, 11)
+            worst = max(worst, float(np.abs(plan.evaluate(window)['zmp']
+                                            - previous.evaluate(window)['zmp']).max()))
+        previous = plan
+        x, v = plan.propagate(t, x, v, t + 0.005)
+        t += 0.005
+    assert plan.walking and worst < 1e-9, worst
+
+
 @pytest.mark.parametrize('delay', [0.02, 0.06, 0.1])
 def test_plans_acting_late_with_control_delay_walk_to_the_goal_through_a_push(delay):
     """A robot on which every plan acts ``delay`` after its state.

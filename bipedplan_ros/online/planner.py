@@ -121,7 +121,9 @@ class Planner(WalkPolicy):
 
     def _estimated(self) -> None:
         """What the estimator in use changes in the walk and the requests (see each)."""
-        self._walk.prep_open = self._estimator is not None
+        # (A plan acting control_delay late has committed its ZMP up to then: a first ZMP move
+        # begun before then is no longer free.)
+        self._walk.prep_open = self._estimator is not None and self._model.control_delay == 0.0
         identified = self._estimator is not None and self._estimator.memory > 0.0
         self._requests.tolerance = IDENTIFIED_GOAL_TOLERANCE if identified else GOAL_TOLERANCE
 
