@@ -590,6 +590,25 @@ def test_listed_footsteps_beyond_the_horizon_are_steps_within_the_limits() -> No
     assert adapted and plan.capturable
 
 
+def one_step_walk(feet: dict, t: float) -> Walk:
+    """A walk of one right step to (0.3, -0.1) from ``feet`` (0.5 s steps), landed to ``t``."""
+    walk = Walk()
+    walk.begin(0.0, feet['left'], feet['right'],
+               [Footstep(np.array([0.3, -0.1]), 0.0, 'right', math.nan)], 0.5, 0.3)
+    walk.land(t, feet, 0.1)
+    return walk
+
+
+def _walk_from_standing(p: PlannerParams, goal: tuple[float, float, float]):
+    """Feet side by side at the origin, the nominal footsteps to ``goal`` and their walk."""
+    feet = initial_feet(np.zeros(2), p.nominal_step_width)
+    steps = nominal_footsteps(feet['left'], feet['right'], goal, p.nominal_step_length,
+                              p.nominal_step_width, 0.1)
+    walk = Walk()
+    walk.begin(0.0, feet['left'], feet['right'], steps, p.step_duration, p.min_step_duration)
+    return feet, steps, walk
+
+
 def test_horizon_qp_has_the_step_limits_per_side_the_final_support_and_the_tail() -> None:
     """The footstep QP of a horizon: step limits per side, the support at its end, the tail.
 
@@ -602,11 +621,7 @@ def test_horizon_qp_has_the_step_limits_per_side_the_final_support_and_the_tail(
     window after the weight shift. The two feet's rectangle for the first ZMP move.
     """
     p = PlannerParams(horizon_steps=2)
-    feet = initial_feet(np.zeros(2), p.nominal_step_width)
-    steps = nominal_footsteps(feet['left'], feet['right'], (1.5, 0.0, 0.0),
-                              p.nominal_step_length, p.nominal_step_width, 0.1)
-    walk = Walk()
-    walk.begin(0.0, feet['left'], feet['right'], steps, p.step_duration, p.min_step_duration)
+    feet, steps, walk = _walk_from_standing(p, (1.5, 0.0, 0.0))
     hz = build_horizon(horizon_key(p, walk, 0.3), walk, feet, p, 0.1, TailArrays())
     length, w_min, w_max = p.max_step_length, p.min_step_width, p.max_step_width
     half_sole = [0.5 * FOOT_LENGTH, 0.5 * FOOT_WIDTH]
@@ -647,11 +662,7 @@ def test_horizon_qp_of_a_walk_from_standing_has_the_free_first_zmp_move() -> Non
     in the feet's frame (heading 0: the identity).
     """
     p = PlannerParams(horizon_steps=2)
-    feet = initial_feet(np.zeros(2), p.nominal_step_width)
-    steps = nominal_footsteps(feet['left'], feet['right'], (1.5, 0.0, 0.0),
-                              p.nominal_step_length, p.nominal_step_width, 0.1)
-    walk = Walk()
-    walk.begin(0.0, feet['left'], feet['right'], steps, p.step_duration, p.min_step_duration)
+    feet, steps, walk = _walk_from_standing(p, (1.5, 0.0, 0.0))
     key = horizon_key(p, walk, 0.0)
     hz = build_horizon(key, walk, feet, p, 0.1, TailArrays())
     assert hz.prep_free
@@ -725,10 +736,7 @@ def test_horizon_of_a_walk_ending_on_its_last_foothold_ends_between_the_feet() -
     """
     p = PlannerParams()
     feet = initial_feet(np.zeros(2), 0.2)
-    walk = Walk()
-    walk.begin(0.0, feet['left'], feet['right'],
-               [Footstep(np.array([0.3, -0.1]), 0.0, 'right', math.nan)], 0.5, 0.3)
-    walk.land(0.8, feet, 0.1)
+    walk = one_step_walk(feet, 0.8)
     assert len(walk.entries) == 1 and walk.entries[0].final
     hz = build_horizon(horizon_key(p, walk, 0.8), walk, feet, p, 0.1, TailArrays(), 0.8)
     assert hz.free_idx == [] and hz.first_free == 1
@@ -846,10 +854,7 @@ def test_horizon_ends_the_walk_between_its_last_two_footholds() -> None:
     np.testing.assert_allclose(base[-1], [0.0, 0.1], atol=1e-15)
     eye = np.eye(2)
     np.testing.assert_allclose(bmat[-1], np.hstack([eye, eye, 0.5 * eye, eye]), atol=1e-15)
-    walk = Walk()
-    walk.begin(0.0, feet['left'], feet['right'],
-               [Footstep(np.array([0.3, -0.1]), 0.0, 'right', math.nan)], 0.5, 0.3)
-    walk.land(0.3, feet, 0.1)
+    walk = one_step_walk(feet, 0.3)
     assert len(walk.entries) == 2 and walk.entries[0].shift
     hz = build_horizon(horizon_key(p, walk, 0.3), walk, feet, p, 0.1, TailArrays(), 0.3)
     assert hz.free_idx == [1]
