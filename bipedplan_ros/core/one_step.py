@@ -119,6 +119,25 @@ def _not_capturable(ratio: float, length: float) -> str:
     return ''
 
 
+def _timing_without_step_time(rest: float, weight: float, length: float,
+                              position: float) -> StepTiming | None:
+    r"""The outcome when no step time is to be solved for, or None when one is.
+
+    Nothing to capture (``rest`` is 0 within :data:`NOTHING_TO_CAPTURE`) needs no step. A
+    step with no weight in the boundedness integral (a zero length, or a basis so late that
+    its weight underflows) cannot absorb the state: :math:`\rho` is infinite, or undefined
+    for a zero length.
+    """
+    if abs(rest) <= NOTHING_TO_CAPTURE * max(1.0, abs(position)):
+        return StepTiming(True, rest / weight if weight else 0.0,
+                          'no step is needed: the CoM is already bounded without it '
+                          f'(remaining capture point {rest:.3g} m, nothing to capture)')
+    if weight == 0.0:
+        return StepTiming(False, math.copysign(math.inf, rest) if length else math.nan,
+                          'a step of zero length cannot absorb the initial state')
+    return None
+
+
 def variable_step_time(basis: PiecewisePolynomial, length: float, omega: float,
                        position: float, velocity: float, t0: float = 0.0,
                        others: PiecewisePolynomial | None = None,
@@ -162,13 +181,9 @@ def variable_step_time(basis: PiecewisePolynomial, length: float, omega: float,
     at_t0 = basis.shifted(t0 - start)
     weight = length * float(at_t0.x_u_star(t0, omega))
     rest = _remaining_dcm(omega, t0, position, velocity, others)
-    if abs(rest) <= NOTHING_TO_CAPTURE * max(1.0, abs(position)):
-        return StepTiming(True, rest / weight if weight else 0.0,
-                          'no step is needed: the CoM is already bounded without it '
-                          f'(remaining capture point {rest:.3g} m, nothing to capture)')
-    if weight == 0.0:
-        return StepTiming(False, math.copysign(math.inf, rest) if length else math.nan,
-                          'a step of zero length cannot absorb the initial state')
+    without_time = _timing_without_step_time(rest, weight, length, position)
+    if without_time is not None:
+        return without_time
     ratio = rest / weight
     why = _not_capturable(ratio, length)
     if why:
