@@ -39,10 +39,12 @@ import bipedplan_ros.core.solve as core_solve
 from bipedplan_ros.core.swing import total_zmp_along, TwoMassModel, walking_swing
 from bipedplan_ros.exceptions import DesignError, InvalidInput
 from bipedplan_ros.fast.tail import project_tail, reachable_from, tail_frames
+from bipedplan_ros.fast.unit import UnitTransition
 from bipedplan_ros.online.horizon import (ANKLE_WEIGHT, build_horizon, double_support,
                                           FINAL_WEIGHT, horizon_key, horizon_timing,
                                           PREP_WEIGHT, TailArrays)
 from bipedplan_ros.online.params import PlannerParams
+from bipedplan_ros.online.plan import Plan
 from bipedplan_ros.online.planner import Planner
 from bipedplan_ros.online.timing import (bisect_boundary, bisect_bracket, LEAD_MARGIN,
                                          timing_bounds, timing_room, timing_shift)
@@ -1092,3 +1094,75 @@ def test_boundedness_integral_of_4_across_a_unit_jump_and_from_an_unmatched_stat
     assert com.boundedness_error == 1.0
     np.testing.assert_allclose(com.x_u(np.array([0.0, 0.5])), np.exp(W * np.array([0.0, 0.5])),
                                rtol=1e-14)
+
+
+def cubic_plan(times: list[float], values: list[list[float]]) -> Plan:
+    """A plan of omega W from (0.02, -0.01) m at (0.1, 0.05) m/s at t0 = 0.1 s.
+
+    Its ZMP moves onto ``values[k + 1]`` at ``times[k]`` along the cubic of a 0.4 s window.
+    """
+    return Plan(t0=0.1, omega=W, position=np.array([0.02, -0.01]),
+                velocity=np.array([0.1, 0.05]), zmp_x=None, zmp_y=None, footsteps=[],
+                stance=[], capturable=True, margin=0.0, message='',
+                step_lengths=np.zeros((0, 2)), horizon_end=times[-1] + 0.4,
+                transition_times=np.array(times), zmp_values=np.array(values),
+                unit=UnitTransition(0.4, W))
+
+
+def integrated_com(plan: Plan, t0: float, pos, vel, t_end: float) -> np.ndarray:
+    """CoM (x, y) at ``t_end`` from ``(pos, vel)`` at ``t0``: DOP853 under the cubics by hand."""
+    times, values = plan.transition_times, plan.zmp_values
+    breaks = [b for tk in times for b in (tk, tk + 0.4)]
+    out = []
+    for a in range(2):
+        def zmp(t, a=a):
+            return values[0, a] + sum((values[k + 1, a] - values[k, a]) * cubic(t, tk, tk + 0.4)
+                                      for k, tk in enumerate(times))
+        out.append(lip_state(zmp, t0, pos[a], vel[a], breaks, t_end)[0])
+    return np.array(out)
+
+
+def test_plan_with_overlapping_transitions_follows_the_integrated_lip() -> None:
+    """The closed form off the piece tables (transitions 0.2 s apart in a 0.4 s window).
+
+    Against scipy's DOP853 (``lip_state``) under the ZMP written out as the sum of the Fig. 1
+    cubics: a fresh plan propagated from another state, evaluated on 1-D times twice and at a
+    0-d time, propagated again once its tables are refused.
+    """
+    values = [[0.0, 0.0], [0.1, 0.05], [0.25, -0.05]]
+    plan = cubic_plan([0.3, 0.5], values)
+    pos, vel = np.array([0.03, 0.0]), np.array([-0.1, 0.2])
+    want = integrated_com(plan, 0.2, pos, vel, 1.0)
+    np.testing.assert_allclose(plan.propagate(0.2, pos, vel, 1.0)[0], want, atol=1e-10)
+    t = np.array([0.15, 0.45, 0.8])
+    own = [integrated_com(plan, 0.1, plan.position, plan.velocity, x) for x in t]
+    for samples in (t, t.copy()):             # (the second once the tables are refused)
+        np.testing.assert_allclose(plan.evaluate(samples)['com'], own, atol=1e-10)
+    np.testing.assert_allclose(plan.evaluate(np.array(0.45))['com'], own[1], atol=1e-10)
+    np.testing.assert_allclose(plan.propagate(0.2, pos, vel, 1.0)[0], want, atol=1e-10)
+
+
+def test_plan_on_its_tables_at_times_not_contiguous_follows_the_integrated_lip() -> None:
+    """The per-piece kernels at every other sample of a float64 array (not C-contiguous).
+
+    Against scipy's DOP853 under the ZMP of two cubics 0.6 s apart written out by hand.
+    """
+    plan = cubic_plan([0.3, 0.9], [[0.0, 0.0], [0.1, 0.05], [0.25, -0.05]])
+    t = np.array([0.15, 0.2, 0.45, 0.5, 1.2, 1.0])
+    plan.evaluate(t[::2].copy())
+    want = [integrated_com(plan, 0.1, plan.position, plan.velocity, x) for x in t[::2]]
+    np.testing.assert_allclose(plan.evaluate(t[::2])['com'], want, atol=1e-10)
+
+
+def test_com_acceleration_of_the_lip_is_the_integrated_velocitys_slope() -> None:
+    """Eq. (1): the CoM acceleration against a central difference of DOP853's velocity.
+
+    A ZMP 0 then 0.1 m at 0.5 s from 0.05 m at 0.2 m/s; at 0.3 s and 0.8 s.
+    """
+    zmp = PiecewisePolynomial([0.0, 0.5], [[0.0], [0.1]])
+    com = LipTrajectory(W, zmp, 0.0, 0.05, 0.2)
+    h = 1e-4
+    for t in (0.3, 0.8):
+        slope = (lip_state(zmp, 0.0, 0.05, 0.2, [0.5], t + h)[1]
+                 - lip_state(zmp, 0.0, 0.05, 0.2, [0.5], t - h)[1]) / (2 * h)
+        assert abs(float(com.com_acceleration(t)) - slope) < 1e-6
