@@ -119,6 +119,22 @@ def _weight_matrix(weights: ArrayLike | None, size: int) -> np.ndarray:
     return w
 
 
+def _cost(v: ArrayLike | None, k: ArrayLike | None, weights: ArrayLike | None,
+          reference: ArrayLike | None, q: int) -> tuple[np.ndarray, np.ndarray | None]:
+    r"""The cost's :math:`W` and :math:`\alpha_{ref}`, the latter None when no cost is asked.
+
+    The spare degrees of freedom are fixed one way only, so ``v``, ``k`` and a cost
+    (``weights`` or ``reference``) exclude each other. :math:`W` (the identity without
+    ``weights``) is returned either way: the bounded QP measures its distance with it.
+    """
+    cost = weights is not None or reference is not None
+    if sum(x is not None for x in (v, k)) + cost > 1:
+        raise InvalidInput('give at most one of v, k, or a cost (weights/reference)')
+    W = _weight_matrix(weights, q)
+    ref = _vector('reference', reference, q, 0.0)
+    return W, ref if cost else None
+
+
 def solve_design(C: ArrayLike, b: ArrayLike, *, v: ArrayLike | None = None,
                  k: ArrayLike | None = None, weights: ArrayLike | None = None,
                  reference: ArrayLike | None = None, lower: ArrayLike | None = None,
@@ -166,18 +182,14 @@ def solve_design(C: ArrayLike, b: ArrayLike, *, v: ArrayLike | None = None,
     alpha_ls = pinv @ b
     scale = max(1.0, float(np.linalg.norm(b)))
     _require_consistent(C, b, rank, alpha_ls, tol * scale)
-    if sum(x is not None for x in (v, k)) + (weights is not None or reference is not None) > 1:
-        raise InvalidInput('give at most one of v, k, or a cost (weights/reference)')
     q = C.shape[1]
     dim = q - rank
-    W = _weight_matrix(weights, q)
-    ref = _vector('reference', reference, q, 0.0)
-    cost = weights is not None or reference is not None
-    alpha, method = _spare_choice(C, pinv, alpha_ls, null, v, k, W, ref if cost else None)
+    W, ref = _cost(v, k, weights, reference, q)
+    alpha, method = _spare_choice(C, pinv, alpha_ls, null, v, k, W, ref)
     if lower is None and upper is None:
         return DesignResult(alpha, float(np.linalg.norm(C @ alpha - b)), rank, dim, method)
     # Bounded: the cost, or else the distance to the unbounded choice (pseudoinverse, v, k).
-    x, held = _bounded(C, b, rank, W, ref if cost else alpha, lower, upper, tol * scale)
+    x, held = _bounded(C, b, rank, W, alpha if ref is None else ref, lower, upper, tol * scale)
     return DesignResult(x, float(np.linalg.norm(C @ x - b)), rank, dim, 'bounded',
                         tuple(int(i) for i in np.flatnonzero(held == 1)),
                         tuple(int(i) for i in np.flatnonzero(held == -1)), alpha)
