@@ -97,19 +97,7 @@ def parse_scenario(data: Any, name: str = 'scenario') -> Scenario:
     name = str(top.get('name', name))
     description = str(top.get('description', ''))
 
-    model = _mapping('model', top.get('model'), ('com_height', 'gravity', 'omega'))
-    gravity = _number('model.gravity', model.get('gravity', GRAVITY), 'm/s^2', positive=True)
-    if ('com_height' in model) == ('omega' in model):
-        raise _fail('model', 'give exactly one of com_height or omega')
-    if 'omega' in model:
-        omega = _number('model.omega', model['omega'], '1/s', positive=True)
-        com_height = gravity / omega**2
-    else:
-        com_height = _number('model.com_height', model['com_height'], 'm', positive=True)
-        omega = math.sqrt(gravity / com_height)
-        if omega > MAX_OMEGA:
-            raise _fail('model.com_height', f'{com_height:g} m gives omega = {omega:g} 1/s, '
-                        f'an absurd magnitude (at most {MAX_OMEGA:g} 1/s)')
+    omega, com_height, gravity = _parse_model(top.get('model'))
 
     basis = _mapping('basis', top.get('basis'), ('kind', 'double_support'))
     kind = basis.get('kind', 'step')
@@ -146,6 +134,27 @@ def parse_scenario(data: Any, name: str = 'scenario') -> Scenario:
     scenario = Scenario(**{**scenario.__dict__, 'swing': swing})
     _check_design(scenario)
     return scenario
+
+
+def _parse_model(raw: Any) -> tuple[float, float, float]:
+    """The ``model`` mapping as ``(omega, com_height, gravity)``.
+
+    Exactly one of ``com_height`` and ``omega`` is given (the other follows from gravity),
+    so the two cannot disagree.
+    """
+    model = _mapping('model', raw, ('com_height', 'gravity', 'omega'))
+    gravity = _number('model.gravity', model.get('gravity', GRAVITY), 'm/s^2', positive=True)
+    if ('com_height' in model) == ('omega' in model):
+        raise _fail('model', 'give exactly one of com_height or omega')
+    if 'omega' in model:
+        omega = _number('model.omega', model['omega'], '1/s', positive=True)
+        return omega, gravity / omega**2, gravity
+    com_height = _number('model.com_height', model['com_height'], 'm', positive=True)
+    omega = math.sqrt(gravity / com_height)
+    if omega > MAX_OMEGA:
+        raise _fail('model.com_height', f'{com_height:g} m gives omega = {omega:g} 1/s, '
+                    f'an absurd magnitude (at most {MAX_OMEGA:g} 1/s)')
+    return omega, com_height, gravity
 
 
 def _parse_steps(raw: Any, t0: float, kind: str,
