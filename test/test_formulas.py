@@ -21,7 +21,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
+from scipy.integrate import quad, solve_ivp
 from scipy.optimize import minimize
 
 from bipedplan_ros.core.basis import (bump_height, cubic_basis, cubic_coefficients,
@@ -46,6 +46,8 @@ from bipedplan_ros.online.horizon import (ANKLE_WEIGHT, build_horizon, double_su
 from bipedplan_ros.online.params import PlannerParams
 from bipedplan_ros.online.plan import Plan
 from bipedplan_ros.online.planner import Planner
+from bipedplan_ros.online.solution import margin
+from bipedplan_ros.online.standing import StandingBalance
 from bipedplan_ros.online.timing import (bisect_boundary, bisect_bracket, LEAD_MARGIN,
                                          timing_bounds, timing_room, timing_shift)
 from bipedplan_ros.online.walk import initial_feet, Walk
@@ -1166,3 +1168,59 @@ def test_com_acceleration_of_the_lip_is_the_integrated_velocitys_slope() -> None
         slope = (lip_state(zmp, 0.0, 0.05, 0.2, [0.5], t + h)[1]
                  - lip_state(zmp, 0.0, 0.05, 0.2, [0.5], t - h)[1]) / (2 * h)
         assert abs(float(com.com_acceleration(t)) - slope) < 1e-6
+
+
+def side_by_side(centre: list[float], yaw: float) -> dict:
+    """Feet 0.2 m apart across ``centre``, both turned by ``yaw``."""
+    across = rot(yaw) @ [0.0, 0.1]
+    return {'left': Footstep(np.array(centre) + across, yaw, 'left', 0.0),
+            'right': Footstep(np.array(centre) - across, yaw, 'right', 0.0)}
+
+
+def test_standing_balance_holds_the_capture_point_of_4_with_the_ankles() -> None:
+    """The standing QP: ZMP ``mid + R a`` now, ``mid + R b`` one step duration later.
+
+    x_u* of (4) of that ZMP at t is mid + R((1 - X) a + X b), X = omega * int e^{-omega s}
+    u(s - T) ds of the 0.2 s cubic u of Fig. 1 (quad); minimising |a|^2 + 100 |b|^2 on that
+    line (inside the rectangle of the soles, so no bound holds) gives by hand a = c (1 - X),
+    b = c X / 100 with c = R^T (x_u - mid) / ((1 - X)^2 + X^2 / 100). Two stances in turn
+    (the second not the first's problem kept).
+    """
+    p = PlannerParams()
+    unit = UnitTransition(0.2, W)
+    lift = [p.step_duration, p.step_duration + 0.2]
+    big_x = quad(lambda s: W * math.exp(-W * s) * cubic(s, *lift), 0.0, 5.0, epsabs=1e-14,
+                 points=lift)[0]
+    balance = StandingBalance()
+    for centre, yaw, push in (([0.0, 0.0], 0.0, [0.01, 0.0]), ([0.4, -0.2], 0.3, [0.006, -0.012])):
+        feet = side_by_side(centre, yaw)
+        x_u = np.array(centre) + push
+        out = balance.solve(2.0, x_u, p, feet, unit)
+        c = rot(yaw).T @ push / ((1 - big_x) ** 2 + big_x**2 / 100)
+        want = np.array(centre) + np.array([rot(yaw) @ (c * (1 - big_x)),
+                                            rot(yaw) @ (c * big_x / 100)])
+        np.testing.assert_allclose(out.targets, want, atol=1e-10)
+        np.testing.assert_allclose((1 - big_x) * out.targets[0] + big_x * out.targets[1], x_u,
+                                   atol=1e-12)
+        np.testing.assert_allclose(out.e_mat @ out.result.a, out.beta, atol=1e-12)
+        np.testing.assert_array_equal(out.times, [2.0 + p.step_duration])
+        assert out.fast is False
+
+
+def test_capture_point_margin_is_the_zonotope_support_by_its_vertices() -> None:
+    """The margin: the support of {E a : lb <= a <= ub} along centre -> beta, minus beta's.
+
+    The support by enumerating the zonotope's four vertices; beta at the centre (the +x
+    direction), off it by less than 1 m and beyond the zonotope (0); an infeasible solve
+    (minus its residual's length).
+    """
+    e_mat = np.array([[1.0, 0.5], [0.0, 1.0]])
+    lb, ub = np.array([0.0, 0.0]), np.array([2.0, 1.0])
+    vertices = [e_mat @ [a, b] for a in (0.0, 2.0) for b in (0.0, 1.0)]
+    centre = e_mat @ [1.0, 0.5]
+    for beta in (centre, np.array([1.6, 0.9]), np.array([0.9, 0.3]), np.array([4.0, 0.5])):
+        d = beta - centre
+        d = d / np.linalg.norm(d) if np.linalg.norm(d) else np.array([1.0, 0.0])
+        want = max(max(v @ d for v in vertices) - d @ beta, 0.0)
+        assert margin(e_mat, lb, ub, beta, True, np.zeros(2)) == pytest.approx(want, abs=1e-14)
+    assert margin(e_mat, lb, ub, centre, False, np.array([0.3, -0.4])) == -0.5
