@@ -16,6 +16,7 @@ height and late in time and the total ZMP (21) along it, the online timing adapt
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 from types import SimpleNamespace
 
@@ -46,8 +47,9 @@ from bipedplan_ros.online.horizon import (ANKLE_WEIGHT, build_horizon, double_su
 from bipedplan_ros.online.params import PlannerParams
 from bipedplan_ros.online.plan import Plan
 from bipedplan_ros.online.planner import Planner
-from bipedplan_ros.online.solution import margin
+from bipedplan_ros.online.solution import given, make_plan, margin
 from bipedplan_ros.online.standing import StandingBalance
+from bipedplan_ros.online.swing_terms import SwingTerm
 from bipedplan_ros.online.timing import (bisect_boundary, bisect_bracket, LEAD_MARGIN,
                                          timing_bounds, timing_room, timing_shift)
 from bipedplan_ros.online.walk import initial_feet, Walk
@@ -1207,6 +1209,14 @@ def test_standing_balance_holds_the_capture_point_of_4_with_the_ankles() -> None
         assert out.fast is False
 
 
+def vertex_margin(e_mat, lb, ub, beta) -> float:
+    """The support of {E a : lb <= a <= ub} along centre -> beta by its vertices, minus beta's."""
+    vertices = [e_mat @ v for v in itertools.product(*zip(lb, ub))]
+    d = beta - e_mat @ (0.5 * (lb + ub))
+    d = d / np.linalg.norm(d) if np.linalg.norm(d) else np.array([1.0, 0.0])
+    return max(max(v @ d for v in vertices) - d @ beta, 0.0)
+
+
 def test_capture_point_margin_is_the_zonotope_support_by_its_vertices() -> None:
     """The margin: the support of {E a : lb <= a <= ub} along centre -> beta, minus beta's.
 
@@ -1216,11 +1226,39 @@ def test_capture_point_margin_is_the_zonotope_support_by_its_vertices() -> None:
     """
     e_mat = np.array([[1.0, 0.5], [0.0, 1.0]])
     lb, ub = np.array([0.0, 0.0]), np.array([2.0, 1.0])
-    vertices = [e_mat @ [a, b] for a in (0.0, 2.0) for b in (0.0, 1.0)]
     centre = e_mat @ [1.0, 0.5]
     for beta in (centre, np.array([1.6, 0.9]), np.array([0.9, 0.3]), np.array([4.0, 0.5])):
-        d = beta - centre
-        d = d / np.linalg.norm(d) if np.linalg.norm(d) else np.array([1.0, 0.0])
-        want = max(max(v @ d for v in vertices) - d @ beta, 0.0)
+        want = vertex_margin(e_mat, lb, ub, beta)
         assert margin(e_mat, lb, ub, beta, True, np.zeros(2)) == pytest.approx(want, abs=1e-14)
     assert margin(e_mat, lb, ub, centre, False, np.array([0.3, -0.4])) == -0.5
+
+
+def test_standing_plan_of_a_solve_with_a_swing_term_of_23() -> None:
+    """make_plan of a standing solve: the feet, the times, the margin, the equivalent ZMP (23).
+
+    The ZMP (0.02, 0) m moving at 2.5 s onto (0.01, 0.03) m along the 0.2 s cubic of Fig. 1;
+    one swing term 0.5 + s (local time s) on [2.1, 2.4] s times (0.1, 0.2) + M a added to it,
+    written out; the margin by the zonotope's vertices.
+    """
+    feet = side_by_side([0.0, 0.0], 0.0)
+    a = np.array([0.02, 0.0, 0.01, 0.03])
+    sol = SimpleNamespace(a=a, feasible=True, residual=np.zeros(2))
+    e_mat = np.hstack([0.6 * np.eye(2), 0.4 * np.eye(2)])
+    lb, ub = np.full(4, -0.05), np.full(4, 0.05)
+    beta = e_mat @ a
+    m = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
+    term = SwingTerm(0.0, (np.array([0.1, 0.2]), m),
+                     PiecewisePolynomial([2.1, 2.4], [[0.5, 1.0], [0.0, 0.0]]))
+    plan = make_plan(2.0, np.zeros(2), np.zeros(2), feet, False, sol, given(e_mat, beta), lb,
+                     ub, np.array([a[:2], a[2:]]), np.array([2.5]), UnitTransition(0.2, W),
+                     swings=[[term]], swing_height=0.03)
+    assert plan.stance == [feet['left'], feet['right']]
+    assert (plan.horizon_end, plan.first_lift, plan.swing_height) == (2.7, math.inf, 0.03)
+    assert plan.step_lengths.shape == (0, 2) and plan.capturable
+    assert plan.margin == pytest.approx(vertex_margin(e_mat, lb, ub, beta), abs=1e-14)
+    for t in (2.2, 2.6):
+        zmp = a[:2] + (a[2:] - a[:2]) * cubic(t, 2.5, 2.7)
+        if t < 2.4:
+            zmp = zmp + (0.5 + (t - 2.1)) * (np.array([0.1, 0.2]) + m @ a)
+        assert plan.equivalent_zmp_x(t) == pytest.approx(zmp[0], abs=1e-14)
+        assert plan.equivalent_zmp_y(t) == pytest.approx(zmp[1], abs=1e-14)
