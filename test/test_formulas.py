@@ -10,7 +10,9 @@ final-time rows), the integral x_u* of (4) across a unit jump and the capture po
 unmatched state, (12), (13) and (15) at their edges and tolerances, the null space of
 (20) beyond two steps, its cost and its bounds, the swing foot of (24) with the smooth
 height and late in time and the total ZMP (21) along it, the online timing adaptation
-(13) and its room, the nominal footsteps and the listed ones within the step limits.
+(13) and its room, the nominal footsteps and the listed ones within the step limits; the
+plan's closed form off its piece tables and the LIP's acceleration (1), the standing balance
+of (4), the capture-point margin and the plan a solve makes with a swing term of (23).
 """
 
 from __future__ import annotations
