@@ -223,12 +223,16 @@ def test_planner_plans_match_the_reference_and_the_core(basis):
 def test_evaluation_refuses_times_before_t0_and_nan_with_value_errors():
     """evaluate() and sample_times() say what is wrong with a time or a period.
 
-    Instead of extrapolating, returning NaN or dividing by zero.
+    Instead of extrapolating, returning NaN, dividing by zero or broadcasting times of more
+    than one dimension into the wrong shape.
     """
     plan = random_plan(np.random.default_rng(4), 0.1, 3)
-    for bad in ([plan.t0 - 0.5], [plan.t0, math.nan], np.array([[plan.t0 - 1.0]])):
+    for bad in ([plan.t0 - 0.5], [plan.t0, math.nan]):
         with pytest.raises(ValueError, match='before the plan|not a number'):
             plan.evaluate(np.asarray(bad, dtype=float))
+    for shape in ((2, 2), (1, 1)):       # (a (2, 2) array of good times came back (2, 1, 2))
+        with pytest.raises(ValueError, match='a number or a 1-D array, got shape'):
+            plan.evaluate(np.full(shape, plan.t0 + 0.1))
     with pytest.raises(ValueError, match='before the plan'):
         plan.evaluate(plan.t0 - 1e-3)
     assert plan.evaluate(np.array([plan.t0]))['zmp'].shape == (1, 2)

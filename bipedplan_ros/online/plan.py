@@ -171,7 +171,7 @@ class Plan(ClosedForm, PlanFeet):
 
         Raises:
             ValueError: a time that is not a number or lies before ``t0`` (a plan says
-                nothing about the past of its state).
+                nothing about the past of its state), or times of more than one dimension.
         """
         cache = self._cache
         if cache is not None and cache[0] is t:
@@ -187,6 +187,9 @@ class Plan(ClosedForm, PlanFeet):
             self._cache = (t, weakref.ref(out))
             return out
         arr = np.asarray(t, dtype=float)
+        if arr.ndim > 1:
+            raise ValueError(f'evaluation times must be a number or a 1-D array, got shape '
+                             f'{arr.shape}')
         self._check_times(np.ascontiguousarray(arr.reshape(-1)))
         if not self._fast:
             out = {'zmp': self._general('zmp', arr), 'com': self._general('com', arr),
