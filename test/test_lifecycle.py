@@ -21,6 +21,16 @@ from visualization_msgs.msg import Marker, MarkerArray
 NAMESPACE = '/lifecycle'
 #: How long the probe watches for anything published where nothing may be [s].
 QUIET = 0.5
+#: [s] A transition unanswered this long has lost its answer (Managed.transition).
+LOST = 5.0
+#: The primary state each transition leads to when it succeeds.
+GOAL = {Transition.TRANSITION_CONFIGURE: State.PRIMARY_STATE_INACTIVE,
+        Transition.TRANSITION_CLEANUP: State.PRIMARY_STATE_UNCONFIGURED,
+        Transition.TRANSITION_ACTIVATE: State.PRIMARY_STATE_ACTIVE,
+        Transition.TRANSITION_DEACTIVATE: State.PRIMARY_STATE_INACTIVE,
+        Transition.TRANSITION_UNCONFIGURED_SHUTDOWN: State.PRIMARY_STATE_FINALIZED,
+        Transition.TRANSITION_INACTIVE_SHUTDOWN: State.PRIMARY_STATE_FINALIZED,
+        Transition.TRANSITION_ACTIVE_SHUTDOWN: State.PRIMARY_STATE_FINALIZED}
 
 
 class Managed:
@@ -49,13 +59,27 @@ class Managed:
         return probe.request(lambda: self._get.call_async(GetState.Request())).current_state.id
 
     def transition(self, transition: int) -> bool:
-        """Ask for ``transition`` (lifecycle_msgs/Transition id); whether it succeeded."""
+        """Ask for ``transition`` (lifecycle_msgs/Transition id); whether it succeeded.
+
+        A client that has just matched a service can lose its first answer (Fast DDS drops
+        a response whose reader has not matched yet: ``Probe.request``). Unanswered after
+        LOST seconds, the node's state tells: at the transition's goal, it succeeded; where
+        it started, the request is sent once more (a transition that failed, as a configure
+        with bad parameters, fails again; one never received is made now). Not blindly
+        repeated: a second request of a transition that succeeded would be refused.
+        """
         probe = self.session.probe
         assert probe.spin_until(self._change.service_is_ready, 30.0)
+        before = self.state()
         request = ChangeState.Request()
         request.transition.id = transition
-        # Not repeated: a second request of the same transition would be refused.
         future = self._change.call_async(request)
+        if not probe.spin_until(future.done, LOST):
+            now = self.state()
+            if now == GOAL[transition]:
+                return True
+            assert now == before, (now, self.session.planner.output())
+            future = self._change.call_async(request)
         assert probe.spin_until(future.done, 30.0), self.session.planner.output()
         return future.result().success
 
