@@ -198,7 +198,6 @@ def measure_pushes(quick: bool) -> dict[str, Any]:
     bound's assumption) and with ``foothold_freeze_time`` :data:`FREEZE` (what a swing foot
     can follow).
     """
-    freeze = FREEZE
     dt = CONTROL_DT
     iterations = 5 if quick else 9
     settle = 6.0
@@ -216,10 +215,9 @@ def measure_pushes(quick: bool) -> dict[str, Any]:
             log(f'push, phase {phase:.1f}: bipedplan replanning every 20 ms')
             slow = bipedplan_push_trials(phase, 0.02, settle)
             row['bipedplan_20ms'] = bisect(slow, 1.3 * bounds['timing_adapted'], iterations)
-        if freeze > 0.0:      # (0: the row above)
-            log(f'push, phase {phase:.1f}: bipedplan, footholds frozen {freeze * 1e3:g} ms')
-            held = bipedplan_push_trials(phase, dt, settle, freeze)
-            row['bipedplan_freeze'] = bisect(held, 1.3 * bounds['timing_adapted'], iterations)
-            row['freeze_s'] = freeze
+        log(f'push, phase {phase:.1f}: bipedplan, footholds frozen {FREEZE * 1e3:g} ms')
+        held = bipedplan_push_trials(phase, dt, settle, FREEZE)
+        row['bipedplan_freeze'] = bisect(held, 1.3 * bounds['timing_adapted'], iterations)
+        row['freeze_s'] = FREEZE
         out['phases'].append(row)
     return out

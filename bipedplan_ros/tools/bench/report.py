@@ -74,6 +74,11 @@ def _fixed_foothold_push_rows(row: dict[str, Any], phase: str, period_ms: float)
     return rows
 
 
+def _against(value: float, others: list[float]) -> str:
+    """Whether a push figure is at least every baseline's."""
+    return '>= every baseline' if all(value >= o for o in others) else 'BELOW a baseline'
+
+
 def _push_rows(pushes: dict[str, Any]) -> list[Row]:
     """Measure 2: per phase the analytic bounds, bipedplan (5 and 20 ms) and the baselines."""
     rows: list[Row] = []
@@ -87,23 +92,19 @@ def _push_rows(pushes: dict[str, Any]) -> list[Row]:
         settings = (f'step basis, replan every {pushes["replan_period_s"] * 1e3:g} ms, '
                     f'{pushes["iterations"]} bisections, rest < {REST_SPEED:g} m/s in '
                     f'{pushes["settle_s"]:g} s, foot retargeted until it lands')
-        rows.append(('2 push dv', f'bipedplan, {phase}', settings,
-                     f'{row["bipedplan"]:.3f} m/s',
-                     f'{row["bipedplan"] / bound:.3f} of fixed-timing bound, '
-                     f'{row["bipedplan"] / row["timing_adapted"]:.3f} of timing-adapted'))
+        runs = [('bipedplan', settings)]
         if 'bipedplan_20ms' in row:
-            slow = row['bipedplan_20ms']
-            rows.append(('2 push dv', f'bipedplan, {phase}', settings.replace(
-                f'every {pushes["replan_period_s"] * 1e3:g} ms', 'every 20 ms'),
-                f'{slow:.3f} m/s', f'{slow / bound:.3f} of fixed-timing bound, '
-                f'{slow / row["timing_adapted"]:.3f} of timing-adapted'))
+            runs.append(('bipedplan_20ms', settings.replace(
+                f'every {pushes["replan_period_s"] * 1e3:g} ms', 'every 20 ms')))
         if 'bipedplan_freeze' in row:
-            held = row['bipedplan_freeze']
-            rows.append(('2 push dv', f'bipedplan, {phase}', settings.replace(
+            runs.append(('bipedplan_freeze', settings.replace(
                 'foot retargeted until it lands',
-                f'footholds frozen {row["freeze_s"] * 1e3:g} ms before touchdown'),
-                f'{held:.3f} m/s', f'{held / bound:.3f} of fixed-timing bound, '
-                f'{held / row["timing_adapted"]:.3f} of timing-adapted'))
+                f'footholds frozen {row["freeze_s"] * 1e3:g} ms before touchdown')))
+        for key, text in runs:
+            value = row[key]
+            rows.append(('2 push dv', f'bipedplan, {phase}', text, f'{value:.3f} m/s',
+                         f'{value / bound:.3f} of fixed-timing bound, '
+                         f'{value / row["timing_adapted"]:.3f} of timing-adapted'))
         rows += _fixed_foothold_push_rows(row, phase, pushes['replan_period_s'] * 1e3)
     return rows
 
@@ -202,13 +203,11 @@ def summary(res: dict[str, Any]) -> list[str]:
         adapted = row['bipedplan'] / row['timing_adapted']
         lines.append(f'push phase {row["phase"]:.1f}: bipedplan {row["bipedplan"]:.3f} m/s = '
                      f'{rel:.3f} x fixed-timing bound, {adapted:.3f} x timing-adapted bound; '
-                     + ('>= every baseline' if all(row['bipedplan'] >= o for o in others)
-                        else 'BELOW a baseline'))
+                     + _against(row['bipedplan'], others))
         if 'bipedplan_freeze' in row:
             held = row['bipedplan_freeze']
             lines.append(f'push phase {row["phase"]:.1f}, footholds frozen '
                          f'{row["freeze_s"] * 1e3:g} ms: bipedplan {held:.3f} m/s = '
                          f'{held / row["timing_adapted"]:.3f} x timing-adapted bound; '
-                         + ('>= every baseline' if all(held >= o for o in others)
-                            else 'BELOW a baseline'))
+                         + _against(held, others))
     return lines
