@@ -147,10 +147,11 @@ def test_a_reusing_planner_freezes_as_a_fresh_one(freeze):
 REACH = 30.0      # [m/s^2] swing_foot_acceleration of the tests below
 
 
-def pushed_walk(accel, push=(0.0, 0.3), lead=0.2, seed=3, seconds=7.0):
-    """A noisy walk pushed once while a foot swings, ``lead`` before its touchdown.
+def pushed_walk(accel, push=(0.0, 0.3), lead=0.2, seed=3, seconds=7.0, noise=0.001):
+    """A walk pushed once while a foot swings, ``lead`` before its touchdown.
 
-    Yields each state's time, its plan and whether the first footstep's foot is in the air.
+    States with white noise (``noise`` m, 10 times that in m/s). Yields each state's time,
+    its plan, whether the first footstep's foot is in the air and the planner.
     """
     params = PlannerParams(foothold_freeze_time=0.05, swing_foot_acceleration=accel)
     planner = Planner(params)
@@ -159,7 +160,7 @@ def pushed_walk(accel, push=(0.0, 0.3), lead=0.2, seed=3, seconds=7.0):
     planner.replan(t, x, v)
     planner.set_goal(2.0, 0.3, 0.3)
     for _ in range(int(round(seconds / PERIOD))):
-        plan = planner.replan(t, x + rng.normal(0.0, 0.001, 2), v + rng.normal(0.0, 0.01, 2))
+        plan = planner.replan(t, x + rng.normal(0.0, noise, 2), v + rng.normal(0.0, 10 * noise, 2))
         swinging = bool(plan.footsteps) and \
             not plan.feet(np.array([t]))[f'{plan.footsteps[0].side}_support'][0]
         if not pushed and t > 1.0 and swinging and plan.footsteps[0].touchdown_time - t < lead:
@@ -241,18 +242,9 @@ def test_a_touchdown_moved_to_the_edge_of_the_freeze_lands_where_its_new_timing_
     of the old timing was kept and each of these walks fell, ~2 s after the push.) An exact
     LIP, exact states: the walk ends at rest on its goal.
     """
-    params = PlannerParams(foothold_freeze_time=0.05)
-    planner = Planner(params)
-    x, v, t, pushed = np.zeros(2), np.zeros(2), 0.0, False
-    planner.replan(t, x, v)
-    planner.set_goal(2.0, 0.3, 0.3)
-    for _ in range(int(round(7.0 / PERIOD))):
-        plan = planner.replan(t, x, v)
-        step = plan.footsteps[0] if plan.footsteps else None
-        if not pushed and t > 1.0 and step is not None and step.touchdown_time - t < lead \
-                and not plan.feet(np.array([t]))[f'{step.side}_support'][0]:
-            v, pushed = v + np.asarray(push), True
-        x, v = plan.propagate(t, x, v, t + PERIOD)
-        t += PERIOD
-    assert pushed
-    assert np.linalg.norm(x - [2.0, 0.3]) < 0.01 and np.linalg.norm(v) < 0.01
+    pushes = 0
+    for t, plan, swinging, _ in pushed_walk(0.0, push, lead, noise=0.0):
+        pushes += swinging and t > 1.0 and plan.footsteps[0].touchdown_time - t < lead
+    assert pushes > 0                                    # (the walk was pushed)
+    assert np.linalg.norm(plan.position - [2.0, 0.3]) < 0.01
+    assert np.linalg.norm(plan.velocity) < 0.01
