@@ -111,6 +111,28 @@ def _lu_solve(a: np.ndarray, size: int, y: np.ndarray) -> bool:
 
 
 @inline_helper
+def _kept_rows(e: np.ndarray, free: np.ndarray, nf: int, row: np.ndarray,
+               kept: np.ndarray) -> int:
+    """The equality rows that reach a free variable, in ``kept``; ``row`` their unit-norm scales.
+
+    A row without a free variable is a zero row of the KKT system, which numpy's least squares
+    (:func:`~bipedplan_ros.core.qp._newton_step`) solves with that row's multiplier 0 and the
+    rest as if the row were not there: so it is left out (what the closest plan meets when it
+    holds every lateral variable). Returns how many are kept.
+    """
+    m_kept = 0
+    for i in range(e.shape[0]):
+        norm = 0.0
+        for r in range(nf):
+            norm += e[i, free[r]] ** 2
+        if norm > 0.0:
+            row[m_kept] = 1.0 / max(math.sqrt(norm), 1e-300)
+            kept[m_kept] = i
+            m_kept += 1
+    return m_kept
+
+
+@inline_helper
 def _newton(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray, x: np.ndarray,
             work: np.ndarray, free: np.ndarray, restore: bool, step: np.ndarray,
             mu: np.ndarray) -> tuple[int, bool]:
@@ -118,31 +140,28 @@ def _newton(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray, x: np
 
     And ``mu`` its equality multipliers: the KKT system of the free variables with the equality
     rows scaled to unit norm (:func:`~bipedplan_ros.core.qp._kkt_system`), its right-hand side
-    ``beta - E x`` (``restore``) or 0. Returns (free count, regular); not regular also when fewer
-    variables are free than there are rows (numpy's least squares decides those).
+    ``beta - E x`` (``restore``) or 0; rows that reach no free variable left out
+    (:func:`_kept_rows`). Returns (free count, regular); not regular also when fewer variables are
+    free than there are rows kept (numpy's least squares decides those).
     """
     n = x.shape[0]
-    m = e.shape[0]
     nf = 0
     for j in range(n):
         step[j] = 0.0
         if work[j] == 0:
             free[nf] = j
             nf += 1
-    for i in range(m):
+    for i in range(e.shape[0]):
         mu[i] = 0.0
     if nf == 0:
         return 0, True
+    row = np.empty(e.shape[0])
+    kept = np.empty(e.shape[0], np.int64)
+    m = _kept_rows(e, free, nf, row, kept)
     if nf < m:
         return nf, False
     size = nf + m
     a = np.zeros((size, size + 1))
-    row = np.empty(m)
-    for i in range(m):
-        norm = 0.0
-        for r in range(nf):
-            norm += e[i, free[r]] ** 2
-        row[i] = 1.0 / max(math.sqrt(norm), 1e-300)
     for r in range(nf):
         j = free[r]
         for c in range(nf):
@@ -152,14 +171,14 @@ def _newton(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray, x: np
             g += h[j, k] * x[k]
         a[r, size] = -g
         for i in range(m):
-            a[r, nf + i] = row[i] * e[i, j]
-            a[nf + i, r] = row[i] * e[i, j]
+            a[r, nf + i] = row[i] * e[kept[i], j]
+            a[nf + i, r] = row[i] * e[kept[i], j]
     for i in range(m):
         rest = 0.0
         if restore:
-            rest = beta[i]
+            rest = beta[kept[i]]
             for k in range(n):
-                rest -= e[i, k] * x[k]
+                rest -= e[kept[i], k] * x[k]
         a[nf + i, size] = row[i] * rest
     y = np.empty(size)
     if not _lu_solve(a, size, y):
@@ -167,7 +186,7 @@ def _newton(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray, x: np
     for r in range(nf):
         step[free[r]] = y[r]
     for i in range(m):
-        mu[i] = y[nf + i] * row[i]
+        mu[kept[i]] = y[nf + i] * row[i]
     return nf, True
 
 
@@ -182,6 +201,85 @@ def _negligible(step: np.ndarray, x: np.ndarray) -> bool:
     return big_step <= 1e-9 * (1.0 + big_x)
 
 
+@inline_helper
+def _release_for_rows(e: np.ndarray, beta: np.ndarray, lb: np.ndarray, ub: np.ndarray,
+                      x: np.ndarray, work: np.ndarray) -> bool:
+    """Free a held variable for every equality row that is missed and reaches no free variable.
+
+    No step on that face could restore such a row (the closest plan holding every lateral
+    variable misses the lateral row by the penalty's residual): the held variable that moves it
+    towards ``beta`` off its bound with the most reach, ``|e_ij| (u_j - l_j)``, is freed. False
+    when a missed row has none (then numpy's solver decides).
+    """
+    n = x.shape[0]
+    for i in range(e.shape[0]):
+        reaches = False
+        rest = beta[i]
+        for j in range(n):
+            rest -= e[i, j] * x[j]
+            if work[j] == 0 and e[i, j] != 0.0:
+                reaches = True
+        if reaches or abs(rest) <= 1e-12 * (1.0 + abs(beta[i])):
+            continue
+        best = -1
+        reach = 0.0
+        for j in range(n):
+            if work[j] != 0 and lb[j] < ub[j] and work[j] * e[i, j] * rest > 0.0:
+                if abs(e[i, j]) * (ub[j] - lb[j]) > reach:
+                    best, reach = j, abs(e[i, j]) * (ub[j] - lb[j])
+        if best < 0:
+            return False
+        work[best] = 0
+    return True
+
+
+@inline_helper
+def _blocking(x: np.ndarray, step: np.ndarray, free: np.ndarray, nf: int, lb: np.ndarray,
+              ub: np.ndarray) -> tuple[int, float, int]:
+    """The first bound the full ``step`` crosses: (index, fraction, side); index -1: none."""
+    blocking = -1
+    length = math.inf
+    side = 0
+    for r in range(nf):
+        j = free[r]
+        target = x[j] + step[j]
+        if target < lb[j]:
+            ratio, s = (lb[j] - x[j]) / step[j], 1
+        elif target > ub[j]:
+            ratio, s = (ub[j] - x[j]) / step[j], -1
+        else:
+            continue
+        if ratio < length:
+            length, blocking, side = ratio, j, s
+    return blocking, length, side
+
+
+@inline_helper
+def _worst_held(h: np.ndarray, f: np.ndarray, e: np.ndarray, mu: np.ndarray, lb: np.ndarray,
+                ub: np.ndarray, x: np.ndarray, work: np.ndarray) -> int:
+    """The held bound whose multiplier is the most wrong, -1 when every one is right (1e-12)."""
+    n = x.shape[0]
+    worst = 0
+    worst_value = -math.inf
+    big_lag = 0.0
+    for j in range(n):
+        lag = f[j]
+        for k in range(n):
+            lag += h[j, k] * x[k]
+        for i in range(e.shape[0]):
+            lag += e[i, j] * mu[i]
+        big_lag = max(big_lag, abs(lag))
+        wrong = 0.0
+        if lb[j] != ub[j]:
+            if work[j] > 0:
+                wrong = -lag
+            elif work[j] < 0:
+                wrong = lag
+        if wrong > worst_value:
+            worst_value, worst = wrong, j
+    return -1 if worst_value <= 1e-12 * (1.0 + big_lag) else worst
+
+
 @kernel(f'int64({M}, {V}, {M}, {V}, {V}, {V}, {V}, int64[::1], int64)')
 def active_set(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray, lb: np.ndarray,
                ub: np.ndarray, x: np.ndarray, work: np.ndarray, max_iter: int) -> int:
@@ -189,13 +287,14 @@ def active_set(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray, lb
 
     :func:`~bipedplan_ros.core.qp.active_set_qp` step for step (``e`` may have no rows), from
     ``x`` (within the bounds, on the equality up to small errors) with the bounds held in
-    ``work`` (+1 lower, -1 upper, 0 free), both updated in place. Returns the iterations when it
-    converged with a trustworthy face (the Newton step within the face at the minimiser
-    negligible), minus them when it did not, 0 when a face's KKT matrix is singular or has fewer
-    free variables than rows (then numpy's solver decides).
+    ``work`` (+1 lower, -1 upper, 0 free), both updated in place. A row that reaches no free
+    variable is left out of the face, as numpy's least squares leaves it (:func:`_kept_rows`);
+    if it is missed, a held variable is freed first (:func:`_release_for_rows`). Returns the
+    iterations when it converged with a trustworthy face (the Newton step within the face at the
+    minimiser negligible), minus them when it did not, 0 when a face's KKT matrix is singular or
+    has fewer free variables than rows that reach them (then numpy's solver decides).
     """
     n = x.shape[0]
-    m = e.shape[0]
     for j in range(n):
         if work[j] > 0:
             x[j] = lb[j]
@@ -203,27 +302,16 @@ def active_set(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray, lb
             x[j] = ub[j]
     free = np.empty(n, np.int64)
     step = np.empty(n)
-    mu = np.empty(m)
+    mu = np.empty(e.shape[0])
     for it in range(1, max_iter + 1):
+        if not _release_for_rows(e, beta, lb, ub, x, work):
+            return 0
         nf, regular = _newton(h, f, e, beta, x, work, free, True, step, mu)
         if not regular:
             return 0
         tiny = _negligible(step, x)
         if not tiny:
-            blocking = -1
-            length = math.inf
-            side = 0
-            for r in range(nf):
-                j = free[r]
-                target = x[j] + step[j]
-                if target < lb[j]:
-                    ratio, s = (lb[j] - x[j]) / step[j], 1
-                elif target > ub[j]:
-                    ratio, s = (ub[j] - x[j]) / step[j], -1
-                else:
-                    continue
-                if ratio < length:
-                    length, blocking, side = ratio, j, s
+            blocking, length, side = _blocking(x, step, free, nf, lb, ub)
             if blocking >= 0:
                 for j in range(n):
                     x[j] = min(max(x[j] + length * step[j], lb[j]), ub[j])
@@ -232,25 +320,8 @@ def active_set(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray, lb
                 continue
         for j in range(n):
             x[j] = min(max(x[j] + step[j], lb[j]), ub[j]) if tiny else x[j] + step[j]
-        worst = 0
-        worst_value = -math.inf
-        big_lag = 0.0
-        for j in range(n):
-            lag = f[j]
-            for k in range(n):
-                lag += h[j, k] * x[k]
-            for i in range(m):
-                lag += e[i, j] * mu[i]
-            big_lag = max(big_lag, abs(lag))
-            wrong = 0.0
-            if lb[j] != ub[j]:
-                if work[j] > 0:
-                    wrong = -lag
-                elif work[j] < 0:
-                    wrong = lag
-            if wrong > worst_value:
-                worst_value, worst = wrong, j
-        if worst_value <= 1e-12 * (1.0 + big_lag):
+        worst = _worst_held(h, f, e, mu, lb, ub, x, work)
+        if worst < 0:
             _, regular = _newton(h, f, e, beta, x, work, free, False, step, mu)
             return it if regular and _negligible(step, x) else -it
         work[worst] = 0

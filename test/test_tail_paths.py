@@ -1,0 +1,122 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""The paths the tail's realistic loops take (issue 14) give what the plain computations give.
+
+The tail bench (``bipedplan bench --tail``) drives the planner with noisy states, a wrong ω,
+a delay and a push, and a robot that does not move. The replans there take paths that an
+ideal walk never does: faces of the footstep QP that no longer reach one of the boundedness
+rows, touchdowns moved earlier at state after state. Each test runs such a loop with a
+reusing planner and one that reuses nothing (``reuse=False``, the public switch) on the same
+measured states and compares every plan, and checks that the path in question was taken.
+"""
+
+import numpy as np
+import pytest
+
+from bipedplan_ros import Planner
+from bipedplan_ros.core.qp import active_set_qp, solve_box_qp
+from bipedplan_ros.online import parametric
+from bipedplan_ros.tools.bench.closed_loops import GOAL, ROBOT_DT
+from bipedplan_ros.tools.bench.settings import OMEGA, planner_params
+from bipedplan_ros.tools.bench.tail import NOISE
+from bipedplan_ros.tools.robot import Imperfections, LipRobot
+
+SAMPLES = np.linspace(0.0, 2.0, 41)
+
+
+def assert_same_plan(a, b, t):
+    """Two plans of the same state agree (to solver tolerance)."""
+    assert a.capturable == b.capturable
+    assert len(a.footsteps) == len(b.footsteps)
+    np.testing.assert_allclose(a.transition_times, b.transition_times, atol=1e-9, rtol=0)
+    np.testing.assert_allclose(a.zmp_values, b.zmp_values, atol=1e-6, rtol=0)
+    ea, eb = a.evaluate(t + SAMPLES), b.evaluate(t + SAMPLES)
+    for key in ('com', 'com_velocity', 'dcm'):
+        np.testing.assert_allclose(ea[key], eb[key], atol=1e-6, rtol=0)
+    for fa, fb in zip(a.footsteps, b.footsteps):
+        np.testing.assert_allclose(fa.position, fb.position, atol=1e-6, rtol=0)
+        assert abs(fa.touchdown_time - fb.touchdown_time) < 1e-9 and fa.side == fb.side
+
+
+def closed_loop(robot, duration, stuck=False, params=None, check=True, start=0.0):
+    """A reusing and a cold planner on the same measured states of ``robot``, as the tail does.
+
+    The reusing one drives the robot (and prepares touchdowns, as planner_node does); from
+    ``start`` [s] on every plan is compared with the cold one's. ``stuck``: the measured state
+    stays the first one. Returns both planners.
+    """
+    params = params or planner_params()
+    hot, cold = Planner(params), Planner(params, reuse=False)
+    first = robot.measure()
+    for planner in (hot, cold):
+        planner.replan(*first)
+        planner.set_goal(*GOAL)
+    robot.measure()                  # (as the bench's loop does: the same noise)
+    for _ in range(int(round(duration / ROBOT_DT))):
+        t, position, velocity = first if stuck else robot.measure()
+        if stuck:
+            t = robot.t
+        a, b = hot.replan(t, position, velocity), cold.replan(t, position, velocity)
+        if check and t >= start:
+            assert_same_plan(a, b, t)
+        hot.prepare(1.5 * ROBOT_DT)
+        if stuck:
+            robot.t += ROBOT_DT
+        else:
+            robot.step(a)
+    assert not cold.reuse and cold.stats.fast_solves == 0
+    return hot, cold
+
+
+def test_faces_missing_a_row_are_solved_compiled(monkeypatch):
+    """A face that reaches no variable of one boundedness row is solved by the compiled kernel.
+
+    At the end of the noise loop's walk the plan closest to bounded holds every lateral
+    variable at a limit: the primal active set from it meets a face whose KKT matrix has a zero
+    row (numpy's least squares, before: ~4 ms with HiGHS). The kernel frees a variable that
+    reaches the missed row, and finds solve_box_qp's minimiser; no replan goes to numpy.
+    """
+    with_rows, fallbacks = [], []
+    kernel = parametric.active_set
+
+    def watched(h, f, e, beta, lb, ub, x, work, max_iter):
+        problem = (h, f, e.copy(), beta.copy(), lb, ub, x.copy(), work.copy())
+        iterations = kernel(h, f, e, beta, lb, ub, x, work, max_iter)
+        if e.shape[0]:
+            with_rows.append((problem, iterations, x.copy()))
+        return iterations
+
+    def numpy_solve(*args):
+        fallbacks.append(args)
+        return solve_box_qp(*args)
+
+    monkeypatch.setattr(parametric, 'active_set', watched)
+    monkeypatch.setattr(parametric, 'solve_box_qp', numpy_solve)
+    closed_loop(LipRobot(OMEGA, ROBOT_DT, Imperfections(**NOISE)), 6.5, start=5.8)
+    assert not fallbacks
+    degenerate = 0
+    for (h, f, e, beta, lb, ub, x0, work0), iterations, x in with_rows:
+        assert iterations > 0
+        ref = solve_box_qp(h, f, e, beta, lb, ub)
+        assert ref.feasible
+        np.testing.assert_allclose(x, ref.a, atol=1e-9, rtol=0)
+        assert np.abs(e @ x - beta).max() <= 1e-9
+        # (numpy's active set from the same start cycles on such a face: it went to an LP)
+        degenerate += not active_set_qp(h, f, e, beta, lb, ub, x0, work0).converged
+    assert degenerate, 'the loop no longer meets a face missing a row'
+
+
+@pytest.mark.parametrize('robot', ['noise', 'omega', 'combined'], ids=str)
+def test_realistic_loops_plan_like_cold_plans(robot):
+    """Under the tail's noise, ω error and push, reusing changes no plan (every state, 4 s)."""
+    if robot == 'combined':
+        imperfect = Imperfections(omega_ratio=1.05, **NOISE)
+    else:
+        imperfect = Imperfections(**NOISE) if robot == 'noise' else Imperfections(omega_ratio=1.05)
+    hot, _ = closed_loop(LipRobot(OMEGA, ROBOT_DT, imperfect), 4.0)
+    assert hot.stats.fast_solves > hot.stats.exact_solves
+
+
+def test_stuck_robot_plans_like_cold_plans():
+    """A robot that does not move: touchdown after touchdown moved earlier, the same plans."""
+    closed_loop(LipRobot(OMEGA, ROBOT_DT), 3.0, stuck=True)
