@@ -133,8 +133,15 @@ class JointCommand:
         return self.position + (self.torque + kv * self.velocity) / kp
 
 
-def _yaw_rotation(yaw: float) -> mink.SO3:
-    return mink.SO3.from_rpy_radians(0.0, 0.0, yaw)
+def _yaw_pose(yaw: float, position: np.ndarray) -> mink.SE3:
+    """The pose of heading ``yaw`` [rad] at ``position`` (3,) [m].
+
+    Made from its quaternion directly: ``SO3.from_rpy_radians`` composes three rotations
+    (~30 us each time, a sixth of the IK's cost at 500 Hz with three targets).
+    """
+    half = 0.5 * yaw
+    return mink.SE3(wxyz_xyz=np.array([math.cos(half), 0.0, 0.0, math.sin(half),
+                                       position[0], position[1], position[2]]))
 
 
 class WholeBodyController:
@@ -185,6 +192,9 @@ class WholeBodyController:
         self.tasks = [self.com_task, *self.sole_tasks.values(), self.torso_task,
                       self.posture_task]
         self.limits = [mink.ConfigurationLimit(model)]
+        # The limited joints' qpos addresses, row by row of the limit (for _within_limits).
+        limit = self.limits[0]
+        self._limit_qpos = model.jnt_qposadr[model.dof_jntid[limit.indices]]
 
     def reset(self, measured: Measured) -> None:
         """Start from the measured state.
@@ -311,24 +321,48 @@ class WholeBodyController:
         From the measured floating base and the commanded joints towards the commanded CoM
         and the sole targets (position (3,), yaw by side).
         """
-        q = self.configuration.q.copy()
-        q[:7] = measured.qpos[:7]
-        self.configuration.update(q)
+        configuration = self.configuration
+        configuration.data.qpos[:7] = measured.qpos[:7]
+        configuration.update()
         self.com_task.set_target(self._com)
         yaws = []
         for side, task in self.sole_tasks.items():
             position, yaw = soles[side]
-            task.set_target(mink.SE3.from_rotation_and_translation(_yaw_rotation(yaw),
-                                                                   position))
+            task.set_target(_yaw_pose(yaw, position))
             yaws.append(yaw)
         heading = math.atan2(sum(math.sin(y) for y in yaws), sum(math.cos(y) for y in yaws))
-        self.torso_task.set_target(mink.SE3.from_rotation_and_translation(
-            _yaw_rotation(heading), np.zeros(3)))
-        velocity = mink.solve_ik(self.configuration, self.tasks, self.period, solver='daqp',
-                                 damping=self.gains.ik_damping, limits=self.limits)
+        self.torso_task.set_target(_yaw_pose(heading, np.zeros(3)))
+        velocity = self._ik_velocity()
         self._track_momentum(velocity)
-        self.configuration.integrate_inplace(velocity, self.period)
+        # (No forward kinematics after it: the next step updates from the measured base.)
+        mujoco.mj_integratePos(self.biped.model, configuration.data.qpos, velocity,
+                               self.period)
         return velocity
+
+    def _ik_velocity(self) -> np.ndarray:
+        """The IK QP's minimiser: mink's objective solved directly, daqp only at a limit.
+
+        Without the joint limits the QP is its normal equations, H dq = -c; where that
+        step stays within the limits it is the QP's minimiser too, as mink's daqp solve
+        would give (to its tolerance), at a third of the cost of building and solving the
+        constrained problem (qpsolvers' conversions, the limit rows). Walking, the limits
+        are almost never met.
+        """
+        problem = mink.build_ik(self.configuration, self.tasks, self.period,
+                                damping=self.gains.ik_damping, limits=[])
+        step = np.linalg.solve(problem.P, -problem.q)
+        if not self._within_limits(step):
+            return mink.solve_ik(self.configuration, self.tasks, self.period, solver='daqp',
+                                 damping=self.gains.ik_damping, limits=self.limits)
+        return step / self.period
+
+    def _within_limits(self, step: np.ndarray) -> bool:
+        """The displacement ``step`` (nv,) keeps the joints within mink's limit rows."""
+        limit, q = self.limits[0], self.configuration.data.qpos[self._limit_qpos]
+        moved = step[limit.indices]
+        upper = limit.gain * (limit.upper[self._limit_qpos] - q)
+        lower = limit.gain * (q - limit.lower[self._limit_qpos])
+        return bool(np.all(moved <= upper) and np.all(-moved <= lower))
 
     def _track_momentum(self, velocity: np.ndarray) -> None:
         """The centroidal angular momentum of the IK's motion and its rate, low-passed."""
