@@ -1264,3 +1264,120 @@ def test_standing_plan_of_a_solve_with_a_swing_term_of_23() -> None:
             zmp = zmp + (0.5 + (t - 2.1)) * (np.array([0.1, 0.2]) + m @ a)
         assert plan.equivalent_zmp_x(t) == pytest.approx(zmp[0], abs=1e-14)
         assert plan.equivalent_zmp_y(t) == pytest.approx(zmp[1], abs=1e-14)
+
+
+def test_walking_plan_of_a_solve_has_its_footsteps_stance_and_soles() -> None:
+    """make_plan of a walking solve: step lengths, footsteps, stance and soles, the message.
+
+    The three-step walk (right at 0.75 s, left at 1.25 s, right at 1.75 s; the weight shift
+    onto the left foot at 0.25 s) with a 0.1 s window and 2 free steps. At 0.5 s the right
+    foot swings (lifted off at 0.25 + 0.1 s), the left is the stance, the footholds asked
+    for are moved by hand (22 and 32 mm) and the tail (the last step) kept; at 0.9 s the
+    right foot has landed at its foothold and the left swings (lifted off at 0.75 + 0.1 s).
+    Every expected number is from the walk's timing, not from the horizon's.
+    """
+    p = PlannerParams(horizon_steps=2)
+    unit = UnitTransition(0.1, W)
+    a = np.array([0.01, -0.02, 0.03, 0.01, 0.0, 0.0])
+    sol = SimpleNamespace(a=a, feasible=True, residual=np.zeros(2))
+    e_mat = np.array([[0.5, 0.0, 0.3, 0.0, 0.2, 0.0], [0.0, 0.5, 0.0, 0.3, 0.0, 0.2]])
+    beta = e_mat @ a
+    cases = {0.5: ([[0.21, -0.12], [0.43, 0.11], [0.4, -0.1]], [0.75, 1.25, 1.75],
+                   ('right', 'left', 'right'), 0.35, 1.35, 'left',
+                   'foothold 0 by 22 mm, foothold 1 by 32 mm'),
+             0.9: ([[0.41, 0.13], [0.4, -0.1]], [1.25, 1.75], ('left', 'right'), 0.85, 1.85,
+                   'right', 'foothold 0 by 32 mm')}
+    for t, (footholds, touchdowns, sides, lift, end, stance, moved) in cases.items():
+        walk, feet = three_step_walk(), initial_feet(np.zeros(2), 0.2)
+        walk.land(t, feet, unit.d)
+        hz = build_horizon(horizon_key(p, walk, t), walk, feet, p, unit.d, TailArrays(), t)
+        footholds = np.array(footholds)
+        targets = np.vstack([[0.0, 0.1], footholds, [[0.4, 0.0]]])[-len(hz.times) - 1:]
+        plan = make_plan(t, np.zeros(2), np.zeros(2), feet, True, sol, given(e_mat, beta),
+                         hz.qp.lb, hz.qp.ub, targets, hz.times, unit, hz, footholds,
+                         swing_height=0.04)
+        np.testing.assert_array_equal(plan.step_lengths, [[0.01, -0.02], [0.03, 0.01]])
+        assert plan.walking and plan.capturable
+        assert [(s.side, s.yaw, s.touchdown_time) for s in plan.footsteps] == [
+            (side, 0.0, td) for side, td in zip(sides, touchdowns)]
+        np.testing.assert_array_equal([s.position for s in plan.footsteps], footholds)
+        assert plan.stance == [feet[stance]]
+        assert plan.first_lift == pytest.approx(lift, abs=1e-12)
+        assert plan.horizon_end == pytest.approx(end, abs=1e-12)
+        assert plan.margin == pytest.approx(vertex_margin(e_mat, hz.qp.lb, hz.qp.ub, beta),
+                                            abs=1e-14)
+        swing = 'right' if stance == 'left' else 'left'
+        soles = plan.feet(np.array([t, lift + 0.2, touchdowns[0] + 0.01]))
+        np.testing.assert_array_equal(soles[f'{stance}_support'], [True, True, True])
+        np.testing.assert_array_equal(soles[f'{swing}_support'], [False, False, True])
+        np.testing.assert_allclose(soles[f'{stance}_foot'],
+                                   [[*feet[stance].position, 0.0]] * 3, atol=1e-15)
+        np.testing.assert_allclose(soles[f'{swing}_foot'][2], [*footholds[0], 0.0], atol=1e-12)
+        assert 0.0 < soles[f'{swing}_foot'][0, 2] < soles[f'{swing}_foot'][1, 2]
+        assert soles[f'{swing}_foot'][1, 2] == pytest.approx(0.04, abs=1e-12)  # mid-swing
+        assert plan.message == ('step lengths (+0.010, -0.020), (+0.030, +0.010); moved from '
+                                'the request: ' + moved)
+
+
+def test_plan_of_a_solve_without_transitions_or_capture_stands_still() -> None:
+    """make_plan with no ZMP transition left and an infeasible solve: standing, not capturable.
+
+    The ZMP stays at (0.01, 0.02) m from t = 3 s: the ZMP is constant from t on (the horizon
+    ends at t), there is no footstep, both feet hold still on the ground; the solve missed the
+    equality by (0.3, -0.4) m, so the margin is minus its length, 0.5 m, and the message says
+    so.
+    """
+    feet = side_by_side([0.1, 0.0], 0.0)
+    sol = SimpleNamespace(a=np.zeros(2), feasible=False, residual=np.array([0.3, -0.4]))
+    e_mat = np.eye(2)
+    plan = make_plan(3.0, np.zeros(2), np.zeros(2), feet, False, sol,
+                     given(e_mat, np.array([1.0, 0.0])), np.full(2, -0.1), np.full(2, 0.1),
+                     np.array([[0.01, 0.02]]), np.array([]), UnitTransition(0.1, W))
+    assert plan.horizon_end == 3.0 and plan.first_lift == math.inf
+    assert plan.footsteps == [] and not plan.walking and not plan.capturable
+    assert plan.stance == [feet['left'], feet['right']]
+    soles = plan.feet(np.array([3.0, 4.0]))
+    for side in ('left', 'right'):
+        np.testing.assert_array_equal(soles[f'{side}_support'], [True, True])
+        np.testing.assert_allclose(soles[f'{side}_foot'], [[*feet[side].position, 0.0]] * 2,
+                                   atol=1e-15)
+    assert plan.margin == -0.5
+    assert plan.message == ('not capturable: capture point 0.5000 m beyond what the step limits '
+                            'can absorb')
+    np.testing.assert_allclose(plan.zmp(np.array([3.0, 9.0])), [[0.01, 0.02]] * 2, atol=1e-15)
+
+
+def test_touchdown_shift_counts_a_target_as_still_only_below_its_relative_tolerance() -> None:
+    """A part of E that does not move counts as none only below 1e-12 of E's largest entry.
+
+    Weights of 0.01 (E = 0.01 I for the moving targets) and a still part of 1e-11 in x:
+    1e-9 of E, not nothing, so the latest touchdown that works is bisected. s beta =
+    (0.002 s, 0) lies in the zonotope for s up to 0.2001 / 0.2 = 1.0005 > 1: the nominal
+    timing works and the touchdown stays (the exact interval of a still part that is nothing
+    keeps EDGE from the interval's end instead: -ln(1.0005 (1 - EDGE)) / omega, 0.14 ms, to
+    the zonotope's membership tolerance, 1e-12 on products of these 1e-3 entries: < 0.1 us).
+    """
+    moving = 0.01 * np.eye(2)
+    full = moving + np.array([[0.0, 1e-11], [0.0, 0.0]])
+    lb, ub, beta = np.array([-0.2, -0.2]), np.array([0.2001, 0.2]), np.array([0.002, 0.0])
+    assert timing_shift(1.0, W, full, beta, lb, ub, moving) == 0.0
+    assert timing_shift(1.0, W, moving, beta, lb, ub, moving) == pytest.approx(
+        -math.log(1.0005 * (1.0 - 1e-3)) / W, abs=1e-7)
+
+
+def test_tail_foothold_at_the_mirror_image_of_the_one_asked_is_not_on_the_walk() -> None:
+    """A foothold at (x, -y) of the one asked (x, y) is not back on the walk: keep projecting.
+
+    Limits 0.4 m along, 0.1-0.4 m across. From the left foot at (0, 0): the right foot asked
+    at (0.4, 0.1), across to the left, goes to the narrowest width, (0.4, -0.1): the asked
+    foothold's mirror image. The left foot asked at (0.75, 0.35) is then 0.45 m across: to
+    0.4 m, (0.75, 0.3); the right asked at (1.1, 0.1) is within the limits of that: on the
+    walk. Every asked step after the first is within the limits (settled = 1). By hand.
+    """
+    limits = np.array([0.4, 0.1, 0.4])
+    nominal = np.array([[0.4, 0.1], [0.75, 0.35], [1.1, 0.1]])
+    frames = tail_frames(np.zeros(3), np.array([-1.0, 1.0, -1.0]))
+    assert reachable_from(nominal, frames, limits) == 1
+    out = np.full((3, 2), np.nan)
+    project_tail(np.array([0.0, 0.0]), nominal, frames, limits, 1, out)
+    np.testing.assert_allclose(out, [[0.4, -0.1], [0.75, 0.3], [1.1, 0.1]], atol=1e-15)
