@@ -28,7 +28,11 @@ import numpy as np
 from ..core.basis import bump_coefficients, quintic_coefficients
 
 SIDES = ('left', 'right')
-FREEZE_BEFORE_TOUCHDOWN = 0.04   # [s] no retargeting this close to the touchdown
+# [s] No retargeting this close to the touchdown. Short, as the planner's swing_foot_acceleration
+# (sim.HUMANOID_PARAMS) keeps the late moves small enough to follow. At 0.04 without that
+# bound a backward push 50 ms before touchdown left the foot 12 cm from the foothold the
+# planner moved on to, and the planner never learns where the foot landed.
+FREEZE_BEFORE_TOUCHDOWN = 0.02
 RETARGET_DISTANCE = 5e-4         # [m] smaller foothold moves are ignored
 RETARGET_TIME = 1e-3             # [s] smaller touchdown-time moves are ignored
 MIN_SWING = 0.05                 # [s] shortest swing a retarget plans

@@ -25,7 +25,20 @@ from .robot import CONTROL_PERIOD, HumanoidRobot, Push, PUSH_DURATION
 from ..online.params import PlannerParams
 from ..online.planner import Planner
 
-__all__ = ['CONTROL_PERIOD', 'PUSH_DURATION', 'HumanoidSimulation', 'Log', 'Push', 'Summary']
+__all__ = ['CONTROL_PERIOD', 'HUMANOID_PARAMS', 'PUSH_DURATION', 'HumanoidSimulation', 'Log',
+           'Push', 'Summary']
+
+#: [m/s^2] What the humanoid's swing foot can add to follow a moving foothold.
+#: Without a bound the planner moves the next foothold 10-15 cm in the last 50 ms of a
+#: swing after a late push; the foot cannot follow, lands short, and the planner keeps the
+#: foothold it planned (it is not told where the foot landed), so its ZMP lies off the
+#: real sole (backward push at phase 0.9: 0.525 m/s). With the bound the foothold stays
+#: where the swing can take it and the next steps and the timing absorb the rest; 20-50
+#: recover the same frontier cells, 30 is in the middle (test/bench/RESULTS.md).
+SWING_FOOT_ACCELERATION = 30.0
+#: The planner parameters the humanoid runs with by default: the planner's defaults but
+#: :data:`SWING_FOOT_ACCELERATION`.
+HUMANOID_PARAMS = PlannerParams(swing_foot_acceleration=SWING_FOOT_ACCELERATION)
 
 
 @dataclass
@@ -87,7 +100,8 @@ class HumanoidSimulation:
     """The biped walking on the planner's references (module docstring).
 
     Args:
-        params: Planner parameters (the LIP height, step timing, swing height, ...).
+        params: Planner parameters (the LIP height, step timing, swing height, ...);
+            :data:`HUMANOID_PARAMS` by default.
         biped: The model; loaded from the package by default.
         control_period: [s], a whole number of physics steps.
         gains: Controller gains.
@@ -100,7 +114,7 @@ class HumanoidSimulation:
                  control_period: float = CONTROL_PERIOD,
                  gains: ControllerGains | None = None,
                  momentum_correction: bool = True) -> None:
-        self.params = params or PlannerParams()
+        self.params = params or HUMANOID_PARAMS
         self.momentum_correction = momentum_correction
         self.robot = HumanoidRobot(self.params.com_height, self.params.gravity, biped,
                                    control_period, gains)
