@@ -21,8 +21,11 @@ node publishes
   height or a body other than a sole on the floor), the real-time factor, lockstep counts.
 
 ``push`` (geometry_msgs/Vector3Stamped [m/s]) is an impulse on the torso changing the CoM
-velocity by that amount over ``push_duration``. ``footsteps`` is counted, not tracked (the
-sole references carry the footholds).
+velocity by that amount over ``push_duration``. ``footsteps`` is not read (the sole
+references carry the footholds), nor ``com_reference`` while the controller has no
+capture-point feedback (its default: the planner replans from every state): each Path
+read is a wake-up and a parse per plan, 500 times a second, which a loaded machine cannot
+spare.
 
 Time as in ``sim_node``: in real time the robot follows the node's clock, catching up by
 several periods per tick when late, and slipping forward when further behind than the
@@ -148,7 +151,7 @@ class HumanoidSimNode(LockstepRobot, Node):
         self._refs = PathReferences(omega, self._robot.measured.com[:2], {
             side: (np.array([*foot.position, 0.0]), foot.yaw) for side, foot in feet.items()})
         self._joint_every = max(1, round(value['rate'] / value['joint_state_rate']))
-        self._counts = {'steps': 0, 'pushes': 0, 'ignored': 0, 'footsteps': 0, 'slips': 0}
+        self._counts = {'steps': 0, 'pushes': 0, 'ignored': 0, 'slips': 0}
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._busy_s = 0.0
         self._make_topics(value)
@@ -195,7 +198,10 @@ class HumanoidSimNode(LockstepRobot, Node):
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self._clock_pub = (self.create_publisher(ClockMessage, '/clock', 10)
                            if value['publish_clock'] else None)
-        for topic in ('zmp_reference', 'com_reference', *SOLE_TOPICS, 'footsteps'):
+        topics = ['zmp_reference', *SOLE_TOPICS]
+        if self._robot.controller.gains.dcm_feedback != 0.0:
+            topics.append('com_reference')       # (its capture point is used only there)
+        for topic in topics:
             self.create_subscription(Path, topic, self._path_callback(topic), REFERENCE_QOS,
                                      raw=True)
         self.create_subscription(Vector3Stamped, 'push', self._on_push, 10)
@@ -230,9 +236,6 @@ class HumanoidSimNode(LockstepRobot, Node):
             path = read_path(data)
             if path.frame_id != self._frame:
                 raise ValueError(f"frame '{path.frame_id}' is not '{self._frame}'")
-            if topic == 'footsteps':            # (counted only; empty when standing)
-                self._counts['footsteps'] += 1
-                return
             if len(path.times_ns) == 0 or not np.isfinite(path.positions).all():
                 raise ValueError('empty or not finite')
             self._use_path(topic, path)
