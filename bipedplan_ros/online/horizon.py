@@ -37,6 +37,7 @@ ANKLE_WEIGHT = 1e5       # cost weight of the ZMP offset inside the final suppor
 # walk starts by moving the ZMP and keeps the footholds asked for, which move only when
 # that move cannot keep the CoM bounded.
 PREP_WEIGHT = 1e-3       # cost weight of the first ZMP move of a walk from standing
+QPS_KEPT = 4             # horizons' QPs kept for a horizon built from the same numbers
 
 Tail = tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...], np.ndarray]
 
@@ -162,11 +163,41 @@ class TailArrays:
 
     A touchdown's horizon has the last one's tail but its first step, so the arrays of the
     whole walk are made once and sliced (a walk to a goal 20 m away has ~100 steps).
+
+    It also keeps the QPs of the last horizons built (:meth:`qp`), keyed on every number they
+    are built from: a touchdown moved earlier (:meth:`.Walk.shift_times`) makes a new walk
+    revision, so a new horizon, but its QP does not depend on the times (only the boundedness
+    weights do, at every solve), and the new horizon's solve starts from the old one's
+    factorisations instead of assembling and factorising again.
     """
 
     def __init__(self, enabled: bool = True) -> None:
         self.enabled = enabled
         self._memo: tuple | None = None     # ((revision, params), serial -> row, arrays)
+        self._qps: dict[tuple, list] = {}
+
+    def qp(self, qp_in: HorizonInput, nv: int) -> list:
+        """``[qp_out, qp, horizon]``: the QP built from ``qp_in`` with ``nv`` variables.
+
+        The same one while it is kept, with the last horizon built on it (None: a new QP); the
+        builder puts each new horizon there.
+        """
+        key = None
+        if self.enabled:
+            key = (qp_in.prep_free, qp_in.walk_end, qp_in.positions.shape[0], nv,
+                   b''.join(a.tobytes() for a in qp_in[:14]))
+            kept = self._qps.get(key)
+            if kept is not None:
+                return kept
+        qp_out = HorizonOutput.empty(nv, qp_in.positions.shape[0], qp_in.yaws.shape[0])
+        horizon_qp(qp_in, qp_out)
+        made = [qp_out, ParametricBoxQP(qp_out.h, qp_out.f, qp_out.bmat, qp_out.base, qp_out.lb,
+                                        qp_out.ub, qp_out.start), None]
+        if key is not None:
+            if len(self._qps) >= QPS_KEPT:
+                self._qps.pop(next(iter(self._qps)))
+            self._qps[key] = made
+        return made
 
     def __call__(self, walk: Walk, start: int, params: PlannerParams) -> Tail:
         """Positions (T, 2), yaws, touchdown times, sides and step frames from entry ``start`` on.
@@ -244,28 +275,18 @@ def final_support(entries: list[Entry], walk_end: bool, feet: dict[str, Footstep
     return double_support(feet[LEFT], feet[RIGHT])
 
 
-def build_horizon(key: tuple, walk: Walk, feet: dict[str, Footstep], params: PlannerParams,
-                  window: float, tail: TailArrays, t: float = -math.inf) -> Horizon:
-    """The QP of the horizon ``key`` (:func:`horizon_key`) of ``walk`` at ``t`` (module docstring).
-
-    Assembled by :func:`~bipedplan_ros.fast.horizon.horizon_qp`. The fixed footholds landing after
-    ``t`` are frozen (``foothold_freeze_time``).
-    """
-    p = params
-    n_fixed, prep_free = key[3], key[4]
-    entries = walk.entries[:n_fixed + p.horizon_steps]
-    free_idx = list(range(n_fixed, len(entries)))
-    walk_end = entries[-1].final and len(entries) == len(walk.entries)
-    zmp_start = walk.zmp_start if walk.zmp_start is not None else mid_point(feet)
+def _qp_input(entries: list[Entry], n_fixed: int, prep_free: bool, walk_end: bool,
+              zmp_start: np.ndarray, feet: dict[str, Footstep],
+              p: PlannerParams) -> HorizonInput:
+    """The numbers of the horizon's QP (:class:`~bipedplan_ros.fast.horizon.HorizonInput`)."""
+    free_idx = range(n_fixed, len(entries))
     n_free = len(free_idx)
-    first_free = free_idx[0] if free_idx else len(entries)
-    nv = 2 * n_free + 2 + (2 if prep_free else 0)
     free_feet = [entries[i].foot for i in free_idx]
-    last_fixed = entries[first_free - 1].foot.position if first_free > 0 else zmp_start
+    last_fixed = entries[n_fixed - 1].foot.position if n_fixed > 0 else zmp_start
     slot = np.full(len(entries), -1, dtype=np.int64)
-    slot[first_free:] = np.arange(n_free)
+    slot[n_fixed:] = np.arange(n_free)
     positions = np.zeros((len(entries), 2))
-    for k in range(first_free):          # (the fixed ones: a prefix)
+    for k in range(n_fixed):             # (the fixed ones: a prefix)
         e = entries[k]
         # (The free prep move is an offset from where the walk asked for it.)
         positions[k] = e.nominal if e.prep and prep_free else e.foot.position
@@ -275,9 +296,9 @@ def build_horizon(key: tuple, walk: Walk, feet: dict[str, Footstep], params: Pla
              if walk_end and len(entries) < 2 else np.zeros(2))
     final_r, final_half = final_support(entries, walk_end, feet, p.min_step_width)
     weights = np.ones(n_free)
-    if walk_end and n_free and free_idx[-1] == len(entries) - 1:
+    if walk_end and n_free:
         weights[-1] = FINAL_WEIGHT
-    qp_in = HorizonInput(
+    return HorizonInput(
         np.array([s.yaw for s in free_feet], dtype=float),
         np.array([entries[i].nominal for i in free_idx], dtype=float).reshape(n_free, 2),
         np.array([side_sign(s.side) for s in free_feet], dtype=float), weights, positions,
@@ -287,18 +308,61 @@ def build_horizon(key: tuple, walk: Walk, feet: dict[str, Footstep], params: Pla
         np.ascontiguousarray(final_r, dtype=float), np.ascontiguousarray(final_half, float),
         np.array([p.max_step_length, p.min_step_width, p.max_step_width, ANKLE_WEIGHT,
                   PREP_WEIGHT]), int(prep_free), int(walk_end))
-    qp_out = HorizonOutput.empty(nv, len(entries), n_free)
-    horizon_qp(qp_in, qp_out)
+
+
+#: What a horizon caches that its QP and its tail's footholds fix (not the times).
+TIMELESS = ('outputs', 'tail_frames', 'first_step_window', 'first_step_frame', 'nominal_free')
+
+
+def _made_ready(hz: Horizon, before: Horizon | None) -> None:
+    """Compute what every solve of ``hz`` reads, or take it from ``before`` where it is the same.
+
+    ``before``: the last horizon built on the same QP (a touchdown moved earlier since). Done
+    here, a horizon prepared ahead of its touchdown (:meth:`.Solver.prepare`) has it ready.
+    """
+    if (before is not None and before.entries == hz.entries and before.frozen_idx == hz.frozen_idx
+            and before.tail[3] == hz.tail[3] and np.array_equal(before.tail[0], hz.tail[0])
+            and np.array_equal(before.tail[1], hz.tail[1])):
+        for name in TIMELESS:
+            if name in before.__dict__:
+                hz.__dict__[name] = before.__dict__[name]
+    hz.outputs
+    hz.feet_meta
+    if hz.free_idx:
+        hz.first_step_window
+    if hz.tail[0].shape[0]:
+        hz.tail_frames
+
+
+def build_horizon(key: tuple, walk: Walk, feet: dict[str, Footstep], params: PlannerParams,
+                  window: float, tail: TailArrays, t: float = -math.inf) -> Horizon:
+    """The QP of the horizon ``key`` (:func:`horizon_key`) of ``walk`` at ``t`` (module docstring).
+
+    Assembled by :func:`~bipedplan_ros.fast.horizon.horizon_qp` (or the same QP again,
+    :meth:`TailArrays.qp`). The fixed footholds landing after ``t`` are frozen
+    (``foothold_freeze_time``).
+    """
+    p = params
+    n_fixed, prep_free = key[3], key[4]
+    entries = walk.entries[:n_fixed + p.horizon_steps]
+    free_idx = list(range(n_fixed, len(entries)))
+    walk_end = entries[-1].final and len(entries) == len(walk.entries)
+    zmp_start = walk.zmp_start if walk.zmp_start is not None else mid_point(feet)
+    first_free = free_idx[0] if free_idx else len(entries)
+    qp_in = _qp_input(entries, first_free, prep_free, walk_end, zmp_start, feet, p)
+    made = tail.qp(qp_in, 2 * len(free_idx) + 2 + (2 if prep_free else 0))
+    qp_out, qp, before = made
     times = np.array([e.time for e in entries])
-    qp = ParametricBoxQP(qp_out.h, qp_out.f, qp_out.bmat, qp_out.base, qp_out.lb, qp_out.ub,
-                         qp_out.start)
     frozen = [k for k in range(first_free) if not entries[k].shift and entries[k].time > t]
-    return Horizon(key, entries, free_idx, first_free, prep_free, times, qp_out.z_map,
-                   last_fixed, {i: j for j, i in enumerate(free_idx)}, qp,
-                   tail(walk, len(entries), p),
-                   horizon_timing(entries, frozen + free_idx, times, window),
-                   np.array([p.max_step_length, p.min_step_width, p.max_step_width]),
-                   frozen_idx=frozen)
+    hz = Horizon(key, entries, free_idx, first_free, prep_free, times, qp_out.z_map,
+                 qp_in.last_fixed, {i: j for j, i in enumerate(free_idx)}, qp,
+                 tail(walk, len(entries), p),
+                 horizon_timing(entries, frozen + free_idx, times, window),
+                 np.array([p.max_step_length, p.min_step_width, p.max_step_width]),
+                 frozen_idx=frozen)
+    _made_ready(hz, before)
+    made[2] = hz if tail.enabled else None
+    return hz
 
 
 def horizon_timing(entries: list[Entry], free_idx: list[int], times: np.ndarray,

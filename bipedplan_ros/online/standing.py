@@ -57,14 +57,14 @@ class StandingBalance:
             return self._memo[1]
         mid = 0.5 * (left.position + right.position)
         rot, half = double_support(left, right)
-        big_x = float(unit.x_u_star(np.array([-params.step_duration]))[0])
         bmat = np.zeros((2, 2, 4))
         bmat[0, :, :2] = rot
         bmat[1, :, 2:] = rot
         qp = ParametricBoxQP(np.diag([1.0, 1.0, REST_WEIGHT, REST_WEIGHT]), np.zeros(4), bmat,
                              np.array([mid, mid]), np.tile(-half, 2), np.tile(half, 2),
                              np.zeros(4))
-        problem = (qp, np.array([1.0 - big_x, big_x]), mid, rot)
+        # (The weights of a ZMP moving one step duration from now: 1 - X, X with X = x_u*(-T).)
+        problem = (qp, unit.boundedness_weights(0.0, np.array([params.step_duration])), mid, rot)
         if self.enabled:
             self._memo = (key, problem)
         return problem
