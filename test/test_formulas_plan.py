@@ -1,0 +1,165 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""A plan's samples, soles and general evaluation where the fifth mutation run found them untested.
+
+Each test checks against numbers made here by hand (sample times of a period, footholds and
+headings of the footsteps, the ZMP of coincident steps) or by an independent integrator
+(scipy's DOP853 for the LIP from another state), in the cases the fifth run of
+test/RESULTS-mutation.md showed no selected test reached: a plan made from Footstep records
+(not the planner's arrays), its soles at integer and 2-D times, a plan without a unit
+transition, its sample times, evaluation off the closed form, and the polynomial algebra's
+derivative of order 0 and final value.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from bipedplan_ros.core.basis import PiecewisePolynomial
+from bipedplan_ros.core.footsteps import Footstep
+from bipedplan_ros.exceptions import InvalidInput
+from bipedplan_ros.fast.unit import UnitTransition
+from bipedplan_ros.online.plan import Plan, zmp_polynomial
+
+W = 3.5            # [1/s] omega of the tests
+
+LEFT0 = Footstep(np.array([0.0, 0.1]), 0.0, 'left', -math.inf)
+RIGHT0 = Footstep(np.array([0.0, -0.1]), 0.0, 'right', -math.inf)
+STEPS = [Footstep(np.array([0.3, -0.1]), 0.2, 'right', 0.75),
+         Footstep(np.array([0.6, 0.12]), 0.3, 'left', 1.25)]
+
+
+def records_plan(unit: UnitTransition | None, **fields) -> Plan:
+    """A plan made with its constructor from Footstep records (as a user or a copy makes one)."""
+    values = {'t0': 0.5, 'omega': W, 'position': np.zeros(2), 'velocity': np.zeros(2),
+              'zmp_x': PiecewisePolynomial.constant(0.0),
+              'zmp_y': PiecewisePolynomial.constant(0.1), 'footsteps': list(STEPS),
+              'stance': [LEFT0], 'capturable': True, 'step_lengths': np.zeros((2, 2)),
+              'horizon_end': 1.35, 'unit': unit, 'first_lift': 0.35, 'swing_height': 0.04,
+              'ground': {'left': LEFT0, 'right': RIGHT0}}
+    values.update(fields)
+    return Plan(**values)
+
+
+def test_soles_of_a_plan_of_footstep_records_are_on_the_footholds_by_hand() -> None:
+    """The soles of a plan made from records: on the ground, swinging, on the footholds.
+
+    The left foot at (0, 0.1) holds the stance; the right lifted off at 0.35 s and lands at
+    0.75 s on (0.3, -0.1) turned 0.2 rad; the left lifts off a 0.1 s window after that and
+    lands at 1.25 s on (0.6, 0.12) turned 0.3 rad. Times as integers or 2-D give the same
+    soles. Without a unit transition (window 0) the left lifts off at the right's landing.
+    """
+    plan = records_plan(UnitTransition(0.1, W))
+    assert plan.footstep_sides() == ('right', 'left')
+    xy, yaws, touchdowns = plan.footstep_arrays()
+    np.testing.assert_array_equal(xy, [[0.3, -0.1], [0.6, 0.12]])
+    np.testing.assert_array_equal(yaws, [0.2, 0.3])
+    np.testing.assert_array_equal(touchdowns, [0.75, 1.25])
+    soles = plan.feet(np.array([0.5, 0.8, 0.86, 1.3]))
+    np.testing.assert_array_equal(soles['right_support'], [False, True, True, True])
+    np.testing.assert_array_equal(soles['left_support'], [True, True, False, True])
+    np.testing.assert_allclose(soles['right_foot'][1:], [[0.3, -0.1, 0.0]] * 3, atol=1e-15)
+    np.testing.assert_allclose(soles['right_foot_yaw'][1:], [0.2] * 3, atol=1e-15)
+    np.testing.assert_allclose(soles['left_foot'][[0, 1, 3]],
+                               [[0.0, 0.1, 0.0], [0.0, 0.1, 0.0], [0.6, 0.12, 0.0]], atol=1e-15)
+    np.testing.assert_allclose(soles['left_foot_yaw'][[0, 1, 3]], [0.0, 0.0, 0.3], atol=1e-15)
+    assert soles['right_foot'][0, 2] > 0.0 and soles['left_foot'][2, 2] > 0.0
+    at_ints = records_plan(UnitTransition(0.1, W)).feet([2, 3])
+    np.testing.assert_allclose(at_ints['left_foot'], [[0.6, 0.12, 0.0]] * 2, atol=1e-15)
+    np.testing.assert_allclose(at_ints['right_foot'], [[0.3, -0.1, 0.0]] * 2, atol=1e-15)
+    grid = plan.feet(np.array([[0.8, 1.3], [0.5, 0.86]]))
+    assert grid['left_foot'].shape == (2, 2, 3) and grid['left_support'].shape == (2, 2)
+    for key, flat in soles.items():
+        np.testing.assert_array_equal(grid[key].reshape((4,) + flat.shape[1:]),
+                                      flat[[1, 3, 0, 2]])
+    no_window = records_plan(None).feet(np.array([0.76, 1.0]))
+    np.testing.assert_array_equal(no_window['left_support'], [False, False])
+    assert 0.0 < no_window['left_foot'][0, 2] < no_window['left_foot'][1, 2]
+
+
+def test_sample_times_run_a_period_apart_to_the_settle_time_after_the_horizon() -> None:
+    """From t0 = 0.5 s every period to settle after the horizon's end (1.35 s), or t0 + period.
+
+    0.05 s: (1.35 + 0.5 - 0.5) / 0.05 = 27 periods, 28 samples from 0.5 to 1.85 s (the 1e-9
+    guard keeps the last); settle 0 s: to 1.35 s; integer period and settle accepted (1 s to
+    2.35 s: two samples); a plan whose horizon ended long ago still samples t0 and
+    t0 + period. Bad values are refused.
+    """
+    plan = records_plan(UnitTransition(0.1, W))
+    np.testing.assert_allclose(plan.sample_times(0.05), 0.5 + 0.05 * np.arange(28), atol=1e-12)
+    assert plan.sample_count(0.05) == 28
+    np.testing.assert_allclose(plan.sample_times(0.05, 0.0), 0.5 + 0.05 * np.arange(18),
+                               atol=1e-12)
+    np.testing.assert_allclose(plan.sample_times(1, 1), [0.5, 1.5], atol=1e-15)  # to 2.35
+    old = records_plan(UnitTransition(0.1, W), t0=9.0, horizon_end=1.35)
+    np.testing.assert_allclose(old.sample_times(0.25), [9.0, 9.25], atol=1e-15)
+    for period, settle in ((0.0, 0.5), (-0.1, 0.5), (math.inf, 0.5), (math.nan, 0.5),
+                           ('0.1', 0.5), (0.1, -0.1), (0.1, math.inf), (0.1, '0.5')):
+        with pytest.raises(ValueError):
+            plan.sample_times(period, settle)
+
+
+def lip_from(zmp, t0: float, x0, v0, t: float) -> np.ndarray:
+    """CoM (x, y) at ``t`` of x'' = omega^2 (x - zmp(t)) from (x0, v0) at t0 (DOP853)."""
+    def rhs(s, y):
+        p = zmp(s)
+        return [y[2], y[3], W**2 * (y[0] - p[0]), W**2 * (y[1] - p[1])]
+    sol = solve_ivp(rhs, (t0, t), [*x0, *v0], method='DOP853', rtol=1e-12, atol=1e-13)
+    return sol.y[:2, -1]
+
+
+def test_plan_off_the_closed_form_from_another_state_follows_the_integrated_lip() -> None:
+    """A plan without a unit transition (the general core) at scalar times, and from_state.
+
+    ZMP x 0 then 0.2 m from 1 s (a step), y 0.1 m. Its CoM from (0.05, 0.1) m at rest at
+    0.5 s, at a scalar time and at the same array of times before and after from_state
+    moved it to (-0.02, 0.1) m, 0.1 m/s in x: both against DOP853. A plan made without a
+    summary has no margin (nan) and an empty message.
+    """
+    zx = PiecewisePolynomial([1.0], [[0.2]], before=0.0)
+    plan = records_plan(None, zmp_x=zx, position=np.array([0.05, 0.1]))
+
+    def zmp(s):
+        return (0.2 if s >= 1.0 else 0.0, 0.1)
+
+    t = np.array([0.7, 1.2])
+    scalar = plan.evaluate(1.2)
+    assert scalar['com'].shape == (2,) and scalar['zmp'].shape == (2,)
+    np.testing.assert_allclose(scalar['com'], lip_from(zmp, 0.5, [0.05, 0.1], [0, 0], 1.2),
+                               atol=1e-9)
+    np.testing.assert_allclose(scalar['zmp'], [0.2, 0.1], atol=1e-15)
+    before = plan.com(t)
+    np.testing.assert_allclose(before[1], lip_from(zmp, 0.5, [0.05, 0.1], [0, 0], 1.2),
+                               atol=1e-9)
+    moved = plan.from_state(0.6, np.array([-0.02, 0.1]), np.array([0.1, 0.0]))
+    after = moved.com(t)
+    for k, tk in enumerate(t):
+        np.testing.assert_allclose(after[k], lip_from(zmp, 0.6, [-0.02, 0.1], [0.1, 0.0], tk),
+                                   atol=1e-9)
+    assert math.isnan(plan.margin) and plan.message == ''
+
+
+def test_coincident_steps_of_the_zmp_add_up() -> None:
+    """Two Heaviside moves at the same time (1 s) from 0: to 0.1 then 0.3, so 0.3 from 1 s."""
+    p = zmp_polynomial(0.0, np.array([1.0, 1.0]), np.array([0.1, 0.3]), 0.0)
+    np.testing.assert_allclose(p(np.array([0.5, 0.999, 1.0, 2.0])), [0.0, 0.0, 0.3, 0.3],
+                               atol=1e-15)
+
+
+def test_derivative_of_order_zero_and_the_final_value_of_a_constant_last_piece() -> None:
+    """p = 2 before 0, 1 + t on [0, 1), 3 after: order 0 is p itself, order 1 by default.
+
+    The final value needs a constant last piece: 3 here; a last piece 3 + t has none.
+    """
+    p = PiecewisePolynomial([0.0, 1.0], [[1.0, 1.0], [3.0, 0.0]], before=2.0)
+    same = p.derivative(0)
+    np.testing.assert_allclose(same(np.array([-1.0, 0.5, 2.0])), [2.0, 1.5, 3.0], atol=1e-15)
+    np.testing.assert_allclose(p.derivative()(np.array([-1.0, 0.5, 2.0])), [0.0, 1.0, 0.0],
+                               atol=1e-15)
+    assert p.final_value == 3.0
+    with pytest.raises(InvalidInput):
+        _ = PiecewisePolynomial([0.0], [[3.0, 1.0]]).final_value
