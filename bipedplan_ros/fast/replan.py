@@ -18,7 +18,19 @@ handful of those operations, so they are one call; its arguments travel in four 
 - ``out`` = (scratch, rows (R, 2), sources): written; ``scratch`` laid out as
   :func:`scratch_layout` says.
 
-The same steps one by one are the reference (the tests compare them).
+The same steps one by one are the reference (the tests compare them). The planner calls
+:func:`replan_walk`: the same, and what the replan does with the rows before it makes the
+plan, in the same call (one compiled call less per replan): the walk's later footholds kept
+within reach of the adapted ones (:func:`~.tail.project_tail`) and whether the first step
+is clear of the edges of its ranges (then the timing stays: :mod:`bipedplan_ros.online.
+timing`). Its ``walk`` group, fixed between touchdowns:
+
+- ``walk`` = (tail's footholds asked for (T, 2), their step frames (T, 3), step limits
+  (3,), the last fixed foothold (2,), the first step's window (4,): lo, hi of its length
+  then of its width, the first tail row of ``rows``, the footholds listed before the tail,
+  the index from which the tail is settled).
+
+A planner without caches takes the steps one by one (the lockstep tests compare them).
 """
 
 from __future__ import annotations
@@ -26,7 +38,8 @@ from __future__ import annotations
 from ._jit import kernel, numba
 from .pieces import affine_rows, piece_tables
 from .qp import parametric_solve
-from .status import BAD_SCRATCH, OK
+from .status import BAD_SCRATCH, NOT_MINIMISER, OK
+from .tail import project_tail
 from .unit import boundedness_weights, D
 
 
@@ -84,3 +97,38 @@ def replan_step(t: float, state: tuple, horizon: tuple, factor: tuple, out: tupl
     affine_rows(rows_base, rows_map, a, rows)
     return piece_tables(times, rows, t, t, position, velocity, consts,
                         scratch[o_breaks:o_starts], scratch[o_starts:size], sources)
+
+
+def _walk_signature() -> object:
+    """:func:`replan_walk`'s argument groups as numba types (None without numba)."""
+    if numba is None:
+        return None
+    t = numba.types
+    v, m, c = t.float64[::1], t.float64[:, ::1], t.float64[:, :, ::1]
+    i = t.int64
+    return t.UniTuple(i, 2)(t.float64, t.UniTuple(v, 3), t.Tuple((v, v, m, c)),
+                            t.Tuple((m, v, m, i, t.float64)),
+                            t.Tuple((m, m, v, v, v, i, i, i)), t.Tuple((v, m, c)))
+
+
+@kernel(_walk_signature())
+def replan_walk(t: float, state: tuple, horizon: tuple, factor: tuple, walk: tuple,
+                out: tuple) -> tuple[int, int]:
+    """:func:`replan_step`, then the tail and the first step's check (module docstring).
+
+    Returns ``(status, clear)``: ``replan_step``'s status (the tail and check done unless it is
+    NOT_MINIMISER or BAD_SCRATCH) and 1 when the first step's increment lies strictly inside
+    the window (:func:`~bipedplan_ros.online.timing.timing_bounds`' test), else 0.
+    """
+    status = replan_step(t, state, horizon, factor, out)
+    if status == NOT_MINIMISER or status == BAD_SCRATCH:
+        return status, 0
+    nominal, frames, limits, last_fixed, window, first_row, n_listed, settled = walk
+    scratch, rows = out[0], out[1]
+    if rows.shape[0] > first_row:                # (the rows of the tail: ``nominal``'s)
+        prev = rows[first_row - 1] if n_listed > 0 else last_fixed
+        project_tail(prev, nominal, frames, limits, settled, rows[first_row:])
+    o_a = horizon[0].shape[0] + 1                 # (scratch_layout: a after psi)
+    along, lateral = scratch[o_a], scratch[o_a + 1]
+    clear = window[0] < along < window[1] and window[2] < lateral < window[3]
+    return status, 1 if clear else 0

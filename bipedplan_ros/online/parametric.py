@@ -6,7 +6,8 @@ The fast path (the KKT solution for the limits the last solution held, compiled 
 :mod:`bipedplan_ros.fast.qp`) is a public, tested method: :meth:`ParametricBoxQP.solve`
 takes it when it gives the minimiser and falls back to the exact solver
 (:func:`~bipedplan_ros.online.boxqp.solve_box_qp`) otherwise; the planner's one-call
-replan (:mod:`bipedplan_ros.fast.replan`) uses the same factorisation.
+replan (:meth:`ParametricBoxQP.replan_held`, :mod:`bipedplan_ros.fast.replan`) uses the same
+factorisation.
 """
 
 from __future__ import annotations
@@ -17,8 +18,8 @@ from ..core.qp import BoxQPResult, FEASIBILITY_TOL, PENALTY, solve_box_qp
 from ..fast._jit import COMPILED
 from ..fast.closest import active_set, zonotope_interval
 from ..fast.qp import factor_limits, parametric_solve, settle_limits
-from ..fast.replan import replan_step
-from ..fast.status import BAD_SCRATCH, NOT_MINIMISER, OK, Status
+from ..fast.replan import replan_walk
+from ..fast.status import BAD_SCRATCH, NOT_MINIMISER, Status
 
 
 SETTLE_STEPS = 12        # active-set steps tried on the compiled factorisations
@@ -257,25 +258,27 @@ class ParametricBoxQP:
                                np.ascontiguousarray(x_u, dtype=float), held, max_steps)
         return held if status == Status.OK else None
 
-    def replan_held(self, t: float, state: tuple, horizon: tuple, layout: tuple,
-                    rows: np.ndarray, sources: np.ndarray) -> tuple | None:
+    def replan_held(self, t: float, state: tuple, horizon: tuple, walk: tuple, layout: tuple,
+                    out: tuple) -> tuple | None:
         """:meth:`held_solution` at ``t`` fused with the plan's arithmetic in one compiled call.
 
-        The call is :func:`~bipedplan_ros.fast.replan.replan_step`: the weights, this solve, the
-        ``rows`` of ZMP values and footholds, the piece ``sources``; ``layout`` is
-        :func:`~bipedplan_ros.fast.replan.scratch_layout`'s. Returns ``(result, scratch,
-        tables_ok)``, or None when there are no held limits or they are not the minimiser's (then
-        :meth:`exact`).
+        The call is :func:`~bipedplan_ros.fast.replan.replan_walk`: the weights, this solve, the
+        rows of ZMP values and footholds (the tail's kept within reach), the piece tables and the
+        first step's check, into ``out`` = (scratch, rows, sources); ``layout`` is
+        :func:`~bipedplan_ros.fast.replan.scratch_layout`'s. Returns ``(result, status, clear)``
+        (the kernel's), or None when there are no held limits or they are not the minimiser's
+        (then :meth:`exact`).
         """
-        fac = self.factor(self.active) if self.active is not None else None
+        active = self.active
+        fac = self.factor(active) if active is not None else None
         if fac is None:
             return None
-        scratch = np.empty(layout[5])
-        status = replan_step(t, state, horizon, fac[3], (scratch, rows, sources))
+        status, clear = replan_walk(t, state, horizon, fac[3], walk, out)
         if status == NOT_MINIMISER or status == BAD_SCRATCH:
             return None
         self.solves += 1
         self.fast_solves += 1
+        scratch = out[0]
         o_a, o_e, o_out, o_breaks = layout[:4]
         return (BoxQPResult(scratch[o_a:o_e], scratch[o_out + 2:o_breaks], True, fac[2], 1),
-                scratch, status == OK)
+                status, clear)

@@ -39,6 +39,7 @@ from ..core.footsteps import Footstep
 from ..core.qp import solve_box_qp
 from ..fast.pieces import affine_rows
 from ..fast.replan import scratch_layout
+from ..fast.status import OK
 from ..fast.unit import UnitTransition
 
 #: A minimum-jerk swing's displacement per peak acceleration and squared duration, sqrt(3) / 10.
@@ -160,53 +161,63 @@ class Solver:
         hz = self._horizon_at(t, walk, feet, p, unit.d, last_plan)
         if hz is None:
             return self._solve_standing(t, state, feet, p, unit)
-        qp = hz.qp
-        swings: list = []
-        rows = tables = psi = None
-        if p.swing_compensation and p.swing_leg_mass > 0.0:
-            psi = unit.boundedness_weights(t, hz.times)
-            swings = swing_terms(t, hz, feet, p, unit.d)
-            e_mat, beta = add_to_equality(swings, *qp.matrices(psi, state[2]))
-            sol = solve_box_qp(qp.h, qp.f, e_mat, beta, qp.lb, qp.ub, qp.start, qp.active)
-            qp.active = sol.active if sol.feasible else None
-            equality = given(e_mat, beta)
-            self.stats.exact_solves += 1
+        swinging = p.swing_compensation and p.swing_leg_mass > 0.0
+        fused = None if swinging else self._held(t, state, hz, unit)
+        if fused is not None:       # (its rows have the tail within reach: :meth:`_held`)
+            sol, equality, rows, tables, clear = fused
+            swings, psi = [], None
         else:
-            fused = self._held(t, state, hz, unit)
-            if fused is not None:
-                sol, equality, rows, tables = fused
-            else:
-                psi = unit.boundedness_weights(t, hz.times)
-                sol, e_mat, beta = qp.exact(psi, state[2])
-                equality = given(e_mat, beta)
-                self.stats.exact_solves += 1
-        lb, ub = qp.lb, qp.ub
-        box = jump_box(t, hz, p, last_plan)
+            sol, equality, swings, psi = self._exact(t, state, hz, feet, p, unit)
+            rows = tables = None
+            clear = False
+        lb, ub = hz.qp.lb, hz.qp.ub
+        # (jump_box's first test, here: no limit is the usual case, at every replan.)
+        box = jump_box(t, hz, p, last_plan) if p.swing_foot_acceleration > 0.0 else None
         if box is not None and not (np.all(box[0] <= sol.a[:2]) and np.all(sol.a[:2] <= box[1])):
             sol, equality, lb, ub, psi = self._within_reach(t, state, hz, unit, box, equality,
                                                             psi, bool(swings))
             rows = tables = None
+            clear = False
         bounds = (timing_bounds(sol, lb, ub, len(hz.free_idx), hz.first_step_window)
-                  if allow_timing and hz.free_idx else None)
+                  if allow_timing and hz.free_idx and not clear else None)
         if bounds is not None and self._adapt_timing(t, hz, sol, equality, psi, bounds, walk, p,
                                                      unit):
             plan = self.solve(t, state, walk, feet, p, unit, last_plan, allow_timing=False)
             plan.timing_adapted = True
             return plan
         # Commit the solution to the walk (it is the plan in force), then the plan.
+        n_targets = len(hz.entries) + 1
         if rows is None:
             out_base, out_map = hz.outputs
             rows = np.empty(out_base.shape)
             affine_rows(out_base, out_map, sol.a, rows)
-        n_targets = len(hz.entries) + 1
+            hz.keep_tail_reachable(rows[n_targets:])
         targets, footholds = rows[:n_targets], rows[n_targets:]   # frozen, free, the tail
-        hz.keep_tail_reachable(footholds)
-        hz.use().rows = footholds
+        (hz.placement or hz.use()).rows = footholds
         if hz.prep_free:
             first = hz.entries[0]
             first.foot = first.foot.moved(position=targets[1])
         return make_plan(t, state[0], state[1], feet, bool(walk.entries), sol, equality, lb, ub,
                          targets, hz.times, unit, hz, footholds, swings, tables, p.swing_height)
+
+    def _exact(self, t: float, state: StateRows, hz: Horizon, feet: dict[str, Footstep],
+               p: PlannerParams, unit: UnitTransition) -> tuple:
+        """The solve by the exact solvers: ``(solution, its equality, swing terms, psi)``.
+
+        With the swing legs' terms of (23) in the equality when compensating.
+        """
+        qp = hz.qp
+        psi = unit.boundedness_weights(t, hz.times)
+        swings: list = []
+        if p.swing_compensation and p.swing_leg_mass > 0.0:
+            swings = swing_terms(t, hz, feet, p, unit.d)
+            e_mat, beta = add_to_equality(swings, *qp.matrices(psi, state[2]))
+            sol = solve_box_qp(qp.h, qp.f, e_mat, beta, qp.lb, qp.ub, qp.start, qp.active)
+            qp.active = sol.active if sol.feasible else None
+        else:
+            sol, e_mat, beta = qp.exact(psi, state[2])
+        self.stats.exact_solves += 1
+        return sol, given(e_mat, beta), swings, psi
 
     def _within_reach(self, t: float, state: StateRows, hz: Horizon, unit: UnitTransition,
                       box: tuple[np.ndarray, np.ndarray], equality: Callable,
@@ -258,34 +269,36 @@ class Solver:
               unit: UnitTransition) -> tuple | None:
         """The solve from the held limits fused with the plan's arithmetic (one compiled call).
 
-        None when it does not apply (then the exact solver).
+        ``(solution, its equality, rows, piece tables, clear)``: the rows with the tail within
+        reach (what :meth:`~.horizon.Horizon.keep_tail_reachable` does), ``clear`` whether the
+        first step is clear of its ranges' edges (:func:`~.timing.timing_bounds` would keep the
+        timing). None when it does not apply (then the exact solver).
         """
-        if hz.layout is None:
-            layout = scratch_layout(hz.times.shape[0], hz.qp.n, unit.d > 0.0)
-            arrays = (hz.times, unit.consts, *hz.outputs)
-            hz.layout = (layout, arrays, arrays[2].shape, (2, 4, layout[4] - layout[3] + 1))
-        layout, arrays, rows_shape, sources_shape = hz.layout
-        rows = np.empty(rows_shape)
-        sources = np.empty(sources_shape)
+        layout = hz.layout
+        if layout is None:
+            layout = hz.layout = _kernel_groups(hz, unit)
+        scratch_at, horizon, walk_group, rows_shape, sources_shape = layout
+        out = (np.empty(scratch_at[5]), np.empty(rows_shape), np.empty(sources_shape))
         qp = hz.qp
-        done = qp.replan_held(t, state, arrays, layout, rows, sources)
+        done = qp.replan_held(t, state, horizon, walk_group, scratch_at, out)
         if done is None and qp.active is not None:
             settled = qp.settle(unit.boundedness_weights(t, hz.times), state[2])
             if settled is not None:        # (the limits changed: one more compiled call)
                 qp.active = settled
-                done = qp.replan_held(t, state, arrays, layout, rows, sources)
+                done = qp.replan_held(t, state, horizon, walk_group, scratch_at, out)
         if done is None:
             return None
         self.stats.fast_solves += 1
-        sol, scratch, tables_ok = done
-        o_e, o_out, o_breaks, o_starts, n = layout[1], layout[2], layout[3], layout[4], hz.qp.n
+        sol, status, clear = done
+        scratch, rows, sources = out
+        o_e, o_out, o_breaks, o_starts, n = *scratch_at[1:5], qp.n
         tables = ((sources, scratch[o_breaks:o_starts], scratch[o_starts:], unit.pieces)
-                  if tables_ok else False)
+                  if status == OK else False)
 
         def equality() -> tuple[np.ndarray, np.ndarray]:
             return scratch[o_e:o_out].reshape(2, n), scratch[o_out:o_out + 2]
 
-        return sol, equality, rows, tables
+        return sol, equality, rows, tables, clear
 
     def _solve_standing(self, t: float, state: StateRows, feet: dict[str, Footstep],
                         params: PlannerParams, unit: UnitTransition) -> Plan:
@@ -298,3 +311,22 @@ class Solver:
         return make_plan(t, state[0], state[1], feet, False, s.result, given(s.e_mat, s.beta),
                          s.qp.lb, s.qp.ub, s.targets, s.times, unit,
                          swing_height=params.swing_height)
+
+
+def _kernel_groups(hz: Horizon, unit: UnitTransition) -> tuple:
+    """What :meth:`Solver._held` passes the replan kernel for ``hz`` (fixed with it).
+
+    ``(scratch layout, horizon group, walk group, rows' shape, sources' shape)``
+    (:mod:`bipedplan_ros.fast.replan`); the walk group is what
+    :meth:`~.horizon.Horizon.keep_tail_reachable` reads, and the first step's window.
+    """
+    scratch_at = scratch_layout(hz.times.shape[0], hz.qp.n, unit.d > 0.0)
+    rows_base, rows_map = hz.outputs
+    n_listed = len(hz.frozen_idx) + len(hz.free_idx)
+    frames, settled = hz.tail_frames
+    walk_group = (hz.tail[0], frames, hz.step_limits,
+                  np.ascontiguousarray(hz.last_fixed, dtype=float),
+                  np.array(hz.first_step_window, dtype=float), len(hz.entries) + 1 + n_listed,
+                  n_listed, settled)
+    return (scratch_at, (hz.times, unit.consts, rows_base, rows_map), walk_group,
+            rows_base.shape, (2, 4, scratch_at[4] - scratch_at[3] + 1))
