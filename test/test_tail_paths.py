@@ -15,7 +15,7 @@ import pytest
 
 from bipedplan_ros import Planner
 from bipedplan_ros.core.qp import active_set_qp, solve_box_qp
-from bipedplan_ros.online import parametric
+from bipedplan_ros.online import horizon, parametric
 from bipedplan_ros.tools.bench.closed_loops import GOAL, ROBOT_DT
 from bipedplan_ros.tools.bench.settings import OMEGA, planner_params
 from bipedplan_ros.tools.bench.tail import NOISE
@@ -117,6 +117,93 @@ def test_realistic_loops_plan_like_cold_plans(robot):
     assert hot.stats.fast_solves > hot.stats.exact_solves
 
 
-def test_stuck_robot_plans_like_cold_plans():
-    """A robot that does not move: touchdown after touchdown moved earlier, the same plans."""
-    closed_loop(LipRobot(OMEGA, ROBOT_DT), 3.0, stuck=True)
+def test_stuck_robot_plans_like_cold_plans(monkeypatch):
+    """A robot that does not move: touchdown after touchdown moved earlier, the same plans.
+
+    Each move is a new walk revision, so a new horizon, whose QP (which does not depend on the
+    times) the reusing planner takes from the horizon before instead of assembling it again.
+    """
+    assembled = []
+    assemble = horizon.horizon_qp
+
+    def counted(qp_in, qp_out):
+        assembled.append(qp_in.prep_free)
+        assemble(qp_in, qp_out)
+
+    monkeypatch.setattr(horizon, 'horizon_qp', counted)
+    hot, cold = closed_loop(LipRobot(OMEGA, ROBOT_DT), 3.0, stuck=True)
+    hot_assembled = len(assembled) - cold.stats.horizons_built   # (cold: every horizon built)
+    print(f'reusing planner: {hot.stats.horizons_built} horizons, {hot_assembled} assembled')
+    assert hot_assembled < 0.5 * hot.stats.horizons_built
+
+
+def test_standing_weights_are_the_unit_transitions():
+    """The standing QP's weights (1 - X, X), X = x_u*(-T), from the compiled kernel.
+
+    (A new standing QP, at the end of every walk, made them by the unit's slower evaluation.)
+    Solves of new feet then plan as the cold planner's (StandingBalance(enabled=False)).
+    """
+    from bipedplan_ros.core.footsteps import Footstep, LEFT, RIGHT
+    from bipedplan_ros.fast.unit import UnitTransition
+    from bipedplan_ros.online.standing import StandingBalance
+
+    p = planner_params()
+    for window in (0.0, 0.1):
+        unit = UnitTransition(window, p.omega)
+        big_x = float(unit.x_u_star(np.array([-p.step_duration]))[0])
+        hot, cold = StandingBalance(), StandingBalance(enabled=False)
+        rng = np.random.default_rng(3)
+        for k in range(20):
+            centre = rng.uniform(-1.0, 1.0, 2)
+            feet = {LEFT: Footstep(centre + [0.0, 0.1], 0.0, LEFT, 0.0),
+                    RIGHT: Footstep(centre - [0.0, 0.1], 0.0, RIGHT, 0.0)}
+            x_u = centre + rng.normal(scale=0.02 if k % 4 else 0.3, size=2)
+            hot.solve(0.0, x_u, p, feet, unit)
+            a = hot.solve(0.0, x_u + 1e-4, p, feet, unit)          # (the kept problem)
+            b = cold.solve(0.0, x_u + 1e-4, p, feet, unit)
+            assert a.result.feasible == b.result.feasible and not b.fast
+            np.testing.assert_allclose(a.result.a, b.result.a, atol=1e-9, rtol=0)
+            np.testing.assert_allclose(a.targets, b.targets, atol=1e-9, rtol=0)
+            # (side by side, heading +x: E = [(1 - X) I, X I], beta = x_u - mid)
+            np.testing.assert_allclose(a.e_mat, np.hstack([(1 - big_x) * np.eye(2),
+                                                           big_x * np.eye(2)]), atol=1e-15, rtol=0)
+            mid = 0.5 * (feet[LEFT].position + feet[RIGHT].position)
+            np.testing.assert_allclose(a.beta, x_u + 1e-4 - mid, atol=1e-12, rtol=0)
+
+
+def test_weight_shifts_and_the_prep_move_are_prepared_like_touchdowns():
+    """Planner.prepare builds ahead the horizon of every change, not only of touchdowns.
+
+    The ideal loop's walk: 11 touchdowns, the weight shift onto the stance foot (its first
+    transition is then dropped) and the first ZMP move ceasing to be free; each replan at one
+    of them uses the horizon prepared after the replan before, and plans what the cold
+    planner plans.
+    """
+    hot, _ = closed_loop(LipRobot(OMEGA, ROBOT_DT), 6.5)
+    assert hot.stats.prepared_used >= 13, hot.stats
+
+
+def test_goal_footholds_made_ahead_are_the_ones_the_walk_starts_with():
+    """A goal's nominal footholds, made when it is set, are those its first replan would make.
+
+    (Planner(reuse=False) does not make them ahead: the lockstep tests above compare the two.)
+    """
+    from bipedplan_ros.online.requests import Requests, requested_steps
+    from bipedplan_ros.online.walk import initial_feet, Walk
+
+    p = planner_params()
+    for goal in ((2.0, 0.0, 0.0), (-1.0, 0.7, 1.0), (0.3, -2.0, -0.5)):
+        feet = initial_feet(np.array([0.1, -0.05]), p.nominal_step_width)
+        requests = Requests()
+        requests.model = p
+        requests.set_goal(*goal, feet)
+        assert len(requests.ahead) == 1
+        x_u = 0.5 * (feet['left'].position + feet['right'].position)
+        ahead = requested_steps(requests.pending_goal, None, Walk(), 0.0, feet, x_u, p,
+                                requests.ahead)
+        fresh = requested_steps(requests.pending_goal, None, Walk(), 0.0, feet, x_u, p)
+        assert ahead[2] is requests.ahead[0][4]
+        assert ahead[0] is fresh[0] and ahead[1] is fresh[1] and len(ahead[2]) == len(fresh[2])
+        for a, b in zip(ahead[2], fresh[2]):
+            np.testing.assert_array_equal(a.position, b.position)
+            assert a.yaw == b.yaw and a.side == b.side
