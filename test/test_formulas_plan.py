@@ -163,3 +163,46 @@ def test_derivative_of_order_zero_and_the_final_value_of_a_constant_last_piece()
     assert p.final_value == 3.0
     with pytest.raises(InvalidInput):
         _ = PiecewisePolynomial([0.0], [[3.0, 1.0]]).final_value
+
+
+def test_plan_long_after_its_state_on_the_stable_part_of_the_lip_settles() -> None:
+    """A CoM on the LIP's stable part: x = 0.25 e^(-4 t) over a ZMP at 0 (omega = 4 /s).
+
+    From x = 0.25 m, v = -1 m/s (capture point 0.25 - 1/4 = 0, exactly) at t0 = 0: the CoM,
+    its velocity and the capture point at 0.5 s and 300 s, where omega t = 1200 is beyond the
+    exponent cap of the kernels (700): there the CoM is 0 (to 1e-12), not the capped e^700.
+    """
+    unit = UnitTransition(0.1, 4.0)
+    plan = records_plan(unit, t0=0.0, omega=4.0, position=np.array([0.25, 0.0]),
+                        velocity=np.array([-1.0, 0.0]), zmp_x=None, zmp_y=None,
+                        transition_times=np.array([]), zmp_values=np.zeros((1, 2)),
+                        footsteps=[], horizon_end=0.0)
+    out = plan.evaluate(np.array([0.5, 300.0]))
+    np.testing.assert_allclose(out['com'][:, 0], [0.25 * math.exp(-2.0), 0.0], atol=1e-12)
+    np.testing.assert_allclose(out['com_velocity'][:, 0], [-math.exp(-2.0), 0.0], atol=1e-12)
+    np.testing.assert_allclose(out['dcm'], 0.0, atol=1e-12)
+    np.testing.assert_allclose(out['zmp'], 0.0, atol=0.0)
+
+
+@pytest.mark.parametrize('window', [0.0, 0.2])
+def test_plan_with_a_transition_at_its_own_time_follows_the_integrated_lip(window) -> None:
+    """The ZMP moves from 0 to 0.1 m (x) at the plan's t0 = 1 s, a step or the 0.2 s cubic.
+
+    CoM from (0.02, 0.0) m, 0.05 m/s in x, against DOP853 under the ZMP written out.
+    """
+    unit = UnitTransition(window, W)
+    plan = records_plan(unit, t0=1.0, position=np.array([0.02, 0.0]),
+                        velocity=np.array([0.05, 0.0]), zmp_x=None, zmp_y=None,
+                        transition_times=np.array([1.0]),
+                        zmp_values=np.array([[0.0, 0.0], [0.1, 0.0]]), footsteps=[],
+                        horizon_end=1.0 + window)
+
+    def zmp(s):
+        u = 1.0 if window == 0.0 else min(max((s - 1.0) / window, 0.0), 1.0)
+        return (0.1 * (3 * u**2 - 2 * u**3) if window else 0.1 * u, 0.0)
+
+    t = np.array([1.0, 1.1, 1.3])
+    com = plan.com(t)
+    for k, tk in enumerate(t):
+        np.testing.assert_allclose(com[k], lip_from(zmp, 1.0, [0.02, 0.0], [0.05, 0.0], tk),
+                                   atol=1e-9)
