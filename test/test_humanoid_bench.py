@@ -32,6 +32,8 @@ def test_bench_humanoid_quick_reports_the_pushed_walk(tmp_path, capsys) -> None:
     assert walk['fell'] is False and walk['final_error_m'] < 0.05, walk
     assert 0.0 < walk['zmp_tracking_rms_walking_m'] < 0.02, walk
     assert walk['real_time_factor'] > 0.0 and walk['simulated_s'] == pytest.approx(6.0)
+    # (On its CPU time the loop is never slower than on the wall clock.)
+    assert walk['cpu_real_time_factor'] >= 0.9 * walk['real_time_factor'], walk
     assert hum['frontier'] == {'error': 'skipped in --quick'}
     assert hum['ankle_bound_m_s'] == pytest.approx(math.sqrt(9.81 / 0.8) * 0.1)
     printed = capsys.readouterr().out

@@ -171,9 +171,10 @@ def pushed_walk(quick: bool = False) -> dict[str, float | bool | None]:
 
     Returns:
         ``fell``, ``final_error_m`` (CoM to the goal), ``zmp_tracking_rms_m`` (whole run)
-        and ``zmp_tracking_rms_walking_m``, ``real_time_factor`` (simulated over wall
-        time, the planner replanning every 2 ms control period in the loop),
-        ``simulated_s``.
+        and ``zmp_tracking_rms_walking_m``, ``real_time_factor`` and
+        ``cpu_real_time_factor`` (simulated time over wall time, and over CPU time: what
+        a core of its own would give; the planner replanning every 2 ms control period
+        in the loop), ``simulated_s``.
     """
     goal, push_at, duration = ((1.0, 0.0), 1.5, 6.0) if quick else ((2.0, 0.0), 2.0, 8.0)
     sim = HumanoidSimulation()
@@ -185,6 +186,7 @@ def pushed_walk(quick: bool = False) -> dict[str, float | bool | None]:
             'zmp_tracking_rms_m': _finite(summary.zmp_tracking_rms),
             'zmp_tracking_rms_walking_m': _finite(summary.zmp_tracking_rms_walking),
             'real_time_factor': _finite(summary.real_time_factor),
+            'cpu_real_time_factor': _finite(summary.cpu_real_time_factor),
             'simulated_s': float(summary.duration)}
 
 
@@ -222,8 +224,9 @@ def humanoid_lines(res: dict) -> list[str]:
              f"{walk['push'][0]:g} m/s forward at {walk['push'][2]:g} s: "
              + ('FELL' if walk['fell'] else f"arrived within {100 * walk['final_error_m']:.1f} cm")
              + (f'; CoP - planned ZMP RMS {100 * rms:.2f} cm while walking' if rms else '')
-             + f"; real-time factor {walk['real_time_factor'] or 0:.2f} (controller, physics and "
-             'a replan every 2 ms, one process)']
+             + f"; real-time factor {walk['real_time_factor'] or 0:.2f}, "
+             f"{walk.get('cpu_real_time_factor') or 0:.2f} on its CPU time (controller, "
+             'physics and a replan every 2 ms, one process)']
     frontier = res['frontier']
     if isinstance(frontier, dict):
         lines.append(f"push frontier: {frontier['error']}")

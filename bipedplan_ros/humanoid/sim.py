@@ -77,6 +77,9 @@ class Summary:
         zmp_tracking_rms_walking: The same over the periods whose plan was walking [m]
             (NaN if none was).
         real_time_factor: Simulated time over wall time [-].
+        cpu_real_time_factor: Simulated time over this thread's CPU time [-]: what the
+            loop would run at on a core of its own (on a shared machine the wall time
+            includes the other processes' turns).
         duration: Simulated time [s].
     """
 
@@ -88,6 +91,7 @@ class Summary:
     zmp_tracking_rms: float
     zmp_tracking_rms_walking: float
     real_time_factor: float
+    cpu_real_time_factor: float
     duration: float
 
 
@@ -128,6 +132,7 @@ class HumanoidSimulation:
         self.recorder = None      # a VideoRecorder (humanoid.video) to film the run
         self._held = None         # the plan kept by hold_plan
         self._wall = 0.0
+        self._cpu = 0.0           # [s] this thread's CPU time in step()
         self._replan()
 
     @property
@@ -202,11 +207,12 @@ class HumanoidSimulation:
 
     def step(self) -> None:
         """Advance one control period: replan from the measured state, control, physics."""
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.thread_time()
         measured = self.robot.measured
         references = self._replan()
         command = self.robot.step(references)
         self._wall += time.perf_counter() - start
+        self._cpu += time.thread_time() - cpu
         self._record(measured, references, command.zmp, self.robot.cop)
         if self.recorder is not None:
             self.recorder.capture(self.data)
@@ -242,4 +248,5 @@ class HumanoidSimulation:
             zmp_tracking_rms=_rms(errors),
             zmp_tracking_rms_walking=_rms(errors[walking]) if walking.any() else math.nan,
             real_time_factor=simulated / self._wall if self._wall > 0 else math.nan,
+            cpu_real_time_factor=simulated / self._cpu if self._cpu > 0 else math.nan,
             duration=simulated)
