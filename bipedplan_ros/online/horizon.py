@@ -173,8 +173,25 @@ class TailArrays:
 
     def __init__(self, enabled: bool = True) -> None:
         self.enabled = enabled
-        self._memo: tuple | None = None     # ((revision, params), serial -> row, arrays)
+        self._memo: tuple | None = None     # ((revision, params), serial -> row, arrays,
+        #                                     the steps and their positions' arrays)
         self._qps: dict[tuple, list] = {}
+        self._last: tuple | None = None     # (the objects of the last QP's input, its cell)
+
+    def same_as_last(self, objects: tuple) -> list | None:
+        """The QP cell (:meth:`qp`) of the last horizon built, if built from these very objects.
+
+        ``objects``: the parameters, the walk's entries in the horizon and what else its QP input
+        is made of (:func:`build_horizon`); entries keep their footholds, nominal points and sides
+        while they are the same objects in the same places, so the input is the same.
+        """
+        last = self._last
+        if last is None or len(last[0]) != len(objects):
+            return None
+        for a, b in zip(last[0], objects):
+            if a is not b:
+                return None
+        return last[1]
 
     def qp(self, qp_in: HorizonInput, nv: int) -> list:
         """``[qp_out, qp, horizon]``: the QP built from ``qp_in`` with ``nv`` variables.
@@ -199,6 +216,11 @@ class TailArrays:
             self._qps[key] = made
         return made
 
+    def remember(self, objects: tuple, made: list) -> None:
+        """Make ``made`` the last horizon's QP, built from ``objects`` (:meth:`same_as_last`)."""
+        if self.enabled:
+            self._last = (objects, made)
+
     def __call__(self, walk: Walk, start: int, params: PlannerParams) -> Tail:
         """Positions (T, 2), yaws, touchdown times, sides and step frames from entry ``start`` on.
 
@@ -207,21 +229,39 @@ class TailArrays:
         rest = walk.entries[start:]
         first = next((e for e in rest if not e.shift), None)
         memo = self._memo
-        if memo is not None and memo[0] == (walk.revision, params) and first is not None:
-            j = memo[1].get(first.serial)
-            if j is not None:
-                return tuple(a[j:] for a in memo[2])
+        j = memo[1].get(first.serial) if memo is not None and first is not None else None
+        if j is not None and memo[0] == (walk.revision, params):
+            return tuple(a[j:] for a in memo[2])
         steps = [e for e in rest if not e.shift]
         feet = [e.foot for e in steps]
+        if j is not None and memo[0][1] is params and _same_steps(memo, j, steps, feet):
+            # (Only the times moved, :meth:`.Walk.shift_times`: a new revision, the same steps.)
+            positions, yaws, _, sides, frames = (a[j:] for a in memo[2])
+            arrays = (positions, yaws, np.array([s.touchdown_time for s in feet], dtype=float),
+                      sides, frames)
+            self._memo = ((walk.revision, params), {e.serial: k for k, e in enumerate(steps)},
+                          arrays, steps, [s.position for s in feet])
+            return arrays
         yaws = np.array([s.yaw for s in feet], dtype=float)
         sides = tuple(s.side for s in feet)
         arrays = (np.array([s.position for s in feet], dtype=float).reshape(-1, 2), yaws,
                   np.array([s.touchdown_time for s in feet], dtype=float), sides,
                   tail_frames(yaws, [side_sign(side) for side in sides]))
         if self.enabled:
-            self._memo = ((walk.revision, params), {e.serial: j for j, e in enumerate(steps)},
-                          arrays)
+            self._memo = ((walk.revision, params), {e.serial: k for k, e in enumerate(steps)},
+                          arrays, steps, [s.position for s in feet])
         return arrays
+
+
+def _same_steps(memo: tuple, j: int, steps: list[Entry], feet: list[Footstep]) -> bool:
+    """``steps`` are the memo's from row ``j`` on, their footholds' positions the same arrays."""
+    old_steps, old_positions = memo[3], memo[4]
+    if len(old_steps) - j != len(steps):
+        return False
+    for k, (entry, foot) in enumerate(zip(steps, feet)):
+        if old_steps[j + k] is not entry or old_positions[j + k] is not foot.position:
+            return False
+    return True
 
 
 def double_support(a: Footstep, b: Footstep) -> tuple[np.ndarray, np.ndarray]:
@@ -275,6 +315,12 @@ def final_support(entries: list[Entry], walk_end: bool, feet: dict[str, Footstep
     return double_support(feet[LEFT], feet[RIGHT])
 
 
+def _last_fixed(entries: list[Entry], n_fixed: int, zmp_start: np.ndarray) -> np.ndarray:
+    """[m] Where the first free increment starts: the last fixed foothold, or the ZMP start."""
+    return np.ascontiguousarray(entries[n_fixed - 1].foot.position if n_fixed > 0 else zmp_start,
+                                dtype=float)
+
+
 def _qp_input(entries: list[Entry], n_fixed: int, prep_free: bool, walk_end: bool,
               zmp_start: np.ndarray, feet: dict[str, Footstep],
               p: PlannerParams) -> HorizonInput:
@@ -282,7 +328,7 @@ def _qp_input(entries: list[Entry], n_fixed: int, prep_free: bool, walk_end: boo
     free_idx = range(n_fixed, len(entries))
     n_free = len(free_idx)
     free_feet = [entries[i].foot for i in free_idx]
-    last_fixed = entries[n_fixed - 1].foot.position if n_fixed > 0 else zmp_start
+    last_fixed = _last_fixed(entries, n_fixed, zmp_start)
     slot = np.full(len(entries), -1, dtype=np.int64)
     slot[n_fixed:] = np.arange(n_free)
     positions = np.zeros((len(entries), 2))
@@ -303,7 +349,7 @@ def _qp_input(entries: list[Entry], n_fixed: int, prep_free: bool, walk_end: boo
         np.array([entries[i].nominal for i in free_idx], dtype=float).reshape(n_free, 2),
         np.array([side_sign(s.side) for s in free_feet], dtype=float), weights, positions,
         slot, np.ascontiguousarray(zmp_start, dtype=float),
-        np.ascontiguousarray(last_fixed, dtype=float), np.ascontiguousarray(r_prep),
+        last_fixed, np.ascontiguousarray(r_prep),
         np.ascontiguousarray(half_prep, dtype=float), np.ascontiguousarray(other, float),
         np.ascontiguousarray(final_r, dtype=float), np.ascontiguousarray(final_half, float),
         np.array([p.max_step_length, p.min_step_width, p.max_step_width, ANKLE_WEIGHT,
@@ -349,13 +395,21 @@ def build_horizon(key: tuple, walk: Walk, feet: dict[str, Footstep], params: Pla
     walk_end = entries[-1].final and len(entries) == len(walk.entries)
     zmp_start = walk.zmp_start if walk.zmp_start is not None else mid_point(feet)
     first_free = free_idx[0] if free_idx else len(entries)
-    qp_in = _qp_input(entries, first_free, prep_free, walk_end, zmp_start, feet, p)
-    made = tail.qp(qp_in, 2 * len(free_idx) + 2 + (2 if prep_free else 0))
+    # (What the QP input is made of, by identity: the entries keep their footholds, nominal
+    # points and sides while they are the same objects; their times are not in it.)
+    objects = (p, first_free, prep_free, walk_end, walk.zmp_start, feet[LEFT], feet[RIGHT],
+               *entries, *(e.foot.position for e in entries[:first_free]))
+    made = tail.same_as_last(objects)
+    if made is None:
+        qp_in = _qp_input(entries, first_free, prep_free, walk_end, zmp_start, feet, p)
+        made = tail.qp(qp_in, 2 * len(free_idx) + 2 + (2 if prep_free else 0))
+    tail.remember(objects, made)
     qp_out, qp, before = made
     times = np.array([e.time for e in entries])
     frozen = [k for k in range(first_free) if not entries[k].shift and entries[k].time > t]
     hz = Horizon(key, entries, free_idx, first_free, prep_free, times, qp_out.z_map,
-                 qp_in.last_fixed, {i: j for j, i in enumerate(free_idx)}, qp,
+                 _last_fixed(entries, first_free, zmp_start),
+                 {i: j for j, i in enumerate(free_idx)}, qp,
                  tail(walk, len(entries), p),
                  horizon_timing(entries, frozen + free_idx, times, window),
                  np.array([p.max_step_length, p.min_step_width, p.max_step_width]),
