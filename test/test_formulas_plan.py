@@ -117,7 +117,8 @@ def test_plan_off_the_closed_form_from_another_state_follows_the_integrated_lip(
 
     ZMP x 0 then 0.2 m from 1 s (a step), y 0.1 m. Its CoM from (0.05, 0.1) m at rest at
     0.5 s, at a scalar time and at the same array of times before and after from_state
-    moved it to (-0.02, 0.1) m, 0.1 m/s in x: both against DOP853. A plan made without a
+    moved it to (-0.02, 0.1) m, 0.1 m/s in x, and from the origin at rest at 1 s given as
+    integers (a plan with a unit transition): against DOP853. A plan made without a
     summary has no margin (nan) and an empty message.
     """
     zx = PiecewisePolynomial([1.0], [[0.2]], before=0.0)
@@ -132,14 +133,21 @@ def test_plan_off_the_closed_form_from_another_state_follows_the_integrated_lip(
     np.testing.assert_allclose(scalar['com'], lip_from(zmp, 0.5, [0.05, 0.1], [0, 0], 1.2),
                                atol=1e-9)
     np.testing.assert_allclose(scalar['zmp'], [0.2, 0.1], atol=1e-15)
-    before = plan.com(t)
-    np.testing.assert_allclose(before[1], lip_from(zmp, 0.5, [0.05, 0.1], [0, 0], 1.2),
+    before = plan.evaluate(t)                 # (kept: the plan's cached evaluation of t)
+    np.testing.assert_allclose(before['com'][1], lip_from(zmp, 0.5, [0.05, 0.1], [0, 0], 1.2),
                                atol=1e-9)
     moved = plan.from_state(0.6, np.array([-0.02, 0.1]), np.array([0.1, 0.0]))
     after = moved.com(t)
     for k, tk in enumerate(t):
         np.testing.assert_allclose(after[k], lip_from(zmp, 0.6, [-0.02, 0.1], [0.1, 0.0], tk),
                                    atol=1e-9)
+    # The same from a state given as integers (the closed form of a plan with a unit).
+    fast = records_plan(UnitTransition(0.0, W), zmp_x=None, zmp_y=None,
+                        transition_times=np.array([1.0]),
+                        zmp_values=np.array([[0.0, 0.1], [0.2, 0.1]]), footsteps=[])
+    at_rest = fast.from_state(1, [0, 0], [0, 0]).com(t[1:])
+    np.testing.assert_allclose(at_rest[0], lip_from(zmp, 1.0, [0.0, 0.0], [0.0, 0.0], 1.2),
+                               atol=1e-9)
     assert math.isnan(plan.margin) and plan.message == ''
 
 
@@ -206,3 +214,27 @@ def test_plan_with_a_transition_at_its_own_time_follows_the_integrated_lip(windo
     for k, tk in enumerate(t):
         np.testing.assert_allclose(com[k], lip_from(zmp, 1.0, [0.02, 0.0], [0.05, 0.0], tk),
                                    atol=1e-9)
+
+
+def test_capture_point_equivalent_zmp_and_boundedness_error_of_a_plan_by_hand() -> None:
+    """ZMP (0, 0.1) m constant, CoM (0.3, 0.1) m at 0.7 m/s in x from t0 = 0.5 s (omega 3.5).
+
+    The capture point x + v/omega = 0.5 m at t0, its divergence 0.5 e^(omega (t - t0)) the
+    boundedness error (x_u - x_u* = 0.5 - 0, 0.1 - 0.1); the CoM's capture point at later
+    times from DOP853. Without swing terms the equivalent ZMP is the ZMP; with them, theirs.
+    The ZMP polynomial 1 - p is 1 minus its values.
+    """
+    plan = records_plan(None, position=np.array([0.3, 0.1]), velocity=np.array([0.7, 0.0]))
+    np.testing.assert_allclose(plan.boundedness_error, [0.5, 0.0], atol=1e-15)
+    t = np.array([0.5, 0.9])
+    np.testing.assert_allclose(plan.dcm(t)[:, 0], 0.5 * np.exp(W * (t - 0.5)), rtol=1e-12)
+    np.testing.assert_allclose(plan.dcm(t)[:, 1], 0.1, atol=1e-12)
+    end = lip_from(lambda s: (0.0, 0.1), 0.5, [0.3, 0.1], [0.7, 0.0], 0.9)
+    np.testing.assert_allclose(plan.com(t)[1], end, rtol=1e-9)
+    np.testing.assert_allclose(plan.equivalent_zmp(t), [[0.0, 0.1]] * 2, atol=0.0)
+    swung = records_plan(None, equivalent_zmp_x=PiecewisePolynomial([0.7], [[0.2]], before=0.0),
+                         equivalent_zmp_y=PiecewisePolynomial.constant(-0.1))
+    np.testing.assert_allclose(swung.equivalent_zmp(t), [[0.0, -0.1], [0.2, -0.1]], atol=0.0)
+    np.testing.assert_allclose(swung.equivalent_zmp(0.9), [0.2, -0.1], atol=0.0)
+    p = PiecewisePolynomial([0.0], [[0.25, 2.0]], before=0.5)
+    np.testing.assert_allclose((1.0 - p)(np.array([-1.0, 0.5])), [0.5, -0.25], atol=1e-15)
