@@ -2,17 +2,21 @@
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
 """The exact QP solvers of core.qp where the fifth mutation run found them untested.
 
-Against minimisers and iterates worked out by hand (test/RESULTS-mutation.md, fifth run):
-the active set's iteration count and its cap (a design that did not settle is refused on
-that flag), and the limits the footstep QP reports as held (+1 lower, -1 upper, which the
-compiled parametric solve multiplies as signs).
+Against minimisers and iterates worked out by hand or by brute force over every face of the
+limits (test/RESULTS-mutation.md, fifth run): the active set's iteration count and its cap (a
+design that did not settle is refused on that flag), the limits the footstep QP reports as
+held (+1 lower, -1 upper, which the compiled parametric solve multiplies as signs), and the
+footstep QP's minimiser within the step limits, capturable or not, from any warm start.
 """
 
 from __future__ import annotations
 
-import numpy as np
+import itertools
 
-from bipedplan_ros.core.qp import active_set_qp, solve_box_qp
+import numpy as np
+import pytest
+
+from bipedplan_ros.core.qp import active_set_qp, PENALTY, solve_box_qp
 
 NO_ROWS = (np.zeros((0, 2)), np.zeros(0))
 
@@ -58,3 +62,69 @@ def test_footstep_qp_reports_the_limits_it_holds_as_plus_and_minus_one() -> None
     assert sol.feasible
     np.testing.assert_allclose(sol.a, [1.0, -1.0, 0.3, -0.2], atol=1e-15)
     np.testing.assert_array_equal(sol.active, [-1, 1, 0, 0])
+
+
+def face_minimisers(h, f, e, beta, lb, ub):
+    """Every face's minimiser within the bounds, by brute force: (cost, a) for each pattern.
+
+    Each variable held at its lower bound, its upper bound or free; on the face the KKT
+    system of the free ones with ``E a = beta`` (when ``e`` has rows), solved with numpy.
+    """
+    n, m = h.shape[0], e.shape[0]
+    for pattern in itertools.product((-1, 0, 1), repeat=n):
+        held = np.array(pattern)
+        free = held == 0
+        a = np.where(held < 0, lb, np.where(held > 0, ub, 0.0))
+        nf = int(free.sum())
+        if nf < m:
+            continue
+        kkt = np.zeros((nf + m, nf + m))
+        kkt[:nf, :nf] = h[np.ix_(free, free)]
+        kkt[:nf, nf:] = e[:, free].T
+        kkt[nf:, :nf] = e[:, free]
+        rhs = np.concatenate([-f[free] - h[np.ix_(free, ~free)] @ a[~free],
+                              beta - e[:, ~free] @ a[~free]])
+        try:
+            a[free] = np.linalg.solve(kkt, rhs)[:nf]
+        except np.linalg.LinAlgError:
+            continue
+        if np.all(a >= lb - 1e-12) and np.all(a <= ub + 1e-12):
+            yield 0.5 * a @ h @ a + f @ a, a
+
+
+@pytest.mark.parametrize('seed', range(12))
+def test_footstep_qp_is_the_least_cost_face_minimiser_within_the_step_limits(seed) -> None:
+    """The footstep QP's solution against every face of the limits (3^4 of them) by brute force.
+
+    Four increments within limits like a step's (length [-0.4, 0.4], width [0.1, 0.4] and
+    the mirror), the boundedness rows E a = beta of (4) with beta a point of the zonotope
+    {E a : lb <= a <= ub} (capturable: the least-cost feasible face minimiser, exactly) or
+    far outside it (not capturable: the penalised box problem, whose faces have no rows).
+    Solved from scratch, from the limits the minimiser holds, from a start, and from wrong
+    limits (every warm start must end at the same minimiser).
+    """
+    rng = np.random.default_rng(seed)
+    g = rng.normal(size=(4, 4))
+    h = g @ g.T + 0.5 * np.eye(4)
+    f = rng.normal(size=4)
+    e = rng.normal(size=(2, 4)) * [[1.0], [0.5]]
+    lb, ub = np.array([-0.4, 0.1, -0.4, -0.4]), np.array([0.4, 0.4, 0.4, -0.1])
+    inside = e @ rng.uniform(lb, ub)
+    cost, best = min(face_minimisers(h, f, e, inside, lb, ub), key=lambda c: c[0])
+    held = np.where(best <= lb + 1e-12, 1, np.where(best >= ub - 1e-12, -1, 0))
+    for warm in (None, held, -held, np.ones(4, dtype=int)):
+        for start in (None, rng.uniform(lb, ub)):
+            sol = solve_box_qp(h, f, e, inside, lb, ub, start, warm)
+            assert sol.feasible
+            np.testing.assert_allclose(sol.a, best, atol=1e-9)
+            np.testing.assert_allclose(sol.residual, e @ sol.a - inside, atol=0.0)
+            assert np.abs(sol.residual).max() <= 1e-9
+            np.testing.assert_array_equal(sol.active, held)
+    beyond = inside + 10.0 * np.array([1.0, -1.0])
+    q, c = h + PENALTY * e.T @ e, f - PENALTY * e.T @ beyond
+    _, closest = min(face_minimisers(q, c, np.zeros((0, 4)), np.zeros(0), lb, ub),
+                     key=lambda c: c[0])
+    sol = solve_box_qp(h, f, e, beyond, lb, ub)
+    assert not sol.feasible
+    np.testing.assert_allclose(sol.a, closest, atol=1e-7)
+    np.testing.assert_allclose(sol.residual, e @ sol.a - beyond, atol=1e-12)
