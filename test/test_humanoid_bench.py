@@ -38,3 +38,18 @@ def test_bench_humanoid_quick_reports_the_pushed_walk(tmp_path, capsys) -> None:
     assert hum['ankle_bound_m_s'] == pytest.approx(math.sqrt(9.81 / 0.8) * 0.1)
     printed = capsys.readouterr().out
     assert 'Humanoid (MuJoCo biped' in printed and 'real-time factor' in printed
+
+
+def test_late_backward_push_is_recovered_with_the_swing_bound() -> None:
+    """A 0.7 m/s backward push 50 ms before a touchdown, stepping in place: recovered.
+
+    The frontier cell that was 0.525 m/s (0.37 of the LIP robot's 1.406) while the planner
+    could move the next foothold 12 cm in the swing's last 50 ms: with the humanoid's
+    ``swing_foot_acceleration`` (``HUMANOID_PARAMS``) the foothold stays where the foot can
+    go, and 0.70 m/s (half the LIP robot's) is recovered, the robot at rest.
+    """
+    from bipedplan_ros.humanoid import bench
+    from bipedplan_ros.humanoid.sim import HUMANOID_PARAMS
+
+    assert HUMANOID_PARAMS.swing_foot_acceleration > 0.0
+    assert bench.humanoid_trial('backward', 0.9)(0.70)
