@@ -232,8 +232,11 @@ class Planner(WalkPolicy):
         plan = self._last_plan
         if plan is None or not self._walk or not within > 0.0:
             return False
-        t_next = self._walk.next_touchdown(plan.t0, self._params.foothold_freeze_time)
-        if t_next is None or t_next - plan.t0 > within:
+        # (With control_delay the plan is the measured state's (from_state) but was solved
+        # from the state it acts at, delay later: the horizons' times are those.)
+        after = plan.t0 + self._model.control_delay
+        t_next = self._walk.next_touchdown(after, self._params.foothold_freeze_time)
+        if t_next is None or t_next - after > within:
             return False
         walk, feet = self._walk.copy(), dict(self._feet)     # (as the touchdown will see
         walk.land(t_next, feet, self.unit().d)                # them; the planner's own
