@@ -27,8 +27,8 @@ timing`). Its ``walk`` group, fixed between touchdowns:
 
 - ``walk`` = (tail's footholds asked for (T, 2), their step frames (T, 3), step limits
   (3,), the last fixed foothold (2,), the first step's window (4,): lo, hi of its length
-  then of its width, the first tail row of ``rows``, the footholds listed before the tail,
-  the index from which the tail is settled).
+  then of its width, the first tail row of ``rows`` (after the K + 1 ZMP values and the
+  footholds listed before the tail), the index from which the tail is settled).
 
 A planner without caches takes the steps one by one (the lockstep tests compare them).
 """
@@ -108,7 +108,7 @@ def _walk_signature() -> object:
     i = t.int64
     return t.UniTuple(i, 2)(t.float64, t.UniTuple(v, 3), t.Tuple((v, v, m, c)),
                             t.Tuple((m, v, m, i, t.float64)),
-                            t.Tuple((m, m, v, v, v, i, i, i)), t.Tuple((v, m, c)))
+                            t.Tuple((m, m, v, v, v, i, i)), t.Tuple((v, m, c)))
 
 
 @kernel(_walk_signature())
@@ -123,12 +123,12 @@ def replan_walk(t: float, state: tuple, horizon: tuple, factor: tuple, walk: tup
     status = replan_step(t, state, horizon, factor, out)
     if status == NOT_MINIMISER or status == BAD_SCRATCH:
         return status, 0
-    nominal, frames, limits, last_fixed, window, first_row, n_listed, settled = walk
+    nominal, frames, limits, last_fixed, window, first_row, settled = walk
     scratch, rows = out[0], out[1]
-    if rows.shape[0] > first_row:                # (the rows of the tail: ``nominal``'s)
-        prev = rows[first_row - 1] if n_listed > 0 else last_fixed
+    k = horizon[0].shape[0]          # K transitions: K + 1 ZMP values in rows, psi in scratch
+    if rows.shape[0] > first_row:    # (the rows of the tail: ``nominal``'s)
+        prev = rows[first_row - 1] if first_row > k + 1 else last_fixed
         project_tail(prev, nominal, frames, limits, settled, rows[first_row:])
-    o_a = horizon[0].shape[0] + 1                 # (scratch_layout: a after psi)
-    along, lateral = scratch[o_a], scratch[o_a + 1]
+    along, lateral = scratch[k + 1], scratch[k + 2]     # a[:2] (:func:`scratch_layout`)
     clear = window[0] < along < window[1] and window[2] < lateral < window[3]
     return status, 1 if clear else 0

@@ -53,6 +53,9 @@ def zmp_polynomial(start: float, times: np.ndarray, targets: np.ndarray,
     return PiecewisePolynomial(breaks, coeffs, before=start)
 
 
+_FLOAT64 = np.dtype(np.float64)    # (native float64 arrays share it: an identity test)
+
+
 @functools.lru_cache(maxsize=16)
 def _sample_offsets(period: float, count: int) -> np.ndarray:
     """``period * arange(count)``, read-only (every replan samples its plan at the same period)."""
@@ -179,13 +182,20 @@ class Plan(ClosedForm, PlanFeet):
             if out is not None:
                 return out
         tables = self._pieces
-        if (tables and type(t) is np.ndarray and t.ndim == 1 and t.dtype == np.float64
-                and t.flags.c_contiguous and self.equivalent_zmp_x is None):
-            # (The usual case, tables made with the plan: straight to the kernels.)
-            self._check_times(t)
-            out = References(self._on_pieces(t, tables), lambda: self.feet(t))
-            self._cache = (t, weakref.ref(out))
-            return out
+        if (tables and type(t) is np.ndarray and t.ndim == 1 and t.dtype is _FLOAT64
+                and self.equivalent_zmp_x is None):
+            # (The usual case, tables made with the plan: straight to the kernels, whose
+            # signatures refuse a strided array: that one is converted below.)
+            try:
+                bad = first_bad_sample(t, self.t0 - 1e-12)
+            except TypeError:
+                bad = None
+            if bad is not None:
+                if bad >= 0:
+                    self._check_times(t)        # (raises, naming the time)
+                out = References(self._on_pieces(t, tables), lambda: self.feet(t))
+                self._cache = (t, weakref.ref(out))
+                return out
         arr = np.asarray(t, dtype=float)
         if arr.ndim > 1:
             raise ValueError(f'evaluation times must be a number or a 1-D array, got shape '
@@ -355,16 +365,26 @@ def _instance_defaults() -> dict[str, Any]:
 _DEFAULTS = _instance_defaults()
 
 
-def made_plan(footsteps: list[Footstep] | None, **fields: Any) -> Plan:
-    """A plan of ``fields`` (dataclass fields by name, none an InitVar) as ``Plan(...)`` makes it.
+def plan_fields(**fields: Any) -> dict[str, Any]:
+    """The instance dictionary of a plan of ``fields`` (dataclass fields by name, none an InitVar).
 
-    Without the generated constructor's keyword-by-keyword assignments (every replan makes one).
+    The others at their defaults, ``footsteps`` None (made from the footstep arrays when read):
+    what ``Plan(...)`` would make, as :func:`plan_like` copies it.
+    """
+    out = dict(_DEFAULTS)
+    out['_footsteps'] = None
+    out.update(fields)
+    return out
+
+
+def plan_like(fields: dict[str, Any]) -> Plan:
+    """A plan whose instance dictionary is a copy of ``fields`` (:func:`plan_fields`).
+
+    Without the generated constructor's keyword-by-keyword assignments (every replan makes one:
+    the fields its horizon fixes are copied at once, the caller sets the solve's).
     """
     plan = Plan.__new__(Plan)
-    values = plan.__dict__
-    values.update(_DEFAULTS)
-    values.update(fields)
-    values['_footsteps'] = footsteps
+    plan.__dict__.update(fields)
     return plan
 
 

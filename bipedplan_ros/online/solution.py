@@ -7,6 +7,7 @@ With its capturability margin and the message a person reads (both made when fir
 
 from __future__ import annotations
 
+from functools import partial
 import math
 import operator
 from typing import Callable
@@ -14,7 +15,7 @@ from typing import Callable
 import numpy as np
 
 from .horizon import Horizon, horizon_timing
-from .plan import made_plan, Plan
+from .plan import Plan, plan_fields, plan_like
 from .swing_terms import equivalent_zmp, SwingTerm
 from ..core.footsteps import Footstep, LEFT, RIGHT
 from ..core.qp import BoxQPResult
@@ -68,25 +69,49 @@ def moved_footholds(hz: Horizon | None, footholds: np.ndarray | None) -> str:
     return '; moved from the request: ' + ', '.join(far) if far else ''
 
 
-def _summary(sol: BoxQPResult, equality: Equality, lb: np.ndarray, ub: np.ndarray,
-             lengths: np.ndarray, walking: bool, hz: Horizon | None,
-             footholds: np.ndarray | None) -> Callable[[], tuple[float, str]]:
-    """``() -> (margin, message)`` of a solve.
+def summary(sol: BoxQPResult, equality: Equality, lb: np.ndarray, ub: np.ndarray,
+            lengths: np.ndarray, walking: bool, hz: Horizon | None,
+            footholds: np.ndarray | None) -> tuple[float, str]:
+    """``(margin, message)`` of a solve: what diagnostics and the replan service read.
 
-    What diagnostics and the replan service read, not every state.
+    Not every state: a plan holds it as ``functools.partial(summary, ...)`` until first read.
     """
-    def summary() -> tuple[float, str]:
-        e_mat, beta = equality()
-        spare = margin(e_mat, lb, ub, beta, sol.feasible, sol.residual)
-        if not sol.feasible:
-            return spare, (f'not capturable: capture point {np.linalg.norm(sol.residual):.4f}'
-                           f' m beyond what the step limits can absorb')
-        if len(lengths):
-            return spare, ('step lengths ' + ', '.join(f'({x:+.3f}, {y:+.3f})'
-                                                       for x, y in lengths.tolist())
-                           + moved_footholds(hz, footholds))
-        return spare, 'final transition' if walking else 'standing'
-    return summary
+    e_mat, beta = equality()
+    spare = margin(e_mat, lb, ub, beta, sol.feasible, sol.residual)
+    if not sol.feasible:
+        return spare, (f'not capturable: capture point {np.linalg.norm(sol.residual):.4f}'
+                       f' m beyond what the step limits can absorb')
+    if len(lengths):
+        return spare, ('step lengths ' + ', '.join(f'({x:+.3f}, {y:+.3f})'
+                                                   for x, y in lengths.tolist())
+                       + moved_footholds(hz, footholds))
+    return spare, 'final transition' if walking else 'standing'
+
+
+#: What the plans of one horizon share (:func:`plan_template`).
+Template = tuple[dict, float | None, float, str | None]
+
+
+def plan_template(times: np.ndarray, unit: UnitTransition, hz: Horizon | None,
+                  swing_height: float) -> Template:
+    """What every plan of the horizon ``hz`` (None: standing) shares, whatever its solve.
+
+    ``(fields, horizon end, first lift-off, its side)``: the plan fields that do not depend on
+    the solve (:func:`~.plan.plan_fields`; with a horizon the Footstep records are made from its
+    arrays when read), when the ZMP stops (None: no transition left, then the plan's t0) and
+    when and which swing foot lifts off next (:func:`~.horizon.horizon_timing`). Made once per
+    horizon by the solver (:func:`make_plan` makes it when not given).
+    """
+    if hz is not None:
+        sides = hz.feet_meta[2]
+        horizon_end, lift_off, swing_side = hz.timing
+    else:
+        sides = None
+        horizon_end, lift_off, swing_side = horizon_timing([], [], times, unit.d)
+    fields = plan_fields(omega=unit.w, zmp_x=None, zmp_y=None, transition_times=times,
+                         unit=unit, _sides=sides, first_lift=lift_off,
+                         swing_height=swing_height)
+    return fields, horizon_end, lift_off, swing_side
 
 
 def make_plan(t: float, pos: np.ndarray, vel: np.ndarray, feet: dict[str, Footstep],
@@ -94,36 +119,35 @@ def make_plan(t: float, pos: np.ndarray, vel: np.ndarray, feet: dict[str, Footst
               ub: np.ndarray, targets: np.ndarray, times: np.ndarray, unit: UnitTransition,
               hz: Horizon | None = None, footholds: np.ndarray | None = None,
               swings: list[list[SwingTerm]] = (), tables: object = None,
-              swing_height: float = 0.0) -> Plan:
+              swing_height: float = 0.0, template: Template | None = None) -> Plan:
     """The plan of solution ``sol``: ZMP ``targets`` (K + 1, 2) at transition ``times``.
 
     The footholds still to touch down from the horizon ``hz`` (``footholds``: its free ones then
     its tail), none when standing (``hz`` None); ``tables``: the plan's piece tables when the solve
-    made them.
+    made them; ``template``: :func:`plan_template` of these arguments, when the caller has it.
     """
+    if template is None:
+        template = plan_template(times, unit, hz, swing_height)
+    fields, horizon_end, lift_off, swing_side = template
     n_free = len(hz.free_idx) if hz is not None else 0
     lengths = sol.a[:2 * n_free].reshape(n_free, 2)
-    if hz is not None:            # (the Footstep records are made from the arrays when read)
-        yaws, touchdowns, sides = hz.feet_meta
-        feet_arrays = (footholds, yaws, touchdowns)
-        horizon_end, lift_off, swing_side = hz.timing
-        footsteps = None
-    else:
-        sides = feet_arrays = None
-        footsteps = []
-        horizon_end, lift_off, swing_side = horizon_timing([], [], times, unit.d)
     left, right = feet[LEFT], feet[RIGHT]
     if t < lift_off:
         stance = [left, right]
     else:
         stance = [right] if swing_side == LEFT else [left]
-    plan = made_plan(footsteps, t0=t, omega=unit.w, position=pos, velocity=vel, zmp_x=None,
-                     zmp_y=None, stance=stance, capturable=sol.feasible, step_lengths=lengths,
-                     horizon_end=t if horizon_end is None else horizon_end,
-                     transition_times=times, zmp_values=targets, unit=unit,
-                     _summary=_summary(sol, equality, lb, ub, lengths, walking, hz, footholds),
-                     _feet=feet_arrays, _sides=sides, _pieces=tables, ground=dict(feet),
-                     first_lift=lift_off, swing_height=swing_height)
+    # (A plan is made at every replan: the fields of the horizon are copied, these are set.)
+    plan = plan_like(fields)
+    plan.t0, plan.position, plan.velocity = t, pos, vel
+    plan.stance, plan.capturable, plan.step_lengths = stance, sol.feasible, lengths
+    plan.horizon_end = t if horizon_end is None else horizon_end
+    plan.zmp_values, plan._pieces, plan.ground = targets, tables, dict(feet)
+    plan._summary = partial(summary, sol, equality, lb, ub, lengths, walking, hz, footholds)
+    if hz is not None:            # (the Footstep records are made from the arrays when read)
+        yaws, touchdowns, _ = hz.feet_meta
+        plan._feet = (footholds, yaws, touchdowns)
+    else:
+        plan.footsteps = []
     if swings:
         plan.equivalent_zmp_x, plan.equivalent_zmp_y = equivalent_zmp(
             plan.zmp_polynomials(), swings, sol.a)

@@ -22,7 +22,7 @@ tests check that reusing changes no plan.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any, Callable, NamedTuple
 
 import numpy as np
 
@@ -30,7 +30,7 @@ from .horizon import build_horizon, carried_limits, Horizon, horizon_key, TailAr
 from .parametric import ParametricBoxQP
 from .params import PlannerParams
 from .plan import Plan
-from .solution import given, make_plan
+from .solution import given, make_plan, plan_template, Template
 from .standing import StandingBalance
 from .swing_terms import add_to_equality, swing_terms
 from .timing import MIN_SHIFT, timing_bounds, timing_room, timing_shift
@@ -161,8 +161,11 @@ class Solver:
         hz = self._horizon_at(t, walk, feet, p, unit.d, last_plan)
         if hz is None:
             return self._solve_standing(t, state, feet, p, unit)
+        groups = hz.layout
+        if groups is None:
+            groups = hz.layout = per_horizon(hz, unit, p.swing_height)
         swinging = p.swing_compensation and p.swing_leg_mass > 0.0
-        fused = None if swinging else self._held(t, state, hz, unit)
+        fused = None if swinging else self._held(t, state, hz, unit, groups)
         if fused is not None:       # (its rows have the tail within reach: :meth:`_held`)
             sol, equality, rows, tables, clear = fused
             swings, psi = [], None
@@ -198,7 +201,8 @@ class Solver:
             first = hz.entries[0]
             first.foot = first.foot.moved(position=targets[1])
         return make_plan(t, state[0], state[1], feet, bool(walk.entries), sol, equality, lb, ub,
-                         targets, hz.times, unit, hz, footholds, swings, tables, p.swing_height)
+                         targets, hz.times, unit, hz, footholds, swings, tables, p.swing_height,
+                         groups.template)
 
     def _exact(self, t: float, state: StateRows, hz: Horizon, feet: dict[str, Footstep],
                p: PlannerParams, unit: UnitTransition) -> tuple:
@@ -265,8 +269,8 @@ class Solver:
             return True
         return False
 
-    def _held(self, t: float, state: StateRows, hz: Horizon,
-              unit: UnitTransition) -> tuple | None:
+    def _held(self, t: float, state: StateRows, hz: Horizon, unit: UnitTransition,
+              groups: PerHorizon) -> tuple | None:
         """The solve from the held limits fused with the plan's arithmetic (one compiled call).
 
         ``(solution, its equality, rows, piece tables, clear)``: the rows with the tail within
@@ -274,10 +278,7 @@ class Solver:
         first step is clear of its ranges' edges (:func:`~.timing.timing_bounds` would keep the
         timing). None when it does not apply (then the exact solver).
         """
-        layout = hz.layout
-        if layout is None:
-            layout = hz.layout = _kernel_groups(hz, unit)
-        scratch_at, horizon, walk_group, rows_shape, sources_shape = layout
+        scratch_at, horizon, walk_group, rows_shape, sources_shape, _ = groups
         out = (np.empty(scratch_at[5]), np.empty(rows_shape), np.empty(sources_shape))
         qp = hz.qp
         done = qp.replan_held(t, state, horizon, walk_group, scratch_at, out)
@@ -313,13 +314,23 @@ class Solver:
                          swing_height=params.swing_height)
 
 
-def _kernel_groups(hz: Horizon, unit: UnitTransition) -> tuple:
-    """What :meth:`Solver._held` passes the replan kernel for ``hz`` (fixed with it).
+class PerHorizon(NamedTuple):
+    """What the solver makes once per horizon (kept in its ``layout``).
 
-    ``(scratch layout, horizon group, walk group, rows' shape, sources' shape)``
-    (:mod:`bipedplan_ros.fast.replan`); the walk group is what
+    The replan kernel's arguments (:mod:`bipedplan_ros.fast.replan`): the walk group is what
     :meth:`~.horizon.Horizon.keep_tail_reachable` reads, and the first step's window.
     """
+
+    scratch_at: tuple[int, ...]     # :func:`~bipedplan_ros.fast.replan.scratch_layout`
+    horizon: tuple                  # the kernel's horizon group
+    walk: tuple                     # ... and its walk group
+    rows_shape: tuple[int, int]
+    sources_shape: tuple[int, int, int]
+    template: Template              # what its plans share (:func:`.solution.plan_template`)
+
+
+def per_horizon(hz: Horizon, unit: UnitTransition, swing_height: float) -> PerHorizon:
+    """:class:`PerHorizon` of ``hz``, its plans' swing apex ``swing_height``."""
     scratch_at = scratch_layout(hz.times.shape[0], hz.qp.n, unit.d > 0.0)
     rows_base, rows_map = hz.outputs
     n_listed = len(hz.frozen_idx) + len(hz.free_idx)
@@ -327,6 +338,7 @@ def _kernel_groups(hz: Horizon, unit: UnitTransition) -> tuple:
     walk_group = (hz.tail[0], frames, hz.step_limits,
                   np.ascontiguousarray(hz.last_fixed, dtype=float),
                   np.array(hz.first_step_window, dtype=float), len(hz.entries) + 1 + n_listed,
-                  n_listed, settled)
-    return (scratch_at, (hz.times, unit.consts, rows_base, rows_map), walk_group,
-            rows_base.shape, (2, 4, scratch_at[4] - scratch_at[3] + 1))
+                  settled)
+    return PerHorizon(scratch_at, (hz.times, unit.consts, rows_base, rows_map), walk_group,
+                      rows_base.shape, (2, 4, scratch_at[4] - scratch_at[3] + 1),
+                      plan_template(hz.times, unit, hz, swing_height))
