@@ -15,8 +15,9 @@ import itertools
 
 import numpy as np
 import pytest
+from scipy.spatial import ConvexHull
 
-from bipedplan_ros.core.qp import active_set_qp, PENALTY, solve_box_qp
+from bipedplan_ros.core.qp import active_set_qp, PENALTY, solve_box_qp, zonotope_scale_interval
 
 NO_ROWS = (np.zeros((0, 2)), np.zeros(0))
 
@@ -128,3 +129,70 @@ def test_footstep_qp_is_the_least_cost_face_minimiser_within_the_step_limits(see
     assert not sol.feasible
     np.testing.assert_allclose(sol.a, closest, atol=1e-7)
     np.testing.assert_allclose(sol.residual, e @ sol.a - beyond, atol=1e-12)
+
+
+def hull_interval(e, lb, ub, q, offset) -> tuple[float, float]:
+    """The s with s q - offset in {E a : lb <= a <= ub}: the convex hull of its 2^n vertices.
+
+    Each facet n . x + c <= 0 of scipy's hull bounds s n . q <= n . offset - c.
+    """
+    vertices = np.array([e @ v for v in itertools.product(*zip(lb, ub))])
+    lo, hi = -np.inf, np.inf
+    for *normal, c in ConvexHull(vertices).equations:
+        slope, room = np.dot(normal, q), np.dot(normal, offset) - c
+        if slope > 0.0:
+            hi = min(hi, room / slope)
+        elif slope < 0.0:
+            lo = max(lo, room / slope)
+        elif room < 0.0:
+            return 1.0, 0.0
+    return lo, hi
+
+
+def same_interval(got, want) -> None:
+    """Equal intervals to 1e-9, or both empty (lo > hi: its ends then say nothing)."""
+    if want[0] > want[1]:
+        assert got[0] > got[1]
+    else:
+        np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-9)
+
+
+@pytest.mark.parametrize('seed', range(8))
+def test_reachable_capture_points_are_the_zonotope_of_the_step_limits(seed) -> None:
+    """Whether the limits allow the boundedness (4): s beta in the zonotope of E and the limits.
+
+    The interval of s against the convex hull of the zonotope's vertices (scipy's Qhull), for a
+    direction at random and an offset that puts s = 0.7 inside, and for the boundedness point
+    of the footstep QP (offset 0, s = 1 inside the interval exactly when the limits allow it).
+    Its degenerate cases by hand: no direction (every s or none, as the offset lies in the
+    zonotope or not), a zonotope of one point (E = 0: s q = offset, s = 0.5 here), a generator
+    of zero length.
+    """
+    rng = np.random.default_rng(seed)
+    e = rng.normal(size=(2, 4))
+    lb, ub = np.array([-0.4, 0.1, -0.4, -0.4]), np.array([0.4, 0.4, 0.4, -0.1])
+    q = rng.normal(size=2)
+    offset = 0.7 * q - e @ rng.uniform(lb, ub)          # (s = 0.7 lies in the interval)
+    lo, hi = zonotope_scale_interval(e, lb, ub, q, offset)
+    assert lo < 0.7 < hi
+    same_interval(zonotope_scale_interval(e, lb, ub, q, offset),
+                  hull_interval(e, lb, ub, q, offset))
+    for beta in (e @ rng.uniform(lb, ub), e @ rng.uniform(lb, ub) * 3.0):
+        lo, hi = zonotope_scale_interval(e, lb, ub, beta, np.zeros(2))
+        want = hull_interval(e, lb, ub, beta, np.zeros(2))
+        same_interval((lo, hi), want)
+        assert (lo <= 1.0 <= hi) == (want[0] <= 1.0 <= want[1])
+    centre = e @ (0.5 * (lb + ub))
+    assert zonotope_scale_interval(e, lb, ub, np.zeros(2), -centre) == (-np.inf, np.inf)
+    lo, hi = zonotope_scale_interval(e, lb, ub, np.zeros(2), np.array([50.0, 0.0]))
+    assert lo > hi
+    lo, hi = zonotope_scale_interval(np.zeros((2, 4)), lb, ub, np.array([1.0, 2.0]),
+                                     np.array([0.5, 1.0]))
+    assert lo == pytest.approx(0.5, abs=1e-11) and hi == pytest.approx(0.5, abs=1e-11)
+    lo, hi = zonotope_scale_interval(np.zeros((2, 4)), lb, ub, np.array([1.0, 2.0]),
+                                     np.array([0.5, 0.0]))
+    assert lo > hi
+    e0 = e.copy()
+    e0[:, 2] = 0.0
+    same_interval(zonotope_scale_interval(e0, lb, ub, q, offset),
+                  hull_interval(e0, lb, ub, q, offset))
