@@ -25,15 +25,17 @@ within reach of the adapted ones (:func:`~.tail.project_tail`) and whether the f
 is clear of the edges of its ranges (then the timing stays: :mod:`bipedplan_ros.online.
 timing`). Its ``walk`` group, fixed between touchdowns:
 
-- ``walk`` = (tail's footholds asked for (T, 2), their step frames (T, 3), step limits
-  (3,), the last fixed foothold (2,), the first step's window (4,): lo, hi of its length
-  then of its width, the first tail row of ``rows`` (after the K + 1 ZMP values and the
-  footholds listed before the tail), the index from which the tail is settled).
+- ``walk`` = (tail's footholds asked for (T, 2), their step frames (T, 3), the walk's
+  constants (:func:`walk_constants`), the first tail row of ``rows`` (after the K + 1 ZMP
+  values and the footholds listed before the tail), the index from which the tail is
+  settled).
 
 A planner without caches takes the steps one by one (the lockstep tests compare them).
 """
 
 from __future__ import annotations
+
+import numpy as np
 
 from ._jit import kernel, numba
 from .pieces import affine_rows, piece_tables
@@ -99,6 +101,20 @@ def replan_step(t: float, state: tuple, horizon: tuple, factor: tuple, out: tupl
                         scratch[o_breaks:o_starts], scratch[o_starts:size], sources)
 
 
+# Layout of the walk's constants (one array: each array argument costs a compiled call
+# about as much as a few dozen flops): the step limits (max length, min and max width), the
+# last fixed foothold (x, y), the first step's window (lo, hi of its length, of its width).
+LIMITS, LAST, WINDOW, N_WALK = 0, 3, 5, 9
+
+
+def walk_constants(step_limits: np.ndarray, last_fixed: np.ndarray,
+                   window: tuple[float, float, float, float]) -> np.ndarray:
+    """The walk's constants of :func:`replan_walk` (layout above), fixed with a horizon."""
+    out = np.empty(N_WALK)
+    out[LIMITS:LAST], out[LAST:WINDOW], out[WINDOW:N_WALK] = step_limits, last_fixed, window
+    return out
+
+
 def _walk_signature() -> object:
     """:func:`replan_walk`'s argument groups as numba types (None without numba)."""
     if numba is None:
@@ -108,7 +124,7 @@ def _walk_signature() -> object:
     i = t.int64
     return t.UniTuple(i, 2)(t.float64, t.UniTuple(v, 3), t.Tuple((v, v, m, c)),
                             t.Tuple((m, v, m, i, t.float64)),
-                            t.Tuple((m, m, v, v, v, i, i)), t.Tuple((v, m, c)))
+                            t.Tuple((m, m, v, i, i)), t.Tuple((v, m, c)))
 
 
 @kernel(_walk_signature())
@@ -123,12 +139,14 @@ def replan_walk(t: float, state: tuple, horizon: tuple, factor: tuple, walk: tup
     status = replan_step(t, state, horizon, factor, out)
     if status == NOT_MINIMISER or status == BAD_SCRATCH:
         return status, 0
-    nominal, frames, limits, last_fixed, window, first_row, settled = walk
+    nominal, frames, consts, first_row, settled = walk
     scratch, rows = out[0], out[1]
     k = horizon[0].shape[0]          # K transitions: K + 1 ZMP values in rows, psi in scratch
     if rows.shape[0] > first_row:    # (the rows of the tail: ``nominal``'s)
-        prev = rows[first_row - 1] if first_row > k + 1 else last_fixed
-        project_tail(prev, nominal, frames, limits, settled, rows[first_row:])
+        prev = rows[first_row - 1] if first_row > k + 1 else consts[LAST:WINDOW]
+        project_tail(prev, nominal, frames, consts[LIMITS:LAST], settled, rows[first_row:])
     along, lateral = scratch[k + 1], scratch[k + 2]     # a[:2] (:func:`scratch_layout`)
-    clear = window[0] < along < window[1] and window[2] < lateral < window[3]
+    lo_along, hi_along = consts[WINDOW], consts[WINDOW + 1]
+    lo_lateral, hi_lateral = consts[WINDOW + 2], consts[WINDOW + 3]
+    clear = lo_along < along < hi_along and lo_lateral < lateral < hi_lateral
     return status, 1 if clear else 0

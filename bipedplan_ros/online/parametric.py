@@ -270,9 +270,12 @@ class ParametricBoxQP:
         (then :meth:`exact`).
         """
         active = self.active
-        fac = self.factor(active) if active is not None else None
-        if fac is None:
-            return None
+        fac = self._last_factor
+        if fac is None or active is not fac[2]:   # (:meth:`factor`'s first test, here)
+            fac = self.factor(active) if active is not None else None
+            if fac is None:
+                return None
+            self.active = fac[2]      # (the same limits: the next replan finds them by identity)
         status, clear = replan_walk(t, state, horizon, fac[3], walk, out)
         if status == NOT_MINIMISER or status == BAD_SCRATCH:
             return None

@@ -38,7 +38,7 @@ from .walk import Walk
 from ..core.footsteps import Footstep
 from ..core.qp import solve_box_qp
 from ..fast.pieces import affine_rows
-from ..fast.replan import scratch_layout
+from ..fast.replan import scratch_layout, walk_constants
 from ..fast.status import OK
 from ..fast.unit import UnitTransition
 
@@ -278,7 +278,7 @@ class Solver:
         first step is clear of its ranges' edges (:func:`~.timing.timing_bounds` would keep the
         timing). None when it does not apply (then the exact solver).
         """
-        scratch_at, horizon, walk_group, rows_shape, sources_shape, _ = groups
+        scratch_at, horizon, walk_group, rows_shape, sources_shape, _, pieces = groups
         out = (np.empty(scratch_at[5]), np.empty(rows_shape), np.empty(sources_shape))
         qp = hz.qp
         done = qp.replan_held(t, state, horizon, walk_group, scratch_at, out)
@@ -293,7 +293,7 @@ class Solver:
         sol, status, clear = done
         scratch, rows, sources = out
         o_e, o_out, o_breaks, o_starts, n = *scratch_at[1:5], qp.n
-        tables = ((sources, scratch[o_breaks:o_starts], scratch[o_starts:], unit.pieces)
+        tables = ((sources, scratch[o_breaks:o_starts], scratch[o_starts:], pieces)
                   if status == OK else False)
 
         def equality() -> tuple[np.ndarray, np.ndarray]:
@@ -327,6 +327,7 @@ class PerHorizon(NamedTuple):
     rows_shape: tuple[int, int]
     sources_shape: tuple[int, int, int]
     template: Template              # what its plans share (:func:`.solution.plan_template`)
+    pieces: Any                     # the piece tables' maker (:attr:`UnitTransition.pieces`)
 
 
 def per_horizon(hz: Horizon, unit: UnitTransition, swing_height: float) -> PerHorizon:
@@ -335,10 +336,9 @@ def per_horizon(hz: Horizon, unit: UnitTransition, swing_height: float) -> PerHo
     rows_base, rows_map = hz.outputs
     n_listed = len(hz.frozen_idx) + len(hz.free_idx)
     frames, settled = hz.tail_frames
-    walk_group = (hz.tail[0], frames, hz.step_limits,
-                  np.ascontiguousarray(hz.last_fixed, dtype=float),
-                  np.array(hz.first_step_window, dtype=float), len(hz.entries) + 1 + n_listed,
-                  settled)
+    walk_group = (hz.tail[0], frames,
+                  walk_constants(hz.step_limits, hz.last_fixed, hz.first_step_window),
+                  len(hz.entries) + 1 + n_listed, settled)
     return PerHorizon(scratch_at, (hz.times, unit.consts, rows_base, rows_map), walk_group,
                       rows_base.shape, (2, 4, scratch_at[4] - scratch_at[3] + 1),
-                      plan_template(hz.times, unit, hz, swing_height))
+                      plan_template(hz.times, unit, hz, swing_height), unit.pieces)
