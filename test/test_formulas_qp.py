@@ -125,10 +125,13 @@ def test_footstep_qp_is_the_least_cost_face_minimiser_within_the_step_limits(see
     q, c = h + PENALTY * e.T @ e, f - PENALTY * e.T @ beyond
     _, closest = min(face_minimisers(q, c, np.zeros((0, 4)), np.zeros(0), lb, ub),
                      key=lambda c: c[0])
-    sol = solve_box_qp(h, f, e, beyond, lb, ub)
-    assert not sol.feasible
-    np.testing.assert_allclose(sol.a, closest, atol=1e-7)
-    np.testing.assert_allclose(sol.residual, e @ sol.a - beyond, atol=1e-12)
+    near = np.where(closest <= lb + 1e-9, 1, np.where(closest >= ub - 1e-9, -1, 0))
+    for start in (None, rng.uniform(lb, ub)):
+        sol = solve_box_qp(h, f, e, beyond, lb, ub, start)
+        assert not sol.feasible
+        np.testing.assert_allclose(sol.a, closest, atol=1e-7)
+        np.testing.assert_allclose(sol.residual, e @ sol.a - beyond, atol=1e-12)
+        np.testing.assert_array_equal(sol.active, near)
 
 
 def hull_interval(e, lb, ub, q, offset) -> tuple[float, float]:
