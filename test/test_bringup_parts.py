@@ -114,6 +114,18 @@ def test_real_time_factor_counts_from_the_start_of_the_scenario() -> None:
     assert seen.real_time_factor() == pytest.approx(0.5)
 
 
+def test_real_time_factor_is_the_robots_own_when_it_reports_one() -> None:
+    """A robot that slipped its clock has stamps at wall speed: its own figure counts."""
+    seen = Observations()
+    seen.start_clock()
+    seen.see_state(0, np.zeros(2), np.zeros(2), wall=0.0)
+    seen.see_state(4_000_000_000, np.zeros(2), np.zeros(2), wall=4.0)
+    assert seen.real_time_factor() == pytest.approx(1.0) and seen.robot_slips() is None
+    seen.see_diagnostics([_status('/humanoid_sim: humanoid', 0, 'standing',
+                                  real_time_factor='0.412', slips='7')])
+    assert seen.real_time_factor() == pytest.approx(0.412) and seen.robot_slips() == 7
+
+
 def _zmp_path(stamp_ns: int, times_ns, xs) -> bytes:
     """The CDR of a zmp_reference stamped ``stamp_ns``: poses at ``times_ns``, x = ``xs``."""
     from bipedplan_ros.ros.paths import CdrPath
@@ -241,6 +253,13 @@ def test_child_commands_of_the_lockstep_humanoid() -> None:
     assert set(lip) == {'planner_node', 'sim_node'}
     assert 'use_sim_time:=true' not in lip['planner_node']
     assert 'paused:=true' not in lip['sim_node']
+    # The humanoid's planner follows only late foothold moves its swing foot can make,
+    # unless the parameters file says otherwise; the LIP robot's is left as configured.
+    assert 'swing_foot_acceleration:=30.0' in commands['planner_node']
+    assert not any('swing_foot_acceleration' in arg for arg in lip['planner_node'])
+    told = dict(child_commands('planner.yaml', {'swing_foot_acceleration': 5.0}, 'world',
+                               500.0, None, robot=RobotSetup('humanoid')))
+    assert not any('swing_foot_acceleration' in arg for arg in told['planner_node'])
 
 
 def test_a_touchdown_stamped_just_after_the_plan_that_drops_it_is_a_step() -> None:

@@ -18,6 +18,7 @@ import time
 
 import numpy as np
 
+from . import SWING_FOOT_ACCELERATION
 from .controller import ControllerGains, References
 from .feet import SIDES, SoleReference, SoleReferences
 from .model import Biped
@@ -28,14 +29,6 @@ from ..online.planner import Planner
 __all__ = ['CONTROL_PERIOD', 'HUMANOID_PARAMS', 'PUSH_DURATION', 'HumanoidSimulation', 'Log',
            'Push', 'Summary']
 
-#: [m/s^2] What the humanoid's swing foot can add to follow a moving foothold.
-#: Without a bound the planner moves the next foothold 10-15 cm in the last 50 ms of a
-#: swing after a late push; the foot cannot follow, lands short, and the planner keeps the
-#: foothold it planned (it is not told where the foot landed), so its ZMP lies off the
-#: real sole (backward push at phase 0.9: 0.525 m/s). With the bound the foothold stays
-#: where the swing can take it and the next steps and the timing absorb the rest; 20-50
-#: recover the same frontier cells, 30 is in the middle (test/bench/RESULTS.md).
-SWING_FOOT_ACCELERATION = 30.0
 #: The planner parameters the humanoid runs with by default: the planner's defaults but
 #: :data:`SWING_FOOT_ACCELERATION`.
 HUMANOID_PARAMS = PlannerParams(swing_foot_acceleration=SWING_FOOT_ACCELERATION)

@@ -6,8 +6,9 @@ The robot's latest CoM state and the span of its stamps, the steps taken (a step
 counted for each touchdown of the previous plan that a plan arriving is stamped at or
 after, to a microsecond), the state -> references latency of every plan, the marker
 arrays, the planner's last status on ``/diagnostics`` and the robot's (a humanoid that
-fell says so), the CoM's lowest height, the real-time factor (simulated seconds of the
-state stamps over wall seconds since :meth:`Observations.start_clock`) and the CoP
+fell says so), the CoM's lowest height, the real-time factor (the robot's own when it
+reports one, else simulated seconds of the state stamps over wall seconds since
+:meth:`Observations.start_clock`), the robot's clock slips and the CoP
 against the planned ZMP (:class:`~.tracking.ZmpTracking`).
 """
 
@@ -56,6 +57,7 @@ class Observations:
     robot_level: int | None = None           # the robot's last status level
     robot_message: str = ''
     robot_fell: bool = False                 # the robot said it fell
+    robot_values: dict[str, str] = field(default_factory=dict)   # its last status' values
     heights: list[float] = field(default_factory=list)   # [first, lowest] CoM z [m]
     clock_origin: tuple[int, float] | None = None   # (stamp [ns], wall [s]) at the start
     clock_last: tuple[int, float] | None = None
@@ -94,13 +96,29 @@ class Observations:
         return self.robot_fell or sank
 
     def real_time_factor(self) -> float | None:
-        """Simulated over wall time since the start (None before a second state)."""
+        """Simulated over wall time since the start (None before a second state).
+
+        The robot's own figure when it reports one on /diagnostics (``real_time_factor``,
+        humanoid_sim): a real-time robot that falls behind slips its clock forward, and
+        its state stamps then move on with the wall clock however far behind it was.
+        """
+        try:
+            return float(self.robot_values['real_time_factor'])
+        except (KeyError, ValueError):
+            pass
         if self.clock_origin is None or self.clock_last is None:
             return None
         wall = self.clock_last[1] - self.clock_origin[1]
         if wall <= 0.0:
             return None
         return (self.clock_last[0] - self.clock_origin[0]) / 1e9 / wall
+
+    def robot_slips(self) -> int | None:
+        """How often a real-time robot slipped its clock forward (None: not reported)."""
+        try:
+            return int(self.robot_values['slips'])
+        except (KeyError, ValueError):
+            return None
 
     def see_plan(self, stamp_ns: int, latency_ns: int | None,
                  touchdowns_ns: Sequence[int]) -> None:
@@ -137,5 +155,6 @@ class Observations:
                 level = status.level
                 self.robot_level = level[0] if isinstance(level, bytes) else int(level)
                 self.robot_message = status.message
+                self.robot_values = {kv.key: kv.value for kv in status.values}
                 if self.robot_level >= 2 and 'fallen' in status.message:
                     self.robot_fell = True

@@ -17,10 +17,11 @@ scenario's times are then simulated seconds and a run goes the same way on a loa
 machine. ``--video FILE`` films the humanoid offscreen (.gif, or .mp4 with imageio).
 
 The LIP stays the default because the humanoid walks reliably in lockstep only: in real
-time its controller (~1 ms a 2 ms period) and the planner answering it at 500 Hz need more
-than a loaded 2-core machine has (measured: a quarter of the states answered, 40 ms
-latency, a fall), and a default run is a real-time one. ``make demo`` runs the humanoid
-in lockstep.
+time, as two processes on a shared 2-core machine, the robot's 500 Hz timer ticks tens of
+milliseconds apart, its clock slips and the planner answers a fraction of its states, and
+it falls in most runs (test/bench/RESULTS.md), although in one process the closed loop
+runs faster than real time; a default run is a real-time one. ``make demo`` runs the
+humanoid in lockstep.
 """
 
 from __future__ import annotations

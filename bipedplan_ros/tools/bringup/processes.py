@@ -19,6 +19,7 @@ import time
 from typing import Any
 
 from .options import ROBOTS
+from ...humanoid import SWING_FOOT_ACCELERATION as HUMANOID_SWING_FOOT_ACCELERATION
 
 #: How long processes get to stop after SIGINT, after SIGTERM and after SIGKILL [s].
 SIGINT_TIMEOUT = 5.0
@@ -100,8 +101,14 @@ def child_commands(params_file: FilePath, ros_params: Mapping[str, Any], frame: 
     if sim and robot.lockstep:
         sim_args += ['-p', 'lockstep:=true', '-p', 'publish_clock:=true', '-p', 'paused:=true']
         planner_args += ['-p', 'use_sim_time:=true']
-    if sim and robot.kind == 'humanoid' and robot.video:
-        sim_args += ['-p', f'video:={robot.video}']
+    if sim and robot.kind == 'humanoid':
+        if robot.video:
+            sim_args += ['-p', f'video:={robot.video}']
+        if 'swing_foot_acceleration' not in ros_params:
+            # A body's swing foot follows a late foothold move only this fast (what the
+            # humanoid is planned with in process too); a parameters file that sets it wins.
+            planner_args += ['-p', 'swing_foot_acceleration:='
+                             f'{HUMANOID_SWING_FOOT_ACCELERATION!r}']
     commands = [('planner_node', _module_command('ros.planner_node', *planner_args,
                                                  *ros_args))]
     if sim:

@@ -12,9 +12,11 @@ For the LIP robot (``sim_node``) some of these hold by construction: it integrat
 CoM under the planned ZMP itself, so ``zmp_tracking_rms`` is 0 (it publishes no
 ``measured_zmp``), and a point mass has no body to fall: ``fell`` is false unless its CoM
 height sank (it never does). With ``--no-sim`` they are what the real robot's topics
-show: no ``measured_zmp``, no tracking figure (None). ``real_time_factor`` is simulated
-(state-stamp) seconds over wall seconds from the start of the scenario: about 1 in real
-time, the speed of the whole closed loop in lockstep.
+show: no ``measured_zmp``, no tracking figure (None). ``real_time_factor`` is the robot's
+own figure where it reports one on /diagnostics (humanoid_sim: simulated over wall time,
+below 1 in real time when it falls behind, and ``robot_clock_slips`` how often its clock
+then slipped forward), else simulated (state-stamp) seconds over wall seconds from the
+start of the scenario: the speed of the whole closed loop in lockstep.
 """
 
 from __future__ import annotations
@@ -126,6 +128,7 @@ def make_summary(observed: Observations, run: RunOutcome) -> dict[str, Any]:
         'zmp_tracking_rms_walking': _finite(walking),
         'zmp_tracking_samples': len(o.zmp.squares),
         'real_time_factor': o.real_time_factor(),
+        'robot_clock_slips': o.robot_slips(),
         'video': run.video,
         'steps_taken': o.steps,
         'pushes': run.pushes,
@@ -162,7 +165,9 @@ def _robot_lines(s: dict[str, Any]) -> list[str]:
     lines = [f'  robot {s["robot"]}{" (lockstep)" if s["lockstep"] else ""}: '
              + ('FELL' if s['fell'] else 'did not fall')
              + (f', real-time factor {s["real_time_factor"]:.2f}'
-                if s['real_time_factor'] is not None else '')]
+                if s['real_time_factor'] is not None else '')
+             + (f', its clock slipped {s["robot_clock_slips"]} times'
+                if s.get('robot_clock_slips') else '')]
     if s['zmp_tracking_samples']:
         walking = s['zmp_tracking_rms_walking']
         lines.append(f'  measured CoP - planned ZMP RMS {1e3 * s["zmp_tracking_rms"]:.1f} mm'
