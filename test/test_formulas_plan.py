@@ -40,7 +40,8 @@ def records_plan(unit: UnitTransition | None, **fields) -> Plan:
               'zmp_y': PiecewisePolynomial.constant(0.1), 'footsteps': list(STEPS),
               'stance': [LEFT0], 'capturable': True, 'step_lengths': np.zeros((2, 2)),
               'horizon_end': 1.35, 'unit': unit, 'first_lift': 0.35, 'swing_height': 0.04,
-              'ground': {'left': LEFT0, 'right': RIGHT0}}
+              'ground': {'left': LEFT0, 'right': RIGHT0},
+              'transition_times': np.array([]), 'zmp_values': np.array([[0.0, 0.1]])}
     values.update(fields)
     return Plan(**values)
 
@@ -71,6 +72,9 @@ def test_soles_of_a_plan_of_footstep_records_are_on_the_footholds_by_hand() -> N
     at_ints = records_plan(UnitTransition(0.1, W)).feet([2, 3])
     np.testing.assert_allclose(at_ints['left_foot'], [[0.6, 0.12, 0.0]] * 2, atol=1e-15)
     np.testing.assert_allclose(at_ints['right_foot'], [[0.3, -0.1, 0.0]] * 2, atol=1e-15)
+    sampled = plan.evaluate(np.array([0.5, 0.8, 0.86, 1.3]))     # (the soles made when read)
+    for key in ('left_foot', 'right_foot_yaw', 'right_support'):
+        np.testing.assert_array_equal(sampled[key], soles[key])
     grid = plan.feet(np.array([[0.8, 1.3], [0.5, 0.86]]))
     assert grid['left_foot'].shape == (2, 2, 3) and grid['left_support'].shape == (2, 2)
     for key, flat in soles.items():
@@ -103,19 +107,25 @@ def test_sample_times_run_a_period_apart_to_the_settle_time_after_the_horizon() 
             plan.sample_times(period, settle)
 
 
-def lip_from(zmp, t0: float, x0, v0, t: float) -> np.ndarray:
-    """CoM (x, y) at ``t`` of x'' = omega^2 (x - zmp(t)) from (x0, v0) at t0 (DOP853)."""
+def lip_state_from(zmp, t0: float, x0, v0, t: float) -> np.ndarray:
+    """(x, y, vx, vy) at ``t`` of x'' = omega^2 (x - zmp(t)) from (x0, v0) at t0 (DOP853)."""
     def rhs(s, y):
         p = zmp(s)
         return [y[2], y[3], W**2 * (y[0] - p[0]), W**2 * (y[1] - p[1])]
     sol = solve_ivp(rhs, (t0, t), [*x0, *v0], method='DOP853', rtol=1e-12, atol=1e-13)
-    return sol.y[:2, -1]
+    return sol.y[:, -1]
+
+
+def lip_from(zmp, t0: float, x0, v0, t: float) -> np.ndarray:
+    """CoM (x, y) at ``t`` of :func:`lip_state_from`."""
+    return lip_state_from(zmp, t0, x0, v0, t)[:2]
 
 
 def test_plan_off_the_closed_form_from_another_state_follows_the_integrated_lip() -> None:
     """A plan without a unit transition (the general core) at scalar times, and from_state.
 
-    ZMP x 0 then 0.2 m from 1 s (a step), y 0.1 m. Its CoM from (0.05, 0.1) m at rest at
+    ZMP x 0 then 0.2 m from 1 s (a step), y 0.1 m. Its CoM (and velocity, the soles of its
+    evaluation, the state propagate gives from another) from (0.05, 0.1) m at rest at
     0.5 s, at a scalar time and at the same array of times before and after from_state
     moved it to (-0.02, 0.1) m, 0.1 m/s in x, and from the origin at rest at 1 s given as
     integers (a plan with a unit transition): against DOP853. A plan made without a
@@ -136,6 +146,14 @@ def test_plan_off_the_closed_form_from_another_state_follows_the_integrated_lip(
     before = plan.evaluate(t)                 # (kept: the plan's cached evaluation of t)
     np.testing.assert_allclose(before['com'][1], lip_from(zmp, 0.5, [0.05, 0.1], [0, 0], 1.2),
                                atol=1e-9)
+    want = lip_state_from(zmp, 0.5, [0.05, 0.1], [0, 0], 1.2)
+    np.testing.assert_allclose(plan.com_velocity(t)[1], want[2:], atol=1e-9)
+    # propagate: the exact LIP state from any state under the plan's ZMP (the general core).
+    pos, vel = plan.propagate(0.6, [-0.02, 0.1], [0.1, 0.0], 1.2)
+    want = lip_state_from(zmp, 0.6, [-0.02, 0.1], [0.1, 0.0], 1.2)
+    np.testing.assert_allclose(pos, want[:2], atol=1e-9)
+    np.testing.assert_allclose(vel, want[2:], atol=1e-9)
+    np.testing.assert_allclose(before['left_foot'], plan.feet(t)['left_foot'], atol=0.0)
     moved = plan.from_state(0.6, np.array([-0.02, 0.1]), np.array([0.1, 0.0]))
     after = moved.com(t)
     for k, tk in enumerate(t):
