@@ -256,3 +256,42 @@ def test_capture_point_equivalent_zmp_and_boundedness_error_of_a_plan_by_hand() 
     np.testing.assert_allclose(swung.equivalent_zmp(0.9), [0.2, -0.1], atol=0.0)
     p = PiecewisePolynomial([0.0], [[0.25, 2.0]], before=0.5)
     np.testing.assert_allclose((1.0 - p)(np.array([-1.0, 0.5])), [0.5, -0.25], atol=1e-15)
+
+
+def test_polynomial_sums_before_their_breaks_and_of_unequal_degrees() -> None:
+    """(1 + t on [0, inf), 2 before) + (t^2 on [0.5, inf), 0.5 before): values by hand.
+
+    Before 0: 2.5; at 0.25: 1.25 + 0.5; from 0.5 on: 1 + t + t^2; degrees 1, 2 and 2.
+    """
+    p = PiecewisePolynomial([0.0], [[1.0, 1.0]], before=2.0)
+    q = PiecewisePolynomial([0.5], [[0.25, 1.0, 1.0]], before=0.5)  # t^2 about 0.5
+    total = p + q
+    assert (p.degree, q.degree, total.degree) == (1, 2, 2)
+    t = np.array([-1.0, 0.25, 0.5, 2.0])
+    np.testing.assert_allclose(total(t), [2.5, 1.75, 1.75, 7.0], atol=1e-15)
+
+
+@pytest.mark.parametrize('start', [1.0, 0.7])
+def test_lip_off_the_closed_form_from_a_break_follows_the_integrated_lip(start) -> None:
+    """The general core's CoM (the stable convolution of (4)'s counterpart) from a ZMP break.
+
+    ZMP x 0, then 0.2 m from 1 s, then 0.1 m from 1.3 s; the state at ``start`` (1 s: on the
+    first break) (0.05, 0.1) m, 0.1 m/s in x; the CoM at both breaks and after, against DOP853.
+    """
+    zx = PiecewisePolynomial([1.0, 1.3], [[0.2], [0.1]], before=0.0)
+    plan = records_plan(None, zmp_x=zx, t0=start, position=np.array([0.05, 0.1]),
+                        velocity=np.array([0.1, 0.0]))
+
+    def zmp(s):
+        return (0.0 if s < 1.0 else 0.2 if s < 1.3 else 0.1, 0.1)
+
+    t = np.array([1.0, 1.3, 1.6])
+    com = plan.com(t)
+    for k, tk in enumerate(t):
+        np.testing.assert_allclose(com[k], lip_from(zmp, start, [0.05, 0.1], [0.1, 0.0], tk),
+                                   atol=1e-9)
+    with pytest.raises(ValueError):
+        plan.com(np.array([start - 1e-6]))
+    with pytest.raises(InvalidInput, match='stable_convolution needs t >= t0'):
+        zx.stable_convolution(start, np.array([start - 1e-6]), W)
+    zx.stable_convolution(start, np.array([start - 1e-13]), W)   # (within its 1e-12)
