@@ -72,9 +72,10 @@ def test_soles_of_a_plan_of_footstep_records_are_on_the_footholds_by_hand() -> N
     at_ints = records_plan(UnitTransition(0.1, W)).feet([2, 3])
     np.testing.assert_allclose(at_ints['left_foot'], [[0.6, 0.12, 0.0]] * 2, atol=1e-15)
     np.testing.assert_allclose(at_ints['right_foot'], [[0.3, -0.1, 0.0]] * 2, atol=1e-15)
-    sampled = plan.evaluate(np.array([0.5, 0.8, 0.86, 1.3]))     # (the soles made when read)
-    for key in ('left_foot', 'right_foot_yaw', 'right_support'):
-        np.testing.assert_array_equal(sampled[key], soles[key])
+    for _ in range(2):       # (the soles made when read; the second time from the tables)
+        sampled = plan.evaluate(np.array([0.5, 0.8, 0.86, 1.3]))
+        for key in ('left_foot', 'right_foot_yaw', 'right_support'):
+            np.testing.assert_array_equal(sampled[key], soles[key])
     grid = plan.feet(np.array([[0.8, 1.3], [0.5, 0.86]]))
     assert grid['left_foot'].shape == (2, 2, 3) and grid['left_support'].shape == (2, 2)
     for key, flat in soles.items():
@@ -295,3 +296,23 @@ def test_lip_off_the_closed_form_from_a_break_follows_the_integrated_lip(start) 
     with pytest.raises(InvalidInput, match='stable_convolution needs t >= t0'):
         zx.stable_convolution(start, np.array([start - 1e-6]), W)
     zx.stable_convolution(start, np.array([start - 1e-13]), W)   # (within its 1e-12)
+
+
+def test_piecewise_polynomials_refuse_what_is_not_one() -> None:
+    """Breaks non-empty, 1-D, finite, strictly increasing; coeffs one row per break, finite.
+
+    A vector of coefficients is one constant per piece.
+    """
+    steps = PiecewisePolynomial([0.0, 1.0], [0.5, 2.0], before=-1.0)
+    np.testing.assert_array_equal(steps(np.array([-1.0, 0.5, 1.5])), [-1.0, 0.5, 2.0])
+    for breaks, coeffs, before, what in (
+            ([], np.zeros((0, 1)), 0.0, 'breaks must be a non-empty 1-D array'),
+            ([[0.0, 1.0]], [[1.0], [2.0]], 0.0, 'breaks must be a non-empty 1-D array'),
+            ([0.0, 1.0], [[1.0]], 0.0, r'coeffs must have shape \(2, degree\+1\)'),
+            ([0.0, math.nan], [[1.0], [2.0]], 0.0, 'breaks must be finite'),
+            ([0.0, 0.0], [[1.0], [2.0]], 0.0, 'breaks must be strictly increasing'),
+            ([1.0, 0.0], [[1.0], [2.0]], 0.0, 'breaks must be strictly increasing'),
+            ([0.0, 1.0], [[1.0], [math.inf]], 0.0, 'coeffs must be finite'),
+            ([0.0, 1.0], [[1.0], [2.0]], math.nan, 'before must be finite')):
+        with pytest.raises(InvalidInput, match=what):
+            PiecewisePolynomial(breaks, coeffs, before=before)
