@@ -15,7 +15,7 @@ import pytest
 
 from bipedplan_ros import Planner
 from bipedplan_ros.core.qp import active_set_qp, solve_box_qp
-from bipedplan_ros.online import horizon, parametric
+from bipedplan_ros.online import horizon_memo, parametric
 from bipedplan_ros.tools.bench.closed_loops import GOAL, ROBOT_DT
 from bipedplan_ros.tools.bench.settings import OMEGA, planner_params
 from bipedplan_ros.tools.bench.tail import NOISE
@@ -124,13 +124,13 @@ def test_stuck_robot_plans_like_cold_plans(monkeypatch):
     times) the reusing planner takes from the horizon before instead of assembling it again.
     """
     assembled = []
-    assemble = horizon.horizon_qp
+    assemble = horizon_memo.horizon_qp
 
     def counted(qp_in, qp_out):
         assembled.append(qp_in.prep_free)
         assemble(qp_in, qp_out)
 
-    monkeypatch.setattr(horizon, 'horizon_qp', counted)
+    monkeypatch.setattr(horizon_memo, 'horizon_qp', counted)
     hot, cold = closed_loop(LipRobot(OMEGA, ROBOT_DT), 3.0, stuck=True)
     hot_assembled = len(assembled) - cold.stats.horizons_built   # (cold: every horizon built)
     print(f'reusing planner: {hot.stats.horizons_built} horizons, {hot_assembled} assembled')

@@ -22,14 +22,15 @@ import math
 
 import numpy as np
 
+from .horizon_memo import Tail, TailArrays
 from .parametric import ParametricBoxQP
 from .params import PlannerParams
 from .timing import first_step_window
 from .walk import Entry, mid_point, Placement, Walk
 from ..core.constants import FOOT_LENGTH, FOOT_WIDTH
 from ..core.footsteps import Footstep, LEFT, other_side, RIGHT, rotation, side_sign
-from ..fast.horizon import horizon_qp, HorizonInput, HorizonOutput
-from ..fast.tail import project_tail, reachable_from, tail_frames
+from ..fast.horizon import HorizonInput
+from ..fast.tail import project_tail, reachable_from
 
 FINAL_WEIGHT = 1000.0    # cost weight of the walk's last foothold (reach the goal)
 ANKLE_WEIGHT = 1e5       # cost weight of the ZMP offset inside the final support
@@ -37,9 +38,6 @@ ANKLE_WEIGHT = 1e5       # cost weight of the ZMP offset inside the final suppor
 # walk starts by moving the ZMP and keeps the footholds asked for, which move only when
 # that move cannot keep the CoM bounded.
 PREP_WEIGHT = 1e-3       # cost weight of the first ZMP move of a walk from standing
-QPS_KEPT = 4             # horizons' QPs kept for a horizon built from the same numbers
-
-Tail = tuple[np.ndarray, np.ndarray, np.ndarray, tuple[str, ...], np.ndarray]
 
 
 @dataclass(eq=False)
@@ -156,112 +154,6 @@ def horizon_key(params: PlannerParams, walk: Walk, t: float) -> tuple:
     first ZMP move is still free.
     """
     return (params, *walk.key(t, params.foothold_freeze_time))
-
-
-class TailArrays:
-    """The footholds of a walk beyond a horizon, as arrays made once per walk revision.
-
-    A touchdown's horizon has the last one's tail but its first step, so the arrays of the
-    whole walk are made once and sliced (a walk to a goal 20 m away has ~100 steps).
-
-    It also keeps the QPs of the last horizons built (:meth:`qp`), keyed on every number they
-    are built from: a touchdown moved earlier (:meth:`.Walk.shift_times`) makes a new walk
-    revision, so a new horizon, but its QP does not depend on the times (only the boundedness
-    weights do, at every solve), and the new horizon's solve starts from the old one's
-    factorisations instead of assembling and factorising again.
-    """
-
-    def __init__(self, enabled: bool = True) -> None:
-        self.enabled = enabled
-        self._memo: tuple | None = None     # ((revision, params), serial -> row, arrays,
-        #                                     the steps and their positions' arrays)
-        self._qps: dict[tuple, list] = {}
-        self._last: tuple | None = None     # (the objects of the last QP's input, its cell)
-
-    def same_as_last(self, objects: tuple) -> list | None:
-        """The QP cell (:meth:`qp`) of the last horizon built, if built from these very objects.
-
-        ``objects``: the parameters, the walk's entries in the horizon and what else its QP input
-        is made of (:func:`build_horizon`); entries keep their footholds, nominal points and sides
-        while they are the same objects in the same places, so the input is the same.
-        """
-        last = self._last
-        if last is None or len(last[0]) != len(objects):
-            return None
-        for a, b in zip(last[0], objects):
-            if a is not b:
-                return None
-        return last[1]
-
-    def qp(self, qp_in: HorizonInput, nv: int) -> list:
-        """``[qp_out, qp, horizon]``: the QP built from ``qp_in`` with ``nv`` variables.
-
-        The same one while it is kept, with the last horizon built on it (None: a new QP); the
-        builder puts each new horizon there.
-        """
-        key = None
-        if self.enabled:
-            key = (qp_in.prep_free, qp_in.walk_end, qp_in.positions.shape[0], nv,
-                   b''.join(a.tobytes() for a in qp_in[:14]))
-            kept = self._qps.get(key)
-            if kept is not None:
-                return kept
-        qp_out = HorizonOutput.empty(nv, qp_in.positions.shape[0], qp_in.yaws.shape[0])
-        horizon_qp(qp_in, qp_out)
-        made = [qp_out, ParametricBoxQP(qp_out.h, qp_out.f, qp_out.bmat, qp_out.base, qp_out.lb,
-                                        qp_out.ub, qp_out.start), None]
-        if key is not None:
-            if len(self._qps) >= QPS_KEPT:
-                self._qps.pop(next(iter(self._qps)))
-            self._qps[key] = made
-        return made
-
-    def remember(self, objects: tuple, made: list) -> None:
-        """Make ``made`` the last horizon's QP, built from ``objects`` (:meth:`same_as_last`)."""
-        if self.enabled:
-            self._last = (objects, made)
-
-    def __call__(self, walk: Walk, start: int, params: PlannerParams) -> Tail:
-        """Positions (T, 2), yaws, touchdown times, sides and step frames from entry ``start`` on.
-
-        Weight shifts skipped; the frames are :func:`.tail_frames`'.
-        """
-        rest = walk.entries[start:]
-        first = next((e for e in rest if not e.shift), None)
-        memo = self._memo
-        j = memo[1].get(first.serial) if memo is not None and first is not None else None
-        if j is not None and memo[0] == (walk.revision, params):
-            return tuple(a[j:] for a in memo[2])
-        steps = [e for e in rest if not e.shift]
-        feet = [e.foot for e in steps]
-        if j is not None and memo[0][1] is params and _same_steps(memo, j, steps, feet):
-            # (Only the times moved, :meth:`.Walk.shift_times`: a new revision, the same steps.)
-            positions, yaws, _, sides, frames = (a[j:] for a in memo[2])
-            arrays = (positions, yaws, np.array([s.touchdown_time for s in feet], dtype=float),
-                      sides, frames)
-            self._memo = ((walk.revision, params), {e.serial: k for k, e in enumerate(steps)},
-                          arrays, steps, [s.position for s in feet])
-            return arrays
-        yaws = np.array([s.yaw for s in feet], dtype=float)
-        sides = tuple(s.side for s in feet)
-        arrays = (np.array([s.position for s in feet], dtype=float).reshape(-1, 2), yaws,
-                  np.array([s.touchdown_time for s in feet], dtype=float), sides,
-                  tail_frames(yaws, [side_sign(side) for side in sides]))
-        if self.enabled:
-            self._memo = ((walk.revision, params), {e.serial: k for k, e in enumerate(steps)},
-                          arrays, steps, [s.position for s in feet])
-        return arrays
-
-
-def _same_steps(memo: tuple, j: int, steps: list[Entry], feet: list[Footstep]) -> bool:
-    """``steps`` are the memo's from row ``j`` on, their footholds' positions the same arrays."""
-    old_steps, old_positions = memo[3], memo[4]
-    if len(old_steps) - j != len(steps):
-        return False
-    for k, (entry, foot) in enumerate(zip(steps, feet)):
-        if old_steps[j + k] is not entry or old_positions[j + k] is not foot.position:
-            return False
-    return True
 
 
 def double_support(a: Footstep, b: Footstep) -> tuple[np.ndarray, np.ndarray]:

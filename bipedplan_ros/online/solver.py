@@ -26,7 +26,8 @@ from typing import Any, Callable, NamedTuple
 
 import numpy as np
 
-from .horizon import build_horizon, carried_limits, Horizon, horizon_key, TailArrays
+from .horizon import build_horizon, carried_limits, Horizon, horizon_key
+from .horizon_memo import TailArrays
 from .parametric import ParametricBoxQP
 from .params import PlannerParams
 from .plan import Plan
