@@ -14,7 +14,7 @@ Each beside the plain numpy formula it implements.
 | :mod:`.closest` | ``zonotope_interval``, ``active_set`` | :mod:`bipedplan_ros.core.qp` |
 | :mod:`.tail` | ``project_tail`` | ``project_tail_reference`` |
 | :mod:`.feet` | ``foot_poses``, ``sole_poses`` | ``foot_poses_reference`` |
-| :mod:`.replan` | ``replan_step`` (one call of the above) | the steps one by one |
+| :mod:`.replan` | ``replan_step`` (the above at once), ``replan_walk`` (+ tail) | steps |
 
 (The ``*_reference`` of :mod:`.qp` use numpy's inverse.)
 
@@ -28,7 +28,7 @@ from .horizon import horizon_qp, HorizonInput, HorizonOutput
 from .pieces import (affine_rows, evaluate_pieces, EXP_CLIP, first_bad_sample, piece_tables,
                      PieceMap, superposition, TABLE_EXPONENT, tables_and_evaluate)
 from .qp import factor_limits, parametric_candidate, parametric_solve, settle_limits
-from .replan import replan_step, scratch_layout
+from .replan import replan_step, replan_walk, scratch_layout
 from .state import state_rows
 from .status import Status
 from .tail import project_tail
@@ -38,12 +38,14 @@ KERNELS = ('boundedness_weights', 'parametric_solve', 'parametric_candidate', 'f
            'horizon_qp',
            'affine_rows', 'piece_tables', 'evaluate_pieces', 'tables_and_evaluate',
            'first_bad_sample', 'project_tail', 'foot_poses', 'state_rows', 'scratch_layout',
-           'replan_step', 'zonotope_interval', 'active_set', 'settle_limits', 'sole_poses')
+           'replan_step', 'replan_walk', 'zonotope_interval', 'active_set', 'settle_limits',
+           'sole_poses')
 
 __all__ = ['COMPILED', 'EXP_CLIP', 'HorizonInput', 'HorizonOutput', 'KERNELS', 'N_CONSTANTS',
            'PieceMap', 'Status', 'TABLE_EXPONENT', 'UnitTransition', 'affine_rows',
            'boundedness_weights', 'active_set', 'evaluate_pieces', 'factor_limits',
            'first_bad_sample', 'foot_poses', 'horizon_qp', 'parametric_candidate',
-           'parametric_solve', 'piece_tables', 'project_tail', 'replan_step', 'scratch_layout',
+           'parametric_solve', 'piece_tables', 'project_tail', 'replan_step', 'replan_walk',
+           'scratch_layout',
            'settle_limits', 'sole_poses', 'state_rows', 'superposition', 'tables_and_evaluate',
            'unit_constants', 'zonotope_interval']
