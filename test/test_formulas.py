@@ -477,6 +477,19 @@ def test_touchdown_shift_of_the_online_13_from_the_zonotope_by_hand() -> None:
     room = -math.log(s_star - 1e-5) / W
     got = timing_shift(room, W, full, np.array([0.4, 0.1]), -box, box, moving)
     assert got <= room and got == pytest.approx(-math.log(s_star) / W, abs=1e-8)
+    # Limits that rule out the earliest touchdown too (steps of 0.25-0.3 m: s beta_x = 0.5 s
+    # in [0.25, 0.3], s in [0.5, 0.6]) with a target that does not move (a still part of
+    # 1e-6): the latest s that works is ~0.6, as without the still part, from any room that
+    # reaches it; not the whole room, where the CoM is not bounded (mutation run 5).
+    still = eye + np.array([[0.0, 1e-6], [0.0, 0.0]])
+    step_lb, step_ub, beta_x = np.array([0.25, -0.2]), np.array([0.3, 0.2]), np.array([0.5, 0.0])
+    exact = -math.log(0.6 * (1.0 - edge)) / W
+    assert timing_shift(1.0, W, eye, beta_x, step_lb, step_ub, eye) == pytest.approx(exact)
+    for room in (1.0, 0.2, exact + 1e-3):
+        got = timing_shift(room, W, still, beta_x, step_lb, step_ub, eye)
+        assert got == pytest.approx(exact, abs=1e-5), room
+    # Room that reaches only s above 0.6 (touchdowns too late for any step): the whole room.
+    assert timing_shift(0.1, W, still, beta_x, step_lb, step_ub, eye) == 0.1
 
 
 def test_touchdown_room_keeps_the_minimum_step_duration_and_the_weight_shift() -> None:

@@ -11,7 +11,8 @@ weights of the targets that move by ``1/s``, :math:`s = e^{-\omega d}`: with
 :math:`s\beta` lies in the zonotope of :math:`E_{moving} + s(E - E_{moving})`. When only
 moving targets have free variables that is an exact interval of ``s``; otherwise (the free
 first ZMP move of a walk from standing does not move) the latest touchdown that works is
-bisected.
+bisected (from the earliest, or, when the limits rule that one out too, from the latest of
+SCAN_POINTS touchdowns between that works).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ import numpy as np
 from ..fast.closest import zonotope_interval
 
 TIMING_BISECTIONS = 30   # bisection steps of the touchdown time when it is not exact
+SCAN_POINTS = 16         # touchdown times tried when the earliest does not work (bisection)
 EDGE = 1e-3              # relative slack kept from the edge of the limits (~0.3 ms earlier)
 # A walk whose next step needs the whole range of a step limit is at the edge of what its
 # steps can catch: at that pace it can never slow down (the capture point runs as far per
@@ -105,13 +107,24 @@ def timing_shift(room: float, omega: float, e_mat: np.ndarray, beta: np.ndarray,
 
     if works(1.0):
         return 0.0
-    if not works(s_min):
-        return room
-    good = bisect_boundary(works, s_min, 1.0, TIMING_BISECTIONS)
+    low = s_min
+    if not works(low):
+        # The earliest touchdown can fail where a later one works: when the limits also rule
+        # out steps too short for so early a touchdown. Look for one between.
+        low = next((s for s in _scan(s_min) if works(s)), None)
+        if low is None:
+            return room
+    good = bisect_boundary(works, low, 1.0, TIMING_BISECTIONS)
     # Keep the slack the exact interval keeps: a plan on the very edge of the limits is a
     # degenerate QP.
     inner = good * (1.0 - EDGE)
-    return -math.log(inner if inner >= s_min and works(inner) else good) / omega
+    return -math.log(inner if inner >= low and works(inner) else good) / omega
+
+
+def _scan(s_min: float) -> list[float]:
+    """SCAN_POINTS values of ``s`` evenly inside (s_min, 1), the latest touchdown first."""
+    step = (1.0 - s_min) / (SCAN_POINTS + 1)
+    return [1.0 - k * step for k in range(1, SCAN_POINTS + 1)]
 
 
 def bisect_boundary(holds: Callable[[float], bool], good: float, bad: float,
