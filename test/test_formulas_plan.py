@@ -84,6 +84,9 @@ def test_soles_of_a_plan_of_footstep_records_are_on_the_footholds_by_hand() -> N
     no_window = records_plan(None).feet(np.array([0.76, 1.0]))
     np.testing.assert_array_equal(no_window['left_support'], [False, False])
     assert 0.0 < no_window['left_foot'][0, 2] < no_window['left_foot'][1, 2]
+    # Made during the right foot's swing without `ground`: the right sole's start is unknown.
+    with pytest.raises(ValueError, match='right sole'):
+        records_plan(UnitTransition(0.1, W), ground=None).feet(np.array([0.8]))
 
 
 def test_sample_times_run_a_period_apart_to_the_settle_time_after_the_horizon() -> None:

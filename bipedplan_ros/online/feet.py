@@ -143,12 +143,21 @@ class PlanFeet:
         and ``left_support``, ``right_support`` (N,) bool — on the foothold in support, else
         swinging from lift-off to the adapted touchdown (:mod:`bipedplan_ros.online.feet`). Also in
         :meth:`evaluate`'s result, made when first read.
+
+        Raises:
+            ValueError: the plan knows one sole only (made by hand during a swing, without
+                ``ground``), or a time before t0.
         """
         arr = np.asarray(t, dtype=float)
         flat = np.ascontiguousarray(arr.reshape(-1))
         self._check_times(flat)
         if self._schedules is None:
             ground = self.ground or {s.side: s for s in self.stance}
+            missing = [side for side in SIDES if side not in ground]
+            if missing:
+                raise ValueError(f'no pose of the {missing[0]} sole at t0 for its references: '
+                                 'a plan made during a swing needs ground (both soles by side, '
+                                 'the swinging one where it lifted off)')
             xy, yaws, touchdowns = self.footstep_arrays()
             self._schedules = (
                 np.array([[*ground[side].position, ground[side].yaw] for side in SIDES],
