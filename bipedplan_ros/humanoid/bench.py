@@ -9,7 +9,8 @@ change ``dv`` forward (+x), backward (-x) or sideways (+y). Recovered: no fall (
 humanoid) or no divergence (the LIP: capture point 1.5 m from the ZMP), and the CoM at rest
 (< :data:`REST_SPEED`) with the walk over within :data:`SETTLE` seconds. The largest
 recovered push is found on a grid, then by bisection below the first failure (recovery
-need not be monotone). Beside them, the humanoid on a fixed-foothold baseline: the plan
+need not be monotone); the humanoid's grid reaches the LIP robot's figure, at least
+:data:`MIN_CEILING`. Beside them, the humanoid on a fixed-foothold baseline: the plan
 made before the walk, never replanned, stabilized by the controller's capture-point
 feedback alone.
 
@@ -43,6 +44,12 @@ REST_SPEED = 0.05          # [m/s]
 STEPS = 8                  # footholds stepped in place
 PUSH_STEP = 2              # the step whose single support is pushed
 FIXED_DCM_FEEDBACK = 2.0   # [-] k_xi of the fixed-foothold baseline (1: neutral)
+# The humanoid's and the baseline's scans reach the LIP robot's figure, within these: where
+# the LIP robot recovers little (a push outward over the stance foot early in its support:
+# the swing foot may not cross, so the ankles act alone) a body can do more than the point
+# mass, and a scan that stopped at the LIP's figure would show the baseline equal to it.
+MIN_CEILING = 0.5          # [m/s]
+MAX_CEILING = 1.2          # [m/s] (the trials take longer the larger the push)
 
 
 def _in_place(params: PlannerParams) -> np.ndarray:
@@ -145,7 +152,7 @@ def push_frontier(quick: bool = False,
         for phase in PHASES:
             lip = largest(lip_trial(direction, phase), 2.0, points, iterations + 2)
             start = time.perf_counter()
-            high = min(lip, 1.2) or 0.1
+            high = min(max(lip, MIN_CEILING), MAX_CEILING)
             humanoid = largest(humanoid_trial(direction, phase), high, points, iterations)
             seconds = time.perf_counter() - start
             fixed = largest(humanoid_trial(direction, phase, fixed=True), high, points,
