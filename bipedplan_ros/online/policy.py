@@ -62,8 +62,6 @@ class WalkPolicy:
         would not keep the CoM bounded.
         """
         requests = self._requests
-        # (What a goal set now has its footholds made ahead for; not without reuse.)
-        requests.model = self._model if self._solver.reuse else None
         goal_far = not pending and requests.goal_far(self._feet)
         if plan.capturable:
             self._beyond_since = None
@@ -125,7 +123,7 @@ class WalkPolicy:
         """Make the pending request the walk."""
         goal, steps = self._requests.take()
         stance, swing, nominal = requested_steps(goal, steps, self._walk, t, self._feet, x_u,
-                                                 self._model, self._requests.ahead)
+                                                 self._model)
         self._begin(t, stance, swing, nominal, prep_time)
 
     def _start_recovery(self, t: float, x_u: np.ndarray, toward: bool = True) -> None:

@@ -42,10 +42,6 @@ class Requests:
         self.goal: Goal | None = None          # the goal of the walk (kept for retries)
         self.goal_retries = 0
         self.tolerance = GOAL_TOLERANCE        # [m] how close a walk must end to its goal
-        # The parameters walks are planned with (the policy keeps it current), and the nominal
-        # footholds of the pending goal made ahead for either foot swinging first.
-        self.model: PlannerParams | None = None
-        self.ahead: list[tuple[Footstep, Footstep, Goal, PlannerParams, list[Footstep]]] = []
 
     @property
     def pending(self) -> bool:
@@ -66,7 +62,6 @@ class Requests:
         self.goal = (x, y, yaw)
         self.goal_retries = 0
         self.pending_steps = None
-        self.ahead = footholds_ahead(self.goal, feet, self.model)
 
     def set_footsteps(self, positions: Any, yaws: Any, feet: dict[str, Footstep] | None,
                       params: PlannerParams) -> list[str]:
@@ -161,39 +156,14 @@ def limit_notices(pos: np.ndarray, yaw: np.ndarray, feet: dict[str, Footstep] | 
     return notices
 
 
-def goal_footholds(stance: Footstep, swing: Footstep, goal: Goal,
-                   params: PlannerParams) -> list[Footstep]:
-    """The nominal footholds to ``goal`` from ``stance`` and ``swing`` (swinging first)."""
-    p = params
-    lateral = max(0.8 * min(p.max_step_width - p.nominal_step_width,
-                            p.nominal_step_width - p.min_step_width), 0.02)
-    return nominal_footsteps(stance, swing, goal, max(p.nominal_step_length, 0.01),
-                             p.nominal_step_width, lateral)
-
-
-def footholds_ahead(goal: Goal, feet: dict[str, Footstep] | None,
-                    params: PlannerParams | None) -> list[tuple]:
-    """:func:`goal_footholds` from standing feet, made when the goal is set.
-
-    For the foot that swings first from a centred rest (:func:`requested_steps`), so that the
-    replan that starts the walk only looks them up (for a goal 20 m away they are ~100
-    footholds). Empty when the feet or the parameters are not known yet.
-    """
-    if feet is None or params is None:
-        return []
-    stance, swing = stance_for(feet, np.array(goal[:2]) - mid_point(feet))
-    return [(stance, swing, goal, params, goal_footholds(stance, swing, goal, params))]
-
-
 def requested_steps(goal: Goal | None, steps: Steps | None, walk: Walk, t: float,
-                    feet: dict[str, Footstep], x_u: np.ndarray, params: PlannerParams,
-                    ahead: list[tuple] = ()) -> tuple[Footstep, Footstep, list[Footstep]]:
+                    feet: dict[str, Footstep], x_u: np.ndarray,
+                    params: PlannerParams) -> tuple[Footstep, Footstep, list[Footstep]]:
     """(stance, swing, nominal footholds) of the walk a request asks for at ``t``.
 
     Walking already, the sides continue from the last transition begun. From rest, the
     foot on the side of the motion swings first — for a goal from an off-centre rest, the
-    foot on the capture point's side. The footholds are taken from ``ahead``
-    (:func:`footholds_ahead`) when they were made there for these feet, goal and parameters.
+    foot on the capture point's side.
     """
     p = params
     fixed = [e for e in walk if e.time <= t or e.shift]
@@ -207,10 +177,11 @@ def requested_steps(goal: Goal | None, steps: Steps | None, walk: Walk, t: float
             off_centre = abs(float(lean[1])) > 0.25 * p.nominal_step_width
             toward = np.array(goal[:2]) - mid
             stance, swing = stance_for(feet, x_u - mid if off_centre else toward)
-        for made in ahead:
-            if made[0] is stance and made[1] is swing and made[2] == goal and made[3] is p:
-                return stance, swing, made[4]
-        return stance, swing, goal_footholds(stance, swing, goal, p)
+        lateral = max(0.8 * min(p.max_step_width - p.nominal_step_width,
+                                p.nominal_step_width - p.min_step_width), 0.02)
+        nominal = nominal_footsteps(stance, swing, goal, max(p.nominal_step_length, 0.01),
+                                    p.nominal_step_width, lateral)
+        return stance, swing, nominal
     pos, yaws = steps
     if last is None:
         stance, swing = stance_for(feet, pos[0] - mid)
