@@ -57,7 +57,7 @@ class Horizon:
     tail: Tail                # footholds of the walk beyond the horizon (:class:`TailArrays`)
     timing: tuple             # horizon end, swing lift-off and side (:func:`horizon_timing`)
     step_limits: np.ndarray | None = None  # (max step length, min and max width) [m]
-    layout: tuple | None = None     # the replan kernel's scratch layout, made by the first
+    layout: tuple | None = None     # the kernel's arguments (solver.PerHorizon), first solve
     placement: Placement | None = None   # its solves' footholds, once in use (:meth:`use`)
     # Fixed entries still to touch down (``foothold_freeze_time``): listed before the free ones.
     frozen_idx: list[int] = field(default_factory=list)
