@@ -176,20 +176,31 @@ def test_tail_distribution_table_and_targets() -> None:
     assert row['n'] == 100 and row['max_ms'] == pytest.approx(1e-4)
     assert row['p50_ms'] == pytest.approx(50.5e-6)
     fast = {'p50_ms': 0.03, 'p90_ms': 0.04, 'p99_ms': 0.05, 'max_ms': 0.3, 'n': 10,
-            'walk': 'at rest on the goal', 'max_at_s': 1.25, 'gc': 'none'}
+            'walk': 'at rest on the goal', 'max_at_s': 1.25, 'gc': 'none', 'first_ms': 0.75}
     mpc = dict(fast, p50_ms=0.4)
+    del mpc['first_ms']
     res = {'loops': {'ideal': {'bipedplan': fast, 'LIPM MPC': mpc}},
            'placo': {'error': 'no placo'}}
     text = tail.tail_table(res)
-    assert '| ideal | bipedplan | 0.030 | 0.040 | 0.050 | 0.30 | 1.25 | none | 10 |' in text
+    assert '| ideal | bipedplan | 0.030 | 0.040 | 0.050 | 0.30 | 1.25 | 0.75 | none | 10 |' in text
+    assert '| ideal | LIPM MPC | 0.400 | 0.040 | 0.050 | 0.30 | 1.25 | - | none | 10 |' in text
     assert 'placo | not measured' in text
     verdict = tail.tail_summary(res)[0]
     assert verdict.count('met') == 3 and 'MISSED' not in verdict
+    assert "first replan after the goal (the walk begins: planner_node makes it in the goal's " \
+        'callback) apart: 0.75 ms' in verdict
     pauses = tail.GcPauses()
     with pauses:
         assert pauses._record in gc.callbacks
     pauses.pauses = [(2, 80.25), (0, 1.5), (0, 2.0)]
     assert pauses.describe() == 'gen 0: 2 (max 2.0 ms), gen 2: 1 (max 80.2 ms)'
+
+
+def test_tail_loop_reports_the_first_cycle_apart() -> None:
+    """A loop's distribution is of the states after the walk began; the first cycle apart."""
+    row = tail.time_loop('bipedplan', tail.SCENARIOS[0], duration=0.1)
+    assert row['n'] == 49 and row['first_ms'] > 0.0
+    assert row['max_at_s'] >= 0.002
 
 
 def test_frontier_figure_is_written(tmp_path) -> None:

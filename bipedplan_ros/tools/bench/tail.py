@@ -10,7 +10,10 @@ walk; and a stuck robot (its measured state held still at the start while the go
 set). The figure is ``time.process_time_ns`` around each cycle's work, reduced to p50, p90,
 p99 and max (with when the max came, and the garbage collector's pauses of 1 ms or more
 in the loop: each loop starts after a ``gc.collect()``, the collector then runs as it
-would in the node):
+would in the node). The first cycle, the first command after the goal is set, is reported
+apart ("first cycle"): there bipedplan's walk begins, which ``planner_node`` does in the
+goal's callback (``set_goal`` and a replan from the latest state), not in a state's cycle;
+the baselines' first solve starts cold:
 
 - bipedplan: ``Planner.replan`` + ``Plan.evaluate`` at the node's references (every
   0.04 s from the state to 0.5 s past the plan's last ZMP change); after each cycle, as
@@ -118,13 +121,18 @@ def time_loop(name: str, scenario: tuple, duration: float = TAIL_DURATION) -> di
     with GcPauses() as pauses:
         outcome = drive(_method(name, robot.delay), robot, duration, pushes, stuck=stuck,
                         timed=True)
-    row = distribution(outcome.cycle_ns)
+    # The first command after the goal is set (bipedplan: the walk begins; the baselines: the
+    # first solve) apart: planner_node makes it in the goal's callback, from the latest state,
+    # not in a state's cycle.
+    row = distribution(outcome.cycle_ns[1:])
+    if outcome.cycle_ns:
+        row['first_ms'] = outcome.cycle_ns[0] / 1e6
     if outcome.idle_ns:
         idle = distribution(outcome.idle_ns)
         row['idle_p99_ms'], row['idle_max_ms'] = idle['p99_ms'], idle['max_ms']
     row['gc'] = pauses.describe()
     if outcome.cycle_ns:
-        row['max_at_s'] = float(np.argmax(outcome.cycle_ns)) * ROBOT_DT
+        row['max_at_s'] = float(1 + np.argmax(outcome.cycle_ns[1:])) * ROBOT_DT
     if stuck or duration < TAIL_DURATION:
         row['walk'] = 'stuck' if stuck else f'not judged ({duration:g} s loop)'
     else:
@@ -197,16 +205,18 @@ def measure_tail(quick: bool) -> dict[str, Any]:
 
 def _cells(row: dict[str, Any]) -> str:
     if 'error' in row:
-        return 'not measured | | | | | | | ' + row['error'][:50]
+        return 'not measured | | | | | | | | ' + row['error'][:50]
+    first = f'{row["first_ms"]:.2f}' if 'first_ms' in row else '-'
     return (f'{row["p50_ms"]:.3f} | {row["p90_ms"]:.3f} | {row["p99_ms"]:.3f} | '
             f'{row["max_ms"]:.2f} | {row.get("max_at_s", math.nan):.2f} | '
-            f'{row.get("gc", "")} | {row["n"]} | {row["walk"]}')
+            f'{first} | {row.get("gc", "")} | {row["n"]} | {row["walk"]}')
 
 
 def tail_table(res: dict[str, Any]) -> str:
     """Markdown: per loop, each method's p50, p90, p99, max [ms] side by side."""
-    lines = ['| loop | method | p50 [ms] | p90 | p99 | max | max at [s] | GC pauses >= 1 ms | '
-             'cycles | how the walk ended |', '|---|---|---|---|---|---|---|---|---|---|']
+    lines = ['| loop | method | p50 [ms] | p90 | p99 | max | max at [s] | first cycle | '
+             'GC pauses >= 1 ms | cycles | how the walk ended |',
+             '|---|---|---|---|---|---|---|---|---|---|---|']
     for loop, rows in res['loops'].items():
         for name, row in rows.items():
             lines.append(f'| {loop} | {name} | {_cells(row)} |')
@@ -230,6 +240,9 @@ def tail_summary(res: dict[str, Any]) -> list[str]:
             ratio = mpc['p50_ms'] / ours['p99_ms']
             checks.append(f'MPC p50 / bipedplan p99 = {ratio:.1f}x (>= 3: '
                           f'{"met" if ratio >= 3 else "MISSED"})')
+        if 'first_ms' in ours:
+            checks.append('the first replan after the goal (the walk begins: planner_node makes '
+                          f"it in the goal's callback) apart: {ours['first_ms']:.2f} ms")
         if 'idle_max_ms' in ours:
             checks.append(f'after each cycle, the next touchdown prepared as planner_node does: '
                           f'p99 {ours["idle_p99_ms"]:.3f} ms, max {ours["idle_max_ms"]:.2f} ms')
