@@ -137,6 +137,31 @@ def test_stuck_robot_plans_like_cold_plans(monkeypatch):
     assert hot_assembled < 0.5 * hot.stats.horizons_built
 
 
+def test_standing_qp_prepared_ahead_is_the_one_solved():
+    """StandingBalance.prepare builds the QP of the feet a walk will end on, before that.
+
+    The solve on them then finds it made (the same object) and plans as a cold one; prepared
+    again (or with the memo off) it does nothing.
+    """
+    from bipedplan_ros.core.footsteps import Footstep, LEFT, RIGHT
+    from bipedplan_ros.fast.unit import UnitTransition
+    from bipedplan_ros.online.standing import StandingBalance
+
+    p = planner_params()
+    unit = UnitTransition(0.1, p.omega)
+    feet = {LEFT: Footstep(np.array([2.0, 0.1]), 0.0, LEFT, 1.0),
+            RIGHT: Footstep(np.array([2.0 + 1e-9, -0.1]), 0.0, RIGHT, 1.5)}
+    hot, cold = StandingBalance(), StandingBalance(enabled=False)
+    assert hot.prepare(p, feet, unit) and not hot.prepare(p, feet, unit)
+    assert not cold.prepare(p, feet, unit)
+    made = hot._memo[1][0]
+    x_u = np.array([2.03, -0.02])
+    a, b = hot.solve(6.0, x_u, p, feet, unit), cold.solve(6.0, x_u, p, feet, unit)
+    assert a.qp is made
+    np.testing.assert_array_equal(a.result.a, b.result.a)
+    np.testing.assert_array_equal(a.targets, b.targets)
+
+
 def test_standing_weights_are_the_unit_transitions():
     """The standing QP's weights (1 - X, X), X = x_u*(-T), from the compiled kernel.
 

@@ -69,6 +69,19 @@ class StandingBalance:
             self._memo = (key, problem)
         return problem
 
+    def prepare(self, params: PlannerParams, feet: dict[str, Footstep],
+                unit: UnitTransition) -> bool:
+        """Build the QP of these feet now (idle time: a walk about to end on them).
+
+        The next solve on the same feet and parameters finds it made. Returns whether it was not
+        made yet (nothing when the memo is off).
+        """
+        if not self.enabled or (self._memo is not None
+                                and self._memo[0] == (params, feet[LEFT], feet[RIGHT])):
+            return False
+        self._problem(params, feet, unit)
+        return True
+
     def solve(self, t: float, x_u: np.ndarray, params: PlannerParams,
               feet: dict[str, Footstep], unit: UnitTransition) -> StandingSolve:
         """The standing solve for the capture point ``x_u`` at ``t``."""
