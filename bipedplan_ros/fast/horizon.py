@@ -56,13 +56,14 @@ class HorizonOutput(NamedTuple):
     ub: np.ndarray            # (nv,)
     start: np.ndarray         # (nv,)
     z_map: np.ndarray         # (n, 2, nv)
+    limits: np.ndarray        # (4, nv) :attr:`ParametricBoxQP.limits` of these bounds
 
     @classmethod
     def empty(cls, nv: int, n_entries: int, n_free: int) -> HorizonOutput:
         """Buffers for ``nv`` variables, ``n_entries`` transitions, ``n_free`` footholds."""
         return cls(np.empty((nv, nv)), np.empty(nv), np.empty((n_entries + 1, 2, nv)),
                    np.empty((n_entries + 1, 2)), np.empty(nv), np.empty(nv), np.empty(nv),
-                   np.empty((n_free, 2, nv)))
+                   np.empty((n_free, 2, nv)), np.empty((4, nv)))
 
 
 def _signature() -> object:
@@ -73,7 +74,7 @@ def _signature() -> object:
     v, m, c = t.float64[::1], t.float64[:, ::1], t.float64[:, :, ::1]
     given = t.NamedTuple((v, m, v, v, m, t.int64[::1], v, v, m, v, v, m, v, v, t.int64,
                           t.int64), HorizonInput)
-    made = t.NamedTuple((m, v, c, m, v, v, v, c), HorizonOutput)
+    made = t.NamedTuple((m, v, c, m, v, v, v, c, m), HorizonOutput)
     return t.void(given, made)
 
 
@@ -153,6 +154,22 @@ def _bounds(g: HorizonInput, o: HorizonOutput, nv: int) -> None:
 
 
 @inline_helper
+def _box_limits(lb: np.ndarray, ub: np.ndarray, limits: np.ndarray) -> None:
+    """Rows lo, hi (the bounds widened by 1e-10 of their scale), lb, ub (ParametricBoxQP)."""
+    big_lb = 0.0
+    big_ub = 0.0
+    for v in range(lb.shape[0]):
+        big_lb = max(big_lb, abs(lb[v]))
+        big_ub = max(big_ub, abs(ub[v]))
+    margin = 1e-10 * (1.0 + big_lb + big_ub)
+    for v in range(lb.shape[0]):
+        limits[0, v] = lb[v] - margin
+        limits[1, v] = ub[v] + margin
+        limits[2, v] = lb[v]
+        limits[3, v] = ub[v]
+
+
+@inline_helper
 def _cost(g: HorizonInput, o: HorizonOutput, nv: int, rot: np.ndarray) -> None:
     """sum_j W_j |z_j - n_j|^2 (+ ankle and prep weights on the offsets).
 
@@ -201,6 +218,7 @@ def horizon_qp(g: HorizonInput, o: HorizonOutput) -> None:
                     o.z_map[j, ax, 2 * m + b] = rot[m, ax, b]
     _targets(g, o, nv)
     _bounds(g, o, nv)
+    _box_limits(o.lb, o.ub, o.limits)
     _cost(g, o, nv, rot)
 
 
@@ -242,4 +260,6 @@ def horizon_qp_reference(g: HorizonInput) -> HorizonOutput:
     prev = np.vstack([g.last_fixed, g.nominal[:-1]]) if n_free else np.zeros((0, 2))
     start = np.zeros(nv)
     start[:i_final] = np.einsum('jba,jb->ja', rots, g.nominal - prev).reshape(-1)
-    return HorizonOutput(h, f, bmat, base, lb, ub, start, z_map)
+    scale = 1.0 + np.abs(lb).max() + np.abs(ub).max()
+    limits = np.array([lb - 1e-10 * scale, ub + 1e-10 * scale, lb, ub])
+    return HorizonOutput(h, f, bmat, base, lb, ub, start, z_map, limits)

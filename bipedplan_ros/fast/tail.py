@@ -36,12 +36,30 @@ def tail_frames(yaws: np.ndarray, signs: np.ndarray) -> np.ndarray:
                                           np.asarray(signs, dtype=float)], axis=1))
 
 
+@kernel(f'int64({M}, {M}, {V})')
 def reachable_from(nominal: np.ndarray, frames: np.ndarray, limits: np.ndarray) -> int:
     """The first index from which every step of the walk asked for is within the limits.
 
     Step j goes from ``nominal[j - 1]`` to ``nominal[j]``; "within" with a margin far above
-    :data:`ON_WALK`. 1 when every step is (the first has no foothold before it here).
+    :data:`ON_WALK`. 1 when every step is (the first has no foothold before it here). Compiled
+    (once per horizon, over up to ~100 steps); :func:`reachable_from_reference` with numpy.
     """
+    margin = 1e-9
+    length, w_min, w_max = limits[0] - margin, limits[1] + margin, limits[2] - margin
+    for j in range(nominal.shape[0] - 1, 0, -1):        # (the last step outside decides)
+        dx = nominal[j, 0] - nominal[j - 1, 0]
+        dy = nominal[j, 1] - nominal[j - 1, 1]
+        c = frames[j, 0]
+        s = frames[j, 1]
+        along = c * dx + s * dy
+        lateral = (c * dy - s * dx) * frames[j, 2]
+        if not (abs(along) < length and lateral > w_min and lateral < w_max):
+            return j + 1
+    return 1
+
+
+def reachable_from_reference(nominal: np.ndarray, frames: np.ndarray, limits: np.ndarray) -> int:
+    """:func:`reachable_from` with numpy."""
     if nominal.shape[0] < 2:
         return 1
     d = np.diff(nominal, axis=0)

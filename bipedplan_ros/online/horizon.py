@@ -28,7 +28,7 @@ from .params import PlannerParams
 from .timing import first_step_window
 from .walk import Entry, mid_point, Placement, Walk
 from ..core.constants import FOOT_LENGTH, FOOT_WIDTH
-from ..core.footsteps import Footstep, LEFT, other_side, RIGHT, rotation, side_sign
+from ..core.footsteps import Footstep, LEFT, other_side, RIGHT, rotation
 from ..fast.horizon import HorizonInput
 from ..fast.tail import project_tail, reachable_from
 
@@ -69,14 +69,21 @@ class Horizon:
         As ``base + map @ a`` (rows of 2; the map stops before the tail's rows, which do not depend
         on ``a``: :func:`~bipedplan_ros.fast.pieces.affine_rows`).
         """
-        n_free = len(self.free_idx)
-        frozen = np.array([self.entries[k].foot.position for k in self.frozen_idx],
-                          dtype=float).reshape(-1, 2)
-        base = np.vstack([self.qp.base, frozen, np.tile(self.last_fixed, (n_free, 1)),
-                          self.tail[0]])
-        maps = np.concatenate([self.qp.bmat, np.zeros((len(frozen),) + self.z_map.shape[1:]),
-                               self.z_map], axis=0)
-        return np.ascontiguousarray(base), np.ascontiguousarray(maps)
+        qp, frozen_idx = self.qp, self.frozen_idx
+        n_targets = qp.base.shape[0]
+        free_at = n_targets + len(frozen_idx)
+        listed = free_at + len(self.free_idx)
+        tail = self.tail[0]
+        base = np.empty((listed + tail.shape[0], 2))
+        base[:n_targets] = qp.base
+        for j, k in enumerate(frozen_idx, start=n_targets):
+            base[j] = self.entries[k].foot.position
+        base[free_at:listed] = self.last_fixed
+        base[listed:] = tail
+        maps = np.zeros((listed,) + qp.bmat.shape[1:])
+        maps[:n_targets] = qp.bmat
+        maps[free_at:] = self.z_map
+        return base, maps
 
     @functools.cached_property
     def feet_meta(self) -> tuple[np.ndarray, np.ndarray, tuple[str, ...]]:
@@ -84,12 +91,12 @@ class Horizon:
 
         What :meth:`Plan.footstep_arrays` needs besides the solution.
         """
-        free = [self.entries[i].foot for i in self.frozen_idx + self.free_idx]
+        # (``_foot``: a solve moves only the position; its yaw, side and time are the entry's.)
+        feet = [self.entries[i]._foot for i in self.frozen_idx + self.free_idx]
         _, yaws, touchdowns, sides, _ = self.tail
-        return (np.concatenate([np.array([s.yaw for s in free], dtype=float), yaws]),
-                np.concatenate([np.array([s.touchdown_time for s in free], dtype=float),
-                                touchdowns]),
-                tuple(s.side for s in free) + sides)
+        return (np.concatenate([[s.yaw for s in feet], yaws]),
+                np.concatenate([[s.touchdown_time for s in feet], touchdowns]),
+                tuple([s.side for s in feet]) + sides)
 
     @functools.cached_property
     def first_step_window(self) -> tuple[float, float, float, float]:
@@ -190,6 +197,18 @@ def double_support(a: Footstep, b: Footstep) -> tuple[np.ndarray, np.ndarray]:
     return frame, np.array([0.5 * length + max(reach, 0.0), width])
 
 
+_last_support: tuple = (None, None, None)     # the last feet and their double support
+
+
+def _double_support(a: Footstep, b: Footstep) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`double_support` of the last feet again when they are the same objects."""
+    global _last_support
+    last = _last_support
+    if last[0] is not a or last[1] is not b:
+        last = _last_support = (a, b, double_support(a, b))
+    return last[2]
+
+
 def final_support(entries: list[Entry], walk_end: bool, feet: dict[str, Footstep],
                   min_step_width: float) -> tuple[np.ndarray, np.ndarray]:
     """Frame and half extents of the region the resting ZMP may use at a horizon's end.
@@ -213,43 +232,63 @@ def _last_fixed(entries: list[Entry], n_fixed: int, zmp_start: np.ndarray) -> np
                                 dtype=float)
 
 
+_ZERO_FRAME = (np.zeros((2, 2)), np.zeros(2))    # (the prep move's support, when not free)
+_numbers: tuple = (None,)               # the last parameters, their limits and step limits
+
+
+def _limits(p: PlannerParams) -> tuple[np.ndarray, np.ndarray]:
+    """The QP input's limits of ``p`` and the step limits, made once per parameters object."""
+    global _numbers
+    numbers = _numbers        # (one read and one write: planners in other threads see whole ones)
+    if numbers[0] is not p:
+        numbers = _numbers = (p, np.array([p.max_step_length, p.min_step_width,
+                                           p.max_step_width, ANKLE_WEIGHT, PREP_WEIGHT]),
+                              np.array([p.max_step_length, p.min_step_width, p.max_step_width]))
+    return numbers[1], numbers[2]
+
+
 def _qp_input(entries: list[Entry], n_fixed: int, prep_free: bool, walk_end: bool,
               zmp_start: np.ndarray, feet: dict[str, Footstep],
               p: PlannerParams) -> HorizonInput:
     """The numbers of the horizon's QP (:class:`~bipedplan_ros.fast.horizon.HorizonInput`)."""
-    free_idx = range(n_fixed, len(entries))
-    n_free = len(free_idx)
-    free_feet = [entries[i].foot for i in free_idx]
+    n_entries = len(entries)
+    free = entries[n_fixed:]
+    n_free = len(free)
+    # (``_foot``: a solve moves only the position of a free entry; its yaw and side stay.)
+    free_feet = [e._foot for e in free]
     last_fixed = _last_fixed(entries, n_fixed, zmp_start)
-    slot = np.full(len(entries), -1, dtype=np.int64)
-    slot[n_fixed:] = np.arange(n_free)
-    positions = np.zeros((len(entries), 2))
+    slot = np.arange(-n_fixed, n_free, dtype=np.int64)
+    slot[:n_fixed] = -1
+    positions = np.zeros((n_entries, 2))
     for k in range(n_fixed):             # (the fixed ones: a prefix)
         e = entries[k]
         # (The free prep move is an offset from where the walk asked for it.)
         positions[k] = e.nominal if e.prep and prep_free else e.foot.position
-    r_prep, half_prep = (double_support(feet[LEFT], feet[RIGHT]) if prep_free
-                         else (np.zeros((2, 2)), np.zeros(2)))
+    r_prep, half_prep = _double_support(feet[LEFT], feet[RIGHT]) if prep_free else _ZERO_FRAME
     other = (feet[other_side(entries[-1].foot.side)].position
-             if walk_end and len(entries) < 2 else np.zeros(2))
+             if walk_end and n_entries < 2 else _ZERO_FRAME[1])
     final_r, final_half = final_support(entries, walk_end, feet, p.min_step_width)
     weights = np.ones(n_free)
     if walk_end and n_free:
         weights[-1] = FINAL_WEIGHT
     return HorizonInput(
         np.array([s.yaw for s in free_feet], dtype=float),
-        np.array([entries[i].nominal for i in free_idx], dtype=float).reshape(n_free, 2),
-        np.array([side_sign(s.side) for s in free_feet], dtype=float), weights, positions,
+        np.array([e.nominal for e in free], dtype=float).reshape(n_free, 2),
+        np.array([1.0 if s.side == LEFT else -1.0 for s in free_feet]), weights, positions,
         slot, np.ascontiguousarray(zmp_start, dtype=float),
         last_fixed, np.ascontiguousarray(r_prep),
         np.ascontiguousarray(half_prep, dtype=float), np.ascontiguousarray(other, float),
         np.ascontiguousarray(final_r, dtype=float), np.ascontiguousarray(final_half, float),
-        np.array([p.max_step_length, p.min_step_width, p.max_step_width, ANKLE_WEIGHT,
-                  PREP_WEIGHT]), int(prep_free), int(walk_end))
+        _limits(p)[0], int(prep_free), int(walk_end))
 
 
 #: What a horizon caches that its QP and its tail's footholds fix (not the times).
 TIMELESS = ('outputs', 'tail_frames', 'first_step_window', 'first_step_frame', 'nominal_free')
+
+
+def _same(a: np.ndarray, b: np.ndarray) -> bool:
+    """``np.array_equal(a, b)`` of two float arrays, without its conversions."""
+    return a is b or (a.shape == b.shape and bool((a == b).all()))
 
 
 def _made_ready(hz: Horizon, before: Horizon | None) -> None:
@@ -259,8 +298,8 @@ def _made_ready(hz: Horizon, before: Horizon | None) -> None:
     here, a horizon prepared ahead of its touchdown (:meth:`.Solver.prepare`) has it ready.
     """
     if (before is not None and before.entries == hz.entries and before.frozen_idx == hz.frozen_idx
-            and before.tail[3] == hz.tail[3] and np.array_equal(before.tail[0], hz.tail[0])
-            and np.array_equal(before.tail[1], hz.tail[1])):
+            and before.tail[3] == hz.tail[3] and _same(before.tail[0], hz.tail[0])
+            and _same(before.tail[1], hz.tail[1])):
         for name in TIMELESS:
             if name in before.__dict__:
                 hz.__dict__[name] = before.__dict__[name]
@@ -283,10 +322,11 @@ def build_horizon(key: tuple, walk: Walk, feet: dict[str, Footstep], params: Pla
     p = params
     n_fixed, prep_free = key[3], key[4]
     entries = walk.entries[:n_fixed + p.horizon_steps]
-    free_idx = list(range(n_fixed, len(entries)))
-    walk_end = entries[-1].final and len(entries) == len(walk.entries)
+    n_entries = len(entries)
+    free_idx = list(range(n_fixed, n_entries))
+    walk_end = entries[-1].final and n_entries == len(walk.entries)
     zmp_start = walk.zmp_start if walk.zmp_start is not None else mid_point(feet)
-    first_free = free_idx[0] if free_idx else len(entries)
+    first_free = min(n_fixed, n_entries)
     # (What the QP input is made of, by identity: the entries keep their footholds, nominal
     # points and sides while they are the same objects; their times are not in it.)
     objects = (p, first_free, prep_free, walk_end, walk.zmp_start, feet[LEFT], feet[RIGHT],
@@ -302,10 +342,9 @@ def build_horizon(key: tuple, walk: Walk, feet: dict[str, Footstep], params: Pla
     hz = Horizon(key, entries, free_idx, first_free, prep_free, times, qp_out.z_map,
                  _last_fixed(entries, first_free, zmp_start),
                  {i: j for j, i in enumerate(free_idx)}, qp,
-                 tail(walk, len(entries), p),
+                 tail(walk, n_entries, p),
                  horizon_timing(entries, frozen + free_idx, times, window),
-                 np.array([p.max_step_length, p.min_step_width, p.max_step_width]),
-                 frozen_idx=frozen)
+                 _limits(p)[1], frozen_idx=frozen)
     _made_ready(hz, before)
     made[2] = hz if tail.enabled else None
     return hz
@@ -336,6 +375,8 @@ def carried_limits(old: Horizon, new: Horizon) -> np.ndarray | None:
     held = old.qp.active
     if held is None or old.prep_free or new.prep_free:
         return None
+    if old.qp is new.qp and old.free_idx == new.free_idx and old.entries == new.entries:
+        return held         # (the same QP and footholds: the same limits, kept by identity)
     where = {old.entries[i].serial: j for j, i in enumerate(old.free_idx)}
     out = np.zeros(new.qp.n, dtype=held.dtype)
     for j, i in enumerate(new.free_idx):

@@ -75,7 +75,7 @@ class TailArrays:
         qp_out = HorizonOutput.empty(nv, qp_in.positions.shape[0], qp_in.yaws.shape[0])
         horizon_qp(qp_in, qp_out)
         made = [qp_out, ParametricBoxQP(qp_out.h, qp_out.f, qp_out.bmat, qp_out.base, qp_out.lb,
-                                        qp_out.ub, qp_out.start), None]
+                                        qp_out.ub, qp_out.start, qp_out.limits), None]
         if key is not None:
             if len(self._qps) >= QPS_KEPT:
                 self._qps.pop(next(iter(self._qps)))
@@ -105,8 +105,9 @@ class TailArrays:
             positions, yaws, _, sides, frames = (a[j:] for a in memo[2])
             arrays = (positions, yaws, np.array([s.touchdown_time for s in feet], dtype=float),
                       sides, frames)
-            self._memo = ((walk.revision, params), {e.serial: k for k, e in enumerate(steps)},
-                          arrays, steps, [s.position for s in feet])
+            rows = memo[1] if j == 0 else {e.serial: k for k, e in enumerate(steps)}
+            self._memo = ((walk.revision, params), rows, arrays, steps,
+                          memo[4][j:] if j else memo[4])
             return arrays
         yaws = np.array([s.yaw for s in feet], dtype=float)
         sides = tuple(s.side for s in feet)

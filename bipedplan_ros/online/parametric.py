@@ -52,10 +52,12 @@ class ParametricBoxQP:
         base: (K, 2) the targets at ``a = 0``.
         lb, ub: Bounds (n,).
         start: Initial guess for the general solver.
+        limits: The rows of :attr:`limits` when they are made already (``horizon_qp``'s).
     """
 
     def __init__(self, h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarray,
-                 lb: np.ndarray, ub: np.ndarray, start: np.ndarray | None = None) -> None:
+                 lb: np.ndarray, ub: np.ndarray, start: np.ndarray | None = None,
+                 limits: np.ndarray | None = None) -> None:
         self.h, self.f = np.ascontiguousarray(h, float), np.ascontiguousarray(f, float)
         self.lb, self.ub = np.ascontiguousarray(lb, float), np.ascontiguousarray(ub, float)
         self.bmat = np.ascontiguousarray(bmat, float)
@@ -64,9 +66,11 @@ class ParametricBoxQP:
         self.n = h.shape[0]
         self._k = bmat.shape[0]
         self._bflat = self.bmat.reshape(self._k, 2 * self.n)
-        scale = 1.0 + np.abs(lb).max() + np.abs(ub).max()
-        # Rows lo, hi (a limit crossed beyond these: not the held ones), lb, ub.
-        self.limits = np.array([lb - 1e-10 * scale, ub + 1e-10 * scale, lb, ub], dtype=float)
+        if limits is None:
+            scale = 1.0 + np.abs(lb).max() + np.abs(ub).max()
+            # Rows lo, hi (a limit crossed beyond these: not the held ones), lb, ub.
+            limits = np.array([lb - 1e-10 * scale, ub + 1e-10 * scale, lb, ub], dtype=float)
+        self.limits = limits
         self._factors: dict[bytes, tuple | None] = {}
         self._last_factor: tuple | None = None
         self.active: np.ndarray | None = None   # limits held by the last exact solution

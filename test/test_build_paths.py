@@ -1,0 +1,56 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""The cheaper horizon build gives the same numbers as the code it replaced (issue 14)."""
+
+import numpy as np
+
+from bipedplan_ros.fast.horizon import horizon_qp, HorizonInput, HorizonOutput
+from bipedplan_ros.fast.tail import reachable_from, reachable_from_reference, tail_frames
+from bipedplan_ros.online.parametric import ParametricBoxQP
+
+
+def test_compiled_reachable_index_equals_numpy():
+    """fast.tail.reachable_from (compiled) equals its numpy reference, edges of the limits too."""
+    rng = np.random.default_rng(3)
+    limits = np.array([0.4, 0.1, 0.4])
+    for trial in range(400):
+        k = int(rng.integers(0, 12))
+        yaws = rng.uniform(-1.0, 1.0, k)
+        signs = rng.choice([-1.0, 1.0], k)
+        frames = tail_frames(yaws, signs)
+        steps = np.zeros((k, 2))
+        for j in range(1, k):       # mostly within the limits, some beyond or on an edge
+            along = rng.choice([rng.uniform(-0.3, 0.3), 0.4 - 1e-9, rng.uniform(0.4, 0.6)],
+                               p=[0.8, 0.1, 0.1])
+            lateral = rng.choice([rng.uniform(0.15, 0.35), 0.1 + 1e-9, 0.05], p=[0.8, 0.1, 0.1])
+            c, s = np.cos(yaws[j]), np.sin(yaws[j])
+            ay = lateral * signs[j]
+            steps[j] = steps[j - 1] + [c * along - s * ay, s * along + c * ay]
+        if trial % 50 == 7 and k > 2:
+            steps[1, 0] = np.nan
+        assert reachable_from(steps, frames, limits) == \
+            reachable_from_reference(steps, frames, limits), trial
+
+
+def test_horizon_qp_limits_are_the_parametric_qps():
+    """The limits rows horizon_qp writes are the ones ParametricBoxQP computes (bit for bit)."""
+    rng = np.random.default_rng(11)
+    for trial in range(100):
+        n_free = int(rng.integers(0, 6))
+        prep_free = bool(trial % 2)
+        n_e = max(n_free, 1)
+        slot = np.full(n_e, -1, dtype=np.int64)
+        slot[n_e - n_free:] = np.arange(n_free)
+        given = HorizonInput(
+            rng.uniform(-3, 3, n_free), rng.normal(size=(n_free, 2)),
+            rng.choice([-1.0, 1.0], n_free), rng.uniform(1, 1000, n_free),
+            rng.normal(size=(n_e, 2)), slot, rng.normal(size=2), rng.normal(size=2),
+            rng.normal(size=(2, 2)), rng.uniform(0, 1, 2), rng.normal(size=2),
+            rng.normal(size=(2, 2)), rng.uniform(0, 1, 2),
+            np.array([rng.uniform(0.2, 0.6), 0.1, 0.4, 1e5, 1e-3]), int(prep_free),
+            int(trial % 3 == 0))
+        nv = 2 * n_free + 2 + (2 if prep_free else 0)
+        out = HorizonOutput.empty(nv, n_e, n_free)
+        horizon_qp(given, out)
+        qp = ParametricBoxQP(out.h, out.f, out.bmat, out.base, out.lb, out.ub, out.start)
+        assert np.array_equal(qp.limits, out.limits), trial
