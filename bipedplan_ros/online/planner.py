@@ -68,6 +68,10 @@ class Planner(WalkPolicy):
         self._estimator = StateEstimator(params) if StateEstimator.wanted(params) else None
         self._estimated()
         self._beyond_since: float | None = None   # standing, not capturable since [s]
+        # The first entry and the request of a walk begun from standing at the last replan from
+        # a state planned from before, and whether this replan's is one (_restart_unseen).
+        self._unseen: tuple | None = None
+        self._repeated = False
 
     # ------------------------------------------------------------------ configuration
     @property
@@ -164,6 +168,7 @@ class Planner(WalkPolicy):
         self._walk.clear()
         self._solver.forget()
         self._requests.clear()
+        self._unseen = None
 
     # ------------------------------------------------------------------------ replan
     def replan(self, t: float, com_position: Any, com_velocity: Any) -> Plan:
@@ -197,12 +202,15 @@ class Planner(WalkPolicy):
                 unit = self.unit()
             pos, vel, x_u = estimator.update(t, pos, vel, last, unit.w)
         measured = (t, pos, vel)
+        self._repeated = last is not None and t == last.t0
         if self._model.control_delay > 0.0 and last is not None:
             t, pos, vel, x_u = predicted_state(last, t, pos, vel,
                                                self._model.control_delay, unit.w)
         state = (pos, vel, x_u)
         if self._feet is None:
             self._feet = initial_feet(pos, self._model.nominal_step_width)
+        if self._unseen is not None:
+            self._restart_unseen(t, x_u)
         self._walk.land(t, self._feet, unit.d)
         pending = self._requests.pending
         if pending and self._walk.entries:

@@ -32,7 +32,8 @@ class WalkPolicy:
     """The policy part of :class:`~.planner.Planner`.
 
     Uses the planner's ``_solver``, ``_walk``, ``_feet``, ``_requests``, ``_model``,
-    ``_last_plan``, ``_beyond_since`` and :meth:`~.planner.Planner.unit`.
+    ``_last_plan``, ``_beyond_since``, ``_unseen``, ``_repeated`` and
+    :meth:`~.planner.Planner.unit`.
     """
 
     def _solve(self, t: float, state: StateRows) -> Plan:
@@ -125,6 +126,32 @@ class WalkPolicy:
         stance, swing, nominal = requested_steps(goal, steps, self._walk, t, self._feet, x_u,
                                                  self._model)
         self._begin(t, stance, swing, nominal, prep_time)
+        first = self._walk.entries[0] if self._walk.entries else None
+        if self._repeated and first is not None and first.prep and first.time == t:
+            self._unseen = (first, (goal, steps))     # (:meth:`_restart_unseen`)
+
+    def _restart_unseen(self, t: float, x_u: np.ndarray) -> None:
+        """Start the walk begun from standing at the last replan again, from the state at ``t``.
+
+        If that replan's state was one planned from already (a node replans from its latest state
+        when a goal comes, and that state may be old), the state at ``t`` comes after the weight
+        shift onto the stance foot began, and its capture point ``x_u`` is nearer where it was
+        than where the walk would have taken it: no state came during the whole first ZMP move,
+        which is there to absorb what the state the walk was planned from got wrong, and the
+        robot did not follow it (the walk began in the past); its first move and weight shift
+        would be fixed all the same. Once per request (the walk begun again is planned from a
+        new state).
+        """
+        entry, request = self._unseen
+        self._unseen = None
+        entries, last = self._walk.entries, self._last_plan
+        if not (len(entries) > 1 and entries[0] is entry and t >= entries[1].time
+                and not self._requests.pending and last is not None):
+            return
+        then, planned = last.evaluate(np.array([last.t0, t]))['dcm']
+        if np.linalg.norm(x_u - then) < np.linalg.norm(x_u - planned):
+            self._walk.clear()
+            self._requests.put_back(request)
 
     def _start_recovery(self, t: float, x_u: np.ndarray, toward: bool = True) -> None:
         """Step in place after a push while standing.

@@ -1,0 +1,92 @@
+# Copyright 2026 bipedplan maintainers
+# Licensed under the Apache License, Version 2.0 (see LICENSE).
+"""A walk planned from an old state, as planner_node's goal callback may plan one (issue 14).
+
+planner_node replans from its latest state when a goal comes (``_replan_latest``), and that state
+may be up to ``state_timeout`` old: in the node benchmark (``node_loop``) it is ~0.36 s old, and
+the robot's first state after the goal comes ~0.47 s after it. The walk then began in the past:
+its first ZMP move (0.25 s) and the weight shift onto the stance foot were over, fixed, before
+any state showed the robot following them, and the robot, still standing centred, had the ZMP
+under its stance foot at once (its CoM thrown sideways, the first step at the width limit).
+Whether it then recovered depended on milliseconds of timing (the runs that diverged).
+"""
+
+import numpy as np
+import pytest
+
+from bipedplan_ros import Planner
+from bipedplan_ros.tools.bench.settings import OMEGA, planner_params
+from bipedplan_ros.tools.robot import Imperfections, LipRobot
+
+T0 = 1798151022.4497523      # [s] an epoch-sized time, as the node's stamps
+DT = 0.002                   # the node benchmark's 500 Hz
+ROBOT = Imperfections(omega_ratio=1.05, position_noise=0.002, velocity_noise=0.02, seed=1)
+
+
+class Shifted:
+    """A plan on the robot's clock, which starts at ``start`` [s] of the planner's."""
+
+    def __init__(self, plan, start: float) -> None:
+        self.plan, self.start = plan, start
+
+    def evaluate(self, times):
+        return self.plan.evaluate(np.asarray(times) + self.start)
+
+
+def goal_from_old_state(late: float) -> tuple[Planner, object]:
+    """Standing at 20 Hz, the goal planned from the last state, the next state ``late`` s on."""
+    planner = Planner(planner_params())
+    for k in range(10):
+        planner.replan(T0 - 0.45 + 0.05 * k, np.zeros(2), np.zeros(2))
+    planner.set_goal(20.0, 0.0, 0.0)
+    first = planner.replan(T0, np.zeros(2), np.zeros(2))     # (the goal's callback)
+    assert first.capturable and len(first.footsteps) > 10
+    return planner, planner.replan(T0 + late, np.zeros(2), np.zeros(2))
+
+
+def test_a_walk_begun_from_an_old_state_starts_again_from_the_next_one():
+    """The walk restarts at the first state after it, still standing centred, at rest.
+
+    So the ZMP at that state is between the feet (not under the stance foot), and the first
+    step is of nominal width; once only, not when the state came during the first move, and
+    not when the goal's replan was from a new state.
+    """
+    planner, plan = goal_from_old_state(0.47)
+    t = T0 + 0.47
+    assert plan.capturable
+    zmp = plan.evaluate(np.array([t, t + 0.1]))['zmp']
+    assert np.max(np.abs(zmp[0])) < 0.03, zmp              # (before: y = -0.1, the right foot)
+    first = plan.footsteps[0]
+    assert first.touchdown_time > t + 0.5 and abs(first.position[1]) < 0.15, first
+    # A state within the first move (the usual 500 Hz) keeps the walk begun at the goal.
+    _, kept = goal_from_old_state(0.1)
+    assert abs(kept.footsteps[0].touchdown_time - (T0 + 0.75)) < 0.03, kept.footsteps[0]
+    # Nor when the goal's replan was from a new state (a slow state rate: the robot followed).
+    fresh = Planner(planner_params())
+    fresh.replan(T0 - 0.05, np.zeros(2), np.zeros(2))
+    fresh.set_goal(20.0, 0.0, 0.0)
+    begun = fresh.replan(T0, np.zeros(2), np.zeros(2)).footsteps[0].touchdown_time
+    later = fresh.replan(T0 + 0.47, np.zeros(2), np.zeros(2)).footsteps[0]
+    assert abs(begun - (T0 + 0.75)) < 0.03 and later.touchdown_time < T0 + 0.75 + 1e-6, later
+    # Once: a late state again (a slow state rate) does not start it over again.
+    again = planner.replan(t + 0.47, np.zeros(2), np.zeros(2))
+    assert abs(again.footsteps[0].touchdown_time - first.touchdown_time) < 0.05
+
+
+@pytest.mark.parametrize('late', [0.40, 0.44])
+def test_the_robot_walks_when_its_first_state_comes_late(late):
+    """node_loop's start in process: the robot starts ``late`` s after the goal's state.
+
+    Its ω 5 % off and noisy states at 500 Hz, one period of latency; it walks on for 3 s.
+    Before the restart these starts diverged (the CoM thrown left, then not capturable).
+    """
+    planner, plan = goal_from_old_state(late)
+    start = T0 + late
+    robot = LipRobot(OMEGA, DT, ROBOT)
+    for _ in range(int(3.0 / DT)):
+        robot.step(Shifted(plan, start))
+        _, position, velocity = robot.measure()
+        plan = planner.replan(start + robot.t, position, velocity)
+        planner.prepare(1.5 * DT)
+        assert np.linalg.norm(robot.velocity) < 2.0, (robot.t, robot.velocity)
+    assert plan.capturable and robot.position[0] > 1.0, robot.position
