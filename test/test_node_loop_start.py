@@ -90,3 +90,17 @@ def test_the_robot_walks_when_its_first_state_comes_late(late):
         planner.prepare(1.5 * DT)
         assert np.linalg.norm(robot.velocity) < 2.0, (robot.t, robot.velocity)
     assert plan.capturable and robot.position[0] > 1.0, robot.position
+
+
+def test_weight_shifts_and_the_prep_move_are_prepared_like_touchdowns():
+    """Planner.prepare builds ahead the horizon of every change, not only of touchdowns.
+
+    The ideal loop's walk: 11 touchdowns, the weight shift onto the stance foot (its first
+    transition is then dropped) and the first ZMP move ceasing to be free; each replan at one
+    of them uses the horizon prepared after the replan before, and plans what the cold
+    planner plans (test_tail_paths' lockstep).
+    """
+    from test_tail_paths import closed_loop, ROBOT_DT
+
+    hot, _ = closed_loop(LipRobot(OMEGA, ROBOT_DT), 6.5)
+    assert hot.stats.prepared_used >= 13, hot.stats

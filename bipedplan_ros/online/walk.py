@@ -205,15 +205,21 @@ class Walk:
         return self.key(t)[3] if self.entries else False
 
     def next_touchdown(self, after: float, freeze: float = 0.0) -> float | None:
-        """[s] The first touchdown later than ``after`` (None: none left).
+        """[s] The first moment later than ``after`` at which the horizon changes (None: none).
 
-        Or, with ``freeze``, the first moment later than ``after`` at which a foothold is frozen
-        or lands (what changes the horizon).
+        A touchdown, or any transition beginning (the one before it is then dropped: a weight
+        shift too), the first ZMP move of a walk from standing ceasing to be free
+        (:meth:`prep_free`), and with ``freeze`` a foothold frozen (:meth:`n_fixed`): what a
+        caller prepares the next horizon for.
         """
-        # (Just after the freeze begins: at its very start rounding may still see it free.)
-        moments = [m for e in self.entries if not e.shift
-                   for m in ((e.time - freeze + 1e-9, e.time) if freeze > 0.0 and not e.prep
-                             else (e.time,)) if m > after]
+        # (Just after the freeze begins, or the prep move stops being free: at the very moment
+        # rounding may still see the horizon before.)
+        moments = [m for e in self.entries
+                   for m in ((e.time - freeze + 1e-9, e.time) if freeze > 0.0 and not e.shift
+                             and not e.prep else (e.time,)) if m > after]
+        first = self.entries[0] if self.entries else None
+        if first is not None and first.prep and not self.prep_open and first.time + 1e-9 > after:
+            moments.append(first.time + 1e-9)
         return min(moments) if moments else None
 
     def steps_ahead(self, t: float) -> int:
