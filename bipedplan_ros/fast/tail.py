@@ -32,8 +32,11 @@ def tail_frames(yaws: np.ndarray, signs: np.ndarray) -> np.ndarray:
     Fixed while the tail is (made once per horizon, not at every replan).
     """
     yaws = np.asarray(yaws, dtype=float)
-    return np.ascontiguousarray(np.stack([np.cos(yaws), np.sin(yaws),
-                                          np.asarray(signs, dtype=float)], axis=1))
+    out = np.empty((yaws.shape[0], 3))
+    out[:, 0] = np.cos(yaws)
+    out[:, 1] = np.sin(yaws)
+    out[:, 2] = signs
+    return out
 
 
 @kernel(f'int64({M}, {M}, {V})')

@@ -216,14 +216,28 @@ def final_support(entries: list[Entry], walk_end: bool, feet: dict[str, Footstep
     While the last footholds are still free its size must not depend on them (the
     solution would change the region it was computed in): a sole for a truncated
     horizon, the feet at their narrowest allowed width for the end of a walk; the real
-    rectangle of both footprints once they are on the ground.
+    rectangle of both footprints once they are on the ground. (Read only: the arrays may be
+    the last call's.)
     """
     if entries and not walk_end:
-        return rotation(entries[-1].foot.yaw), np.array([0.5 * FOOT_LENGTH, 0.5 * FOOT_WIDTH])
+        return _sole_frame(entries[-1]._foot.yaw), _SOLE_HALF
     if walk_end:
-        return rotation(entries[-1].foot.yaw), 0.5 * np.array([FOOT_LENGTH,
-                                                               min_step_width + FOOT_WIDTH])
-    return double_support(feet[LEFT], feet[RIGHT])
+        return _sole_frame(entries[-1]._foot.yaw), 0.5 * np.array([FOOT_LENGTH,
+                                                                   min_step_width + FOOT_WIDTH])
+    return _double_support(feet[LEFT], feet[RIGHT])
+
+
+_SOLE_HALF = np.array([0.5 * FOOT_LENGTH, 0.5 * FOOT_WIDTH])
+_last_frame: tuple = (math.nan, None)     # the last yaw and its rotation
+
+
+def _sole_frame(yaw: float) -> np.ndarray:
+    """``rotation(yaw)``, the last one again for the same yaw (the same sign of a zero too)."""
+    global _last_frame
+    last = _last_frame
+    if not (yaw == last[0] and math.copysign(1.0, yaw) == math.copysign(1.0, last[0])):
+        last = _last_frame = (yaw, rotation(yaw))
+    return last[1]
 
 
 def _last_fixed(entries: list[Entry], n_fixed: int, zmp_start: np.ndarray) -> np.ndarray:
@@ -330,7 +344,7 @@ def build_horizon(key: tuple, walk: Walk, feet: dict[str, Footstep], params: Pla
     # (What the QP input is made of, by identity: the entries keep their footholds, nominal
     # points and sides while they are the same objects; their times are not in it.)
     objects = (p, first_free, prep_free, walk_end, walk.zmp_start, feet[LEFT], feet[RIGHT],
-               *entries, *(e.foot.position for e in entries[:first_free]))
+               *entries, *[e.foot.position for e in entries[:first_free]])
     made = tail.same_as_last(objects)
     if made is None:
         qp_in = _qp_input(entries, first_free, prep_free, walk_end, zmp_start, feet, p)
@@ -378,11 +392,13 @@ def carried_limits(old: Horizon, new: Horizon) -> np.ndarray | None:
     if old.qp is new.qp and old.free_idx == new.free_idx and old.entries == new.entries:
         return held         # (the same QP and footholds: the same limits, kept by identity)
     where = {old.entries[i].serial: j for j, i in enumerate(old.free_idx)}
-    out = np.zeros(new.qp.n, dtype=held.dtype)
+    n_old, n_new = len(old.free_idx), len(new.free_idx)
+    to, source = [2 * n_new, 2 * n_new + 1], [2 * n_old, 2 * n_old + 1]   # final ZMP offset
     for j, i in enumerate(new.free_idx):
         k = where.get(new.entries[i].serial)
         if k is not None:
-            out[2 * j:2 * j + 2] = held[2 * k:2 * k + 2]
-    n_old, n_new = len(old.free_idx), len(new.free_idx)
-    out[2 * n_new:2 * n_new + 2] = held[2 * n_old:2 * n_old + 2]     # final ZMP offset
+            to += (2 * j, 2 * j + 1)
+            source += (2 * k, 2 * k + 1)
+    out = np.zeros(new.qp.n, dtype=held.dtype)
+    out[to] = held[source]
     return out

@@ -15,7 +15,7 @@ import numpy as np
 from .parametric import ParametricBoxQP
 from .params import PlannerParams
 from .walk import Entry, Walk
-from ..core.footsteps import Footstep, side_sign
+from ..core.footsteps import Footstep, LEFT
 from ..fast.horizon import horizon_qp, HorizonInput, HorizonOutput
 from ..fast.tail import tail_frames
 
@@ -68,7 +68,7 @@ class TailArrays:
         key = None
         if self.enabled:
             key = (qp_in.prep_free, qp_in.walk_end, qp_in.positions.shape[0], nv,
-                   b''.join(a.tobytes() for a in qp_in[:14]))
+                   b''.join([a.tobytes() for a in qp_in[:14]]))
             kept = self._qps.get(key)
             if kept is not None:
                 return kept
@@ -110,10 +110,10 @@ class TailArrays:
                           memo[4][j:] if j else memo[4])
             return arrays
         yaws = np.array([s.yaw for s in feet], dtype=float)
-        sides = tuple(s.side for s in feet)
+        sides = tuple([s.side for s in feet])
         arrays = (np.array([s.position for s in feet], dtype=float).reshape(-1, 2), yaws,
                   np.array([s.touchdown_time for s in feet], dtype=float), sides,
-                  tail_frames(yaws, [side_sign(side) for side in sides]))
+                  tail_frames(yaws, [1.0 if side == LEFT else -1.0 for side in sides]))
         if self.enabled:
             self._memo = ((walk.revision, params), {e.serial: k for k, e in enumerate(steps)},
                           arrays, steps, [s.position for s in feet])

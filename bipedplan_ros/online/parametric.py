@@ -203,7 +203,7 @@ class ParametricBoxQP:
         if self._start_point is None:
             x0 = (np.linalg.solve(self.h, -self.f) if self.start is None
                   else np.asarray(self.start, dtype=float))
-            self._start_point = np.clip(x0, self.lb, self.ub)
+            self._start_point = np.minimum(np.maximum(x0, self.lb), self.ub)   # (np.clip)
         return self._start_point
 
     def _closest(self, e: np.ndarray, beta: np.ndarray) -> BoxQPResult | None:
