@@ -163,7 +163,23 @@ def horizon_key(params: PlannerParams, walk: Walk, t: float) -> tuple:
     return (params, *walk.key(t, params.foothold_freeze_time))
 
 
+_last_support: tuple = (None, None, None)     # the last feet and their double support
+
+
 def double_support(a: Footstep, b: Footstep) -> tuple[np.ndarray, np.ndarray]:
+    """Frame and half extents of a rectangle inside both footprints' hull (mid-point centred).
+
+    :func:`double_support_of`; the last feet's again while they are the same objects (the
+    standing QP and the horizon's ask for the same feet): read only.
+    """
+    global _last_support
+    last = _last_support     # (one read and one write: planners in other threads see whole ones)
+    if last[0] is not a or last[1] is not b:
+        last = _last_support = (a, b, double_support_of(a, b))
+    return last[2]
+
+
+def double_support_of(a: Footstep, b: Footstep) -> tuple[np.ndarray, np.ndarray]:
     """Frame and half extents of a rectangle inside both footprints' hull (mid-point centred).
 
     The region the resting ZMP may use (the ankle strategy). Side by side (the same yaw, the
@@ -197,18 +213,6 @@ def double_support(a: Footstep, b: Footstep) -> tuple[np.ndarray, np.ndarray]:
     return frame, np.array([0.5 * length + max(reach, 0.0), width])
 
 
-_last_support: tuple = (None, None, None)     # the last feet and their double support
-
-
-def _double_support(a: Footstep, b: Footstep) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`double_support` of the last feet again when they are the same objects."""
-    global _last_support
-    last = _last_support
-    if last[0] is not a or last[1] is not b:
-        last = _last_support = (a, b, double_support(a, b))
-    return last[2]
-
-
 def final_support(entries: list[Entry], walk_end: bool, feet: dict[str, Footstep],
                   min_step_width: float) -> tuple[np.ndarray, np.ndarray]:
     """Frame and half extents of the region the resting ZMP may use at a horizon's end.
@@ -224,7 +228,7 @@ def final_support(entries: list[Entry], walk_end: bool, feet: dict[str, Footstep
     if walk_end:
         return _sole_frame(entries[-1]._foot.yaw), 0.5 * np.array([FOOT_LENGTH,
                                                                    min_step_width + FOOT_WIDTH])
-    return _double_support(feet[LEFT], feet[RIGHT])
+    return double_support(feet[LEFT], feet[RIGHT])
 
 
 _SOLE_HALF = np.array([0.5 * FOOT_LENGTH, 0.5 * FOOT_WIDTH])
@@ -278,7 +282,7 @@ def _qp_input(entries: list[Entry], n_fixed: int, prep_free: bool, walk_end: boo
         e = entries[k]
         # (The free prep move is an offset from where the walk asked for it.)
         positions[k] = e.nominal if e.prep and prep_free else e.foot.position
-    r_prep, half_prep = _double_support(feet[LEFT], feet[RIGHT]) if prep_free else _ZERO_FRAME
+    r_prep, half_prep = double_support(feet[LEFT], feet[RIGHT]) if prep_free else _ZERO_FRAME
     other = (feet[other_side(entries[-1].foot.side)].position
              if walk_end and n_entries < 2 else _ZERO_FRAME[1])
     final_r, final_half = final_support(entries, walk_end, feet, p.min_step_width)
@@ -380,13 +384,15 @@ def horizon_timing(entries: list[Entry], free_idx: list[int], times: np.ndarray,
     return horizon_end, math.inf, None
 
 
-def carried_limits(old: Horizon, new: Horizon) -> np.ndarray | None:
+def carried_limits(old: Horizon, new: Horizon, closest: bool = False) -> np.ndarray | None:
     """The limits held in ``old``'s last solution, for the same footholds in ``new``.
 
     The first guess of the new horizon's solve after a touchdown (only a guess: the solve checks it
-    and starts from scratch if it is not the minimiser's).
+    and starts from scratch if it is not the minimiser's). ``closest``: those of its last plan
+    closest to bounded instead (the start of the new horizon's when a lengthened walk is solved
+    again).
     """
-    held = old.qp.active
+    held = old.qp.closest if closest else old.qp.active
     if held is None or old.prep_free or new.prep_free:
         return None
     if old.qp is new.qp and old.free_idx == new.free_idx and old.entries == new.entries:
