@@ -12,7 +12,11 @@ seeded state noise 2 mm / 2 cm/s, stepped in wall time at RATE on the latest
 (0.1, 0.05) m/s every 2 s, walking to a goal 20 m ahead. Every period it publishes the
 measured state on ``com_state`` (stamped with the time it is sent) to
 ``planner_node`` (the package's ``config/planner.yaml``), which re-plans from each one.
-The same states, recorded, are then replayed at the same times to
+One loop without a pause: the robot stands 0.2 s, the goal is sent, it walks 2 s, then
+the measured seconds. (Pauses there once had the node plan the walk from a state 0.36 s
+old, whose first ZMP move was then over before the robot's next state, and left the robot
+0.3 s unstepped when its first push came: it diverged in some runs.) The same states,
+recorded, are then replayed at the same times to
 ``planner_node --floor`` (republishing its last walking plan without planning): the
 floor of receiving a state and publishing the four references.
 
@@ -26,6 +30,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path as FilePath
 import sys
+import time
 from typing import Any
 
 import numpy as np
@@ -37,6 +42,7 @@ from .settings import OMEGA
 from ..robot import Imperfections, LipRobot
 
 GOAL_X = 20.0          # [m]
+GOAL_AFTER = 0.2       # [s] standing in closed loop before the goal is sent
 WARM_UP = 2.0          # [s] walking before the measurement starts
 PUSH_EVERY = 2.0       # [s]
 PUSH = (0.1, 0.05)     # [m/s]
@@ -159,6 +165,28 @@ class Replayed:
         return now, position, velocity
 
 
+def run_closed_loop(executor: Any, listener: LoopListener, rate: float, seconds: float) -> None:
+    """The robot's states at ``rate``, without a pause, then 0.3 s for the last answers.
+
+    It stands :data:`GOAL_AFTER` s, the goal is sent (the node's goal callback plans the walk
+    from a state just sent), it walks :data:`WARM_UP` s, then ``seconds`` are measured.
+    """
+    period = 1.0 / rate
+    begin = time.perf_counter()
+    next_t, goal_sent = begin, False
+    while (elapsed := (now := time.perf_counter()) - begin) < GOAL_AFTER + WARM_UP + seconds:
+        if now >= next_t:
+            listener.measuring = elapsed >= GOAL_AFTER + WARM_UP
+            listener.publish_state()
+            next_t = max(next_t + period, now - period)
+            if not goal_sent and elapsed >= GOAL_AFTER:
+                listener.send_goal()
+                goal_sent = True
+        executor.spin_once(timeout_sec=max(0.0, min(next_t - time.perf_counter(), 0.01)))
+    listener.measuring = False
+    spin_for(executor, 0.3)
+
+
 def run_node(node: Any, executor: Any, kind: str, rate: float, seconds: float,
              log_dir: FilePath, record: list | None) -> tuple[dict[str, Any], list]:
     """One node's row; the planner's robot recording (``record`` replayed to the floor)."""
@@ -168,15 +196,12 @@ def run_node(node: Any, executor: Any, kind: str, rate: float, seconds: float,
     source = None
     try:
         listener.wait_matched(executor)
-        run(executor, listener, 20.0, 0.5, measure=False)       # standing
-        listener.send_goal()
-        spin_for(executor, 0.1)
+        run(executor, listener, 20.0, 0.5, measure=False)       # a first plan, standing
         start_ns = node.get_clock().now().nanoseconds
         source = RobotSource(listener, start_ns, rate) if record is None else \
             Replayed(record, start_ns)
         listener.source = source
-        run(executor, listener, rate, WARM_UP, measure=False)
-        run(executor, listener, rate, seconds, measure=True)
+        run_closed_loop(executor, listener, rate, seconds)
     finally:
         stop(processes)
     return summarise(listener, source), getattr(source, 'record', [])
