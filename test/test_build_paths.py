@@ -54,3 +54,41 @@ def test_horizon_qp_limits_are_the_parametric_qps():
         horizon_qp(given, out)
         qp = ParametricBoxQP(out.h, out.f, out.bmat, out.base, out.lb, out.ub, out.start)
         assert np.array_equal(qp.limits, out.limits), trial
+
+
+def test_first_closest_plan_after_bounded_ones_starts_from_their_limits():
+    """The first out-of-reach capture point after a bounded plan: the same closest plan warm.
+
+    ParametricBoxQP._closest starts from the limits the bounded plan held (not the clipped
+    cost minimiser's): solve_box_qp's closest plan to 1e-9 m, in fewer iterations here.
+    """
+    from bipedplan_ros.core.qp import solve_box_qp
+
+    rng = np.random.default_rng(5)
+    checked = fewer = 0
+    for _ in range(60):
+        k, n = 4, 8
+        g = rng.normal(size=(n, n))
+        h = g @ g.T + 0.1 * np.eye(n)
+        bmat = rng.normal(size=(k, 2, n)) * 0.5
+        base = rng.normal(scale=0.1, size=(k, 2))
+        lb, ub = -0.2 * np.ones(n), 0.2 * np.ones(n)
+        psi = np.abs(rng.normal(size=k))
+        corner = (psi @ bmat.reshape(k, 2 * n)).reshape(2, n) @ np.where(
+            rng.random(n) < 0.5, lb, ub)              # a capture point the limits reach...
+        warm = ParametricBoxQP(h, np.zeros(n), bmat, base, lb, ub)
+        if not warm.exact(psi, psi @ base + 0.9 * corner)[0].feasible:
+            continue
+        far = psi @ base + 1.3 * corner               # ... and one beyond, often out of reach
+        cold = ParametricBoxQP(h, np.zeros(n), bmat, base, lb, ub)
+        got, e, beta = warm.exact(psi, far)
+        want = cold.exact(psi, far)[0]
+        if want.feasible:
+            continue
+        ref = solve_box_qp(h, np.zeros(n), e, beta, lb, ub)
+        assert not got.feasible and not ref.feasible
+        np.testing.assert_allclose(got.a, ref.a, atol=1e-9)
+        np.testing.assert_allclose(got.a, want.a, atol=1e-9)
+        checked += 1
+        fewer += got.iterations < want.iterations
+    assert checked >= 10 and fewer >= 1, (checked, fewer)

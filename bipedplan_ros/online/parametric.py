@@ -207,12 +207,17 @@ class ParametricBoxQP:
         return self._start_point
 
     def _closest(self, e: np.ndarray, beta: np.ndarray) -> BoxQPResult | None:
-        """The penalised box QP of :func:`solve_box_qp`, compiled (None: it did not converge)."""
+        """The penalised box QP of :func:`solve_box_qp`, compiled (None: it did not converge).
+
+        From the limits the last plan closest to bounded held, else those of the last bounded one
+        (the first state that cannot be bounded is near it), else the clipped cost minimiser's.
+        """
         q = self.h + PENALTY * (e.T @ e)
         c = self.f - PENALTY * (e.T @ beta)
         x = self._clipped_start().copy()
-        if self.closest is not None:
-            work = self.closest.astype(np.int64)
+        held = self.closest if self.closest is not None else self.active
+        if held is not None:
+            work = held.astype(np.int64)
         else:
             work = np.where(x <= self.lb, 1, np.where(x >= self.ub, -1, 0)).astype(np.int64)
         iterations = active_set(q, c, self._no_rows, _NO_ROWS, self.lb, self.ub, x, work, 60)

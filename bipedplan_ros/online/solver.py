@@ -159,9 +159,15 @@ class Solver:
         The next touchdown may come earlier (:mod:`.timing`).
         """
         p = params
+        old = self._horizon
         hz = self._horizon_at(t, walk, feet, p, unit.d, last_plan)
         if hz is None:
             return self._solve_standing(t, state, feet, p, unit)
+        if (hz is not old and old is not None and self.reuse and hz.qp.closest is None
+                and hz.qp.active is None and old.qp.closest is not None):
+            # (A new QP after plans that could not be bounded, a lengthened walk's: its
+            # closest plan starts from the limits the last one held.)
+            hz.qp.closest = carried_limits(old, hz, closest=True)
         groups = hz.layout
         if groups is None:
             groups = hz.layout = per_horizon(hz, unit, p.swing_height)
