@@ -104,3 +104,28 @@ def test_weight_shifts_and_the_prep_move_are_prepared_like_touchdowns():
 
     hot, _ = closed_loop(LipRobot(OMEGA, ROBOT_DT), 6.5)
     assert hot.stats.prepared_used >= 13, hot.stats
+
+
+def test_the_changes_of_a_walk_at_epoch_sized_times_are_prepared():
+    """At the node's times (~1.8e9 s, a float step of 2.4e-7 s) the prep move's end is prepared.
+
+    Walk.next_touchdown gave ``first.time + 1e-9``, the same float as ``first.time``, where
+    the horizon is still the one before: the first replan after a goal built its horizon in
+    the state's path. And the first float of a freeze is the first float it holds at.
+    """
+    import math
+
+    from bipedplan_ros.online.walk import frozen_from
+
+    for t0 in (0.0, T0):
+        planner = Planner(planner_params())
+        planner.replan(t0 - 0.05, np.zeros(2), np.zeros(2))
+        planner.set_goal(20.0, 0.0, 0.0)
+        planner.replan(t0, np.zeros(2), np.zeros(2))
+        assert planner.prepare(1e-3), t0
+        planner.replan(t0 + DT, np.zeros(2), np.zeros(2))
+        assert planner.prepared_used == 1, (t0, planner.stats)
+    rng = np.random.default_rng(3)
+    for time, freeze in zip(T0 + rng.uniform(0.0, 10.0, 200), rng.uniform(0.0, 0.3, 200)):
+        t = frozen_from(time, freeze)
+        assert t + freeze >= time > math.nextafter(t, -math.inf) + freeze

@@ -212,14 +212,16 @@ class Walk:
         (:meth:`prep_free`), and with ``freeze`` a foothold frozen (:meth:`n_fixed`): what a
         caller prepares the next horizon for.
         """
-        # (Just after the freeze begins, or the prep move stops being free: at the very moment
-        # rounding may still see the horizon before.)
+        # (The first float at which the freeze has begun, or the prep move is no longer free: a
+        # fixed step such as 1e-9 s is below the resolution of epoch-sized times, ~2.4e-7 s.)
         moments = [m for e in self.entries
-                   for m in ((e.time - freeze + 1e-9, e.time) if freeze > 0.0 and not e.shift
-                             and not e.prep else (e.time,)) if m > after]
+                   for m in ((frozen_from(e.time, freeze), e.time) if freeze > 0.0
+                             and not e.shift and not e.prep else (e.time,)) if m > after]
         first = self.entries[0] if self.entries else None
-        if first is not None and first.prep and not self.prep_open and first.time + 1e-9 > after:
-            moments.append(first.time + 1e-9)
+        if first is not None and first.prep and not self.prep_open:
+            ceased = math.nextafter(first.time, math.inf)
+            if ceased > after:
+                moments.append(ceased)
         return min(moments) if moments else None
 
     def steps_ahead(self, t: float) -> int:
@@ -293,6 +295,17 @@ class Walk:
             foot = Footstep(nominal.copy(), yaw, side, time_next)
             self.append(Entry(foot, nominal.copy(), time_next))
         self.entries[-1].final = True
+
+
+def frozen_from(time: float, freeze: float) -> float:
+    """[s] The first float ``t`` at which a foothold landing at ``time`` is frozen.
+
+    That is, ``t + freeze >= time`` in floating point (:meth:`Walk.n_fixed`).
+    """
+    t = time - freeze
+    while t + freeze < time:
+        t = math.nextafter(t, math.inf)
+    return t
 
 
 def initial_feet(position: np.ndarray, width: float) -> dict[str, Footstep]:
