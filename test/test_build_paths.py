@@ -92,3 +92,28 @@ def test_first_closest_plan_after_bounded_ones_starts_from_their_limits():
         checked += 1
         fewer += got.iterations < want.iterations
     assert checked >= 10 and fewer >= 1, (checked, fewer)
+
+
+def test_flat_horizon_qp_equals_the_named_one():
+    """fast.horizon.horizon_qp_flat (plain tuples, what a build calls) writes horizon_qp's QP."""
+    from bipedplan_ros.fast.horizon import horizon_qp_flat
+
+    rng = np.random.default_rng(2)
+    for trial in range(50):
+        n_free = int(rng.integers(0, 6))
+        n_e = max(n_free + int(rng.integers(0, 3)), 1)
+        slot = np.full(n_e, -1, dtype=np.int64)
+        slot[n_e - n_free:] = np.arange(n_free)
+        given = HorizonInput(
+            rng.uniform(-3, 3, n_free), rng.normal(size=(n_free, 2)),
+            rng.choice([-1.0, 1.0], n_free), rng.uniform(1, 1000, n_free),
+            rng.normal(size=(n_e, 2)), slot, rng.normal(size=2), rng.normal(size=2),
+            rng.normal(size=(2, 2)), rng.uniform(0, 1, 2), rng.normal(size=2),
+            rng.normal(size=(2, 2)), rng.uniform(0, 1, 2), np.array([0.4, 0.1, 0.4, 1e5, 1e-3]),
+            int(trial % 2), int(trial % 3 == 0))
+        nv = 2 * n_free + 2 + (2 if trial % 2 else 0)
+        named, flat = (HorizonOutput.empty(nv, n_e, n_free) for _ in range(2))
+        horizon_qp(given, named)
+        horizon_qp_flat(tuple(given), tuple(flat))
+        for name, a, b in zip(HorizonOutput._fields, named, flat):
+            assert np.array_equal(a, b), (trial, name)

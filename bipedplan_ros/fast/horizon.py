@@ -201,9 +201,9 @@ def _cost(g: HorizonInput, o: HorizonOutput, nv: int, rot: np.ndarray) -> None:
                 o.start[2 * j + a] += rot[j, b, a] * d
 
 
-@kernel(_signature())
-def horizon_qp(g: HorizonInput, o: HorizonOutput) -> None:
-    """Write the QP of the horizon ``g`` into ``o`` (every output zeroed first)."""
+@inline_helper
+def _assemble(g: HorizonInput, o: HorizonOutput) -> None:
+    """:func:`horizon_qp`'s body."""
     nv = o.h.shape[0]
     o.h[:, :] = 0.0
     o.f[:] = 0.0
@@ -220,6 +220,30 @@ def horizon_qp(g: HorizonInput, o: HorizonOutput) -> None:
     _bounds(g, o, nv)
     _box_limits(o.lb, o.ub, o.limits)
     _cost(g, o, nv, rot)
+
+
+def _flat_signature() -> object:
+    """:func:`_signature` with plain tuples (None without numba)."""
+    if numba is None:
+        return None
+    given, made = _signature().args
+    return numba.types.void(numba.types.Tuple(given.types), numba.types.Tuple(made.types))
+
+
+@kernel(_signature())
+def horizon_qp(g: HorizonInput, o: HorizonOutput) -> None:
+    """Write the QP of the horizon ``g`` into ``o`` (every output zeroed first)."""
+    _assemble(g, o)
+
+
+@kernel(_flat_signature())
+def horizon_qp_flat(given: tuple, made: tuple) -> None:
+    """:func:`horizon_qp` of the fields as plain tuples, ``tuple(g), tuple(o)`` (a build's call).
+
+    (numba's dispatcher types a NamedTuple's fields in Python at every call, ~3 us for these 23
+    arrays, more where that code is not in the caches; a plain tuple's in C.)
+    """
+    _assemble(HorizonInput(*given), HorizonOutput(*made))
 
 
 def horizon_qp_reference(g: HorizonInput) -> HorizonOutput:

@@ -16,7 +16,7 @@ from .parametric import ParametricBoxQP
 from .params import PlannerParams
 from .walk import Entry, Walk
 from ..core.footsteps import Footstep, LEFT
-from ..fast.horizon import horizon_qp, HorizonInput, HorizonOutput
+from ..fast.horizon import horizon_qp_flat, HorizonInput, HorizonOutput
 from ..fast.tail import tail_frames
 
 QPS_KEPT = 4             # horizons' QPs kept for a horizon built from the same numbers
@@ -118,6 +118,15 @@ class TailArrays:
             self._memo = ((walk.revision, params), {e.serial: k for k, e in enumerate(steps)},
                           arrays, steps, [s.position for s in feet])
         return arrays
+
+
+def horizon_qp(qp_in: HorizonInput, qp_out: HorizonOutput) -> None:
+    """:func:`~bipedplan_ros.fast.horizon.horizon_qp` of a new QP, by ``horizon_qp_flat``.
+
+    (With plain tuples, which numba's dispatcher types faster: a NamedTuple's fields it types in
+    Python.)
+    """
+    horizon_qp_flat(tuple(qp_in), tuple(qp_out))
 
 
 def _same_steps(memo: tuple, j: int, steps: list[Entry], feet: list[Footstep]) -> bool:
