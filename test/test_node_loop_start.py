@@ -129,3 +129,79 @@ def test_the_changes_of_a_walk_at_epoch_sized_times_are_prepared():
     for time, freeze in zip(T0 + rng.uniform(0.0, 10.0, 200), rng.uniform(0.0, 0.3, 200)):
         t = frozen_from(time, freeze)
         assert t + freeze >= time > math.nextafter(t, -math.inf) + freeze
+
+
+def test_the_standing_qp_of_the_walks_end_is_prepared():
+    """Planner.prepare builds the standing QP of the feet a walk ends on ahead of its end.
+
+    No replan from the goal's on builds one in the state's path, and the plans are a cold
+    planner's (the walk to 0.6 m ends at ~2.4 s).
+    """
+    from test_tail_paths import assert_same_plan
+
+    hot, cold = Planner(planner_params()), Planner(planner_params(), reuse=False)
+    robot = LipRobot(OMEGA, DT)
+    first = robot.measure()
+    for planner in (hot, cold):
+        planner.replan(*first)
+        planner.set_goal(0.6, 0.0, 0.0)
+    standing = hot._solver._standing
+    in_path = prepared = 0
+    ended = None
+    for _ in range(int(3.0 / DT)):
+        t, position, velocity = robot.measure()
+        memo = standing._memo
+        plan = hot.replan(t, position, velocity)
+        assert_same_plan(plan, cold.replan(t, position, velocity), t)
+        in_path += standing._memo is not memo
+        if ended is None and not hot._walk:
+            ended = t
+        memo = standing._memo
+        hot.prepare(1.5 * DT)
+        prepared += standing._memo is not memo
+        robot.step(plan)
+    assert ended is not None and 2.0 < ended - first[0] < 2.9, ended
+    assert in_path == 0 and prepared == 1, (in_path, prepared)
+
+
+def reference_next_touchdown(walk, after, freeze):
+    """Walk.next_touchdown as every moment of every entry, the least one after ``after``."""
+    import math
+
+    from bipedplan_ros.online.walk import frozen_from
+
+    moments = [m for e in walk.entries
+               for m in ((frozen_from(e.time, freeze), e.time) if freeze > 0.0 and not e.shift
+                         and not e.prep else (e.time,)) if m > after]
+    first = walk.entries[0] if walk.entries else None
+    if first is not None and first.prep and not walk.prep_open:
+        moments.append(math.nextafter(first.time, math.inf))
+    moments = [m for m in moments if m > after]
+    return min(moments) if moments else None
+
+
+@pytest.mark.parametrize('t0', [0.0, T0])
+def test_next_touchdown_stops_early_and_finds_what_every_moment_gives(t0):
+    """The search that stops at the first entry too late finds the least moment of all.
+
+    Walks to a goal from standing (the prep move, the weight shifts, a touchdown moved
+    earlier), freezes shorter and longer than a step, ``after`` at and around every moment.
+    """
+    from bipedplan_ros.online.walk import frozen_from
+
+    rng = np.random.default_rng(5)
+    for freeze in (0.0, 0.05, 0.3, 0.8):
+        planner = Planner(planner_params().replace(foothold_freeze_time=freeze))
+        planner.replan(t0 - 0.05, np.zeros(2), np.zeros(2))
+        planner.set_goal(2.0, 0.3, 0.2)
+        planner.replan(t0, np.zeros(2), np.array([0.0, 0.05]))
+        walk = planner._walk
+        for prep_open in (False, True):
+            walk.prep_open = prep_open
+            times = [e.time for e in walk.entries]
+            times += [frozen_from(tm, freeze) for tm in times]
+            afters = [a + d for a in times for d in (-1e-3, 0.0, 1e-3)]
+            afters += list(t0 + rng.uniform(-0.5, 8.0, 100)) + [t0 - 10.0, t0 + 100.0]
+            for after in afters:
+                assert walk.next_touchdown(after, freeze) == \
+                    reference_next_touchdown(walk, after, freeze), (freeze, after)

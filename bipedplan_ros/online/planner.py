@@ -230,7 +230,8 @@ class Planner(WalkPolicy):
         """Do now what the first replan after the next touchdown would have to.
 
         Build the QP of its horizon and factorise it for the limits it will start from — if that
-        touchdown comes within ``within`` seconds of the last replan.
+        touchdown comes within ``within`` seconds of the last replan. Or, when the walk ends by
+        then, the standing QP of the feet it ends on.
 
         For idle time: a node calls it after publishing a plan, so that the replan at the
         touchdown is as cheap as the others. The work is used only by the next replan, and
@@ -243,12 +244,17 @@ class Planner(WalkPolicy):
         # (With control_delay the plan is the measured state's (from_state) but was solved
         # from the state it acts at, delay later: the horizons' times are those.)
         after = plan.t0 + self._model.control_delay
+        unit = self.unit()
         t_next = self._walk.next_touchdown(after, self._params.foothold_freeze_time)
+        last = self._walk.entries[-1]
+        end = last.time + unit.d            # (the walk ends: the standing QP of its last feet)
+        if last.final and after < end and (t_next is None or end < t_next):
+            t_next = end
         if t_next is None or t_next - after > within:
             return False
         walk, feet = self._walk.copy(), dict(self._feet)     # (as the touchdown will see
-        walk.land(t_next, feet, self.unit().d)                # them; the planner's own
-        return self._solver.prepare(t_next, walk, feet, self._model, self.unit().d, plan)
+        walk.land(t_next, feet, unit.d)                       # them; the planner's own
+        return self._solver.prepare(t_next, walk, feet, self._model, unit, plan)
 
     # ---------------------------------------------------------------- the policy
     def _adapt(self, ratio: float) -> bool:

@@ -127,18 +127,23 @@ class Solver:
         return hz
 
     def prepare(self, t_next: float, walk: Walk, feet: dict[str, Footstep],
-                params: PlannerParams, window: float, last_plan: Plan | None) -> bool:
+                params: PlannerParams, unit: UnitTransition, last_plan: Plan | None) -> bool:
         """Build and factorise the horizon of the touchdown at ``t_next`` ahead.
 
         With ``walk`` and ``feet`` as they will be then, factorised for the limits it will start
-        from; the next solve uses it if nothing was planned in between. Returns whether it
+        from; the next solve uses it if nothing was planned in between. A walk ended by then:
+        the standing QP of ``feet`` (:meth:`.StandingBalance.prepare`). Returns whether it
         prepared.
         """
+        if not self.reuse:
+            return False
+        if not walk.entries:
+            return self._standing.prepare(params, feet, unit)
         key = horizon_key(params, walk, t_next)
         old = self._horizon
-        if not self.reuse or not walk.entries or (old is not None and old.key == key):
+        if old is not None and old.key == key:
             return False
-        hz = build_horizon(key, walk, feet, params, window, self._tail, t_next)
+        hz = build_horizon(key, walk, feet, params, unit.d, self._tail, t_next)
         self.stats.horizons_built += 1
         if old is not None:
             hz.qp.active = carried_limits(old, hz)
