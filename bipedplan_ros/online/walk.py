@@ -214,15 +214,25 @@ class Walk:
         """
         # (The first float at which the freeze has begun, or the prep move is no longer free: a
         # fixed step such as 1e-9 s is below the resolution of epoch-sized times, ~2.4e-7 s.)
-        moments = [m for e in self.entries
-                   for m in ((frozen_from(e.time, freeze), e.time) if freeze > 0.0
-                             and not e.shift and not e.prep else (e.time,)) if m > after]
+        # (The entries are in time order, and no moment of an entry is before its time less
+        # the freeze: the first entry whose that is not before the earliest moment found ends
+        # the search.)
+        best = math.inf
+        for e in self.entries:
+            if (e.time - freeze if freeze > 0.0 else e.time) >= best:
+                break
+            if freeze > 0.0 and not e.shift and not e.prep:
+                m = frozen_from(e.time, freeze)
+                if after < m < best:
+                    best = m
+            if after < e.time < best:
+                best = e.time
         first = self.entries[0] if self.entries else None
         if first is not None and first.prep and not self.prep_open:
             ceased = math.nextafter(first.time, math.inf)
-            if ceased > after:
-                moments.append(ceased)
-        return min(moments) if moments else None
+            if after < ceased < best:
+                best = ceased
+        return best if best < math.inf else None
 
     def steps_ahead(self, t: float) -> int:
         """How many footholds touch down after ``t``."""
