@@ -398,13 +398,11 @@ def carried_limits(old: Horizon, new: Horizon, closest: bool = False) -> np.ndar
     if old.qp is new.qp and old.free_idx == new.free_idx and old.entries == new.entries:
         return held         # (the same QP and footholds: the same limits, kept by identity)
     where = {old.entries[i].serial: j for j, i in enumerate(old.free_idx)}
-    n_old, n_new = len(old.free_idx), len(new.free_idx)
-    to, source = [2 * n_new, 2 * n_new + 1], [2 * n_old, 2 * n_old + 1]   # final ZMP offset
+    out = np.zeros(new.qp.n, dtype=held.dtype)
     for j, i in enumerate(new.free_idx):
         k = where.get(new.entries[i].serial)
         if k is not None:
-            to += (2 * j, 2 * j + 1)
-            source += (2 * k, 2 * k + 1)
-    out = np.zeros(new.qp.n, dtype=held.dtype)
-    out[to] = held[source]
+            out[2 * j:2 * j + 2] = held[2 * k:2 * k + 2]
+    n_old, n_new = len(old.free_idx), len(new.free_idx)
+    out[2 * n_new:2 * n_new + 2] = held[2 * n_old:2 * n_old + 2]     # final ZMP offset
     return out
