@@ -91,8 +91,7 @@ class Horizon:
 
         What :meth:`Plan.footstep_arrays` needs besides the solution.
         """
-        # (``_foot``: a solve moves only the position; its yaw, side and time are the entry's.)
-        feet = [self.entries[i]._foot for i in self.frozen_idx + self.free_idx]
+        feet = [self.entries[i].foot for i in self.frozen_idx + self.free_idx]
         _, yaws, touchdowns, sides, _ = self.tail
         return (np.concatenate([[s.yaw for s in feet], yaws]),
                 np.concatenate([[s.touchdown_time for s in feet], touchdowns]),
@@ -224,10 +223,10 @@ def final_support(entries: list[Entry], walk_end: bool, feet: dict[str, Footstep
     the last call's.)
     """
     if entries and not walk_end:
-        return _sole_frame(entries[-1]._foot.yaw), _SOLE_HALF
+        return _sole_frame(entries[-1].foot.yaw), _SOLE_HALF
     if walk_end:
-        return _sole_frame(entries[-1]._foot.yaw), 0.5 * np.array([FOOT_LENGTH,
-                                                                   min_step_width + FOOT_WIDTH])
+        return _sole_frame(entries[-1].foot.yaw), 0.5 * np.array([FOOT_LENGTH,
+                                                                  min_step_width + FOOT_WIDTH])
     return double_support(feet[LEFT], feet[RIGHT])
 
 
@@ -272,8 +271,9 @@ def _qp_input(entries: list[Entry], n_fixed: int, prep_free: bool, walk_end: boo
     n_entries = len(entries)
     free = entries[n_fixed:]
     n_free = len(free)
-    # (``_foot``: a solve moves only the position of a free entry; its yaw and side stay.)
-    free_feet = [e._foot for e in free]
+    # (``foot`` makes each free entry's Footstep from the last solve's rows: here, at a build
+    # ahead of a touchdown (:meth:`.Solver.prepare`), not in the replan after it.)
+    free_feet = [e.foot for e in free]
     last_fixed = _last_fixed(entries, n_fixed, zmp_start)
     slot = np.arange(-n_fixed, n_free, dtype=np.int64)
     slot[:n_fixed] = -1
