@@ -3,6 +3,7 @@
 """The cheaper horizon build gives the same numbers as the code it replaced (issue 14)."""
 
 import numpy as np
+from test_fast_paths import random_box_qp, random_horizon_fields
 
 from bipedplan_ros.fast.horizon import horizon_qp, HorizonInput, HorizonOutput
 from bipedplan_ros.fast.tail import reachable_from, reachable_from_reference, tail_frames
@@ -39,16 +40,9 @@ def test_horizon_qp_limits_are_the_parametric_qps():
         n_free = int(rng.integers(0, 6))
         prep_free = bool(trial % 2)
         n_e = max(n_free, 1)
-        slot = np.full(n_e, -1, dtype=np.int64)
-        slot[n_e - n_free:] = np.arange(n_free)
-        given = HorizonInput(
-            rng.uniform(-3, 3, n_free), rng.normal(size=(n_free, 2)),
-            rng.choice([-1.0, 1.0], n_free), rng.uniform(1, 1000, n_free),
-            rng.normal(size=(n_e, 2)), slot, rng.normal(size=2), rng.normal(size=2),
-            rng.normal(size=(2, 2)), rng.uniform(0, 1, 2), rng.normal(size=2),
-            rng.normal(size=(2, 2)), rng.uniform(0, 1, 2),
-            np.array([rng.uniform(0.2, 0.6), 0.1, 0.4, 1e5, 1e-3]), int(prep_free),
-            int(trial % 3 == 0))
+        fields = random_horizon_fields(rng, n_free, n_e)
+        given = HorizonInput(*fields, np.array([rng.uniform(0.2, 0.6), 0.1, 0.4, 1e5, 1e-3]),
+                             int(prep_free), int(trial % 3 == 0))
         nv = 2 * n_free + 2 + (2 if prep_free else 0)
         out = HorizonOutput.empty(nv, n_e, n_free)
         horizon_qp(given, out)
@@ -68,11 +62,7 @@ def test_first_closest_plan_after_bounded_ones_starts_from_their_limits():
     checked = fewer = 0
     for _ in range(60):
         k, n = 4, 8
-        g = rng.normal(size=(n, n))
-        h = g @ g.T + 0.1 * np.eye(n)
-        bmat = rng.normal(size=(k, 2, n)) * 0.5
-        base = rng.normal(scale=0.1, size=(k, 2))
-        lb, ub = -0.2 * np.ones(n), 0.2 * np.ones(n)
+        h, bmat, base, lb, ub = random_box_qp(rng, k, n)
         psi = np.abs(rng.normal(size=k))
         corner = (psi @ bmat.reshape(k, 2 * n)).reshape(2, n) @ np.where(
             rng.random(n) < 0.5, lb, ub)              # a capture point the limits reach...
@@ -102,15 +92,9 @@ def test_flat_horizon_qp_equals_the_named_one():
     for trial in range(50):
         n_free = int(rng.integers(0, 6))
         n_e = max(n_free + int(rng.integers(0, 3)), 1)
-        slot = np.full(n_e, -1, dtype=np.int64)
-        slot[n_e - n_free:] = np.arange(n_free)
-        given = HorizonInput(
-            rng.uniform(-3, 3, n_free), rng.normal(size=(n_free, 2)),
-            rng.choice([-1.0, 1.0], n_free), rng.uniform(1, 1000, n_free),
-            rng.normal(size=(n_e, 2)), slot, rng.normal(size=2), rng.normal(size=2),
-            rng.normal(size=(2, 2)), rng.uniform(0, 1, 2), rng.normal(size=2),
-            rng.normal(size=(2, 2)), rng.uniform(0, 1, 2), np.array([0.4, 0.1, 0.4, 1e5, 1e-3]),
-            int(trial % 2), int(trial % 3 == 0))
+        given = HorizonInput(*random_horizon_fields(rng, n_free, n_e),
+                             np.array([0.4, 0.1, 0.4, 1e5, 1e-3]), int(trial % 2),
+                             int(trial % 3 == 0))
         nv = 2 * n_free + 2 + (2 if trial % 2 else 0)
         named, flat = (HorizonOutput.empty(nv, n_e, n_free) for _ in range(2))
         horizon_qp(given, named)

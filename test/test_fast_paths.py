@@ -193,6 +193,17 @@ def test_held_limits_solve_is_the_kkt_minimiser():
     assert accepted > 100
 
 
+def random_horizon_fields(rng: np.random.Generator, n_free: int, n_e: int) -> list:
+    """HorizonInput's fields before its numbers and flags, drawn from ``rng`` (in this order)."""
+    slot = np.full(n_e, -1, dtype=np.int64)
+    slot[n_e - n_free:] = np.arange(n_free)
+    return [rng.uniform(-3, 3, n_free), rng.normal(size=(n_free, 2)),
+            rng.choice([-1.0, 1.0], n_free), rng.uniform(1, 1000, n_free),
+            rng.normal(size=(n_e, 2)), slot, rng.normal(size=2), rng.normal(size=2),
+            rng.normal(size=(2, 2)), rng.uniform(0, 1, 2), rng.normal(size=2),
+            rng.normal(size=(2, 2)), rng.uniform(0, 1, 2)]
+
+
 def test_compiled_horizon_qp_equals_numpy():
     """fast.horizon.horizon_qp (the QP of a new horizon) equals the numpy assembly.
 
@@ -206,15 +217,8 @@ def test_compiled_horizon_qp_equals_numpy():
         n_fixed, n_free = int(rng.integers(0, 3)), int(rng.integers(0, 7))
         n_e = max(n_fixed + n_free, 1)
         prep_free, walk_end = bool(trial % 2), bool(trial % 3 == 0)
-        slot = np.full(n_e, -1, dtype=np.int64)
-        slot[n_e - n_free:] = np.arange(n_free)
-        given = HorizonInput(
-            rng.uniform(-3, 3, n_free), rng.normal(size=(n_free, 2)),
-            rng.choice([-1.0, 1.0], n_free), rng.uniform(1, 1000, n_free),
-            rng.normal(size=(n_e, 2)), slot, rng.normal(size=2), rng.normal(size=2),
-            rng.normal(size=(2, 2)), rng.uniform(0, 1, 2), rng.normal(size=2),
-            rng.normal(size=(2, 2)), rng.uniform(0, 1, 2), np.array([0.4, 0.1, 0.4, 1e5, 30.0]),
-            int(prep_free), int(walk_end))
+        given = HorizonInput(*random_horizon_fields(rng, n_free, n_e),
+                             np.array([0.4, 0.1, 0.4, 1e5, 30.0]), int(prep_free), int(walk_end))
         nv = 2 * n_free + 2 + (2 if prep_free else 0)
         out = HorizonOutput(*(np.full(a.shape, np.nan) for a in
                               HorizonOutput.empty(nv, n_e, n_free)))
@@ -518,6 +522,15 @@ def test_compiled_active_set_equals_numpy():
     assert held_some > 80 and rows_checked > 60, (held_some, rows_checked)
 
 
+def random_box_qp(rng: np.random.Generator, k: int, n: int) -> tuple:
+    """(H, B, base, lb, ub) of a random ParametricBoxQP: k transitions, n variables."""
+    g = rng.normal(size=(n, n))
+    h = g @ g.T + 0.1 * np.eye(n)
+    bmat = rng.normal(size=(k, 2, n)) * 0.5
+    base = rng.normal(scale=0.1, size=(k, 2))
+    return h, bmat, base, -0.2 * np.ones(n), 0.2 * np.ones(n)
+
+
 def test_not_capturable_plans_are_the_penalised_minimisers():
     """ParametricBoxQP.exact on an out-of-reach capture point is solve_box_qp's closest plan.
 
@@ -530,11 +543,7 @@ def test_not_capturable_plans_are_the_penalised_minimisers():
     checked = 0
     for _ in range(40):
         k, n = 4, 8
-        g = rng.normal(size=(n, n))
-        h = g @ g.T + 0.1 * np.eye(n)
-        bmat = rng.normal(size=(k, 2, n)) * 0.5
-        base = rng.normal(scale=0.1, size=(k, 2))
-        lb, ub = -0.2 * np.ones(n), 0.2 * np.ones(n)
+        h, bmat, base, lb, ub = random_box_qp(rng, k, n)
         qp = ParametricBoxQP(h, np.zeros(n), bmat, base, lb, ub)
         psi = np.abs(rng.normal(size=k))
         for x_u in (np.array([3.0, -2.0]), np.array([3.01, -2.02])):
