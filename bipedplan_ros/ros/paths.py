@@ -284,14 +284,14 @@ class ReferenceArrays:
     def is_finite(self) -> bool:
         """True when no number of the sampled plan is NaN or infinite.
 
-        One sum per array: it is finite if and only if they all are, as these numbers are far below
-        1e300.
+        One sum of them all: it is finite if and only if they all are, as these numbers are far
+        below 1e300 (one concatenation and one sum cost half the ten sums of each array).
         """
-        soles = (0.0 if self.left is None else
-                 self.left.sum() + self.right.sum() + self.left_yaw.sum() + self.right_yaw.sum())
-        return self.foot_times_finite and math.isfinite(
-            self.zmp.sum() + self.com.sum() + self.dcm.sum() + self.foot_xy.sum()
-            + self.foot_yaw.sum() + soles)
+        arrays = [self.zmp.ravel(), self.com.ravel(), self.dcm.ravel(), self.foot_xy.ravel(),
+                  self.foot_yaw]
+        if self.left is not None:
+            arrays += [self.left.ravel(), self.right.ravel(), self.left_yaw, self.right_yaw]
+        return self.foot_times_finite and math.isfinite(np.add.reduce(np.concatenate(arrays)))
 
 
 @functools.lru_cache(maxsize=8)
