@@ -76,11 +76,11 @@ class StandingBalance:
         The next solve on the same feet and parameters finds it made. Returns whether it was not
         made yet (nothing when the memo is off).
         """
-        if not self.enabled or (self._memo is not None
-                                and self._memo[0] == (params, feet[LEFT], feet[RIGHT])):
+        if not self.enabled:
             return False
-        self._problem(params, feet, unit)
-        return True
+        before = self._memo
+        self._problem(params, feet, unit)     # (its memo's key decides whether it is made)
+        return self._memo is not before
 
     def solve(self, t: float, x_u: np.ndarray, params: PlannerParams,
               feet: dict[str, Footstep], unit: UnitTransition) -> StandingSolve:
