@@ -121,7 +121,8 @@ def test_stuck_robot_plans_like_cold_plans(monkeypatch):
     """A robot that does not move: touchdown after touchdown moved earlier, the same plans.
 
     Each move is a new walk revision, so a new horizon, whose QP (which does not depend on the
-    times) the reusing planner takes from the horizon before instead of assembling it again.
+    times) the reusing planner takes from the horizon before instead of assembling it again:
+    mostly the horizon in use with the new times (``retimed``), else a build on the same QP.
     """
     assembled = []
     assemble = horizon_memo.horizon_qp
@@ -133,8 +134,62 @@ def test_stuck_robot_plans_like_cold_plans(monkeypatch):
     monkeypatch.setattr(horizon_memo, 'horizon_qp', counted)
     hot, cold = closed_loop(LipRobot(OMEGA, ROBOT_DT), 3.0, stuck=True)
     hot_assembled = len(assembled) - cold.stats.horizons_built   # (cold: every horizon built)
-    print(f'reusing planner: {hot.stats.horizons_built} horizons, {hot_assembled} assembled')
-    assert hot_assembled < 0.5 * hot.stats.horizons_built
+    made = hot.stats.horizons_built + hot.stats.retimed
+    print(f'reusing planner: {hot.stats.horizons_built} horizons built, {hot.stats.retimed} '
+          f'retimed, {hot_assembled} assembled')
+    assert hot.stats.retimed > hot.stats.horizons_built
+    assert hot_assembled < 0.5 * made
+
+
+@pytest.mark.parametrize('freeze', [0.0, 0.1], ids=['no freeze', 'freeze 0.1 s'])
+def test_retimed_horizon_is_the_built_one(freeze):
+    """A touchdown moved earlier: the horizon in use with the new times is the one built anew.
+
+    (:func:`~bipedplan_ros.online.horizon.retimed`, which the solver makes instead of a build.)
+    Everything the times make (times, timing, touchdowns) equals build_horizon's for the new walk
+    revision; the rest is the same objects; the walk's footholds land at the new times.
+    """
+    from bipedplan_ros.online.horizon import build_horizon, retimed
+    from bipedplan_ros.online.horizon_memo import TailArrays
+
+    params = planner_params(foothold_freeze_time=freeze)
+    planner = Planner(params)
+    robot = LipRobot(OMEGA, ROBOT_DT)
+    planner.replan(*robot.measure())
+    planner.set_goal(*GOAL)
+    checked = 0
+    for k in range(900):
+        t, position, velocity = robot.measure()
+        robot.step(planner.replan(t, position, velocity))
+        hz, walk = planner._solver.horizon_in_use, planner._walk
+        if k % 60 or hz is None or not hz.free_idx:
+            continue
+        times, revision = [e.time for e in walk.entries], walk.revision
+        shift = 0.004
+        walk.shift_times(hz.first_free, shift)
+        key = (params, *walk.key(t, params.foothold_freeze_time))
+        if key[2:] == hz.key[2:]:
+            window = planner.unit().d
+            new = retimed(hz, key, shift, window)
+            built = build_horizon(key, walk, planner.feet, params, window, TailArrays(), t)
+            assert new.frozen_idx == built.frozen_idx and new.free_idx == built.free_idx
+            np.testing.assert_array_equal(new.times, built.times)
+            assert new.timing == built.timing
+            for a, b in zip(new.tail, built.tail):
+                np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
+            for a, b in zip(new.feet_meta, built.feet_meta):
+                np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
+            for a, b in zip(new.outputs, built.outputs):
+                np.testing.assert_array_equal(a, b)
+            assert new.qp is hz.qp and new.key == key and hz.key != key
+            assert all(e.foot.touchdown_time == e.time for e in walk.entries[hz.first_free:])
+            checked += 1
+        # (Put back: the planner goes on with the walk as it was.)
+        for e, time in zip(walk.entries, times):
+            if e.time != time:
+                e.time, e._retimed = time, True
+        walk.revision = revision
+    assert checked >= 5
 
 
 def test_standing_qp_prepared_ahead_is_the_one_solved():

@@ -368,6 +368,33 @@ def build_horizon(key: tuple, walk: Walk, feet: dict[str, Footstep], params: Pla
     return hz
 
 
+def retimed(hz: Horizon, key: tuple, shift: float, window: float) -> Horizon:
+    """``hz`` once :meth:`.Walk.shift_times` moved its first free entry and on ``shift`` earlier.
+
+    What :func:`build_horizon` would build for ``key`` (the walk's new revision, the same first
+    entry, entries fixed and free first move): its QP, footholds and entries are the same (the QP
+    does not depend on the times, only the boundedness weights do, at every solve), so only what
+    the times make is made again (the times, the timing, the touchdowns of the free footholds and
+    of the tail); the rest is shared. ``hz`` is left as it was (plans made on it read it).
+    """
+    out = Horizon.__new__(Horizon)
+    out.__dict__.update(hz.__dict__)
+    out.key = key
+    times = hz.times.copy()
+    times[hz.first_free:] -= shift
+    out.times = times
+    out.timing = horizon_timing(hz.entries, hz.frozen_idx + hz.free_idx, times, window)
+    positions, yaws, touchdowns, sides, frames = hz.tail
+    out.tail = (positions, yaws, touchdowns - shift, sides, frames)
+    if 'feet_meta' in hz.__dict__:
+        meta_yaws, meta_touchdowns, meta_sides = hz.feet_meta
+        moved = meta_touchdowns.copy()
+        moved[len(hz.frozen_idx):] -= shift
+        out.__dict__['feet_meta'] = (meta_yaws, moved, meta_sides)
+    out.layout = None
+    return out
+
+
 def horizon_timing(entries: list[Entry], free_idx: list[int], times: np.ndarray,
                    window: float) -> tuple[float | None, float, str | None]:
     """When the ZMP of a horizon stops and its next swing starts, and which foot.

@@ -26,7 +26,7 @@ from typing import Any, Callable, NamedTuple
 
 import numpy as np
 
-from .horizon import build_horizon, carried_limits, Horizon, horizon_key
+from .horizon import build_horizon, carried_limits, Horizon, horizon_key, retimed
 from .horizon_memo import TailArrays
 from .parametric import ParametricBoxQP
 from .params import PlannerParams
@@ -58,6 +58,7 @@ class SolveStats:
     fast_solves: int = 0       # solves from the held limits (one compiled call)
     exact_solves: int = 0      # solves by the exact active-set solver
     jump_limited: int = 0      # solves whose swinging foothold the acceleration limit held
+    retimed: int = 0           # horizons of a touchdown moved earlier made from the one in use
 
 
 def jump_box(t: float, hz: Horizon, params: PlannerParams,
@@ -195,8 +196,11 @@ class Solver:
             clear = False
         bounds = (timing_bounds(sol, lb, ub, len(hz.free_idx), hz.first_step_window)
                   if allow_timing and hz.free_idx and not clear else None)
-        if bounds is not None and self._adapt_timing(t, hz, sol, equality, psi, bounds, walk, p,
-                                                     unit):
+        shift = (self._adapt_timing(t, hz, sol, equality, psi, bounds, walk, p, unit)
+                 if bounds is not None else 0.0)
+        if shift > 0.0:
+            if self.reuse:
+                self._retime(t, hz, walk, p, unit, shift)
             plan = self.solve(t, state, walk, feet, p, unit, last_plan, allow_timing=False)
             plan.timing_adapted = True
             return plan
@@ -263,7 +267,7 @@ class Solver:
                       unit: UnitTransition) -> bool:
         """Move the next touchdown earlier where the solution ``sol`` needs it (:mod:`.timing`).
 
-        Returns whether it moved (then the walk must be solved again).
+        Returns by how much [s] (0: it did not; else the walk must be solved again).
         """
         if psi is None:
             psi = unit.boundedness_weights(t, hz.times)
@@ -278,8 +282,33 @@ class Solver:
         # solvers' verdicts would depend on their start.)
         if shift > 0.0 if not sol.feasible else MIN_SHIFT < shift < room:
             walk.shift_times(hz.first_free, shift)
-            return True
-        return False
+            return shift
+        return 0.0
+
+    def _retime(self, t: float, hz: Horizon, walk: Walk, p: PlannerParams, unit: UnitTransition,
+                shift: float) -> None:
+        """Make the horizon in use ``hz`` with the times :meth:`_adapt_timing` moved by ``shift``.
+
+        Instead of building it again (:func:`.horizon.retimed`: the same QP, its factorisations and
+        held limits), when the new times leave the same entries fixed, frozen and free; its layout
+        keeps all but its times.
+        """
+        key = (p, *walk.key(t, p.foothold_freeze_time))
+        old = hz.key
+        if key[0] is not old[0] or key[2:] != old[2:] or hz is not self._horizon:
+            return
+        entries = hz.entries
+        if [k for k in range(hz.first_free)
+                if not entries[k].shift and entries[k].time > t] != hz.frozen_idx:
+            return     # (a frozen foothold landed since the build: build_horizon lists it no more)
+        new = retimed(hz, key, shift, unit.d)
+        layout = hz.layout
+        if layout is not None:
+            new.layout = layout._replace(
+                horizon=(new.times, *layout.horizon[1:]),
+                template=plan_template(new.times, unit, new, p.swing_height))
+        self._horizon = new
+        self.stats.retimed += 1
 
     def _held(self, t: float, state: StateRows, hz: Horizon, unit: UnitTransition,
               groups: PerHorizon) -> tuple | None:

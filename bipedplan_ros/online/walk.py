@@ -55,10 +55,12 @@ class Entry:
     _placement: Placement | None = field(default=None, repr=False)
     _row: int = field(default=0, repr=False)
     _seen: np.ndarray | None = field(default=None, repr=False)
+    # ``time`` moved since ``_foot`` was made (:meth:`Walk.shift_times`): its touchdown follows.
+    _retimed: bool = field(default=False, repr=False)
 
     @property
     def foot(self) -> Footstep:
-        """The planned foothold: where the last solve put it, or as set."""
+        """The planned foothold: where the last solve put it, or as set; landing at ``time``."""
         placement = self._placement
         if placement is not None:
             rows = placement.rows
@@ -66,12 +68,16 @@ class Entry:
                 old = self._foot
                 self._foot = Footstep(rows[self._row], old.yaw, old.side, old.touchdown_time)
                 self._seen = rows
+        if self._retimed:
+            self._retimed = False
+            self._foot = self._foot.moved(touchdown_time=self.time)
         return self._foot
 
     @foot.setter
     def foot(self, value: Footstep) -> None:
         self._foot = value           # (until the next solve of its horizon moves it)
         self._seen = self._placement.rows if self._placement is not None else None
+        self._retimed = False
 
     def place(self, placement: Placement, row: int) -> None:
         """From now on, take the position from row ``row`` of ``placement``'s solves."""
@@ -159,11 +165,14 @@ class Walk:
         self.revision = next(_REVISIONS)
 
     def shift_times(self, first: int, shift: float) -> None:
-        """Move entry ``first`` and every later one ``shift`` [s] earlier (eq. (13))."""
+        """Move entry ``first`` and every later one ``shift`` [s] earlier (eq. (13)).
+
+        (Their footholds land at the new times too: each made when read, :attr:`Entry.foot`.)
+        """
         self.revision = next(_REVISIONS)
         for e in self.entries[first:]:
             e.time -= shift
-            e.foot = e.foot.moved(touchdown_time=e.time)
+            e._retimed = True
 
     def n_fixed(self, t: float, freeze: float = 0.0) -> int:
         """How many leading entries are fixed at ``t``.
