@@ -313,32 +313,89 @@ def settle_limits(h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarr
                   x_u: np.ndarray, active: np.ndarray, max_steps: int) -> int:
     """The limits the minimiser holds, by primal-dual active-set steps from ``active``.
 
-    Each step factorises the held limits (:func:`factor_limits`) and takes their KKT point
-    (:func:`parametric_candidate`): free variables beyond ``limits`` rows lo, hi join the held
-    set, held ones whose multiplier has the wrong sign (beyond 1e-9 of the largest) leave. On OK
-    ``active`` (written in place) holds the limits whose KKT point meets both; NOT_MINIMISER when
-    that takes more than ``max_steps`` steps, SINGULAR when a step leaves fewer than two variables
-    free or a singular system.
+    Each step takes the KKT point of the held limits for these weights (what
+    :func:`factor_limits` and :func:`parametric_candidate` give, for this ``psi`` only: E and beta
+    once, then per step :math:`M = H_{FF}^{-1}`, a_0, the 2x2 multiplier solve): free variables
+    beyond ``limits`` rows lo, hi join the held set, held ones whose multiplier has the wrong sign
+    (beyond 1e-9 of the largest) leave. On OK ``active`` (written in place) holds the limits whose
+    KKT point meets both; NOT_MINIMISER when that takes more than ``max_steps`` steps, SINGULAR
+    when a step leaves fewer than two variables free or a singular system.
     """
     n = h.shape[0]
-    k = bmat.shape[0]
+    e = np.zeros((2, n))
+    beta = np.empty(2)
+    beta[0] = x_u[0]
+    beta[1] = x_u[1]
+    for kk in range(bmat.shape[0]):
+        pk = psi[kk]
+        if pk != 0.0:
+            for ax in range(2):
+                beta[ax] -= pk * base[kk, ax]
+                for j in range(n):
+                    e[ax, j] += pk * bmat[kk, ax, j]
+    free = np.empty(n, np.int64)
+    held = np.empty(n, np.int64)
     a = np.empty(n)
+    g = np.empty(n)
+    em = np.empty((2, n))
     new = np.empty(n, np.int64)
     for _ in range(max_steps):
+        nf = 0
         nh = 0
         for j in range(n):
-            if active[j] != 0:
+            if active[j] == 0:
+                free[nf] = j
+                nf += 1
+            else:
+                held[nh] = j
                 nh += 1
-        q = np.empty((k, 4 * n + 4 + 2 * nh))
-        fac = np.empty(n + 2 * nh)
-        if factor_limits(h, f, bmat, base, lb, ub, active, q, fac) != OK:
+        if nf < 2:
             return SINGULAR
-        g = np.empty(nh)
-        if parametric_candidate(psi, q, fac, n, x_u, a, g) != OK:
+        inv, regular = _invert_free(h, free, nf)
+        if not regular:
             return SINGULAR
+        a0 = _held_minimiser(h, f, lb, ub, active, free, nf, held, nh, inv)
+        # E_F M, scattered onto the free variables (zero on the held ones)
+        for ax in range(2):
+            for j in range(n):
+                em[ax, j] = 0.0
+            for c in range(nf):
+                x = 0.0
+                for r in range(nf):
+                    x += e[ax, free[r]] * inv[r, nf + c]
+                em[ax, free[c]] = x
+        s00 = s01 = s10 = s11 = 0.0
+        r0 = beta[0]
+        r1 = beta[1]
+        for j in range(n):
+            s00 += e[0, j] * em[0, j]
+            s01 += e[0, j] * em[1, j]
+            s10 += e[1, j] * em[0, j]
+            s11 += e[1, j] * em[1, j]
+            r0 -= e[0, j] * a0[j]
+            r1 -= e[1, j] * a0[j]
+        det = s00 * s11 - s01 * s10
+        if not abs(det) > 1e-300:
+            return SINGULAR
+        l0 = (s11 * r0 - s01 * r1) / det
+        l1 = (s00 * r1 - s10 * r0) / det
+        for j in range(n):
+            a[j] = a0[j] + l0 * em[0, j] + l1 * em[1, j]
+        # The held limits' gradients: (H a_0 + f)_A + lam . (E_F M H_FA - E_A)
         biggest = 0.0
         for i in range(nh):
-            biggest = max(biggest, abs(g[i]))
+            col = held[i]
+            x = f[col]
+            for j in range(n):
+                x += h[col, j] * a0[j]
+            for ax in range(2):
+                lam = l0 if ax == 0 else l1
+                y = -e[ax, col]
+                for c in range(nf):
+                    y += em[ax, free[c]] * h[free[c], col]
+                x += lam * y
+            g[i] = x
+            biggest = max(biggest, abs(x))
         gtol = 1e-9 * (1.0 + biggest)
         changed = False
         i = 0
