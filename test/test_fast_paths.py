@@ -660,3 +660,37 @@ def test_active_set_steps_on_compiled_factorisations_find_the_minimisers_limits(
         assert sol is not None, 'the limits it settles on give the minimiser'
         np.testing.assert_allclose(sol[0].a, want.a, rtol=1e-6, atol=1e-8)
     assert tried > 100 and found > 0.8 * tried, (found, tried)
+
+
+def test_settle_stops_at_once_where_no_plan_is_bounded():
+    """settle_limits answers NOT_BOUNDED, before any step, exactly where the zonotope test does.
+
+    (A bounded state that turns unbounded, a push or a noisy state at the support's edge: its
+    active-set steps could only fail, after all of them.) Elsewhere it settles as before.
+    """
+    from bipedplan_ros.fast.qp import settle_limits, zonotope_interval
+    from bipedplan_ros.fast.status import NOT_BOUNDED, OK
+    from bipedplan_ros.online.parametric import ParametricBoxQP
+
+    rng = np.random.default_rng(53)
+    outcomes = {True: 0, False: 0}
+    for _ in range(400):
+        k, n = int(rng.integers(2, 10)), int(rng.choice([4, 6, 8, 10]))
+        h, bmat, base, lb, ub = random_box_qp(rng, k, n)
+        f = rng.normal(scale=0.1, size=n)
+        qp = ParametricBoxQP(h, f, bmat, base, lb, ub)
+        psi, x_u = np.abs(rng.normal(size=k)), rng.normal(scale=1.0, size=2)
+        e, beta = qp.matrices(psi, x_u)
+        lo, hi = zonotope_interval(np.ascontiguousarray(e), lb, ub, beta, np.zeros(2))
+        bounded = bool(lo <= 1.0 <= hi)
+        start = rng.integers(-1, 2, size=n).astype(np.int64)
+        held = start.copy()
+        status = settle_limits(h, f, bmat, base, lb, ub, qp.limits, psi, x_u, held, 12)
+        if bounded:
+            assert status != NOT_BOUNDED
+            if status == OK:
+                assert qp.held_solution(qp.factor(held), psi, x_u) is not None
+        else:
+            assert status == NOT_BOUNDED and np.array_equal(held, start)
+        outcomes[bounded] += 1
+    assert min(outcomes.values()) > 50, outcomes

@@ -9,9 +9,10 @@ Each beside the plain numpy formula it implements.
 | :mod:`.unit` | ``boundedness_weights`` | :class:`UnitTransition` (x_u*, F of a transition) |
 | :mod:`.pieces` | ``piece_tables``, ``evaluate_pieces``, ``affine_rows`` | ``superposition`` |
 | :mod:`.qp` | ``factor_limits``, ``parametric_*``, ``settle_limits`` | ``*_reference`` |
+|  | ``zonotope_interval`` | :mod:`bipedplan_ros.core.qp` |
 | :mod:`.horizon` | ``horizon_qp`` | ``horizon_qp_reference`` |
 | :mod:`.state` | ``state_rows`` | ``state_rows_reference`` |
-| :mod:`.closest` | ``zonotope_interval``, ``active_set`` | :mod:`bipedplan_ros.core.qp` |
+| :mod:`.closest` | ``active_set`` (``zonotope_interval`` too) | :mod:`bipedplan_ros.core.qp` |
 | :mod:`.tail` | ``project_tail`` | ``project_tail_reference`` |
 | :mod:`.feet` | ``foot_poses``, ``sole_poses`` | ``foot_poses_reference`` |
 | :mod:`.replan` | ``replan_step`` (the above at once), ``replan_walk`` (+ tail) | steps |

@@ -27,65 +27,8 @@ import math
 import numpy as np
 
 from ._jit import inline_helper, kernel, M, V
-from .qp import pivot_rows
-
-
-@kernel(f'UniTuple(float64, 2)({M}, {V}, {V}, {V}, {V})')
-def zonotope_interval(e: np.ndarray, lb: np.ndarray, ub: np.ndarray, q: np.ndarray,
-                      offset: np.ndarray) -> tuple[float, float]:
-    """Interval of ``s`` for which ``s q - offset`` lies in ``{E a : l <= a <= u}`` (2-D).
-
-    Centre ``E (l + u) / 2``, generators ``E_i (u_i - l_i) / 2``, membership checked along
-    every generator and its normal; ``(1, 0)`` (empty) when a direction excludes every ``s``.
-    """
-    n = e.shape[1]
-    c0 = 0.0
-    c1 = 0.0
-    gens = np.empty((2, n))
-    for i in range(n):
-        mid = 0.5 * (lb[i] + ub[i])
-        half = 0.5 * (ub[i] - lb[i])
-        c0 += e[0, i] * mid
-        c1 += e[1, i] * mid
-        gens[0, i] = e[0, i] * half
-        gens[1, i] = e[1, i] * half
-    normals = np.empty((2, 2 * n))
-    count = 0
-    for i in range(2 * n):
-        if i < n:
-            a, b = gens[0, i], gens[1, i]
-        else:
-            a, b = -gens[1, i - n], gens[0, i - n]
-        if abs(a) + abs(b) > 0.0:
-            normals[0, count] = a
-            normals[1, count] = b
-            count += 1
-    if count == 0:
-        normals[0, 0], normals[1, 0], normals[0, 1], normals[1, 1] = 1.0, 0.0, 0.0, 1.0
-        count = 2
-    lo = -math.inf
-    hi = math.inf
-    steep = False
-    for k in range(count):
-        a, b = normals[0, k], normals[1, k]
-        radius = 0.0
-        for i in range(n):
-            radius += abs(a * gens[0, i] + b * gens[1, i])
-        slope = a * q[0] + b * q[1]
-        icpt = a * (offset[0] + c0) + b * (offset[1] + c1)
-        reach = radius + 1e-12 * (1.0 + radius)
-        if abs(slope) < 1e-15:
-            if abs(icpt) > reach:
-                return 1.0, 0.0
-            continue
-        s1 = (icpt - reach) / slope
-        s2 = (icpt + reach) / slope
-        lo = max(lo, min(s1, s2))
-        hi = min(hi, max(s1, s2))
-        steep = True
-    if not steep:
-        return -math.inf, math.inf
-    return lo, hi
+# (The reachable-set test is in .qp, whose active-set steps begin with it; here as before.)
+from .qp import pivot_rows, zonotope_interval  # noqa: F401
 
 
 @inline_helper

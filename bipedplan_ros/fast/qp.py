@@ -11,15 +11,19 @@ minimiser for those limits, the minimiser is :math:`a = a_0 + (E_F M)^T \lambda`
 multipliers solving :math:`E_F M E_F^T \lambda = x_u - E a_0`. :func:`factor_limits` makes,
 once per set of limits, every product of that which :math:`\psi` leaves;
 :func:`parametric_solve` then needs one product with :math:`\psi` and a 2x2 solve, and
-checks the KKT conditions. ``*_reference`` are the same with numpy's inverse.
+checks the KKT conditions. :func:`settle_limits` finds the limits held when those of the
+last state are not, after :func:`zonotope_interval` (the exact test of the capture points
+some plan within the bounds reaches). ``*_reference`` are the same with numpy's inverse.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ._jit import inline_helper, kernel, M, T, V
-from .status import NOT_MINIMISER, OK, SINGULAR
+from .status import NOT_BOUNDED, NOT_MINIMISER, OK, SINGULAR
 
 
 @inline_helper
@@ -307,6 +311,64 @@ def parametric_solve_reference(h: np.ndarray, f: np.ndarray, bmat: np.ndarray,
     return a
 
 
+@kernel(f'UniTuple(float64, 2)({M}, {V}, {V}, {V}, {V})')
+def zonotope_interval(e: np.ndarray, lb: np.ndarray, ub: np.ndarray, q: np.ndarray,
+                      offset: np.ndarray) -> tuple[float, float]:
+    """Interval of ``s`` for which ``s q - offset`` lies in ``{E a : l <= a <= u}`` (2-D).
+
+    Centre ``E (l + u) / 2``, generators ``E_i (u_i - l_i) / 2``, membership checked along
+    every generator and its normal; ``(1, 0)`` (empty) when a direction excludes every ``s``.
+    """
+    n = e.shape[1]
+    c0 = 0.0
+    c1 = 0.0
+    gens = np.empty((2, n))
+    for i in range(n):
+        mid = 0.5 * (lb[i] + ub[i])
+        half = 0.5 * (ub[i] - lb[i])
+        c0 += e[0, i] * mid
+        c1 += e[1, i] * mid
+        gens[0, i] = e[0, i] * half
+        gens[1, i] = e[1, i] * half
+    normals = np.empty((2, 2 * n))
+    count = 0
+    for i in range(2 * n):
+        if i < n:
+            a, b = gens[0, i], gens[1, i]
+        else:
+            a, b = -gens[1, i - n], gens[0, i - n]
+        if abs(a) + abs(b) > 0.0:
+            normals[0, count] = a
+            normals[1, count] = b
+            count += 1
+    if count == 0:
+        normals[0, 0], normals[1, 0], normals[0, 1], normals[1, 1] = 1.0, 0.0, 0.0, 1.0
+        count = 2
+    lo = -math.inf
+    hi = math.inf
+    steep = False
+    for k in range(count):
+        a, b = normals[0, k], normals[1, k]
+        radius = 0.0
+        for i in range(n):
+            radius += abs(a * gens[0, i] + b * gens[1, i])
+        slope = a * q[0] + b * q[1]
+        icpt = a * (offset[0] + c0) + b * (offset[1] + c1)
+        reach = radius + 1e-12 * (1.0 + radius)
+        if abs(slope) < 1e-15:
+            if abs(icpt) > reach:
+                return 1.0, 0.0
+            continue
+        s1 = (icpt - reach) / slope
+        s2 = (icpt + reach) / slope
+        lo = max(lo, min(s1, s2))
+        hi = min(hi, max(s1, s2))
+        steep = True
+    if not steep:
+        return -math.inf, math.inf
+    return lo, hi
+
+
 @kernel(f'int64({M}, {V}, {T}, {M}, {V}, {V}, {M}, {V}, {V}, int64[::1], int64)')
 def settle_limits(h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarray,
                   lb: np.ndarray, ub: np.ndarray, limits: np.ndarray, psi: np.ndarray,
@@ -319,7 +381,9 @@ def settle_limits(h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarr
     beyond ``limits`` rows lo, hi join the held set, held ones whose multiplier has the wrong sign
     (beyond 1e-9 of the largest) leave. On OK ``active`` (written in place) holds the limits whose
     KKT point meets both; NOT_MINIMISER when that takes more than ``max_steps`` steps, SINGULAR
-    when a step leaves fewer than two variables free or a singular system.
+    when a step leaves fewer than two variables free or a singular system, NOT_BOUNDED (before any
+    step) when no point within the bounds meets the equality (:func:`zonotope_interval`: then the
+    closest plan, whatever the limits).
     """
     n = h.shape[0]
     e = np.zeros((2, n))
@@ -333,6 +397,9 @@ def settle_limits(h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarr
                 beta[ax] -= pk * base[kk, ax]
                 for j in range(n):
                     e[ax, j] += pk * bmat[kk, ax, j]
+    lo, hi = zonotope_interval(e, lb, ub, beta, np.zeros(2))
+    if not lo <= 1.0 <= hi:
+        return NOT_BOUNDED
     free = np.empty(n, np.int64)
     held = np.empty(n, np.int64)
     a = np.empty(n)

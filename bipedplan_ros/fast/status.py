@@ -16,6 +16,7 @@ class Status(IntEnum):
     OVERLAP = 3         # piece tables: a transition begins before the previous one ended
     TOO_FAR = 4         # piece tables: e^{omega |tau - t_ref|} would not be exact
     BAD_SCRATCH = 5     # a scratch buffer not of the layout's length
+    NOT_BOUNDED = 6     # no point within the bounds meets the boundedness equality
 
 
 # (Plain ints for the compiled code, which folds module-level ints as constants.)
@@ -25,3 +26,4 @@ SINGULAR = int(Status.SINGULAR)
 OVERLAP = int(Status.OVERLAP)
 TOO_FAR = int(Status.TOO_FAR)
 BAD_SCRATCH = int(Status.BAD_SCRATCH)
+NOT_BOUNDED = int(Status.NOT_BOUNDED)
