@@ -694,3 +694,47 @@ def test_settle_stops_at_once_where_no_plan_is_bounded():
             assert status == NOT_BOUNDED and np.array_equal(held, start)
         outcomes[bounded] += 1
     assert min(outcomes.values()) > 50, outcomes
+
+
+def test_boundedness_rows_and_closest_plan_are_the_numpy_ones():
+    """boundedness_rows is qp.matrices + the zonotope test, closest_plan the penalised QP.
+
+    (ParametricBoxQP.exact makes both in compiled calls; numpy made E, beta and the penalised
+    Q, c.) E and beta to 1e-15, the same verdict, the same closest plan as active_set on numpy's
+    Q and c from the same start.
+    """
+    from bipedplan_ros.core.qp import PENALTY
+    from bipedplan_ros.fast.closest import active_set, boundedness_rows, closest_plan
+    from bipedplan_ros.fast.qp import zonotope_interval
+    from bipedplan_ros.online.parametric import ParametricBoxQP
+
+    rng = np.random.default_rng(59)
+    unbounded = 0
+    for _ in range(200):
+        k, n = int(rng.integers(2, 10)), int(rng.choice([4, 6, 8, 10]))
+        h, bmat, base, lb, ub = random_box_qp(rng, k, n)
+        f = rng.normal(scale=0.1, size=n)
+        qp = ParametricBoxQP(h, f, bmat, base, lb, ub)
+        psi, x_u = np.abs(rng.normal(size=k)), rng.normal(scale=1.0, size=2)
+        e, beta = np.empty((2, n)), np.empty(2)
+        bounded = boundedness_rows(qp.bmat, qp.base, psi, x_u, lb, ub, e, beta)
+        want_e, want_beta = qp.matrices(psi, x_u)
+        np.testing.assert_allclose(e, want_e, atol=1e-15 * (1 + np.abs(want_e).max()), rtol=0)
+        np.testing.assert_allclose(beta, want_beta, atol=1e-15 * (1 + np.abs(want_beta).max()),
+                                   rtol=0)
+        lo, hi = zonotope_interval(np.ascontiguousarray(want_e), lb, ub, want_beta, np.zeros(2))
+        assert bounded == (lo <= 1.0 <= hi)
+        if bounded:
+            continue
+        unbounded += 1
+        start = np.clip(rng.normal(scale=0.1, size=n), lb, ub)
+        work = np.where(start <= lb, 1, np.where(start >= ub, -1, 0)).astype(np.int64)
+        x, x_ref, w_ref = start.copy(), start.copy(), work.copy()
+        got = closest_plan(qp.h, qp.f, e, beta, PENALTY, lb, ub, x, work, 60)
+        q = h + PENALTY * (want_e.T @ want_e)
+        c = f - PENALTY * (want_e.T @ want_beta)
+        want = active_set(q, c, np.zeros((0, n)), np.zeros(0), lb, ub, x_ref, w_ref, 60)
+        assert (got > 0) == (want > 0)
+        if got > 0:
+            np.testing.assert_allclose(x, x_ref, atol=1e-9, rtol=0)
+    assert unbounded > 30

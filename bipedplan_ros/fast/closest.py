@@ -26,7 +26,7 @@ import math
 
 import numpy as np
 
-from ._jit import inline_helper, kernel, M, V
+from ._jit import inline_helper, kernel, M, T, V
 # (The reachable-set test is in .qp, whose active-set steps begin with it; here as before.)
 from .qp import pivot_rows, zonotope_interval  # noqa: F401
 
@@ -269,3 +269,48 @@ def active_set(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray, lb
             return it if regular and _negligible(step, x) else -it
         work[worst] = 0
     return -max_iter
+
+
+@kernel(f'boolean({T}, {M}, {V}, {V}, {V}, {V}, {M}, {V})')
+def boundedness_rows(bmat: np.ndarray, base: np.ndarray, psi: np.ndarray, x_u: np.ndarray,
+                     lb: np.ndarray, ub: np.ndarray, e: np.ndarray, beta: np.ndarray) -> bool:
+    r"""The boundedness equality :math:`E a = \beta` of weights ``psi``, and whether it can hold.
+
+    ``e`` (2, n) and ``beta`` (2,) are written (:math:`E = \sum_k \psi_k B_k`,
+    :math:`\beta = x_u - \sum_k \psi_k base_k`); returns whether some point within the bounds
+    meets it (:func:`zonotope_interval`).
+    """
+    n = e.shape[1]
+    for ax in range(2):
+        beta[ax] = x_u[ax]
+        for j in range(n):
+            e[ax, j] = 0.0
+    for kk in range(bmat.shape[0]):
+        pk = psi[kk]
+        if pk != 0.0:
+            for ax in range(2):
+                beta[ax] -= pk * base[kk, ax]
+                for j in range(n):
+                    e[ax, j] += pk * bmat[kk, ax, j]
+    lo, hi = zonotope_interval(e, lb, ub, beta, np.zeros(2))
+    return lo <= 1.0 <= hi
+
+
+@kernel(f'int64({M}, {V}, {M}, {V}, float64, {V}, {V}, {V}, int64[::1], int64)')
+def closest_plan(h: np.ndarray, f: np.ndarray, e: np.ndarray, beta: np.ndarray, penalty: float,
+                 lb: np.ndarray, ub: np.ndarray, x: np.ndarray, work: np.ndarray,
+                 max_iter: int) -> int:
+    r"""The plan closest to bounded: :func:`active_set` on the penalised QP, from ``x``, ``work``.
+
+    :math:`Q = H + P E^T E`, :math:`c = f - P E^T \beta` (``penalty`` P), as
+    :func:`~bipedplan_ros.core.qp.solve_box_qp` relaxes the equality; ``x`` and ``work`` updated
+    in place; returns what :func:`active_set` returns.
+    """
+    n = h.shape[0]
+    q = np.empty((n, n))
+    c = np.empty(n)
+    for i in range(n):
+        c[i] = f[i] - penalty * (e[0, i] * beta[0] + e[1, i] * beta[1])
+        for j in range(n):
+            q[i, j] = h[i, j] + penalty * (e[0, i] * e[0, j] + e[1, i] * e[1, j])
+    return active_set(q, c, np.zeros((0, n)), np.zeros(0), lb, ub, x, work, max_iter)

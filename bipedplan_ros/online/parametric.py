@@ -16,15 +16,13 @@ import numpy as np
 
 from ..core.qp import BoxQPResult, FEASIBILITY_TOL, PENALTY, solve_box_qp
 from ..fast._jit import COMPILED
-from ..fast.closest import active_set, zonotope_interval
+from ..fast.closest import active_set, boundedness_rows, closest_plan
 from ..fast.qp import factor_limits, parametric_solve, settle_limits
 from ..fast.replan import replan_walk
 from ..fast.status import BAD_SCRATCH, NOT_MINIMISER, Status
 
 
 SETTLE_STEPS = 12        # active-set steps tried on the compiled factorisations
-_ORIGIN = np.zeros(2)
-_NO_ROWS = np.zeros(0)
 
 
 class ParametricBoxQP:
@@ -76,7 +74,6 @@ class ParametricBoxQP:
         self.active: np.ndarray | None = None   # limits held by the last exact solution
         self.closest: np.ndarray | None = None  # ... by the last one closest to bounded
         self._start_point: np.ndarray | None = None
-        self._no_rows = np.zeros((0, self.n))
         self.solves = 0                          # calls of solve
         self.fast_solves = 0                     # of which reused a factorisation
 
@@ -143,16 +140,19 @@ class ParametricBoxQP:
         one is, the compiled active-set steps (:meth:`_settled`), else the compiled primal active
         set from the closest plan. numpy's solver decides what those leave (a singular face).
         """
-        e, beta = self.matrices(psi, x_u)
         sol = None
         if COMPILED:
-            lo, hi = zonotope_interval(e, self.lb, self.ub, beta, _ORIGIN)
-            if not lo <= 1.0 <= hi:
+            e, beta = np.empty((2, self.n)), np.empty(2)
+            psi = np.ascontiguousarray(psi, dtype=float)
+            x_u = np.ascontiguousarray(x_u, dtype=float)
+            if not boundedness_rows(self.bmat, self.base, psi, x_u, self.lb, self.ub, e, beta):
                 sol = self._closest(e, beta)
             else:
                 sol = self._settled(psi, x_u, warm)
                 if sol is None:
                     sol = self._from_closest(e, beta)
+        else:
+            e, beta = self.matrices(psi, x_u)
         if sol is None:
             sol = solve_box_qp(self.h, self.f, e, beta, self.lb, self.ub, self.start, warm,
                                self.closest)
@@ -212,15 +212,13 @@ class ParametricBoxQP:
         From the limits the last plan closest to bounded held, else those of the last bounded one
         (the first state that cannot be bounded is near it), else the clipped cost minimiser's.
         """
-        q = self.h + PENALTY * (e.T @ e)
-        c = self.f - PENALTY * (e.T @ beta)
         x = self._clipped_start().copy()
         held = self.closest if self.closest is not None else self.active
         if held is not None:
             work = held.astype(np.int64)
         else:
             work = np.where(x <= self.lb, 1, np.where(x >= self.ub, -1, 0)).astype(np.int64)
-        iterations = active_set(q, c, self._no_rows, _NO_ROWS, self.lb, self.ub, x, work, 60)
+        iterations = closest_plan(self.h, self.f, e, beta, PENALTY, self.lb, self.ub, x, work, 60)
         if iterations <= 0:
             return None
         residual = e @ x - beta
