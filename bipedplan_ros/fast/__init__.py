@@ -12,7 +12,7 @@ Each beside the plain numpy formula it implements.
 |  | ``zonotope_interval`` | :mod:`bipedplan_ros.core.qp` |
 | :mod:`.horizon` | ``horizon_qp`` | ``horizon_qp_reference`` |
 | :mod:`.state` | ``state_rows`` | ``state_rows_reference`` |
-| :mod:`.closest` | ``active_set`` (``zonotope_interval`` too) | :mod:`bipedplan_ros.core.qp` |
+| :mod:`.closest` | ``active_set``, ``closest_plan``, ``boundedness_rows`` | :mod:`..core.qp` |
 | :mod:`.tail` | ``project_tail`` | ``project_tail_reference`` |
 | :mod:`.feet` | ``foot_poses``, ``sole_poses`` | ``foot_poses_reference`` |
 | :mod:`.replan` | ``replan_step`` (the above at once), ``replan_walk`` (+ tail) | steps |
@@ -23,7 +23,7 @@ Result codes: :class:`~.status.Status`. How they compile: :mod:`._jit`.
 """
 
 from ._jit import COMPILED
-from .closest import active_set, zonotope_interval
+from .closest import active_set, boundedness_rows, closest_plan, zonotope_interval
 from .feet import foot_poses, sole_poses
 from .horizon import horizon_qp, HorizonInput, HorizonOutput
 from .pieces import (affine_rows, evaluate_pieces, EXP_CLIP, first_bad_sample, piece_tables,
@@ -40,11 +40,12 @@ KERNELS = ('boundedness_weights', 'parametric_solve', 'parametric_candidate', 'f
            'affine_rows', 'piece_tables', 'evaluate_pieces', 'tables_and_evaluate',
            'first_bad_sample', 'project_tail', 'foot_poses', 'state_rows', 'scratch_layout',
            'replan_step', 'replan_walk', 'zonotope_interval', 'active_set', 'settle_limits',
-           'sole_poses')
+           'sole_poses', 'boundedness_rows', 'closest_plan')
 
 __all__ = ['COMPILED', 'EXP_CLIP', 'HorizonInput', 'HorizonOutput', 'KERNELS', 'N_CONSTANTS',
            'PieceMap', 'Status', 'TABLE_EXPONENT', 'UnitTransition', 'affine_rows',
-           'boundedness_weights', 'active_set', 'evaluate_pieces', 'factor_limits',
+           'boundedness_rows', 'boundedness_weights', 'active_set', 'closest_plan',
+           'evaluate_pieces', 'factor_limits',
            'first_bad_sample', 'foot_poses', 'horizon_qp', 'parametric_candidate',
            'parametric_solve', 'piece_tables', 'project_tail', 'replan_step', 'replan_walk',
            'scratch_layout',
