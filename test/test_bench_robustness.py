@@ -239,3 +239,25 @@ def test_node_loop_rows_reach_the_bench_table() -> None:
     zmp = node_loop.PathZmp(np.array([0.0, 0.04]), np.array([[0.0, 0.0], [0.04, -0.02]]))
     np.testing.assert_allclose(zmp.evaluate(np.array([0.01, 1.0]))['zmp'],
                                [[0.01, -0.005], [0.04, -0.02]])
+
+
+def test_node_loop_pools_its_pairs() -> None:
+    """node_loop --pairs N: the rows are every pair's states pooled, each pair's ratios printed.
+
+    (One planner run and one floor run half a minute apart may compare two machine speeds.)
+    """
+    from bipedplan_ros.tools.bench import node_loop
+
+    fast, slow = np.array([0.8, 0.9, 1.0, 3.5]), np.array([1.6, 1.8, 2.0])
+    row = node_loop.pooled([(5, fast), (3, slow)])
+    assert row['states'] == 8 and row['answered'] == 7 / 8 and row['over_3ms'] == 1
+    assert row['p50'] == np.percentile(np.concatenate([fast, slow]), 50) and row['max'] == 3.5
+    pair = {'states': 10, 'answered': 1.0, 'p50': 1.0, 'p90': 1.1, 'p99': 2.0, 'max': 2.5,
+            'over_3ms': 0}
+    res = {'planner': dict(pair, robot='walked'), 'floor': pair, 'log_dir': '/tmp',
+           'rate_hz': 500.0, 'seconds': 5.0,
+           'pairs': [{'planner': dict(pair, p50=1.2), 'floor': pair},
+                     {'planner': dict(pair, p99=3.0), 'floor': pair}]}
+    text = node_loop.table(res)
+    assert 'x 2 pairs (pooled)' in text
+    assert 'each pair, planner / floor: p50 1.20x p99 1.00x, p50 1.00x p99 1.50x' in text

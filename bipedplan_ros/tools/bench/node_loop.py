@@ -4,7 +4,7 @@
 
 Usage::
 
-    python -m bipedplan_ros.tools.bench.node_loop [--seconds 5] [--rate 500]
+    python -m bipedplan_ros.tools.bench.node_loop [--seconds 5] [--rate 500] [--pairs 3]
 
 This process is the robot: a :class:`~..robot.LipRobot` with ω 5 % above the planner's and
 seeded state noise 2 mm / 2 cm/s, stepped in wall time at RATE on the latest
@@ -23,6 +23,12 @@ floor of receiving a state and publishing the four references.
 Per state, the latency is the time from its stamp to the arrival here of the last of the
 four references stamped with it; a state never answered counts as missed. Figures: the
 share answered, p50 / p90 / p99 / max, and how many states waited more than 3 ms.
+
+The machine's speed drifts by up to ~1.6x from one minute to the next, more than the node's
+own share of a state's latency, so one planner run and one floor run half a minute apart may
+compare two speeds. ``--pairs N`` runs N such pairs one after the other (each floor on its
+planner's states): the rows pool every pair's states, and each pair's ratios are printed
+too.
 """
 
 from __future__ import annotations
@@ -86,16 +92,19 @@ class LoopListener(Listener):
         self.zmp_bytes = data
 
     def publish_state(self) -> None:
-        """Publish the source's state now.
+        """Publish the source's state now, stamped when it is sent.
 
         Standing at the origin before there is a source; nothing when it has no new state
-        since the last.
+        since the last. (The stamp, from which the latency counts, is taken once the source has
+        made the state: the robot's own work, ~65 us per state here for :class:`RobotSource`
+        and ~3 us for :class:`Replayed`, is not the node's.)
         """
-        now = self.node.get_clock().now().nanoseconds
+        clock = self.node.get_clock()
+        now = clock.now().nanoseconds
         state = (now, np.zeros(2), np.zeros(2)) if self.source is None else self.source(now)
         if state is None:
             return
-        self.send_state(*state)
+        self.send_state(clock.now().nanoseconds, state[1], state[2])
 
 
 class RobotSource:
@@ -122,10 +131,11 @@ class RobotSource:
         return PathZmp((path.times_ns - self.start_ns) / 1e9, path.positions[:, :2])
 
     def __call__(self, now: int) -> tuple[int, np.ndarray, np.ndarray] | None:
-        """Step to the last period before ``now`` [ns]; the measured state, stamped ``now``.
+        """Step to the last period before ``now`` [ns]; ``(now, measured position, velocity)``.
 
         None when no period has passed since the last state. (The state is up to a period
-        older than its stamp: the latency counts from the moment it is sent.)
+        older than its stamp, which the listener takes when it sends it: the latency counts
+        from that moment.)
         """
         robot, dt = self.robot, self.robot.dt
         due = int((now - self.start_ns) / 1e9 / dt)
@@ -152,7 +162,7 @@ class Replayed:
         self.last = -1
 
     def __call__(self, now: int) -> tuple[int, np.ndarray, np.ndarray] | None:
-        """The recorded state due at ``now`` [ns], stamped ``now``.
+        """``(now, the state recorded by now)``: the state due at ``now`` [ns].
 
         None when it is the same as the last.
         """
@@ -188,9 +198,13 @@ def run_closed_loop(executor: Any, listener: LoopListener, rate: float, seconds:
 
 
 def run_node(node: Any, executor: Any, kind: str, rate: float, seconds: float,
-             log_dir: FilePath, record: list | None) -> tuple[dict[str, Any], list]:
-    """One node's row; the planner's robot recording (``record`` replayed to the floor)."""
-    namespace = f'/loop_{kind}_{int(rate)}'
+             log_dir: FilePath, record: list | None,
+             pair: int = 0) -> tuple[dict[str, Any], list, tuple[int, np.ndarray]]:
+    """One node's row, the planner's robot recording and the states' latencies.
+
+    ``record`` is replayed to the floor. The latencies: (states sent, the answered ones' [ms]).
+    """
+    namespace = f'/loop_{kind}_{int(rate)}_{pair}'
     processes = start_planner(kind, namespace, log_dir)
     listener = LoopListener(node, namespace)
     source = None
@@ -204,7 +218,10 @@ def run_node(node: Any, executor: Any, kind: str, rate: float, seconds: float,
         run_closed_loop(executor, listener, rate, seconds)
     finally:
         stop(processes)
-    return summarise(listener, source), getattr(source, 'record', [])
+    latencies = np.array([listener.latencies[s] for s in listener.states
+                          if s in listener.latencies]) / 1e6
+    return (summarise(listener, source), getattr(source, 'record', []),
+            (len(listener.states), latencies))
 
 
 def summarise(listener: LoopListener, source: Any) -> dict[str, Any]:
@@ -217,19 +234,47 @@ def summarise(listener: LoopListener, source: Any) -> dict[str, Any]:
     return row
 
 
-def measure_loop(seconds: float, rate: float) -> dict[str, Any]:
-    """The planner in closed loop with the robot, then the floor on its recorded states."""
+def pooled(runs: list[tuple[int, np.ndarray]]) -> dict[str, Any]:
+    """The figures of :func:`summarise` over several runs' latencies, pooled."""
+    states = sum(n for n, _ in runs)
+    lat = np.concatenate([a for _, a in runs]) if runs else np.zeros(0)
+    p50, p90, p99 = np.percentile(lat, [50, 90, 99]) if len(lat) else (float('nan'),) * 3
+    return {'states': states, 'answered': len(lat) / states if states else 0.0,
+            'p50': float(p50), 'p90': float(p90), 'p99': float(p99),
+            'max': float(lat.max()) if len(lat) else float('nan'),
+            'over_3ms': int(np.sum(lat > WAIT_LIMIT))}
+
+
+def measure_loop(seconds: float, rate: float, pairs: int = 1) -> dict[str, Any]:
+    """The planner in closed loop with the robot, then the floor on its recorded states.
+
+    ``pairs`` times, one pair after the other: the rows pool them, ``pairs`` lists each pair's
+    planner and floor rows.
+    """
+    runs: dict[str, list] = {'planner': [], 'floor': []}
+    rows = []
     with bench_node('bench_robot', 'bipedplan_loop_') as (node, executor, log_dir):
-        planner, record = run_node(node, executor, 'planner', rate, seconds, log_dir, None)
-        floor, _ = run_node(node, executor, 'floor', rate, seconds, log_dir, record)
-    return {'planner': planner, 'floor': floor, 'log_dir': str(log_dir), 'rate_hz': rate,
-            'seconds': seconds}
+        for k in range(pairs):
+            planner, record, lat = run_node(node, executor, 'planner', rate, seconds, log_dir,
+                                            None, k)
+            runs['planner'].append(lat)
+            floor, _, lat = run_node(node, executor, 'floor', rate, seconds, log_dir, record, k)
+            runs['floor'].append(lat)
+            rows.append({'planner': planner, 'floor': floor})
+    out = {kind: pooled(runs[kind]) for kind in runs}
+    robots = [r['planner'].get('robot', '?') for r in rows]
+    out['planner']['robot'] = '; '.join(robots)
+    out.update(pairs=rows, log_dir=str(log_dir), rate_hz=rate, seconds=seconds)
+    return out
 
 
 def table(res: dict[str, Any]) -> str:
     """The printed rows: planner and floor, then their ratios."""
+    pairs = res.get('pairs') or []
     lines = [f'realistic closed loop at {res["rate_hz"]:g} Hz in wall time ({ROBOT.describe()}, '
-             f'a push every {PUSH_EVERY:g} s), {res["seconds"]:g} s; logs in {res["log_dir"]}',
+             f'a push every {PUSH_EVERY:g} s), {res["seconds"]:g} s'
+             + (f' x {len(pairs)} pairs (pooled)' if len(pairs) > 1 else '')
+             + f'; logs in {res["log_dir"]}',
              f'{"node":<8} {"states":>7} {"answered":>9} {"p50 ms":>7} {"p90 ms":>7} '
              f'{"p99 ms":>7} {"max ms":>7} {">3 ms":>6}']
     for kind in ('planner', 'floor'):
@@ -239,6 +284,10 @@ def table(res: dict[str, Any]) -> str:
     p, f = res['planner'], res['floor']
     lines.append(f'planner / floor: p50 {p["p50"] / f["p50"]:.2f}x, p99 '
                  f'{p["p99"] / f["p99"]:.2f}x; robot {p.get("robot", "?")}')
+    if len(pairs) > 1:
+        lines.append('each pair, planner / floor: ' + ', '.join(
+            f'p50 {r["planner"]["p50"] / r["floor"]["p50"]:.2f}x p99 '
+            f'{r["planner"]["p99"] / r["floor"]["p99"]:.2f}x' for r in pairs))
     return '\n'.join(lines)
 
 
@@ -256,11 +305,12 @@ def figure_rows(res: dict[str, Any]) -> list[dict[str, Any]]:
     return rows
 
 
-def measure_node_loop(seconds: float, rate: float = 500.0) -> dict[str, Any]:
+def measure_node_loop(seconds: float, rate: float = 500.0, pairs: int = 3) -> dict[str, Any]:
     """Run this module as a process (its own DDS participants) and read its rows back."""
     result = run_measurement('bipedplan_ros.tools.bench.node_loop',
-                             ['--seconds', f'{seconds:g}', '--rate', f'{rate:g}'],
-                             120 + 4 * seconds, 'node closed loop')
+                             ['--seconds', f'{seconds:g}', '--rate', f'{rate:g}',
+                              '--pairs', str(pairs)],
+                             pairs * (120 + 4 * seconds), 'node closed loop')
     result['rate_hz'] = rate
     if 'error' not in result and len(result.get('rows', ())) != 2:
         result['error'] = 'node_loop wrote no rows: not measured'
@@ -291,11 +341,16 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--seconds', type=float, default=5.0, help='measured per node')
     parser.add_argument('--rate', type=float, default=500.0, help='states per second')
+    parser.add_argument('--pairs', type=int, default=3,
+                        help='planner and floor runs, one pair after the other (pooled)')
     parser.add_argument('--json', metavar='FILE', help='also write the rows as JSON')
     args = parser.parse_args(argv)
-    res = measure_loop(args.seconds, args.rate)
+    if args.pairs < 1:
+        parser.error(f'--pairs must be at least 1, not {args.pairs}')
+    res = measure_loop(args.seconds, args.rate, args.pairs)
     print(table(res))
-    write_figures(args.json, {'rows': figure_rows(res)})
+    write_figures(args.json, {'rows': figure_rows(res),
+                              'pairs': [figure_rows(r) for r in res['pairs']]})
     return 0
 
 
