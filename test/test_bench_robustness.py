@@ -201,6 +201,17 @@ def test_tail_loop_reports_the_first_cycle_apart() -> None:
     row = tail.time_loop('bipedplan', tail.SCENARIOS[0], duration=0.1)
     assert row['n'] == 49 and row['first_ms'] > 0.0
     assert row['max_at_s'] >= 0.002
+    twice = tail.time_loop('bipedplan', tail.SCENARIOS[1], duration=0.1, repeats=2)
+    assert twice['n'] == 49 and twice['runs'] == 2
+    assert twice['max_ms'] <= twice['max_one_run_ms']
+
+
+def test_tail_takes_each_cycles_smallest_over_the_runs() -> None:
+    """A host's preemption counted in one run's cycle is not the method's cost (tail.smallest)."""
+    assert tail.smallest([[5, 4000, 7], [6, 5, 9000]]) == [5, 5, 7]
+    assert tail.smallest([[5, 4000, 7]]) == [5, 4000, 7]
+    assert tail.smallest([[5, 6], [1, 2, 3]]) == [5, 6]       # (runs that differ: the first)
+    assert tail.smallest([]) == []
 
 
 def test_frontier_figure_is_written(tmp_path) -> None:

@@ -153,8 +153,8 @@ def print_sections(res: dict[str, Any], plot: str | None) -> None:
     if 'tail' in res:
         tail = res['tail']
         print(f'\nCPU per control cycle on {tail["rate_hz"]:g} Hz closed loops '
-              f'({tail["duration_s"]:g} s each, time.process_time_ns; '
-              f'{tail["wall_s"]:.0f} s):\n')
+              f'({tail["duration_s"]:g} s each, time.process_time_ns, per cycle the smallest of '
+              f'{tail.get("repeats", 1)} identical runs; {tail["wall_s"]:.0f} s):\n')
         print(tail_table(tail))
         print()
         for line in tail_summary(tail):
