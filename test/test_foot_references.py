@@ -110,3 +110,27 @@ def test_soles_need_only_the_swings_up_to_the_last_time() -> None:
         want = foot_references(full, t, plan.swing_height)
         for key in want:
             np.testing.assert_array_equal(got[key], want[key])
+
+
+def test_sole_schedules_reuse_their_arrays_only_for_the_same_objects() -> None:
+    """side_signs and sole_starts give fresh numbers for new sides or soles, the same array else.
+
+    (Every plan of a horizon has the same sides tuple, and the soles on the ground change at
+    touchdowns only: made once, not per plan.)
+    """
+    from bipedplan_ros.core.footsteps import Footstep, LEFT, RIGHT
+    from bipedplan_ros.online.feet import side_signs, sole_starts
+
+    sides = (LEFT, RIGHT, LEFT)
+    signs = side_signs(sides)
+    np.testing.assert_array_equal(signs, [1.0, -1.0, 1.0])
+    assert side_signs(sides) is signs
+    other = side_signs((RIGHT,) + sides[1:])          # (an equal-length tuple, other sides)
+    np.testing.assert_array_equal(other, [-1.0, -1.0, 1.0])
+    left = Footstep(np.array([0.1, 0.2]), 0.3, LEFT, 0.0)
+    right = Footstep(np.array([0.1, -0.2]), -0.1, RIGHT, 0.0)
+    starts = sole_starts(left, right)
+    np.testing.assert_array_equal(starts, [[0.1, 0.2, 0.3], [0.1, -0.2, -0.1]])
+    assert sole_starts(left, right) is starts
+    moved = left.moved(position=np.array([0.5, 0.2]))
+    np.testing.assert_array_equal(sole_starts(moved, right)[0], [0.5, 0.2, 0.3])

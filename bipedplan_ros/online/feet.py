@@ -20,6 +20,36 @@ from ..core.footsteps import Footstep, LEFT, RIGHT, wrap_angle
 from ..fast.feet import BUMP, foot_poses, QUINTIC, sole_poses
 
 SIDES = (LEFT, RIGHT)
+_last_signs: tuple = ((), np.zeros(0))    # the last sides and their signs (read only)
+
+
+_last_starts: tuple = (None, None, np.zeros((2, 3)))    # the last soles and their poses
+
+
+def sole_starts(left: Footstep, right: Footstep) -> np.ndarray:
+    """(x, y, yaw) of the left and the right sole (2, 3); the last array again for the same soles.
+
+    (The soles on the ground change at touchdowns only; read only.)
+    """
+    global _last_starts
+    last = _last_starts
+    if last[0] is not left or last[1] is not right:
+        last = _last_starts = (left, right, np.array(
+            [[*left.position, left.yaw], [*right.position, right.yaw]], dtype=float))
+    return last[2]
+
+
+def side_signs(sides: tuple[str, ...]) -> np.ndarray:
+    """+1 left, -1 right, per side; the last call's array again for the same tuple (read only).
+
+    (Every plan of a horizon has its sides as the same tuple: a walk's 100 footsteps took 4 us
+    per plan.)
+    """
+    global _last_signs
+    last = _last_signs       # (one read and one write: planners in other threads see whole ones)
+    if last[0] is not sides:
+        last = _last_signs = (sides, np.array([1.0 if side == LEFT else -1.0 for side in sides]))
+    return last[1]
 
 
 @dataclass(frozen=True)
@@ -160,12 +190,11 @@ class PlanFeet:
                                  'the swinging one where it lifted off)')
             xy, yaws, touchdowns = self.footstep_arrays()
             self._schedules = (
-                np.array([[*ground[side].position, ground[side].yaw] for side in SIDES],
-                         dtype=float),
+                sole_starts(ground[LEFT], ground[RIGHT]),
                 np.ascontiguousarray(xy, dtype=float).reshape(-1, 2),
                 np.ascontiguousarray(yaws, dtype=float),
                 np.ascontiguousarray(touchdowns, dtype=float),
-                np.array([1.0 if side == LEFT else -1.0 for side in self.footstep_sides()]))
+                side_signs(self.footstep_sides()))
         start, xy, yaws, touchdowns, signs = self._schedules
         poses = np.empty((2, flat.shape[0], 4))
         support = np.empty((2, flat.shape[0]))
