@@ -347,7 +347,7 @@ def test_kernels_are_compiled_with_fixed_signatures():
     from bipedplan_ros import fast
 
     assert fast.COMPILED
-    assert len(fast.KERNELS) == 22
+    assert len(fast.KERNELS) == 23
     for name in fast.KERNELS:
         function = getattr(fast, name)
         assert isinstance(function, numba.core.registry.CPUDispatcher), name
@@ -738,3 +738,31 @@ def test_boundedness_rows_and_closest_plan_are_the_numpy_ones():
         if got > 0:
             np.testing.assert_allclose(x, x_ref, atol=1e-9, rtol=0)
     assert unbounded > 30
+
+
+def test_timing_shift_kernel_is_the_python_one():
+    """fast.timing.timing_shift_kernel is online.timing.timing_shift_reference, bit for bit.
+
+    Over random equalities that do and do not need a shift, with and without targets that do
+    not move (then the bisection, and the scan when the earliest touchdown fails too).
+    """
+    from bipedplan_ros.fast.timing import timing_shift_kernel
+    from bipedplan_ros.online.timing import (EDGE, SCAN_POINTS, TIMING_BISECTIONS,
+                                             timing_shift_reference)
+
+    rng = np.random.default_rng(61)
+    kinds = {'none': 0, 'shift': 0, 'room': 0}
+    for k in range(600):
+        n = int(rng.choice([4, 6, 8]))
+        e_moving = rng.normal(size=(2, n))
+        still = np.zeros((2, n)) if k % 3 == 0 else rng.normal(scale=0.5, size=(2, n))
+        e_mat = e_moving + still
+        lb, ub = -rng.uniform(0.05, 0.3, n), rng.uniform(0.05, 0.3, n)
+        beta = rng.normal(scale=0.6, size=2)
+        room, omega = float(rng.uniform(-0.05, 0.4)), 3.5
+        want = timing_shift_reference(room, omega, e_mat, beta, lb, ub, e_moving)
+        got = timing_shift_kernel(room, omega, e_mat, beta, lb, ub, e_moving, EDGE, SCAN_POINTS,
+                                  TIMING_BISECTIONS)
+        assert got == want, (k, got, want)
+        kinds['none' if want == 0.0 else 'room' if want == room else 'shift'] += 1
+    assert min(kinds.values()) > 20, kinds

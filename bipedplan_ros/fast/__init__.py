@@ -14,6 +14,7 @@ Each beside the plain numpy formula it implements.
 | :mod:`.state` | ``state_rows`` | ``state_rows_reference`` |
 | :mod:`.closest` | ``active_set``, ``closest_plan``, ``boundedness_rows`` | :mod:`..core.qp` |
 | :mod:`.tail` | ``project_tail`` | ``project_tail_reference`` |
+| :mod:`.timing` | ``timing_shift_kernel`` | ``online.timing.timing_shift_reference`` |
 | :mod:`.feet` | ``foot_poses``, ``sole_poses`` | ``foot_poses_reference`` |
 | :mod:`.replan` | ``replan_step`` (the above at once), ``replan_walk`` (+ tail) | steps |
 
@@ -33,6 +34,7 @@ from .replan import replan_step, replan_walk, scratch_layout
 from .state import state_rows
 from .status import Status
 from .tail import project_tail
+from .timing import timing_shift_kernel
 from .unit import boundedness_weights, N_CONSTANTS, unit_constants, UnitTransition
 
 KERNELS = ('boundedness_weights', 'parametric_solve', 'parametric_candidate', 'factor_limits',
@@ -40,7 +42,7 @@ KERNELS = ('boundedness_weights', 'parametric_solve', 'parametric_candidate', 'f
            'affine_rows', 'piece_tables', 'evaluate_pieces', 'tables_and_evaluate',
            'first_bad_sample', 'project_tail', 'foot_poses', 'state_rows', 'scratch_layout',
            'replan_step', 'replan_walk', 'zonotope_interval', 'active_set', 'settle_limits',
-           'sole_poses', 'boundedness_rows', 'closest_plan')
+           'sole_poses', 'boundedness_rows', 'closest_plan', 'timing_shift_kernel')
 
 __all__ = ['COMPILED', 'EXP_CLIP', 'HorizonInput', 'HorizonOutput', 'KERNELS', 'N_CONSTANTS',
            'PieceMap', 'Status', 'TABLE_EXPONENT', 'UnitTransition', 'affine_rows',
@@ -50,4 +52,4 @@ __all__ = ['COMPILED', 'EXP_CLIP', 'HorizonInput', 'HorizonOutput', 'KERNELS', '
            'parametric_solve', 'piece_tables', 'project_tail', 'replan_step', 'replan_walk',
            'scratch_layout',
            'settle_limits', 'sole_poses', 'state_rows', 'superposition', 'tables_and_evaluate',
-           'unit_constants', 'zonotope_interval']
+           'timing_shift_kernel', 'unit_constants', 'zonotope_interval']

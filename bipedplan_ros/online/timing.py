@@ -22,7 +22,9 @@ from typing import Callable
 
 import numpy as np
 
-from ..fast.closest import zonotope_interval
+from ..fast._jit import COMPILED
+from ..fast.qp import zonotope_interval
+from ..fast.timing import timing_shift_kernel
 
 TIMING_BISECTIONS = 30   # bisection steps of the touchdown time when it is not exact
 SCAN_POINTS = 16         # touchdown times tried when the earliest does not work (bisection)
@@ -79,8 +81,23 @@ def timing_shift(room: float, omega: float, e_mat: np.ndarray, beta: np.ndarray,
     """How much earlier [s] the next touchdown must be for the CoM to stay bounded.
 
     At most ``room`` (module docstring); ``room`` when even that does not suffice (not capturable:
-    the earliest touchdown helps most).
+    the earliest touchdown helps most). Compiled (:func:`~bipedplan_ros.fast.timing.
+    timing_shift_kernel`) when numba is there; :func:`timing_shift_reference` is the same.
     """
+    if room <= 0.0:
+        return 0.0
+    if COMPILED:
+        return timing_shift_kernel(
+            room, omega, np.ascontiguousarray(e_mat, dtype=float),
+            np.ascontiguousarray(beta, dtype=float), np.ascontiguousarray(lb, dtype=float),
+            np.ascontiguousarray(ub, dtype=float), np.ascontiguousarray(e_moving, dtype=float),
+            EDGE, SCAN_POINTS, TIMING_BISECTIONS)
+    return timing_shift_reference(room, omega, e_mat, beta, lb, ub, e_moving)
+
+
+def timing_shift_reference(room: float, omega: float, e_mat: np.ndarray, beta: np.ndarray,
+                           lb: np.ndarray, ub: np.ndarray, e_moving: np.ndarray) -> float:
+    """:func:`timing_shift` in Python, step for step (the tests compare)."""
     if room <= 0.0:
         return 0.0
     s_min = math.exp(-omega * room)
