@@ -28,7 +28,7 @@ import numpy as np
 
 from ._jit import inline_helper, kernel, M, T, V
 # (The reachable-set test is in .qp, whose active-set steps begin with it; here as before.)
-from .qp import pivot_rows, zonotope_interval  # noqa: F401
+from .qp import boundedness_equality, pivot_rows, zonotope_interval  # noqa: F401
 
 
 @inline_helper
@@ -280,18 +280,7 @@ def boundedness_rows(bmat: np.ndarray, base: np.ndarray, psi: np.ndarray, x_u: n
     :math:`\beta = x_u - \sum_k \psi_k base_k`); returns whether some point within the bounds
     meets it (:func:`zonotope_interval`).
     """
-    n = e.shape[1]
-    for ax in range(2):
-        beta[ax] = x_u[ax]
-        for j in range(n):
-            e[ax, j] = 0.0
-    for kk in range(bmat.shape[0]):
-        pk = psi[kk]
-        if pk != 0.0:
-            for ax in range(2):
-                beta[ax] -= pk * base[kk, ax]
-                for j in range(n):
-                    e[ax, j] += pk * bmat[kk, ax, j]
+    boundedness_equality(bmat, base, psi, x_u, e, beta)
     lo, hi = zonotope_interval(e, lb, ub, beta, np.zeros(2))
     return lo <= 1.0 <= hi
 

@@ -369,6 +369,27 @@ def zonotope_interval(e: np.ndarray, lb: np.ndarray, ub: np.ndarray, q: np.ndarr
     return lo, hi
 
 
+@inline_helper
+def boundedness_equality(bmat: np.ndarray, base: np.ndarray, psi: np.ndarray, x_u: np.ndarray,
+                         e: np.ndarray, beta: np.ndarray) -> None:
+    r"""E (2, n) and beta (2,) of the weights ``psi`` into ``e``, ``beta`` (module docstring).
+
+    :math:`E = \sum_k \psi_k B_k`, :math:`\beta = x_u - \sum_k \psi_k base_k`.
+    """
+    n = e.shape[1]
+    for ax in range(2):
+        beta[ax] = x_u[ax]
+        for j in range(n):
+            e[ax, j] = 0.0
+    for kk in range(bmat.shape[0]):
+        pk = psi[kk]
+        if pk != 0.0:
+            for ax in range(2):
+                beta[ax] -= pk * base[kk, ax]
+                for j in range(n):
+                    e[ax, j] += pk * bmat[kk, ax, j]
+
+
 @kernel(f'int64({M}, {V}, {T}, {M}, {V}, {V}, {M}, {V}, {V}, int64[::1], int64)')
 def settle_limits(h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarray,
                   lb: np.ndarray, ub: np.ndarray, limits: np.ndarray, psi: np.ndarray,
@@ -386,17 +407,9 @@ def settle_limits(h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarr
     closest plan, whatever the limits).
     """
     n = h.shape[0]
-    e = np.zeros((2, n))
+    e = np.empty((2, n))
     beta = np.empty(2)
-    beta[0] = x_u[0]
-    beta[1] = x_u[1]
-    for kk in range(bmat.shape[0]):
-        pk = psi[kk]
-        if pk != 0.0:
-            for ax in range(2):
-                beta[ax] -= pk * base[kk, ax]
-                for j in range(n):
-                    e[ax, j] += pk * bmat[kk, ax, j]
+    boundedness_equality(bmat, base, psi, x_u, e, beta)
     lo, hi = zonotope_interval(e, lb, ub, beta, np.zeros(2))
     if not lo <= 1.0 <= hi:
         return NOT_BOUNDED
