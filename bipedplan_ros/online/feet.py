@@ -20,10 +20,8 @@ from ..core.footsteps import Footstep, LEFT, RIGHT, wrap_angle
 from ..fast.feet import BUMP, foot_poses, QUINTIC, sole_poses
 
 SIDES = (LEFT, RIGHT)
-_last_signs: tuple = ((), np.zeros(0))    # the last sides and their signs (read only)
-
-
 _last_starts: tuple = (None, None, np.zeros((2, 3)))    # the last soles and their poses
+_last_signs: tuple = ((), np.zeros(0))                 # the last sides and their signs
 
 
 def sole_starts(left: Footstep, right: Footstep) -> np.ndarray:
@@ -32,7 +30,7 @@ def sole_starts(left: Footstep, right: Footstep) -> np.ndarray:
     (The soles on the ground change at touchdowns only; read only.)
     """
     global _last_starts
-    last = _last_starts
+    last = _last_starts      # (one read and one write: planners in other threads see whole ones)
     if last[0] is not left or last[1] is not right:
         last = _last_starts = (left, right, np.array(
             [[*left.position, left.yaw], [*right.position, right.yaw]], dtype=float))

@@ -369,7 +369,7 @@ def build_horizon(key: tuple, walk: Walk, feet: dict[str, Footstep], params: Pla
 
 
 def retimed(hz: Horizon, key: tuple, shift: float, window: float) -> Horizon:
-    """``hz`` once :meth:`.Walk.shift_times` moved its first free entry and on ``shift`` earlier.
+    """``hz`` after :meth:`.Walk.shift_times` moved its free entries and tail ``shift`` earlier.
 
     What :func:`build_horizon` would build for ``key`` (the walk's new revision, the same first
     entry, entries fixed and free first move): its QP, footholds and entries are the same (the QP

@@ -264,7 +264,7 @@ class Solver:
     @staticmethod
     def _adapt_timing(t: float, hz: Horizon, sol: Any, equality: Callable, psi: np.ndarray | None,
                       bounds: tuple[np.ndarray, np.ndarray], walk: Walk, p: PlannerParams,
-                      unit: UnitTransition) -> bool:
+                      unit: UnitTransition) -> float:
         """Move the next touchdown earlier where the solution ``sol`` needs it (:mod:`.timing`).
 
         Returns by how much [s] (0: it did not; else the walk must be solved again).
