@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import signal
 import subprocess
 import sys
 from types import SimpleNamespace
@@ -227,9 +228,14 @@ def test_a_bag_is_replaced_and_anything_else_is_left_alone(tmp_path) -> None:
 
 
 def test_stop_children_interrupts_first(tmp_path) -> None:
-    """A child that stops on SIGINT is stopped by it; one that has ended is only reported."""
+    """A child that stops on SIGINT is stopped by it; one that has ended is only reported.
+
+    (The sleeper gets SIGINT's default action: started from a shell's background job, this
+    process and its children inherit SIGINT ignored, and stop_children then needs SIGTERM.)
+    """
     log = tmp_path / 'sleep.log'
-    sleeping = Child('sleeper', subprocess.Popen(['sleep', '30']), log)
+    sleeping = Child('sleeper', subprocess.Popen(
+        ['sleep', '30'], preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL)), log)
     done = Child('done', subprocess.Popen([sys.executable, '-c', 'pass']), log)
     done.process.wait()
     assert stop_children([sleeping, done]) == {'sleeper': 'SIGINT -> exit -2', 'done': 'exit 0'}
