@@ -24,7 +24,8 @@ stderr), then two sections with tables of their own:
 4. :mod:`.node_latency`: node latency / throughput at 200/500/1000 Hz, run as its own
    process (``python -m bipedplan_ros.tools.bench.node_latency``); :mod:`.node_loop`: the
    same at 500 Hz in a realistic closed loop (a noisy robot, ω 5 % off, pushed) in wall
-   time, against the no-planning floor on the same states.
+   time, against the no-planning floor on the same states (three planner / floor pairs in
+   turn, pooled).
 5. :mod:`.memory`: peak RSS (VmHWM) of ``planner_node`` fed 500 Hz states for some minutes.
 
 - :mod:`.robustness` (``--robustness`` runs it alone): the largest ω error, ZMP delay, lag
