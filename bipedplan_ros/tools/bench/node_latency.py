@@ -235,15 +235,27 @@ def spin_for(executor: Any, seconds: float) -> None:
         executor.spin_once(timeout_sec=0.01)
 
 
-def latency_figures(listener: Any, limit_ms: float = math.inf) -> dict[str, Any]:
-    """States, share answered, latency p50, p90, p99, max [ms] and how many waited > limit."""
-    states = listener.states
-    lat = np.array([listener.latencies[s] for s in states if s in listener.latencies]) / 1e6
+def answered_latencies(listener: Any) -> np.ndarray:
+    """[ms] The latencies of the measured states that were answered, in the order sent."""
+    return np.array([listener.latencies[s] for s in listener.states
+                     if s in listener.latencies], dtype=float) / 1e6
+
+
+def figures(states: int, lat: np.ndarray, limit_ms: float = math.inf) -> dict[str, Any]:
+    """States, share answered, latency p50, p90, p99, max [ms] and how many waited > limit.
+
+    ``lat``: the answered states' latencies [ms] (of ``states`` sent).
+    """
     p50, p90, p99 = np.percentile(lat, [50, 90, 99]) if len(lat) else (math.nan,) * 3
-    return {'states': len(states), 'answered': len(lat) / len(states) if states else 0.0,
+    return {'states': states, 'answered': len(lat) / states if states else 0.0,
             'p50': float(p50), 'p90': float(p90), 'p99': float(p99),
             'max': float(lat.max()) if len(lat) else math.nan,
             'over_limit': int(np.sum(lat > limit_ms))}
+
+
+def latency_figures(listener: Any, limit_ms: float = math.inf) -> dict[str, Any]:
+    """:func:`figures` of the states ``listener`` sent while measuring."""
+    return figures(len(listener.states), answered_latencies(listener), limit_ms)
 
 
 @contextlib.contextmanager

@@ -42,8 +42,8 @@ from typing import Any
 import numpy as np
 
 from .measured import run_measurement, write_figures
-from .node_latency import (bench_node, latency_figures, Listener, run, spin_for,
-                           start_planner, stop)
+from .node_latency import (answered_latencies, bench_node, figures, latency_figures, Listener,
+                           run, spin_for, start_planner, stop)
 from .settings import OMEGA
 from ..robot import Imperfections, LipRobot
 
@@ -218,10 +218,8 @@ def run_node(node: Any, executor: Any, kind: str, rate: float, seconds: float,
         run_closed_loop(executor, listener, rate, seconds)
     finally:
         stop(processes)
-    latencies = np.array([listener.latencies[s] for s in listener.states
-                          if s in listener.latencies]) / 1e6
     return (summarise(listener, source), getattr(source, 'record', []),
-            (len(listener.states), latencies))
+            (len(listener.states), answered_latencies(listener)))
 
 
 def summarise(listener: LoopListener, source: Any) -> dict[str, Any]:
@@ -236,13 +234,10 @@ def summarise(listener: LoopListener, source: Any) -> dict[str, Any]:
 
 def pooled(runs: list[tuple[int, np.ndarray]]) -> dict[str, Any]:
     """The figures of :func:`summarise` over several runs' latencies, pooled."""
-    states = sum(n for n, _ in runs)
     lat = np.concatenate([a for _, a in runs]) if runs else np.zeros(0)
-    p50, p90, p99 = np.percentile(lat, [50, 90, 99]) if len(lat) else (float('nan'),) * 3
-    return {'states': states, 'answered': len(lat) / states if states else 0.0,
-            'p50': float(p50), 'p90': float(p90), 'p99': float(p99),
-            'max': float(lat.max()) if len(lat) else float('nan'),
-            'over_3ms': int(np.sum(lat > WAIT_LIMIT))}
+    row = figures(sum(n for n, _ in runs), lat, WAIT_LIMIT)
+    row['over_3ms'] = row.pop('over_limit')
+    return row
 
 
 def measure_loop(seconds: float, rate: float, pairs: int = 1) -> dict[str, Any]:
