@@ -662,30 +662,42 @@ def test_active_set_steps_on_compiled_factorisations_find_the_minimisers_limits(
     assert tried > 100 and found > 0.8 * tried, (found, tried)
 
 
+def random_boundedness_problem(rng: np.random.Generator) -> tuple:
+    """A random ParametricBoxQP, weights and capture point: ``(qp, psi, x_u, bounded)``.
+
+    ``bounded``: some point within the bounds meets the equality (numpy's E, beta and the
+    zonotope test).
+    """
+    from bipedplan_ros.fast.qp import zonotope_interval
+    from bipedplan_ros.online.parametric import ParametricBoxQP
+
+    k, n = int(rng.integers(2, 10)), int(rng.choice([4, 6, 8, 10]))
+    h, bmat, base, lb, ub = random_box_qp(rng, k, n)
+    f = rng.normal(scale=0.1, size=n)
+    qp = ParametricBoxQP(h, f, bmat, base, lb, ub)
+    psi, x_u = np.abs(rng.normal(size=k)), rng.normal(scale=1.0, size=2)
+    e, beta = qp.matrices(psi, x_u)
+    lo, hi = zonotope_interval(np.ascontiguousarray(e), lb, ub, beta, np.zeros(2))
+    return qp, psi, x_u, bool(lo <= 1.0 <= hi)
+
+
 def test_settle_stops_at_once_where_no_plan_is_bounded():
     """settle_limits answers NOT_BOUNDED, before any step, exactly where the zonotope test does.
 
     (A bounded state that turns unbounded, a push or a noisy state at the support's edge: its
     active-set steps could only fail, after all of them.) Elsewhere it settles as before.
     """
-    from bipedplan_ros.fast.qp import settle_limits, zonotope_interval
+    from bipedplan_ros.fast.qp import settle_limits
     from bipedplan_ros.fast.status import NOT_BOUNDED, OK
-    from bipedplan_ros.online.parametric import ParametricBoxQP
 
     rng = np.random.default_rng(53)
     outcomes = {True: 0, False: 0}
     for _ in range(400):
-        k, n = int(rng.integers(2, 10)), int(rng.choice([4, 6, 8, 10]))
-        h, bmat, base, lb, ub = random_box_qp(rng, k, n)
-        f = rng.normal(scale=0.1, size=n)
-        qp = ParametricBoxQP(h, f, bmat, base, lb, ub)
-        psi, x_u = np.abs(rng.normal(size=k)), rng.normal(scale=1.0, size=2)
-        e, beta = qp.matrices(psi, x_u)
-        lo, hi = zonotope_interval(np.ascontiguousarray(e), lb, ub, beta, np.zeros(2))
-        bounded = bool(lo <= 1.0 <= hi)
-        start = rng.integers(-1, 2, size=n).astype(np.int64)
+        qp, psi, x_u, bounded = random_boundedness_problem(rng)
+        start = rng.integers(-1, 2, size=qp.n).astype(np.int64)
         held = start.copy()
-        status = settle_limits(h, f, bmat, base, lb, ub, qp.limits, psi, x_u, held, 12)
+        status = settle_limits(qp.h, qp.f, qp.bmat, qp.base, qp.lb, qp.ub, qp.limits, psi, x_u,
+                               held, 12)
         if bounded:
             assert status != NOT_BOUNDED
             if status == OK:
@@ -705,25 +717,19 @@ def test_boundedness_rows_and_closest_plan_are_the_numpy_ones():
     """
     from bipedplan_ros.core.qp import PENALTY
     from bipedplan_ros.fast.closest import active_set, boundedness_rows, closest_plan
-    from bipedplan_ros.fast.qp import zonotope_interval
-    from bipedplan_ros.online.parametric import ParametricBoxQP
 
     rng = np.random.default_rng(59)
     unbounded = 0
     for _ in range(200):
-        k, n = int(rng.integers(2, 10)), int(rng.choice([4, 6, 8, 10]))
-        h, bmat, base, lb, ub = random_box_qp(rng, k, n)
-        f = rng.normal(scale=0.1, size=n)
-        qp = ParametricBoxQP(h, f, bmat, base, lb, ub)
-        psi, x_u = np.abs(rng.normal(size=k)), rng.normal(scale=1.0, size=2)
+        qp, psi, x_u, want_bounded = random_boundedness_problem(rng)
+        n, h, f, lb, ub = qp.n, qp.h, qp.f, qp.lb, qp.ub
         e, beta = np.empty((2, n)), np.empty(2)
         bounded = boundedness_rows(qp.bmat, qp.base, psi, x_u, lb, ub, e, beta)
         want_e, want_beta = qp.matrices(psi, x_u)
         np.testing.assert_allclose(e, want_e, atol=1e-15 * (1 + np.abs(want_e).max()), rtol=0)
         np.testing.assert_allclose(beta, want_beta, atol=1e-15 * (1 + np.abs(want_beta).max()),
                                    rtol=0)
-        lo, hi = zonotope_interval(np.ascontiguousarray(want_e), lb, ub, want_beta, np.zeros(2))
-        assert bounded == (lo <= 1.0 <= hi)
+        assert bounded == want_bounded
         if bounded:
             continue
         unbounded += 1
