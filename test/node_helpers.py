@@ -217,16 +217,31 @@ class Probe:
         return done.result()
 
     def trigger(self, service: str, timeout: float = 10.0) -> Any:
-        """Call a std_srvs/Trigger service (one client per service, kept); return the response."""
+        """Call a std_srvs/Trigger service (one client per service, kept); return the response.
+
+        A kept client that does not see the service within half the timeout is replaced by a
+        new one (CI once saw a client stay unmatched for 10 s while the server was up); the
+        failure names what the probe's graph held.
+        """
         from std_srvs.srv import Trigger
 
-        client = self._trigger_clients.get(service)
-        if client is None:
-            client = self._trigger_clients[service] = self.node.create_client(Trigger, service)
         end = time.monotonic() + timeout
-        while not client.service_is_ready() and time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=0.05)
-        assert client.service_is_ready(), f'service {service} not available'
+        client = self._trigger_clients.get(service)
+        for attempt in range(2):
+            if client is None:
+                client = self._trigger_clients[service] = self.node.create_client(Trigger, service)
+            wait_until = end if attempt else time.monotonic() + max(3.0, timeout / 2)
+            while not client.service_is_ready() and time.monotonic() < wait_until:
+                self.executor.spin_once(timeout_sec=0.05)
+            if client.service_is_ready():
+                break
+            if attempt == 0:
+                self.node.destroy_client(client)
+                client = None
+        assert client.service_is_ready(), (
+            f'service {service} not available within {timeout} s (two clients); the graph: '
+            f'services {sorted(n for n, _ in self.node.get_service_names_and_types())}, '
+            f'nodes {self.node.get_node_names_and_namespaces()}')
         return self.request(lambda: client.call_async(Trigger.Request()),
                             max(1.0, end - time.monotonic()))
 
@@ -419,16 +434,19 @@ class PlannerSession:
         Wherever earlier tests walked the feet to: a test that starts from here does not
         depend on which ran before.
         """
-        for _ in range(3):
-            self.probe.trigger('reset')
-            feet = self.stance_feet(self.plan_from_state())
-            if feet is not None and len(feet) == 2:
-                self.position = feet.mean(axis=0)
-            self.probe.trigger('reset')
-            stamp = self.plan_from_state()
-            if len(self.refs['footsteps'].path(stamp).times_ns) == 0:
-                return
-        raise AssertionError(f'cannot stand still at {self.position}')
+        try:
+            for _ in range(3):
+                self.probe.trigger('reset')
+                feet = self.stance_feet(self.plan_from_state())
+                if feet is not None and len(feet) == 2:
+                    self.position = feet.mean(axis=0)
+                self.probe.trigger('reset')
+                stamp = self.plan_from_state()
+                if len(self.refs['footsteps'].path(stamp).times_ns) == 0:
+                    return
+            raise AssertionError(f'cannot stand still at {self.position}')
+        except AssertionError as exc:  # with what the planner printed (its last 3000 chars)
+            raise AssertionError(f'{exc}\nthe planner printed:\n{self.planner.output()[-3000:]}')
 
     def parameters(self) -> Any:
         """An AsyncParameterClient for the planner."""
