@@ -77,9 +77,12 @@ def test_without_a_lag_the_identification_changes_nothing(monkeypatch):
 
 def test_a_told_lag_is_used_as_told():
     """zmp_lag > 0 is the only lag (only omega identified); without identification, no fit."""
-    fit = StateEstimator(PlannerParams(zmp_lag=0.05, **ROBUST))._fit
-    assert fit.lags == (0.05,) and fit.lag == 0.05
-    assert StateEstimator(PlannerParams(zmp_lag=0.05))._fit is None
+    for compiled in (True, False):
+        told = StateEstimator(PlannerParams(zmp_lag=0.05, **ROBUST), compiled=compiled)
+        assert told.lags == (0.05,) and told.lag == 0.05
+        assert StateEstimator(PlannerParams(zmp_lag=0.05), compiled=compiled).lags == ()
+    assert StateEstimator(PlannerParams(zmp_lag=0.05, **ROBUST), compiled=False)._fit.lags == (
+        0.05,)
     result, planner, lags = _walk(Imperfections(lag=0.05), zmp_lag=0.05, **ROBUST)
     assert np.all(lags == 0.05)
     assert _at_rest_on_the_goal(result, 0.01)
@@ -129,3 +132,50 @@ def test_a_brief_misfit_moves_the_lag_in_use_little(monkeypatch):
     assert most < 0.02 and fit.lag == 0.0
     monkeypatch.setattr(estimator, 'LAG_RATE', math.inf)
     assert _fit_on_samples(0.0, 1.0, late=(0.0, 0.2))[1] == estimator.LAG_CANDIDATES[-1]
+
+
+class _Both:
+    """The planner's (compiled) estimator, checked at every state against the Python one."""
+
+    def __init__(self, compiled, params):
+        self.compiled = compiled
+        self.python = StateEstimator(params, compiled=False)
+        self.states = 0
+
+    def __getattr__(self, name):
+        return getattr(self.compiled, name)
+
+    def update(self, t, position, velocity, last, omega=None):
+        got = self.compiled.update(t, position, velocity, last, omega)
+        want = self.python.update(t, position, velocity, last, omega)
+        for a, b in zip(got, want):
+            np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-14)
+        assert (self.compiled.lag, self.compiled.ratio) == pytest.approx(
+            (self.python.lag, self.python.ratio), rel=1e-12, abs=1e-15)
+        assert self.compiled.applied_zmp == pytest.approx(self.python.applied_zmp, abs=1e-14)
+        self.states += 1
+        return got
+
+
+@pytest.mark.skipif(not estimator.COMPILED, reason='numba is not there: only the Python runs')
+@pytest.mark.parametrize('imperfections, params', [
+    (Imperfections(lag=0.04, omega_ratio=1.05, position_noise=0.002, velocity_noise=0.02,
+                   seed=3), ROBUST),
+    (Imperfections(lag=0.03), dict(ROBUST, zmp_lag=0.03)),
+    (Imperfections(position_noise=0.002, velocity_noise=0.02, seed=4),
+     {'state_filter_time': 0.03}),
+    (Imperfections(lag=0.02, delay=0.01), {'zmp_lag': 0.02, 'control_delay': 0.01}),
+])
+def test_the_compiled_estimator_is_the_python_one(imperfections, params):
+    """Every state of a pushed walk (noise, lag, ω off, delay): the kernel estimates as the Python.
+
+    The equivalent state, the lag and ratio in use and the applied ZMP, to 1e-12, given the
+    same measured states and plans (the planner runs on the kernel's).
+    """
+    params = PlannerParams(**params)
+    robot = LipRobot(params.omega, 0.002, imperfections)
+    planner = Planner(params)
+    both = planner._estimator = _Both(planner.estimator, params)
+    walk(planner, robot, GOAL, 4.0, pushes=PUSH)
+    assert both.states > 1900
+    assert planner.estimator.compiled._arrays is not None

@@ -15,6 +15,7 @@ Each beside the plain numpy formula it implements.
 | :mod:`.closest` | ``active_set``, ``closest_plan``, ``boundedness_rows`` | :mod:`..core.qp` |
 | :mod:`.tail` | ``project_tail`` | ``project_tail_reference`` |
 | :mod:`.timing` | ``timing_shift_kernel`` | ``online.timing.timing_shift_reference`` |
+| :mod:`.estimator` | ``estimator_update`` | ``online.estimator.StateEstimator(compiled=False)`` |
 | :mod:`.feet` | ``foot_poses``, ``sole_poses`` | ``foot_poses_reference`` |
 | :mod:`.replan` | ``replan_step`` (the above at once), ``replan_walk`` (+ tail) | steps |
 
@@ -25,6 +26,7 @@ Result codes: :class:`~.status.Status`. How they compile: :mod:`._jit`.
 
 from ._jit import COMPILED
 from .closest import active_set, boundedness_rows, closest_plan, zonotope_interval
+from .estimator import estimator_update
 from .feet import foot_poses, sole_poses
 from .horizon import horizon_qp, HorizonInput, HorizonOutput
 from .pieces import (affine_rows, evaluate_pieces, EXP_CLIP, first_bad_sample, piece_tables,
@@ -42,11 +44,13 @@ KERNELS = ('boundedness_weights', 'parametric_solve', 'parametric_candidate', 'f
            'affine_rows', 'piece_tables', 'evaluate_pieces', 'tables_and_evaluate',
            'first_bad_sample', 'project_tail', 'foot_poses', 'state_rows', 'scratch_layout',
            'replan_step', 'replan_walk', 'zonotope_interval', 'active_set', 'settle_limits',
-           'sole_poses', 'boundedness_rows', 'closest_plan', 'timing_shift_kernel')
+           'sole_poses', 'boundedness_rows', 'closest_plan', 'timing_shift_kernel',
+           'estimator_update')
 
 __all__ = ['COMPILED', 'EXP_CLIP', 'HorizonInput', 'HorizonOutput', 'KERNELS', 'N_CONSTANTS',
            'PieceMap', 'Status', 'TABLE_EXPONENT', 'UnitTransition', 'affine_rows',
            'boundedness_rows', 'boundedness_weights', 'active_set', 'closest_plan',
+           'estimator_update',
            'evaluate_pieces', 'factor_limits',
            'first_bad_sample', 'foot_poses', 'horizon_qp', 'parametric_candidate',
            'parametric_solve', 'piece_tables', 'project_tail', 'replan_step', 'replan_walk',

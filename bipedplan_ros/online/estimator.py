@@ -51,6 +51,8 @@ import math
 import numpy as np
 
 from .params import PlannerParams
+from ..fast._jit import COMPILED
+from ..fast.estimator import estimator_arrays, estimator_update, S_HAS_ZMP, S_LAG, S_RATIO, S_ZMP0
 
 MAX_GAP = 0.1            # [s] a longer time between states restarts the estimate
 EXCITATION = 0.05        # [m] CoM-ZMP offset of "walking": the unit of information of T_omega
@@ -105,20 +107,36 @@ def committed_zmp(plan: object) -> tuple[float, float] | None:
 class StateEstimator:
     """The equivalent state of the measured ones (module docstring), one state at a time.
 
+    Compiled (:func:`~bipedplan_ros.fast.estimator.estimator_update`, the same operations in
+    the same order) unless ``compiled`` is false: then :class:`LagFit` and the Python below,
+    which the tests compare it with.
+
     Args:
         params: The planner's parameters (``omega``, ``zmp_lag``, ``state_filter_time``,
             ``omega_estimation_time``).
+        compiled: Run the compiled kernel (numba there) or the Python.
     """
 
-    def __init__(self, params: PlannerParams) -> None:
+    def __init__(self, params: PlannerParams, compiled: bool = COMPILED) -> None:
         self.omega = params.omega
         self.told_lag = params.zmp_lag
         self.lag = params.zmp_lag          # [s] the lag in use (identified with omega, if so)
         self.filter_time = params.state_filter_time
         self.memory = params.omega_estimation_time
         self.ratio = 1.0                   # the robot's natural frequency / the model's
-        self._fit = (LagFit(self.omega, self.told_lag, self.memory) if self.memory > 0.0
-                     else None)
+        #: [s] the lags the identification compares (none without it)
+        self.lags = (() if self.memory <= 0.0 else (self.told_lag,) if self.told_lag > 0.0
+                     else LAG_CANDIDATES)
+        self._arrays = None
+        self._fit = None
+        if compiled:
+            w2 = self.omega * self.omega
+            self._arrays = estimator_arrays(
+                self.omega, self.filter_time, self.told_lag, self.memory, self.lags,
+                (w2 * EXCITATION) ** 2, PRIOR, LAG_PRIOR_SCALE, LAG_RATE, RELATIVE, OUTLIER,
+                RESIDUAL_SCALE_TIME, RATIO_RANGE)
+        elif self.memory > 0.0:
+            self._fit = LagFit(self.omega, self.told_lag, self.memory)
         self._t: float | None = None
         self._out: EstimatedState | None = None
         self._x = self._v = self._zmp = None
@@ -140,6 +158,9 @@ class StateEstimator:
     @property
     def applied_zmp(self) -> tuple[float, float] | None:
         """[m] The ZMP the robot is estimated to apply (None before a plan)."""
+        if self._arrays is not None:
+            state = self._arrays[0]
+            return (float(state[S_ZMP0]), float(state[S_ZMP0 + 1])) if state[S_HAS_ZMP] else None
         return self._zmp
 
     def update(self, t: float, position: np.ndarray, velocity: np.ndarray,
@@ -155,6 +176,16 @@ class StateEstimator:
         if dt == 0.0 and self._out is not None:
             return self._out                       # (the same state again: the same answer)
         zmp = committed_zmp(last) if last is not None else None
+        w = self.omega if omega is None else omega
+        if self._arrays is not None:
+            state, candidates = self._arrays
+            p0, p1 = zmp if zmp is not None else (0.0, 0.0)
+            rows = estimator_update(dt, not dt <= MAX_GAP or zmp is None, zmp is not None, p0,
+                                    p1, y0, y1, u0, u1, w, state, candidates)
+            self.lag, self.ratio = float(state[S_LAG]), float(state[S_RATIO])
+            self._t = t
+            self._out = rows[0], rows[1], rows[2]
+            return self._out
         if not dt <= MAX_GAP or zmp is None or self._x is None:
             self._x, self._v, self._count = (y0, y1), (u0, u1), 1
             if zmp is not None and self._zmp is None:
@@ -162,7 +193,7 @@ class StateEstimator:
         else:
             self._step(dt, zmp, y0, y1, u0, u1)
         self._t = t
-        self._out = self._equivalent(self.omega if omega is None else omega)
+        self._out = self._equivalent(w)
         return self._out
 
     def _constants(self, dt: float) -> tuple[float, ...]:
