@@ -18,7 +18,12 @@ the baselines' first solve starts cold:
 - bipedplan: ``Planner.replan`` + ``Plan.evaluate`` at the node's references (every
   0.04 s from the state to 0.5 s past the plan's last ZMP change); after each cycle, as
   ``planner_node`` does once the references are out, ``Planner.prepare`` builds the horizon
-  of a touchdown coming before the next state (timed apart: the summary's "prepared");
+  of a touchdown coming before the next state (timed apart: the summary's "prepared"). With
+  the estimator of the robustness benchmark (:data:`~.closed_loops.ROBUST`: ``state_filter_time``
+  0.03 s, ``omega_estimation_time`` 1 s), as the README sets it for a robot that is not the
+  ideal LIP, in every loop (one configuration: a robot does not know which loop it is in);
+  the targets are judged on it. ``bipedplan (no estimator)``, its defaults, beside it: under
+  state noise its footholds follow the noise and its walks end off the goal;
 - the LIPM MPC (quadprog, updated in place; x and y) and preview control: their command
   from the measured state (the MPC's figure is qpmpc's update plus the solve, as in
   measure 1);
@@ -45,7 +50,8 @@ from typing import Any
 
 import numpy as np
 
-from .closed_loops import BipedplanMethod, drive, MpcMethod, PreviewMethod, PUSH, ROBOT_DT
+from .closed_loops import (BipedplanMethod, drive, MpcMethod, PreviewMethod, PUSH, ROBOT_DT,
+                           ROBUST)
 from .settings import (COM_HEIGHT, HORIZON_STEPS, log, MAX_STEP, PREVIEW, STEP_DURATION,
                        STEP_LENGTH, STEP_WIDTH)
 from ..robot import Imperfections
@@ -53,6 +59,10 @@ from ..robot import Imperfections
 TAIL_DURATION = 8.0       # [s] per loop: the walk (6.25 s) and standing on the goal
 NOISE = {'position_noise': 0.002, 'velocity_noise': 0.02, 'seed': 1}
 REPEATS = 2               # runs of each loop; per cycle, the smallest CPU time
+
+NO_ESTIMATOR = 'bipedplan (no estimator)'
+#: The methods timed in every loop (:func:`_method`)
+METHODS = ('bipedplan', NO_ESTIMATOR, 'LIPM MPC', 'preview control')
 
 #: (label, robot, pushes, stuck, delay compensated)
 SCENARIOS = (
@@ -78,6 +88,8 @@ def distribution(samples_ns: list[int]) -> dict[str, float]:
 def _method(name: str, delay: float) -> Any:
     """A fresh method, compensating ``delay`` [s] (bipedplan: ``control_delay``)."""
     if name == 'bipedplan':
+        return BipedplanMethod(delay, references=True, prepare=True, **ROBUST)
+    if name == 'bipedplan (no estimator)':
         return BipedplanMethod(delay, references=True, prepare=True)
     if name == 'preview control':
         return PreviewMethod(delay, compensate=True)
@@ -206,7 +218,7 @@ def measure_tail(quick: bool) -> dict[str, Any]:
     duration = 3.0 if quick else TAIL_DURATION
     res: dict[str, Any] = {'duration_s': duration, 'rate_hz': 1.0 / ROBOT_DT, 'loops': {},
                            'repeats': REPEATS}
-    names = ('bipedplan', 'LIPM MPC', 'preview control')
+    names = METHODS if not quick else tuple(m for m in METHODS if m != NO_ESTIMATOR)
     log('tail: warm-up (every method in every loop for 1.5 s, not counted)')
     for name in names:
         for scenario in SCENARIOS:
@@ -277,5 +289,9 @@ def tail_summary(res: dict[str, Any]) -> list[str]:
         if 'idle_max_ms' in ours:
             checks.append(f'after each cycle, the next touchdown prepared as planner_node does: '
                           f'p99 {ours["idle_p99_ms"]:.3f} ms, max {ours["idle_max_ms"]:.2f} ms')
+        plain = rows.get(NO_ESTIMATOR, {})
+        if 'p99_ms' in plain:
+            checks.append(f'without the estimator p50 / p99 / max {plain["p50_ms"]:.3f} / '
+                          f'{plain["p99_ms"]:.3f} / {plain["max_ms"]:.2f} ms, {plain["walk"]}')
         lines.append(f'tail, {loop}: bipedplan ' + ', '.join(checks))
     return lines
