@@ -126,11 +126,13 @@ def test_the_fit_recovers_lag_and_omega_from_exact_samples(lag, ratio):
 def test_a_brief_misfit_moves_the_lag_in_use_little(monkeypatch):
     """The ZMP of the first 0.2 s applied 0.1 s late, no lag: the lag used stays below 20 ms.
 
-    Followed at once, the same samples put it at the largest candidate; it ends at 0.
+    Followed at once, with the model's omega counting as little as the lag's prior (0.02 s of
+    walking, not OMEGA_PRIOR), the same samples put it at the largest candidate; it ends at 0.
     """
     fit, most = _fit_on_samples(0.0, 1.0, late=(0.0, 0.2))
     assert most < 0.02 and fit.lag == 0.0
     monkeypatch.setattr(estimator, 'LAG_RATE', math.inf)
+    monkeypatch.setattr(estimator, 'OMEGA_PRIOR', estimator.PRIOR)
     assert _fit_on_samples(0.0, 1.0, late=(0.0, 0.2))[1] == estimator.LAG_CANDIDATES[-1]
 
 

@@ -35,7 +35,8 @@ C_SIZE = 6
 
 
 def estimator_arrays(omega: float, filter_time: float, told_lag: float, memory: float,
-                     lags: tuple[float, ...], unit: float, prior: float, lag_prior_scale: float,
+                     lags: tuple[float, ...], unit: float, omega_prior: float, prior: float,
+                     lag_prior_scale: float,
                      rate: float, relative: float, outlier: float, scale_time: float,
                      ratio_range: tuple[float, float]) -> tuple[np.ndarray, np.ndarray]:
     """The kernel's ``(state, candidates)`` at the start (the estimator's settings in them)."""
@@ -47,7 +48,7 @@ def estimator_arrays(omega: float, filter_time: float, told_lag: float, memory: 
     state[S_LAG], state[S_RATIO] = told_lag, 1.0
     candidates = np.zeros((C_SIZE, max(len(lags), 1)))
     candidates[C_LAG, :len(lags)] = lags
-    candidates[C_XX] = candidates[C_XY] = prior * unit
+    candidates[C_XX] = candidates[C_XY] = omega_prior * unit
     candidates[C_PRIOR, :len(lags)] = [prior * unit * (lag / lag_prior_scale) ** 2
                                        for lag in lags]
     return state, candidates

@@ -56,7 +56,11 @@ from ..fast.estimator import estimator_arrays, estimator_update, S_HAS_ZMP, S_LA
 
 MAX_GAP = 0.1            # [s] a longer time between states restarts the estimate
 EXCITATION = 0.05        # [m] CoM-ZMP offset of "walking": the unit of information of T_omega
-PRIOR = 0.02             # [s] the model's omega counts as this long of walking
+PRIOR = 0.02             # [s] the lag prior's unit of walking (LAG_PRIOR_SCALE)
+#: [s] the model's omega counts as this long of walking. (0.02 s, 10 states, let the first
+#: 0.1-0.25 s of a walk under 2 mm / 2 cm/s of noise swing the estimate by 10-15 %, and the
+#: plans with it: 15-20 new models and horizons per walk.)
+OMEGA_PRIOR = 0.25
 RATIO_RANGE = (0.7, 1.4)  # the natural frequency estimated stays within these of the model's
 RESIDUAL_SCALE_TIME = 0.2  # [s] memory of the typical residual of the identification
 OUTLIER = 3.0            # residuals beyond this many typical ones are down-weighted
@@ -133,8 +137,8 @@ class StateEstimator:
             w2 = self.omega * self.omega
             self._arrays = estimator_arrays(
                 self.omega, self.filter_time, self.told_lag, self.memory, self.lags,
-                (w2 * EXCITATION) ** 2, PRIOR, LAG_PRIOR_SCALE, LAG_RATE, RELATIVE, OUTLIER,
-                RESIDUAL_SCALE_TIME, RATIO_RANGE)
+                (w2 * EXCITATION) ** 2, OMEGA_PRIOR, PRIOR, LAG_PRIOR_SCALE, LAG_RATE, RELATIVE,
+                OUTLIER, RESIDUAL_SCALE_TIME, RATIO_RANGE)
         elif self.memory > 0.0:
             self._fit = LagFit(self.omega, self.told_lag, self.memory)
         self._t: float | None = None
@@ -286,8 +290,8 @@ class LagFit:
         self._unit = unit                # information of a second of walking
         self._memory = memory
         count = len(self.lags)
-        self._xx = [PRIOR * unit] * count    # regression sums (the prior: kappa = 1)
-        self._xy = [PRIOR * unit] * count
+        self._xx = [OMEGA_PRIOR * unit] * count    # regression sums (the prior: kappa = 1)
+        self._xy = [OMEGA_PRIOR * unit] * count
         self._prior = [PRIOR * unit * (lag / LAG_PRIOR_SCALE) ** 2 for lag in self.lags]
         self._a0: list[float] = []       # each candidate's applied ZMP, x and y [m]
         self._a1: list[float] = []
