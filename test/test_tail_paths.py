@@ -16,7 +16,7 @@ import pytest
 from bipedplan_ros import Planner
 from bipedplan_ros.core.qp import active_set_qp, solve_box_qp
 from bipedplan_ros.online import horizon_memo, parametric
-from bipedplan_ros.tools.bench.closed_loops import GOAL, ROBOT_DT
+from bipedplan_ros.tools.bench.closed_loops import GOAL, ROBOT_DT, ROBUST
 from bipedplan_ros.tools.bench.settings import OMEGA, planner_params
 from bipedplan_ros.tools.bench.tail import NOISE
 from bipedplan_ros.tools.robot import Imperfections, LipRobot
@@ -139,6 +139,41 @@ def test_stuck_robot_plans_like_cold_plans(monkeypatch):
           f'retimed, {hot_assembled} assembled')
     assert hot.stats.retimed > hot.stats.horizons_built
     assert hot_assembled < 0.5 * made
+
+
+def test_a_new_omega_is_taken_and_its_horizon_built_between_states(monkeypatch):
+    """With omega identified, the model changes in ``prepare`` (idle time), not in a replan.
+
+    A stuck robot reads as a weak pendulum: the estimate falls by 30 % within 0.2 s, and the
+    plans follow it in steps of 2 %. Each step is taken after a replan, with the horizon of the
+    walk for the new model, which the next replan uses; the cold planner (never prepared) takes
+    the same steps in its replans, and every plan is the same.
+    """
+    switches = []
+    adapt, prepare = Planner._adapt, Planner.prepare
+    where = ['replan']
+
+    def watched_adapt(self, ratio):
+        changed = adapt(self, ratio)
+        if changed:
+            switches.append((self.reuse, where[-1]))
+        return changed
+
+    def watched_prepare(self, within):
+        where.append('prepare')
+        try:
+            return prepare(self, within)
+        finally:
+            where.pop()
+
+    monkeypatch.setattr(Planner, '_adapt', watched_adapt)
+    monkeypatch.setattr(Planner, 'prepare', watched_prepare)
+    hot, cold = closed_loop(LipRobot(OMEGA, ROBOT_DT), 0.3, stuck=True,
+                            params=planner_params(**ROBUST))
+    in_hot = [w for reuse, w in switches if reuse]
+    assert len(in_hot) >= 5 and set(in_hot) == {'prepare'}, switches
+    assert [w for reuse, w in switches if not reuse] == ['replan'] * len(in_hot)
+    assert hot.stats.prepared_used >= len(in_hot)
 
 
 @pytest.mark.parametrize('freeze', [0.0, 0.1], ids=['no freeze', 'freeze 0.1 s'])

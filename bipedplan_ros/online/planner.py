@@ -237,13 +237,24 @@ class Planner(WalkPolicy):
         touchdown is as cheap as the others. The work is used only by the next replan, and
         only if nothing changed in between (the plans are the same with or without it).
         Returns whether it prepared.
+
+        First, with ``omega_estimation_time``: when the natural frequency estimated has moved
+        far enough from the one planned with that the next replan would plan with it
+        (:meth:`_adapt`), take it now and build the horizon of the walk as it is for it (or the
+        standing QP): the model changes only here or there, on the same estimate.
         """
         plan = self._last_plan
-        if plan is None or not self._walk or not within > 0.0:
+        if plan is None:
             return False
         # (With control_delay the plan is the measured state's (from_state) but was solved
         # from the state it acts at, delay later: the horizons' times are those.)
         after = plan.t0 + self._model.control_delay
+        estimator = self._estimator
+        if estimator is not None and estimator.memory > 0.0 and self._adapt(estimator.ratio):
+            return self._solver.prepare(after, self._walk, self._feet, self._model, self.unit(),
+                                        plan)
+        if not self._walk or not within > 0.0:
+            return False
         unit = self.unit()
         t_next = self._walk.next_touchdown(after, self._params.foothold_freeze_time)
         last = self._walk.entries[-1]
