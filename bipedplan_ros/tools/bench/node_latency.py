@@ -221,9 +221,15 @@ def measure(node: Any, executor: Any, kind: str, rate: float, seconds: float, lo
     return latency_figures(listener)
 
 
-def start_planner(kind: str, namespace: str, log_dir: FilePath) -> list[subprocess.Popen]:
-    """``planner_node`` (``--floor`` for the floor) in ``namespace``, the package's config."""
+def start_planner(kind: str, namespace: str, log_dir: FilePath,
+                  parameters: dict[str, float] | None = None) -> list[subprocess.Popen]:
+    """``planner_node`` (``--floor`` for the floor) in ``namespace``, the package's config.
+
+    ``parameters``: set over the config (``-p name:=value``).
+    """
     params = ['--ros-args', '--params-file', str(config()), '-r', f'__ns:={namespace}']
+    for name, value in (parameters or {}).items():
+        params += ['-p', f'{name}:={value}']
     extra = ['--floor'] if kind == 'floor' else []
     return [start('ros.planner_node', [*extra, *params], log_dir / f'{namespace[1:]}.log')]
 

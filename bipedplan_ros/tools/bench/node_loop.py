@@ -11,7 +11,9 @@ seeded state noise 2 mm / 2 cm/s, stepped in wall time at RATE on the latest
 ``zmp_reference`` it has received (the poses interpolated at its own time), pushed by
 (0.1, 0.05) m/s every 2 s, walking to a goal 20 m ahead. Every period it publishes the
 measured state on ``com_state`` (stamped with the time it is sent) to
-``planner_node`` (the package's ``config/planner.yaml``), which re-plans from each one.
+``planner_node`` (the package's ``config/planner.yaml`` with the estimator of the in-process
+benchmarks, :data:`~.closed_loops.ROBUST`: ``state_filter_time`` 0.03 s,
+``omega_estimation_time`` 1 s), which re-plans from each one.
 One loop without a pause: the robot stands 0.2 s, the goal is sent, it walks 2 s, then
 the measured seconds. (Pauses there once had the node plan the walk from a state 0.36 s
 old, whose first ZMP move was then over before the robot's next state, and left the robot
@@ -41,6 +43,7 @@ from typing import Any
 
 import numpy as np
 
+from .closed_loops import ROBUST
 from .measured import run_measurement, write_figures
 from .node_latency import (answered_latencies, bench_node, figures, latency_figures, Listener,
                            run, spin_for, start_planner, stop)
@@ -205,7 +208,7 @@ def run_node(node: Any, executor: Any, kind: str, rate: float, seconds: float,
     ``record`` is replayed to the floor. The latencies: (states sent, the answered ones' [ms]).
     """
     namespace = f'/loop_{kind}_{int(rate)}_{pair}'
-    processes = start_planner(kind, namespace, log_dir)
+    processes = start_planner(kind, namespace, log_dir, ROBUST if kind == 'planner' else None)
     listener = LoopListener(node, namespace)
     source = None
     try:
