@@ -16,6 +16,7 @@ import pytest
 from bipedplan_ros import Planner
 from bipedplan_ros.core.qp import active_set_qp, solve_box_qp
 from bipedplan_ros.online import horizon_memo, parametric
+from bipedplan_ros.online.policy import WalkPolicy
 from bipedplan_ros.tools.bench.closed_loops import GOAL, ROBOT_DT, ROBUST
 from bipedplan_ros.tools.bench.settings import OMEGA, planner_params
 from bipedplan_ros.tools.bench.tail import NOISE
@@ -174,6 +175,53 @@ def test_a_new_omega_is_taken_and_its_horizon_built_between_states(monkeypatch):
     assert len(in_hot) >= 5 and set(in_hot) == {'prepare'}, switches
     assert [w for reuse, w in switches if not reuse] == ['replan'] * len(in_hot)
     assert hot.stats.prepared_used >= len(in_hot)
+
+
+def test_a_walk_begun_again_off_its_goal_is_warmed_between_states(monkeypatch):
+    """The noise loop's walk ends over 3 cm from its goal and begins again (a goal retry).
+
+    That walk's QP is assembled and solved in the ``prepare`` before (idle time, on a scratch
+    walk begun from the predicted state); the replan that begins it finds the QP assembled;
+    every plan is the cold planner's.
+    """
+    events = []
+    who = [None, 'replan']
+    replan, prepare = Planner.replan, Planner.prepare
+    start_request, assemble = WalkPolicy._start_request, horizon_memo.horizon_qp
+
+    def watched_replan(self, *args):
+        who[0] = self.reuse
+        events.append(('replan', self.reuse))
+        return replan(self, *args)
+
+    def watched_prepare(self, within):
+        who[:] = [self.reuse, 'prepare']
+        try:
+            return prepare(self, within)
+        finally:
+            who[1] = 'replan'
+
+    def watched_start(self, t, state, backup, goal_far):
+        events.append(('retry' if goal_far else 'start', self.reuse))
+        return start_request(self, t, state, backup, goal_far)
+
+    def counted(qp_in, qp_out):
+        events.append(('assembled', who[0], who[1]))
+        assemble(qp_in, qp_out)
+
+    monkeypatch.setattr(Planner, 'replan', watched_replan)
+    monkeypatch.setattr(Planner, 'prepare', watched_prepare)
+    monkeypatch.setattr(WalkPolicy, '_start_request', watched_start)
+    monkeypatch.setattr(horizon_memo, 'horizon_qp', counted)
+    hot, cold = closed_loop(LipRobot(OMEGA, ROBOT_DT, Imperfections(**NOISE)), 6.0,
+                            params=planner_params(**ROBUST), start=5.0)
+    assert hot.stats.warmed == 1 and cold.stats.warmed == 0
+    retry = events.index(('retry', True))
+    begun = max(k for k in range(retry) if events[k] == ('replan', True))
+    end = next((k for k in range(retry, len(events)) if events[k][0] == 'replan'), len(events))
+    assert ('assembled', True, 'prepare') in events[:begun]
+    assert ('assembled', True, 'replan') not in events[begun:end]
+    assert ('assembled', False, 'replan') in events[retry:]     # (the cold planner's)
 
 
 @pytest.mark.parametrize('freeze', [0.0, 0.1], ids=['no freeze', 'freeze 0.1 s'])

@@ -72,6 +72,7 @@ class Planner(WalkPolicy):
         # a state planned from before, and whether this replan's is one (_restart_unseen).
         self._unseen: tuple | None = None
         self._repeated = False
+        self._warmed: tuple | None = None      # (the end, the walk) of the last retry warmed
 
     # ------------------------------------------------------------------ configuration
     @property
@@ -265,7 +266,10 @@ class Planner(WalkPolicy):
             return False
         walk, feet = self._walk.copy(), dict(self._feet)     # (as the touchdown will see
         walk.land(t_next, feet, unit.d)                       # them; the planner's own
-        return self._solver.prepare(t_next, walk, feet, self._model, unit, plan)
+        prepared = self._solver.prepare(t_next, walk, feet, self._model, unit, plan)
+        if not walk.entries:            # (the walk ends: begun again if off its goal)
+            prepared = self._warm_retry(t_next, feet, plan, unit) or prepared
+        return prepared
 
     # ---------------------------------------------------------------- the policy
     def _adapt(self, ratio: float) -> bool:

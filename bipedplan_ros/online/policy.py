@@ -14,7 +14,7 @@ import numpy as np
 from .plan import Plan
 from .requests import requested_steps
 from .solver import StateRows
-from .walk import mid_point, stance_for
+from .walk import mid_point, stance_for, Walk
 from ..core.footsteps import Footstep, in_place_footsteps
 from ..fast.unit import UnitTransition
 
@@ -32,7 +32,7 @@ class WalkPolicy:
     """The policy part of :class:`~.planner.Planner`.
 
     Uses the planner's ``_solver``, ``_walk``, ``_feet``, ``_requests``, ``_model``,
-    ``_last_plan``, ``_beyond_since``, ``_unseen``, ``_repeated`` and
+    ``_last_plan``, ``_beyond_since``, ``_unseen``, ``_repeated``, ``_warmed`` and
     :meth:`~.planner.Planner.unit`.
     """
 
@@ -101,6 +101,26 @@ class WalkPolicy:
             if plan.capturable:
                 break
         return plan
+
+    def _warm_retry(self, t: float, feet: dict[str, Footstep], plan: Plan,
+                    unit: UnitTransition) -> bool:
+        """When the walk ends at ``t`` on ``feet`` away from its goal: warm the walk begun again.
+
+        The first one :meth:`_start_request` tries, begun on a scratch walk from the capture
+        point ``plan`` predicts at ``t`` (:meth:`.Solver.warm`); the planner's walk and requests
+        stay as they are (once per walk's end). Returns whether it warmed.
+        """
+        requests = self._requests
+        if self._warmed == (t, self._walk.revision) or not requests.would_retry(feet):
+            return False
+        self._warmed = (t, self._walk.revision)
+        p = self._model
+        x_u = plan.evaluate(np.array([t]))['dcm'][0]
+        scratch = Walk(self._walk.prep_open)
+        stance, swing, nominal = requested_steps(requests.goal, None, scratch, t, feet, x_u, p)
+        scratch.begin(t, stance, swing, nominal, p.step_duration, p.min_step_duration,
+                      PREP_TIMES[0] * p.step_duration)
+        return self._solver.warm(t, scratch, feet, p, unit, x_u)
 
     def _recover(self, t: float, state: StateRows) -> Plan:
         """Standing, and the ankles cannot hold the capture point.

@@ -95,14 +95,18 @@ class Requests:
 
     def goal_far(self, feet: dict[str, Footstep]) -> bool:
         """Standing, away from the remembered goal, with retries left (else forget it)."""
-        if self.goal is None:
-            return False
-        mid = mid_point(feet)
-        far = (bool(np.hypot(self.goal[0] - mid[0], self.goal[1] - mid[1]) > self.tolerance)
-               and self.goal_retries < MAX_GOAL_RETRIES)
+        far = self.would_retry(feet)
         if not far:
             self.goal = None
         return far
+
+    def would_retry(self, feet: dict[str, Footstep]) -> bool:
+        """:meth:`goal_far` on ``feet``, changing nothing."""
+        if self.goal is None:
+            return False
+        mid = mid_point(feet)
+        return (bool(np.hypot(self.goal[0] - mid[0], self.goal[1] - mid[1]) > self.tolerance)
+                and self.goal_retries < MAX_GOAL_RETRIES)
 
 
 def _checked_footholds(positions: Any, yaws: Any) -> tuple[np.ndarray, np.ndarray]:

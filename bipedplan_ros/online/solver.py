@@ -59,6 +59,7 @@ class SolveStats:
     exact_solves: int = 0      # solves by the exact active-set solver
     jump_limited: int = 0      # solves whose swinging foothold the acceleration limit held
     retimed: int = 0           # horizons of a touchdown moved earlier made from the one in use
+    warmed: int = 0            # walks begun ahead for the caches (:meth:`Solver.warm`)
 
 
 def jump_box(t: float, hz: Horizon, params: PlannerParams,
@@ -151,6 +152,24 @@ class Solver:
         if hz.qp.active is not None:
             hz.qp.factor(hz.qp.active)
         self._prepared = (hz, last_plan)
+        return True
+
+    def warm(self, t: float, walk: Walk, feet: dict[str, Footstep], params: PlannerParams,
+             unit: UnitTransition, x_u: np.ndarray) -> bool:
+        """Build and solve the horizon of a walk that may begin at ``t``, for its caches only.
+
+        ``walk`` is not the planner's (a copy begun as the planner would, from the capture point
+        ``x_u`` predicted then): its QP, kept by its numbers (:class:`.TailArrays`), and the
+        factorisations of the limits its solve holds are there for a walk begun later with the
+        same footholds, whatever its times; the code on that path has just run. Nothing the
+        solver plans with changes (the horizon in use, the one prepared), nor any plan.
+        """
+        if not self.reuse or not walk.entries:
+            return False
+        hz = build_horizon(horizon_key(params, walk, t), walk, feet, params, unit.d, self._tail,
+                           t)
+        hz.qp.exact(unit.boundedness_weights(t, hz.times), x_u)
+        self.stats.warmed += 1
         return True
 
     def forget(self) -> None:
