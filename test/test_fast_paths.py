@@ -347,7 +347,7 @@ def test_kernels_are_compiled_with_fixed_signatures():
     from bipedplan_ros import fast
 
     assert fast.COMPILED
-    assert len(fast.KERNELS) == 24
+    assert len(fast.KERNELS) == 25
     for name in fast.KERNELS:
         function = getattr(fast, name)
         assert isinstance(function, numba.core.registry.CPUDispatcher), name
@@ -772,3 +772,47 @@ def test_timing_shift_kernel_is_the_python_one():
         assert got == want, (k, got, want)
         kinds['none' if want == 0.0 else 'room' if want == room else 'shift'] += 1
     assert min(kinds.values()) > 20, kinds
+
+
+def test_lip_propagate_is_the_superposition():
+    """fast.lip_propagate (a control delay's prediction) is the closed form over all transitions.
+
+    Random ZMPs (cubic windows of 0.1 and 0.25 s, overlapping ones too, and steps), spans of a
+    delay and of seconds, across breaks; to 1e-12 (times the LIP's growth over the span). A
+    planner's plans give the same from
+    ``Plan.propagate`` as from their piece tables.
+    """
+    from bipedplan_ros.fast.pieces import lip_propagate, superposition
+
+    rng = np.random.default_rng(67)
+    overlapping = 0
+    for trial in range(1500):
+        d, w = (0.0, 0.1, 0.25)[trial % 3], float(rng.uniform(2.5, 6.0))
+        unit = UnitTransition(d, w)
+        k = int(rng.integers(0, 8))
+        times = (np.sort(rng.uniform(0.0, 3.0, k)) if trial % 4
+                 else np.cumsum(rng.uniform(0.02, 0.6, k)))
+        overlapping += bool(d and k > 1 and np.diff(times).min() < d)
+        values = rng.uniform(-0.5, 0.5, (k + 1, 2))
+        t0 = float(rng.uniform(-0.5, 3.0))
+        t = t0 + float(rng.uniform(0.0, 0.03) if trial % 2 else rng.uniform(0.0, 1.5))
+        pos, vel = rng.uniform(-0.3, 0.3, 2), rng.uniform(-0.5, 0.5, 2)
+        out = np.empty((2, 2))
+        lip_propagate(times, values, unit.consts, t0, pos, vel, t, out)
+        want = superposition(unit, np.array([t]), times, values, t0, pos, vel)
+        tol = 1e-12 * (1.0 + math.exp(w * (t - t0)))     # (rounding grows as the LIP does)
+        np.testing.assert_allclose(out[0], want['com'][0], atol=tol, rtol=0)
+        np.testing.assert_allclose(out[1], want['com_velocity'][0], atol=w * tol, rtol=0)
+    assert overlapping > 50
+    planner = Planner(PlannerParams(control_delay=0.01))
+    planner.replan(0.0, [0.0, 0.0], [0.0, 0.0])
+    planner.set_goal(1.0, 0.0)
+    for k in range(1, 400):
+        plan = planner.replan(0.002 * k, [0.0005 * k, 0.0], [0.25, 0.0])
+        if k % 40 == 0:
+            for span in (0.01, 0.3):
+                got = plan.propagate(plan.t0, plan.position, plan.velocity, plan.t0 + span)
+                tables = plan._closed_form(np.array([plan.t0 + span]), plan.t0, plan.position,
+                                           plan.velocity)
+                np.testing.assert_allclose(got[0], tables['com'][0], atol=1e-12, rtol=0)
+                np.testing.assert_allclose(got[1], tables['com_velocity'][0], atol=1e-11, rtol=0)

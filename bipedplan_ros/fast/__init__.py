@@ -8,6 +8,7 @@ Each beside the plain numpy formula it implements.
 |---|---|---|
 | :mod:`.unit` | ``boundedness_weights`` | :class:`UnitTransition` (x_u*, F of a transition) |
 | :mod:`.pieces` | ``piece_tables``, ``evaluate_pieces``, ``affine_rows`` | ``superposition`` |
+|  | ``lip_propagate`` | ``superposition`` |
 | :mod:`.qp` | ``factor_limits``, ``parametric_*``, ``settle_limits`` | ``*_reference`` |
 |  | ``zonotope_interval`` | :mod:`bipedplan_ros.core.qp` |
 | :mod:`.horizon` | ``horizon_qp`` | ``horizon_qp_reference`` |
@@ -29,8 +30,8 @@ from .closest import active_set, boundedness_rows, closest_plan, zonotope_interv
 from .estimator import estimator_update
 from .feet import foot_poses, sole_poses
 from .horizon import horizon_qp, HorizonInput, HorizonOutput
-from .pieces import (affine_rows, evaluate_pieces, EXP_CLIP, first_bad_sample, piece_tables,
-                     PieceMap, superposition, TABLE_EXPONENT, tables_and_evaluate)
+from .pieces import (affine_rows, evaluate_pieces, EXP_CLIP, first_bad_sample, lip_propagate,
+                     piece_tables, PieceMap, superposition, TABLE_EXPONENT, tables_and_evaluate)
 from .qp import factor_limits, parametric_candidate, parametric_solve, settle_limits
 from .replan import replan_step, replan_walk, scratch_layout
 from .state import state_rows
@@ -45,14 +46,14 @@ KERNELS = ('boundedness_weights', 'parametric_solve', 'parametric_candidate', 'f
            'first_bad_sample', 'project_tail', 'foot_poses', 'state_rows', 'scratch_layout',
            'replan_step', 'replan_walk', 'zonotope_interval', 'active_set', 'settle_limits',
            'sole_poses', 'boundedness_rows', 'closest_plan', 'timing_shift_kernel',
-           'estimator_update')
+           'estimator_update', 'lip_propagate')
 
 __all__ = ['COMPILED', 'EXP_CLIP', 'HorizonInput', 'HorizonOutput', 'KERNELS', 'N_CONSTANTS',
            'PieceMap', 'Status', 'TABLE_EXPONENT', 'UnitTransition', 'affine_rows',
            'boundedness_rows', 'boundedness_weights', 'active_set', 'closest_plan',
            'estimator_update',
            'evaluate_pieces', 'factor_limits',
-           'first_bad_sample', 'foot_poses', 'horizon_qp', 'parametric_candidate',
+           'first_bad_sample', 'foot_poses', 'horizon_qp', 'lip_propagate', 'parametric_candidate',
            'parametric_solve', 'piece_tables', 'project_tail', 'replan_step', 'replan_walk',
            'scratch_layout',
            'settle_limits', 'sole_poses', 'state_rows', 'superposition', 'tables_and_evaluate',

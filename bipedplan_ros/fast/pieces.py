@@ -249,6 +249,54 @@ def first_bad_sample(t: np.ndarray, t_min: float) -> int:
     return -1
 
 
+@kernel(f'void({V}, {M}, {V}, float64, {V}, {V}, float64, {M})')
+def lip_propagate(times: np.ndarray, values: np.ndarray, consts: np.ndarray, t0: float,
+                  position: np.ndarray, velocity: np.ndarray, t: float, out: np.ndarray) -> None:
+    r"""The LIP state at ``t >= t0`` from ``(position, velocity)`` at ``t0``, in ``out`` (2, 2).
+
+    Under the ZMP of :func:`superposition` (``values[k + 1]`` from ``times[k]``, the unit
+    transition's cubic over its window, or a step), interval by interval between the breaks
+    in ``[t0, t]``: on each the ZMP is a cubic :math:`z(\tau)` (overlapping transitions add),
+    so the solution is :math:`z + \ddot z / \omega^2` plus the homogeneous
+    :math:`A \cosh \omega\tau + B \sinh \omega\tau`. Rows: position, velocity. For a short
+    ``t - t0`` (a control delay) it touches only the transitions under way, where the piece
+    tables (:func:`piece_tables`) are made for every one.
+    """
+    w, d = consts[W], consts[D]
+    w2 = w * w
+    n = times.shape[0]
+    for ax in range(2):
+        x, v, s = position[ax], velocity[ax], t0
+        while s < t:
+            end = t
+            a0, a1, a2, a3 = values[0, ax], 0.0, 0.0, 0.0
+            for k in range(n):
+                tk = times[k]
+                jump = values[k + 1, ax] - values[k, ax]
+                if tk > s:
+                    end = min(end, tk)
+                elif d <= 0.0 or s >= tk + d:
+                    a0 += jump
+                else:                        # (under way: u(c0 + tau), ascending coefficients)
+                    c0 = s - tk
+                    b0, b1, b2, b3 = consts[U_C], consts[U_C + 1], consts[U_C + 2], consts[U_C + 3]
+                    a0 += jump * (((b3 * c0 + b2) * c0 + b1) * c0 + b0)
+                    a1 += jump * ((3.0 * b3 * c0 + 2.0 * b2) * c0 + b1)
+                    a2 += jump * (3.0 * b3 * c0 + b2)
+                    a3 += jump * b3
+                    end = min(end, tk + d)
+            span = end - s
+            h0 = x - (a0 + 2.0 * a2 / w2)
+            h1 = (v - (a1 + 6.0 * a3 / w2)) / w
+            ch, sh = math.cosh(w * span), math.sinh(w * span)
+            x = (((a3 * span + a2) * span + a1) * span + a0 + (2.0 * a2 + 6.0 * a3 * span) / w2
+                 + h0 * ch + h1 * sh)
+            v = ((3.0 * a3 * span + 2.0 * a2) * span + a1 + 6.0 * a3 / w2
+                 + w * (h0 * sh + h1 * ch))
+            s = end
+        out[0, ax], out[1, ax] = x, v
+
+
 def superposition(unit: UnitTransition, t: np.ndarray, times: np.ndarray, values: np.ndarray,
                   t0: float, position: np.ndarray,
                   velocity: np.ndarray) -> dict[str, np.ndarray]:

@@ -20,7 +20,7 @@ from ..core.basis import (ArrayLike, cubic_basis, cubic_coefficients, PiecewiseP
                           step_basis)
 from ..core.footsteps import Footstep
 from ..core.lip import LipTrajectory
-from ..fast.pieces import first_bad_sample
+from ..fast.pieces import first_bad_sample, lip_propagate
 from ..fast.unit import UnitTransition
 
 
@@ -262,7 +262,16 @@ class Plan(ClosedForm, PlanFeet):
             ty = LipTrajectory(self.omega, py, t0, pos[1], vel[1])
             return (np.array([float(tx.com(t)), float(ty.com(t))]),
                     np.array([float(tx.com_velocity(t)), float(ty.com_velocity(t))]))
-        out = self._closed_form(np.array([float(t)]), t0, pos, vel)
+        t0, t = float(t0), float(t)
+        if t >= t0 and pos.shape == vel.shape == (2,):    # (interval by interval: a delay's)
+            out = np.empty((2, 2))
+            try:
+                lip_propagate(self.transition_times, self.zmp_values, self.unit.consts, t0, pos,
+                              vel, t, out)
+                return out[0], out[1]
+            except TypeError:               # (not contiguous float64: as below)
+                pass
+        out = self._closed_form(np.array([t]), t0, pos, vel)
         return out['com'][0], out['com_velocity'][0]
 
     def zmp_polynomials(self) -> tuple[PiecewisePolynomial, PiecewisePolynomial]:
