@@ -181,3 +181,24 @@ def test_the_compiled_estimator_is_the_python_one(imperfections, params):
     walk(planner, robot, GOAL, 4.0, pushes=PUSH)
     assert both.states > 1900
     assert planner.estimator.compiled._arrays is not None
+
+
+@pytest.mark.parametrize('compiled', [True, False], ids=['compiled', 'python'])
+def test_a_state_held_still_tells_nothing_of_omega(compiled):
+    """A measured state that does not change while the plan walks 1 s: the estimate stays.
+
+    (A frozen estimator, a robot held still.) The same state with 1e-9 m of noise is a
+    pendulum that does not follow its ZMP, and the estimate falls to its floor.
+    """
+    if compiled and not estimator.COMPILED:
+        pytest.skip('numba is not there: only the Python runs')
+    rng = np.random.default_rng(5)
+    for jitter, settles_at in ((0.0, 1.0), (1e-9, estimator.RATIO_RANGE[0])):
+        params = PlannerParams(**ROBUST)
+        planner = Planner(params)
+        planner._estimator = StateEstimator(params, compiled=compiled)
+        planner.replan(0.0, np.zeros(2), np.zeros(2))
+        planner.set_goal(*GOAL)
+        for k in range(1, 500):
+            planner.replan(0.002 * k, jitter * rng.normal(size=2), np.zeros(2))
+        assert planner.estimator.ratio == pytest.approx(settles_at, abs=0.02), jitter

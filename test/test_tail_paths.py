@@ -145,10 +145,10 @@ def test_stuck_robot_plans_like_cold_plans(monkeypatch):
 def test_a_new_omega_is_taken_and_its_horizon_built_between_states(monkeypatch):
     """With omega identified, the model changes in ``prepare`` (idle time), not in a replan.
 
-    A stuck robot reads as a weak pendulum: the estimate falls by 30 % within 0.2 s, and the
-    plans follow it in steps of 2 %. Each step is taken after a replan, with the horizon of the
-    walk for the new model, which the next replan uses; the cold planner (never prepared) takes
-    the same steps in its replans, and every plan is the same.
+    A robot whose ω is 15 % above the model's: the estimate climbs to it in the walk's first
+    second, and the plans follow it in steps of 2 %. Each step is taken after a replan, with the
+    horizon of the walk for the new model, which the next replan uses; the cold planner (never
+    prepared) takes the same steps in its replans, and every plan is the same.
     """
     switches = []
     adapt, prepare = Planner._adapt, Planner.prepare
@@ -169,7 +169,7 @@ def test_a_new_omega_is_taken_and_its_horizon_built_between_states(monkeypatch):
 
     monkeypatch.setattr(Planner, '_adapt', watched_adapt)
     monkeypatch.setattr(Planner, 'prepare', watched_prepare)
-    hot, cold = closed_loop(LipRobot(OMEGA, ROBOT_DT), 0.3, stuck=True,
+    hot, cold = closed_loop(LipRobot(OMEGA, ROBOT_DT, Imperfections(omega_ratio=1.15)), 1.5,
                             params=planner_params(**ROBUST))
     in_hot = [w for reuse, w in switches if reuse]
     assert len(in_hot) >= 5 and set(in_hot) == {'prepare'}, switches

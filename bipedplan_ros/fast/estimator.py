@@ -111,15 +111,16 @@ def _sample(dt: float, c0: float, c1: float, dv0: float, dv1: float, i0: float, 
 
 
 @kernel(f'{M}(float64, boolean, boolean, float64, float64, float64, float64, float64, float64, '
-        f'float64, {V}, {M})')
+        f'float64, boolean, {V}, {M})')
 def estimator_update(dt: float, restart: bool, has_p: bool, p0: float, p1: float, y0: float,
-                     y1: float, u0: float, u1: float, w: float, s: np.ndarray,
+                     y1: float, u0: float, u1: float, w: float, frozen: bool, s: np.ndarray,
                      cand: np.ndarray) -> np.ndarray:
     """The equivalent (position, velocity, capture point) rows of this measured state.
 
     ``restart``: the estimate starts again from it (no committed ZMP ``p``, a gap, the first
     state); else it is predicted over ``dt`` under ``p`` and corrected. ``w``: the natural
-    frequency planned with. Updates ``s`` and ``cand`` in place.
+    frequency planned with; ``frozen``: the measurement is the one before (not a sample of the
+    identification). Updates ``s`` and ``cand`` in place.
     """
     identify = s[S_MEMORY] > 0.0
     if restart:
@@ -168,7 +169,7 @@ def estimator_update(dt: float, restart: bool, has_p: bool, p0: float, p1: float
             m0, m1 = f0 + gain * (u0 - f0), f1 + gain * (u1 - f1)
         else:
             n0, n1, m0, m1 = y0, y1, u0, u1
-        if identify:
+        if identify and not frozen:
             _sample(dt, x0 + 0.5 * dt * v0, x1 + 0.5 * dt * v1, m0 - v0, m1 - v1, a0, a1, s,
                     cand)
         s[S_X0], s[S_X1], s[S_V0], s[S_V1] = n0, n1, m0, m1

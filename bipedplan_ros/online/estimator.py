@@ -26,9 +26,12 @@ there is no estimator and a replan starts from the state as measured):
   :math:`\Delta v = \kappa\,\omega^2 (x - p_a)\,\Delta t`, :math:`\kappa = (\omega_r/\omega)^2`,
   with a memory of ~:math:`T_\omega` of walking (it forgets only as fast as the motion
   informs it: standing still, the estimate stays) and residuals far beyond the model's
-  (pushes) down-weighted. The capture point is measured with it, :math:`\xi = x + v/\omega_r`,
-  the filter predicts with it, and the planner plans with it (:class:`~.planner.Planner` makes
-  its ``com_height`` :math:`g/\omega_r^2` whenever the estimate moved 2 % from the one in use).
+  (pushes) down-weighted. A measured state equal to the one before, number for number (an
+  estimator that froze, a robot held still while its plan walks on), is not a sample: no
+  pendulum answers so, and taking it made the estimate fall to its floor within 0.2 s. The
+  capture point is measured with it, :math:`\xi = x + v/\omega_r`, the filter predicts
+  with it, and the planner plans with it (:class:`~.planner.Planner` makes its
+  ``com_height`` :math:`g/\omega_r^2` whenever the estimate moved 2 % from the one in use).
 
   When ``zmp_lag`` tells no lag, the lag :math:`\tau` is identified with it (:class:`LagFit`):
   a lag not modelled makes the robot's pendulum look weaker (:math:`\kappa` biased low) and
@@ -144,6 +147,7 @@ class StateEstimator:
         self._t: float | None = None
         self._out: EstimatedState | None = None
         self._x = self._v = self._zmp = None
+        self._measured: tuple[float, float, float, float] | None = None   # the last as measured
         self._count = 0
         self._consts: tuple[float, ...] | None = None
 
@@ -181,11 +185,14 @@ class StateEstimator:
             return self._out                       # (the same state again: the same answer)
         zmp = committed_zmp(last) if last is not None else None
         w = self.omega if omega is None else omega
+        measured = (y0, y1, u0, u1)
+        frozen = measured == self._measured      # (not a sample of omega: module docstring)
+        self._measured = measured
         if self._arrays is not None:
             state, candidates = self._arrays
             p0, p1 = zmp if zmp is not None else (0.0, 0.0)
             rows = estimator_update(dt, not dt <= MAX_GAP or zmp is None, zmp is not None, p0,
-                                    p1, y0, y1, u0, u1, w, state, candidates)
+                                    p1, y0, y1, u0, u1, w, frozen, state, candidates)
             self.lag, self.ratio = float(state[S_LAG]), float(state[S_RATIO])
             self._t = t
             self._out = rows[0], rows[1], rows[2]
@@ -195,7 +202,7 @@ class StateEstimator:
             if zmp is not None and self._zmp is None:
                 self._zmp = zmp
         else:
-            self._step(dt, zmp, y0, y1, u0, u1)
+            self._step(dt, zmp, y0, y1, u0, u1, frozen)
         self._t = t
         self._out = self._equivalent(w)
         return self._out
@@ -212,8 +219,11 @@ class StateEstimator:
         return consts
 
     def _step(self, dt: float, zmp: tuple[float, float], y0: float, y1: float, u0: float,
-              u1: float) -> None:
-        """Predict over ``dt`` under the applied ZMP, correct with the measurement, identify."""
+              u1: float, frozen: bool = False) -> None:
+        """Predict over ``dt`` under the applied ZMP, correct with the measurement, identify.
+
+        ``frozen``: the measurement is the one before (not a sample of the identification).
+        """
         _, w, c, s, gain, keep = self._constants(dt)
         p0, p1 = zmp
         fit = self._fit
@@ -237,7 +247,7 @@ class StateEstimator:
             m0, m1 = f0 + gain * (u0 - f0), f1 + gain * (u1 - f1)
         else:
             n0, n1, m0, m1 = y0, y1, u0, u1
-        if fit is not None:
+        if fit is not None and not frozen:
             fit.sample(dt, x0 + 0.5 * dt * v0, x1 + 0.5 * dt * v1, m0 - v0, m1 - v1)
             self.lag, self.ratio = fit.lag, fit.ratio
         self._x, self._v = (n0, n1), (m0, m1)
