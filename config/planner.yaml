@@ -24,6 +24,9 @@
     swing_height: 0.05
     control_delay: 0.0
     zmp_lag: 0.0
+    # A robot whose measured state is noisy or whose CoM height is not known to a few per
+    # cent: state_filter_time 0.03, omega_estimation_time 1.0 (README, "On a robot that is
+    # not the planner's model"; without them, under noise, the footholds follow the noise).
     state_filter_time: 0.0
     omega_estimation_time: 0.0
     foothold_freeze_time: 0.0
