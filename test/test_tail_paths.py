@@ -178,7 +178,7 @@ def test_a_new_omega_is_taken_and_its_horizon_built_between_states(monkeypatch):
 
 
 def test_a_walk_begun_again_off_its_goal_is_warmed_between_states(monkeypatch):
-    """The noise loop's walk ends over 3 cm from its goal and begins again (a goal retry).
+    """The noise loop's walk ends beyond its goal's tolerance and begins again (a goal retry).
 
     That walk's QP is assembled and solved in the ``prepare`` before (idle time, on a scratch
     walk begun from the predicted state); the replan that begins it finds the QP assembled;
