@@ -118,8 +118,7 @@ class WalkPolicy:
         x_u = plan.evaluate(np.array([t]))['dcm'][0]
         scratch = Walk(self._walk.prep_open)
         stance, swing, nominal = requested_steps(requests.goal, None, scratch, t, feet, x_u, p)
-        scratch.begin(t, stance, swing, nominal, p.step_duration, p.min_step_duration,
-                      PREP_TIMES[0] * p.step_duration)
+        self._begin(t, stance, swing, nominal, PREP_TIMES[0] * p.step_duration, scratch)
         return self._solver.warm(t, scratch, feet, p, unit, x_u)
 
     def _recover(self, t: float, state: StateRows) -> Plan:
@@ -186,7 +185,8 @@ class WalkPolicy:
         self._begin(t, stance, swing, in_place_footsteps(stance, swing, RECOVERY_STEPS), prep)
 
     def _begin(self, t: float, stance: Footstep, swing: Footstep, steps: list[Footstep],
-               prep_time: float | None) -> None:
+               prep_time: float | None, walk: Walk | None = None) -> None:
+        """Begin ``steps`` on the planner's walk (or on ``walk``) with the model's step times."""
         p = self._model
-        self._walk.begin(t, stance, swing, steps, p.step_duration, p.min_step_duration,
-                         prep_time)
+        walk = self._walk if walk is None else walk
+        walk.begin(t, stance, swing, steps, p.step_duration, p.min_step_duration, prep_time)
