@@ -332,3 +332,34 @@ def test_standing_weights_are_the_unit_transitions():
                                                            big_x * np.eye(2)]), atol=1e-15, rtol=0)
             mid = 0.5 * (feet[LEFT].position + feet[RIGHT].position)
             np.testing.assert_allclose(a.beta, x_u + 1e-4 - mid, atol=1e-12, rtol=0)
+
+
+def test_compiled_timing_check_is_the_python_one(monkeypatch):
+    """The replan's timing check in one compiled call decides as its Python steps do.
+
+    (``fast.timing.timing_adaptation`` against ``online.timing.timing_adaptation_reference``:
+    the bounds, the moving targets' weights, the room, the shift and whether it counts.) On every
+    check of a noisy loop with ω 5 % off and of a stuck robot, where the first step keeps
+    reaching the edges of its ranges and touchdowns move earlier.
+    """
+    from bipedplan_ros.online import solver, timing
+
+    kernel, kinds = solver.timing_adaptation, {'clear': 0, 'kept': 0, 'shift': 0}
+
+    def compared(*args):
+        copies = tuple(a.copy() if isinstance(a, np.ndarray) else a for a in args)
+        got = kernel(*args)
+        want = timing.timing_adaptation_reference(*copies)
+        assert got == pytest.approx(want, rel=1e-9, abs=1e-12), (got, want)
+        lo_along, hi_along, lo_lateral, hi_lateral = args[-1][:4]
+        a, feasible = args[2], args[1]
+        clear = feasible and lo_along < a[0] < hi_along and lo_lateral < a[1] < hi_lateral
+        kinds['clear' if clear else 'shift' if want > 0.0 else 'kept'] += 1
+        return got
+
+    monkeypatch.setattr(solver, 'timing_adaptation', compared)
+    closed_loop(LipRobot(OMEGA, ROBOT_DT, Imperfections(omega_ratio=1.05, **NOISE)), 3.0,
+                check=False)
+    closed_loop(LipRobot(OMEGA, ROBOT_DT), 2.0, stuck=True, check=False)
+    print(kinds)
+    assert min(kinds.values()) >= 10, kinds

@@ -16,6 +16,7 @@ Each beside the plain numpy formula it implements.
 | :mod:`.closest` | ``active_set``, ``closest_plan``, ``boundedness_rows`` | :mod:`..core.qp` |
 | :mod:`.tail` | ``project_tail`` | ``project_tail_reference`` |
 | :mod:`.timing` | ``timing_shift_kernel`` | ``online.timing.timing_shift_reference`` |
+|  | ``timing_adaptation`` | ``online.timing.timing_adaptation_reference`` |
 | :mod:`.estimator` | ``estimator_update`` | ``online.estimator.StateEstimator(compiled=False)`` |
 | :mod:`.feet` | ``foot_poses``, ``sole_poses`` | ``foot_poses_reference`` |
 | :mod:`.replan` | ``replan_step`` (the above at once), ``replan_walk`` (+ tail) | steps |
@@ -37,7 +38,7 @@ from .replan import replan_step, replan_walk, scratch_layout
 from .state import state_rows
 from .status import Status
 from .tail import project_tail
-from .timing import timing_shift_kernel
+from .timing import timing_adaptation, timing_shift_kernel
 from .unit import boundedness_weights, N_CONSTANTS, unit_constants, UnitTransition
 
 KERNELS = ('boundedness_weights', 'parametric_solve', 'parametric_candidate', 'factor_limits',
@@ -46,7 +47,7 @@ KERNELS = ('boundedness_weights', 'parametric_solve', 'parametric_candidate', 'f
            'first_bad_sample', 'project_tail', 'foot_poses', 'state_rows', 'scratch_layout',
            'replan_step', 'replan_walk', 'zonotope_interval', 'active_set', 'settle_limits',
            'sole_poses', 'boundedness_rows', 'closest_plan', 'timing_shift_kernel',
-           'estimator_update', 'lip_propagate')
+           'estimator_update', 'lip_propagate', 'timing_adaptation')
 
 __all__ = ['COMPILED', 'EXP_CLIP', 'HorizonInput', 'HorizonOutput', 'KERNELS', 'N_CONSTANTS',
            'PieceMap', 'Status', 'TABLE_EXPONENT', 'UnitTransition', 'affine_rows',
@@ -57,4 +58,4 @@ __all__ = ['COMPILED', 'EXP_CLIP', 'HorizonInput', 'HorizonOutput', 'KERNELS', '
            'parametric_solve', 'piece_tables', 'project_tail', 'replan_step', 'replan_walk',
            'scratch_layout',
            'settle_limits', 'sole_poses', 'state_rows', 'superposition', 'tables_and_evaluate',
-           'timing_shift_kernel', 'unit_constants', 'zonotope_interval']
+           'timing_adaptation', 'timing_shift_kernel', 'unit_constants', 'zonotope_interval']

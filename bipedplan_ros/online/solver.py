@@ -34,13 +34,14 @@ from .plan import Plan
 from .solution import given, make_plan, plan_template, Template
 from .standing import StandingBalance
 from .swing_terms import add_to_equality, swing_terms
-from .timing import MIN_SHIFT, timing_bounds, timing_room, timing_shift
+from .timing import adaptation_constants
 from .walk import Walk
 from ..core.footsteps import Footstep
 from ..core.qp import solve_box_qp
 from ..fast.pieces import affine_rows
 from ..fast.replan import scratch_layout, walk_constants
 from ..fast.status import OK
+from ..fast.timing import timing_adaptation
 from ..fast.unit import UnitTransition
 
 #: A minimum-jerk swing's displacement per peak acceleration and squared duration, sqrt(3) / 10.
@@ -195,12 +196,12 @@ class Solver:
             hz.qp.closest = carried_limits(old, hz, closest=True)
         groups = hz.layout
         if groups is None:
-            groups = hz.layout = per_horizon(hz, unit, p.swing_height)
+            groups = hz.layout = per_horizon(hz, unit, p)
         swinging = p.swing_compensation and p.swing_leg_mass > 0.0
         fused = None if swinging else self._held(t, state, hz, unit, groups)
         if fused is not None:       # (its rows have the tail within reach: :meth:`_held`)
-            sol, equality, rows, tables, clear = fused
-            swings, psi = [], None
+            sol, equality, rows, tables, clear, psi = fused
+            swings = []
         else:
             sol, equality, swings, psi = self._exact(t, state, hz, feet, p, unit)
             rows = tables = None
@@ -213,10 +214,8 @@ class Solver:
                                                             psi, bool(swings))
             rows = tables = None
             clear = False
-        bounds = (timing_bounds(sol, lb, ub, len(hz.free_idx), hz.first_step_window)
-                  if allow_timing and hz.free_idx and not clear else None)
-        shift = (self._adapt_timing(t, hz, sol, equality, psi, bounds, walk, p, unit)
-                 if bounds is not None else 0.0)
+        shift = (self._adapt_timing(t, hz, sol, equality, psi, lb, ub, walk, p, unit, groups)
+                 if allow_timing and hz.free_idx and not clear else 0.0)
         if shift > 0.0:
             if self.reuse:
                 self._retime(t, hz, walk, p, unit, shift)
@@ -282,27 +281,24 @@ class Solver:
 
     @staticmethod
     def _adapt_timing(t: float, hz: Horizon, sol: Any, equality: Callable, psi: np.ndarray | None,
-                      bounds: tuple[np.ndarray, np.ndarray], walk: Walk, p: PlannerParams,
-                      unit: UnitTransition) -> float:
+                      lb: np.ndarray, ub: np.ndarray, walk: Walk, p: PlannerParams,
+                      unit: UnitTransition, groups: PerHorizon) -> float:
         """Move the next touchdown earlier where the solution ``sol`` needs it (:mod:`.timing`).
 
-        Returns by how much [s] (0: it did not; else the walk must be solved again).
+        ``lb``, ``ub``: the bounds it was solved within; one compiled call
+        (:func:`~bipedplan_ros.fast.timing.timing_adaptation`). Returns by how much [s] (0: it did
+        not; else the walk must be solved again).
         """
         if psi is None:
             psi = unit.boundedness_weights(t, hz.times)
         e_mat, beta = equality()
-        qp = hz.qp
-        later = hz.first_free + 1
-        moving = (psi[later:] @ qp.bmat[later:].reshape(-1, 2 * qp.n)).reshape(2, qp.n)
-        room = timing_room(t, hz.times, hz.first_free, p.min_step_duration, unit.d,
-                           p.foothold_freeze_time)
-        shift = timing_shift(room, p.omega, e_mat, beta, *bounds, moving)
-        # (Keeping a reserve is worth a new timing only where it gets one: at the very edge the
-        # solvers' verdicts would depend on their start.)
-        if shift > 0.0 if not sol.feasible else MIN_SHIFT < shift < room:
+        shift = timing_adaptation(t, bool(sol.feasible), np.ascontiguousarray(sol.a, float), psi,
+                                  np.ascontiguousarray(e_mat, float),
+                                  np.ascontiguousarray(beta, float), hz.qp.bmat, lb, ub, hz.times,
+                                  groups.timing)
+        if shift > 0.0:
             walk.shift_times(hz.first_free, shift)
-            return shift
-        return 0.0
+        return shift
 
     def _retime(self, t: float, hz: Horizon, walk: Walk, p: PlannerParams, unit: UnitTransition,
                 shift: float) -> None:
@@ -333,12 +329,12 @@ class Solver:
               groups: PerHorizon) -> tuple | None:
         """The solve from the held limits fused with the plan's arithmetic (one compiled call).
 
-        ``(solution, its equality, rows, piece tables, clear)``: the rows with the tail within
+        ``(solution, its equality, rows, piece tables, clear, psi)``: the rows with the tail within
         reach (what :meth:`~.horizon.Horizon.keep_tail_reachable` does), ``clear`` whether the
         first step is clear of its ranges' edges (:func:`~.timing.timing_bounds` would keep the
-        timing). None when it does not apply (then the exact solver).
+        timing), the weights at ``t``. None when it does not apply (then the exact solver).
         """
-        scratch_at, horizon, walk_group, rows_shape, sources_shape, _, pieces = groups
+        scratch_at, horizon, walk_group, rows_shape, sources_shape, _, pieces, _ = groups
         out = (np.empty(scratch_at[5]), np.empty(rows_shape), np.empty(sources_shape))
         qp = hz.qp
         done = qp.replan_held(t, state, horizon, walk_group, scratch_at, out)
@@ -352,14 +348,14 @@ class Solver:
         self.stats.fast_solves += 1
         sol, status, clear = done
         scratch, rows, sources = out
-        o_e, o_out, o_breaks, o_starts, n = *scratch_at[1:5], qp.n
+        o_a, o_e, o_out, o_breaks, o_starts, n = *scratch_at[:5], qp.n
         tables = ((sources, scratch[o_breaks:o_starts], scratch[o_starts:], pieces)
                   if status == OK else False)
 
         def equality() -> tuple[np.ndarray, np.ndarray]:
             return scratch[o_e:o_out].reshape(2, n), scratch[o_out:o_out + 2]
 
-        return sol, equality, rows, tables, clear
+        return sol, equality, rows, tables, clear, scratch[:o_a]
 
     def _solve_standing(self, t: float, state: StateRows, feet: dict[str, Footstep],
                         params: PlannerParams, unit: UnitTransition) -> Plan:
@@ -388,10 +384,11 @@ class PerHorizon(NamedTuple):
     sources_shape: tuple[int, int, int]
     template: Template              # what its plans share (:func:`.solution.plan_template`)
     pieces: Any                     # the piece tables' maker (:attr:`UnitTransition.pieces`)
+    timing: np.ndarray              # the timing check's constants (:func:`.adaptation_constants`)
 
 
-def per_horizon(hz: Horizon, unit: UnitTransition, swing_height: float) -> PerHorizon:
-    """:class:`PerHorizon` of ``hz``, its plans' swing apex ``swing_height``."""
+def per_horizon(hz: Horizon, unit: UnitTransition, p: PlannerParams) -> PerHorizon:
+    """:class:`PerHorizon` of ``hz`` planned with ``p``."""
     scratch_at = scratch_layout(hz.times.shape[0], hz.qp.n, unit.d > 0.0)
     rows_base, rows_map = hz.outputs
     n_listed = len(hz.frozen_idx) + len(hz.free_idx)
@@ -401,4 +398,6 @@ def per_horizon(hz: Horizon, unit: UnitTransition, swing_height: float) -> PerHo
                   len(hz.entries) + 1 + n_listed, settled)
     return PerHorizon(scratch_at, (hz.times, unit.consts, rows_base, rows_map), walk_group,
                       rows_base.shape, (2, 4, scratch_at[4] - scratch_at[3] + 1),
-                      plan_template(hz.times, unit, hz, swing_height), unit.pieces)
+                      plan_template(hz.times, unit, hz, p.swing_height), unit.pieces,
+                      adaptation_constants(hz.first_step_window, len(hz.free_idx), hz.first_free,
+                                           p, unit.d))

@@ -18,13 +18,15 @@ SCAN_POINTS touchdowns between that works).
 from __future__ import annotations
 
 import math
-from typing import Callable
+from typing import Callable, NamedTuple
 
 import numpy as np
 
 from ..fast._jit import COMPILED
 from ..fast.qp import zonotope_interval
-from ..fast.timing import timing_shift_kernel
+from ..fast.timing import (C_BISECT, C_D, C_EDGE, C_FIRST, C_FREE, C_LEAD, C_LEAD_MARGIN,
+                           C_MARGIN, C_MIN_SHIFT, C_MIN_STEP, C_OMEGA, C_SCAN, C_WINDOW,
+                           timing_constants, timing_shift_kernel)
 
 TIMING_BISECTIONS = 30   # bisection steps of the touchdown time when it is not exact
 SCAN_POINTS = 16         # touchdown times tried when the earliest does not work (bisection)
@@ -181,3 +183,49 @@ def timing_room(t: float, times: np.ndarray, first_free: int, min_step_duration:
     if window > 0.0 and first_free > 0:
         earliest = max(earliest, prev_time + window)
     return float(times[first_free]) - earliest
+
+
+def adaptation_constants(window: tuple[float, float, float, float], n_free: int,
+                         first_free: int, params: object, d: float) -> np.ndarray:
+    """The constants of the compiled timing check of a horizon.
+
+    (:func:`~bipedplan_ros.fast.timing.timing_adaptation`: ``window`` its first step's
+    (:func:`first_step_window`), ``n_free`` free steps from transition ``first_free``, planned with
+    ``params``, weight shifts of ``d``.)
+    """
+    return timing_constants(window, n_free, first_free, params.min_step_duration, d,
+                            params.foothold_freeze_time, params.omega,
+                            (EDGE, SCAN_POINTS, TIMING_BISECTIONS, LIMIT_MARGIN, MIN_SHIFT,
+                             LEAD_MARGIN))
+
+
+class _Solved(NamedTuple):
+    """What :func:`timing_bounds` reads of a solution."""
+
+    a: np.ndarray
+    feasible: bool
+
+
+def timing_adaptation_reference(t: float, feasible: bool, a: np.ndarray, psi: np.ndarray,
+                                e_mat: np.ndarray, beta: np.ndarray, bmat: np.ndarray,
+                                lb: np.ndarray, ub: np.ndarray, times: np.ndarray,
+                                consts: np.ndarray) -> float:
+    """:func:`~bipedplan_ros.fast.timing.timing_adaptation` by the functions of this module.
+
+    (The tests compare; ``consts`` of :func:`adaptation_constants`, which hold this module's
+    rules.)
+    """
+    assert (consts[C_EDGE], consts[C_SCAN], consts[C_BISECT], consts[C_MARGIN],
+            consts[C_MIN_SHIFT], consts[C_LEAD_MARGIN]) == (
+        EDGE, SCAN_POINTS, TIMING_BISECTIONS, LIMIT_MARGIN, MIN_SHIFT, LEAD_MARGIN)
+    window = tuple(float(x) for x in consts[C_WINDOW:C_WINDOW + 4])
+    bounds = timing_bounds(_Solved(a, feasible), lb, ub, int(consts[C_FREE]), window)
+    if bounds is None:
+        return 0.0
+    first = int(consts[C_FIRST])
+    moving = np.tensordot(psi[first + 1:], bmat[first + 1:], axes=1)
+    room = timing_room(t, times, first, consts[C_MIN_STEP], consts[C_D], consts[C_LEAD])
+    shift = timing_shift_reference(room, consts[C_OMEGA], e_mat, beta, *bounds, moving)
+    # (Keeping a reserve is worth a new timing only where it gets one: at the very edge the
+    # solvers' verdicts would depend on their start.)
+    return shift if (shift > 0.0 if not feasible else MIN_SHIFT < shift < room) else 0.0
