@@ -134,9 +134,9 @@ class Solver:
         """Build and factorise the horizon of the touchdown at ``t_next`` ahead.
 
         With ``walk`` and ``feet`` as they will be then, factorised for the limits it will start
-        from; the next solve uses it if nothing was planned in between. A walk ended by then:
-        the standing QP of ``feet`` (:meth:`.StandingBalance.prepare`). Returns whether it
-        prepared.
+        from, its replans' arguments made (:func:`per_horizon`); the next solve uses it if nothing
+        was planned in between. A walk ended by then: the standing QP of ``feet``
+        (:meth:`.StandingBalance.prepare`). Returns whether it prepared.
         """
         if not self.reuse:
             return False
@@ -152,6 +152,7 @@ class Solver:
             hz.qp.active = carried_limits(old, hz)
         if hz.qp.active is not None:
             hz.qp.factor(hz.qp.active)
+        hz.layout = per_horizon(hz, unit, params)
         self._prepared = (hz, last_plan)
         return True
 
