@@ -363,3 +363,49 @@ def test_compiled_timing_check_is_the_python_one(monkeypatch):
     closed_loop(LipRobot(OMEGA, ROBOT_DT), 2.0, stuck=True, check=False)
     print(kinds)
     assert min(kinds.values()) >= 10, kinds
+
+
+def test_limits_settled_in_the_replan_call_are_its_steps(monkeypatch):
+    """A replan whose held limits changed settles them in one compiled call, as its steps do.
+
+    (``fast.replan.replan_settle`` against ``settle_limits``, the factorisation of the limits
+    found and ``replan_walk`` on them.) On every such replan of a noisy loop with ω 5 % off and a
+    stuck robot: the same limits, status, check, scratch, rows and piece tables.
+    """
+    from bipedplan_ros.fast.qp import settle_limits
+    from bipedplan_ros.fast.replan import replan_walk
+
+    fused, counts = parametric.ParametricBoxQP.replan_settled, {'settled': 0, 'refused': 0}
+
+    def compared(qp, t, state, horizon, walk, layout, out):
+        start = None if qp.active is None else qp.active.copy()
+        got = fused(qp, t, state, horizon, walk, layout, out)
+        if start is None:
+            assert got is None
+            return got
+        held = start.astype(np.int64)
+        psi = out[0][:horizon[0].shape[0] + 1].copy()
+        status = settle_limits(qp.h, qp.f, qp.bmat, qp.base, qp.lb, qp.ub, qp.limits, psi,
+                               state[2], held, parametric.SETTLE_STEPS)
+        fac = qp.factor(held) if status == 0 else None
+        if got is None:
+            counts['refused'] += 1
+            assert fac is None or replan_walk(t, state, horizon, fac[3], walk,
+                                              tuple(np.empty_like(o) for o in out))[0] == 1
+            return got
+        counts['settled'] += 1
+        assert fac is not None
+        np.testing.assert_array_equal(got[0].active, held)
+        steps = tuple(np.empty_like(o) for o in out)
+        status, clear = replan_walk(t, state, horizon, fac[3], walk, steps)
+        assert (status, clear) == got[1:]
+        for mine, theirs in zip(out, steps):
+            np.testing.assert_allclose(mine, theirs, rtol=1e-9, atol=1e-12)
+        return got
+
+    monkeypatch.setattr(parametric.ParametricBoxQP, 'replan_settled', compared)
+    closed_loop(LipRobot(OMEGA, ROBOT_DT, Imperfections(omega_ratio=1.05, **NOISE)), 3.0,
+                check=False)
+    closed_loop(LipRobot(OMEGA, ROBOT_DT), 2.0, stuck=True, check=False)
+    print(counts)
+    assert counts['settled'] >= 20, counts

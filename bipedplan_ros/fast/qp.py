@@ -390,32 +390,19 @@ def boundedness_equality(bmat: np.ndarray, base: np.ndarray, psi: np.ndarray, x_
                     e[ax, j] += pk * bmat[kk, ax, j]
 
 
-@kernel(f'int64({M}, {V}, {T}, {M}, {V}, {V}, {M}, {V}, {V}, int64[::1], int64)')
-def settle_limits(h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarray,
-                  lb: np.ndarray, ub: np.ndarray, limits: np.ndarray, psi: np.ndarray,
-                  x_u: np.ndarray, active: np.ndarray, max_steps: int) -> int:
-    """The limits the minimiser holds, by primal-dual active-set steps from ``active``.
-
-    Each step takes the KKT point of the held limits for these weights (what
-    :func:`factor_limits` and :func:`parametric_candidate` give, for this ``psi`` only: E and beta
-    once, then per step :math:`M = H_{FF}^{-1}`, a_0, the 2x2 multiplier solve): free variables
-    beyond ``limits`` rows lo, hi join the held set, held ones whose multiplier has the wrong sign
-    (beyond 1e-9 of the largest) leave. On OK ``active`` (written in place) holds the limits whose
-    KKT point meets both; NOT_MINIMISER when that takes more than ``max_steps`` steps, SINGULAR
-    when a step leaves fewer than two variables free or a singular system, NOT_BOUNDED (before any
-    step) when no point within the bounds meets the equality (:func:`zonotope_interval`: then the
-    closest plan, whatever the limits).
-    """
+@inline_helper
+def _settle(h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarray, lb: np.ndarray,
+            ub: np.ndarray, limits: np.ndarray, psi: np.ndarray, x_u: np.ndarray,
+            active: np.ndarray, max_steps: int, a: np.ndarray, e: np.ndarray,
+            beta: np.ndarray) -> int:
+    """:func:`settle_limits`, leaving the KKT point ``a`` of the limits found and E, beta."""
     n = h.shape[0]
-    e = np.empty((2, n))
-    beta = np.empty(2)
     boundedness_equality(bmat, base, psi, x_u, e, beta)
     lo, hi = zonotope_interval(e, lb, ub, beta, np.zeros(2))
     if not lo <= 1.0 <= hi:
         return NOT_BOUNDED
     free = np.empty(n, np.int64)
     held = np.empty(n, np.int64)
-    a = np.empty(n)
     g = np.empty(n)
     em = np.empty((2, n))
     new = np.empty(n, np.int64)
@@ -497,3 +484,56 @@ def settle_limits(h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarr
         for j in range(n):
             active[j] = new[j]
     return NOT_MINIMISER
+
+
+@kernel(f'int64({M}, {V}, {T}, {M}, {V}, {V}, {M}, {V}, {V}, int64[::1], int64)')
+def settle_limits(h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarray,
+                  lb: np.ndarray, ub: np.ndarray, limits: np.ndarray, psi: np.ndarray,
+                  x_u: np.ndarray, active: np.ndarray, max_steps: int) -> int:
+    """The limits the minimiser holds, by primal-dual active-set steps from ``active``.
+
+    Each step takes the KKT point of the held limits for these weights (what
+    :func:`factor_limits` and :func:`parametric_candidate` give, for this ``psi`` only: E and beta
+    once, then per step :math:`M = H_{FF}^{-1}`, a_0, the 2x2 multiplier solve): free variables
+    beyond ``limits`` rows lo, hi join the held set, held ones whose multiplier has the wrong sign
+    (beyond 1e-9 of the largest) leave. On OK ``active`` (written in place) holds the limits whose
+    KKT point meets both; NOT_MINIMISER when that takes more than ``max_steps`` steps, SINGULAR
+    when a step leaves fewer than two variables free or a singular system, NOT_BOUNDED (before any
+    step) when no point within the bounds meets the equality (:func:`zonotope_interval`: then the
+    closest plan, whatever the limits).
+    """
+    n = h.shape[0]
+    return _settle(h, f, bmat, base, lb, ub, limits, psi, x_u, active, max_steps, np.empty(n),
+                   np.empty((2, n)), np.empty(2))
+
+
+@kernel(f'int64({M}, {V}, {T}, {M}, {V}, {V}, {M}, {V}, {V}, int64[::1], int64, float64, {V}, '
+        f'{V}, {V})')
+def settle_point(h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarray,
+                 lb: np.ndarray, ub: np.ndarray, limits: np.ndarray, psi: np.ndarray,
+                 x_u: np.ndarray, active: np.ndarray, max_steps: int, tol: float, a: np.ndarray,
+                 e: np.ndarray, out: np.ndarray) -> int:
+    """:func:`settle_limits`, then the minimiser as :func:`parametric_solve` writes it.
+
+    ``a`` (n,) the KKT point of the limits found, clipped to the bounds; ``e`` E by rows (2 n);
+    ``out`` = (beta0, beta1, r0, r1). Returns settle_limits' status, or NOT_MINIMISER when the
+    equality is missed by more than ``tol``.
+    """
+    n = h.shape[0]
+    e2 = np.empty((2, n))
+    beta = np.empty(2)
+    status = _settle(h, f, bmat, base, lb, ub, limits, psi, x_u, active, max_steps, a, e2, beta)
+    if status != OK:
+        return status
+    r0 = -beta[0]
+    r1 = -beta[1]
+    for j in range(n):
+        a[j] = min(max(a[j], limits[2, j]), limits[3, j])
+        e[j] = e2[0, j]
+        e[n + j] = e2[1, j]
+        r0 += e2[0, j] * a[j]
+        r1 += e2[1, j] * a[j]
+    out[0], out[1], out[2], out[3] = beta[0], beta[1], r0, r1
+    if abs(r0) > tol or abs(r1) > tol:
+        return NOT_MINIMISER
+    return OK

@@ -37,9 +37,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._jit import kernel, numba
+from ._jit import inline_helper, kernel, numba
 from .pieces import affine_rows, piece_tables
-from .qp import parametric_solve
+from .qp import parametric_solve, settle_point
 from .status import BAD_SCRATCH, NOT_MINIMISER, OK
 from .tail import project_tail
 from .unit import boundedness_weights, D
@@ -115,6 +115,22 @@ def walk_constants(step_limits: np.ndarray, last_fixed: np.ndarray,
     return out
 
 
+@inline_helper
+def _walk_rows(horizon: tuple, walk: tuple, out: tuple) -> int:
+    """The tail kept within reach, and 1 when the first step is clear (:func:`replan_walk`)."""
+    nominal, frames, consts, first_row, settled = walk
+    scratch, rows = out[0], out[1]
+    k = horizon[0].shape[0]          # K transitions: K + 1 ZMP values in rows, psi in scratch
+    if rows.shape[0] > first_row:    # (the rows of the tail: ``nominal``'s)
+        prev = rows[first_row - 1] if first_row > k + 1 else consts[LAST:WINDOW]
+        project_tail(prev, nominal, frames, consts[LIMITS:LAST], settled, rows[first_row:])
+    along, lateral = scratch[k + 1], scratch[k + 2]     # a[:2] (:func:`scratch_layout`)
+    lo_along, hi_along = consts[WINDOW], consts[WINDOW + 1]
+    lo_lateral, hi_lateral = consts[WINDOW + 2], consts[WINDOW + 3]
+    clear = lo_along < along < hi_along and lo_lateral < lateral < hi_lateral
+    return 1 if clear else 0
+
+
 def _walk_signature() -> object:
     """:func:`replan_walk`'s argument groups as numba types (None without numba)."""
     if numba is None:
@@ -139,14 +155,50 @@ def replan_walk(t: float, state: tuple, horizon: tuple, factor: tuple, walk: tup
     status = replan_step(t, state, horizon, factor, out)
     if status == NOT_MINIMISER or status == BAD_SCRATCH:
         return status, 0
-    nominal, frames, consts, first_row, settled = walk
-    scratch, rows = out[0], out[1]
-    k = horizon[0].shape[0]          # K transitions: K + 1 ZMP values in rows, psi in scratch
-    if rows.shape[0] > first_row:    # (the rows of the tail: ``nominal``'s)
-        prev = rows[first_row - 1] if first_row > k + 1 else consts[LAST:WINDOW]
-        project_tail(prev, nominal, frames, consts[LIMITS:LAST], settled, rows[first_row:])
-    along, lateral = scratch[k + 1], scratch[k + 2]     # a[:2] (:func:`scratch_layout`)
-    lo_along, hi_along = consts[WINDOW], consts[WINDOW + 1]
-    lo_lateral, hi_lateral = consts[WINDOW + 2], consts[WINDOW + 3]
-    clear = lo_along < along < hi_along and lo_lateral < lateral < hi_lateral
-    return status, 1 if clear else 0
+    return status, _walk_rows(horizon, walk, out)
+
+
+def _settle_signature() -> object:
+    """:func:`replan_settle`'s argument groups as numba types (None without numba)."""
+    if numba is None:
+        return None
+    t = numba.types
+    v, m, c = t.float64[::1], t.float64[:, ::1], t.float64[:, :, ::1]
+    i = t.int64
+    return t.UniTuple(i, 2)(t.float64, t.UniTuple(v, 3), t.Tuple((v, v, m, c)),
+                            t.Tuple((m, v, c, m, v, v, m, t.float64, i)),
+                            t.Tuple((m, m, v, i, i)), t.Tuple((v, m, c)), t.int64[::1])
+
+
+@kernel(_settle_signature())
+def replan_settle(t: float, state: tuple, horizon: tuple, problem: tuple, walk: tuple,
+                  out: tuple, active: np.ndarray) -> tuple[int, int]:
+    """:func:`replan_walk` where the limits ``active`` held last are not the minimiser's.
+
+    The limits it holds found first by active-set steps from those (:func:`~.qp.settle_point`,
+    written into ``active``), on the QP ``problem`` = (h, f, bmat, base, lb, ub, limits,
+    tolerance, most steps); then the rows, tables, tail and check as :func:`replan_walk`. Returns
+    ``(status, clear)``: the settle's status when it is not OK (NOT_BOUNDED, SINGULAR,
+    NOT_MINIMISER: the rest unwritten, the exact solver decides), BAD_SCRATCH, else
+    :func:`replan_step`'s.
+    """
+    position, velocity, x_u = state
+    times, consts, rows_base, rows_map = horizon
+    h, f, bmat, base, lb, ub, limits, tol, max_steps = problem
+    scratch, rows, sources = out
+    n = h.shape[0]
+    o_a, o_e, o_out, o_breaks, o_starts, size = scratch_layout(times.shape[0], n,
+                                                               consts[D] > 0.0)
+    if scratch.shape[0] != size:
+        return BAD_SCRATCH, 0
+    psi = scratch[0:o_a]
+    a = scratch[o_a:o_e]
+    boundedness_weights(t, times, consts, psi)
+    status = settle_point(h, f, bmat, base, lb, ub, limits, psi, x_u, active, max_steps, tol, a,
+                          scratch[o_e:o_out], scratch[o_out:o_breaks])
+    if status != OK:
+        return status, 0
+    affine_rows(rows_base, rows_map, a, rows)
+    status = piece_tables(times, rows, t, t, position, velocity, consts,
+                          scratch[o_breaks:o_starts], scratch[o_starts:size], sources)
+    return status, _walk_rows(horizon, walk, out)

@@ -18,8 +18,8 @@ from ..core.qp import BoxQPResult, FEASIBILITY_TOL, PENALTY, solve_box_qp
 from ..fast._jit import COMPILED
 from ..fast.closest import active_set, boundedness_rows, closest_plan
 from ..fast.qp import factor_limits, parametric_solve, settle_limits
-from ..fast.replan import replan_walk
-from ..fast.status import BAD_SCRATCH, NOT_MINIMISER, Status
+from ..fast.replan import replan_settle, replan_walk
+from ..fast.status import BAD_SCRATCH, NOT_MINIMISER, OK, OVERLAP, Status, TOO_FAR
 
 
 SETTLE_STEPS = 12        # active-set steps tried on the compiled factorisations
@@ -69,6 +69,9 @@ class ParametricBoxQP:
             # Rows lo, hi (a limit crossed beyond these: not the held ones), lb, ub.
             limits = np.array([lb - 1e-10 * scale, ub + 1e-10 * scale, lb, ub], dtype=float)
         self.limits = limits
+        # (replan_settle's QP group: the same arrays, one tuple)
+        self._problem = (self.h, self.f, self.bmat, self.base, self.lb, self.ub, limits,
+                         FEASIBILITY_TOL, SETTLE_STEPS)
         self._factors: dict[bytes, tuple | None] = {}
         self._last_factor: tuple | None = None
         self.active: np.ndarray | None = None   # limits held by the last exact solution
@@ -291,4 +294,27 @@ class ParametricBoxQP:
         scratch = out[0]
         o_a, o_e, o_out, o_breaks = layout[:4]
         return (BoxQPResult(scratch[o_a:o_e], scratch[o_out + 2:o_breaks], True, fac[2], 1),
+                status, clear)
+
+    def replan_settled(self, t: float, state: tuple, horizon: tuple, walk: tuple, layout: tuple,
+                       out: tuple) -> tuple | None:
+        """:meth:`replan_held` where the held limits are not the minimiser's, in one compiled call.
+
+        The limits it holds are found by active-set steps from the held ones first (as
+        :meth:`settle`; :func:`~bipedplan_ros.fast.replan.replan_settle`) and held from now on;
+        their factorisation is made when next needed (:meth:`factor`: a planner does it in idle
+        time). Returns what :meth:`replan_held` does, or None when there are no held limits or
+        they do not settle (then :meth:`exact`).
+        """
+        if self.active is None:
+            return None
+        held = np.array(self.active, dtype=np.int64)
+        status, clear = replan_settle(t, state, horizon, self._problem, walk, out, held)
+        if status != OK and status != OVERLAP and status != TOO_FAR:   # (only the tables failed)
+            return None
+        self.active = held
+        self.solves += 1
+        scratch = out[0]
+        o_a, o_e, o_out, o_breaks = layout[:4]
+        return (BoxQPResult(scratch[o_a:o_e], scratch[o_out + 2:o_breaks], True, held, 1),
                 status, clear)

@@ -247,6 +247,7 @@ class Planner(WalkPolicy):
         plan = self._last_plan
         if plan is None:
             return False
+        self._solver.factor_held()
         # (With control_delay the plan is the measured state's (from_state) but was solved
         # from the state it acts at, delay later: the horizons' times are those.)
         after = plan.t0 + self._model.control_delay

@@ -174,6 +174,18 @@ class Solver:
         self.stats.warmed += 1
         return True
 
+    def factor_held(self) -> None:
+        """Factorise the limits the horizon in use holds, if not yet (for idle time).
+
+        After limits settled in a replan (:meth:`.ParametricBoxQP.replan_settled`), the next
+        replan's solve from them needs their factorisation.
+        """
+        hz = self._horizon
+        if self.reuse and hz is not None and hz.qp.active is not None:
+            fac = hz.qp.factor(hz.qp.active)
+            if fac is not None:
+                hz.qp.active = fac[2]     # (found by identity: ParametricBoxQP.replan_held)
+
     def forget(self) -> None:
         """Drop the prepared horizon (the walk changed)."""
         self._prepared = None
@@ -339,11 +351,8 @@ class Solver:
         out = (np.empty(scratch_at[5]), np.empty(rows_shape), np.empty(sources_shape))
         qp = hz.qp
         done = qp.replan_held(t, state, horizon, walk_group, scratch_at, out)
-        if done is None and qp.active is not None:
-            settled = qp.settle(unit.boundedness_weights(t, hz.times), state[2])
-            if settled is not None:        # (the limits changed: one more compiled call)
-                qp.active = settled
-                done = qp.replan_held(t, state, horizon, walk_group, scratch_at, out)
+        if done is None:        # (the limits changed: they are settled in one more compiled call)
+            done = qp.replan_settled(t, state, horizon, walk_group, scratch_at, out)
         if done is None:
             return None
         self.stats.fast_solves += 1
