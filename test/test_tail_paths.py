@@ -17,7 +17,7 @@ from bipedplan_ros import Planner
 from bipedplan_ros.core.qp import active_set_qp, solve_box_qp
 from bipedplan_ros.online import horizon_memo, parametric
 from bipedplan_ros.online.policy import WalkPolicy
-from bipedplan_ros.tools.bench.closed_loops import GOAL, ROBOT_DT, ROBUST
+from bipedplan_ros.tools.bench.closed_loops import BipedplanMethod, GOAL, ROBOT_DT, ROBUST
 from bipedplan_ros.tools.bench.settings import OMEGA, planner_params
 from bipedplan_ros.tools.bench.tail import NOISE
 from bipedplan_ros.tools.robot import Imperfections, LipRobot
@@ -409,3 +409,56 @@ def test_limits_settled_in_the_replan_call_are_its_steps(monkeypatch):
     closed_loop(LipRobot(OMEGA, ROBOT_DT), 2.0, stuck=True, check=False)
     print(counts)
     assert counts['settled'] >= 20, counts
+
+
+def test_closest_plans_in_the_replan_call_are_the_exact_solvers(monkeypatch):
+    """While no plan is bounded, the replan's one compiled call plans what ``exact`` does.
+
+    (``fast.replan.replan_closest`` against ``ParametricBoxQP.exact`` from the same limits.) On
+    every replan after the push of the combined loop that no plan within the limits can bound:
+    the same plan closest to bounded, limits held, verdict and ZMP rows; and it declines where a
+    plan is bounded again.
+    """
+    from bipedplan_ros.fast.pieces import affine_rows
+    from bipedplan_ros.tools.bench.tail import SCENARIOS
+
+    fused, counts = parametric.ParametricBoxQP.replan_closest, {'closest': 0, 'declined': 0}
+
+    def compared(qp, t, state, horizon, walk, layout, out):
+        start, active = qp.closest, qp.active
+        got = fused(qp, t, state, horizon, walk, layout, out)
+        if start is None or active is not None:
+            assert got is None
+            return got
+        after = qp.active, qp.closest
+        qp.active, qp.closest = None, start
+        psi = out[0][:horizon[0].shape[0] + 1].copy()
+        sol, _, _ = qp.exact(psi, state[2])
+        qp.active, qp.closest = after
+        if got is None:
+            counts['declined'] += 1
+            return got
+        counts['closest'] += 1
+        assert not sol.feasible and not got[0].feasible
+        np.testing.assert_allclose(got[0].a, sol.a, rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(got[0].active, sol.active)
+        rows = np.empty_like(out[1])
+        affine_rows(horizon[2], horizon[3], sol.a, rows)
+        first_tail = walk[3]
+        np.testing.assert_allclose(out[1][:first_tail], rows[:first_tail], rtol=0, atol=1e-12)
+        return got
+
+    monkeypatch.setattr(parametric.ParametricBoxQP, 'replan_closest', compared)
+    _, imperfect, pushes, _ = SCENARIOS[3]
+    method = BipedplanMethod(imperfect.delay, references=True, prepare=True, **ROBUST)
+    robot = LipRobot(OMEGA, ROBOT_DT, imperfect)
+    method.start(*robot.measure())
+    pending = sorted(pushes)
+    for _ in range(int(round(3.0 / ROBOT_DT))):
+        while pending and pending[0][0] <= robot.t + 1e-9:
+            robot.push(pending.pop(0)[1])
+        plan = method.command(*robot.measure())
+        method.idle()
+        robot.step(plan)
+    print(counts)
+    assert counts['closest'] >= 10 and counts['declined'] >= 1, counts

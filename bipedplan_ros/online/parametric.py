@@ -18,11 +18,12 @@ from ..core.qp import BoxQPResult, FEASIBILITY_TOL, PENALTY, solve_box_qp
 from ..fast._jit import COMPILED
 from ..fast.closest import active_set, boundedness_rows, closest_plan
 from ..fast.qp import factor_limits, parametric_solve, settle_limits
-from ..fast.replan import replan_settle, replan_walk
+from ..fast.replan import replan_closest, replan_settle, replan_walk
 from ..fast.status import BAD_SCRATCH, NOT_MINIMISER, OK, OVERLAP, Status, TOO_FAR
 
 
 SETTLE_STEPS = 12        # active-set steps tried on the compiled factorisations
+CLOSEST_ITERATIONS = 60  # iterations of the compiled solvers from the plan closest to bounded
 
 
 class ParametricBoxQP:
@@ -72,6 +73,8 @@ class ParametricBoxQP:
         # (replan_settle's QP group: the same arrays, one tuple)
         self._problem = (self.h, self.f, self.bmat, self.base, self.lb, self.ub, limits,
                          FEASIBILITY_TOL, SETTLE_STEPS)
+        self._closest_problem = (self.h, self.f, self.bmat, self.base, self.lb, self.ub, PENALTY,
+                                 FEASIBILITY_TOL, CLOSEST_ITERATIONS)
         self._factors: dict[bytes, tuple | None] = {}
         self._last_factor: tuple | None = None
         self.active: np.ndarray | None = None   # limits held by the last exact solution
@@ -193,7 +196,7 @@ class ParametricBoxQP:
         x, work = closest.a, closest.active
         e = np.ascontiguousarray(e)
         iterations = active_set(self.h, self.f, e, np.ascontiguousarray(beta), self.lb, self.ub,
-                                x, work, 60)
+                                x, work, CLOSEST_ITERATIONS)
         if iterations <= 0:
             return None
         residual = e @ x - beta
@@ -221,7 +224,8 @@ class ParametricBoxQP:
             work = held.astype(np.int64)
         else:
             work = np.where(x <= self.lb, 1, np.where(x >= self.ub, -1, 0)).astype(np.int64)
-        iterations = closest_plan(self.h, self.f, e, beta, PENALTY, self.lb, self.ub, x, work, 60)
+        iterations = closest_plan(self.h, self.f, e, beta, PENALTY, self.lb, self.ub, x, work,
+                                  CLOSEST_ITERATIONS)
         if iterations <= 0:
             return None
         residual = e @ x - beta
@@ -318,3 +322,28 @@ class ParametricBoxQP:
         o_a, o_e, o_out, o_breaks = layout[:4]
         return (BoxQPResult(scratch[o_a:o_e], scratch[o_out + 2:o_breaks], True, held, 1),
                 status, clear)
+
+    def replan_closest(self, t: float, state: tuple, horizon: tuple, walk: tuple, layout: tuple,
+                       out: tuple) -> tuple | None:
+        """:meth:`replan_held` after a plan closest to bounded, while no plan is bounded.
+
+        The plan closest to bounded from the limits the last one held (what :meth:`exact` solves
+        then, by :meth:`_closest`) fused with the plan's arithmetic in one compiled call
+        (:func:`~bipedplan_ros.fast.replan.replan_closest`). Returns what :meth:`replan_held`
+        does (``clear`` false unless the plan is bounded), or None when the last plan was bounded,
+        this state has a bounded plan or the solver did not converge (then :meth:`exact`).
+        """
+        if self.closest is None or self.active is not None:
+            return None
+        x = self._clipped_start().copy()
+        work = self.closest.astype(np.int64)
+        status, clear, feasible, iterations = replan_closest(
+            t, state, horizon, self._closest_problem, walk, out, x, work)
+        if status != OK and status != OVERLAP and status != TOO_FAR:   # (only the tables failed)
+            return None
+        self.active = work if feasible else None
+        self.closest = None if feasible else work
+        scratch = out[0]
+        o_a, o_e, o_out, o_breaks = layout[:4]
+        return (BoxQPResult(scratch[o_a:o_e], scratch[o_out + 2:o_breaks], bool(feasible), work,
+                            iterations), status, clear)

@@ -342,6 +342,9 @@ class Solver:
               groups: PerHorizon) -> tuple | None:
         """The solve from the held limits fused with the plan's arithmetic (one compiled call).
 
+        Where they are not the minimiser's, the limits it holds are settled in a second call; while
+        no plan is bounded, the plan closest to it is solved so (:class:`.ParametricBoxQP`).
+
         ``(solution, its equality, rows, piece tables, clear, psi)``: the rows with the tail within
         reach (what :meth:`~.horizon.Horizon.keep_tail_reachable` does), ``clear`` whether the
         first step is clear of its ranges' edges (:func:`~.timing.timing_bounds` would keep the
@@ -353,9 +356,16 @@ class Solver:
         done = qp.replan_held(t, state, horizon, walk_group, scratch_at, out)
         if done is None:        # (the limits changed: they are settled in one more compiled call)
             done = qp.replan_settled(t, state, horizon, walk_group, scratch_at, out)
+        closest = False
+        if done is None:        # (still no plan bounded: the closest one, in one compiled call)
+            done = qp.replan_closest(t, state, horizon, walk_group, scratch_at, out)
+            closest = done is not None
         if done is None:
             return None
-        self.stats.fast_solves += 1
+        if closest:
+            self.stats.exact_solves += 1
+        else:
+            self.stats.fast_solves += 1
         sol, status, clear = done
         scratch, rows, sources = out
         o_a, o_e, o_out, o_breaks, o_starts, n = *scratch_at[:5], qp.n
