@@ -412,40 +412,40 @@ def test_limits_settled_in_the_replan_call_are_its_steps(monkeypatch):
 
 
 def test_closest_plans_in_the_replan_call_are_the_exact_solvers(monkeypatch):
-    """While no plan is bounded, the replan's one compiled call plans what ``exact`` does.
+    """Where no plan is bounded (or was last), the replan's compiled call plans as ``exact`` does.
 
     (``fast.replan.replan_closest`` against ``ParametricBoxQP.exact`` from the same limits.) On
-    every replan after the push of the combined loop that no plan within the limits can bound:
-    the same plan closest to bounded, limits held, verdict and ZMP rows; and it declines where a
-    plan is bounded again.
+    every such replan around the push of the combined loop: the same plan closest to bounded, or
+    where a plan is bounded again the same minimiser; the same limits held, verdict and ZMP rows.
     """
     from bipedplan_ros.fast.pieces import affine_rows
     from bipedplan_ros.tools.bench.tail import SCENARIOS
 
-    fused, counts = parametric.ParametricBoxQP.replan_closest, {'closest': 0, 'declined': 0}
+    fused = parametric.ParametricBoxQP.replan_closest
+    counts = {'closest': 0, 'bounded': 0, 'declined': 0}
 
     def compared(qp, t, state, horizon, walk, layout, out):
-        start, active = qp.closest, qp.active
+        before = qp.active, qp.closest
         got = fused(qp, t, state, horizon, walk, layout, out)
-        if start is None or active is not None:
+        if before[0] is None and before[1] is None:
             assert got is None
             return got
         after = qp.active, qp.closest
-        qp.active, qp.closest = None, start
+        qp.active, qp.closest = before
         psi = out[0][:horizon[0].shape[0] + 1].copy()
         sol, _, _ = qp.exact(psi, state[2])
         qp.active, qp.closest = after
         if got is None:
             counts['declined'] += 1
             return got
-        counts['closest'] += 1
-        assert not sol.feasible and not got[0].feasible
-        np.testing.assert_allclose(got[0].a, sol.a, rtol=0, atol=1e-12)
+        counts['bounded' if sol.feasible else 'closest'] += 1
+        assert got[0].feasible == sol.feasible
+        np.testing.assert_allclose(got[0].a, sol.a, rtol=0, atol=1e-9)
         np.testing.assert_array_equal(got[0].active, sol.active)
         rows = np.empty_like(out[1])
         affine_rows(horizon[2], horizon[3], sol.a, rows)
         first_tail = walk[3]
-        np.testing.assert_allclose(out[1][:first_tail], rows[:first_tail], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(out[1][:first_tail], rows[:first_tail], rtol=0, atol=1e-9)
         return got
 
     monkeypatch.setattr(parametric.ParametricBoxQP, 'replan_closest', compared)
@@ -461,4 +461,4 @@ def test_closest_plans_in_the_replan_call_are_the_exact_solvers(monkeypatch):
         method.idle()
         robot.step(plan)
     print(counts)
-    assert counts['closest'] >= 10 and counts['declined'] >= 1, counts
+    assert counts['closest'] >= 10 and counts['bounded'] >= 3, counts

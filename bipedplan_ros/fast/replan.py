@@ -38,10 +38,10 @@ from __future__ import annotations
 import numpy as np
 
 from ._jit import inline_helper, kernel, numba
-from .closest import boundedness_rows, closest_plan
+from .closest import active_set, boundedness_rows, closest_plan
 from .pieces import affine_rows, piece_tables
 from .qp import parametric_solve, settle_point
-from .status import BAD_SCRATCH, BOUNDED, NOT_CONVERGED, NOT_MINIMISER, OK
+from .status import BAD_SCRATCH, NOT_CONVERGED, NOT_MINIMISER, OK
 from .tail import project_tail
 from .unit import boundedness_weights, D
 
@@ -211,28 +211,32 @@ def _closest_signature() -> object:
         return None
     t = numba.types
     v, m, c = t.float64[::1], t.float64[:, ::1], t.float64[:, :, ::1]
-    i = t.int64
-    return t.UniTuple(i, 4)(t.float64, t.UniTuple(v, 3), t.Tuple((v, v, m, c)),
-                            t.Tuple((m, v, c, m, v, v, t.float64, t.float64, i)),
+    i, f = t.int64, t.float64
+    return t.UniTuple(i, 4)(f, t.UniTuple(v, 3), t.Tuple((v, v, m, c)),
+                            t.Tuple((m, v, c, m, v, v, m, f, f, i, i)),
                             t.Tuple((m, m, v, i, i)), t.Tuple((v, m, c)), v, t.int64[::1])
 
 
 @kernel(_closest_signature())
 def replan_closest(t: float, state: tuple, horizon: tuple, problem: tuple, walk: tuple,
                    out: tuple, x: np.ndarray, work: np.ndarray) -> tuple[int, int, int, int]:
-    """:func:`replan_walk` for a state from which no plan within the limits is bounded.
+    """:func:`replan_walk` from the limits ``work`` the plan closest to bounded held last.
 
-    The plan closest to bounded (:func:`~.closest.closest_plan` from ``x`` and the limits
-    ``work``, both written) on the QP ``problem`` = (h, f, bmat, base, lb, ub, penalty,
-    tolerance, most iterations); then the rows, tables, tail and check as :func:`replan_walk`.
-    Returns ``(status, clear, feasible, iterations)``: BOUNDED when some plan within the limits
-    is (the rest unwritten: the exact solver decides), NOT_CONVERGED, BAD_SCRATCH, else
-    :func:`replan_step`'s status; ``feasible`` 1 when the plan meets the equality to the
-    tolerance after all (``clear`` is 0 when it does not: its timing is always checked).
+    On the QP ``problem`` = (h, f, bmat, base, lb, ub, limits, penalty, tolerance, most
+    iterations, most settle steps), what :meth:`~bipedplan_ros.online.parametric.ParametricBoxQP.
+    exact` solves then: while no plan within the limits is bounded, the plan closest to it
+    (:func:`~.closest.closest_plan` from ``x``); else the minimiser, by active-set steps from
+    ``work`` (:func:`~.qp.settle_point`), or where they do not settle, by the primal active set
+    (:func:`~.closest.active_set`) from the closest plan. ``x`` and ``work`` are written (the
+    limits the plan holds); then the rows, tables, tail and check as :func:`replan_walk`. Returns
+    ``(status, clear, feasible, iterations)``: NOT_CONVERGED where a solver did not (the rest
+    unwritten: the exact solver decides), BAD_SCRATCH, else :func:`replan_step`'s status;
+    ``feasible`` 1 for a bounded plan (``clear`` is 0 for the others: their timing is always
+    checked).
     """
     position, velocity, x_u = state
     times, consts, rows_base, rows_map = horizon
-    h, f, bmat, base, lb, ub, penalty, tol, max_iter = problem
+    h, f, bmat, base, lb, ub, limits, penalty, tol, max_iter, settle_steps = problem
     scratch, rows, sources = out
     n = h.shape[0]
     o_a, o_e, o_out, o_breaks, o_starts, size = scratch_layout(times.shape[0], n,
@@ -243,21 +247,38 @@ def replan_closest(t: float, state: tuple, horizon: tuple, problem: tuple, walk:
     boundedness_weights(t, times, consts, psi)
     e = np.empty((2, n))
     beta = np.empty(2)
-    if boundedness_rows(bmat, base, psi, x_u, lb, ub, e, beta):
-        return BOUNDED, 0, 0, 0
-    iterations = closest_plan(h, f, e, beta, penalty, lb, ub, x, work, max_iter)
-    if iterations <= 0:
-        return NOT_CONVERGED, 0, 0, 0
-    r0 = -beta[0]
-    r1 = -beta[1]
-    for j in range(n):
-        r0 += e[0, j] * x[j]
-        r1 += e[1, j] * x[j]
-        scratch[o_a + j] = x[j]
-        scratch[o_e + j] = e[0, j]
-        scratch[o_e + n + j] = e[1, j]
-    scratch[o_out], scratch[o_out + 1], scratch[o_out + 2], scratch[o_out + 3] = (
-        beta[0], beta[1], r0, r1)
+    bounded = boundedness_rows(bmat, base, psi, x_u, lb, ub, e, beta)
+    iterations = 1
+    settled = False
+    if bounded:
+        held = work.copy()
+        if settle_point(h, f, bmat, base, lb, ub, limits, psi, x_u, held, settle_steps, tol,
+                        scratch[o_a:o_e], scratch[o_e:o_out], scratch[o_out:o_breaks]) == OK:
+            settled = True
+            for j in range(n):
+                work[j] = held[j]
+                x[j] = scratch[o_a + j]
+    if not settled:
+        iterations = closest_plan(h, f, e, beta, penalty, lb, ub, x, work, max_iter)
+        if iterations <= 0:
+            return NOT_CONVERGED, 0, 0, 0
+        if bounded:
+            iterations = active_set(h, f, e, beta, lb, ub, x, work, max_iter)
+            if iterations <= 0:
+                return NOT_CONVERGED, 0, 0, 0
+        r0 = -beta[0]
+        r1 = -beta[1]
+        for j in range(n):
+            r0 += e[0, j] * x[j]
+            r1 += e[1, j] * x[j]
+            scratch[o_a + j] = x[j]
+            scratch[o_e + j] = e[0, j]
+            scratch[o_e + n + j] = e[1, j]
+        scratch[o_out], scratch[o_out + 1], scratch[o_out + 2], scratch[o_out + 3] = (
+            beta[0], beta[1], r0, r1)
+        if bounded and not (abs(r0) <= tol and abs(r1) <= tol):
+            return NOT_CONVERGED, 0, 0, 0
+    r0, r1 = scratch[o_out + 2], scratch[o_out + 3]
     feasible = abs(r0) <= tol and abs(r1) <= tol
     affine_rows(rows_base, rows_map, scratch[o_a:o_e], rows)
     status = piece_tables(times, rows, t, t, position, velocity, consts,

@@ -17,8 +17,7 @@ class Status(IntEnum):
     TOO_FAR = 4         # piece tables: e^{omega |tau - t_ref|} would not be exact
     BAD_SCRATCH = 5     # a scratch buffer not of the layout's length
     NOT_BOUNDED = 6     # no point within the bounds meets the boundedness equality
-    BOUNDED = 7         # a closest-plan solve where some point within the bounds meets it
-    NOT_CONVERGED = 8   # an iterative solve that did not converge in its steps
+    NOT_CONVERGED = 7   # an iterative solve that did not converge (or meet the equality)
 
 
 # (Plain ints for the compiled code, which folds module-level ints as constants.)
@@ -29,5 +28,4 @@ OVERLAP = int(Status.OVERLAP)
 TOO_FAR = int(Status.TOO_FAR)
 BAD_SCRATCH = int(Status.BAD_SCRATCH)
 NOT_BOUNDED = int(Status.NOT_BOUNDED)
-BOUNDED = int(Status.BOUNDED)
 NOT_CONVERGED = int(Status.NOT_CONVERGED)

@@ -73,8 +73,8 @@ class ParametricBoxQP:
         # (replan_settle's QP group: the same arrays, one tuple)
         self._problem = (self.h, self.f, self.bmat, self.base, self.lb, self.ub, limits,
                          FEASIBILITY_TOL, SETTLE_STEPS)
-        self._closest_problem = (self.h, self.f, self.bmat, self.base, self.lb, self.ub, PENALTY,
-                                 FEASIBILITY_TOL, CLOSEST_ITERATIONS)
+        self._closest_problem = (self.h, self.f, self.bmat, self.base, self.lb, self.ub, limits,
+                                 PENALTY, FEASIBILITY_TOL, CLOSEST_ITERATIONS, SETTLE_STEPS)
         self._factors: dict[bytes, tuple | None] = {}
         self._last_factor: tuple | None = None
         self.active: np.ndarray | None = None   # limits held by the last exact solution
@@ -325,18 +325,19 @@ class ParametricBoxQP:
 
     def replan_closest(self, t: float, state: tuple, horizon: tuple, walk: tuple, layout: tuple,
                        out: tuple) -> tuple | None:
-        """:meth:`replan_held` after a plan closest to bounded, while no plan is bounded.
+        """:meth:`replan_held` from the limits of the last plan closest to bounded (else held).
 
-        The plan closest to bounded from the limits the last one held (what :meth:`exact` solves
-        then, by :meth:`_closest`) fused with the plan's arithmetic in one compiled call
-        (:func:`~bipedplan_ros.fast.replan.replan_closest`). Returns what :meth:`replan_held`
-        does (``clear`` false unless the plan is bounded), or None when the last plan was bounded,
-        this state has a bounded plan or the solver did not converge (then :meth:`exact`).
+        What :meth:`exact` solves from them (the plan closest to bounded, or where a plan is
+        bounded again, the minimiser by :meth:`_settled` or :meth:`_from_closest`), fused with the
+        plan's arithmetic in one compiled call (:func:`~bipedplan_ros.fast.replan.replan_closest`).
+        Returns what :meth:`replan_held` does (``clear`` false for a plan not bounded), or None
+        when there are no such limits or a solver did not converge (then :meth:`exact`).
         """
-        if self.closest is None or self.active is not None:
+        start = self.closest if self.closest is not None else self.active
+        if start is None:
             return None
         x = self._clipped_start().copy()
-        work = self.closest.astype(np.int64)
+        work = start.astype(np.int64)
         status, clear, feasible, iterations = replan_closest(
             t, state, horizon, self._closest_problem, walk, out, x, work)
         if status != OK and status != OVERLAP and status != TOO_FAR:   # (only the tables failed)

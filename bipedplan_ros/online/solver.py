@@ -342,8 +342,9 @@ class Solver:
               groups: PerHorizon) -> tuple | None:
         """The solve from the held limits fused with the plan's arithmetic (one compiled call).
 
-        Where they are not the minimiser's, the limits it holds are settled in a second call; while
-        no plan is bounded, the plan closest to it is solved so (:class:`.ParametricBoxQP`).
+        Where they are not the minimiser's, the limits it holds are settled in a second call; where
+        no plan is bounded (or was last), :meth:`.ParametricBoxQP.exact`'s compiled solvers in a
+        third (:meth:`.ParametricBoxQP.replan_closest`).
 
         ``(solution, its equality, rows, piece tables, clear, psi)``: the rows with the tail within
         reach (what :meth:`~.horizon.Horizon.keep_tail_reachable` does), ``clear`` whether the
@@ -357,7 +358,7 @@ class Solver:
         if done is None:        # (the limits changed: they are settled in one more compiled call)
             done = qp.replan_settled(t, state, horizon, walk_group, scratch_at, out)
         closest = False
-        if done is None:        # (still no plan bounded: the closest one, in one compiled call)
+        if done is None:        # (no plan bounded, or none since: the exact solve, compiled)
             done = qp.replan_closest(t, state, horizon, walk_group, scratch_at, out)
             closest = done is not None
         if done is None:
