@@ -394,13 +394,17 @@ def boundedness_equality(bmat: np.ndarray, base: np.ndarray, psi: np.ndarray, x_
 def _settle(h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarray, lb: np.ndarray,
             ub: np.ndarray, limits: np.ndarray, psi: np.ndarray, x_u: np.ndarray,
             active: np.ndarray, max_steps: int, a: np.ndarray, e: np.ndarray,
-            beta: np.ndarray) -> int:
-    """:func:`settle_limits`, leaving the KKT point ``a`` of the limits found and E, beta."""
+            beta: np.ndarray, bounded_test: bool) -> int:
+    """:func:`settle_limits`, leaving the KKT point ``a`` of the limits found and E, beta.
+
+    ``bounded_test``: first the test whether any plan within the bounds is bounded.
+    """
     n = h.shape[0]
     boundedness_equality(bmat, base, psi, x_u, e, beta)
-    lo, hi = zonotope_interval(e, lb, ub, beta, np.zeros(2))
-    if not lo <= 1.0 <= hi:
-        return NOT_BOUNDED
+    if bounded_test:
+        lo, hi = zonotope_interval(e, lb, ub, beta, np.zeros(2))
+        if not lo <= 1.0 <= hi:
+            return NOT_BOUNDED
     free = np.empty(n, np.int64)
     held = np.empty(n, np.int64)
     g = np.empty(n)
@@ -504,7 +508,7 @@ def settle_limits(h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarr
     """
     n = h.shape[0]
     return _settle(h, f, bmat, base, lb, ub, limits, psi, x_u, active, max_steps, np.empty(n),
-                   np.empty((2, n)), np.empty(2))
+                   np.empty((2, n)), np.empty(2), True)
 
 
 @kernel(f'int64({M}, {V}, {T}, {M}, {V}, {V}, {M}, {V}, {V}, int64[::1], int64, float64, {V}, '
@@ -513,16 +517,20 @@ def settle_point(h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarra
                  lb: np.ndarray, ub: np.ndarray, limits: np.ndarray, psi: np.ndarray,
                  x_u: np.ndarray, active: np.ndarray, max_steps: int, tol: float, a: np.ndarray,
                  e: np.ndarray, out: np.ndarray) -> int:
-    """:func:`settle_limits`, then the minimiser as :func:`parametric_solve` writes it.
+    """:func:`settle_limits` without its first test, then the minimiser as parametric_solve gives.
 
     ``a`` (n,) the KKT point of the limits found, clipped to the bounds; ``e`` E by rows (2 n);
     ``out`` = (beta0, beta1, r0, r1). Returns settle_limits' status, or NOT_MINIMISER when the
-    equality is missed by more than ``tol``.
+    equality is missed by more than ``tol``. Where no plan within the bounds is bounded no face
+    settles (its KKT point would be such a plan): the steps fail (SINGULAR, NOT_MINIMISER) instead
+    of NOT_BOUNDED at once, which saves the test (~1.5 us) where the caller knows or the state
+    usually is (a replan from the limits its last bounded plan held).
     """
     n = h.shape[0]
     e2 = np.empty((2, n))
     beta = np.empty(2)
-    status = _settle(h, f, bmat, base, lb, ub, limits, psi, x_u, active, max_steps, a, e2, beta)
+    status = _settle(h, f, bmat, base, lb, ub, limits, psi, x_u, active, max_steps, a, e2, beta,
+                     False)
     if status != OK:
         return status
     r0 = -beta[0]
