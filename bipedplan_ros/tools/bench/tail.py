@@ -34,8 +34,9 @@ the baselines' first solve starts cold:
 
 Every method first runs 1.5 s of every loop, not counted: its caches (and numba's kernels,
 loaded from disk at their first call) warm up. Then each loop runs :data:`REPEATS` times (the
-loops are seeded: the same states, the same cycles) and each cycle's figure is its smallest
-over the runs. On this virtual machine a process's CPU clock also counts the host's
+loops are seeded: the same states, the same cycles), the methods taking turns run by run (so
+that each method's figures come from the same stretches of time), and each cycle's figure is
+its smallest over the runs. On this virtual machine a process's CPU clock also counts the host's
 preemptions: a run of the 16 us preview servo has a 4 ms cycle in nearly every loop, at a
 different cycle each run. The largest cycle of any single run is reported too ("max of one
 run").
@@ -140,28 +141,44 @@ def smallest(runs: list[list[int]]) -> list[int]:
     return np.minimum.reduce([np.asarray(r, dtype=np.int64) for r in runs]).tolist()
 
 
+def run_loop(name: str, scenario: tuple, duration: float, pauses: GcPauses) -> Any:
+    """One run of one method in one loop (the outcome of :func:`.closed_loops.drive`).
+
+    Its GC pauses are added to ``pauses``.
+    """
+    _, robot, pushes, stuck = scenario
+    with GcPauses() as run_pauses:
+        outcome = drive(_method(name, robot.delay), robot, duration, pushes, stuck=stuck,
+                        timed=True)
+    pauses.pauses += run_pauses.pauses
+    return outcome
+
+
 def time_loop(name: str, scenario: tuple, duration: float = TAIL_DURATION,
               repeats: int = 1) -> dict[str, Any]:
     """One method's cycle times in one loop, how its walk ended and its GC pauses.
 
-    ``repeats`` runs of the same loop, per cycle the smallest (:func:`smallest`; the walk's end
-    as the first run's).
+    ``repeats`` runs of the same loop, per cycle the smallest (:func:`loop_row`).
     """
-    label, robot, pushes, stuck = scenario
     pauses = GcPauses()
-    runs = []
-    for _ in range(repeats):
-        with GcPauses() as run_pauses:
-            runs.append(drive(_method(name, robot.delay), robot, duration, pushes, stuck=stuck,
-                              timed=True))
-        pauses.pauses += run_pauses.pauses
+    runs = [run_loop(name, scenario, duration, pauses) for _ in range(repeats)]
+    return loop_row(runs, pauses, scenario, duration)
+
+
+def loop_row(runs: list, pauses: GcPauses, scenario: tuple,
+             duration: float = TAIL_DURATION) -> dict[str, Any]:
+    """The figures of one method's ``runs`` of one loop: per cycle the smallest.
+
+    (:func:`smallest`; the walk's end as the first run's.)
+    """
+    stuck = scenario[3]
     outcome = runs[0]
     cycles = smallest([o.cycle_ns for o in runs])
     # The first command after the goal is set (bipedplan: the walk begins; the baselines: the
     # first solve) apart: planner_node makes it in the goal's callback, from the latest state,
     # not in a state's cycle.
     row = distribution(cycles[1:])
-    row['runs'] = repeats if all(len(o.cycle_ns) == len(cycles) for o in runs) else 1
+    row['runs'] = len(runs) if all(len(o.cycle_ns) == len(cycles) for o in runs) else 1
     row['max_one_run_ms'] = max((max(o.cycle_ns[1:]) for o in runs if len(o.cycle_ns) > 1),
                                 default=0) / 1e6
     if cycles:
@@ -227,14 +244,24 @@ def measure_tail(quick: bool) -> dict[str, Any]:
             except ImportError:
                 break
     for scenario in SCENARIOS:
-        rows: dict[str, Any] = {}
-        for name in names:
-            log(f'tail: {name}, {scenario[0]}')
-            try:
-                rows[name] = time_loop(name, scenario, duration, REPEATS)
-            except ImportError as exc:
-                rows[name] = {'error': str(exc)}
-        res['loops'][scenario[0]] = rows
+        # (The methods take turns, run by run: each method's smallest figures come from the same
+        # stretches of time, whatever this machine's speed does between them.)
+        log(f'tail: {scenario[0]}: {", ".join(names)}, {REPEATS} runs in turn')
+        runs: dict[str, list] = {name: [] for name in names}
+        pauses = {name: GcPauses() for name in names}
+        errors: dict[str, str] = {}
+        for _ in range(REPEATS):
+            for name in names:
+                if name in errors:
+                    continue
+                try:
+                    runs[name].append(run_loop(name, scenario, duration, pauses[name]))
+                except ImportError as exc:
+                    errors[name] = str(exc)
+        res['loops'][scenario[0]] = {
+            name: ({'error': errors[name]} if name in errors
+                   else loop_row(runs[name], pauses[name], scenario, duration))
+            for name in names}
     log('tail: placo (open loop)')
     try:
         res['placo'] = time_placo(duration)
