@@ -462,3 +462,33 @@ def test_closest_plans_in_the_replan_call_are_the_exact_solvers(monkeypatch):
         robot.step(plan)
     print(counts)
     assert counts['closest'] >= 10 and counts['bounded'] >= 3, counts
+
+
+def test_a_retimed_horizons_template_is_the_one_made_for_it(monkeypatch):
+    """A touchdown moved earlier updates the horizon's plan template as plan_template makes it.
+
+    (``solution.retimed_template``: the times and the first lift-off change, nothing else.) At
+    every retime of a stuck robot's loop.
+    """
+    from bipedplan_ros.online import solver
+    from bipedplan_ros.online.solution import plan_template
+
+    retime, checked = solver.Solver._retime, []
+
+    def compared(self, t, hz, walk, p, unit, shift):
+        retime(self, t, hz, walk, p, unit, shift)
+        new = self._horizon
+        if new is not hz and new.layout is not None:
+            got, want = new.layout.template, plan_template(new.times, unit, new, p.swing_height)
+            assert got[1:] == want[1:]
+            assert got[0].keys() == want[0].keys()
+            for key, value in want[0].items():
+                if isinstance(value, np.ndarray):
+                    np.testing.assert_array_equal(got[0][key], value)
+                else:
+                    assert got[0][key] == value, key
+            checked.append(t)
+
+    monkeypatch.setattr(solver.Solver, '_retime', compared)
+    closed_loop(LipRobot(OMEGA, ROBOT_DT), 3.0, stuck=True)
+    assert len(checked) >= 10, checked

@@ -114,6 +114,19 @@ def plan_template(times: np.ndarray, unit: UnitTransition, hz: Horizon | None,
     return fields, horizon_end, lift_off, swing_side
 
 
+def retimed_template(template: Template, times: np.ndarray, timing: tuple) -> Template:
+    """:func:`plan_template` of a horizon whose times moved (:func:`~.horizon.retimed`).
+
+    From the one before: only the times and the horizon's ``timing`` (its end, first lift-off
+    and side) change.
+    """
+    horizon_end, lift_off, swing_side = timing
+    fields = dict(template[0])
+    fields['transition_times'] = times
+    fields['first_lift'] = lift_off
+    return fields, horizon_end, lift_off, swing_side
+
+
 def make_plan(t: float, pos: np.ndarray, vel: np.ndarray, feet: dict[str, Footstep],
               walking: bool, sol: BoxQPResult, equality: Equality, lb: np.ndarray,
               ub: np.ndarray, targets: np.ndarray, times: np.ndarray, unit: UnitTransition,

@@ -31,7 +31,7 @@ from .horizon_memo import TailArrays
 from .parametric import ParametricBoxQP
 from .params import PlannerParams
 from .plan import Plan
-from .solution import given, make_plan, plan_template, Template
+from .solution import given, make_plan, plan_template, retimed_template, Template
 from .standing import StandingBalance
 from .swing_terms import add_to_equality, swing_terms
 from .timing import adaptation_constants
@@ -334,7 +334,7 @@ class Solver:
         if layout is not None:
             new.layout = layout._replace(
                 horizon=(new.times, *layout.horizon[1:]),
-                template=plan_template(new.times, unit, new, p.swing_height))
+                template=retimed_template(layout.template, new.times, new.timing))
         self._horizon = new
         self.stats.retimed += 1
 
