@@ -492,3 +492,45 @@ def test_a_retimed_horizons_template_is_the_one_made_for_it(monkeypatch):
     monkeypatch.setattr(solver.Solver, '_retime', compared)
     closed_loop(LipRobot(OMEGA, ROBOT_DT), 3.0, stuck=True)
     assert len(checked) >= 10, checked
+
+
+def test_a_delayed_plan_keeps_its_tables_only_where_the_state_is_on_them(monkeypatch):
+    """With a control delay the plan of the measured state keeps the solved plan's piece tables.
+
+    (``Plan.from_state``: where the measured state is on the trajectory the solve's tables
+    describe, from the state predicted a delay later.) At every state of the combined loop (10 ms
+    delay): the references the same as from tables made again for the measured state (to 1e-9),
+    and tables made again where the ZMP before the plan's start differs (a transition done
+    within the delay).
+    """
+    from bipedplan_ros.online.plan import Plan
+    from bipedplan_ros.tools.bench.tail import SCENARIOS
+
+    made, counts = Plan.from_state, {'kept': 0, 'made again': 0}
+    samples = np.linspace(0.0, 0.04, 21)
+
+    def compared(self, t0, position, velocity):
+        out = made(self, t0, position, velocity)
+        kept = out._pieces is not None and out._pieces is self._pieces
+        counts['kept' if kept else 'made again'] += 1
+        fresh = made(self, t0, position, velocity)
+        fresh._pieces = None
+        got, want = out.evaluate(t0 + samples), fresh.evaluate(t0 + samples)
+        for key in ('zmp', 'com', 'com_velocity', 'dcm'):
+            np.testing.assert_allclose(got[key], want[key], rtol=0, atol=1e-9)
+        return out
+
+    monkeypatch.setattr(Plan, 'from_state', compared)
+    _, imperfect, pushes, _ = SCENARIOS[3]
+    method = BipedplanMethod(imperfect.delay, references=True, prepare=True, **ROBUST)
+    robot = LipRobot(OMEGA, ROBOT_DT, imperfect)
+    method.start(*robot.measure())
+    pending = sorted(pushes)
+    for _ in range(int(round(4.0 / ROBOT_DT))):
+        while pending and pending[0][0] <= robot.t + 1e-9:
+            robot.push(pending.pop(0)[1])
+        plan = method.command(*robot.measure())
+        method.idle()
+        robot.step(plan)
+    print(counts)
+    assert counts['kept'] > 10 * counts['made again'] > 0, counts

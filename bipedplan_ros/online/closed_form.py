@@ -45,14 +45,17 @@ class ClosedForm:
         return self._on_pieces(t, tables)
 
     def _on_pieces(self, t: np.ndarray, tables: tuple) -> dict[str, np.ndarray]:
-        """The samples ``t`` (N,) on the piece tables ``tables``."""
-        sources, breaks, starts, pm = tables
+        """The samples ``t`` (N,) on the piece tables ``tables``.
+
+        (sources, breaks, starts, piece map, the time their exponentials are relative to.)
+        """
+        sources, breaks, starts, pm, t_ref = tables
         out = np.empty((4, t.shape[0], 2))
         try:
-            evaluate_pieces(t, breaks, starts, float(self.t0), pm.consts, sources, out)
+            evaluate_pieces(t, breaks, starts, t_ref, pm.consts, sources, out)
         except TypeError:                 # (not contiguous float64: converted first)
-            evaluate_pieces(np.ascontiguousarray(t, dtype=float), breaks, starts,
-                            float(self.t0), pm.consts, sources, out)
+            evaluate_pieces(np.ascontiguousarray(t, dtype=float), breaks, starts, t_ref,
+                            pm.consts, sources, out)
         return {'zmp': out[0], 'com': out[1], 'com_velocity': out[2], 'dcm': out[3]}
 
     def _table_arrays(self) -> tuple:
@@ -77,7 +80,7 @@ class ClosedForm:
         if status != Status.OK:
             self._pieces = False
             return self._superposition(t)
-        self._pieces = (sources, breaks, starts, pm)
+        self._pieces = (sources, breaks, starts, pm, float(self.t0))
         return {'zmp': out[0], 'com': out[1], 'com_velocity': out[2], 'dcm': out[3]}
 
     def _piece_tables(self, t0: float, position: Any, velocity: Any) -> tuple | None:
@@ -93,7 +96,7 @@ class ClosedForm:
                               np.ascontiguousarray(position, dtype=float),
                               np.ascontiguousarray(velocity, dtype=float), pm.consts, breaks,
                               starts, sources)
-        return (sources, breaks, starts, pm) if status == Status.OK else None
+        return (sources, breaks, starts, pm, float(self.t0)) if status == Status.OK else None
 
     def _superposition(self, t: np.ndarray, t0: float | None = None,
                        position: np.ndarray | None = None,

@@ -20,8 +20,13 @@ from ..core.basis import (ArrayLike, cubic_basis, cubic_coefficients, PiecewiseP
                           step_basis)
 from ..core.footsteps import Footstep
 from ..core.lip import LipTrajectory
-from ..fast.pieces import first_bad_sample, lip_propagate
+from ..fast.pieces import evaluate_pieces, first_bad_sample, lip_propagate
 from ..fast.unit import UnitTransition
+
+#: [m, m/s] how close a state must be to a plan's trajectory for :meth:`Plan.from_state` to keep
+#: its piece tables (rounding is ~1e-15; a ZMP that differs before the plan's start, by a
+#: transition done within a control delay, shows as 1e-5 and more)
+ON_TRAJECTORY = 1e-9
 
 
 def zmp_polynomial(start: float, times: np.ndarray, targets: np.ndarray,
@@ -131,7 +136,8 @@ class Plan(ClosedForm, PlanFeet):
     _cache: tuple[Any, weakref.ref] | None = field(default=None, repr=False, init=False,
                                                    compare=False)
     # The piece tables (:mod:`bipedplan_ros.fast.pieces`) of the plan's own state: made by
-    # the solve or at the first evaluation; False where they do not apply.
+    # the solve or at the first evaluation (or those of a plan this one is :meth:`from_state`
+    # of, when its state is on their trajectory); False where they do not apply.
     _pieces: tuple | bool | None = field(default=None, repr=False, compare=False)
     # What a person reads (diagnostics, the replan service) is made on first use:
     # ``_summary() -> (margin, message)`` when they are not given; ``_feet``, the
@@ -216,14 +222,38 @@ class Plan(ClosedForm, PlanFeet):
 
         ``(position, velocity)`` at ``t0`` (a state the planner predicted this plan's from, under
         the ZMP the plan keeps until its ``t0``). Margin, message and footsteps are this plan's.
+        The piece tables of this plan are kept when that state is on their trajectory (to
+        ON_TRAJECTORY: then the two trajectories are one; not where the ZMP the prediction used
+        differs from this plan's before its ``t0``).
         """
         out = Plan.__new__(Plan)
         values = out.__dict__
         values.update(self.__dict__)   # (what does not depend on the state, lazy parts too)
-        values.update(t0=float(t0), position=np.asarray(position, float),
-                      velocity=np.asarray(velocity, float), _pieces=None, _traj=None,
+        position = np.asarray(position, float)
+        velocity = np.asarray(velocity, float)
+        values.update(t0=float(t0), position=position, velocity=velocity,
+                      _pieces=self._tables_through(float(t0), position, velocity), _traj=None,
                       _cache=None)
         return out
+
+    def _tables_through(self, t0: float, position: np.ndarray,
+                        velocity: np.ndarray) -> tuple | None:
+        """This plan's piece tables if ``(position, velocity)`` at ``t0`` is on them, else None."""
+        tables = self._pieces
+        if not tables or position.shape != (2,) or velocity.shape != (2,):
+            return None
+        sources, breaks, starts, pm, t_ref = tables
+        out = np.empty((4, 1, 2))
+        try:
+            evaluate_pieces(np.array([t0]), breaks, starts, t_ref, pm.consts, sources, out)
+        except TypeError:
+            return None
+        x0, x1 = position.tolist()
+        v0, v1 = velocity.tolist()
+        (p0, p1), (w0, w1) = out[1, 0].tolist(), out[2, 0].tolist()
+        if max(abs(p0 - x0), abs(p1 - x1), abs(w0 - v0), abs(w1 - v1)) <= ON_TRAJECTORY:
+            return tables
+        return None
 
     def _check_times(self, t: np.ndarray) -> None:
         """ValueError unless every time of ``t`` (1-D float64) is a number >= t0."""

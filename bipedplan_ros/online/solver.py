@@ -370,7 +370,7 @@ class Solver:
         sol, status, clear = done
         scratch, rows, sources = out
         o_a, o_e, o_out, o_breaks, o_starts, n = *scratch_at[:5], qp.n
-        tables = ((sources, scratch[o_breaks:o_starts], scratch[o_starts:], pieces)
+        tables = ((sources, scratch[o_breaks:o_starts], scratch[o_starts:], pieces, t)
                   if status == OK else False)
 
         def equality() -> tuple[np.ndarray, np.ndarray]:
