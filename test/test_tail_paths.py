@@ -357,7 +357,7 @@ def test_compiled_timing_check_is_the_python_one(monkeypatch):
         kinds['clear' if clear else 'shift' if want > 0.0 else 'kept'] += 1
         return got
 
-    monkeypatch.setattr(solver, 'timing_adaptation', compared)
+    monkeypatch.setattr(solver, '_timing_adaptation', compared)
     closed_loop(LipRobot(OMEGA, ROBOT_DT, Imperfections(omega_ratio=1.05, **NOISE)), 3.0,
                 check=False)
     closed_loop(LipRobot(OMEGA, ROBOT_DT), 2.0, stuck=True, check=False)
@@ -534,3 +534,52 @@ def test_a_delayed_plan_keeps_its_tables_only_where_the_state_is_on_them(monkeyp
         robot.step(plan)
     print(counts)
     assert counts['kept'] > 10 * counts['made again'] > 0, counts
+
+
+def test_kernels_called_directly_get_their_exact_types(monkeypatch):
+    """The kernels a replan calls past numba's dispatch (``fast._jit.direct``) get exact types.
+
+    Past the dispatch a strided view or an int array would be misread, not refused: with the
+    dispatchers back in their place (which refuse with a TypeError), the realistic loops (noise,
+    ω off, a delay and a push; a stuck robot; the swing foot's acceleration limited) run
+    through, and the direct entries are in use otherwise.
+    """
+    from bipedplan_ros.fast import COMPILED
+    from bipedplan_ros.fast.estimator import estimator_update
+    from bipedplan_ros.fast.replan import replan_closest, replan_settle, replan_walk
+    from bipedplan_ros.fast.timing import timing_adaptation
+    from bipedplan_ros.online import estimator, solver
+    from bipedplan_ros.tools.bench.tail import SCENARIOS
+
+    checked = {'_replan_walk': (parametric, replan_walk),
+               '_replan_settle': (parametric, replan_settle),
+               '_replan_closest': (parametric, replan_closest),
+               '_estimator_update': (estimator, estimator_update),
+               '_timing_adaptation': (solver, timing_adaptation)}
+    calls = dict.fromkeys(checked, 0)
+    for name, (module, dispatcher) in checked.items():
+        if COMPILED:
+            assert getattr(module, name) is not dispatcher, name
+
+        def counted(*args, _dispatcher=dispatcher, _name=name):
+            calls[_name] += 1
+            return _dispatcher(*args)
+
+        monkeypatch.setattr(module, name, counted)
+    _, imperfect, pushes, _ = SCENARIOS[3]
+    method = BipedplanMethod(imperfect.delay, references=True, prepare=True, **ROBUST)
+    robot = LipRobot(OMEGA, ROBOT_DT, imperfect)
+    method.start(*robot.measure())
+    pending = sorted(pushes)
+    for _ in range(int(round(4.0 / ROBOT_DT))):
+        while pending and pending[0][0] <= robot.t + 1e-9:
+            robot.push(pending.pop(0)[1])
+        plan = method.command(*robot.measure())
+        method.idle()
+        robot.step(plan)
+    closed_loop(LipRobot(OMEGA, ROBOT_DT), 2.0, stuck=True, check=False)
+    limited = planner_params().replace(swing_foot_acceleration=20.0)
+    closed_loop(LipRobot(OMEGA, ROBOT_DT, Imperfections(**NOISE)), 2.0, params=limited,
+                check=False)
+    print(calls)
+    assert min(calls.values()) > 0, calls

@@ -46,3 +46,19 @@ def inline_helper(function: Callable) -> Callable:
     if numba is None:
         return function
     return numba.njit(cache=True, nogil=True)(function)
+
+
+def direct(function: Callable) -> Callable:
+    """A kernel's compiled entry, without numba's dispatch of its one signature.
+
+    For calls in a replan's path whose arguments are the planner's own buffers, of the kernel's
+    exact types: the dispatch (matching every argument's type, ~0.05 us per array, ~1 us for a
+    replan's twenty) is left out, and with it the TypeError for an argument of another type,
+    which would be misread instead (a strided view, an int array). The kernel itself where
+    there is no compiled entry (plain Python; a numba without ``overloads``).
+    """
+    try:
+        (signature,) = function.signatures
+        return function.overloads[signature].entry_point
+    except (AttributeError, KeyError, TypeError, ValueError):
+        return function

@@ -54,8 +54,11 @@ import math
 import numpy as np
 
 from .params import PlannerParams
-from ..fast._jit import COMPILED
+from ..fast._jit import COMPILED, direct
 from ..fast.estimator import estimator_arrays, estimator_update, S_HAS_ZMP, S_LAG, S_RATIO, S_ZMP0
+
+# (Its arguments are numbers and the estimator's own arrays: :func:`~..fast._jit.direct`.)
+_estimator_update = direct(estimator_update)
 
 MAX_GAP = 0.1            # [s] a longer time between states restarts the estimate
 EXCITATION = 0.05        # [m] CoM-ZMP offset of "walking": the unit of information of T_omega
@@ -191,8 +194,8 @@ class StateEstimator:
         if self._arrays is not None:
             state, candidates = self._arrays
             p0, p1 = zmp if zmp is not None else (0.0, 0.0)
-            rows = estimator_update(dt, not dt <= MAX_GAP or zmp is None, zmp is not None, p0,
-                                    p1, y0, y1, u0, u1, w, frozen, state, candidates)
+            rows = _estimator_update(dt, not dt <= MAX_GAP or zmp is None, zmp is not None, p0,
+                                     p1, y0, y1, u0, u1, w, frozen, state, candidates)
             self.lag, self.ratio = float(state[S_LAG]), float(state[S_RATIO])
             self._t = t
             self._out = rows[0], rows[1], rows[2]

@@ -15,12 +15,15 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.qp import BoxQPResult, FEASIBILITY_TOL, PENALTY, solve_box_qp
-from ..fast._jit import COMPILED
+from ..fast._jit import COMPILED, direct
 from ..fast.closest import active_set, boundedness_rows, closest_plan
 from ..fast.qp import factor_limits, parametric_solve, settle_limits
 from ..fast.replan import replan_closest, replan_settle, replan_walk
 from ..fast.status import BAD_SCRATCH, NOT_MINIMISER, OK, OVERLAP, Status, TOO_FAR
 
+# (Their arguments are the horizon's own buffers and the planner's state rows: _jit.direct.)
+_replan_walk, _replan_settle, _replan_closest = (direct(replan_walk), direct(replan_settle),
+                                                 direct(replan_closest))
 
 SETTLE_STEPS = 12        # active-set steps tried on the compiled factorisations
 CLOSEST_ITERATIONS = 60  # iterations of the compiled solvers from the plan closest to bounded
@@ -290,7 +293,7 @@ class ParametricBoxQP:
             if fac is None:
                 return None
             self.active = fac[2]      # (the same limits: the next replan finds them by identity)
-        status, clear = replan_walk(t, state, horizon, fac[3], walk, out)
+        status, clear = _replan_walk(t, state, horizon, fac[3], walk, out)
         if status == NOT_MINIMISER or status == BAD_SCRATCH:
             return None
         self.solves += 1
@@ -313,7 +316,7 @@ class ParametricBoxQP:
         if self.active is None:
             return None
         held = np.array(self.active, dtype=np.int64)
-        status, clear = replan_settle(t, state, horizon, self._problem, walk, out, held)
+        status, clear = _replan_settle(t, state, horizon, self._problem, walk, out, held)
         if status != OK and status != OVERLAP and status != TOO_FAR:   # (only the tables failed)
             return None
         self.active = held
@@ -338,7 +341,7 @@ class ParametricBoxQP:
             return None
         x = self._clipped_start().copy()
         work = start.astype(np.int64)
-        status, clear, feasible, iterations = replan_closest(
+        status, clear, feasible, iterations = _replan_closest(
             t, state, horizon, self._closest_problem, walk, out, x, work)
         if status != OK and status != OVERLAP and status != TOO_FAR:   # (only the tables failed)
             return None

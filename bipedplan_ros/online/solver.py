@@ -38,11 +38,15 @@ from .timing import adaptation_constants
 from .walk import Walk
 from ..core.footsteps import Footstep
 from ..core.qp import solve_box_qp
+from ..fast._jit import direct
 from ..fast.pieces import affine_rows
 from ..fast.replan import scratch_layout, walk_constants
 from ..fast.status import OK
 from ..fast.timing import timing_adaptation
 from ..fast.unit import UnitTransition
+
+# (Its arguments are the solve's arrays, made contiguous float64: :func:`~..fast._jit.direct`.)
+_timing_adaptation = direct(timing_adaptation)
 
 #: A minimum-jerk swing's displacement per peak acceleration and squared duration, sqrt(3) / 10.
 RETARGET = 0.1 * 3.0 ** 0.5
@@ -305,10 +309,10 @@ class Solver:
         if psi is None:
             psi = unit.boundedness_weights(t, hz.times)
         e_mat, beta = equality()
-        shift = timing_adaptation(t, bool(sol.feasible), np.ascontiguousarray(sol.a, float), psi,
-                                  np.ascontiguousarray(e_mat, float),
-                                  np.ascontiguousarray(beta, float), hz.qp.bmat, lb, ub, hz.times,
-                                  groups.timing)
+        shift = _timing_adaptation(t, bool(sol.feasible), np.ascontiguousarray(sol.a, float),
+                                   psi, np.ascontiguousarray(e_mat, float),
+                                   np.ascontiguousarray(beta, float), hz.qp.bmat, lb, ub,
+                                   hz.times, groups.timing)
         if shift > 0.0:
             walk.shift_times(hz.first_free, shift)
         return shift
