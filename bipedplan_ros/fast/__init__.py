@@ -10,6 +10,7 @@ Each beside the plain numpy formula it implements.
 | :mod:`.pieces` | ``piece_tables``, ``evaluate_pieces``, ``affine_rows`` | ``superposition`` |
 |  | ``lip_propagate`` | ``superposition`` |
 | :mod:`.qp` | ``factor_limits``, ``parametric_*``, ``settle_limits`` | ``*_reference`` |
+|  | ``settle_point`` (the settle, then the minimiser) | ``settle_limits`` |
 |  | ``zonotope_interval`` | :mod:`bipedplan_ros.core.qp` |
 | :mod:`.horizon` | ``horizon_qp`` | ``horizon_qp_reference`` |
 | :mod:`.state` | ``state_rows`` | ``state_rows_reference`` |
@@ -20,6 +21,7 @@ Each beside the plain numpy formula it implements.
 | :mod:`.estimator` | ``estimator_update`` | ``online.estimator.StateEstimator(compiled=False)`` |
 | :mod:`.feet` | ``foot_poses``, ``sole_poses`` | ``foot_poses_reference`` |
 | :mod:`.replan` | ``replan_step`` (the above at once), ``replan_walk`` (+ tail) | steps |
+|  | ``replan_settle`` (+ settle), ``replan_closest`` (+ closest plan) | ``exact`` |
 
 (The ``*_reference`` of :mod:`.qp` use numpy's inverse.)
 
@@ -33,8 +35,8 @@ from .feet import foot_poses, sole_poses
 from .horizon import horizon_qp, HorizonInput, HorizonOutput
 from .pieces import (affine_rows, evaluate_pieces, EXP_CLIP, first_bad_sample, lip_propagate,
                      piece_tables, PieceMap, superposition, TABLE_EXPONENT, tables_and_evaluate)
-from .qp import factor_limits, parametric_candidate, parametric_solve, settle_limits
-from .replan import replan_step, replan_walk, scratch_layout
+from .qp import factor_limits, parametric_candidate, parametric_solve, settle_limits, settle_point
+from .replan import replan_closest, replan_settle, replan_step, replan_walk, scratch_layout
 from .state import state_rows
 from .status import Status
 from .tail import project_tail
@@ -47,7 +49,8 @@ KERNELS = ('boundedness_weights', 'parametric_solve', 'parametric_candidate', 'f
            'first_bad_sample', 'project_tail', 'foot_poses', 'state_rows', 'scratch_layout',
            'replan_step', 'replan_walk', 'zonotope_interval', 'active_set', 'settle_limits',
            'sole_poses', 'boundedness_rows', 'closest_plan', 'timing_shift_kernel',
-           'estimator_update', 'lip_propagate', 'timing_adaptation')
+           'estimator_update', 'lip_propagate', 'timing_adaptation', 'settle_point',
+           'replan_settle', 'replan_closest')
 
 __all__ = ['COMPILED', 'EXP_CLIP', 'HorizonInput', 'HorizonOutput', 'KERNELS', 'N_CONSTANTS',
            'PieceMap', 'Status', 'TABLE_EXPONENT', 'UnitTransition', 'affine_rows',
@@ -55,7 +58,9 @@ __all__ = ['COMPILED', 'EXP_CLIP', 'HorizonInput', 'HorizonOutput', 'KERNELS', '
            'estimator_update',
            'evaluate_pieces', 'factor_limits',
            'first_bad_sample', 'foot_poses', 'horizon_qp', 'lip_propagate', 'parametric_candidate',
-           'parametric_solve', 'piece_tables', 'project_tail', 'replan_step', 'replan_walk',
+           'parametric_solve', 'piece_tables', 'project_tail', 'replan_closest',
+           'replan_settle', 'replan_step', 'replan_walk',
            'scratch_layout',
-           'settle_limits', 'sole_poses', 'state_rows', 'superposition', 'tables_and_evaluate',
+           'settle_limits', 'settle_point', 'sole_poses', 'state_rows', 'superposition',
+           'tables_and_evaluate',
            'timing_adaptation', 'timing_shift_kernel', 'unit_constants', 'zonotope_interval']
