@@ -19,7 +19,7 @@ from bipedplan_ros.online import horizon_memo, parametric
 from bipedplan_ros.online.policy import WalkPolicy
 from bipedplan_ros.tools.bench.closed_loops import BipedplanMethod, GOAL, ROBOT_DT, ROBUST
 from bipedplan_ros.tools.bench.settings import OMEGA, planner_params
-from bipedplan_ros.tools.bench.tail import NOISE
+from bipedplan_ros.tools.bench.tail import NOISE, SCENARIOS
 from bipedplan_ros.tools.robot import Imperfections, LipRobot
 
 SAMPLES = np.linspace(0.0, 2.0, 41)
@@ -67,6 +67,24 @@ def closed_loop(robot, duration, stuck=False, params=None, check=True, start=0.0
             robot.step(a)
     assert not cold.reuse and cold.stats.fast_solves == 0
     return hot, cold
+
+
+def combined_loop(duration):
+    """The tail's combined loop (noise, ω 5 % off, a 10 ms delay, a push) as the bench runs it.
+
+    bipedplan with the robustness estimator driving the robot for ``duration`` [s].
+    """
+    _, imperfect, pushes, _ = SCENARIOS[3]
+    method = BipedplanMethod(imperfect.delay, references=True, prepare=True, **ROBUST)
+    robot = LipRobot(OMEGA, ROBOT_DT, imperfect)
+    method.start(*robot.measure())
+    pending = sorted(pushes)
+    for _ in range(int(round(duration / ROBOT_DT))):
+        while pending and pending[0][0] <= robot.t + 1e-9:
+            robot.push(pending.pop(0)[1])
+        plan = method.command(*robot.measure())
+        method.idle()
+        robot.step(plan)
 
 
 def test_faces_missing_a_row_are_solved_compiled(monkeypatch):
@@ -419,7 +437,6 @@ def test_closest_plans_in_the_replan_call_are_the_exact_solvers(monkeypatch):
     where a plan is bounded again the same minimiser; the same limits held, verdict and ZMP rows.
     """
     from bipedplan_ros.fast.pieces import affine_rows
-    from bipedplan_ros.tools.bench.tail import SCENARIOS
 
     fused = parametric.ParametricBoxQP.replan_closest
     counts = {'closest': 0, 'bounded': 0, 'declined': 0}
@@ -449,17 +466,7 @@ def test_closest_plans_in_the_replan_call_are_the_exact_solvers(monkeypatch):
         return got
 
     monkeypatch.setattr(parametric.ParametricBoxQP, 'replan_closest', compared)
-    _, imperfect, pushes, _ = SCENARIOS[3]
-    method = BipedplanMethod(imperfect.delay, references=True, prepare=True, **ROBUST)
-    robot = LipRobot(OMEGA, ROBOT_DT, imperfect)
-    method.start(*robot.measure())
-    pending = sorted(pushes)
-    for _ in range(int(round(3.0 / ROBOT_DT))):
-        while pending and pending[0][0] <= robot.t + 1e-9:
-            robot.push(pending.pop(0)[1])
-        plan = method.command(*robot.measure())
-        method.idle()
-        robot.step(plan)
+    combined_loop(3.0)
     print(counts)
     assert counts['closest'] >= 10 and counts['bounded'] >= 3, counts
 
@@ -504,7 +511,6 @@ def test_a_delayed_plan_keeps_its_tables_only_where_the_state_is_on_them(monkeyp
     within the delay).
     """
     from bipedplan_ros.online.plan import Plan
-    from bipedplan_ros.tools.bench.tail import SCENARIOS
 
     made, counts = Plan.from_state, {'kept': 0, 'made again': 0}
     samples = np.linspace(0.0, 0.04, 21)
@@ -521,17 +527,7 @@ def test_a_delayed_plan_keeps_its_tables_only_where_the_state_is_on_them(monkeyp
         return out
 
     monkeypatch.setattr(Plan, 'from_state', compared)
-    _, imperfect, pushes, _ = SCENARIOS[3]
-    method = BipedplanMethod(imperfect.delay, references=True, prepare=True, **ROBUST)
-    robot = LipRobot(OMEGA, ROBOT_DT, imperfect)
-    method.start(*robot.measure())
-    pending = sorted(pushes)
-    for _ in range(int(round(4.0 / ROBOT_DT))):
-        while pending and pending[0][0] <= robot.t + 1e-9:
-            robot.push(pending.pop(0)[1])
-        plan = method.command(*robot.measure())
-        method.idle()
-        robot.step(plan)
+    combined_loop(4.0)
     print(counts)
     assert counts['kept'] > 10 * counts['made again'] > 0, counts
 
@@ -549,7 +545,6 @@ def test_kernels_called_directly_get_their_exact_types(monkeypatch):
     from bipedplan_ros.fast.replan import replan_closest, replan_settle, replan_walk
     from bipedplan_ros.fast.timing import timing_adaptation
     from bipedplan_ros.online import estimator, solver
-    from bipedplan_ros.tools.bench.tail import SCENARIOS
 
     checked = {'_replan_walk': (parametric, replan_walk),
                '_replan_settle': (parametric, replan_settle),
@@ -566,17 +561,7 @@ def test_kernels_called_directly_get_their_exact_types(monkeypatch):
             return _dispatcher(*args)
 
         monkeypatch.setattr(module, name, counted)
-    _, imperfect, pushes, _ = SCENARIOS[3]
-    method = BipedplanMethod(imperfect.delay, references=True, prepare=True, **ROBUST)
-    robot = LipRobot(OMEGA, ROBOT_DT, imperfect)
-    method.start(*robot.measure())
-    pending = sorted(pushes)
-    for _ in range(int(round(4.0 / ROBOT_DT))):
-        while pending and pending[0][0] <= robot.t + 1e-9:
-            robot.push(pending.pop(0)[1])
-        plan = method.command(*robot.measure())
-        method.idle()
-        robot.step(plan)
+    combined_loop(4.0)
     closed_loop(LipRobot(OMEGA, ROBOT_DT), 2.0, stuck=True, check=False)
     limited = planner_params().replace(swing_foot_acceleration=20.0)
     closed_loop(LipRobot(OMEGA, ROBOT_DT, Imperfections(**NOISE)), 2.0, params=limited,
