@@ -70,6 +70,38 @@ def _invert_free(h: np.ndarray, free: np.ndarray, nf: int) -> tuple[np.ndarray, 
 
 
 @inline_helper
+def _cholesky_free(h: np.ndarray, free: np.ndarray, nf: int, chol: np.ndarray) -> bool:
+    """H_FF = L L^T into the lower triangle of ``chol`` (False: H_FF is not positive definite)."""
+    for r in range(nf):
+        for c in range(r + 1):
+            x = h[free[r], free[c]]
+            for k in range(c):
+                x -= chol[r, k] * chol[c, k]
+            if r == c:
+                if not x > 0.0:
+                    return False
+                chol[r, r] = math.sqrt(x)
+            else:
+                chol[r, c] = x / chol[c, c]
+    return True
+
+
+@inline_helper
+def _cholesky_solve(chol: np.ndarray, nf: int, x: np.ndarray) -> None:
+    """``x`` (nf,) <- H_FF^-1 x, by the factor of :func:`_cholesky_free`."""
+    for r in range(nf):
+        y = x[r]
+        for k in range(r):
+            y -= chol[r, k] * x[k]
+        x[r] = y / chol[r, r]
+    for r in range(nf - 1, -1, -1):
+        y = x[r]
+        for k in range(r + 1, nf):
+            y -= chol[k, r] * x[k]
+        x[r] = y / chol[r, r]
+
+
+@inline_helper
 def _held_minimiser(h: np.ndarray, f: np.ndarray, lb: np.ndarray, ub: np.ndarray,
                     active: np.ndarray, free: np.ndarray, nf: int, held: np.ndarray,
                     nh: int, g: np.ndarray) -> np.ndarray:
@@ -410,6 +442,9 @@ def _settle(h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarray, lb
     g = np.empty(n)
     em = np.empty((2, n))
     new = np.empty(n, np.int64)
+    chol = np.empty((n, n))
+    a0 = np.empty(n)
+    rhs = np.empty(n)
     for _ in range(max_steps):
         nf = 0
         nh = 0
@@ -422,19 +457,29 @@ def _settle(h: np.ndarray, f: np.ndarray, bmat: np.ndarray, base: np.ndarray, lb
                 nh += 1
         if nf < 2:
             return SINGULAR
-        inv, regular = _invert_free(h, free, nf)
-        if not regular:
+        # M = H_FF^-1 by Cholesky (H is positive definite), applied to what needs it: a_0 (the
+        # held limits at their bounds, the free variables minimising the cost) and E_F M
+        if not _cholesky_free(h, free, nf, chol):
             return SINGULAR
-        a0 = _held_minimiser(h, f, lb, ub, active, free, nf, held, nh, inv)
+        for j in range(n):
+            a0[j] = lb[j] if active[j] > 0 else ub[j] if active[j] < 0 else 0.0
+        for r in range(nf):
+            x = f[free[r]]
+            for i in range(nh):
+                x += h[free[r], held[i]] * a0[held[i]]
+            rhs[r] = -x
+        _cholesky_solve(chol, nf, rhs)
+        for r in range(nf):
+            a0[free[r]] = rhs[r]
         # E_F M, scattered onto the free variables (zero on the held ones)
         for ax in range(2):
             for j in range(n):
                 em[ax, j] = 0.0
-            for c in range(nf):
-                x = 0.0
-                for r in range(nf):
-                    x += e[ax, free[r]] * inv[r, nf + c]
-                em[ax, free[c]] = x
+            for r in range(nf):
+                rhs[r] = e[ax, free[r]]
+            _cholesky_solve(chol, nf, rhs)
+            for r in range(nf):
+                em[ax, free[r]] = rhs[r]
         s00 = s01 = s10 = s11 = 0.0
         r0 = beta[0]
         r1 = beta[1]
