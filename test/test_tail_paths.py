@@ -434,16 +434,18 @@ def test_closest_plans_in_the_replan_call_are_the_exact_solvers(monkeypatch):
 
     (``fast.replan.replan_closest`` against ``ParametricBoxQP.exact`` from the same limits.) On
     every such replan around the push of the combined loop: the same plan closest to bounded, or
-    where a plan is bounded again the same minimiser; the same limits held, verdict and ZMP rows.
+    where a plan is bounded again the same minimiser; the same limits held, verdict and ZMP rows;
+    also where the replan skips the active-set steps its settle has just tried.
     """
     from bipedplan_ros.fast.pieces import affine_rows
 
     fused = parametric.ParametricBoxQP.replan_closest
-    counts = {'closest': 0, 'bounded': 0, 'declined': 0}
+    counts = {'closest': 0, 'bounded': 0, 'declined': 0, 'without the settle': 0}
 
-    def compared(qp, t, state, horizon, walk, layout, out):
+    def compared(qp, t, state, horizon, walk, layout, out, settle=True):
         before = qp.active, qp.closest
-        got = fused(qp, t, state, horizon, walk, layout, out)
+        got = fused(qp, t, state, horizon, walk, layout, out, settle)
+        counts['without the settle'] += not settle
         if before[0] is None and before[1] is None:
             assert got is None
             return got
@@ -469,6 +471,7 @@ def test_closest_plans_in_the_replan_call_are_the_exact_solvers(monkeypatch):
     combined_loop(3.0)
     print(counts)
     assert counts['closest'] >= 10 and counts['bounded'] >= 3, counts
+    assert counts['without the settle'] >= 3, counts
 
 
 def test_a_retimed_horizons_template_is_the_one_made_for_it(monkeypatch):

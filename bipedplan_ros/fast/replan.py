@@ -214,20 +214,23 @@ def _closest_signature() -> object:
     i, f = t.int64, t.float64
     return t.UniTuple(i, 4)(f, t.UniTuple(v, 3), t.Tuple((v, v, m, c)),
                             t.Tuple((m, v, c, m, v, v, m, f, f, i, i)),
-                            t.Tuple((m, m, v, i, i)), t.Tuple((v, m, c)), v, t.int64[::1])
+                            t.Tuple((m, m, v, i, i)), t.Tuple((v, m, c)), v, t.int64[::1],
+                            t.boolean)
 
 
 @kernel(_closest_signature())
 def replan_closest(t: float, state: tuple, horizon: tuple, problem: tuple, walk: tuple,
-                   out: tuple, x: np.ndarray, work: np.ndarray) -> tuple[int, int, int, int]:
+                   out: tuple, x: np.ndarray, work: np.ndarray,
+                   settle: bool) -> tuple[int, int, int, int]:
     """:func:`replan_walk` from the limits ``work`` the plan closest to bounded held last.
 
     On the QP ``problem`` = (h, f, bmat, base, lb, ub, limits, penalty, tolerance, most
     iterations, most settle steps), what :meth:`~bipedplan_ros.online.parametric.ParametricBoxQP.
     exact` solves then: while no plan within the limits is bounded, the plan closest to it
     (:func:`~.closest.closest_plan` from ``x``); else the minimiser, by active-set steps from
-    ``work`` (:func:`~.qp.settle_point`), or where they do not settle, by the primal active set
-    (:func:`~.closest.active_set`) from the closest plan. ``x`` and ``work`` are written (the
+    ``work`` (:func:`~.qp.settle_point`; not when ``settle`` is false: the caller has just
+    tried), or where they do not settle, by the primal active set (:func:`~.closest.active_set`)
+    from the closest plan. ``x`` and ``work`` are written (the
     limits the plan holds); then the rows, tables, tail and check as :func:`replan_walk`. Returns
     ``(status, clear, feasible, iterations)``: NOT_CONVERGED where a solver did not (the rest
     unwritten: the exact solver decides), BAD_SCRATCH, else :func:`replan_step`'s status;
@@ -250,7 +253,7 @@ def replan_closest(t: float, state: tuple, horizon: tuple, problem: tuple, walk:
     bounded = boundedness_rows(bmat, base, psi, x_u, lb, ub, e, beta)
     iterations = 1
     settled = False
-    if bounded:
+    if bounded and settle:
         held = work.copy()
         if settle_point(h, f, bmat, base, lb, ub, limits, psi, x_u, held, settle_steps, tol,
                         scratch[o_a:o_e], scratch[o_e:o_out], scratch[o_out:o_breaks]) == OK:

@@ -327,14 +327,16 @@ class ParametricBoxQP:
                 status, clear)
 
     def replan_closest(self, t: float, state: tuple, horizon: tuple, walk: tuple, layout: tuple,
-                       out: tuple) -> tuple | None:
+                       out: tuple, settle: bool = True) -> tuple | None:
         """:meth:`replan_held` from the limits of the last plan closest to bounded (else held).
 
         What :meth:`exact` solves from them (the plan closest to bounded, or where a plan is
         bounded again, the minimiser by :meth:`_settled` or :meth:`_from_closest`), fused with the
         plan's arithmetic in one compiled call (:func:`~bipedplan_ros.fast.replan.replan_closest`).
-        Returns what :meth:`replan_held` does (``clear`` false for a plan not bounded), or None
-        when there are no such limits or a solver did not converge (then :meth:`exact`).
+        ``settle`` false: the active-set steps from the held limits were just tried (by
+        :meth:`replan_settled`) and are not tried again. Returns what :meth:`replan_held` does
+        (``clear`` false for a plan not bounded), or None when there are no such limits or a
+        solver did not converge (then :meth:`exact`).
         """
         start = self.closest if self.closest is not None else self.active
         if start is None:
@@ -342,7 +344,7 @@ class ParametricBoxQP:
         x = self._clipped_start().copy()
         work = start.astype(np.int64)
         status, clear, feasible, iterations = _replan_closest(
-            t, state, horizon, self._closest_problem, walk, out, x, work)
+            t, state, horizon, self._closest_problem, walk, out, x, work, settle)
         if status != OK and status != OVERLAP and status != TOO_FAR:   # (only the tables failed)
             return None
         self.active = work if feasible else None

@@ -359,11 +359,14 @@ class Solver:
         out = (np.empty(scratch_at[5]), np.empty(rows_shape), np.empty(sources_shape))
         qp = hz.qp
         done = qp.replan_held(t, state, horizon, walk_group, scratch_at, out)
+        settled = False
         if done is None:        # (the limits changed: they are settled in one more compiled call)
+            settled = qp.active is not None
             done = qp.replan_settled(t, state, horizon, walk_group, scratch_at, out)
         closest = False
         if done is None:        # (no plan bounded, or none since: the exact solve, compiled)
-            done = qp.replan_closest(t, state, horizon, walk_group, scratch_at, out)
+            done = qp.replan_closest(t, state, horizon, walk_group, scratch_at, out,
+                                     settle=not settled)
             closest = done is not None
         if done is None:
             return None
