@@ -7,6 +7,11 @@ cost would dominate the few hundred flops it needs; so its loops are compiled by
 (cached on disk in ``__pycache__`` after the first import). Every kernel is also plain
 Python, which runs when numba is missing (the same results, much slower) or under
 ``NUMBA_DISABLE_JIT=1`` for debugging.
+
+For developers: numba keys a kernel's disk cache on its own source file only. A helper inlined
+from another file (``fast.qp``'s settle into ``fast.replan``'s kernels) that changes leaves the
+old code in the caller's cache until that file changes too: delete ``__pycache__/*.nbi`` and
+``*.nbc`` under ``bipedplan_ros/fast`` after such an edit (an install writes every file anew).
 """
 
 from __future__ import annotations
