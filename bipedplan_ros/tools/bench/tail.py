@@ -59,7 +59,7 @@ from ..robot import Imperfections
 
 TAIL_DURATION = 8.0       # [s] per loop: the walk (6.25 s) and standing on the goal
 NOISE = {'position_noise': 0.002, 'velocity_noise': 0.02, 'seed': 1}
-REPEATS = 2               # runs of each loop; per cycle, the smallest CPU time
+REPEATS = 3               # runs of each loop; per cycle, the smallest CPU time
 
 NO_ESTIMATOR = 'bipedplan (no estimator)'
 #: The methods timed in every loop (:func:`_method`)
