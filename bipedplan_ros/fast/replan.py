@@ -64,14 +64,37 @@ def scratch_layout(k: int, n: int, cubic: bool) -> tuple[int, int, int, int, int
     return o_a, o_e, o_out, o_breaks, o_starts, o_starts + (n_breaks + 1 if cubic else 0)
 
 
+def _types() -> tuple:
+    """numba's types of the replan kernels' arguments (module docstring).
+
+    ``(types, v, m, c, state, horizon, factor, walk, out)``: the 1-, 2-, 3-D float64 arrays and
+    the groups every replan kernel shares.
+    """
+    t = numba.types
+    v, m, c = t.float64[::1], t.float64[:, ::1], t.float64[:, :, ::1]
+    return (t, v, m, c, t.UniTuple(v, 3), t.Tuple((v, v, m, c)),
+            t.Tuple((m, v, m, t.int64, t.float64)), t.Tuple((m, m, v, t.int64, t.int64)),
+            t.Tuple((v, m, c)))
+
+
 def _signature() -> object:
     """The replan kernel's argument groups as numba types (None without numba)."""
     if numba is None:
         return None
-    t = numba.types
-    v, m, c = t.float64[::1], t.float64[:, ::1], t.float64[:, :, ::1]
-    return t.int64(t.float64, t.UniTuple(v, 3), t.Tuple((v, v, m, c)),
-                   t.Tuple((m, v, m, t.int64, t.float64)), t.Tuple((v, m, c)))
+    t, _, _, _, state, horizon, factor, _, out = _types()
+    return t.int64(t.float64, state, horizon, factor, out)
+
+
+@inline_helper
+def _rows_and_tables(t: float, state: tuple, horizon: tuple, out: tuple, a: np.ndarray,
+                     o_breaks: int, o_starts: int, size: int) -> int:
+    """The plan's rows of the solution ``a`` and its piece tables from the state (their status)."""
+    position, velocity = state[0], state[1]
+    times, consts, rows_base, rows_map = horizon
+    scratch, rows, sources = out
+    affine_rows(rows_base, rows_map, a, rows)
+    return piece_tables(times, rows, t, t, position, velocity, consts,
+                        scratch[o_breaks:o_starts], scratch[o_starts:size], sources)
 
 
 @kernel(_signature())
@@ -82,10 +105,10 @@ def replan_step(t: float, state: tuple, horizon: tuple, factor: tuple, out: tupl
     exact solver decides); BAD_SCRATCH when ``scratch`` is not of the layout's length; OVERLAP or
     TOO_FAR when only the tables failed (the plan then evaluates by the reference form).
     """
-    position, velocity, x_u = state
-    times, consts, rows_base, rows_map = horizon
+    x_u = state[2]
+    times, consts = horizon[0], horizon[1]
     q, fac, limits, n, tol = factor
-    scratch, rows, sources = out
+    scratch = out[0]
     o_a, o_e, o_out, o_breaks, o_starts, size = scratch_layout(times.shape[0], n,
                                                                consts[D] > 0.0)
     if scratch.shape[0] != size:
@@ -97,9 +120,7 @@ def replan_step(t: float, state: tuple, horizon: tuple, factor: tuple, out: tupl
                               scratch[o_out:o_breaks])
     if status != OK:
         return status
-    affine_rows(rows_base, rows_map, a, rows)
-    return piece_tables(times, rows, t, t, position, velocity, consts,
-                        scratch[o_breaks:o_starts], scratch[o_starts:size], sources)
+    return _rows_and_tables(t, state, horizon, out, a, o_breaks, o_starts, size)
 
 
 # Layout of the walk's constants (one array: each array argument costs a compiled call
@@ -136,12 +157,8 @@ def _walk_signature() -> object:
     """:func:`replan_walk`'s argument groups as numba types (None without numba)."""
     if numba is None:
         return None
-    t = numba.types
-    v, m, c = t.float64[::1], t.float64[:, ::1], t.float64[:, :, ::1]
-    i = t.int64
-    return t.UniTuple(i, 2)(t.float64, t.UniTuple(v, 3), t.Tuple((v, v, m, c)),
-                            t.Tuple((m, v, m, i, t.float64)),
-                            t.Tuple((m, m, v, i, i)), t.Tuple((v, m, c)))
+    t, _, _, _, state, horizon, factor, walk, out = _types()
+    return t.UniTuple(t.int64, 2)(t.float64, state, horizon, factor, walk, out)
 
 
 @kernel(_walk_signature())
@@ -163,12 +180,9 @@ def _settle_signature() -> object:
     """:func:`replan_settle`'s argument groups as numba types (None without numba)."""
     if numba is None:
         return None
-    t = numba.types
-    v, m, c = t.float64[::1], t.float64[:, ::1], t.float64[:, :, ::1]
-    i = t.int64
-    return t.UniTuple(i, 2)(t.float64, t.UniTuple(v, 3), t.Tuple((v, v, m, c)),
-                            t.Tuple((m, v, c, m, v, v, m, t.float64, i)),
-                            t.Tuple((m, m, v, i, i)), t.Tuple((v, m, c)), t.int64[::1])
+    t, v, m, c, state, horizon, _, walk, out = _types()
+    problem = t.Tuple((m, v, c, m, v, v, m, t.float64, t.int64))
+    return t.UniTuple(t.int64, 2)(t.float64, state, horizon, problem, walk, out, t.int64[::1])
 
 
 @kernel(_settle_signature())
@@ -183,10 +197,10 @@ def replan_settle(t: float, state: tuple, horizon: tuple, problem: tuple, walk: 
     NOT_MINIMISER: the rest unwritten, the exact solver decides), BAD_SCRATCH, else
     :func:`replan_step`'s.
     """
-    position, velocity, x_u = state
-    times, consts, rows_base, rows_map = horizon
+    x_u = state[2]
+    times, consts = horizon[0], horizon[1]
     h, f, bmat, base, lb, ub, limits, tol, max_steps = problem
-    scratch, rows, sources = out
+    scratch = out[0]
     n = h.shape[0]
     o_a, o_e, o_out, o_breaks, o_starts, size = scratch_layout(times.shape[0], n,
                                                                consts[D] > 0.0)
@@ -199,9 +213,7 @@ def replan_settle(t: float, state: tuple, horizon: tuple, problem: tuple, walk: 
                           scratch[o_e:o_out], scratch[o_out:o_breaks])
     if status != OK:
         return status, 0
-    affine_rows(rows_base, rows_map, a, rows)
-    status = piece_tables(times, rows, t, t, position, velocity, consts,
-                          scratch[o_breaks:o_starts], scratch[o_starts:size], sources)
+    status = _rows_and_tables(t, state, horizon, out, a, o_breaks, o_starts, size)
     return status, _walk_rows(horizon, walk, out)
 
 
@@ -209,13 +221,10 @@ def _closest_signature() -> object:
     """:func:`replan_closest`'s argument groups as numba types (None without numba)."""
     if numba is None:
         return None
-    t = numba.types
-    v, m, c = t.float64[::1], t.float64[:, ::1], t.float64[:, :, ::1]
+    t, v, m, c, state, horizon, _, walk, out = _types()
     i, f = t.int64, t.float64
-    return t.UniTuple(i, 4)(f, t.UniTuple(v, 3), t.Tuple((v, v, m, c)),
-                            t.Tuple((m, v, c, m, v, v, m, f, f, i, i)),
-                            t.Tuple((m, m, v, i, i)), t.Tuple((v, m, c)), v, t.int64[::1],
-                            t.boolean)
+    problem = t.Tuple((m, v, c, m, v, v, m, f, f, i, i))
+    return t.UniTuple(i, 4)(f, state, horizon, problem, walk, out, v, t.int64[::1], t.boolean)
 
 
 @kernel(_closest_signature())
@@ -237,10 +246,10 @@ def replan_closest(t: float, state: tuple, horizon: tuple, problem: tuple, walk:
     ``feasible`` 1 for a bounded plan (``clear`` is 0 for the others: their timing is always
     checked).
     """
-    position, velocity, x_u = state
-    times, consts, rows_base, rows_map = horizon
+    x_u = state[2]
+    times, consts = horizon[0], horizon[1]
     h, f, bmat, base, lb, ub, limits, penalty, tol, max_iter, settle_steps = problem
-    scratch, rows, sources = out
+    scratch = out[0]
     n = h.shape[0]
     o_a, o_e, o_out, o_breaks, o_starts, size = scratch_layout(times.shape[0], n,
                                                                consts[D] > 0.0)
@@ -283,8 +292,6 @@ def replan_closest(t: float, state: tuple, horizon: tuple, problem: tuple, walk:
             return NOT_CONVERGED, 0, 0, 0
     r0, r1 = scratch[o_out + 2], scratch[o_out + 3]
     feasible = abs(r0) <= tol and abs(r1) <= tol
-    affine_rows(rows_base, rows_map, scratch[o_a:o_e], rows)
-    status = piece_tables(times, rows, t, t, position, velocity, consts,
-                          scratch[o_breaks:o_starts], scratch[o_starts:size], sources)
+    status = _rows_and_tables(t, state, horizon, out, scratch[o_a:o_e], o_breaks, o_starts, size)
     clear = _walk_rows(horizon, walk, out)
     return status, clear if feasible else 0, 1 if feasible else 0, iterations

@@ -25,6 +25,8 @@ from ..fast.status import BAD_SCRATCH, NOT_MINIMISER, OK, OVERLAP, Status, TOO_F
 _replan_walk, _replan_settle, _replan_closest = (direct(replan_walk), direct(replan_settle),
                                                  direct(replan_closest))
 
+#: A replan kernel's statuses with a plan (OVERLAP, TOO_FAR: only its piece tables failed)
+PLANNED = (OK, OVERLAP, TOO_FAR)
 SETTLE_STEPS = 12        # active-set steps tried on the compiled factorisations
 CLOSEST_ITERATIONS = 60  # iterations of the compiled solvers from the plan closest to bounded
 
@@ -298,10 +300,7 @@ class ParametricBoxQP:
             return None
         self.solves += 1
         self.fast_solves += 1
-        scratch = out[0]
-        o_a, o_e, o_out, o_breaks = layout[:4]
-        return (BoxQPResult(scratch[o_a:o_e], scratch[o_out + 2:o_breaks], True, fac[2], 1),
-                status, clear)
+        return _replanned(out, layout, True, fac[2], 1, status, clear)
 
     def replan_settled(self, t: float, state: tuple, horizon: tuple, walk: tuple, layout: tuple,
                        out: tuple) -> tuple | None:
@@ -317,14 +316,11 @@ class ParametricBoxQP:
             return None
         held = np.array(self.active, dtype=np.int64)
         status, clear = _replan_settle(t, state, horizon, self._problem, walk, out, held)
-        if status != OK and status != OVERLAP and status != TOO_FAR:   # (only the tables failed)
+        if status not in PLANNED:
             return None
         self.active = held
         self.solves += 1
-        scratch = out[0]
-        o_a, o_e, o_out, o_breaks = layout[:4]
-        return (BoxQPResult(scratch[o_a:o_e], scratch[o_out + 2:o_breaks], True, held, 1),
-                status, clear)
+        return _replanned(out, layout, True, held, 1, status, clear)
 
     def replan_closest(self, t: float, state: tuple, horizon: tuple, walk: tuple, layout: tuple,
                        out: tuple, settle: bool = True) -> tuple | None:
@@ -345,11 +341,17 @@ class ParametricBoxQP:
         work = start.astype(np.int64)
         status, clear, feasible, iterations = _replan_closest(
             t, state, horizon, self._closest_problem, walk, out, x, work, settle)
-        if status != OK and status != OVERLAP and status != TOO_FAR:   # (only the tables failed)
+        if status not in PLANNED:
             return None
         self.active = work if feasible else None
         self.closest = None if feasible else work
-        scratch = out[0]
-        o_a, o_e, o_out, o_breaks = layout[:4]
-        return (BoxQPResult(scratch[o_a:o_e], scratch[o_out + 2:o_breaks], bool(feasible), work,
-                            iterations), status, clear)
+        return _replanned(out, layout, bool(feasible), work, iterations, status, clear)
+
+
+def _replanned(out: tuple, layout: tuple, feasible: bool, active: np.ndarray, iterations: int,
+               status: int, clear: int) -> tuple:
+    """``(result, status, clear)`` of a replan kernel that wrote ``out`` (``layout``'s scratch)."""
+    scratch = out[0]
+    o_a, o_e, o_out, o_breaks = layout[:4]
+    return (BoxQPResult(scratch[o_a:o_e], scratch[o_out + 2:o_breaks], feasible, active,
+                        iterations), status, clear)
