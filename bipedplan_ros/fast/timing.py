@@ -99,7 +99,6 @@ def timing_shift_kernel(room: float, omega: float, e_mat: np.ndarray, beta: np.n
 C_WINDOW = 0
 C_FREE, C_FIRST, C_MIN_STEP, C_D, C_LEAD, C_OMEGA = range(4, 10)
 C_EDGE, C_SCAN, C_BISECT, C_MARGIN, C_MIN_SHIFT, C_LEAD_MARGIN = range(10, 16)
-N_TIMING = 16
 
 
 def timing_constants(window: tuple[float, float, float, float], n_free: int, first_free: int,

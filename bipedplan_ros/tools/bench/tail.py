@@ -90,7 +90,7 @@ def _method(name: str, delay: float) -> Any:
     """A fresh method, compensating ``delay`` [s] (bipedplan: ``control_delay``)."""
     if name == 'bipedplan':
         return BipedplanMethod(delay, references=True, prepare=True, **ROBUST)
-    if name == 'bipedplan (no estimator)':
+    if name == NO_ESTIMATOR:
         return BipedplanMethod(delay, references=True, prepare=True)
     if name == 'preview control':
         return PreviewMethod(delay, compensate=True)
