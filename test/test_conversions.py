@@ -311,3 +311,75 @@ def test_path_height_may_be_any_scalar_or_one_per_pose(height) -> None:
     buffer = CdrPath('world')
     buffer.write(STAMP, STAMP + np.arange(5), np.zeros((5, 2)), height)
     np.testing.assert_allclose(read_path(buffer.data()).positions[:, 2], 0.8, rtol=1e-7)
+
+
+def _walk_plans(**params) -> list:
+    """The plans of a noisy, pushed walk to a goal 1.5 m ahead (replans every 10 ms)."""
+    planner = Planner(PlannerParams(**params))
+    rng = np.random.default_rng(3)
+    t, x, v = STAMP / 1e9, np.zeros(2), np.zeros(2)
+    plans = [planner.replan(t, x, v)]
+    planner.set_goal(1.5, 0.1, 0.2)
+    for k in range(300):
+        plan = planner.replan(t, x + rng.normal(0, 0.002, 2), v + rng.normal(0, 0.02, 2))
+        plans.append(plan)
+        x, v = (np.array(a) for a in plan.propagate(t, plan.position, plan.velocity, t + 0.01))
+        t += 0.01
+        if k == 100:
+            v = v + np.array([0.2, 0.1])           # a push
+    return plans
+
+
+@pytest.mark.parametrize('params', [
+    {}, {'zmp_basis': 'step'}, {'state_filter_time': 0.03, 'omega_estimation_time': 1.0},
+    {'swing_compensation': True}])
+def test_sample_plan_in_one_call_is_evaluate_and_feet(params, monkeypatch) -> None:
+    """sample_plan's compiled call (Plan.sample) gives what evaluate and feet give, bit for bit.
+
+    On every plan of a noisy, pushed walk, with the plan's piece tables or without (made by the
+    call), and it finds the same finiteness as is_finite; with swing compensation it does not
+    apply (None: is_finite checks).
+    """
+    from bipedplan_ros.online.plan import Plan
+
+    plans = _walk_plans(**params)
+    compensated = sum(p.equivalent_zmp_x is not None for p in plans)
+    assert (compensated > 200) == bool(params.get('swing_compensation')), compensated
+    fused = []
+    for plan in plans:
+        for pieces in (plan._pieces, None):
+            copy = dataclasses.replace(plan, _pieces=pieces)
+            fused.append(sample_plan(copy, 0.04))
+    monkeypatch.setattr(Plan, 'sample', lambda self, t: None)
+    for k, refs in enumerate(fused):
+        plan = plans[k // 2]
+        expected = sample_plan(dataclasses.replace(plan, _pieces=None), 0.04)
+        assert expected.sampled_finite is None
+        if plan.equivalent_zmp_x is not None:
+            assert refs.sampled_finite is None
+            continue
+        assert refs.sampled_finite is True and refs.is_finite()
+        for f in dataclasses.fields(refs):
+            got, want = getattr(refs, f.name), getattr(expected, f.name)
+            if f.name == 'sampled_finite':
+                continue
+            if isinstance(want, np.ndarray):
+                assert got.dtype == want.dtype and np.array_equal(got, want), (k, f.name)
+            else:
+                assert got == want, (k, f.name)
+
+
+def test_sample_plan_in_one_call_finds_a_nan() -> None:
+    """A NaN in a plan's ZMP or footholds, or its touchdown times, is found while sampling."""
+    _, walking = _plans()
+    xy, yaw, times = walking.footstep_arrays()
+    for feet in ((xy, yaw, np.where(np.arange(len(times)) == 1, math.nan, times)),
+                 (np.where(xy == xy[1, 0], math.inf, xy), yaw, times),
+                 (xy, np.full_like(yaw, math.nan), times)):
+        lost = dataclasses.replace(walking, _feet=feet)
+        refs = sample_plan(lost, 0.04)
+        assert refs.sampled_finite is False and not refs.is_finite()
+    values = walking.zmp_values.copy()
+    values[-1, 0] = math.nan
+    refs = sample_plan(dataclasses.replace(walking, zmp_values=values, _pieces=None), 0.04)
+    assert refs.sampled_finite is False and not refs.is_finite()

@@ -20,6 +20,7 @@ Each beside the plain numpy formula it implements.
 |  | ``timing_adaptation`` | ``online.timing.timing_adaptation_reference`` |
 | :mod:`.estimator` | ``estimator_update`` | ``online.estimator.StateEstimator(compiled=False)`` |
 | :mod:`.feet` | ``foot_poses``, ``sole_poses`` | ``foot_poses_reference`` |
+| :mod:`.sampling` | ``sample_references`` (tables, pieces, soles) | ``Plan.evaluate``, ``feet`` |
 | :mod:`.replan` | ``replan_step`` (the above at once), ``replan_walk`` (+ tail) | steps |
 |  | ``replan_settle`` (+ settle), ``replan_closest`` (+ closest plan) | ``exact`` |
 
@@ -37,6 +38,7 @@ from .pieces import (affine_rows, evaluate_pieces, EXP_CLIP, first_bad_sample, l
                      piece_tables, PieceMap, superposition, TABLE_EXPONENT, tables_and_evaluate)
 from .qp import factor_limits, parametric_candidate, parametric_solve, settle_limits, settle_point
 from .replan import replan_closest, replan_settle, replan_step, replan_walk, scratch_layout
+from .sampling import sample_references
 from .state import state_rows
 from .status import Status
 from .tail import project_tail
@@ -50,7 +52,7 @@ KERNELS = ('boundedness_weights', 'parametric_solve', 'parametric_candidate', 'f
            'replan_step', 'replan_walk', 'zonotope_interval', 'active_set', 'settle_limits',
            'sole_poses', 'boundedness_rows', 'closest_plan', 'timing_shift_kernel',
            'estimator_update', 'lip_propagate', 'timing_adaptation', 'settle_point',
-           'replan_settle', 'replan_closest')
+           'replan_settle', 'replan_closest', 'sample_references')
 
 __all__ = ['COMPILED', 'EXP_CLIP', 'HorizonInput', 'HorizonOutput', 'KERNELS', 'N_CONSTANTS',
            'PieceMap', 'Status', 'TABLE_EXPONENT', 'UnitTransition', 'affine_rows',
@@ -59,7 +61,7 @@ __all__ = ['COMPILED', 'EXP_CLIP', 'HorizonInput', 'HorizonOutput', 'KERNELS', '
            'evaluate_pieces', 'factor_limits',
            'first_bad_sample', 'foot_poses', 'horizon_qp', 'lip_propagate', 'parametric_candidate',
            'parametric_solve', 'piece_tables', 'project_tail', 'replan_closest',
-           'replan_settle', 'replan_step', 'replan_walk',
+           'replan_settle', 'replan_step', 'replan_walk', 'sample_references',
            'scratch_layout',
            'settle_limits', 'settle_point', 'sole_poses', 'state_rows', 'superposition',
            'tables_and_evaluate',

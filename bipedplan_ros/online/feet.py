@@ -164,6 +164,28 @@ class PlanFeet:
             self._sides = tuple(s.side for s in self.footsteps)
         return self._sides
 
+    def _sole_schedules(self) -> tuple:
+        """The soles on the ground at t0 and the footsteps, as :func:`sole_poses` reads them.
+
+        (start (2, 3), positions (K, 2), yaws (K,), touchdowns (K,), side signs (K,)); made once.
+        ValueError as :meth:`feet`.
+        """
+        if self._schedules is None:
+            ground = self.ground or {s.side: s for s in self.stance}
+            missing = [side for side in SIDES if side not in ground]
+            if missing:
+                raise ValueError(f'no pose of the {missing[0]} sole at t0 for its references: '
+                                 'a plan made during a swing needs ground (both soles by side, '
+                                 'the swinging one where it lifted off)')
+            xy, yaws, touchdowns = self.footstep_arrays()
+            self._schedules = (
+                sole_starts(ground[LEFT], ground[RIGHT]),
+                np.ascontiguousarray(xy, dtype=float).reshape(-1, 2),
+                np.ascontiguousarray(yaws, dtype=float),
+                np.ascontiguousarray(touchdowns, dtype=float),
+                side_signs(self.footstep_sides()))
+        return self._schedules
+
     def feet(self, t: Any) -> dict[str, np.ndarray]:
         """The soles' planned poses at times ``t`` >= t0.
 
@@ -179,21 +201,7 @@ class PlanFeet:
         arr = np.asarray(t, dtype=float)
         flat = np.ascontiguousarray(arr.reshape(-1))
         self._check_times(flat)
-        if self._schedules is None:
-            ground = self.ground or {s.side: s for s in self.stance}
-            missing = [side for side in SIDES if side not in ground]
-            if missing:
-                raise ValueError(f'no pose of the {missing[0]} sole at t0 for its references: '
-                                 'a plan made during a swing needs ground (both soles by side, '
-                                 'the swinging one where it lifted off)')
-            xy, yaws, touchdowns = self.footstep_arrays()
-            self._schedules = (
-                sole_starts(ground[LEFT], ground[RIGHT]),
-                np.ascontiguousarray(xy, dtype=float).reshape(-1, 2),
-                np.ascontiguousarray(yaws, dtype=float),
-                np.ascontiguousarray(touchdowns, dtype=float),
-                side_signs(self.footstep_sides()))
-        start, xy, yaws, touchdowns, signs = self._schedules
+        start, xy, yaws, touchdowns, signs = self._sole_schedules()
         poses = np.empty((2, flat.shape[0], 4))
         support = np.empty((2, flat.shape[0]))
         sole_poses(start, xy, yaws, touchdowns, signs, float(self.first_lift),

@@ -20,7 +20,9 @@ from ..core.basis import (ArrayLike, cubic_basis, cubic_coefficients, PiecewiseP
                           step_basis)
 from ..core.footsteps import Footstep
 from ..core.lip import LipTrajectory
+from ..fast.feet import BUMP, QUINTIC
 from ..fast.pieces import evaluate_pieces, first_bad_sample, lip_propagate
+from ..fast.sampling import sample_references
 from ..fast.unit import UnitTransition
 
 #: [m, m/s] how close a state must be to a plan's trajectory for :meth:`Plan.from_state` to keep
@@ -59,6 +61,7 @@ def zmp_polynomial(start: float, times: np.ndarray, targets: np.ndarray,
 
 
 _FLOAT64 = np.dtype(np.float64)    # (native float64 arrays share it: an identity test)
+_NO_TIMES, _NO_VALUES = np.zeros(0), np.zeros((0, 2))
 
 
 @functools.lru_cache(maxsize=16)
@@ -216,6 +219,56 @@ class Plan(ClosedForm, PlanFeet):
         out = References(out, lambda: self.feet(arr))
         self._cache = (t, weakref.ref(out))
         return out
+
+    def sample(self, t: np.ndarray) -> tuple | None:
+        """The references a node publishes at times ``t``, in one compiled call.
+
+        ``t``: 1-D C-contiguous float64, every time a number ``>= t0``. Returns
+        ``(out, poses, support, foot_offsets_ns, flags)``: ``out`` (4, N, 2) ZMP, CoM, CoM
+        velocity, capture point as :meth:`evaluate`; ``poses`` (2, N, 4) left and right sole
+        x, y, z, yaw and ``support`` (2, N) 1.0 in support, as :meth:`feet`; the footholds'
+        touchdowns after t0 [ns] and the flags of
+        :func:`~bipedplan_ros.fast.sampling.sample_references` (whether they and all the
+        numbers were finite). None where that call does not apply (swing compensation, no
+        piece tables, a bad time): :meth:`evaluate` and :meth:`feet` then.
+
+        Raises:
+            ValueError: as :meth:`feet` (a plan made during a swing without ``ground``).
+        """
+        tables = self._pieces
+        unit = self.unit
+        if (tables is False or unit is None or self.equivalent_zmp_x is not None
+                or type(t) is not np.ndarray or t.ndim != 1 or t.dtype is not _FLOAT64
+                or not t.flags.c_contiguous or first_bad_sample(t, self.t0 - 1e-12) >= 0):
+            return None
+        start, xy, yaws, touchdowns, signs = self._sole_schedules()
+        if tables:
+            sources, breaks, starts, pm, t_ref = tables
+            times, values = _NO_TIMES, _NO_VALUES     # (read only when tables are made)
+        elif unit.w != self.omega:
+            return None
+        else:
+            pm, times, values, breaks, starts, sources = self._table_arrays()
+            t_ref = float(self.t0)
+        n = t.shape[0]
+        out = np.empty((4, n, 2))
+        poses = np.empty((2, n, 4))
+        support = np.empty((2, n))
+        foot_offsets_ns = np.empty(touchdowns.shape[0], np.int64)
+        try:
+            flags = sample_references(
+                float(self.t0), t, not tables, times, values, self.position, self.velocity,
+                pm.consts, breaks, starts, sources, t_ref, start, xy, yaws, touchdowns, signs,
+                float(self.first_lift), unit.d, float(self.swing_height), QUINTIC, BUMP, out,
+                poses, support, foot_offsets_ns)
+        except TypeError:                      # (a state given as another array type)
+            return None
+        if flags < 0:                          # (the tables do not apply: as evaluate does)
+            self._pieces = False
+            return None
+        if not tables:
+            self._pieces = (sources, breaks, starts, pm, t_ref)
+        return out, poses, support, foot_offsets_ns, flags
 
     def from_state(self, t0: float, position: np.ndarray, velocity: np.ndarray) -> Plan:
         """The same ZMP from another state.

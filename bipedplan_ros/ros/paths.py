@@ -25,6 +25,7 @@ from .cdr import CdrWriter, ENCAPSULATION, HEAD, leaves, packed_format, read_u32
 from .checks import stamp_to_ns
 from .tables import HEADER, PATH, POSE, POSE_STAMPED, TIME
 from ..core.constants import NS_PER_S
+from ..fast.sampling import ALL_FINITE, FOOT_TIMES_FINITE
 
 __all__ = ['CdrPath', 'MAX_POSES', 'PathArrays', 'ReferenceArrays', 'ReferenceMessages',
            'path_arrays', 'read_path', 'sample_plan']
@@ -280,6 +281,8 @@ class ReferenceArrays:
     right_yaw: np.ndarray | None = None
 
     foot_times_finite: bool = True  # the touchdown times were (before the conversion)
+    # What sample_plan found: every number above finite (None: not known; is_finite checks).
+    sampled_finite: bool | None = None
 
     def is_finite(self) -> bool:
         """True when no number of the sampled plan is NaN or infinite.
@@ -319,6 +322,16 @@ def sample_plan(plan: Any, sample_period: float) -> ReferenceArrays:
     offsets_ns, offsets = _sample_offsets(count, sample_period)
     times = plan.t0 + offsets
     foot_xy, foot_yaw, foot_times = plan.footstep_arrays()
+    sampled = plan.sample(times)
+    if sampled is not None:                # (the usual case: one compiled call)
+        out, poses, support, foot_offsets_ns, flags = sampled
+        return ReferenceArrays(
+            offsets_ns=offsets_ns, zmp=out[0], com=out[1], dcm=out[3],
+            foot_offsets_ns=foot_offsets_ns, foot_xy=foot_xy, foot_yaw=foot_yaw,
+            left=poses[0, :, :3], left_yaw=poses[0, :, 3],
+            right=poses[1, :, :3], right_yaw=poses[1, :, 3],
+            foot_times_finite=bool(flags & FOOT_TIMES_FINITE),
+            sampled_finite=bool(flags & ALL_FINITE))
     out = plan.evaluate(times)
     foot_offsets = (foot_times - plan.t0) * NS_PER_S
     finite = math.isfinite(foot_offsets.sum())

@@ -261,7 +261,8 @@ class PlannerNode(NodeStatus, Node):
         except Exception as error:  # noqa: BLE001 - a planner bug must not stop the node
             self._fail('replan', error)
             return None
-        if not refs.is_finite():
+        finite = refs.sampled_finite         # (found while sampling, or checked now)
+        if not (refs.is_finite() if finite is None else finite):
             self._reject('planner returned a non-finite plan; keeping the last one', 'ERROR')
             return None
         self._plan, self._refs = plan, refs
