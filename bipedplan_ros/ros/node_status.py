@@ -3,9 +3,8 @@
 """How ``planner_node`` reports: what it ignored and why, and its status on ``/diagnostics``.
 
 The status (:class:`~.diagnostics.PlannerStatus`) is published when it changes (rate-limited)
-and at least every ``DIAGNOSTICS_PERIOD``: in the idle time after a state when one is due
-(once the references went out, ``PlannerNode._idle_soon``) or from the check timer when no
-state comes.
+and at least every ``DIAGNOSTICS_PERIOD``, from the state callback when one is due (just after
+the references went out) or from the check timer when no state comes.
 """
 
 from __future__ import annotations
@@ -34,7 +33,7 @@ class NodeStatus:
     def _on_diagnostics_timer(self) -> None:
         """Publish the status when it changed (e.g. went stale) at once.
 
-        Once a second in the idle time after the next state (or at the next tick if none came).
+        Once a second after the next state's references (or at the next tick if no state came).
         """
         if self._now_ns() - self._status.published_ns >= DIAGNOSTICS_PERIOD * NS_PER_S:
             if self._diagnostics_due:

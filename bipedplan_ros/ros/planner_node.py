@@ -22,14 +22,12 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-import time
 from typing import Any, Callable
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry, Path
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from std_srvs.srv import Trigger
@@ -55,13 +53,6 @@ __all__ = ['PlannerNode', 'REFERENCE_QOS', 'STATE_QOS', 'main']
 MARKER_PERIOD = 0.2
 #: A replan slower than this is logged with its input [s].
 SLOW_SOLVE = 0.05
-#: The periodic work due (markers, the once-a-second status) is done this share of the state
-#: interval after a state's references went out (within IDLE_DELAY_RANGE [s], steady time):
-#: once the robot has them, before the next state. (Right after the references, it took a core
-#: from the robot receiving them: those states waited ~0.1-0.4 ms longer, a third of the 1 %
-#: slowest.)
-IDLE_SHARE = 0.35
-IDLE_DELAY_RANGE = (2e-4, 2e-3)
 
 
 class PlannerNode(NodeStatus, Node):
@@ -91,22 +82,16 @@ class PlannerNode(NodeStatus, Node):
         self._refs: ReferenceArrays | None = None
         self._plan_stamp_ns = 0
         self._last_plan_t = math.inf     # [s] state time of the last plan (-> its interval)
-        self._markers_due = False        # periodic work waiting for the next idle time
+        self._markers_due = False        # periodic work waiting for the next state's callback
         self._diagnostics_due = False
-        self._state_steady_ns = 0        # steady time of the last state callback [ns]
-        self._state_interval_ns = 0      # and since the one before
-        self._idle_delay_ns = int(IDLE_DELAY_RANGE[1] * NS_PER_S)
         self._time_switched = False      # use_sim_time is being switched (a set in progress)
         self._create_interfaces()
 
     def _activate(self) -> None:
         """Start planning and publishing: the timers, then the first status."""
         self._active = True
-        self._idle = self.create_timer(self._idle_delay_ns / NS_PER_S, self._on_idle,
-                                       clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self._idle.cancel()
         self._timers = [self.create_timer(DIAGNOSTICS_CHECK_PERIOD, self._on_diagnostics_timer),
-                        self.create_timer(MARKER_PERIOD, self._on_markers_timer), self._idle]
+                        self.create_timer(MARKER_PERIOD, self._on_markers_timer)]
         self._publish_diagnostics()
         self.get_logger().info(f'planning in {self._output.frame_id!r}'
                                f'{" (floor mode: no planning)" if self._floor else ""}')
@@ -129,8 +114,6 @@ class PlannerNode(NodeStatus, Node):
         """Check the state, replan from it (push recovery) and publish the references."""
         if not self._active:
             return
-        now = time.monotonic_ns()
-        self._state_interval_ns, self._state_steady_ns = now - self._state_steady_ns, now
         self._status.counts['states_received'] += 1
         params = self._planner.params
         problem = checks.odometry_problem(msg, params.world_frame)
@@ -152,26 +135,13 @@ class PlannerNode(NodeStatus, Node):
             self._publish_references(state.stamp_ns)
         elif params.replan_on_state or self._refs is None:
             self._plan_and_publish()
-        self._check_diagnostics()
-        if self._markers_due or self._diagnostics_due:
-            self._idle_soon()
-
-    def _idle_soon(self) -> None:
-        """Have the periodic work due done in the idle time after this state (IDLE_SHARE)."""
-        lo, hi = IDLE_DELAY_RANGE
-        delay = int(min(max(IDLE_SHARE * self._state_interval_ns, lo * NS_PER_S), hi * NS_PER_S))
-        if abs(delay - self._idle_delay_ns) > 0.2 * self._idle_delay_ns:
-            self._idle_delay_ns = delay
-            self._idle.timer_period_ns = delay
-        self._idle.reset()
-
-    def _on_idle(self) -> None:
-        """The periodic work due, between two states (once per :meth:`_idle_soon`)."""
-        self._idle.cancel()
+        # The periodic work due (markers, the once-a-second status) now, just after the
+        # references went out: the next state is a whole interval away.
         if self._markers_due:
             self._publish_markers()
         if self._diagnostics_due:
             self._publish_diagnostics()
+        self._check_diagnostics()
 
     def _on_goal(self, msg: PoseStamped) -> None:
         """Walk to the goal pose; the planner generates the footsteps."""
@@ -254,8 +224,8 @@ class PlannerNode(NodeStatus, Node):
     def _on_markers_timer(self) -> None:
         """Markers at most 1 / MARKER_PERIOD per second.
 
-        In the idle time after the next state (:meth:`_idle_soon`: building them now would delay a
-        state arriving meanwhile), or at the next tick if none came (or no idle time between).
+        After the next state's references (building them would delay a state arriving meanwhile),
+        or at the next tick if no state came.
         """
         if self._markers_due:
             self._publish_markers()
