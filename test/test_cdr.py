@@ -181,3 +181,31 @@ def test_the_0_1_module_path_gives_the_public_names_of_the_split_modules() -> No
         for name in module.__all__:
             assert getattr(old, name) is getattr(module, name), name
     assert old.read_path is paths.read_path and old.MarkerBuilder is markers.MarkerBuilder
+
+
+@pytest.mark.parametrize('phase', range(8))
+@pytest.mark.parametrize('count', [0, 1, 2, 3, 9, 120])
+def test_template_write_rows_is_write_message_after_message(phase, count) -> None:
+    """write_rows gives the bytes of write called once per message, columns or scalars.
+
+    For the footprints' all-primitive template (one record array after the first message) and
+    for one with a text slot (message by message), after any alignment phase.
+    """
+    rng = np.random.default_rng(count + 10 * phase)
+    fixed = ('header.stamp', 'id', 'type', 'action', 'pose', 'scale', 'color')
+    for slots, constants in ((fixed, {'header.frame_id': 'world', 'ns': 'footsteps'}),
+                             (fixed + ('text',), {'header.frame_id': 'odom', 'ns': 'n'})):
+        template = Template(tables.MARKER, slots, constants)
+        columns = [int(rng.integers(0, 2**31)), int(rng.integers(0, 2**32)),
+                   np.arange(count), 1, 0]
+        columns += [rng.normal(size=count) if k % 3 else float(k) for k in range(10)]
+        columns += [rng.uniform(size=count) for _ in range(4)]
+        if 'text' in slots:
+            columns.append('label')
+        rows = bytearray(ENCAPSULATION) + bytes(phase)
+        template.write_rows(rows, tuple(columns), count)
+        one_by_one = bytearray(ENCAPSULATION) + bytes(phase)
+        for i in range(count):
+            template.write(one_by_one, tuple(c[i] if isinstance(c, np.ndarray) else c
+                                             for c in columns))
+        assert bytes(rows) == bytes(one_by_one), slots

@@ -266,6 +266,39 @@ class Template:
         for part in self._parts:
             part.write(buf, values)
 
+    def write_rows(self, buf: bytearray, columns: tuple, count: int) -> None:
+        """Append ``count`` messages, slot ``j`` of message ``i`` being ``columns[j][i]``.
+
+        A column is an (count,) array or one value for every message. The bytes are those of
+        :meth:`write` message after message. When every slot is a primitive and, after the
+        first message, each starts at the same alignment phase (its length a multiple of
+        MAX_ALIGN), the rest are written as one numpy record array: ~0.05 us a message against
+        ~1 us.
+        """
+        columns = tuple(columns)
+
+        def row(i: int) -> tuple:
+            return tuple(c[i] if isinstance(c, np.ndarray) else c for c in columns)
+
+        if count <= 0:
+            return
+        self.write(buf, row(0))
+        parts = self._parts
+        if count == 1:
+            return
+        layout = parts[0].records((len(buf) - HEAD) % MAX_ALIGN) if (
+            len(parts) == 1 and isinstance(parts[0], _Stretch)) else None
+        if layout is None:
+            for i in range(1, count):
+                self.write(buf, row(i))
+            return
+        literal, dtype = layout
+        block = bytearray(literal * (count - 1))
+        records = np.frombuffer(block, dtype)
+        for j, column in enumerate(columns):
+            records[f's{j}'] = column[1:] if isinstance(column, np.ndarray) else column
+        buf += block
+
     def read(self, data: bytes, offset: int) -> tuple[list, list[int], int]:
         """The slots' values of the message at ``offset``, where they are, and its end.
 
@@ -317,6 +350,27 @@ class _Stretch:
         compiled = (bytes(writer.buf[base:]), holes)
         self._compiled[phase] = compiled
         return compiled
+
+    def records(self, phase: int) -> tuple[bytes, np.dtype] | None:
+        """``(literal, dtype)``: the stretch at ``phase`` as a numpy record (field ``s<slot>``).
+
+        None unless the next one starts at the same phase (its length a multiple of MAX_ALIGN).
+        """
+        literal, holes = self._compiled.get(phase) or self._compile(phase)
+        if len(literal) % MAX_ALIGN:
+            return None
+        names, formats, offsets = [], [], []
+        for offset, packer, first, _ in holes:
+            slot = first
+            for code in packer.format[1:]:
+                if code != 'x':
+                    names.append(f's{slot}')
+                    formats.append(np.dtype('<' + code))
+                    offsets.append(offset)
+                    slot += 1
+                offset += struct.calcsize('<' + code)
+        return literal, np.dtype({'names': names, 'formats': formats, 'offsets': offsets,
+                                  'itemsize': len(literal)})
 
     def write(self, buf: bytearray, values: tuple) -> None:
         phase = (len(buf) - HEAD) % MAX_ALIGN

@@ -10,7 +10,6 @@ The bytes come from :class:`~.cdr.Template` s of the :data:`~.tables.MARKER` tab
 
 from __future__ import annotations
 
-import math
 import struct
 from typing import Any
 
@@ -86,13 +85,15 @@ class MarkerBuilder:
         self._templates[ns].write(buf, stamp + (0, kind, action) + pose + scale + colour
                                   + (points, text))
 
-    def _footprints(self, buf: bytearray, stamp: tuple[int, int], feet: list[tuple]) -> None:
-        """Append the footprint CUBEs, ``feet`` = (x, y, yaw, colour) in id order."""
-        write = self._footprint.write
-        z = FOOT_THICKNESS / 2
-        for marker_id, (x, y, yaw, colour) in enumerate(feet):
-            write(buf, stamp + (marker_id, CUBE, _ADD, x, y, z, 0.0, 0.0, math.sin(yaw / 2),
-                                math.cos(yaw / 2)) + FOOT_SIZE + colour)
+    def _footprints(self, buf: bytearray, stamp: tuple[int, int], xy: np.ndarray,
+                    yaws: np.ndarray, colours: np.ndarray) -> None:
+        """Append the footprint CUBEs: ``xy`` (K, 2), ``yaws`` (K,), ``colours`` (K, 4)."""
+        count = len(yaws)
+        half = 0.5 * yaws
+        self._footprint.write_rows(
+            buf, stamp + (np.arange(count), CUBE, _ADD, xy[:, 0], xy[:, 1], FOOT_THICKNESS / 2,
+                          0.0, 0.0, np.sin(half), np.cos(half)) + FOOT_SIZE
+            + tuple(colours.T), count)
 
     def build(self, plan: Any, refs: ReferenceArrays, stamp: Any, com_height: float) -> bytes:
         """Return the serialized MarkerArray of ``plan``.
@@ -111,15 +112,13 @@ class MarkerBuilder:
         if clear:
             self._marker(buf, stamp, '', 0, action=DELETEALL)
         sides = [f.side for f in stance] + list(plan.footstep_sides())
-        positions = [f.position[:2].tolist() for f in stance] + xy.tolist()
-        headings = [f.yaw for f in stance] + yaws.tolist()
-        feet = []
-        for i, (side, (x, y), yaw) in enumerate(zip(sides, positions, headings)):
-            colour = LEFT_COLOUR if side == 'left' else RIGHT_COLOUR
-            if i < len(stance):
-                colour = colour[:3] + (1.0,)
-            feet.append((x, y, yaw, colour))
-        self._footprints(buf, stamp, feet)
+        feet_xy = np.concatenate([np.reshape([f.position[:2] for f in stance], (-1, 2)),
+                                  np.reshape(xy, (-1, 2))])
+        headings = np.concatenate([[f.yaw for f in stance], yaws]).astype(float)
+        colours = np.array([LEFT_COLOUR if side == 'left' else RIGHT_COLOUR for side in sides],
+                           dtype=float).reshape(-1, 4)
+        colours[:len(stance), 3] = 1.0                   # the feet on the ground: opaque
+        self._footprints(buf, stamp, feet_xy, headings, colours)
         for ns, samples, z, colour in (('zmp', refs.zmp, 0.005, ZMP_COLOUR),
                                        ('com', refs.com, com_height, COM_COLOUR)):
             kept = samples[::max(1, -(-len(samples) // MARKER_POINTS))]
