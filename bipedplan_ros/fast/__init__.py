@@ -21,6 +21,7 @@ Each beside the plain numpy formula it implements.
 | :mod:`.estimator` | ``estimator_update`` | ``online.estimator.StateEstimator(compiled=False)`` |
 | :mod:`.feet` | ``foot_poses``, ``sole_poses`` | ``foot_poses_reference`` |
 | :mod:`.sampling` | ``sample_references`` (tables, pieces, soles) | ``Plan.evaluate``, ``feet`` |
+| :mod:`.poses` | ``write_poses`` (a serialized Path's poses) | ``rclpy.serialization`` |
 | :mod:`.replan` | ``replan_step`` (the above at once), ``replan_walk`` (+ tail) | steps |
 |  | ``replan_settle`` (+ settle), ``replan_closest`` (+ closest plan) | ``exact`` |
 
@@ -36,6 +37,7 @@ from .feet import foot_poses, sole_poses
 from .horizon import horizon_qp, HorizonInput, HorizonOutput
 from .pieces import (affine_rows, evaluate_pieces, EXP_CLIP, first_bad_sample, lip_propagate,
                      piece_tables, PieceMap, superposition, TABLE_EXPONENT, tables_and_evaluate)
+from .poses import write_poses
 from .qp import factor_limits, parametric_candidate, parametric_solve, settle_limits, settle_point
 from .replan import replan_closest, replan_settle, replan_step, replan_walk, scratch_layout
 from .sampling import sample_references
@@ -52,7 +54,7 @@ KERNELS = ('boundedness_weights', 'parametric_solve', 'parametric_candidate', 'f
            'replan_step', 'replan_walk', 'zonotope_interval', 'active_set', 'settle_limits',
            'sole_poses', 'boundedness_rows', 'closest_plan', 'timing_shift_kernel',
            'estimator_update', 'lip_propagate', 'timing_adaptation', 'settle_point',
-           'replan_settle', 'replan_closest', 'sample_references')
+           'replan_settle', 'replan_closest', 'sample_references', 'write_poses')
 
 __all__ = ['COMPILED', 'EXP_CLIP', 'HorizonInput', 'HorizonOutput', 'KERNELS', 'N_CONSTANTS',
            'PieceMap', 'Status', 'TABLE_EXPONENT', 'UnitTransition', 'affine_rows',
@@ -65,4 +67,5 @@ __all__ = ['COMPILED', 'EXP_CLIP', 'HorizonInput', 'HorizonOutput', 'KERNELS', '
            'scratch_layout',
            'settle_limits', 'settle_point', 'sole_poses', 'state_rows', 'superposition',
            'tables_and_evaluate',
-           'timing_adaptation', 'timing_shift_kernel', 'unit_constants', 'zonotope_interval']
+           'timing_adaptation', 'timing_shift_kernel', 'unit_constants', 'write_poses',
+           'zonotope_interval']

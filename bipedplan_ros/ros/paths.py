@@ -25,6 +25,7 @@ from .cdr import CdrWriter, ENCAPSULATION, HEAD, leaves, packed_format, read_u32
 from .checks import stamp_to_ns
 from .tables import HEADER, PATH, POSE, POSE_STAMPED, TIME
 from ..core.constants import NS_PER_S
+from ..fast.poses import write_poses
 from ..fast.sampling import ALL_FINITE, FOOT_TIMES_FINITE
 
 __all__ = ['CdrPath', 'MAX_POSES', 'PathArrays', 'ReferenceArrays', 'ReferenceMessages',
@@ -42,6 +43,7 @@ _COORDINATES = {field.dtype for _, field in leaves(POSE)}
 (_COORDINATE,) = _COORDINATES                        # (one type, for the strided views)
 _POSE_WIDTH = len(leaves(POSE))
 _IDENTITY = {'orientation': {'w': 1.0}}
+_NONE = np.zeros(0)                                  # (a column not given)
 
 
 def _path_layout(frame_id: str, count: int) -> tuple[bytearray, dict[str, Any]]:
@@ -92,8 +94,12 @@ class CdrPath:
         # later ones share one stride and are written through strided numpy views.
         self._stride = s = stamps[2] - stamps[1]
         self._size_head = stamps[1]
-        self._stamp0, self._pose0 = stamps[0], poses[0]
         n = capacity - 1
+        self._first = (np.ndarray((1,), _SEC, buf, stamps[0], (_SEC.itemsize,)),
+                       np.ndarray((1,), _NANOSEC, buf, stamps[0] + _SEC.itemsize,
+                                  (_NANOSEC.itemsize,)),
+                       np.ndarray((1, _POSE_WIDTH), _COORDINATE, buf, poses[0],
+                                  (s, _COORDINATE.itemsize)))
         self._sec = np.ndarray((n,), _SEC, buf, stamps[1], (s,))
         self._nsec = np.ndarray((n,), _NANOSEC, buf, stamps[1] + _SEC.itemsize, (s,))
         self._pose = np.ndarray((n, _POSE_WIDTH), _COORDINATE, buf, poses[1],
@@ -130,25 +136,15 @@ class CdrPath:
         if xy.shape[1] == 3:
             xy, z = xy[:, :2], xy[:, 2]
         scalar_z = isinstance(z, (int, float)) or getattr(z, 'ndim', 1) == 0
-        x0, y0 = xy[0].tolist()
-        z0 = float(z) if scalar_z else float(z[0])
-        qz0, qw0 = ((0.0, 1.0) if yaw is None
-                    else (math.sin(0.5 * float(yaw[0])), math.cos(0.5 * float(yaw[0]))))
-        _STAMP.pack_into(buf, self._stamp0, *divmod(int(pose_ns[0]), NS_PER_S))
-        _POSE.pack_into(buf, self._pose0, x0, y0, z0, 0.0, 0.0, qz0, qw0)
-        n = count - 1
-        if n == 0:
-            return
-        sec, nsec = np.divmod(np.asarray(pose_ns[1:], dtype=np.int64), NS_PER_S)
-        self._sec[:n] = sec
-        self._nsec[:n] = nsec
-        rest = self._pose[:n]
-        rest[:, 0:2] = xy[1:]
-        rest[:, 2] = z if scalar_z else np.asarray(z, dtype=float)[1:]
+        z_column = _NONE if scalar_z else np.asarray(z, dtype=float)
+        yaws = _NONE if yaw is None else np.asarray(yaw, dtype=float)
+        if len(xy) != count or len(z_column) not in (0, count) or len(yaws) not in (0, count):
+            raise ValueError(f'a Path of {count} pose stamps got {len(xy)} positions, '
+                             f'{len(z_column)} heights and {len(yaws)} headings')
+        write_poses(*self._first, self._sec, self._nsec, self._pose,
+                    np.ascontiguousarray(pose_ns, dtype=np.int64), xy, z_column,
+                    float(z) if scalar_z else 0.0, not scalar_z, yaws, yaw is not None)
         if yaw is not None:
-            half = 0.5 * np.asarray(yaw[1:], dtype=float)
-            rest[:, 5] = np.sin(half)
-            rest[:, 6] = np.cos(half)
             self._turned = True
         elif self._turned:
             self._pose[:, 5] = 0.0
