@@ -383,3 +383,20 @@ def test_sample_plan_in_one_call_finds_a_nan() -> None:
     values[-1, 0] = math.nan
     refs = sample_plan(dataclasses.replace(walking, zmp_values=values, _pieces=None), 0.04)
     assert refs.sampled_finite is False and not refs.is_finite()
+
+
+def test_cdr_path_refuses_positions_of_another_length() -> None:
+    """A Path whose positions, heights or headings do not match its stamps is a ValueError.
+
+    (The compiled write reads them without bounds checks: it must not be called with them.)
+    """
+    buffer = CdrPath('world', capacity=4)
+    stamps = STAMP + np.arange(5)
+    with pytest.raises(ValueError, match='5 pose stamps got 4 positions'):
+        buffer.write(STAMP, stamps, np.zeros((4, 2)))
+    with pytest.raises(ValueError, match='3 heights'):
+        buffer.write(STAMP, stamps, np.zeros((5, 2)), z=np.zeros(3))
+    with pytest.raises(ValueError, match='6 headings'):
+        buffer.write(STAMP, stamps, np.zeros((5, 2)), yaw=np.zeros(6))
+    buffer.write(STAMP, stamps, np.ones((5, 3)))
+    assert np.array_equal(read_path(buffer.data()).positions, np.ones((5, 3)))
