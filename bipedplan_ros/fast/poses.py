@@ -2,11 +2,11 @@
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
 """Poses written into a serialized ``nav_msgs/Path`` in place, in one compiled call.
 
-:func:`write_poses` is the loop of :meth:`bipedplan_ros.ros.paths.CdrPath.write` after the first
-pose: the pose stamps and the positions and headings, through the strided views of the message
-buffer (``sec``, ``nanosec`` and the seven pose numbers of every pose). The views are not
-aligned (a float64 of a CDR message sits 4 bytes past a multiple of 8 in the buffer), which is
-why the signature is written with numba's types rather than a string.
+:func:`write_poses` is what :meth:`bipedplan_ros.ros.paths.CdrPath.write` writes of every pose:
+its stamp, position and heading, through the strided views of the message buffer (``sec``,
+``nanosec`` and the seven numbers of a pose; the first pose, padded differently, has views of
+its own). The views are not aligned (a float64 of a CDR message sits 4 bytes past a multiple
+of 8 in the buffer), which is why the signature is written with numba's types, not a string.
 """
 
 from __future__ import annotations
