@@ -400,3 +400,59 @@ def test_cdr_path_refuses_positions_of_another_length() -> None:
         buffer.write(STAMP, stamps, np.zeros((5, 2)), yaw=np.zeros(6))
     buffer.write(STAMP, stamps, np.ones((5, 3)))
     assert np.array_equal(read_path(buffer.data()).positions, np.ones((5, 3)))
+
+
+@pytest.mark.parametrize('frames', [('world', 'base'), ('', ''), ('w', 'a_long_child_frame'),
+                                    ('odom', 'b'), ('abc', 'abcd')])
+def test_read_odometry_reads_what_rclpy_serializes(frames) -> None:
+    """read_odometry gives the stamp, frames, pose and linear velocity of rclpy's bytes.
+
+    For frames of every alignment, and the checks find the same in it as in the message; other
+    bytes are a ValueError.
+    """
+    from nav_msgs.msg import Odometry
+
+    from bipedplan_ros.ros.odometry import read_odometry
+
+    rng = np.random.default_rng(len(frames[0]) + 7 * len(frames[1]))
+    for _ in range(20):
+        msg = odometry(STAMP + int(rng.integers(0, 10**12)), rng.normal(size=3),
+                       rng.normal(size=3), frame=frames[0])
+        msg.child_frame_id = frames[1]
+        msg.pose.covariance = list(rng.normal(size=36))
+        msg.twist.twist.angular.z = float(rng.normal())
+        q = rng.normal(size=4)
+        o = msg.pose.pose.orientation
+        o.x, o.y, o.z, o.w = (float(v) for v in q / np.linalg.norm(q))
+        read = read_odometry(serialize_message(msg))
+        assert read.header.frame_id == msg.header.frame_id and read.child_frame_id == frames[1]
+        assert stamp_to_ns(read.header.stamp) == stamp_to_ns(msg.header.stamp)
+        for ours, theirs in ((read.pose.pose.position, msg.pose.pose.position),
+                             (read.pose.pose.orientation, msg.pose.pose.orientation),
+                             (read.twist.twist.linear, msg.twist.twist.linear)):
+            assert all(getattr(ours, a) == getattr(theirs, a) for a in ours._fields)
+        assert odometry_problem(read, 'world') == odometry_problem(msg, 'world')
+        if odometry_problem(msg, frames[0]) is None:
+            a, b = state_from_odometry(read), state_from_odometry(msg)
+            assert a.stamp_ns == b.stamp_ns and a.frame_id == b.frame_id
+            assert np.array_equal(a.position, b.position)
+            assert np.array_equal(a.velocity, b.velocity)
+    data = serialize_message(msg)
+    for bad in (data[:40], data[:-8], b'\x00\x00' + data[2:], data[:12] + b'\xff' * 8):
+        with pytest.raises(ValueError):
+            read_odometry(bad)
+    assert read_odometry(serialize_message(Odometry())).header.frame_id == ''
+
+
+def test_planner_node_reads_com_state_bytes_or_says_what_is_wrong() -> None:
+    """The node's com_state bytes: read_odometry's, rclpy's where that fails, None for garbage."""
+    from bipedplan_ros.ros.odometry import OdometryFields
+    from bipedplan_ros.ros.planner_node import _odometry
+
+    msg = odometry(STAMP, (0.1, 0.2), (0.3, 0.4))
+    data = serialize_message(msg)
+    read = _odometry(data)
+    assert isinstance(read, OdometryFields) and read.pose.pose.position.x == 0.1
+    assert _odometry(msg) is msg
+    assert _odometry(b'\x00\x01\x00\x00garbage') is None
+    assert _odometry(b'') is None

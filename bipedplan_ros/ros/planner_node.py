@@ -37,6 +37,7 @@ from .diagnostics import PlannerStatus
 from .node_parameters import (declare_hardware_id, declare_planner_parameters,
                               node_parameter_change, planner_params_change)
 from .node_status import DIAGNOSTICS_CHECK_PERIOD, NodeStatus
+from .odometry import read_odometry
 from .paths import ReferenceArrays, sample_plan
 from .plan_output import PlanOutput
 from .qos import REFERENCE_QOS, STATE_QOS
@@ -100,7 +101,8 @@ class PlannerNode(NodeStatus, Node):
         """The topics, services and parameter callbacks of contract section 2."""
         self._output = PlanOutput(self, self._planner.params.world_frame)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.create_subscription(Odometry, 'com_state', self._on_state, STATE_QOS)
+        # (Raw: the bytes are read by read_odometry, ~30 us a state less than rclpy's.)
+        self.create_subscription(Odometry, 'com_state', self._on_state, STATE_QOS, raw=True)
         self.create_subscription(PoseStamped, 'goal_pose', self._on_goal, 10)
         self.create_subscription(Path, 'footstep_plan', self._on_footsteps, 10)
         self.create_service(Trigger, 'replan', self._on_replan)
@@ -110,13 +112,18 @@ class PlannerNode(NodeStatus, Node):
 
     # ---------------------------------------------------------------- callbacks
 
-    def _on_state(self, msg: Odometry) -> None:
-        """Check the state, replan from it (push recovery) and publish the references."""
+    def _on_state(self, data: bytes | Odometry) -> None:
+        """Check the state, replan from it (push recovery) and publish the references.
+
+        ``data``: the serialized ``nav_msgs/Odometry`` (or the message).
+        """
         if not self._active:
             return
         self._status.counts['states_received'] += 1
         params = self._planner.params
-        problem = checks.odometry_problem(msg, params.world_frame)
+        msg = _odometry(data)
+        problem = checks.odometry_problem(msg, params.world_frame) if msg is not None else \
+            'com_state: not a nav_msgs/Odometry (its bytes do not deserialize)'
         if problem is None:
             state = checks.state_from_odometry(msg)
             problem = checks.stamp_problem(
@@ -308,6 +315,24 @@ class PlannerNode(NodeStatus, Node):
             return
         if markers is not None:
             self._output.publish_markers(markers)
+
+
+def _odometry(data: Any) -> Any:
+    """The fields of a com_state's bytes (:func:`~.odometry.read_odometry`).
+
+    rclpy reads what that does not; None for bytes that are not an Odometry.
+    """
+    if not isinstance(data, (bytes, bytearray)):
+        return data                              # (a message)
+    try:
+        return read_odometry(data)
+    except ValueError:
+        pass
+    from rclpy.serialization import deserialize_message
+    try:
+        return deserialize_message(data, Odometry)
+    except Exception:  # noqa: BLE001 - rclpy raises its own types for garbage
+        return None
 
 
 def _parse_args(argv: list[str]) -> argparse.Namespace:

@@ -7,7 +7,8 @@ fields, their order and types with rosidl's (``MsgClass.get_fields_and_field_typ
 recursively), then serializes a sample value tree both ways (:class:`~.cdr.CdrWriter` and
 ``rclpy.serialization.serialize_message``) and compares the bytes outside the padding
 (which Fast CDR leaves uninitialised); last, :func:`~.paths.read_path` must read the
-rclpy bytes of a sample Path back. Any difference is a :class:`RuntimeError` naming the
+rclpy bytes of a sample Path back, and :func:`~.odometry.read_odometry` those of sample
+Odometries. Any difference is a :class:`RuntimeError` naming the
 type and the field, so a ROS update that changes a layout stops the node at start.
 """
 
@@ -19,6 +20,7 @@ import itertools
 from typing import Any, Iterator
 
 from .cdr import CdrWriter, Kind, SequenceOf, String, Table
+from .odometry import check_odometry_reader
 from .tables import PATH, TABLES
 from ..core.constants import NS_PER_S
 
@@ -154,3 +156,4 @@ def verify_tables() -> None:
     for table in TABLES:
         check_table(table)
     _check_path_reader()
+    check_odometry_reader()
