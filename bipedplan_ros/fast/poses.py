@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from ._jit import kernel
+from ..core.constants import NS_PER_S
 
 try:
     from numba import types as _t
@@ -29,8 +30,6 @@ else:
     SIGNATURE = _t.void(*_VIEWS, *_VIEWS, _t.Array(_t.int64, 1, 'C'), _loose(_t.float64, 2),
                         _loose(_t.float64, 1), _t.float64, _t.boolean, _loose(_t.float64, 1),
                         _t.boolean)
-
-NS_PER_S = 1_000_000_000
 
 
 @kernel(SIGNATURE)

@@ -21,11 +21,11 @@ from ._jit import kernel, M, T, V
 from .feet import sole_poses
 from .pieces import evaluate_pieces, piece_tables
 from .status import OK
+from ..core.constants import NS_PER_S
 
 #: Flags of :func:`sample_references`'s result (a negative result: the tables' status, negated)
 FOOT_TIMES_FINITE = 1
 ALL_FINITE = 2
-NS_PER_S = 1e9
 
 
 @kernel(f'int64(float64, {V}, boolean, {V}, {M}, {V}, {V}, {V}, {V}, {V}, {T}, float64, '

@@ -15,14 +15,14 @@ from __future__ import annotations
 import struct
 from typing import Any, NamedTuple
 
-from .cdr import ENCAPSULATION, HEAD
+from .cdr import ENCAPSULATION, HEAD, packed_format, read_u32
+from .tables import POSE, TIME, VECTOR3
 
 __all__ = ['check_odometry_reader', 'read_odometry', 'OdometryFields']
 
-_U32 = struct.Struct('<I')
-_STAMP = struct.Struct('<iI')
-_POSE = struct.Struct('<7d')
-_VECTOR = struct.Struct('<3d')
+_STAMP = struct.Struct(packed_format(TIME))          # sec, nanosec
+_POSE = struct.Struct(packed_format(POSE))           # position x y z, orientation x y z w
+_VECTOR = struct.Struct(packed_format(VECTOR3))
 _COVARIANCE = 36 * 8                 # float64[36] [bytes]
 
 
@@ -93,9 +93,7 @@ class OdometryFields(NamedTuple):
 
 def _string(data: bytes, offset: int) -> tuple[str, int]:
     """The CDR string at ``offset`` (aligned to 4 first) and the offset after it."""
-    offset += -(offset - HEAD) % 4
-    (size,) = _U32.unpack_from(data, offset)
-    start = offset + 4
+    size, start = read_u32(data, offset)
     end = start + size
     if size == 0 or end > len(data) or data[end - 1] != 0:
         raise ValueError('nav_msgs/Odometry: a malformed string')
