@@ -234,15 +234,24 @@ def test_node_loop_rows_reach_the_bench_table() -> None:
     from bipedplan_ros.tools.bench import node_loop
 
     row = {'states': 2500, 'answered': 0.998, 'p50': 1.01, 'p90': 1.2, 'p99': 1.6,
-           'max': 3.4, 'over_3ms': 2, 'robot': 'walked to x = 2.10 m'}
-    res = {'planner': row, 'floor': dict(row, p50=0.9, robot=None), 'log_dir': '/tmp',
+           'max': 3.4, 'over_3ms': 2, 'robot': 'walked to x = 2.10 m',
+           'in_node': {'state_delay': (0.2, 0.4, 2.9), 'response_time': (0.3, 0.7, 0.95)}}
+    res = {'planner': row, 'floor': dict(row, p50=0.9, robot=None, in_node={}), 'log_dir': '/tmp',
            'rate_hz': 500.0, 'seconds': 5.0}
     rows = node_loop.figure_rows(res)
-    assert 'walked to x = 2.10 m' in node_loop.table(res)
+    text = node_loop.table(res)
+    assert 'walked to x = 2.10 m' in text
+    assert ('in planner (its /diagnostics, every state since it started): state delay p50 0.20 '
+            'p99 0.40 max 2.90 ms, response p50 0.30 p99 0.70 max 0.95 ms') in text
+    assert ('in floor (its /diagnostics, every state since it started): no /diagnostics from '
+            'the node after the run') in text
+    assert rows[0]['node_response_time_max_ms'] == 0.95
+    assert 'node_state_delay_p50_ms' not in rows[1]
     assert [r['node'] for r in rows] == ['planner', 'floor']
     assert rows[0]['over_3ms'] == 2 and rows[0]['robot'] == 'walked to x = 2.10 m'
     bench_rows = node_loop.loop_rows({'rows': rows, 'rate_hz': 500.0, 'arguments': ''})
     assert '1.12x' in bench_rows[0][4] and 'waited > 3 ms' in bench_rows[1][3]
+    assert 'in the node: response p99 0.70 max 0.95, state delay max 2.90' in bench_rows[0][3]
     replay = node_loop.Replayed([(0, np.zeros(2), np.zeros(2)),
                                  (2_000_000, np.ones(2), np.ones(2))], 10)
     assert replay(10)[0] == 10 and replay(1_000_010) is None and replay(2_000_010)[0] == \
@@ -271,4 +280,9 @@ def test_node_loop_pools_its_pairs() -> None:
                      {'planner': dict(pair, p99=3.0), 'floor': pair}]}
     text = node_loop.table(res)
     assert 'x 2 pairs (pooled)' in text
+    assert node_loop.worst_in_node([{'state_delay': (1, 5, 9), 'response_time': (2, 2, 2)},
+                                    {'state_delay': (2, 3, 4), 'response_time': (1, 3, 1)}]) == \
+        {'state_delay': (2, 5, 9), 'response_time': (2, 3, 2)}
+    assert node_loop.worst_in_node([{'state_delay': (1, 5, 9), 'response_time': (2, 2, 2)},
+                                    {}]) == {}
     assert 'each pair, planner / floor: p50 1.20x p99 1.00x, p50 1.00x p99 1.50x' in text

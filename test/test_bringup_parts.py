@@ -184,7 +184,10 @@ def test_summary_counts_states_by_their_stamps_and_prints_the_pushes() -> None:
     for stamp in range(10):
         seen.see_plan(stamp, 2_000_000, [])
     seen.see_diagnostics([_status(PLANNER_STATUS, 1, 'slow', solve_time_p50_ms='0.05',
-                                  solve_time_p99_ms='0.2', solve_time_max_ms='1.5')])
+                                  solve_time_p99_ms='0.2', solve_time_max_ms='1.5',
+                                  state_delay_p50_ms='0.25', state_delay_p99_ms='0.5',
+                                  state_delay_max_ms='2.5', response_time_p50_ms='0.3',
+                                  response_time_p99_ms='0.6', response_time_max_ms='0.9')])
     pushes = [judge_push(seen, 0.2, 0.1, 3.0)]
     summary = make_summary(seen, RunOutcome(
         goal=(2.0, 0.0), sim_rate=500.0, pushes=pushes, pushes_planned=2, crashed=[],
@@ -194,12 +197,15 @@ def test_summary_counts_states_by_their_stamps_and_prints_the_pushes() -> None:
     assert summary['final_com_error_m'] == pytest.approx(0.05)
     assert summary['latency_ms']['p50'] == pytest.approx(2.0) and summary['latency_ms']['n'] == 10
     assert summary['solve_time_ms'] == {'p50': 0.05, 'p99': 0.2, 'max': 1.5}
+    assert summary['response_time_ms'] == {'p50': 0.3, 'p99': 0.6, 'max': 0.9}
     assert summary['last_status'] == {'level': 'WARN', 'message': 'slow'}
     text = format_summary(summary, 500.0)
     assert text.startswith('summary\n  final CoM (1.950, 0.000) m, goal (2.00, 0.00) m')
     assert 'pushes recovered 0/1 (1 not sent: the run ended first)' in text
     assert '(+0.20, +0.10) m/s at 3.0 s: NOT recovered' in text
     assert 'states answered 1.0% (10 plans for ~1001 states at 500 Hz' in text
+    assert ('in planner_node: state delay (stamp -> its callback) p50 0.25 ms, p99 0.50 ms, max '
+            '2.50 ms; response (-> references out) p50 0.30 ms, p99 0.60 ms, max 0.90 ms') in text
 
 
 def test_summary_of_a_run_that_saw_nothing() -> None:

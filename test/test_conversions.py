@@ -22,7 +22,8 @@ from bipedplan_ros.ros.checks import (footholds_from_path, footholds_problem, go
                                       goal_problem, header_stamp_ns, odometry_problem,
                                       set_stamp, stamp_problem, stamp_to_ns,
                                       state_from_odometry)
-from bipedplan_ros.ros.diagnostics import diagnostic_array
+from bipedplan_ros.ros.diagnostics import (diagnostic_array, PERCENTILE_PERIOD,
+                                           PlannerStatus, TimeWindow)
 from bipedplan_ros.ros.markers import MarkerBuilder
 from bipedplan_ros.ros.paths import CdrPath, read_path, ReferenceMessages, sample_plan
 
@@ -303,6 +304,54 @@ def test_diagnostic_array_holds_one_status_with_its_level_and_values() -> None:
     assert status.name == 'planner_node: planner' and status.message == 'not capturable'
     assert [(kv.key, kv.value) for kv in status.values] == [('capturable', 'false')]
     assert stamp_to_ns(array.header.stamp) == STAMP
+
+
+def test_time_window_percentiles_are_made_up_to_date_once_the_durations_stop() -> None:
+    """While durations come, the percentiles are those of up to PERCENTILE_PERIOD ago.
+
+    (or half as many); the first report after a report period with none has those of all
+    of them; the max is always of all. The window keeps the last ``size``.
+    """
+    window = TimeWindow(size=1000)
+    assert window.figures(0) == (0.0, 0.0, 0.0)
+    for k in range(100):
+        window.add(1e-3)
+    assert window.figures(1) == pytest.approx((1.0, 1.0, 1.0))
+    for k in range(60):
+        window.add(5e-3)
+    p50, p99, worst = window.figures(2)          # (60 more of 100 is not double: kept)
+    assert (p50, p99, worst) == pytest.approx((1.0, 1.0, 5.0))
+    period_ns = int(PERCENTILE_PERIOD * 1e9)
+    assert window.figures(3)[:2] == pytest.approx(          # (none since the last report)
+        np.percentile([1.0] * 100 + [5.0] * 60, [50, 99]))
+    window.add(2e-3)
+    assert window.figures(4)[:2] == pytest.approx(np.percentile([1.0] * 100 + [5.0] * 60,
+                                                                [50, 99]))
+    window.add(2e-3)
+    assert window.figures(3 + period_ns)[1] == pytest.approx(
+        np.percentile([1.0] * 100 + [5.0] * 60 + [2.0] * 2, 99))
+    for k in range(2000):
+        window.add(0.5e-3)
+    window.figures(4 + period_ns)
+    assert window.figures(5 + period_ns) == pytest.approx((0.5, 0.5, 0.5))   # (the last 1000)
+
+
+def test_status_reports_state_delays_and_response_times() -> None:
+    """/diagnostics carries p50 / p99 / max [ms] of solve times, state delays, response times."""
+    status = PlannerStatus()
+    for k in range(200):
+        status.record_solve(2e-5 * (k + 1))
+        status.record_state(1e-4 * (k + 1), 3e-4)
+    status.report(STAMP, 'n: planner', None, None, 0.5)
+    values = {kv.key: kv.value for kv in
+              status.report(STAMP + 1, 'n: planner', None, None, 0.5).status[0].values}
+    assert float(values['solve_time_max_ms']) == pytest.approx(4.0)
+    assert float(values['state_delay_p50_ms']) == pytest.approx(10.05)
+    assert float(values['state_delay_p99_ms']) == pytest.approx(
+        np.percentile(np.arange(1, 201) * 0.1, 99), abs=1e-3)
+    assert float(values['state_delay_max_ms']) == pytest.approx(20.0)
+    assert [float(values[f'response_time_{q}_ms']) for q in ('p50', 'p99', 'max')] == \
+        pytest.approx([0.3] * 3)
 
 
 @pytest.mark.parametrize('height', [0.8, np.float32(0.8), np.array(0.8), np.full(5, 0.8)])

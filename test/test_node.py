@@ -313,6 +313,9 @@ def test_diagnostics_carry_the_contract_fields(fresh) -> None:
     for key in ('solve_time_ms', 'capturability_margin_m', 'capturable', 'state_age_s',
                 'last_error', 'states_received', 'states_rejected', 'plans_published'):
         assert key in keys
+    for kind in ('solve_time', 'state_delay', 'response_time'):    # (of the states answered)
+        p50, p99, worst = (float(keys[f'{kind}_{q}_ms']) for q in ('p50', 'p99', 'max'))
+        assert 0.0 < p50 <= p99 <= worst < 1e4, (kind, p50, p99, worst)
     stale = fresh.probe.spin_until(
         lambda: next((s for s in fresh.statuses if level_name(s) == 'STALE'), None), 3.0)
     assert stale is not None and stale.message == 'stale state'

@@ -2,8 +2,9 @@
 # Licensed under the Apache License, Version 2.0 (see LICENSE).
 """``/diagnostics``: the planner's status and the ``diagnostic_msgs/DiagnosticArray`` of it.
 
-:class:`PlannerStatus` keeps what ``planner_node`` reports (message counts, a window of
-solve times and their percentiles, the last refused input or internal error) and decides
+:class:`PlannerStatus` keeps what ``planner_node`` reports (message counts, windows of
+solve times, of the states' delays and of the node's response times with their percentiles,
+the last refused input or internal error) and decides
 the level: ERROR "not capturable" over a recent refusal (WARN, or ERROR for a bug) over
 STALE (no fresh state) over OK. :func:`diagnostic_array` builds the message (at most ten a
 second, so through rclpy rather than as bytes).
@@ -18,17 +19,18 @@ import numpy as np
 from .checks import set_stamp
 from ..core.constants import NS_PER_S
 
-__all__ = ['LEVELS', 'PERCENTILE_PERIOD', 'PlannerStatus', 'SOLVE_WINDOW', 'WARN_HOLD',
-           'diagnostic_array']
+__all__ = ['LEVELS', 'PERCENTILE_PERIOD', 'PlannerStatus', 'SOLVE_WINDOW', 'TimeWindow',
+           'WARN_HOLD', 'diagnostic_array']
 
 #: Diagnostic levels by name (``diagnostic_msgs/DiagnosticStatus`` bytes).
 LEVELS = {'OK': b'\x00', 'WARN': b'\x01', 'ERROR': b'\x02', 'STALE': b'\x03'}
 #: A rejected input keeps the status at WARN for this long [s].
 WARN_HOLD = 1.0
-#: Solve times kept for the percentiles on /diagnostics.
+#: Solve times (and state delays, response times) kept for the percentiles on /diagnostics.
 SOLVE_WINDOW = 10000
-#: The percentiles are recomputed at most this often [s], and whenever the solves doubled:
-#: over a full window they cost enough to delay the state arriving behind them.
+#: While states come, the percentiles are recomputed at most this often [s], and whenever the
+#: times doubled: over a full window they cost enough to delay the state arriving behind
+#: them. Once nothing came between two reports, they are made up to date.
 PERCENTILE_PERIOD = 5.0
 
 
@@ -55,6 +57,42 @@ def diagnostic_array(stamp_ns: int, name: str, level: str, message: str,
     return array
 
 
+class TimeWindow:
+    """The last ``size`` durations [s] and their p50, p99 and max [ms] for /diagnostics.
+
+    The percentiles are those of at most :data:`PERCENTILE_PERIOD` ago (or of half as many
+    durations) while durations come in, and of all of them at the first report after a
+    report period with none (the max is always of all of them).
+    """
+
+    def __init__(self, size: int = SOLVE_WINDOW) -> None:
+        self._values = np.zeros(size)
+        self.count = 0                        # durations recorded
+        self._reported = 0                    # count at the last report
+        self._percentiles = (0, 0, 0.0, 0.0)  # (when [ns], of how many, p50, p99)
+
+    def add(self, seconds: float) -> None:
+        """Record a duration [s]."""
+        self._values[self.count % self._values.shape[0]] = seconds
+        self.count += 1
+
+    def figures(self, now_ns: int) -> tuple[float, float, float]:
+        """(p50, p99, max) [ms] of the window, for a report at ``now_ns``; zeros when empty."""
+        count = self.count
+        quiet = count == self._reported         # (none since the last report)
+        self._reported = count
+        kept = min(count, self._values.shape[0])
+        if not kept:
+            return 0.0, 0.0, 0.0
+        values = self._values[:kept]
+        done_ns, done_count, p50, p99 = self._percentiles
+        if count != done_count and (quiet or count >= 2 * done_count
+                                    or now_ns - done_ns >= PERCENTILE_PERIOD * NS_PER_S):
+            p50, p99 = (float(v) for v in np.percentile(values, [50, 99]) * 1e3)
+            self._percentiles = (now_ns, count, p50, p99)
+        return p50, p99, float(values.max()) * 1e3
+
+
 class PlannerStatus:
     """What ``planner_node`` reports on /diagnostics, and when it changed.
 
@@ -70,14 +108,22 @@ class PlannerStatus:
         self._last_error_level = 'WARN'
         self._last_error_ns: int | None = None
         self._published: tuple[str, str] | None = None
-        self._solve_times = np.zeros(SOLVE_WINDOW)
-        self._solves = 0
-        self._percentiles = (0, 0, 0.0, 0.0)   # (when [ns], of how many solves, p50, p99)
+        self.solve_times = TimeWindow()
+        self.state_delays = TimeWindow()
+        self.response_times = TimeWindow()
 
     def record_solve(self, seconds: float) -> None:
         """Count a replan that took ``seconds`` [s]."""
-        self._solve_times[self._solves % SOLVE_WINDOW] = seconds
-        self._solves += 1
+        self.solve_times.add(seconds)
+
+    def record_state(self, delay: float, response: float) -> None:
+        """Count a state answered: its delay and the node's response time [s].
+
+        ``delay``: from the state's stamp to the node's callback taking it (transport and
+        queueing, on the node's clock). ``response``: from then to its references published.
+        """
+        self.state_delays.add(delay)
+        self.response_times.add(response)
 
     def record_error(self, reason: str, level: str, now_ns: int) -> None:
         """Remember why an input was refused (``level`` WARN) or a bug hit (ERROR)."""
@@ -115,7 +161,9 @@ class PlannerStatus:
         Named ``name`` with ``hardware_id``.
         """
         level, message = self.level(now_ns, plan, state_ns, timeout)
-        p50, p99, worst = self._solve_percentiles(now_ns)
+        figures = {kind: window.figures(now_ns) for kind, window in (
+            ('solve_time', self.solve_times), ('state_delay', self.state_delays),
+            ('response_time', self.response_times))}
         values = {
             'solve_time_ms': f'{plan.solve_time * 1e3:.3f}' if plan is not None else '',
             'capturability_margin_m': f'{plan.margin:.4f}' if plan is not None else '',
@@ -124,26 +172,10 @@ class PlannerStatus:
                             if state_ns is not None else ''),
             'last_error': self.last_error,
             **{key: str(value) for key, value in self.counts.items()},
-            'solve_time_p50_ms': f'{p50:.3f}',
-            'solve_time_p99_ms': f'{p99:.3f}',
-            'solve_time_max_ms': f'{worst:.3f}',
+            **{f'{kind}_{label}_ms': f'{value:.3f}' for kind, values in figures.items()
+               for label, value in zip(('p50', 'p99', 'max'), values)},
             'plan': str(plan.message) if plan is not None else '',
         }
         self._published = (level, message)
         self.published_ns = now_ns
         return diagnostic_array(now_ns, name, level, message, values, hardware_id)
-
-    def _solve_percentiles(self, now_ns: int) -> tuple[float, float, float]:
-        """p50, p99 and max of the last SOLVE_WINDOW solve times [ms].
-
-        The percentiles as of at most PERCENTILE_PERIOD ago (or half as many solves).
-        """
-        count = min(self._solves, SOLVE_WINDOW)
-        if not count:
-            return 0.0, 0.0, 0.0
-        solves = self._solve_times[:count]
-        done_ns, done_count, p50, p99 = self._percentiles
-        if now_ns - done_ns >= PERCENTILE_PERIOD * NS_PER_S or self._solves >= 2 * done_count:
-            p50, p99 = (float(v) for v in np.percentile(solves, [50, 99]) * 1e3)
-            self._percentiles = (now_ns, self._solves, p50, p99)
-        return p50, p99, float(solves.max()) * 1e3

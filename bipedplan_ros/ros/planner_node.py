@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import time
 from typing import Any, Callable
 
 from diagnostic_msgs.msg import DiagnosticArray
@@ -82,6 +83,7 @@ class PlannerNode(NodeStatus, Node):
         self._plan: Any = None
         self._refs: ReferenceArrays | None = None
         self._plan_stamp_ns = 0
+        self._sent_ns = 0                # [ns, perf_counter] when the last references went out
         self._last_plan_t = math.inf     # [s] state time of the last plan (-> its interval)
         self._markers_due = False        # periodic work waiting for the next state's callback
         self._diagnostics_due = False
@@ -115,10 +117,12 @@ class PlannerNode(NodeStatus, Node):
     def _on_state(self, data: bytes | Odometry) -> None:
         """Check the state, replan from it (push recovery) and publish the references.
 
-        ``data``: the serialized ``nav_msgs/Odometry`` (or the message).
+        ``data``: the serialized ``nav_msgs/Odometry`` (or the message). A state answered counts
+        its delay and the node's response time on /diagnostics.
         """
         if not self._active:
             return
+        taken_ns = time.perf_counter_ns()
         self._status.counts['states_received'] += 1
         params = self._planner.params
         msg = _odometry(data)
@@ -126,14 +130,16 @@ class PlannerNode(NodeStatus, Node):
             'com_state: not a nav_msgs/Odometry (its bytes do not deserialize)'
         if problem is None:
             state = checks.state_from_odometry(msg)
+            now_ns = self._now_ns()
             problem = checks.stamp_problem(
-                state.stamp_ns, self._state.stamp_ns if self._state else None, self._now_ns(),
+                state.stamp_ns, self._state.stamp_ns if self._state else None, now_ns,
                 params.state_timeout)
         if problem:
             self._status.counts['states_rejected'] += 1
             self._reject(problem)
             return
         self._state = state
+        sent_before = self._sent_ns
         if state.stamp_ns == self._plan_stamp_ns and self._refs is not None:
             # The same state again (a lockstep robot resends one that may have been lost):
             # the same plan again, so that what follows does not depend on the repeat.
@@ -142,6 +148,9 @@ class PlannerNode(NodeStatus, Node):
             self._publish_references(state.stamp_ns)
         elif params.replan_on_state or self._refs is None:
             self._plan_and_publish()
+        if self._sent_ns != sent_before:         # (answered: its references went out)
+            self._status.record_state((now_ns - state.stamp_ns) / NS_PER_S,
+                                      (self._sent_ns - taken_ns) / NS_PER_S)
         # The periodic work due (markers, the once-a-second status) now, just after the
         # references went out: the next state is a whole interval away.
         if self._markers_due:
@@ -299,6 +308,7 @@ class PlannerNode(NodeStatus, Node):
     def _publish_references(self, stamp_ns: int) -> None:
         """Stamp the references with the state's stamp and publish them."""
         self._output.publish_references(stamp_ns, self._refs, self._planner.params.com_height)
+        self._sent_ns = time.perf_counter_ns()
         self._plan_stamp_ns = stamp_ns
         self._status.counts['plans_published'] += 1
 

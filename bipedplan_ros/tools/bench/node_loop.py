@@ -24,7 +24,12 @@ floor of receiving a state and publishing the four references.
 
 Per state, the latency is the time from its stamp to the arrival here of the last of the
 four references stamped with it; a state never answered counts as missed. Figures: the
-share answered, p50 / p90 / p99 / max, and how many states waited more than 3 ms.
+share answered, p50 / p90 / p99 / max, and how many states waited more than 3 ms. Beside
+them, what the node itself reports on ``/diagnostics`` once the states stopped, over every
+state it answered since it started (the standing start and the warm-up walk too, so its max
+may be one of those): the states' delay until its callback took them (transport, queueing,
+waking up) and its response time until their references went out; the rest of a latency is
+the way back to this process.
 
 The machine's speed drifts by up to ~1.6x from one minute to the next, more than the node's
 own share of a state's latency, so one planner run and one floor run half a minute apart may
@@ -56,6 +61,8 @@ WARM_UP = 2.0          # [s] walking before the measurement starts
 PUSH_EVERY = 2.0       # [s]
 PUSH = (0.1, 0.05)     # [m/s]
 WAIT_LIMIT = 3.0       # [ms] issue 14: no state waits longer
+#: What the node reports of its own part in a latency (/diagnostics).
+NODE_FIGURES = ('state_delay', 'response_time')
 ROBOT = Imperfections(omega_ratio=1.05, position_noise=0.002, velocity_noise=0.02, seed=1)
 
 
@@ -90,9 +97,38 @@ class LoopListener(Listener):
         node.create_subscription(Path, f'{namespace}/zmp_reference', self._on_zmp, qos,
                                  raw=True)
         self.source: Any = None
+        from diagnostic_msgs.msg import DiagnosticArray
+        self.status_name = f'{namespace}/planner_node: planner'
+        self.reports: list[dict[str, str]] = []      # the node's /diagnostics values, in order
+        node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 10)
 
     def _on_zmp(self, data: bytes) -> None:
         self.zmp_bytes = data
+
+    def _on_diagnostics(self, msg: Any) -> None:
+        for status in msg.status:
+            if status.name == self.status_name:
+                self.reports.append({kv.key: kv.value for kv in status.values})
+
+    def node_figures(self, executor: Any, reports: int = 2, timeout: float = 3.0) -> dict:
+        """The node's own state delays and response times [ms], once the states stopped.
+
+        ``{'state_delay': (p50, p99, max), 'response_time': (...)}``, from the ``reports``-th
+        report after now (the first one after a report period without states has them over
+        every state); empty if none came within ``timeout`` [s].
+        """
+        first = len(self.reports)
+        end = time.monotonic() + timeout
+        while len(self.reports) < first + reports and time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+        if len(self.reports) == first:
+            return {}
+        values = self.reports[-1]
+        try:
+            return {kind: tuple(float(values[f'{kind}_{q}_ms']) for q in ('p50', 'p99', 'max'))
+                    for kind in NODE_FIGURES}
+        except (KeyError, ValueError):
+            return {}
 
     def publish_state(self) -> None:
         """Publish the source's state now, stamped when it is sent.
@@ -219,10 +255,12 @@ def run_node(node: Any, executor: Any, kind: str, rate: float, seconds: float,
             Replayed(record, start_ns)
         listener.source = source
         run_closed_loop(executor, listener, rate, seconds)
+        in_node = listener.node_figures(executor)
     finally:
         stop(processes)
-    return (summarise(listener, source), getattr(source, 'record', []),
-            (len(listener.states), answered_latencies(listener)))
+    row = summarise(listener, source)
+    row['in_node'] = in_node
+    return row, getattr(source, 'record', []), (len(listener.states), answered_latencies(listener))
 
 
 def summarise(listener: LoopListener, source: Any) -> dict[str, Any]:
@@ -243,6 +281,24 @@ def pooled(runs: list[tuple[int, np.ndarray]]) -> dict[str, Any]:
     return row
 
 
+def worst_in_node(reports: list[dict]) -> dict:
+    """The largest of each of several runs' in-node figures (empty if a run had none)."""
+    if not reports or not all(reports):
+        return {}
+    return {kind: tuple(max(r[kind][i] for r in reports) for i in range(3))
+            for kind in NODE_FIGURES}
+
+
+def in_node_line(row: dict[str, Any]) -> str:
+    """The node's own figures of a row, as printed (or why there are none)."""
+    figures = row.get('in_node')
+    if not figures:
+        return 'no /diagnostics from the node after the run'
+    delay, response = figures['state_delay'], figures['response_time']
+    return ('state delay p50 {:.2f} p99 {:.2f} max {:.2f} ms, response p50 {:.2f} p99 {:.2f} '
+            'max {:.2f} ms').format(*delay, *response)
+
+
 def measure_loop(seconds: float, rate: float, pairs: int = 1) -> dict[str, Any]:
     """The planner in closed loop with the robot, then the floor on its recorded states.
 
@@ -260,6 +316,8 @@ def measure_loop(seconds: float, rate: float, pairs: int = 1) -> dict[str, Any]:
             runs['floor'].append(lat)
             rows.append({'planner': planner, 'floor': floor})
     out = {kind: pooled(runs[kind]) for kind in runs}
+    for kind in runs:
+        out[kind]['in_node'] = worst_in_node([r[kind]['in_node'] for r in rows])
     robots = [r['planner'].get('robot', '?') for r in rows]
     out['planner']['robot'] = '; '.join(robots)
     out.update(pairs=rows, log_dir=str(log_dir), rate_hz=rate, seconds=seconds)
@@ -282,6 +340,10 @@ def table(res: dict[str, Any]) -> str:
     p, f = res['planner'], res['floor']
     lines.append(f'planner / floor: p50 {p["p50"] / f["p50"]:.2f}x, p99 '
                  f'{p["p99"] / f["p99"]:.2f}x; robot {p.get("robot", "?")}')
+    for kind in ('planner', 'floor'):
+        lines.append(f'in {kind} (its /diagnostics, every state since it started'
+                     f'{"; the largest of the pairs" if len(pairs) > 1 else ""}): '
+                     f'{in_node_line(res[kind])}')
     if len(pairs) > 1:
         lines.append('each pair, planner / floor: ' + ', '.join(
             f'p50 {r["planner"]["p50"] / r["floor"]["p50"]:.2f}x p99 '
@@ -299,6 +361,9 @@ def figure_rows(res: dict[str, Any]) -> list[dict[str, Any]]:
                'max_ms': float(r['max']), 'over_3ms': int(r['over_3ms'])}
         if kind == 'planner' and r.get('robot'):
             row['robot'] = str(r['robot'])
+        for name, values in (r.get('in_node') or {}).items():
+            row.update({f'node_{name}_{q}_ms': float(v)
+                        for q, v in zip(('p50', 'p99', 'max'), values)})
         rows.append(row)
     return rows
 
@@ -330,6 +395,10 @@ def loop_rows(res: dict[str, Any]) -> list[tuple[str, str, str, str, str]]:
                     f'{r["answered"]:.1%} answered, p50 {r["p50_ms"]:.2f} ms, p90 '
                     f'{r["p90_ms"]:.2f}, p99 {r["p99_ms"]:.2f}, max {r["max_ms"]:.2f}; '
                     f'{r["over_3ms"]} states waited > 3 ms'
+                    + (f'; in the node: response p99 {r["node_response_time_p99_ms"]:.2f} max '
+                       f'{r["node_response_time_max_ms"]:.2f}, state delay max '
+                       f'{r["node_state_delay_max_ms"]:.2f}'
+                       if 'node_response_time_max_ms' in r else '')
                     + (f'; robot {r["robot"]}' if 'robot' in r else ''), ratio))
     return out
 

@@ -135,9 +135,8 @@ def make_summary(observed: Observations, run: RunOutcome) -> dict[str, Any]:
         'pushes_planned': run.pushes_planned,
         'pushes_recovered': sum(p['recovered'] for p in run.pushes),
         'latency_ms': percentiles(np.array(o.latencies_ns) / 1e6),
-        'solve_time_ms': {'p50': number('solve_time_p50_ms'),
-                          'p99': number('solve_time_p99_ms'),
-                          'max': number('solve_time_max_ms')},
+        **{f'{kind}_ms': {label: number(f'{kind}_{label}_ms') for label in ('p50', 'p99', 'max')}
+           for kind in ('solve_time', 'state_delay', 'response_time')},
         'states_received': number('states_received'),
         'states_rejected': number('states_rejected'),
         'plans_published': number('plans_published'),
@@ -201,6 +200,13 @@ def _timing_lines(s: dict[str, Any], sim_rate: float) -> list[str]:
         lines.append(f'  state -> references latency p50 {lat["p50"]:.2f} ms, p90 '
                      f'{lat["p90"]:.2f} ms, p99 {lat["p99"]:.2f} ms, max {lat["max"]:.2f} ms '
                      f'({lat["n"]} plans)')
+    delay, response = s.get('state_delay_ms') or {}, s.get('response_time_ms') or {}
+    if delay.get('p50') is not None and response.get('p50') is not None:
+        lines.append(f'  in planner_node: state delay (stamp -> its callback) p50 '
+                     f'{delay["p50"]:.2f} ms, p99 {delay["p99"]:.2f} ms, max {delay["max"]:.2f} '
+                     f'ms; response (-> references out) p50 {response["p50"]:.2f} ms, p99 '
+                     f'{response["p99"]:.2f} ms, max {response["max"]:.2f} ms (last 10000 '
+                     'states)')
     if s['states_answered'] is not None:
         lines.append(f'  states answered {s["states_answered"]:.1%} ({lat.get("n", 0)} plans '
                      f'for ~{s["states_published"]} states at {sim_rate:g} Hz; the planner '
