@@ -44,6 +44,7 @@ from .plan_output import PlanOutput
 from .qos import REFERENCE_QOS, STATE_QOS
 from .spin import run_node, ThrottledWarnings
 from .table_check import verify_tables
+from .warm_up import warm_up
 from ..core.constants import NS_PER_S
 from ..core.footsteps import LEFT, RIGHT
 from ..exceptions import InvalidInput
@@ -76,6 +77,12 @@ class PlannerNode(NodeStatus, Node):
         self._planner = Planner(declare_planner_parameters(self))
         self._hardware_id = declare_hardware_id(self)
         self._warn = ThrottledWarnings(self.get_logger())
+        try:                             # (the first state and goal then cost what others do)
+            warm_up(self._planner.params)
+            self._planner.unit()         # (its unit transition made now, not at the first state)
+        except Exception as error:  # noqa: BLE001 - a slow first state, not a stopped node
+            self.get_logger().warning(f'warm-up failed (the first states will be slower): '
+                                      f'{type(error).__name__}: {error}')
         self._status = PlannerStatus()
         self._logged_errors: set[str] = set()
 
