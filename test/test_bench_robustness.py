@@ -286,3 +286,45 @@ def test_node_loop_pools_its_pairs() -> None:
     assert node_loop.worst_in_node([{'state_delay': (1, 5, 9), 'response_time': (2, 2, 2)},
                                     {}]) == {}
     assert 'each pair, planner / floor: p50 1.20x p99 1.00x, p50 1.00x p99 1.50x' in text
+
+
+def test_node_loop_runs_the_planner_and_its_floor_side_by_side(tmp_path) -> None:
+    """``node_loop`` end to end (real nodes, DDS): both nodes answer, the robot walks.
+
+    Each row carries what its node reported of its own part (no timing asserts: only that
+    the figures are there and ordered).
+    """
+    import json
+    import subprocess
+    import sys
+
+    out = tmp_path / 'loop.json'
+    done = subprocess.run([sys.executable, '-m', 'bipedplan_ros.tools.bench.node_loop',
+                           '--seconds', '1', '--pairs', '1', '--json', str(out)],
+                          capture_output=True, text=True, timeout=180)
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert 'the floor beside the planner, taking turns state by state' in done.stdout
+    planner, floor = json.loads(out.read_text())['rows']
+    assert (planner['node'], floor['node']) == ('planner', 'floor')
+    assert 'walked to x' in planner['robot'], planner
+    for row in (planner, floor):
+        assert row['states'] > 300 and row['answered'] > 0.5, row
+        for kind in ('state_delay', 'response_time'):
+            p50, p99, worst = (row[f'node_{kind}_{q}_ms'] for q in ('p50', 'p99', 'max'))
+            assert 0.0 < p50 <= p99 <= worst, row
+
+
+def test_the_floor_beside_the_planner_gets_the_robots_latest_state() -> None:
+    """Mirror: the robot's latest measured state, once; nothing before the robot measured."""
+    from types import SimpleNamespace
+
+    from bipedplan_ros.tools.bench import node_loop
+
+    robot = SimpleNamespace(record=[])
+    mirror = node_loop.Mirror(robot)
+    assert mirror(5) is None
+    robot.record.append((0, np.ones(2), np.zeros(2)))
+    now, position, velocity = mirror(7)
+    assert now == 7 and position.tolist() == [1.0, 1.0] and mirror(8) is None
+    robot.record.append((2, np.zeros(2), np.ones(2)))
+    assert mirror(9)[2].tolist() == [1.0, 1.0]

@@ -5,6 +5,7 @@
 Usage::
 
     python -m bipedplan_ros.tools.bench.node_loop [--seconds 5] [--rate 500] [--pairs 3]
+        [--sequential]
 
 This process is the robot: a :class:`~..robot.LipRobot` with ω 5 % above the planner's and
 seeded state noise 2 mm / 2 cm/s, stepped in wall time at RATE on the latest
@@ -17,10 +18,12 @@ benchmarks, :data:`~.closed_loops.ROBUST`: ``state_filter_time`` 0.03 s,
 One loop without a pause: the robot stands 0.2 s, the goal is sent, it walks 2 s, then
 the measured seconds. (Pauses there once had the node plan the walk from a state 0.36 s
 old, whose first ZMP move was then over before the robot's next state, and left the robot
-0.3 s unstepped when its first push came: it diverged in some runs.) The same states,
-recorded, are then replayed at the same times to
-``planner_node --floor`` (republishing its last walking plan without planning): the
-floor of receiving a state and publishing the four references.
+0.3 s unstepped when its first push came: it diverged in some runs.) Beside it runs
+``planner_node --floor`` (republishing its last walking plan without planning): the floor
+of receiving a state and publishing the four references. Each period, half a period after
+the planner's state, the floor gets the same measured state (stamped when it is sent), so
+that both are measured in the same seconds of the machine, taking turns state by state;
+each has answered well before the other's next state comes (0.2-0.5 ms of 1 ms at 500 Hz).
 
 Per state, the latency is the time from its stamp to the arrival here of the last of the
 four references stamped with it; a state never answered counts as missed. Figures: the
@@ -32,10 +35,11 @@ waking up) and its response time until their references went out; the rest of a 
 the way back to this process.
 
 The machine's speed drifts by up to ~1.6x from one minute to the next, more than the node's
-own share of a state's latency, so one planner run and one floor run half a minute apart may
-compare two speeds. ``--pairs N`` runs N such pairs one after the other (each floor on its
-planner's states): the rows pool every pair's states, and each pair's ratios are printed
-too.
+own share of a state's latency: one planner run and one floor run half a minute apart
+compared two speeds (``--sequential``, the earlier method: the planner's run, then the
+floor's on its recorded states replayed at the same times; pairs of them gave ratios of
+0.8-1.6x at p50 for the same code). ``--pairs N`` runs N loops one after the other (new
+nodes each): the rows pool every pair's states, and each pair's ratios are printed too.
 """
 
 from __future__ import annotations
@@ -214,25 +218,47 @@ class Replayed:
         return now, position, velocity
 
 
-def run_closed_loop(executor: Any, listener: LoopListener, rate: float, seconds: float) -> None:
-    """The robot's states at ``rate``, without a pause, then 0.3 s for the last answers.
+class Mirror:
+    """The floor's states when it runs beside the planner: the robot's latest measured one."""
 
-    It stands :data:`GOAL_AFTER` s, the goal is sent (the node's goal callback plans the walk
+    def __init__(self, robot: RobotSource) -> None:
+        self.robot = robot
+        self.last: Any = None
+
+    def __call__(self, now: int) -> tuple[int, np.ndarray, np.ndarray] | None:
+        """``(now, the robot's latest measured state)``; None when it is the one sent last."""
+        record = self.robot.record
+        if not record or record[-1] is self.last:
+            return None
+        self.last = record[-1]
+        return now, self.last[1], self.last[2]
+
+
+def run_closed_loop(executor: Any, listeners: list[LoopListener], rate: float,
+                    seconds: float) -> None:
+    """The states at ``rate``, without a pause, then 0.3 s for the last answers.
+
+    Each listener in turn, spaced evenly in a period (the first is the robot's). It stands
+    :data:`GOAL_AFTER` s, the goal is sent to each (its node's goal callback plans the walk
     from a state just sent), it walks :data:`WARM_UP` s, then ``seconds`` are measured.
     """
     period = 1.0 / rate
     begin = time.perf_counter()
-    next_t, goal_sent = begin, False
+    due = [begin + k * period / len(listeners) for k in range(len(listeners))]
+    goal_sent = False
     while (elapsed := (now := time.perf_counter()) - begin) < GOAL_AFTER + WARM_UP + seconds:
-        if now >= next_t:
-            listener.measuring = elapsed >= GOAL_AFTER + WARM_UP
-            listener.publish_state()
-            next_t = max(next_t + period, now - period)
-            if not goal_sent and elapsed >= GOAL_AFTER:
+        for k, listener in enumerate(listeners):
+            if now >= due[k]:
+                listener.measuring = elapsed >= GOAL_AFTER + WARM_UP
+                listener.publish_state()
+                due[k] = max(due[k] + period, now - period)
+        if not goal_sent and elapsed >= GOAL_AFTER:
+            for listener in listeners:
                 listener.send_goal()
-                goal_sent = True
-        executor.spin_once(timeout_sec=max(0.0, min(next_t - time.perf_counter(), 0.01)))
-    listener.measuring = False
+            goal_sent = True
+        executor.spin_once(timeout_sec=max(0.0, min(min(due) - time.perf_counter(), 0.01)))
+    for listener in listeners:
+        listener.measuring = False
     spin_for(executor, 0.3)
 
 
@@ -254,13 +280,45 @@ def run_node(node: Any, executor: Any, kind: str, rate: float, seconds: float,
         source = RobotSource(listener, start_ns, rate) if record is None else \
             Replayed(record, start_ns)
         listener.source = source
-        run_closed_loop(executor, listener, rate, seconds)
+        run_closed_loop(executor, [listener], rate, seconds)
         in_node = listener.node_figures(executor)
     finally:
         stop(processes)
     row = summarise(listener, source)
     row['in_node'] = in_node
     return row, getattr(source, 'record', []), (len(listener.states), answered_latencies(listener))
+
+
+def run_pair(node: Any, executor: Any, rate: float, seconds: float, log_dir: FilePath,
+             pair: int = 0) -> dict[str, tuple[dict[str, Any], tuple[int, np.ndarray]]]:
+    """The planner and the floor in the same loop, taking turns: each one's row and latencies.
+
+    The floor gets the robot's latest measured state half a period after the planner.
+    """
+    kinds = ('planner', 'floor')
+    spaces = {kind: f'/loop_{kind}_{int(rate)}_{pair}' for kind in kinds}
+    processes: list = []
+    out = {}
+    try:
+        for kind in kinds:
+            processes += start_planner(kind, spaces[kind], log_dir,
+                                       ROBUST if kind == 'planner' else None)
+        listeners = {kind: LoopListener(node, spaces[kind]) for kind in kinds}
+        for listener in listeners.values():
+            listener.wait_matched(executor)
+        for listener in listeners.values():
+            run(executor, listener, 20.0, 0.5, measure=False)   # a first plan, standing
+        robot = RobotSource(listeners['planner'], node.get_clock().now().nanoseconds, rate)
+        listeners['planner'].source, listeners['floor'].source = robot, Mirror(robot)
+        run_closed_loop(executor, [listeners[kind] for kind in kinds], rate, seconds)
+        in_node = {kind: listeners[kind].node_figures(executor) for kind in kinds}
+    finally:
+        stop(processes)
+    for kind in kinds:
+        row = summarise(listeners[kind], robot if kind == 'planner' else None)
+        row['in_node'] = in_node[kind]
+        out[kind] = (row, (len(listeners[kind].states), answered_latencies(listeners[kind])))
+    return out
 
 
 def summarise(listener: LoopListener, source: Any) -> dict[str, Any]:
@@ -299,16 +357,23 @@ def in_node_line(row: dict[str, Any]) -> str:
             'max {:.2f} ms').format(*delay, *response)
 
 
-def measure_loop(seconds: float, rate: float, pairs: int = 1) -> dict[str, Any]:
-    """The planner in closed loop with the robot, then the floor on its recorded states.
+def measure_loop(seconds: float, rate: float, pairs: int = 1,
+                 sequential: bool = False) -> dict[str, Any]:
+    """The planner in closed loop with the robot, the floor beside it (:func:`run_pair`).
 
-    ``pairs`` times, one pair after the other: the rows pool them, ``pairs`` lists each pair's
-    planner and floor rows.
+    Or, ``sequential``, the floor after it on its recorded states. ``pairs`` times, one pair
+    after the other: the rows pool them, ``pairs`` lists each pair's planner and floor rows.
     """
     runs: dict[str, list] = {'planner': [], 'floor': []}
     rows = []
     with bench_node('bench_robot', 'bipedplan_loop_') as (node, executor, log_dir):
         for k in range(pairs):
+            if not sequential:
+                both = run_pair(node, executor, rate, seconds, log_dir, k)
+                for kind in runs:
+                    runs[kind].append(both[kind][1])
+                rows.append({kind: both[kind][0] for kind in runs})
+                continue
             planner, record, lat = run_node(node, executor, 'planner', rate, seconds, log_dir,
                                             None, k)
             runs['planner'].append(lat)
@@ -320,7 +385,8 @@ def measure_loop(seconds: float, rate: float, pairs: int = 1) -> dict[str, Any]:
         out[kind]['in_node'] = worst_in_node([r[kind]['in_node'] for r in rows])
     robots = [r['planner'].get('robot', '?') for r in rows]
     out['planner']['robot'] = '; '.join(robots)
-    out.update(pairs=rows, log_dir=str(log_dir), rate_hz=rate, seconds=seconds)
+    out.update(pairs=rows, log_dir=str(log_dir), rate_hz=rate, seconds=seconds,
+               sequential=sequential)
     return out
 
 
@@ -330,6 +396,8 @@ def table(res: dict[str, Any]) -> str:
     lines = [f'realistic closed loop at {res["rate_hz"]:g} Hz in wall time ({ROBOT.describe()}, '
              f'a push every {PUSH_EVERY:g} s), {res["seconds"]:g} s'
              + (f' x {len(pairs)} pairs (pooled)' if len(pairs) > 1 else '')
+             + ('; the floor after the planner, on its states' if res.get('sequential') else
+                '; the floor beside the planner, taking turns state by state')
              + f'; logs in {res["log_dir"]}',
              f'{"node":<8} {"states":>7} {"answered":>9} {"p50 ms":>7} {"p90 ms":>7} '
              f'{"p99 ms":>7} {"max ms":>7} {">3 ms":>6}']
@@ -410,11 +478,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--rate', type=float, default=500.0, help='states per second')
     parser.add_argument('--pairs', type=int, default=3,
                         help='planner and floor runs, one pair after the other (pooled)')
+    parser.add_argument('--sequential', action='store_true',
+                        help='the floor after the planner, on its recorded states (was the '
+                             'method before: compares two minutes of the machine)')
     parser.add_argument('--json', metavar='FILE', help='also write the rows as JSON')
     args = parser.parse_args(argv)
     if args.pairs < 1:
         parser.error(f'--pairs must be at least 1, not {args.pairs}')
-    res = measure_loop(args.seconds, args.rate, args.pairs)
+    res = measure_loop(args.seconds, args.rate, args.pairs, args.sequential)
     print(table(res))
     write_figures(args.json, {'rows': figure_rows(res),
                               'pairs': [figure_rows(r) for r in res['pairs']]})
