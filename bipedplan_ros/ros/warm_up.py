@@ -6,13 +6,12 @@ The first call of each compiled kernel loads it from numba's cache, and Python's
 through a code path costs more than the next ones. Measured in process (four starts each),
 a node's first state cost 1.5-3.1 ms without this and 0.8-1.7 ms with it (the later ones
 ~0.12-0.2 ms), its first goal 2.0-3.2 ms against 1.5-2.2; live, the first state's response
-was 3.0-4.6 ms without it. :func:`warm_up`
-walks a scratch :class:`~bipedplan_ros.online.planner.Planner` with the node's parameters
-through what a node does: standing, a goal, a noisy walk with its touchdowns and a push,
-each plan sampled, serialized as the references and, twice, as markers and as a status
-report. Nothing is
-published and the node's own planner is not touched (its plans are the same with or
-without this).
+was 3.0-4.6 ms without it. :func:`warm_up` walks a scratch
+:class:`~bipedplan_ros.online.planner.Planner` with the node's parameters through what a
+node does: standing, a goal, a noisy walk with its touchdowns and a push, each plan sampled,
+serialized as the references and, twice, as markers and as a status report. Nothing is
+published and the node's own planner is not touched (its plans are the same with or without
+this).
 """
 
 from __future__ import annotations

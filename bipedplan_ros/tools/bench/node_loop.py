@@ -91,6 +91,7 @@ class LoopListener(Listener):
     """node_latency's listener, whose states come from a source called per period."""
 
     def __init__(self, node: Any, namespace: str) -> None:
+        from diagnostic_msgs.msg import DiagnosticArray
         from nav_msgs.msg import Path
         from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
@@ -101,7 +102,6 @@ class LoopListener(Listener):
         node.create_subscription(Path, f'{namespace}/zmp_reference', self._on_zmp, qos,
                                  raw=True)
         self.source: Any = None
-        from diagnostic_msgs.msg import DiagnosticArray
         self.status_name = f'{namespace}/planner_node: planner'
         self.reports: list[dict[str, str]] = []      # the node's /diagnostics values, in order
         node.create_subscription(DiagnosticArray, '/diagnostics', self._on_diagnostics, 10)
@@ -477,7 +477,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--seconds', type=float, default=5.0, help='measured per node')
     parser.add_argument('--rate', type=float, default=500.0, help='states per second')
     parser.add_argument('--pairs', type=int, default=3,
-                        help='planner and floor runs, one pair after the other (pooled)')
+                        help='loops of the planner and its floor, one after the other '
+                             '(pooled)')
     parser.add_argument('--sequential', action='store_true',
                         help='the floor after the planner, on its recorded states (was the '
                              'method before: compares two minutes of the machine)')
