@@ -125,14 +125,23 @@ def test_faces_missing_a_row_are_solved_compiled(monkeypatch):
     assert degenerate, 'the loop no longer meets a face missing a row'
 
 
-@pytest.mark.parametrize('robot', ['noise', 'omega', 'combined'], ids=str)
+@pytest.mark.parametrize('robot', ['noise', 'omega', 'combined', 'lag'], ids=str)
 def test_realistic_loops_plan_like_cold_plans(robot):
-    """Under the tail's noise, ω error and push, reusing changes no plan (every state, 4 s)."""
+    """Under the tail's noise, ω error, push and ZMP lag, reusing changes no plan (4 s).
+
+    Every state compared. (The lag loop's planner is told the lag, ``zmp_lag``, and has the
+    estimator, as the tail's bipedplan.)
+    """
+    params = None
     if robot == 'combined':
         imperfect = Imperfections(omega_ratio=1.05, **NOISE)
+    elif robot == 'lag':
+        imperfect = SCENARIOS[5][1]
+        assert imperfect.lag > 0.0
+        params = planner_params(zmp_lag=imperfect.lag, **ROBUST)
     else:
         imperfect = Imperfections(**NOISE) if robot == 'noise' else Imperfections(omega_ratio=1.05)
-    hot, _ = closed_loop(LipRobot(OMEGA, ROBOT_DT, imperfect), 4.0)
+    hot, _ = closed_loop(LipRobot(OMEGA, ROBOT_DT, imperfect), 4.0, params=params)
     assert hot.stats.fast_solves > hot.stats.exact_solves
 
 

@@ -3,12 +3,14 @@
 """The tail section: CPU time per control cycle on realistic closed loops (issue 14).
 
 Each method drives the :class:`~..robot.LipRobot` of :mod:`.closed_loops` at 500 Hz to the
-goal 2 m ahead for 8 s, in five loops (:data:`SCENARIOS`): the ideal robot; seeded state
+goal 2 m ahead for 8 s, in six loops (:data:`SCENARIOS`): the ideal robot; seeded state
 noise 2 mm / 2 cm/s; ω 5 % above the planner's; noise + ω 5 % + a 10 ms delay (compensated:
 ``control_delay`` 10 ms, the baselines predicting over it) + the push of the robustness
-walk; and a stuck robot (its measured state held still at the start while the goal is
-set). The figure is ``time.process_time_ns`` around each cycle's work, reduced to p50, p90,
-p99 and max (with when the max came, and the garbage collector's pauses of 1 ms or more
+walk; a stuck robot (its measured state held still at the start while the goal is set);
+and noise + a robot whose ZMP follows its reference through a 20 ms first-order lag
+(bipedplan told it: ``zmp_lag`` 20 ms; the baselines have no model of a lag). The figure
+is ``time.process_time_ns`` around each cycle's work, reduced to p50, p90, p99 and max
+(with when the max came, and the garbage collector's pauses of 1 ms or more
 in the loop: each loop starts after a ``gc.collect()``, the collector then runs as it
 would in the node). The first cycle, the first command after the goal is set, is reported
 apart ("first cycle"): there bipedplan's walk begins, which ``planner_node`` does in the
@@ -65,7 +67,7 @@ NO_ESTIMATOR = 'bipedplan (no estimator)'
 #: The methods timed in every loop (:func:`_method`)
 METHODS = ('bipedplan', NO_ESTIMATOR, 'LIPM MPC', 'preview control')
 
-#: (label, robot, pushes, stuck, delay compensated)
+#: (label, robot, pushes, stuck): the robot's delay and lag are told to the methods that model them
 SCENARIOS = (
     ('ideal', Imperfections(), (), False),
     ('noise 2 mm / 2 cm/s', Imperfections(**NOISE), (), False),
@@ -73,6 +75,7 @@ SCENARIOS = (
     ('noise + ω 5 % + 10 ms delay + push', Imperfections(omega_ratio=1.05, delay=0.01,
                                                          **NOISE), (PUSH,), False),
     ('stuck (state held, goal set)', Imperfections(), (), True),
+    ('noise + ZMP lag 20 ms', Imperfections(lag=0.02, **NOISE), (), False),
 )
 
 
@@ -86,15 +89,18 @@ def distribution(samples_ns: list[int]) -> dict[str, float]:
             'max_ms': float(arr.max()), 'n': int(arr.size)}
 
 
-def _method(name: str, delay: float) -> Any:
-    """A fresh method, compensating ``delay`` [s] (bipedplan: ``control_delay``)."""
-    if name == 'bipedplan':
-        return BipedplanMethod(delay, references=True, prepare=True, **ROBUST)
-    if name == NO_ESTIMATOR:
-        return BipedplanMethod(delay, references=True, prepare=True)
+def _method(name: str, robot: Imperfections) -> Any:
+    """A fresh method for ``robot``, compensating its delay.
+
+    bipedplan: ``control_delay``, and ``zmp_lag`` its ZMP lag; the baselines predict over the
+    delay and have no model of a lag.
+    """
+    if name in ('bipedplan', NO_ESTIMATOR):
+        return BipedplanMethod(robot.delay, references=True, prepare=True, zmp_lag=robot.lag,
+                               **(ROBUST if name == 'bipedplan' else {}))
     if name == 'preview control':
-        return PreviewMethod(delay, compensate=True)
-    return MpcMethod(delay, compensate=True)
+        return PreviewMethod(robot.delay, compensate=True)
+    return MpcMethod(robot.delay, compensate=True)
 
 
 class GcPauses:
@@ -148,7 +154,7 @@ def run_loop(name: str, scenario: tuple, duration: float, pauses: GcPauses) -> A
     """
     _, robot, pushes, stuck = scenario
     with GcPauses() as run_pauses:
-        outcome = drive(_method(name, robot.delay), robot, duration, pushes, stuck=stuck,
+        outcome = drive(_method(name, robot), robot, duration, pushes, stuck=stuck,
                         timed=True)
     pauses.pauses += run_pauses.pauses
     return outcome
