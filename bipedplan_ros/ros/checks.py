@@ -26,7 +26,7 @@ __all__ = [
     'MAX_POSITION', 'MAX_SPEED', 'QUATERNION_TOLERANCE', 'StateSample', 'footholds_from_path',
     'footholds_problem', 'goal_from_pose', 'goal_problem', 'header_stamp_ns', 'ns_to_seconds',
     'odometry_problem', 'quaternion_problem', 'rotate_vector', 'set_stamp', 'stamp_problem',
-    'stamp_to_ns', 'stamp_to_seconds', 'state_from_odometry', 'vector_problem',
+    'stamp_to_ns', 'stamp_to_seconds', 'state_from_odometry', 'time_of', 'vector_problem',
     'yaw_from_quaternion',
 ]
 
@@ -56,6 +56,15 @@ def stamp_to_seconds(stamp: Any) -> float:
 def set_stamp(stamp: Any, ns: int) -> None:
     """Write integer nanoseconds into a ``builtin_interfaces/Time`` in place."""
     stamp.sec, stamp.nanosec = divmod(int(ns), NS_PER_S)
+
+
+def time_of(ns: int) -> Any:
+    """A new ``builtin_interfaces/Time`` of integer nanoseconds."""
+    from builtin_interfaces.msg import Time
+
+    stamp = Time()
+    set_stamp(stamp, ns)
+    return stamp
 
 
 def header_stamp_ns(data: bytes) -> int:

@@ -19,8 +19,8 @@ import numpy as np
 from .checks import set_stamp
 from ..core.constants import NS_PER_S
 
-__all__ = ['LEVELS', 'PERCENTILE_PERIOD', 'PlannerStatus', 'SOLVE_WINDOW', 'TimeWindow',
-           'WARN_HOLD', 'diagnostic_array']
+__all__ = ['LEVELS', 'PERCENTILE_PERIOD', 'PlannerStatus', 'SOLVE_WINDOW', 'TIME_FIGURES',
+           'TIME_WINDOWS', 'TimeWindow', 'WARN_HOLD', 'diagnostic_array']
 
 #: Diagnostic levels by name (``diagnostic_msgs/DiagnosticStatus`` bytes).
 LEVELS = {'OK': b'\x00', 'WARN': b'\x01', 'ERROR': b'\x02', 'STALE': b'\x03'}
@@ -32,6 +32,10 @@ SOLVE_WINDOW = 10000
 #: times doubled: over a full window they cost enough to delay the state arriving behind
 #: them. Once nothing came between two reports, they are made up to date.
 PERCENTILE_PERIOD = 5.0
+#: The windows of durations on /diagnostics and the figures of each, as the keys
+#: ``<window>_<figure>_ms`` (e.g. ``response_time_p99_ms``).
+TIME_WINDOWS = ('solve_time', 'state_delay', 'response_time')
+TIME_FIGURES = ('p50', 'p99', 'max')
 
 
 def diagnostic_array(stamp_ns: int, name: str, level: str, message: str,
@@ -161,9 +165,8 @@ class PlannerStatus:
         Named ``name`` with ``hardware_id``.
         """
         level, message = self.level(now_ns, plan, state_ns, timeout)
-        figures = {kind: window.figures(now_ns) for kind, window in (
-            ('solve_time', self.solve_times), ('state_delay', self.state_delays),
-            ('response_time', self.response_times))}
+        figures = dict(zip(TIME_WINDOWS, (window.figures(now_ns) for window in (
+            self.solve_times, self.state_delays, self.response_times))))
         values = {
             'solve_time_ms': f'{plan.solve_time * 1e3:.3f}' if plan is not None else '',
             'capturability_margin_m': f'{plan.margin:.4f}' if plan is not None else '',
@@ -173,7 +176,7 @@ class PlannerStatus:
             'last_error': self.last_error,
             **{key: str(value) for key, value in self.counts.items()},
             **{f'{kind}_{label}_ms': f'{value:.3f}' for kind, values in figures.items()
-               for label, value in zip(('p50', 'p99', 'max'), values)},
+               for label, value in zip(TIME_FIGURES, values)},
             'plan': str(plan.message) if plan is not None else '',
         }
         self._published = (level, message)

@@ -13,7 +13,7 @@ from typing import Any
 from nav_msgs.msg import Path
 from visualization_msgs.msg import MarkerArray
 
-from .checks import set_stamp
+from .checks import set_stamp, time_of
 from .markers import MarkerBuilder
 from .paths import ReferenceArrays, ReferenceMessages
 from .qos import REFERENCE_QOS
@@ -65,14 +65,10 @@ class PlanOutput:
 
         None if those of that stamp were built already (even if that failed).
         """
-        from builtin_interfaces.msg import Time
-
         if stamp_ns == self._markers_stamp_ns:
             return None
         self._markers_stamp_ns = stamp_ns
-        stamp = Time()
-        set_stamp(stamp, stamp_ns)
-        return self.markers.build(plan, refs, stamp, com_height)
+        return self.markers.build(plan, refs, time_of(stamp_ns), com_height)
 
     def publish_markers(self, data: bytes) -> None:
         """Publish markers built by :meth:`build_markers`."""

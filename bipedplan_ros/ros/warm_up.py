@@ -16,10 +16,9 @@ this).
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
+from .checks import time_of
 from .diagnostics import PlannerStatus
 from .markers import MarkerBuilder
 from .paths import ReferenceMessages, sample_plan
@@ -65,19 +64,8 @@ def warm_up(params: PlannerParams, seed: int = 0) -> int:
         status.record_solve(plan.solve_time)
         status.record_state(0.0, plan.solve_time)
         if k in (0, STATES // 2):
-            markers.build(plan, refs, _time(stamp_ns), params.com_height)
+            markers.build(plan, refs, time_of(stamp_ns), params.com_height)
             status.report(stamp_ns, 'warm-up', plan, stamp_ns, params.state_timeout)
         position, velocity = plan.propagate(t, position, velocity, t + PERIOD)
         t += PERIOD
     return STATES
-
-
-def _time(stamp_ns: int) -> Any:
-    """``builtin_interfaces/Time`` of ``stamp_ns`` [ns]."""
-    from builtin_interfaces.msg import Time
-
-    from .checks import set_stamp
-
-    stamp = Time()
-    set_stamp(stamp, stamp_ns)
-    return stamp

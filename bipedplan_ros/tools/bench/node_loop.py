@@ -58,6 +58,7 @@ from .node_latency import (answered_latencies, bench_node, figures, latency_figu
                            run, spin_for, start_planner, stop)
 from .settings import OMEGA
 from ..robot import Imperfections, LipRobot
+from ...ros.diagnostics import TIME_FIGURES
 
 GOAL_X = 20.0          # [m]
 GOAL_AFTER = 0.2       # [s] standing in closed loop before the goal is sent
@@ -129,7 +130,7 @@ class LoopListener(Listener):
             return {}
         values = self.reports[-1]
         try:
-            return {kind: tuple(float(values[f'{kind}_{q}_ms']) for q in ('p50', 'p99', 'max'))
+            return {kind: tuple(float(values[f'{kind}_{q}_ms']) for q in TIME_FIGURES)
                     for kind in NODE_FIGURES}
         except (KeyError, ValueError):
             return {}
@@ -431,7 +432,7 @@ def figure_rows(res: dict[str, Any]) -> list[dict[str, Any]]:
             row['robot'] = str(r['robot'])
         for name, values in (r.get('in_node') or {}).items():
             row.update({f'node_{name}_{q}_ms': float(v)
-                        for q, v in zip(('p50', 'p99', 'max'), values)})
+                        for q, v in zip(TIME_FIGURES, values)})
         rows.append(row)
     return rows
 

@@ -29,6 +29,7 @@ import numpy as np
 
 from .observations import Observations
 from ...core.constants import NS_PER_S
+from ...ros.diagnostics import TIME_FIGURES, TIME_WINDOWS
 
 #: A push counts as recovered if, when it is judged, the planner reports a capturable plan
 #: and the CoM moves slower than this [m/s].
@@ -135,8 +136,8 @@ def make_summary(observed: Observations, run: RunOutcome) -> dict[str, Any]:
         'pushes_planned': run.pushes_planned,
         'pushes_recovered': sum(p['recovered'] for p in run.pushes),
         'latency_ms': percentiles(np.array(o.latencies_ns) / 1e6),
-        **{f'{kind}_ms': {label: number(f'{kind}_{label}_ms') for label in ('p50', 'p99', 'max')}
-           for kind in ('solve_time', 'state_delay', 'response_time')},
+        **{f'{kind}_ms': {label: number(f'{kind}_{label}_ms') for label in TIME_FIGURES}
+           for kind in TIME_WINDOWS},
         'states_received': number('states_received'),
         'states_rejected': number('states_rejected'),
         'plans_published': number('plans_published'),
